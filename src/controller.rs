@@ -1,0 +1,268 @@
+//! The NSB/NFTSM controller, steps 1 and 3-9 of the spec, one tick at a time.
+
+use crate::adaptation::{AdaptiveLaw, Regressor, Theta};
+use crate::math::{clamp_length, Vec2};
+use crate::missions::{self, TaskOutput};
+use crate::perception::Nearest;
+use crate::sliding::{reaching_law, Surface};
+use crate::world::{ControllerKind, MissionKind, World};
+
+/// What the controller keeps between ticks, per agent.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AgentState {
+    /// `q_r,i`, the integrated reference position.
+    pub q_r: Vec2,
+    /// `vr_prev,i`, last tick's shaped reference velocity.
+    pub vr_prev: Vec2,
+    /// `Θ̂_i`.
+    pub theta: Theta,
+}
+
+/// Everything the controller computed for one agent in one tick.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct AgentCommand {
+    pub q_r: Vec2,
+    pub q_tilde: Vec2,
+    pub v_r: Vec2,
+    pub a_r: Vec2,
+    pub sigma: Vec2,
+    /// The force after saturation, `τ_i`.
+    pub force: Vec2,
+    /// `Θ̂_i` after this tick's adaptive update.
+    pub theta: Theta,
+    pub avoiding: bool,
+    /// Some component of `τ_raw` was clamped to `max_force`.
+    pub saturated: bool,
+}
+
+pub struct Controller {
+    pub kind: ControllerKind,
+    dt: f64,
+    surface: Surface,
+    c_sigma: f64,
+    c_s: f64,
+    s: f64,
+    law: AdaptiveLaw,
+    freeze_on_saturation: bool,
+    speed_limit: Option<f64>,
+    accel_limit: Option<f64>,
+    priority: Vec<MissionKind>,
+    formation_gain: f64,
+    barycenter_gain: f64,
+    safe_distance: f64,
+    activation_distance: f64,
+    robustness: f64,
+    /// `p_i − mean p`, the formation in the barycenter frame.
+    offsets: Vec<Vec2>,
+    mean_point: Vec2,
+    velocity: Vec2,
+    max_force: Vec<f64>,
+    agents: Vec<AgentState>,
+    vf: Vec<Vec2>,
+}
+
+fn finite_limit(x: f64) -> Option<f64> {
+    x.is_finite().then_some(x)
+}
+
+impl Controller {
+    /// A controller for `world` of the given kind; `asymptotic` is the same law with `c2 = c_s = 0`.
+    pub fn new(world: &World, kind: ControllerKind, q0: &[Vec2], v0: &[Vec2]) -> Controller {
+        let k = &world.controller;
+        let terminal = kind == ControllerKind::Nftsm;
+        let points: Vec<Vec2> = world
+            .formation
+            .points
+            .iter()
+            .map(|p| Vec2::from(*p))
+            .collect();
+        let mean_point = missions::mean(&points);
+        let m = &world.missions;
+        Controller {
+            kind,
+            dt: world.simulation.dt,
+            surface: Surface {
+                c1: k.c1,
+                c2: if terminal { k.c2 } else { 0.0 },
+                r: k.r(),
+                eps: k.eps,
+            },
+            c_sigma: k.c_sigma,
+            c_s: if terminal { k.c_s } else { 0.0 },
+            s: k.s(),
+            law: AdaptiveLaw {
+                gain: k.adapt_gain,
+                leakage: k.leakage,
+                min: k.theta_min,
+                max: k.theta_max,
+            },
+            freeze_on_saturation: k.freeze_on_saturation,
+            speed_limit: finite_limit(k.speed_limit),
+            accel_limit: finite_limit(k.accel_limit),
+            priority: m.priority.clone(),
+            formation_gain: m.formation.gain,
+            barycenter_gain: m.barycenter.gain,
+            safe_distance: m.avoidance.safe_distance,
+            activation_distance: m.avoidance.activation_distance,
+            robustness: m.avoidance.robustness,
+            offsets: points.iter().map(|p| *p - mean_point).collect(),
+            mean_point,
+            velocity: Vec2::from(world.formation.velocity),
+            max_force: world.agents.iter().map(|a| a.max_force).collect(),
+            agents: world
+                .agents
+                .iter()
+                .enumerate()
+                .map(|(i, a)| AgentState {
+                    q_r: q0[i],
+                    vr_prev: v0[i],
+                    theta: a.estimate,
+                })
+                .collect(),
+            vf: vec![Vec2::ZERO; world.agents.len()],
+        }
+    }
+
+    pub fn state(&self) -> &[AgentState] {
+        &self.agents
+    }
+
+    /// Desired barycenter `b_d = mean p + V t`.
+    pub fn desired_barycenter(&self, t: f64) -> Vec2 {
+        self.mean_point + self.velocity * t
+    }
+
+    /// Steps 1 and 3-9 for every agent: from the read state and perception to forces
+    /// and updated estimates. Writes one command per agent into `out`.
+    pub fn compute(
+        &mut self,
+        t: f64,
+        q: &[Vec2],
+        v: &[Vec2],
+        near: &[Option<Nearest>],
+        out: &mut [AgentCommand],
+    ) {
+        // Step 3: the motion mission.
+        let b = missions::mean(q);
+        missions::formation_velocities(q, &self.offsets, b, self.formation_gain, &mut self.vf);
+        let vb = missions::barycenter_velocity(
+            self.velocity,
+            self.barycenter_gain,
+            self.desired_barycenter(t),
+            b,
+        );
+        for i in 0..q.len() {
+            let vm = missions::motion_velocity(self.vf[i], vb, self.speed_limit);
+            out[i] = self.agent_tick(i, q[i], v[i], vm, near[i]);
+        }
+    }
+
+    fn agent_tick(
+        &mut self,
+        i: usize,
+        q: Vec2,
+        v: Vec2,
+        vm: Vec2,
+        near: Option<Nearest>,
+    ) -> AgentCommand {
+        let state = self.agents[i];
+        // Step 1.
+        let q_tilde = q - state.q_r;
+        // Step 4: the avoidance mission and the composition by priority (13).
+        let (vr, avoiding) = self.reference_velocity(q_tilde, v, vm, near);
+        // Step 5: reference shaping.
+        let vr = match self.accel_limit {
+            Some(limit) => state.vr_prev + clamp_length(vr - state.vr_prev, limit * self.dt),
+            None => vr,
+        };
+        let ar = (vr - state.vr_prev) / self.dt;
+        // Step 6: the sliding surface (5).
+        let s = self.surface.evaluate(q_tilde, v, vr, ar);
+        // Steps 7-8: regressor and control law (6), saturated per component.
+        let y = Regressor {
+            a: s.a_nu,
+            v: s.v_nu,
+        };
+        let raw = reaching_law(s.sigma, self.c_sigma, self.c_s, self.s) + y.apply(&state.theta);
+        let limit = self.max_force[i];
+        let force = raw.clamp(Vec2::splat(-limit), Vec2::splat(limit));
+        let saturated = force != raw;
+        // Step 9: the adaptive law (7).
+        let mut theta = state.theta;
+        self.law.update(
+            &mut theta,
+            &y,
+            s.sigma,
+            self.dt,
+            self.freeze_on_saturation && saturated,
+        );
+        let st = &mut self.agents[i];
+        st.vr_prev = vr;
+        st.theta = theta;
+        AgentCommand {
+            q_r: state.q_r,
+            q_tilde,
+            v_r: vr,
+            a_r: ar,
+            sigma: s.sigma,
+            force,
+            theta,
+            avoiding,
+            saturated,
+        }
+    }
+
+    /// Step 4: `vr_i` from the missions in priority order, and whether avoidance is active.
+    fn reference_velocity(
+        &self,
+        q_tilde: Vec2,
+        v: Vec2,
+        vm: Vec2,
+        near: Option<Nearest>,
+    ) -> (Vec2, bool) {
+        let avoidance = near
+            .filter(|n| {
+                n.clearance < self.activation_distance
+                    && self.priority.contains(&MissionKind::Avoidance)
+            })
+            .map(|n| {
+                let rho = missions::avoidance_error(
+                    self.safe_distance,
+                    n.clearance,
+                    (v - n.velocity).length(),
+                );
+                let beta = self.surface.beta2(q_tilde).length();
+                let u = missions::avoidance_speed(
+                    v.length(),
+                    q_tilde.length(),
+                    beta,
+                    self.surface.c1,
+                    self.surface.c2,
+                );
+                TaskOutput::Along {
+                    velocity: missions::avoidance_velocity(u, self.robustness, rho, n.away),
+                    direction: n.away,
+                }
+            });
+        let mut tasks = [TaskOutput::Full(Vec2::ZERO); 2];
+        let mut count = 0;
+        for mission in &self.priority {
+            let task = match mission {
+                MissionKind::Motion => Some(TaskOutput::Full(vm)),
+                MissionKind::Avoidance => avoidance,
+            };
+            if let Some(task) = task {
+                tasks[count] = task;
+                count += 1;
+            }
+        }
+        (missions::compose(&tasks[..count]), avoidance.is_some())
+    }
+
+    /// Step 10's reference update, after the physics step: `q_r,i ← q_r,i + dt·vr_i`.
+    pub fn advance_references(&mut self) {
+        for st in &mut self.agents {
+            st.q_r += self.dt * st.vr_prev;
+        }
+    }
+}

@@ -1,0 +1,160 @@
+//! The `/events` channel: what changed during a run, as `foxglove.Log` lines.
+
+use foxglove::messages::{log::Level, Log};
+
+use crate::sim::Tick;
+use crate::summary::Collision;
+use crate::world::Checks;
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Event {
+    pub t: f64,
+    pub level: Level,
+    /// `avoidance`, `saturation`, `collision`, `constraint`, `run`.
+    pub kind: &'static str,
+    pub message: String,
+}
+
+impl Event {
+    pub fn new(t: f64, level: Level, kind: &'static str, message: String) -> Event {
+        Event {
+            t,
+            level,
+            kind,
+            message,
+        }
+    }
+
+    pub fn to_foxglove(&self) -> Log {
+        let ns = crate::log::nanos(self.t);
+        Log {
+            timestamp: Some(foxglove::messages::Timestamp::new(
+                (ns / 1_000_000_000) as u32,
+                (ns % 1_000_000_000) as u32,
+            )),
+            level: self.level as i32,
+            message: self.message.clone(),
+            name: format!("nsbsim.{}", self.kind),
+            file: String::new(),
+            line: 0,
+        }
+    }
+}
+
+/// Watches ticks for transitions and first violations, per agent.
+pub struct EventTracker {
+    avoiding: Vec<Option<usize>>,
+    saturated: Vec<bool>,
+    clearance_violated: Vec<bool>,
+    force_violated: Vec<bool>,
+    separation_violated: Vec<bool>,
+    checks: Checks,
+    radii: Vec<f64>,
+}
+
+impl EventTracker {
+    pub fn new(checks: &Checks, radii: &[f64]) -> EventTracker {
+        let n = radii.len();
+        EventTracker {
+            avoiding: vec![None; n],
+            saturated: vec![false; n],
+            clearance_violated: vec![false; n],
+            force_violated: vec![false; n],
+            separation_violated: vec![false; n],
+            checks: checks.clone(),
+            radii: radii.to_vec(),
+        }
+    }
+
+    /// The events of one tick, appended to `out`; `collisions` are this tick's new contacts.
+    pub fn observe(&mut self, tick: &Tick, collisions: &[Collision], out: &mut Vec<Event>) {
+        let t = tick.t;
+        for (i, a) in tick.agents.iter().enumerate() {
+            let c = &a.command;
+            let obstacle = a.near.filter(|_| c.avoiding).map(|n| n.obstacle);
+            if obstacle != self.avoiding[i] {
+                let clearance = a.near.map_or(f64::NAN, |n| n.clearance);
+                let message = match (self.avoiding[i], obstacle) {
+                    (_, Some(o)) => format!(
+                        "agent {i}: avoidance active for obstacle {o}, clearance {clearance:.3} m"
+                    ),
+                    (Some(o), None) => format!(
+                        "agent {i}: avoidance inactive (obstacle {o}), clearance {clearance:.3} m"
+                    ),
+                    (None, None) => unreachable!("only a change gets here"),
+                };
+                out.push(Event::new(t, Level::Info, "avoidance", message));
+                self.avoiding[i] = obstacle;
+            }
+            if c.saturated != self.saturated[i] {
+                let what = if c.saturated { "started" } else { "ended" };
+                let message = format!(
+                    "agent {i}: force saturation {what}, τ = [{:.3}, {:.3}] N",
+                    c.force.x, c.force.y
+                );
+                out.push(Event::new(t, Level::Info, "saturation", message));
+                self.saturated[i] = c.saturated;
+            }
+            if let Some(n) = a.near {
+                if n.clearance < self.checks.min_clearance && !self.clearance_violated[i] {
+                    self.clearance_violated[i] = true;
+                    out.push(Event::new(
+                        t,
+                        Level::Error,
+                        "constraint",
+                        format!(
+                            "agent {i}: clearance {:.3} m to obstacle {} below min_clearance {} m",
+                            n.clearance, n.obstacle, self.checks.min_clearance
+                        ),
+                    ));
+                }
+            }
+            let f = crate::math::inf_norm(c.force);
+            if f > self.checks.max_force && !self.force_violated[i] {
+                self.force_violated[i] = true;
+                out.push(Event::new(
+                    t,
+                    Level::Error,
+                    "constraint",
+                    format!(
+                        "agent {i}: |τ|∞ = {f:.3} N above max_force {} N",
+                        self.checks.max_force
+                    ),
+                ));
+            }
+        }
+        if let Some(limit) = self.checks.min_separation {
+            self.separation(tick, limit, out);
+        }
+        for c in collisions {
+            out.push(Event::new(
+                t,
+                Level::Warning,
+                "collision",
+                format!("collision: {} touched {}", c.first, c.second),
+            ));
+        }
+    }
+
+    fn separation(&mut self, tick: &Tick, limit: f64, out: &mut Vec<Event>) {
+        for i in 0..tick.agents.len() {
+            if self.separation_violated[i] {
+                continue;
+            }
+            for j in (0..tick.agents.len()).filter(|&j| j != i) {
+                let d =
+                    (tick.agents[i].q - tick.agents[j].q).length() - self.radii[i] - self.radii[j];
+                if d < limit {
+                    self.separation_violated[i] = true;
+                    out.push(Event::new(
+                        tick.t,
+                        Level::Error,
+                        "constraint",
+                        format!("agent {i}: separation {d:.3} m to agent {j} below min_separation {limit} m"),
+                    ));
+                    break;
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,190 @@
+//! The run log: one MCAP file per run, the contract other tools read.
+//!
+//! Channels (log time = simulated time in ns):
+//! - `/agents`  JSON [`AgentsMsg`], one per logged tick;
+//! - `/metrics` JSON [`MetricsMsg`], one per logged tick;
+//! - `/scene`   `foxglove.SceneUpdate` (protobuf);
+//! - `/events`  `foxglove.Log` (protobuf);
+//! - `/summary` JSON [`crate::summary::RunSummary`], once, at the end.
+//!
+//! Attachments `world.toml` (the file as written) and `resolved.toml` (every
+//! default and command-line override filled in); metadata `nsbsim`.
+
+mod reader;
+pub mod scene;
+mod writer;
+
+pub use reader::{read_log, LogData, LogReadError};
+pub use writer::{LogError, LogWriter, RunMeta};
+
+use serde::{Deserialize, Serialize};
+
+pub const AGENTS_TOPIC: &str = "/agents";
+pub const METRICS_TOPIC: &str = "/metrics";
+pub const SCENE_TOPIC: &str = "/scene";
+pub const EVENTS_TOPIC: &str = "/events";
+pub const SUMMARY_TOPIC: &str = "/summary";
+pub const WORLD_ATTACHMENT: &str = "world.toml";
+pub const RESOLVED_ATTACHMENT: &str = "resolved.toml";
+pub const METADATA_NAME: &str = "nsbsim";
+
+/// One agent in one logged tick.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct AgentMsg {
+    pub id: usize,
+    /// Position, m.
+    pub q: [f64; 2],
+    /// Velocity, m/s.
+    pub v: [f64; 2],
+    /// Reference position `q_r`, m.
+    pub q_r: [f64; 2],
+    /// Shaped reference velocity `q̇_r`, m/s.
+    pub v_r: [f64; 2],
+    /// Inner-loop error `q̃ = q − q_r`, m.
+    pub q_tilde: [f64; 2],
+    /// Sliding variable `σ`.
+    pub sigma: [f64; 2],
+    /// Applied control force `τ` (after saturation, without disturbance), N.
+    pub force: [f64; 2],
+    /// Parameter estimate `Θ̂ = [mass, damping, g_x, g_y]`.
+    pub theta: [f64; 4],
+    /// Clearance to the nearest obstacle, m; null without obstacles.
+    pub clearance: Option<f64>,
+    /// Index of the nearest obstacle; null without obstacles.
+    pub obstacle: Option<usize>,
+    pub avoiding: bool,
+    pub saturated: bool,
+    /// Desired point `P_i(t)`, m.
+    pub desired: [f64; 2],
+    /// `‖q − P_i(t)‖`, m.
+    pub position_error: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct AgentsMsg {
+    /// Simulated time, s.
+    pub t: f64,
+    pub agents: Vec<AgentMsg>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct MetricsMsg {
+    pub t: f64,
+    pub max_position_error: f64,
+    /// Null in a world without obstacles.
+    pub min_clearance: Option<f64>,
+    /// Largest `‖τ‖∞` over the agents, N.
+    pub max_force: f64,
+    /// `‖mean q − b_d(t)‖`, m.
+    pub barycenter_error: f64,
+    /// Largest `‖q̃‖` over the agents, m.
+    pub max_q_tilde: f64,
+    /// Smallest clearance over every tick since the previous logged tick.
+    pub window_min_clearance: Option<f64>,
+    /// Largest `‖τ‖∞` over every tick since the previous logged tick.
+    pub window_max_force: f64,
+}
+
+fn v2(v: crate::math::Vec2) -> [f64; 2] {
+    [v.x, v.y]
+}
+
+impl AgentsMsg {
+    pub fn from_tick(tick: &crate::sim::Tick) -> AgentsMsg {
+        AgentsMsg {
+            t: tick.t,
+            agents: tick
+                .agents
+                .iter()
+                .enumerate()
+                .map(|(id, a)| AgentMsg {
+                    id,
+                    q: v2(a.q),
+                    v: v2(a.v),
+                    q_r: v2(a.command.q_r),
+                    v_r: v2(a.command.v_r),
+                    q_tilde: v2(a.command.q_tilde),
+                    sigma: v2(a.command.sigma),
+                    force: v2(a.command.force),
+                    theta: a.command.theta,
+                    clearance: a.near.map(|n| n.clearance),
+                    obstacle: a.near.map(|n| n.obstacle),
+                    avoiding: a.command.avoiding,
+                    saturated: a.command.saturated,
+                    desired: v2(a.desired),
+                    position_error: a.position_error,
+                })
+                .collect(),
+        }
+    }
+}
+
+/// Simulated seconds to MCAP nanoseconds.
+pub fn nanos(t: f64) -> u64 {
+    (t * 1e9).round().max(0.0) as u64
+}
+
+impl AgentsMsg {
+    /// The tick as the simulation had it, as far as the log keeps it.
+    pub fn to_agent_ticks(&self) -> Vec<crate::sim::AgentTick> {
+        use crate::math::Vec2;
+        self.agents
+            .iter()
+            .map(|a| crate::sim::AgentTick {
+                q: Vec2::from(a.q),
+                v: Vec2::from(a.v),
+                desired: Vec2::from(a.desired),
+                position_error: a.position_error,
+                near: a.clearance.map(|clearance| crate::perception::Nearest {
+                    obstacle: a.obstacle.unwrap_or(0),
+                    clearance,
+                    away: Vec2::ZERO,
+                    velocity: Vec2::ZERO,
+                }),
+                command: crate::controller::AgentCommand {
+                    q_r: Vec2::from(a.q_r),
+                    q_tilde: Vec2::from(a.q_tilde),
+                    v_r: Vec2::from(a.v_r),
+                    a_r: Vec2::ZERO,
+                    sigma: Vec2::from(a.sigma),
+                    force: Vec2::from(a.force),
+                    theta: a.theta,
+                    avoiding: a.avoiding,
+                    saturated: a.saturated,
+                },
+                disturbance: Vec2::ZERO,
+            })
+            .collect()
+    }
+}
+
+/// The run's summary: the one it wrote, or, for a log cut off before the end,
+/// one rebuilt from the ticks it logged (marked incomplete, saying how far it got).
+pub fn summary_of(data: &LogData, world: &crate::world::World) -> crate::summary::RunSummary {
+    if let Some(s) = &data.summary {
+        return s.clone();
+    }
+    let controller = data.metadata.get("controller").cloned().unwrap_or_default();
+    let mut summary = crate::summary::RunSummary::new(world, &controller);
+    let radii: Vec<f64> = world.agents.iter().map(|a| a.radius).collect();
+    let dt = world.simulation.dt;
+    for msg in &data.agents {
+        let agents = msg.to_agent_ticks();
+        let tick = crate::sim::Tick {
+            k: (msg.t / dt).round() as u64,
+            t: msg.t,
+            agents: &agents,
+            metrics: crate::sim::Metrics::default(),
+            contacts: &[],
+        };
+        summary.observe(&tick, &radii, world.checks.min_separation.is_some(), &[]);
+    }
+    summary.completed = false;
+    summary.stop_reason = Some(format!(
+        "the log is incomplete ({}); it reaches t = {:.3} s of {} s",
+        data.truncated.as_deref().unwrap_or("no summary record"),
+        data.last_time(),
+        world.simulation.duration
+    ));
+    summary
+}

@@ -1,0 +1,152 @@
+//! Reads a run's MCAP log back: the world, every channel, and how far a cut-off file got.
+
+use std::collections::{BTreeMap, HashMap};
+use std::path::{Path, PathBuf};
+
+use enumset::EnumSet;
+use mcap::read::{ChunkFlattener, Options};
+use mcap::records::Record;
+
+use super::*;
+use crate::summary::RunSummary;
+
+#[derive(Debug, thiserror::Error)]
+pub enum LogReadError {
+    #[error("cannot read {path}: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{path} is not an MCAP file (it does not start with the MCAP magic bytes)")]
+    NotMcap { path: PathBuf },
+    #[error("{path} is corrupt: {message}")]
+    Corrupt { path: PathBuf, message: String },
+}
+
+/// A message of a channel we do not decode (the scene, events), kept raw.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RawMessage {
+    pub log_time: u64,
+    pub data: Vec<u8>,
+}
+
+/// Everything in a log that nsbsim's tools use.
+#[derive(Debug, Clone, Default)]
+pub struct LogData {
+    /// The world file as written (`world.toml`).
+    pub world_text: Option<String>,
+    /// The world as it ran (`resolved.toml`).
+    pub resolved_text: Option<String>,
+    pub metadata: BTreeMap<String, String>,
+    pub agents: Vec<AgentsMsg>,
+    pub metrics: Vec<MetricsMsg>,
+    pub summary: Option<RunSummary>,
+    pub scene: Vec<RawMessage>,
+    pub events: Vec<RawMessage>,
+    /// Set when the file ends early: what went wrong where.
+    pub truncated: Option<String>,
+}
+
+impl LogData {
+    /// Simulated time of the last logged tick.
+    pub fn last_time(&self) -> f64 {
+        self.agents.last().map_or(0.0, |a| a.t)
+    }
+}
+
+/// Reads a log. A file cut off mid-way still gives what was in its finished
+/// chunks, with `truncated` saying so; a file that is not MCAP, or whose data
+/// is damaged, is an error.
+pub fn read_log(path: &Path) -> Result<LogData, LogReadError> {
+    let bytes = std::fs::read(path).map_err(|source| LogReadError::Io {
+        path: path.into(),
+        source,
+    })?;
+    parse_log(&bytes, path)
+}
+
+pub fn parse_log(bytes: &[u8], path: &Path) -> Result<LogData, LogReadError> {
+    if !bytes.starts_with(mcap::MAGIC) {
+        return Err(LogReadError::NotMcap { path: path.into() });
+    }
+    let corrupt = |message: String| LogReadError::Corrupt {
+        path: path.into(),
+        message,
+    };
+    let complete = bytes.len() >= 2 * mcap::MAGIC.len() && bytes.ends_with(mcap::MAGIC);
+    let records = ChunkFlattener::new_with_options(bytes, EnumSet::only(Options::IgnoreEndMagic))
+        .map_err(|e| corrupt(e.to_string()))?;
+    let mut data = LogData::default();
+    let mut topics: HashMap<u16, String> = HashMap::new();
+    let mut saw_footer = false;
+    for record in records {
+        let record = match record {
+            Ok(r) => r,
+            Err(e) if !complete => {
+                data.truncated = Some(format!("the file ends early ({e})"));
+                break;
+            }
+            Err(e) => return Err(corrupt(e.to_string())),
+        };
+        match record {
+            Record::Channel(c) => {
+                topics.insert(c.id, c.topic);
+            }
+            Record::Message {
+                header,
+                data: payload,
+            } => {
+                let topic = topics
+                    .get(&header.channel_id)
+                    .map(String::as_str)
+                    .unwrap_or("");
+                let bad = |e: serde_json::Error| {
+                    corrupt(format!(
+                        "a {topic} message at {} ns does not decode: {e}",
+                        header.log_time
+                    ))
+                };
+                match topic {
+                    AGENTS_TOPIC => data
+                        .agents
+                        .push(serde_json::from_slice(&payload).map_err(bad)?),
+                    METRICS_TOPIC => data
+                        .metrics
+                        .push(serde_json::from_slice(&payload).map_err(bad)?),
+                    SUMMARY_TOPIC => {
+                        data.summary = Some(serde_json::from_slice(&payload).map_err(bad)?)
+                    }
+                    SCENE_TOPIC => data.scene.push(RawMessage {
+                        log_time: header.log_time,
+                        data: payload.into_owned(),
+                    }),
+                    EVENTS_TOPIC => data.events.push(RawMessage {
+                        log_time: header.log_time,
+                        data: payload.into_owned(),
+                    }),
+                    _ => {}
+                }
+            }
+            Record::Attachment {
+                header,
+                data: payload,
+                ..
+            } => {
+                let text = String::from_utf8_lossy(&payload).into_owned();
+                match header.name.as_str() {
+                    WORLD_ATTACHMENT => data.world_text = Some(text),
+                    RESOLVED_ATTACHMENT => data.resolved_text = Some(text),
+                    _ => {}
+                }
+            }
+            Record::Metadata(m) if m.name == METADATA_NAME => data.metadata = m.metadata,
+            Record::Footer(_) => saw_footer = true,
+            _ => {}
+        }
+    }
+    if data.truncated.is_none() && !(complete && saw_footer) {
+        data.truncated =
+            Some("the file has no footer: the run that wrote it did not finish".into());
+    }
+    Ok(data)
+}

@@ -1,0 +1,365 @@
+//! The `/scene` channel: the run as a Foxglove 3D scene in frame `world`.
+//!
+//! Obstacles and their `safe_distance` / `activation_distance` rings are sent in
+//! the first update and never expire; agents, their trails and the desired
+//! formation points are replaced under stable ids on every update.
+
+use foxglove::messages::{
+    line_primitive, Color, CylinderPrimitive, LinePrimitive, Point3, Pose, Quaternion, SceneEntity,
+    SceneUpdate, SpherePrimitive, TextPrimitive, Timestamp, TriangleListPrimitive, Vector3,
+};
+
+use crate::math::Vec2;
+use crate::perception::PlacedShape;
+use crate::sim::Tick;
+use crate::world::{Obstacle, World};
+
+pub const FRAME: &str = "world";
+/// A trail point is kept every this many simulated seconds.
+const TRAIL_SPACING: f64 = 0.25;
+/// Trail points per finished (static) trail segment entity.
+const TRAIL_SEGMENT: usize = 40;
+const RING_SAMPLES: usize = 96;
+
+/// Agent colours by what the agent is doing.
+pub const MOTION_COLOR: Color = Color {
+    r: 0.12,
+    g: 0.47,
+    b: 0.71,
+    a: 1.0,
+};
+pub const AVOIDING_COLOR: Color = Color {
+    r: 1.0,
+    g: 0.5,
+    b: 0.05,
+    a: 1.0,
+};
+pub const SATURATED_COLOR: Color = Color {
+    r: 0.84,
+    g: 0.15,
+    b: 0.16,
+    a: 1.0,
+};
+const OBSTACLE_COLOR: Color = Color {
+    r: 0.35,
+    g: 0.35,
+    b: 0.35,
+    a: 1.0,
+};
+const SAFE_COLOR: Color = Color {
+    r: 0.84,
+    g: 0.15,
+    b: 0.16,
+    a: 0.9,
+};
+const ACTIVATION_COLOR: Color = Color {
+    r: 1.0,
+    g: 0.5,
+    b: 0.05,
+    a: 0.6,
+};
+const GHOST_COLOR: Color = Color {
+    r: 0.17,
+    g: 0.63,
+    b: 0.17,
+    a: 0.45,
+};
+const TRAIL_COLOR: Color = Color {
+    r: 0.12,
+    g: 0.47,
+    b: 0.71,
+    a: 0.6,
+};
+
+pub fn agent_id(i: usize) -> String {
+    format!("agent/{i}")
+}
+pub fn obstacle_id(j: usize) -> String {
+    format!("obstacle/{j}")
+}
+pub fn ghost_id(i: usize) -> String {
+    format!("formation/{i}")
+}
+fn trail_id(i: usize, segment: usize) -> String {
+    format!("agent/{i}/trail/{segment}")
+}
+
+fn stamp(t: f64) -> Timestamp {
+    let ns = super::nanos(t);
+    Timestamp::new((ns / 1_000_000_000) as u32, (ns % 1_000_000_000) as u32)
+}
+
+fn point(p: Vec2, z: f64) -> Point3 {
+    Point3 { x: p.x, y: p.y, z }
+}
+
+fn pose(p: Vec2, z: f64, angle: f64) -> Pose {
+    let h = angle / 2.0;
+    Pose {
+        position: Some(Vector3 { x: p.x, y: p.y, z }),
+        orientation: Some(Quaternion {
+            x: 0.0,
+            y: 0.0,
+            z: h.sin(),
+            w: h.cos(),
+        }),
+    }
+}
+
+fn entity(id: String, t: f64) -> SceneEntity {
+    SceneEntity {
+        timestamp: Some(stamp(t)),
+        frame_id: FRAME.to_string(),
+        id,
+        ..SceneEntity::default()
+    }
+}
+
+fn line(
+    kind: line_primitive::Type,
+    points: Vec<Point3>,
+    color: Color,
+    thickness: f64,
+) -> LinePrimitive {
+    LinePrimitive {
+        r#type: kind as i32,
+        pose: Some(pose(Vec2::ZERO, 0.0, 0.0)),
+        thickness,
+        scale_invariant: true,
+        points,
+        color: Some(color),
+        ..LinePrimitive::default()
+    }
+}
+
+fn text(at: Vec2, label: String) -> TextPrimitive {
+    TextPrimitive {
+        pose: Some(pose(at, 0.5, 0.0)),
+        billboard: true,
+        font_size: 14.0,
+        scale_invariant: true,
+        color: Some(Color {
+            r: 0.1,
+            g: 0.1,
+            b: 0.1,
+            a: 1.0,
+        }),
+        text: label,
+    }
+}
+
+/// The closed curve at `distance` from a convex shape's surface (its Minkowski sum with a disc).
+fn offset_ring(s: &PlacedShape, distance: f64) -> Vec<Vec2> {
+    let support = s.shape.as_support_map();
+    (0..RING_SAMPLES)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / RING_SAMPLES as f64;
+            let dir = Vec2::new(a.cos(), a.sin());
+            let base = match support {
+                Some(m) => m.support_point(&s.pose, dir),
+                None => s.pose.translation,
+            };
+            base + distance * dir
+        })
+        .collect()
+}
+
+/// Rings around a polyline: one stadium per segment.
+fn segment_rings(points: &[[f64; 2]], distance: f64) -> Vec<Vec<Vec2>> {
+    points
+        .windows(2)
+        .map(|w| {
+            let (a, b) = (Vec2::from(w[0]), Vec2::from(w[1]));
+            let dir = (b - a).try_normalize().unwrap_or(Vec2::X);
+            let start = dir.y.atan2(dir.x) + std::f64::consts::FRAC_PI_2;
+            let half = RING_SAMPLES / 2;
+            let arc = |c: Vec2, from: f64| {
+                (0..=half).map(move |k| {
+                    let t = from + std::f64::consts::PI * k as f64 / half as f64;
+                    c + distance * Vec2::new(t.cos(), t.sin())
+                })
+            };
+            arc(a, start)
+                .chain(arc(b, start + std::f64::consts::PI))
+                .collect()
+        })
+        .collect()
+}
+
+fn obstacle_entity(j: usize, o: &Obstacle, safe: f64, activation: f64) -> SceneEntity {
+    let s = PlacedShape::from_obstacle(o);
+    let mut e = entity(obstacle_id(j), 0.0);
+    let centre = s.pose.translation;
+    match o {
+        Obstacle::Point { .. } => e.spheres.push(SpherePrimitive {
+            pose: Some(pose(centre, 0.0, 0.0)),
+            size: Some(Vector3 {
+                x: 0.6,
+                y: 0.6,
+                z: 0.6,
+            }),
+            color: Some(OBSTACLE_COLOR),
+        }),
+        Obstacle::Circle { radius, .. } => e.cylinders.push(CylinderPrimitive {
+            pose: Some(pose(centre, 0.0, 0.0)),
+            size: Some(Vector3 {
+                x: 2.0 * radius,
+                y: 2.0 * radius,
+                z: 0.2,
+            }),
+            bottom_scale: 1.0,
+            top_scale: 1.0,
+            color: Some(OBSTACLE_COLOR),
+        }),
+        Obstacle::Rectangle { .. } | Obstacle::Polygon { .. } => {
+            let outline = offset_ring(&s, 0.0);
+            let mut tri = TriangleListPrimitive {
+                pose: Some(pose(Vec2::ZERO, 0.0, 0.0)),
+                color: Some(OBSTACLE_COLOR),
+                ..TriangleListPrimitive::default()
+            };
+            for w in 1..outline.len() - 1 {
+                tri.points.extend([
+                    point(outline[0], 0.0),
+                    point(outline[w], 0.0),
+                    point(outline[w + 1], 0.0),
+                ]);
+            }
+            e.triangles.push(tri);
+        }
+        Obstacle::Polyline { points } => {
+            let pts = points.iter().map(|p| point(Vec2::from(*p), 0.0)).collect();
+            e.lines.push(line(
+                line_primitive::Type::LineStrip,
+                pts,
+                OBSTACLE_COLOR,
+                4.0,
+            ));
+        }
+    }
+    for (distance, color) in [(safe, SAFE_COLOR), (activation, ACTIVATION_COLOR)] {
+        let rings = match o {
+            Obstacle::Polyline { points } => segment_rings(points, distance),
+            _ => vec![offset_ring(&s, distance)],
+        };
+        for ring in rings {
+            let pts = ring.into_iter().map(|p| point(p, 0.05)).collect();
+            e.lines
+                .push(line(line_primitive::Type::LineLoop, pts, color, 1.5));
+        }
+    }
+    e.texts.push(text(centre, format!("obstacle {j}")));
+    e
+}
+
+/// Builds `/scene` updates for one run.
+pub struct SceneBuilder {
+    statics: Vec<SceneEntity>,
+    radii: Vec<f64>,
+    /// Trail points of the current (unfinished) segment, per agent.
+    trails: Vec<Vec<Point3>>,
+    /// Finished segments not yet sent.
+    finished: Vec<SceneEntity>,
+    segments: Vec<usize>,
+    next_trail_t: f64,
+}
+
+impl SceneBuilder {
+    pub fn new(world: &World) -> SceneBuilder {
+        let a = &world.missions.avoidance;
+        let n = world.agents.len();
+        SceneBuilder {
+            statics: world
+                .obstacles
+                .iter()
+                .enumerate()
+                .map(|(j, o)| obstacle_entity(j, o, a.safe_distance, a.activation_distance))
+                .collect(),
+            radii: world.agents.iter().map(|a| a.radius).collect(),
+            trails: vec![Vec::new(); n],
+            finished: Vec::new(),
+            segments: vec![0; n],
+            next_trail_t: 0.0,
+        }
+    }
+
+    /// Called every tick: extends the trails at their spacing.
+    pub fn observe(&mut self, tick: &Tick) {
+        if tick.t + 1e-9 < self.next_trail_t {
+            return;
+        }
+        self.next_trail_t = tick.t + TRAIL_SPACING;
+        for (i, a) in tick.agents.iter().enumerate() {
+            let trail = &mut self.trails[i];
+            trail.push(point(a.q, 0.02));
+            if trail.len() > TRAIL_SEGMENT {
+                let mut e = entity(trail_id(i, self.segments[i]), tick.t);
+                e.lines.push(line(
+                    line_primitive::Type::LineStrip,
+                    trail.clone(),
+                    TRAIL_COLOR,
+                    2.0,
+                ));
+                self.finished.push(e);
+                self.segments[i] += 1;
+                // The next segment starts where this one ended, so the strip stays connected.
+                let last = *trail.last().expect("non-empty");
+                trail.clear();
+                trail.push(last);
+            }
+        }
+    }
+
+    /// One scene update: the statics the first time, then every moving entity.
+    pub fn update(&mut self, tick: &Tick) -> SceneUpdate {
+        let mut entities = std::mem::take(&mut self.statics);
+        entities.append(&mut self.finished);
+        for (i, a) in tick.agents.iter().enumerate() {
+            let color = if a.command.saturated {
+                SATURATED_COLOR
+            } else if a.command.avoiding {
+                AVOIDING_COLOR
+            } else {
+                MOTION_COLOR
+            };
+            let r = self.radii[i];
+            let mut e = entity(agent_id(i), tick.t);
+            e.cylinders.push(CylinderPrimitive {
+                pose: Some(pose(a.q, 0.1, 0.0)),
+                size: Some(Vector3 {
+                    x: 2.0 * r,
+                    y: 2.0 * r,
+                    z: 0.2,
+                }),
+                bottom_scale: 1.0,
+                top_scale: 1.0,
+                color: Some(color),
+            });
+            e.texts
+                .push(text(a.q + Vec2::new(0.0, r + 0.8), format!("agent {i}")));
+            entities.push(e);
+            let mut trail = entity(trail_id(i, self.segments[i]), tick.t);
+            let mut pts = self.trails[i].clone();
+            pts.push(point(a.q, 0.02));
+            trail
+                .lines
+                .push(line(line_primitive::Type::LineStrip, pts, TRAIL_COLOR, 2.0));
+            entities.push(trail);
+            let mut ghost = entity(ghost_id(i), tick.t);
+            ghost.spheres.push(SpherePrimitive {
+                pose: Some(pose(a.desired, 0.0, 0.0)),
+                size: Some(Vector3 {
+                    x: 2.0 * r,
+                    y: 2.0 * r,
+                    z: 2.0 * r,
+                }),
+                color: Some(GHOST_COLOR),
+            });
+            entities.push(ghost);
+        }
+        SceneUpdate {
+            deletions: Vec::new(),
+            entities,
+        }
+    }
+}

@@ -1,0 +1,280 @@
+//! Writes one run's MCAP file.
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use foxglove::Encode;
+use mcap::records::{MessageHeader, Metadata};
+use mcap::{Attachment, Compression, WriteOptions, Writer};
+
+use super::*;
+use crate::events::Event;
+use crate::sim::Tick;
+use crate::summary::RunSummary;
+use crate::world::World;
+
+#[derive(Debug, thiserror::Error)]
+pub enum LogError {
+    #[error("cannot write the log {path}: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("cannot write the log {path}: {source}")]
+    Mcap {
+        path: PathBuf,
+        source: mcap::McapError,
+    },
+}
+
+/// What the `nsbsim` metadata record says about a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunMeta {
+    pub controller: String,
+    pub command_line: String,
+}
+
+/// Chunks close at least this often in simulated time, so a killed run loses at most this much.
+const CHUNK_SIM_SECONDS: f64 = 1.0;
+/// …and at least this often in wall time, for worlds slower than real time.
+const CHUNK_WALL: Duration = Duration::from_secs(2);
+
+struct Channels {
+    agents: u16,
+    metrics: u16,
+    scene: u16,
+    events: u16,
+    summary: u16,
+}
+
+pub struct LogWriter {
+    path: PathBuf,
+    mcap: Writer<BufWriter<File>>,
+    channels: Channels,
+    sequence: u32,
+    log_every: u64,
+    scene_every: u64,
+    last_chunk_t: f64,
+    last_chunk_wall: Instant,
+    window_min_clearance: Option<f64>,
+    window_max_force: f64,
+    scene: super::scene::SceneBuilder,
+    buf: Vec<u8>,
+}
+
+fn every(rate: Option<f64>, dt: f64) -> u64 {
+    rate.map_or(1, |r| ((1.0 / (r * dt)).round() as u64).max(1))
+}
+
+fn json_schema<T: schemars::JsonSchema>() -> Vec<u8> {
+    serde_json::to_vec(&schemars::schema_for!(T)).expect("schemas serialise")
+}
+
+impl LogWriter {
+    /// Creates the file (and its folder) before anything runs, so an unwritable
+    /// path is reported at once; writes the world and run metadata.
+    pub fn create(path: &Path, world: &World, meta: &RunMeta) -> Result<LogWriter, LogError> {
+        let io = |source| LogError::Io {
+            path: path.to_path_buf(),
+            source,
+        };
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(io)?;
+        }
+        let file = File::create(path).map_err(io)?;
+        let m = |source| LogError::Mcap {
+            path: path.to_path_buf(),
+            source,
+        };
+        let mut mcap = WriteOptions::new()
+            .compression(Some(Compression::Zstd))
+            .chunk_size(Some(1 << 20))
+            .profile("")
+            .library(format!("nsbsim {}", env!("CARGO_PKG_VERSION")))
+            .create(BufWriter::new(file))
+            .map_err(m)?;
+        let no_meta = BTreeMap::new();
+        let agents_schema = mcap
+            .add_schema("nsbsim.Agents", "jsonschema", &json_schema::<AgentsMsg>())
+            .map_err(m)?;
+        let metrics_schema = mcap
+            .add_schema("nsbsim.Metrics", "jsonschema", &json_schema::<MetricsMsg>())
+            .map_err(m)?;
+        let summary_schema = mcap
+            .add_schema("nsbsim.Summary", "jsonschema", &json_schema::<RunSummary>())
+            .map_err(m)?;
+        let proto = |mcap: &mut Writer<_>, s: foxglove::Schema| {
+            mcap.add_schema(&s.name, &s.encoding, &s.data)
+        };
+        let scene_schema = proto(
+            &mut mcap,
+            foxglove::messages::SceneUpdate::get_schema().expect("foxglove schemas exist"),
+        )
+        .map_err(m)?;
+        let log_schema = proto(
+            &mut mcap,
+            foxglove::messages::Log::get_schema().expect("foxglove schemas exist"),
+        )
+        .map_err(m)?;
+        let channels = Channels {
+            agents: mcap
+                .add_channel(agents_schema, AGENTS_TOPIC, "json", &no_meta)
+                .map_err(m)?,
+            metrics: mcap
+                .add_channel(metrics_schema, METRICS_TOPIC, "json", &no_meta)
+                .map_err(m)?,
+            scene: mcap
+                .add_channel(scene_schema, SCENE_TOPIC, "protobuf", &no_meta)
+                .map_err(m)?,
+            events: mcap
+                .add_channel(log_schema, EVENTS_TOPIC, "protobuf", &no_meta)
+                .map_err(m)?,
+            summary: mcap
+                .add_channel(summary_schema, SUMMARY_TOPIC, "json", &no_meta)
+                .map_err(m)?,
+        };
+        for (name, text) in [
+            (WORLD_ATTACHMENT, world.source.clone()),
+            (RESOLVED_ATTACHMENT, world.to_toml()),
+        ] {
+            mcap.attach(&Attachment {
+                log_time: 0,
+                create_time: 0,
+                name: name.to_string(),
+                media_type: "application/toml".to_string(),
+                data: text.into_bytes().into(),
+            })
+            .map_err(m)?;
+        }
+        let metadata = BTreeMap::from([
+            ("version".to_string(), env!("CARGO_PKG_VERSION").to_string()),
+            ("world".to_string(), world.name.clone()),
+            ("world_file".to_string(), world.file.clone()),
+            ("controller".to_string(), meta.controller.clone()),
+            ("seed".to_string(), world.simulation.seed.to_string()),
+            ("dt".to_string(), world.simulation.dt.to_string()),
+            (
+                "duration".to_string(),
+                world.simulation.duration.to_string(),
+            ),
+            ("command_line".to_string(), meta.command_line.clone()),
+        ]);
+        mcap.write_metadata(&Metadata {
+            name: METADATA_NAME.to_string(),
+            metadata,
+        })
+        .map_err(m)?;
+        let dt = world.simulation.dt;
+        Ok(LogWriter {
+            path: path.to_path_buf(),
+            mcap,
+            channels,
+            sequence: 0,
+            log_every: every(world.simulation.log_rate, dt),
+            scene_every: every(Some(world.simulation.scene_rate), dt),
+            last_chunk_t: 0.0,
+            last_chunk_wall: Instant::now(),
+            window_min_clearance: None,
+            window_max_force: 0.0,
+            scene: super::scene::SceneBuilder::new(world),
+            buf: Vec::new(),
+        })
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    fn err(&self, source: mcap::McapError) -> LogError {
+        LogError::Mcap {
+            path: self.path.clone(),
+            source,
+        }
+    }
+
+    fn write(&mut self, channel: u16, t: f64) -> Result<(), LogError> {
+        let header = MessageHeader {
+            channel_id: channel,
+            sequence: self.sequence,
+            log_time: nanos(t),
+            publish_time: nanos(t),
+        };
+        self.sequence += 1;
+        let buf = std::mem::take(&mut self.buf);
+        let r = self.mcap.write_to_known_channel(&header, &buf);
+        self.buf = buf;
+        r.map_err(|e| self.err(e))
+    }
+
+    fn write_json<T: serde::Serialize>(
+        &mut self,
+        channel: u16,
+        t: f64,
+        msg: &T,
+    ) -> Result<(), LogError> {
+        self.buf.clear();
+        serde_json::to_writer(&mut self.buf, msg).expect("log messages serialise");
+        self.write(channel, t)
+    }
+
+    fn write_proto<T: Encode>(&mut self, channel: u16, t: f64, msg: &T) -> Result<(), LogError> {
+        self.buf.clear();
+        msg.encode(&mut self.buf).expect("a Vec grows to fit");
+        self.write(channel, t)
+    }
+
+    /// Step 11: logs a tick at the world's rates (`last` forces the final tick out).
+    pub fn tick(&mut self, tick: &Tick, last: bool) -> Result<(), LogError> {
+        let m = &tick.metrics;
+        if let Some(c) = m.min_clearance {
+            self.window_min_clearance = Some(self.window_min_clearance.map_or(c, |w| w.min(c)));
+        }
+        self.window_max_force = self.window_max_force.max(m.max_force);
+        if tick.k.is_multiple_of(self.log_every) || last {
+            self.write_json(self.channels.agents, tick.t, &AgentsMsg::from_tick(tick))?;
+            let metrics = MetricsMsg {
+                t: tick.t,
+                max_position_error: m.max_position_error,
+                min_clearance: m.min_clearance,
+                max_force: m.max_force,
+                barycenter_error: m.barycenter_error,
+                max_q_tilde: m.max_q_tilde,
+                window_min_clearance: self.window_min_clearance.take(),
+                window_max_force: std::mem::take(&mut self.window_max_force),
+            };
+            self.write_json(self.channels.metrics, tick.t, &metrics)?;
+        }
+        self.scene.observe(tick);
+        if tick.k.is_multiple_of(self.scene_every) || last {
+            let update = self.scene.update(tick);
+            self.write_proto(self.channels.scene, tick.t, &update)?;
+        }
+        self.close_chunk_if_due(tick.t)
+    }
+
+    fn close_chunk_if_due(&mut self, t: f64) -> Result<(), LogError> {
+        if t - self.last_chunk_t >= CHUNK_SIM_SECONDS
+            || self.last_chunk_wall.elapsed() >= CHUNK_WALL
+        {
+            self.mcap.flush().map_err(|e| self.err(e))?;
+            self.last_chunk_t = t;
+            self.last_chunk_wall = Instant::now();
+        }
+        Ok(())
+    }
+
+    pub fn event(&mut self, event: &Event) -> Result<(), LogError> {
+        let msg = event.to_foxglove();
+        self.write_proto(self.channels.events, event.t, &msg)
+    }
+
+    /// Writes the summary record and the MCAP summary section, and closes the file.
+    pub fn finish(mut self, summary: &RunSummary) -> Result<(), LogError> {
+        self.write_json(self.channels.summary, summary.t_end, summary)?;
+        self.mcap.finish().map_err(|e| self.err(e))?;
+        Ok(())
+    }
+}

@@ -1,0 +1,60 @@
+//! Small numeric helpers shared by the control law.
+//!
+//! Fractional powers go through `libm` so every platform rounds them the same
+//! way: two runs of one world must write the same bytes.
+
+pub use rapier2d_f64::math::Vector as Vec2;
+
+/// `sig^a(x) = |x|^a · sgn(x)`, the paper's signed power (section 3.1).
+pub fn sig(x: f64, a: f64) -> f64 {
+    if x == 0.0 {
+        0.0
+    } else {
+        libm::pow(x.abs(), a).copysign(x)
+    }
+}
+
+/// `sig^a` applied to each coordinate of a planar vector.
+pub fn sig2(v: Vec2, a: f64) -> Vec2 {
+    Vec2::new(sig(v.x, a), sig(v.y, a))
+}
+
+/// `|x|^a` for `x ≥ 0`, through `libm`.
+pub fn pow(x: f64, a: f64) -> f64 {
+    libm::pow(x, a)
+}
+
+/// Scales `v` down to length `limit` when it is longer; leaves it alone otherwise.
+pub fn clamp_length(v: Vec2, limit: f64) -> Vec2 {
+    let len = v.length();
+    if len > limit {
+        v * (limit / len)
+    } else {
+        v
+    }
+}
+
+/// `‖v‖∞`, the norm the paper bounds the force in.
+pub fn inf_norm(v: Vec2) -> f64 {
+    v.x.abs().max(v.y.abs())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sig_is_odd_and_matches_power() {
+        assert_eq!(sig(0.0, 0.6), 0.0);
+        assert!((sig(8.0, 1.0 / 3.0) - 2.0).abs() < 1e-12);
+        assert!((sig(-8.0, 1.0 / 3.0) + 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn clamp_length_keeps_direction() {
+        let v = clamp_length(Vec2::new(3.0, 4.0), 1.0);
+        assert!((v.length() - 1.0).abs() < 1e-12);
+        assert!((v.x / v.y - 0.75).abs() < 1e-12);
+        assert_eq!(clamp_length(Vec2::new(0.3, 0.4), 1.0), Vec2::new(0.3, 0.4));
+    }
+}

@@ -1,0 +1,244 @@
+//! The NSB missions and their composition by priority (steps 3-4 of the spec).
+//!
+//! Every function here works on one tick's data and allocates nothing but the
+//! output it is handed, so a tick stays O(n).
+
+use crate::math::{clamp_length, Vec2};
+
+/// Formation mission (3): `q̇_ς = Q_ς^† Δ_ς ρ̃_ς` with `Q_ς^† = Q_ς`, the centring projector.
+///
+/// `offsets[i] = p_i − mean p` are the desired positions in the barycenter
+/// frame, `barycenter = mean q`. Writes `vf_i` into `out`.
+pub fn formation_velocities(
+    positions: &[Vec2],
+    offsets: &[Vec2],
+    barycenter: Vec2,
+    gain: f64,
+    out: &mut [Vec2],
+) {
+    for ((o, &q), &p) in out.iter_mut().zip(positions).zip(offsets) {
+        // ρ̃_ς,i = ρ_ς,r,i − ρ_ς,i
+        *o = gain * (p - (q - barycenter));
+    }
+    center(out);
+}
+
+/// The centring projector `Q_ς` of (2), `x_i ← x_i − mean_j x_j`: O(n), never a dense matrix.
+pub fn center(values: &mut [Vec2]) {
+    let m = mean(values);
+    for v in values.iter_mut() {
+        *v -= m;
+    }
+}
+
+/// The mean of a set of planar vectors (zero for an empty set).
+pub fn mean(values: &[Vec2]) -> Vec2 {
+    if values.is_empty() {
+        return Vec2::ZERO;
+    }
+    values.iter().copied().sum::<Vec2>() / values.len() as f64
+}
+
+/// Barycenter mission (spec step 3, from the cited NSB work): `vb = V + λ_b (b_d − b)`.
+pub fn barycenter_velocity(velocity: Vec2, gain: f64, desired: Vec2, barycenter: Vec2) -> Vec2 {
+    velocity + gain * (desired - barycenter)
+}
+
+/// Motion mission velocity of one agent: `vm_i = vf_i + vb`, saturated to `speed_limit`.
+pub fn motion_velocity(vf: Vec2, vb: Vec2, speed_limit: Option<f64>) -> Vec2 {
+    let vm = vf + vb;
+    match speed_limit {
+        Some(limit) => clamp_length(vm, limit),
+        None => vm,
+    }
+}
+
+/// The avoidance mission error `ρ̃_o,i = max(d − c_i, 0) + ‖v_i − v_o,i‖` (section 3.2).
+pub fn avoidance_error(safe_distance: f64, clearance: f64, relative_speed: f64) -> f64 {
+    (safe_distance - clearance).max(0.0) + relative_speed
+}
+
+/// `Δ*_i` of (18), as the paper writes it. Undefined (0/0) when `ρ̃_o,i = 0`;
+/// the controller uses [`avoidance_speed`] instead, which this is tested against.
+pub fn delta_star(
+    rho: f64,
+    speed: f64,
+    q_tilde_norm: f64,
+    beta_norm: f64,
+    c1: f64,
+    c2: f64,
+) -> f64 {
+    let x = rho * rho;
+    let y = -2.0 * rho * (speed + c1 * q_tilde_norm + c2 * beta_norm);
+    let z = -speed * speed
+        + c1 * c1 * q_tilde_norm * q_tilde_norm
+        + c2 * c2 * beta_norm * beta_norm
+        + 2.0 * c1 * speed * q_tilde_norm
+        + 2.0 * c2 * speed * beta_norm
+        + 2.0 * c1 * c2 * q_tilde_norm * beta_norm;
+    // The discriminant is exactly 0 when b = 0; keep rounding from making it negative.
+    (-y + (y * y + 4.0 * x * z).max(0.0).sqrt()) / (2.0 * x)
+}
+
+/// `u_i = ρ̃_o,i Δ*_i` from (18) in closed form: `a + b + sqrt(2b² + 4ab)` with
+/// `a = ‖v_i‖`, `b = c1‖q̃_i‖ + c2‖β(q̃_i)‖`. Finite where (18) divides 0 by 0.
+pub fn avoidance_speed(speed: f64, q_tilde_norm: f64, beta_norm: f64, c1: f64, c2: f64) -> f64 {
+    let a = speed;
+    let b = c1 * q_tilde_norm + c2 * beta_norm;
+    a + b + (2.0 * b * b + 4.0 * a * b).sqrt()
+}
+
+/// Avoidance mission velocity `q̇_o,i = (u_i + ϱ ρ̃_o,i) r̂_i` (section 3.2, with Δ = Δ* + ϱ).
+pub fn avoidance_velocity(u: f64, robustness: f64, rho: f64, away: Vec2) -> Vec2 {
+    (u + robustness * rho) * away
+}
+
+/// A mission's output for one agent: its velocity and the rows of its Jacobian.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TaskOutput {
+    /// The motion mission commands both coordinates (Jacobian = I₂).
+    Full(Vec2),
+    /// The avoidance mission commands one direction `r̂` (Jacobian = r̂ᵀ).
+    Along { velocity: Vec2, direction: Vec2 },
+}
+
+impl TaskOutput {
+    /// `(I − J^† J) x`: what of `x` is left in this task's null space.
+    fn null_space_projection(&self, x: Vec2) -> Vec2 {
+        match *self {
+            TaskOutput::Full(_) => Vec2::ZERO,
+            TaskOutput::Along { direction, .. } => x - direction * direction.dot(x),
+        }
+    }
+
+    fn velocity(&self) -> Vec2 {
+        match *self {
+            TaskOutput::Full(v) => v,
+            TaskOutput::Along { velocity, .. } => velocity,
+        }
+    }
+}
+
+/// NSB composition (13), per agent, tasks in priority order (highest first):
+/// `v = v_1 + N_1 (v_2 + N_2 (v_3 + …))`, with `N_k = I − J_k^† J_k`.
+pub fn compose(tasks: &[TaskOutput]) -> Vec2 {
+    tasks.iter().rev().fold(Vec2::ZERO, |lower, task| {
+        task.velocity() + task.null_space_projection(lower)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::DMatrix;
+
+    /// The paper's dense `Q_ς = diag{A, …}` of (2), here for one coordinate.
+    fn dense_projector(n: usize) -> DMatrix<f64> {
+        DMatrix::from_fn(n, n, |i, j| if i == j { 1.0 } else { 0.0 } - 1.0 / n as f64)
+    }
+
+    #[test]
+    fn projector_is_idempotent_and_its_own_pseudo_inverse() {
+        for n in [2, 5, 9] {
+            let q = dense_projector(n);
+            assert!((&q * &q - &q).abs().max() < 1e-12, "Q² = Q");
+            let pinv = q.clone().pseudo_inverse(1e-10).unwrap();
+            assert!((&pinv - &q).abs().max() < 1e-10, "Q^† = Q");
+        }
+    }
+
+    #[test]
+    fn center_equals_the_dense_projector() {
+        let xs = [
+            Vec2::new(1.0, -2.0),
+            Vec2::new(4.0, 0.5),
+            Vec2::new(-3.0, 7.0),
+            Vec2::new(0.25, 1.0),
+            Vec2::new(9.0, -6.0),
+        ];
+        let mut centred = xs;
+        center(&mut centred);
+        let q = dense_projector(xs.len());
+        let x = DMatrix::from_fn(xs.len(), 1, |i, _| xs[i].x);
+        let y = DMatrix::from_fn(xs.len(), 1, |i, _| xs[i].y);
+        let (qx, qy) = (&q * x, &q * y);
+        for i in 0..xs.len() {
+            assert!((centred[i].x - qx[i]).abs() < 1e-12);
+            assert!((centred[i].y - qy[i]).abs() < 1e-12);
+        }
+        // Idempotent in its O(n) form too.
+        let mut twice = centred;
+        center(&mut twice);
+        for i in 0..xs.len() {
+            assert!((twice[i] - centred[i]).length() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn formation_velocity_vanishes_in_formation_and_has_zero_mean() {
+        let offsets = [
+            Vec2::new(-1.0, 0.0),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(0.0, 2.0),
+        ];
+        let shift = Vec2::new(10.0, -3.0);
+        let positions: Vec<Vec2> = offsets.iter().map(|&p| p + shift).collect();
+        let mut out = [Vec2::ZERO; 3];
+        formation_velocities(&positions, &offsets, mean(&positions), 0.5, &mut out);
+        assert!(out.iter().all(|v| v.length() < 1e-12));
+        let skewed = [
+            positions[0] + Vec2::new(1.0, 1.0),
+            positions[1],
+            positions[2],
+        ];
+        formation_velocities(&skewed, &offsets, mean(&skewed), 0.5, &mut out);
+        assert!(mean(&out).length() < 1e-12);
+        assert!(
+            out[0].x < 0.0 && out[0].y < 0.0,
+            "pulls the stray agent back"
+        );
+    }
+
+    #[test]
+    fn closed_form_avoidance_speed_equals_equation_18() {
+        let (c1, c2) = (1.0, 0.5);
+        let mut checked = 0;
+        for &rho in &[1e-3, 0.2, 1.0, 3.7, 12.0] {
+            for &speed in &[0.0, 0.4, 2.0, 8.0] {
+                for &qt in &[0.0, 1e-4, 0.05, 1.5] {
+                    for &beta in &[0.0, 0.01, 0.3, 2.0] {
+                        let closed = avoidance_speed(speed, qt, beta, c1, c2);
+                        let paper = rho * delta_star(rho, speed, qt, beta, c1, c2);
+                        assert!(
+                            (closed - paper).abs() <= 1e-9 * closed.abs().max(1.0),
+                            "ρ̃={rho} a={speed} q̃={qt} β={beta}: {closed} vs {paper}"
+                        );
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(checked, 5 * 4 * 4 * 4);
+        // Where (18) is 0/0 the closed form is still finite.
+        assert!(delta_star(0.0, 1.0, 0.1, 0.1, c1, c2).is_nan());
+        assert!(avoidance_speed(1.0, 0.1, 0.1, c1, c2).is_finite());
+    }
+
+    #[test]
+    fn composition_keeps_the_higher_task_exact() {
+        let r = Vec2::new(0.6, 0.8);
+        let avoid = TaskOutput::Along {
+            velocity: 3.0 * r,
+            direction: r,
+        };
+        let motion = TaskOutput::Full(Vec2::new(-4.0, 1.0));
+        let v = compose(&[avoid, motion]);
+        // Along r̂ the avoidance velocity is kept exactly; across it, the motion velocity.
+        assert!((v.dot(r) - 3.0).abs() < 1e-12);
+        let across = Vec2::new(-0.8, 0.6);
+        assert!((v.dot(across) - motion.velocity().dot(across)).abs() < 1e-12);
+        // Motion first: its Jacobian is full rank, nothing is left for avoidance.
+        assert_eq!(compose(&[motion, avoid]), motion.velocity());
+        assert_eq!(compose(&[motion]), motion.velocity());
+    }
+}

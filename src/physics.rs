@@ -1,0 +1,221 @@
+//! The agents as rapier rigid bodies: one pipeline, stepped once per tick.
+
+use std::collections::HashMap;
+use std::sync::mpsc::{channel, Receiver};
+
+use rapier2d_f64::prelude::{
+    ActiveEvents, ChannelEventCollector, ColliderBuilder, ColliderHandle, CollisionEvent,
+    PhysicsWorld, RigidBodyBuilder, RigidBodyHandle,
+};
+
+use crate::math::Vec2;
+use crate::perception::PlacedShape;
+use crate::world::World;
+
+/// What a collider belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Body {
+    Agent(usize),
+    Obstacle(usize),
+}
+
+/// A contact rapier reported during the last step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Contact {
+    pub first: Body,
+    pub second: Body,
+    /// `true` when the two started touching, `false` when they separated.
+    pub started: bool,
+}
+
+pub struct Physics {
+    world: PhysicsWorld,
+    agents: Vec<RigidBodyHandle>,
+    owners: HashMap<ColliderHandle, Body>,
+    events: ChannelEventCollector,
+    collisions: Receiver<CollisionEvent>,
+    // Kept so the collector's other channels stay open.
+    _forces: Receiver<rapier2d_f64::prelude::ContactForceEvent>,
+    _tears: Receiver<rapier2d_f64::prelude::SoftBodyTearEvent>,
+}
+
+impl Physics {
+    /// Agents become dynamic balls (no gravity, friction, rotation or sleep);
+    /// obstacles become fixed colliders in their true shapes.
+    pub fn new(world: &World) -> Physics {
+        let mut pw = PhysicsWorld::new();
+        pw.gravity = Vec2::ZERO;
+        pw.integration_parameters.dt = world.simulation.dt;
+        let mut owners = HashMap::new();
+        let mut agents = Vec::with_capacity(world.agents.len());
+        for (i, a) in world.agents.iter().enumerate() {
+            let body = RigidBodyBuilder::dynamic()
+                .translation(Vec2::from(a.start))
+                .lock_rotations()
+                .can_sleep(false)
+                .additional_mass(a.mass)
+                // rapier's damping is per unit mass: force −d·v is acceleration −(d/m)·v.
+                .linear_damping(a.damping / a.mass)
+                .build();
+            let handle = pw.bodies.insert(body);
+            let collider = ColliderBuilder::ball(a.radius)
+                .density(0.0)
+                .friction(0.0)
+                .restitution(0.0)
+                .active_events(ActiveEvents::COLLISION_EVENTS)
+                .build();
+            let ch = pw
+                .colliders
+                .insert_with_parent(collider, handle, &mut pw.bodies);
+            owners.insert(ch, Body::Agent(i));
+            agents.push(handle);
+        }
+        for (j, o) in world.obstacles.iter().enumerate() {
+            let placed = PlacedShape::from_obstacle(o);
+            let body = pw
+                .bodies
+                .insert(RigidBodyBuilder::fixed().pose(placed.pose).build());
+            let collider = ColliderBuilder::new(placed.shape)
+                .friction(0.0)
+                .restitution(0.0)
+                .build();
+            let ch = pw
+                .colliders
+                .insert_with_parent(collider, body, &mut pw.bodies);
+            owners.insert(ch, Body::Obstacle(j));
+        }
+        let (tx, collisions) = channel();
+        let (ftx, forces) = channel();
+        let (ttx, tears) = channel();
+        Physics {
+            world: pw,
+            agents,
+            owners,
+            events: ChannelEventCollector::new(tx, ftx, ttx),
+            collisions,
+            _forces: forces,
+            _tears: tears,
+        }
+    }
+
+    pub fn agent_count(&self) -> usize {
+        self.agents.len()
+    }
+
+    /// Positions and velocities of every agent, in agent order.
+    pub fn read(&self, q: &mut [Vec2], v: &mut [Vec2]) {
+        for (i, h) in self.agents.iter().enumerate() {
+            let b = &self.world.bodies[*h];
+            q[i] = b.translation();
+            v[i] = b.linvel();
+        }
+    }
+
+    /// Replaces every agent's force (rapier keeps user forces across steps) and
+    /// advances by one tick; returns the contacts that started or stopped.
+    pub fn step(&mut self, forces: &[Vec2], contacts: &mut Vec<Contact>) {
+        for (h, f) in self.agents.iter().zip(forces) {
+            let b = &mut self.world.bodies[*h];
+            b.reset_forces(true);
+            b.add_force(*f, true);
+        }
+        self.world.step_with_events(&(), &self.events);
+        contacts.clear();
+        while let Ok(ev) = self.collisions.try_recv() {
+            let (Some(&a), Some(&b)) = (
+                self.owners.get(&ev.collider1()),
+                self.owners.get(&ev.collider2()),
+            ) else {
+                continue;
+            };
+            let (first, second) = if a <= b { (a, b) } else { (b, a) };
+            contacts.push(Contact {
+                first,
+                second,
+                started: ev.started(),
+            });
+        }
+        contacts.sort_by_key(|c| (c.first, c.second, c.started));
+    }
+
+    /// The force rapier will apply to an agent in the next step.
+    pub fn applied_force(&self, agent: usize) -> Vec2 {
+        self.world.bodies[self.agents[agent]].user_force()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn world(extra: &str) -> World {
+        let text = format!(
+            r#"
+name = "one"
+[simulation]
+dt = 0.01
+duration = 1.0
+[formation]
+points = [[0.0, 0.0]]
+[[agents]]
+start = [0.0, 0.0]
+{extra}
+"#
+        );
+        World::parse(&text, "test.toml").unwrap()
+    }
+
+    #[test]
+    fn forces_do_not_accumulate_across_steps() {
+        // Regression: rapier keeps user forces; a constant 1 N must give a = 1 m/s², not k m/s².
+        let w = world("mass = 2.0");
+        let mut p = Physics::new(&w);
+        let mut contacts = Vec::new();
+        for _ in 0..100 {
+            p.step(&[Vec2::new(2.0, 0.0)], &mut contacts);
+            assert_eq!(p.applied_force(0), Vec2::new(2.0, 0.0));
+        }
+        let (mut q, mut v) = ([Vec2::ZERO], [Vec2::ZERO]);
+        p.read(&mut q, &mut v);
+        assert!(
+            (v[0].x - 1.0).abs() < 1e-9,
+            "v = {} after 1 s of 1 m/s²",
+            v[0].x
+        );
+        // rapier substeps each tick (symplectic Euler on dt/4): x = ½at²(1 + 1/(4N)).
+        assert!(
+            (q[0].x - 0.5 * (1.0 + 1.0 / 400.0)).abs() < 1e-9,
+            "x = {}",
+            q[0].x
+        );
+    }
+
+    #[test]
+    fn damping_is_a_force_proportional_to_velocity() {
+        let w = world("mass = 2.0\ndamping = 4.0");
+        let mut p = Physics::new(&w);
+        let mut contacts = Vec::new();
+        // Terminal velocity under force F and damping d is F/d.
+        for _ in 0..2000 {
+            p.step(&[Vec2::new(8.0, 0.0)], &mut contacts);
+        }
+        let (mut q, mut v) = ([Vec2::ZERO], [Vec2::ZERO]);
+        p.read(&mut q, &mut v);
+        assert!((v[0].x - 2.0).abs() < 1e-3, "v = {}", v[0].x);
+    }
+
+    #[test]
+    fn contacts_with_obstacles_are_reported() {
+        let w = world("[[obstacles]]\nshape = \"circle\"\nat = [3.0, 0.0]\nradius = 1.0\n[checks]\nmin_clearance = 0.0");
+        let mut p = Physics::new(&w);
+        let mut contacts = Vec::new();
+        let mut seen = Vec::new();
+        for _ in 0..100 {
+            p.step(&[Vec2::new(10.0, 0.0)], &mut contacts);
+            seen.extend(contacts.iter().copied());
+        }
+        assert!(seen
+            .iter()
+            .any(|c| c.started && c.first == Body::Agent(0) && c.second == Body::Obstacle(0)));
+    }
+}

@@ -1,0 +1,196 @@
+//! One simulation: physics, perception and controller stepped together, tick by tick.
+
+use crate::controller::{AgentCommand, Controller};
+use crate::math::Vec2;
+use crate::missions;
+use crate::perception::{Nearest, ObstacleMap};
+use crate::physics::{Contact, Physics};
+use crate::world::{ControllerKind, World};
+
+/// Everything known about one agent at one tick: what was read and what was computed.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct AgentTick {
+    pub q: Vec2,
+    pub v: Vec2,
+    /// `P_i(t)`.
+    pub desired: Vec2,
+    /// `‖q_i − P_i(t)‖`.
+    pub position_error: f64,
+    pub near: Option<Nearest>,
+    pub command: AgentCommand,
+    /// The disturbance force applied this tick (unknown to the controller).
+    pub disturbance: Vec2,
+}
+
+/// Whole-formation numbers of one tick.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Metrics {
+    pub max_position_error: f64,
+    pub min_clearance: Option<f64>,
+    pub max_force: f64,
+    pub barycenter_error: f64,
+    pub max_q_tilde: f64,
+}
+
+/// One tick, borrowed from the simulation until the next step.
+pub struct Tick<'a> {
+    pub k: u64,
+    pub t: f64,
+    pub agents: &'a [AgentTick],
+    pub metrics: Metrics,
+    /// Contacts that started or stopped during this tick's physics step.
+    pub contacts: &'a [Contact],
+}
+
+/// A quantity that stopped being a finite number: the run cannot go on.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("agent {agent}: {quantity} is not finite at tick {tick} (t = {t} s)")]
+pub struct NonFinite {
+    pub agent: usize,
+    pub quantity: &'static str,
+    pub tick: u64,
+    pub t: f64,
+}
+
+pub struct Simulation {
+    pub world: World,
+    physics: Physics,
+    obstacles: ObstacleMap,
+    controller: Controller,
+    k: u64,
+    q: Vec<Vec2>,
+    v: Vec<Vec2>,
+    near: Vec<Option<Nearest>>,
+    commands: Vec<AgentCommand>,
+    forces: Vec<Vec2>,
+    ticks: Vec<AgentTick>,
+    contacts: Vec<Contact>,
+}
+
+impl Simulation {
+    pub fn new(world: World, kind: ControllerKind) -> Simulation {
+        let n = world.agents.len();
+        let physics = Physics::new(&world);
+        let (mut q, mut v) = (vec![Vec2::ZERO; n], vec![Vec2::ZERO; n]);
+        physics.read(&mut q, &mut v);
+        let controller = Controller::new(&world, kind, &q, &v);
+        Simulation {
+            obstacles: ObstacleMap::new(&world.obstacles),
+            physics,
+            controller,
+            k: 0,
+            q,
+            v,
+            near: vec![None; n],
+            commands: vec![AgentCommand::default(); n],
+            forces: vec![Vec2::ZERO; n],
+            ticks: vec![AgentTick::default(); n],
+            contacts: Vec::new(),
+            world,
+        }
+    }
+
+    pub fn controller_kind(&self) -> ControllerKind {
+        self.controller.kind
+    }
+
+    /// Ticks taken so far.
+    pub fn tick_count(&self) -> u64 {
+        self.k
+    }
+
+    pub fn time(&self) -> f64 {
+        self.k as f64 * self.world.simulation.dt
+    }
+
+    pub fn finished(&self) -> bool {
+        self.k >= self.world.ticks()
+    }
+
+    /// One tick of the spec (steps 1-10); the returned record is step 11's input.
+    pub fn step(&mut self) -> Result<Tick<'_>, NonFinite> {
+        let k = self.k;
+        let t = self.time();
+        // Step 1: read.
+        self.physics.read(&mut self.q, &mut self.v);
+        // Step 2: perceive.
+        for (i, a) in self.world.agents.iter().enumerate() {
+            self.near[i] = self.obstacles.nearest(self.q[i], a.radius);
+        }
+        // Steps 3-9.
+        self.controller
+            .compute(t, &self.q, &self.v, &self.near, &mut self.commands);
+        self.check_finite(k, t)?;
+        // Step 10: act.
+        for (i, f) in self.forces.iter_mut().enumerate() {
+            let d = self
+                .world
+                .disturbance
+                .as_ref()
+                .map_or([0.0, 0.0], |d| d.force(i, t));
+            self.ticks[i].disturbance = Vec2::from(d);
+            *f = self.commands[i].force + Vec2::from(d);
+        }
+        self.physics.step(&self.forces, &mut self.contacts);
+        self.controller.advance_references();
+        self.k += 1;
+        Ok(self.record(k, t))
+    }
+
+    fn check_finite(&self, tick: u64, t: f64) -> Result<(), NonFinite> {
+        for i in 0..self.q.len() {
+            let c = &self.commands[i];
+            let bad = [
+                ("position", self.q[i].is_finite()),
+                ("velocity", self.v[i].is_finite()),
+                ("force", c.force.is_finite()),
+                ("reference velocity", c.v_r.is_finite()),
+                ("parameter estimate", c.theta.iter().all(|x| x.is_finite())),
+                ("sliding variable", c.sigma.is_finite()),
+            ]
+            .into_iter()
+            .find(|(_, ok)| !ok);
+            if let Some((quantity, _)) = bad {
+                return Err(NonFinite {
+                    agent: i,
+                    quantity,
+                    tick,
+                    t,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    fn record(&mut self, k: u64, t: f64) -> Tick<'_> {
+        let mut m = Metrics::default();
+        for i in 0..self.q.len() {
+            let desired = Vec2::from(self.world.desired_point(i, t));
+            let a = &mut self.ticks[i];
+            a.q = self.q[i];
+            a.v = self.v[i];
+            a.desired = desired;
+            a.position_error = (self.q[i] - desired).length();
+            a.near = self.near[i];
+            a.command = self.commands[i];
+            m.max_position_error = m.max_position_error.max(a.position_error);
+            m.max_force = m.max_force.max(crate::math::inf_norm(a.command.force));
+            m.max_q_tilde = m.max_q_tilde.max(a.command.q_tilde.length());
+            if let Some(n) = a.near {
+                m.min_clearance = Some(
+                    m.min_clearance
+                        .map_or(n.clearance, |c: f64| c.min(n.clearance)),
+                );
+            }
+        }
+        m.barycenter_error =
+            (missions::mean(&self.q) - self.controller.desired_barycenter(t)).length();
+        Tick {
+            k,
+            t,
+            agents: &self.ticks,
+            metrics: m,
+            contacts: &self.contacts,
+        }
+    }
+}

@@ -1,0 +1,257 @@
+//! World files: parse, fill in defaults, validate, and print back fully resolved.
+
+mod error;
+mod schema;
+mod validate;
+
+pub use error::{WorldError, WorldErrors};
+pub use schema::*;
+
+use std::path::Path;
+
+use error::{suggest_unknown_field, SourceMap};
+
+/// The paper's obstacle example, shipped inside the binary so `nsbsim` runs from any folder.
+pub const DEFAULT_WORLD: &str = include_str!("../../worlds/paper-obstacles.toml");
+/// The name under which [`DEFAULT_WORLD`] reports its errors and is logged.
+pub const DEFAULT_WORLD_FILE: &str = "worlds/paper-obstacles.toml";
+
+/// One agent with every parameter resolved.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Agent {
+    pub start: [f64; 2],
+    pub radius: f64,
+    pub mass: f64,
+    pub damping: f64,
+    pub bias: [f64; 2],
+    pub max_force: f64,
+    pub estimate: [f64; 4],
+}
+
+impl Agent {
+    const DEFAULT: AgentSpec = AgentSpec {
+        start: None,
+        radius: Some(0.5),
+        mass: Some(1.0),
+        damping: Some(0.0),
+        bias: Some([0.0, 0.0]),
+        max_force: Some(20.0),
+        estimate: Some([1.0, 0.0, 0.0, 0.0]),
+    };
+
+    fn resolve(own: &AgentSpec, defaults: &AgentSpec) -> Option<Agent> {
+        let d = &Agent::DEFAULT;
+        Some(Agent {
+            start: own.start.or(defaults.start)?,
+            radius: own.radius.or(defaults.radius).or(d.radius)?,
+            mass: own.mass.or(defaults.mass).or(d.mass)?,
+            damping: own.damping.or(defaults.damping).or(d.damping)?,
+            bias: own.bias.or(defaults.bias).or(d.bias)?,
+            max_force: own.max_force.or(defaults.max_force).or(d.max_force)?,
+            estimate: own.estimate.or(defaults.estimate).or(d.estimate)?,
+        })
+    }
+
+    fn spec(&self) -> AgentSpec {
+        AgentSpec {
+            start: Some(self.start),
+            radius: Some(self.radius),
+            mass: Some(self.mass),
+            damping: Some(self.damping),
+            bias: Some(self.bias),
+            max_force: Some(self.max_force),
+            estimate: Some(self.estimate),
+        }
+    }
+
+    /// The true `Θ = [m, d, g_x, g_y]` the estimate should approach.
+    pub fn true_theta(&self) -> [f64; 4] {
+        crate::adaptation::true_theta(self.mass, self.damping, self.bias)
+    }
+}
+
+/// `[checks]` with every default filled in.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Checks {
+    pub min_clearance: f64,
+    pub min_separation: Option<f64>,
+    pub max_force: f64,
+    pub formation_tolerance: f64,
+    pub settle_by: Option<f64>,
+    pub no_collisions: bool,
+}
+
+/// A world ready to run: every key resolved and validated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct World {
+    pub name: String,
+    pub description: String,
+    pub simulation: Simulation,
+    pub controller: ControllerParams,
+    pub missions: Missions,
+    pub formation: Formation,
+    pub agents: Vec<Agent>,
+    pub obstacles: Vec<Obstacle>,
+    pub disturbance: Option<Disturbance>,
+    pub checks: Checks,
+    /// Where the world came from (a path, or the embedded default's name).
+    pub file: String,
+    /// The world file's text as written.
+    pub source: String,
+}
+
+impl World {
+    /// Reads and resolves a world file.
+    pub fn load(path: &Path) -> Result<World, WorldErrors> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            WorldErrors(vec![WorldError {
+                file: file.clone(),
+                line: 0,
+                column: 0,
+                key: None,
+                message: format!("cannot read the world file: {e}"),
+            }])
+        })?;
+        World::parse(&text, &file)
+    }
+
+    /// The shipped default world (the paper's obstacle example).
+    pub fn default_world() -> World {
+        World::parse(DEFAULT_WORLD, DEFAULT_WORLD_FILE)
+            .expect("the embedded default world is valid")
+    }
+
+    /// Parses and resolves world-file text; `file` names it in errors.
+    pub fn parse(text: &str, file: &str) -> Result<World, WorldErrors> {
+        let map = SourceMap::new(file, text);
+        let raw: WorldFile = toml::from_str(text).map_err(|e| {
+            let span = e.span().unwrap_or(0..0);
+            let key = map.key_at(span.start);
+            WorldErrors(vec![map.error_at(
+                span,
+                key,
+                suggest_unknown_field(e.message()),
+            )])
+        })?;
+        let world = World::resolve(raw, file, text, &map)?;
+        let problems = validate::validate(&world);
+        if problems.is_empty() {
+            Ok(world)
+        } else {
+            let mut errors: Vec<WorldError> = problems
+                .into_iter()
+                .map(|(key, msg)| map.error(&key, msg))
+                .collect();
+            errors.sort_by_key(|e| (e.line, e.column));
+            Err(WorldErrors(errors))
+        }
+    }
+
+    fn resolve(
+        raw: WorldFile,
+        file: &str,
+        text: &str,
+        map: &SourceMap,
+    ) -> Result<World, WorldErrors> {
+        let mut missing = Vec::new();
+        let agents: Vec<Agent> = raw
+            .agents
+            .iter()
+            .enumerate()
+            .filter_map(|(i, a)| {
+                let agent = Agent::resolve(a, &raw.agent_defaults);
+                if agent.is_none() {
+                    missing.push(map.error(
+                        &format!("agents[{i}]"),
+                        "missing `start`; expected `start = [x, y]` for every agent".into(),
+                    ));
+                }
+                agent
+            })
+            .collect();
+        if !missing.is_empty() {
+            return Err(WorldErrors(missing));
+        }
+        let largest_force_bound = agents.iter().map(|a| a.max_force).fold(0.0, f64::max);
+        let c = &raw.checks;
+        let checks = Checks {
+            min_clearance: c
+                .min_clearance
+                .unwrap_or(raw.missions.avoidance.safe_distance),
+            min_separation: c.min_separation,
+            max_force: c.max_force.unwrap_or(largest_force_bound),
+            formation_tolerance: c.formation_tolerance.unwrap_or(0.05),
+            settle_by: c.settle_by,
+            no_collisions: c.no_collisions.unwrap_or(true),
+        };
+        Ok(World {
+            name: raw.name,
+            description: raw.description,
+            simulation: raw.simulation,
+            controller: raw.controller,
+            missions: raw.missions,
+            formation: raw.formation,
+            agents,
+            obstacles: raw.obstacles,
+            disturbance: raw.disturbance,
+            checks,
+            file: file.to_string(),
+            source: text.to_string(),
+        })
+    }
+
+    /// The world as a file again, every default written out: what `nsbsim validate` prints.
+    pub fn to_toml(&self) -> String {
+        let c = &self.checks;
+        let file = WorldFile {
+            name: self.name.clone(),
+            description: self.description.clone(),
+            simulation: self.simulation.clone(),
+            controller: self.controller.clone(),
+            missions: self.missions.clone(),
+            formation: self.formation.clone(),
+            agent_defaults: AgentSpec::default(),
+            agents: self.agents.iter().map(Agent::spec).collect(),
+            disturbance: self.disturbance.clone(),
+            checks: ChecksSpec {
+                min_clearance: Some(c.min_clearance),
+                min_separation: c.min_separation,
+                max_force: Some(c.max_force),
+                formation_tolerance: Some(c.formation_tolerance),
+                settle_by: c.settle_by,
+                no_collisions: Some(c.no_collisions),
+            },
+            obstacles: self.obstacles.clone(),
+        };
+        toml::to_string_pretty(&file).expect("a resolved world always serialises")
+    }
+
+    /// Number of ticks the run takes: `round(duration / dt)`.
+    pub fn ticks(&self) -> u64 {
+        (self.simulation.duration / self.simulation.dt).round() as u64
+    }
+
+    /// Desired formation points `P_i(t) = p_i + V t`.
+    pub fn desired_point(&self, agent: usize, t: f64) -> [f64; 2] {
+        let p = self.formation.points[agent];
+        let v = self.formation.velocity;
+        [p[0] + v[0] * t, p[1] + v[1] * t]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_world_resolves_and_round_trips() {
+        let w = World::default_world();
+        assert_eq!(w.agents.len(), 5);
+        assert_eq!(w.obstacles.len(), 4);
+        let again = World::parse(&w.to_toml(), "resolved.toml").unwrap();
+        assert_eq!(again.to_toml(), w.to_toml());
+        assert_eq!(again.agents, w.agents);
+        assert_eq!(again.checks, w.checks);
+    }
+}

@@ -1,0 +1,300 @@
+//! The world file's TOML schema: what a person writes, with the spec's defaults.
+//!
+//! Every struct denies unknown keys so a typo is an error, not a silent default.
+
+use serde::{Deserialize, Serialize};
+
+/// One world file as written. [`super::World`] is the resolved form a run uses.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WorldFile {
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    pub simulation: Simulation,
+    #[serde(default)]
+    pub controller: ControllerParams,
+    #[serde(default)]
+    pub missions: Missions,
+    pub formation: Formation,
+    #[serde(default, skip_serializing_if = "AgentSpec::is_empty")]
+    pub agent_defaults: AgentSpec,
+    pub agents: Vec<AgentSpec>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub disturbance: Option<Disturbance>,
+    #[serde(default)]
+    pub checks: ChecksSpec,
+    #[serde(default)]
+    pub obstacles: Vec<Obstacle>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Simulation {
+    /// Physics and control step, s.
+    #[serde(default = "default_dt")]
+    pub dt: f64,
+    /// Simulated time, s.
+    pub duration: f64,
+    /// Seeds every random number of the run.
+    #[serde(default)]
+    pub seed: u64,
+    /// Rate of the `/agents` and `/metrics` channels, Hz; every tick when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub log_rate: Option<f64>,
+    /// Rate of the `/scene` channel, Hz.
+    #[serde(default = "default_scene_rate")]
+    pub scene_rate: f64,
+}
+
+fn default_dt() -> f64 {
+    0.005
+}
+fn default_scene_rate() -> f64 {
+    20.0
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum ControllerKind {
+    /// The paper's nonsingular fast terminal sliding mode.
+    Nftsm,
+    /// The baseline of Figures 4(b) and 7(b): `c2 = 0`, `c_s = 0`.
+    Asymptotic,
+}
+
+impl std::fmt::Display for ControllerKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            ControllerKind::Nftsm => "nftsm",
+            ControllerKind::Asymptotic => "asymptotic",
+        })
+    }
+}
+
+/// `[controller]`; defaults from the spec's table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ControllerParams {
+    pub kind: ControllerKind,
+    pub c1: f64,
+    pub c2: f64,
+    /// `r = r1/r2`, odd integers, 1/2 < r < 1.
+    pub r: [i64; 2],
+    pub eps: f64,
+    pub c_sigma: f64,
+    pub c_s: f64,
+    /// `s = s1/s2`, odd integers, 0 < s < 1.
+    pub s: [i64; 2],
+    pub adapt_gain: f64,
+    pub leakage: f64,
+    pub theta_min: [f64; 4],
+    pub theta_max: [f64; 4],
+    pub freeze_on_saturation: bool,
+    /// m/s²; `inf` turns reference shaping off.
+    pub accel_limit: f64,
+    /// m/s; `inf` turns task-velocity saturation off.
+    pub speed_limit: f64,
+}
+
+impl Default for ControllerParams {
+    fn default() -> Self {
+        Self {
+            kind: ControllerKind::Nftsm,
+            c1: 1.0,
+            c2: 0.5,
+            r: [5, 7],
+            eps: 0.01,
+            c_sigma: 4.0,
+            c_s: 2.0,
+            s: [3, 5],
+            adapt_gain: 0.5,
+            leakage: 0.001,
+            theta_min: [0.2, 0.0, -5.0, -5.0],
+            theta_max: [5.0, 5.0, 5.0, 5.0],
+            freeze_on_saturation: true,
+            accel_limit: 10.0,
+            speed_limit: 8.0,
+        }
+    }
+}
+
+impl ControllerParams {
+    pub fn r(&self) -> f64 {
+        self.r[0] as f64 / self.r[1] as f64
+    }
+    pub fn s(&self) -> f64 {
+        self.s[0] as f64 / self.s[1] as f64
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MissionKind {
+    Avoidance,
+    Motion,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Missions {
+    /// Highest priority first.
+    pub priority: Vec<MissionKind>,
+    pub formation: GainMission,
+    pub barycenter: GainMission,
+    pub avoidance: AvoidanceMission,
+}
+
+impl Default for Missions {
+    fn default() -> Self {
+        Self {
+            priority: vec![MissionKind::Avoidance, MissionKind::Motion],
+            formation: GainMission { gain: 0.5 },
+            barycenter: GainMission { gain: 0.5 },
+            avoidance: AvoidanceMission::default(),
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GainMission {
+    pub gain: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AvoidanceMission {
+    /// `d_i`, m: the clearance the mission keeps.
+    pub safe_distance: f64,
+    /// m: the mission is active while the clearance is below this.
+    pub activation_distance: f64,
+    /// `ϱ_i`.
+    pub robustness: f64,
+}
+
+impl Default for AvoidanceMission {
+    fn default() -> Self {
+        Self {
+            safe_distance: 5.0,
+            activation_distance: 8.0,
+            robustness: 0.5,
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Formation {
+    /// Desired positions at t = 0, one per agent.
+    pub points: Vec<[f64; 2]>,
+    /// The formation's constant velocity, m/s.
+    #[serde(default)]
+    pub velocity: [f64; 2],
+}
+
+/// `[agent_defaults]` and each `[[agents]]` entry; an agent's keys override the defaults.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AgentSpec {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<[f64; 2]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass: Option<f64>,
+    /// Linear damping force coefficient, N·s/m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping: Option<f64>,
+    /// Constant force on the body, N.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bias: Option<[f64; 2]>,
+    /// Per-component force bound, N.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_force: Option<f64>,
+    /// The controller's initial `[mass, damping, g_x, g_y]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub estimate: Option<[f64; 4]>,
+}
+
+impl AgentSpec {
+    pub fn is_empty(&self) -> bool {
+        self == &AgentSpec::default()
+    }
+}
+
+/// An obstacle in its true shape; `shape` selects the variant.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "shape", rename_all = "lowercase", deny_unknown_fields)]
+pub enum Obstacle {
+    Point {
+        at: [f64; 2],
+    },
+    Circle {
+        at: [f64; 2],
+        radius: f64,
+    },
+    /// A box of `size = [width, height]` centred at `at`, turned by `angle` rad.
+    Rectangle {
+        at: [f64; 2],
+        size: [f64; 2],
+        #[serde(default)]
+        angle: f64,
+    },
+    /// A convex polygon, vertices in order.
+    Polygon {
+        points: Vec<[f64; 2]>,
+    },
+    /// An open chain of segments (a wall).
+    Polyline {
+        points: Vec<[f64; 2]>,
+    },
+}
+
+impl Obstacle {
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Obstacle::Point { .. } => "point",
+            Obstacle::Circle { .. } => "circle",
+            Obstacle::Rectangle { .. } => "rectangle",
+            Obstacle::Polygon { .. } => "polygon",
+            Obstacle::Polyline { .. } => "polyline",
+        }
+    }
+}
+
+/// Unknown to the controller: agent i gets `[ax sin(wx t + i), ay cos(wy t + 2i)]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Disturbance {
+    pub amplitude: [f64; 2],
+    pub frequency: [f64; 2],
+}
+
+impl Disturbance {
+    pub fn force(&self, agent: usize, t: f64) -> [f64; 2] {
+        let i = agent as f64;
+        [
+            self.amplitude[0] * libm::sin(self.frequency[0] * t + i),
+            self.amplitude[1] * libm::cos(self.frequency[1] * t + 2.0 * i),
+        ]
+    }
+}
+
+/// `[checks]` as written; resolved into [`super::Checks`].
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChecksSpec {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_clearance: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_separation: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_force: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub formation_tolerance: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub settle_by: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub no_collisions: Option<bool>,
+}

@@ -1,0 +1,334 @@
+//! Checks a resolved world for values the simulator cannot run, each tied to its key.
+
+use super::{Obstacle, World};
+use crate::perception::ObstacleMap;
+
+/// `(key, what is wrong and what was expected)` for every problem found.
+pub type Problems = Vec<(String, String)>;
+
+struct Checker {
+    problems: Problems,
+}
+
+impl Checker {
+    fn fail(&mut self, key: impl Into<String>, message: impl Into<String>) {
+        self.problems.push((key.into(), message.into()));
+    }
+
+    /// A finite number satisfying `ok`, described by `expected` ("> 0", "≥ 0", …).
+    fn number(&mut self, key: &str, value: f64, ok: impl Fn(f64) -> bool, expected: &str) -> bool {
+        if !value.is_finite() {
+            self.fail(
+                key,
+                format!("is {value}, expected a finite number {expected}"),
+            );
+            false
+        } else if !ok(value) {
+            self.fail(key, format!("is {value}, expected a number {expected}"));
+            false
+        } else {
+            true
+        }
+    }
+
+    fn positive(&mut self, key: &str, value: f64) -> bool {
+        self.number(key, value, |v| v > 0.0, "> 0")
+    }
+
+    fn non_negative(&mut self, key: &str, value: f64) -> bool {
+        self.number(key, value, |v| v >= 0.0, "≥ 0")
+    }
+
+    fn finite(&mut self, key: &str, values: &[f64]) -> bool {
+        if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+            self.fail(key, format!("holds {v}, expected finite numbers"));
+            false
+        } else {
+            true
+        }
+    }
+
+    /// A limit that may be `inf` (off) but otherwise must be positive.
+    fn limit(&mut self, key: &str, value: f64) {
+        if value.is_nan() || value <= 0.0 {
+            self.fail(
+                key,
+                format!("is {value}, expected a number > 0 (or inf for no limit)"),
+            );
+        }
+    }
+
+    /// `[p, q]`, positive odd integers with `lo < p/q < hi`.
+    fn odd_ratio(&mut self, key: &str, ratio: [i64; 2], lo: f64, hi: f64, range: &str) {
+        let [p, q] = ratio;
+        if p <= 0 || q <= 0 || p % 2 == 0 || q % 2 == 0 {
+            self.fail(
+                key,
+                format!("is [{p}, {q}], expected two positive odd integers [p, q] with {range}"),
+            );
+            return;
+        }
+        let r = p as f64 / q as f64;
+        if !(r > lo && r < hi) {
+            self.fail(key, format!("is {p}/{q} = {r:.4}, expected {range}"));
+        }
+    }
+}
+
+pub fn validate(w: &World) -> Problems {
+    let mut c = Checker {
+        problems: Vec::new(),
+    };
+    simulation(&mut c, w);
+    controller(&mut c, w);
+    missions(&mut c, w);
+    agents(&mut c, w);
+    obstacles(&mut c, w);
+    if c.problems.is_empty() {
+        // Placement needs valid shapes and radii, so it runs only on an otherwise valid world.
+        placement(&mut c, w);
+    }
+    checks(&mut c, w);
+    c.problems
+}
+
+fn simulation(c: &mut Checker, w: &World) {
+    let s = &w.simulation;
+    let dt_ok = c.positive("simulation.dt", s.dt);
+    let duration_ok = c.positive("simulation.duration", s.duration);
+    if dt_ok && duration_ok && s.dt > s.duration {
+        c.fail(
+            "simulation.dt",
+            format!(
+                "is {} s, longer than `simulation.duration` = {} s; expected dt ≤ duration",
+                s.dt, s.duration
+            ),
+        );
+    }
+    if let Some(rate) = s.log_rate {
+        c.positive("simulation.log_rate", rate);
+    }
+    c.positive("simulation.scene_rate", s.scene_rate);
+}
+
+fn controller(c: &mut Checker, w: &World) {
+    let k = &w.controller;
+    c.positive("controller.c1", k.c1);
+    c.positive("controller.c2", k.c2);
+    c.odd_ratio("controller.r", k.r, 0.5, 1.0, "1/2 < r < 1");
+    c.positive("controller.eps", k.eps);
+    c.positive("controller.c_sigma", k.c_sigma);
+    c.positive("controller.c_s", k.c_s);
+    c.odd_ratio("controller.s", k.s, 0.0, 1.0, "0 < s < 1");
+    c.non_negative("controller.adapt_gain", k.adapt_gain);
+    c.non_negative("controller.leakage", k.leakage);
+    let bounds_ok = c.finite("controller.theta_min", &k.theta_min)
+        & c.finite("controller.theta_max", &k.theta_max);
+    if bounds_ok {
+        if let Some(j) = (0..4).find(|&j| k.theta_min[j] > k.theta_max[j]) {
+            c.fail(
+                "controller.theta_min",
+                format!(
+                    "component {j} is {} > `theta_max[{j}]` = {}; expected theta_min ≤ theta_max",
+                    k.theta_min[j], k.theta_max[j]
+                ),
+            );
+        } else if k.theta_min[0] <= 0.0 {
+            c.fail(
+                "controller.theta_min",
+                format!(
+                    "bounds the mass estimate below by {}, expected a mass bound > 0",
+                    k.theta_min[0]
+                ),
+            );
+        }
+    }
+    c.limit("controller.accel_limit", k.accel_limit);
+    c.limit("controller.speed_limit", k.speed_limit);
+}
+
+fn missions(c: &mut Checker, w: &World) {
+    let m = &w.missions;
+    for (i, mission) in m.priority.iter().enumerate() {
+        if m.priority[..i].contains(mission) {
+            c.fail(
+                "missions.priority",
+                format!("names {mission:?} twice; expected each mission at most once")
+                    .to_lowercase(),
+            );
+        }
+    }
+    if !m.priority.contains(&super::MissionKind::Motion) {
+        c.fail(
+            "missions.priority",
+            "has no \"motion\"; expected the motion mission in the list",
+        );
+    }
+    c.positive("missions.formation.gain", m.formation.gain);
+    c.positive("missions.barycenter.gain", m.barycenter.gain);
+    let a = &m.avoidance;
+    let safe_ok = c.non_negative("missions.avoidance.safe_distance", a.safe_distance);
+    let act_ok = c.non_negative(
+        "missions.avoidance.activation_distance",
+        a.activation_distance,
+    );
+    if safe_ok && act_ok && a.activation_distance < a.safe_distance {
+        c.fail(
+            "missions.avoidance.activation_distance",
+            format!(
+                "is {} m, below `safe_distance` = {} m; expected activation_distance ≥ safe_distance",
+                a.activation_distance, a.safe_distance
+            ),
+        );
+    }
+    c.non_negative("missions.avoidance.robustness", a.robustness);
+    let f = &w.formation;
+    c.finite("formation.velocity", &f.velocity);
+    for (i, p) in f.points.iter().enumerate() {
+        c.finite(&format!("formation.points[{i}]"), p);
+    }
+    if f.points.len() != w.agents.len() {
+        c.fail(
+            "formation.points",
+            format!(
+                "has {} points for {} agents; expected one point per agent, in agent order",
+                f.points.len(),
+                w.agents.len()
+            ),
+        );
+    }
+    if let Some(d) = &w.disturbance {
+        c.finite("disturbance.amplitude", &d.amplitude);
+        c.finite("disturbance.frequency", &d.frequency);
+    }
+}
+
+fn agents(c: &mut Checker, w: &World) {
+    if w.agents.is_empty() {
+        c.fail("agents", "is empty; expected at least one [[agents]] entry");
+    }
+    let k = &w.controller;
+    for (i, a) in w.agents.iter().enumerate() {
+        let key = |field: &str| format!("agents[{i}].{field}");
+        c.finite(&key("start"), &a.start);
+        c.non_negative(&key("radius"), a.radius);
+        c.positive(&key("mass"), a.mass);
+        c.non_negative(&key("damping"), a.damping);
+        c.finite(&key("bias"), &a.bias);
+        c.positive(&key("max_force"), a.max_force);
+        if c.finite(&key("estimate"), &a.estimate) {
+            if let Some(j) =
+                (0..4).find(|&j| !(k.theta_min[j]..=k.theta_max[j]).contains(&a.estimate[j]))
+            {
+                c.fail(
+                    key("estimate"),
+                    format!(
+                        "component {j} is {}, outside [theta_min, theta_max] = [{}, {}]; expected an estimate within the bounds",
+                        a.estimate[j], k.theta_min[j], k.theta_max[j]
+                    ),
+                );
+            }
+        }
+    }
+}
+
+fn obstacles(c: &mut Checker, w: &World) {
+    for (i, o) in w.obstacles.iter().enumerate() {
+        let key = |field: &str| format!("obstacles[{i}].{field}");
+        match o {
+            Obstacle::Point { at } => {
+                c.finite(&key("at"), at);
+            }
+            Obstacle::Circle { at, radius } => {
+                c.finite(&key("at"), at);
+                c.positive(&key("radius"), *radius);
+            }
+            Obstacle::Rectangle { at, size, angle } => {
+                c.finite(&key("at"), at);
+                c.finite(&key("angle"), &[*angle]);
+                if c.finite(&key("size"), size) && (size[0] <= 0.0 || size[1] <= 0.0) {
+                    c.fail(
+                        key("size"),
+                        format!("is {size:?}, expected a width and height > 0"),
+                    );
+                }
+            }
+            Obstacle::Polygon { points } => {
+                if c.finite(&key("points"), &points.concat()) {
+                    if let Err(why) = crate::perception::check_convex_polygon(points) {
+                        c.fail(key("points"), why);
+                    }
+                }
+            }
+            Obstacle::Polyline { points } => {
+                if c.finite(&key("points"), &points.concat()) && points.len() < 2 {
+                    c.fail(
+                        key("points"),
+                        format!("has {} point(s), expected at least 2", points.len()),
+                    );
+                }
+            }
+        }
+    }
+}
+
+fn placement(c: &mut Checker, w: &World) {
+    for (i, a) in w.agents.iter().enumerate() {
+        for (j, b) in w.agents.iter().enumerate().skip(i + 1) {
+            let d = ((a.start[0] - b.start[0]).powi(2) + (a.start[1] - b.start[1]).powi(2)).sqrt();
+            if d < a.radius + b.radius {
+                c.fail(
+                    format!("agents[{j}].start"),
+                    format!(
+                        "overlaps agent {i}: centres {d:.3} m apart, expected at least the sum of radii {:.3} m",
+                        a.radius + b.radius
+                    ),
+                );
+            }
+        }
+    }
+    let map = ObstacleMap::new(&w.obstacles);
+    for (i, a) in w.agents.iter().enumerate() {
+        let Some(near) = map.nearest(crate::math::Vec2::from(a.start), a.radius) else {
+            continue;
+        };
+        let key = format!("agents[{i}].start");
+        if near.clearance < 0.0 {
+            c.fail(
+                key,
+                format!(
+                    "is inside obstacle {} ({}); expected a start outside every obstacle",
+                    near.obstacle,
+                    w.obstacles[near.obstacle].kind()
+                ),
+            );
+        } else if near.clearance < w.checks.min_clearance {
+            c.fail(
+                key,
+                format!(
+                    "is {:.3} m from obstacle {}, expected at least `checks.min_clearance` = {} m",
+                    near.clearance, near.obstacle, w.checks.min_clearance
+                ),
+            );
+        }
+    }
+}
+
+fn checks(c: &mut Checker, w: &World) {
+    let k = &w.checks;
+    c.finite("checks.min_clearance", &[k.min_clearance]);
+    if let Some(s) = k.min_separation {
+        c.non_negative("checks.min_separation", s);
+    }
+    c.positive("checks.max_force", k.max_force);
+    c.positive("checks.formation_tolerance", k.formation_tolerance);
+    if let Some(t) = k.settle_by {
+        let d = w.simulation.duration;
+        c.number(
+            "checks.settle_by",
+            t,
+            |t| (0.0..=d).contains(&t),
+            &format!("in [0, duration = {d}] s"),
+        );
+    }
+}
