@@ -138,13 +138,22 @@ fn minimum_check(
 fn settled_check(world: &World, summary: &RunSummary) -> CheckResult {
     let c = &world.checks;
     let by = c.settle_by.unwrap_or(summary.t_end);
-    // An agent that never settles counts as settling at +∞.
+    // An agent that never settles counts as settling at +∞; among those, the
+    // furthest from its point at the end is the worst.
     let latest = summary
         .agents
         .iter()
-        .map(|a| (a.id, a.settled_since.unwrap_or(f64::INFINITY)))
-        .max_by(|a, b| a.1.total_cmp(&b.1));
-    let pass = latest.is_some_and(|(_, t)| t <= by + 1e-9);
+        .map(|a| {
+            (
+                a.id,
+                a.settled_since.unwrap_or(f64::INFINITY),
+                a.final_position_error,
+            )
+        })
+        .max_by(|a, b| a.1.total_cmp(&b.1).then(a.2.total_cmp(&b.2)))
+        .map(|(id, t, _)| (id, t));
+    let ends_early = summary.t_end + world.simulation.dt < by - 1e-9;
+    let pass = !ends_early && latest.is_some_and(|(_, t)| t <= by + 1e-9);
     CheckResult {
         name: "formation_settled",
         limit: match c.settle_by {
@@ -160,6 +169,10 @@ fn settled_check(world: &World, summary: &RunSummary) -> CheckResult {
         t: latest.map(|(_, t)| t).filter(|t| t.is_finite()),
         pass,
         detail: (!pass).then(|| match latest {
+            _ if ends_early => format!(
+                "the run ends at t = {:.3} s, before settle_by = {by} s",
+                summary.t_end
+            ),
             Some((i, t)) if t.is_finite() => format!("agent {i} settled only from t = {t:.3} s"),
             Some((i, _)) => {
                 let e = summary.agents[i].final_position_error;

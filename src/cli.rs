@@ -75,6 +75,11 @@ struct CheckArgs {
 }
 
 pub fn main() -> i32 {
+    // Piped into `head`, stop quietly like other Unix tools instead of panicking.
+    // SAFETY: restoring the default disposition of SIGPIPE before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {

@@ -8,7 +8,9 @@ use nsbsim::run::{run, RunOptions, RunOutcome};
 use nsbsim::world::{ControllerKind, World};
 
 pub fn world_path(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds").join(format!("{name}.toml"))
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("worlds")
+        .join(format!("{name}.toml"))
 }
 
 pub fn load(name: &str) -> World {
@@ -16,8 +18,17 @@ pub fn load(name: &str) -> World {
 }
 
 /// Runs a world (optionally with another controller or duration) into `dir` and reads the log back.
-pub fn run_and_read(world: World, controller: Option<ControllerKind>, duration: Option<f64>, dir: &Path) -> (RunOutcome, LogData) {
-    let output = dir.join(format!("{}-{}.mcap", world.name, controller.map_or("default".into(), |c| c.to_string())));
+pub fn run_and_read(
+    world: World,
+    controller: Option<ControllerKind>,
+    duration: Option<f64>,
+    dir: &Path,
+) -> (RunOutcome, LogData) {
+    let output = dir.join(format!(
+        "{}-{}.mcap",
+        world.name,
+        controller.map_or("default".into(), |c| c.to_string())
+    ));
     let opts = RunOptions {
         controller,
         duration,
@@ -31,7 +42,11 @@ pub fn run_and_read(world: World, controller: Option<ControllerKind>, duration: 
 }
 
 /// The time from which `value(tick)` stays below `bound` for every later logged tick.
-pub fn below_from(data: &LogData, bound: f64, value: impl Fn(&nsbsim::log::AgentsMsg) -> f64) -> Option<f64> {
+pub fn below_from(
+    data: &LogData,
+    bound: f64,
+    value: impl Fn(&nsbsim::log::AgentsMsg) -> f64,
+) -> Option<f64> {
     let mut since = None;
     for msg in &data.agents {
         if value(msg) < bound {
@@ -44,7 +59,10 @@ pub fn below_from(data: &LogData, bound: f64, value: impl Fn(&nsbsim::log::Agent
 }
 
 pub fn max_position_error(msg: &nsbsim::log::AgentsMsg) -> f64 {
-    msg.agents.iter().map(|a| a.position_error).fold(0.0, f64::max)
+    msg.agents
+        .iter()
+        .map(|a| a.position_error)
+        .fold(0.0, f64::max)
 }
 
 pub fn max_q_tilde(msg: &nsbsim::log::AgentsMsg) -> f64 {

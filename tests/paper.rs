@@ -37,8 +37,14 @@ fn nftsm_converges_faster_and_finer_than_the_asymptotic_baseline() {
     let (_, asym) = run_and_read(world, Some(ControllerKind::Asymptotic), None, dir.path());
     let t_nftsm = below_from(&nftsm, 1e-3, max_q_tilde).expect("NFTSM's q̃ converges");
     let t_asym = below_from(&asym, 1e-3, max_q_tilde).expect("the baseline's q̃ converges");
-    println!("max|q̃| < 1e-3 m for good: nftsm {t_nftsm:.3} s, asymptotic {t_asym:.3} s, ratio {:.2}", t_asym / t_nftsm);
-    assert!(t_asym >= 3.0 * t_nftsm, "nftsm {t_nftsm} s vs asymptotic {t_asym} s");
+    println!(
+        "max|q̃| < 1e-3 m for good: nftsm {t_nftsm:.3} s, asymptotic {t_asym:.3} s, ratio {:.2}",
+        t_asym / t_nftsm
+    );
+    assert!(
+        t_asym >= 3.0 * t_nftsm,
+        "nftsm {t_nftsm} s vs asymptotic {t_asym} s"
+    );
     let e_nftsm = max_position_error(nftsm.agents.last().unwrap());
     let e_asym = max_position_error(asym.agents.last().unwrap());
     println!("final max position error: nftsm {e_nftsm:.3e} m, asymptotic {e_asym:.3e} m");
@@ -53,9 +59,15 @@ fn nftsm_rejects_an_unknown_disturbance_better() {
     let from = world.simulation.duration - 10.0;
     let (_, nftsm) = run_and_read(world.clone(), Some(ControllerKind::Nftsm), None, dir.path());
     let (_, asym) = run_and_read(world, Some(ControllerKind::Asymptotic), None, dir.path());
-    let (r_nftsm, r_asym) = (rms_position_error_since(&nftsm, from), rms_position_error_since(&asym, from));
+    let (r_nftsm, r_asym) = (
+        rms_position_error_since(&nftsm, from),
+        rms_position_error_since(&asym, from),
+    );
     println!("RMS error over the last 10 s: nftsm {r_nftsm:.4e} m, asymptotic {r_asym:.4e} m, ratio {:.2}", r_asym / r_nftsm);
-    assert!(r_asym >= 2.0 * r_nftsm, "nftsm {r_nftsm} vs asymptotic {r_asym}");
+    assert!(
+        r_asym >= 2.0 * r_nftsm,
+        "nftsm {r_nftsm} vs asymptotic {r_asym}"
+    );
     let peak = nftsm.agents.iter().map(max_force).fold(0.0, f64::max);
     assert!(peak <= 20.0 + 1e-9);
 }
@@ -67,12 +79,20 @@ fn obstacle_world_keeps_clearance_and_reforms(name: &str) {
     let min_clearance = data
         .agents
         .iter()
-        .flat_map(|m| m.agents.iter().map(|a| a.clearance.expect("obstacles are present")))
+        .flat_map(|m| {
+            m.agents
+                .iter()
+                .map(|a| a.clearance.expect("obstacles are present"))
+        })
         .fold(f64::INFINITY, f64::min);
     println!("{name}: minimum clearance {min_clearance:.4} m");
     assert!(min_clearance >= 5.0, "clearance {min_clearance}");
     // Avoidance really engaged: the obstacles are on the formation's path.
-    let avoiding_ticks = data.agents.iter().filter(|m| m.agents.iter().any(|a| a.avoiding)).count();
+    let avoiding_ticks = data
+        .agents
+        .iter()
+        .filter(|m| m.agents.iter().any(|a| a.avoiding))
+        .count();
     println!("{name}: {avoiding_ticks} ticks with avoidance active");
     assert!(avoiding_ticks > 100);
     let final_error = max_position_error(data.agents.last().unwrap());

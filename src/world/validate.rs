@@ -323,12 +323,7 @@ fn checks(c: &mut Checker, w: &World) {
     c.positive("checks.max_force", k.max_force);
     c.positive("checks.formation_tolerance", k.formation_tolerance);
     if let Some(t) = k.settle_by {
-        let d = w.simulation.duration;
-        c.number(
-            "checks.settle_by",
-            t,
-            |t| (0.0..=d).contains(&t),
-            &format!("in [0, duration = {d}] s"),
-        );
+        // Not bounded by the duration: a run shortened on the command line must still load.
+        c.non_negative("checks.settle_by", t);
     }
 }

@@ -1,0 +1,249 @@
+//! `nsbsim check`: every shipped world passes; worlds broken on purpose fail
+//! exactly the check they break, naming the right agent and time.
+
+mod common;
+
+use std::path::Path;
+use std::process::Command;
+
+use common::*;
+use nsbsim::checks::{evaluate, CheckResult};
+use nsbsim::world::World;
+
+fn nsbsim(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_nsbsim"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn failing(results: &[CheckResult]) -> Vec<&'static str> {
+    results.iter().filter(|r| !r.pass).map(|r| r.name).collect()
+}
+
+/// Runs world text and returns its check results from the log alone (via `check --json`).
+fn check_world_text(text: &str, dir: &Path) -> (Vec<serde_json::Value>, nsbsim::log::LogData, i32) {
+    let world = World::parse(text, "broken.toml").unwrap_or_else(|e| panic!("{e}"));
+    let (_, data) = run_and_read(world, None, None, dir);
+    let log = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.extension().is_some_and(|x| x == "mcap"))
+        .unwrap();
+    let out = nsbsim(&["check", log.to_str().unwrap(), "--json"]);
+    let json: Vec<serde_json::Value> =
+        serde_json::from_slice(&out.stdout).expect("check --json prints JSON");
+    (json, data, out.status.code().unwrap())
+}
+
+fn failed_names(json: &[serde_json::Value]) -> Vec<String> {
+    json.iter()
+        .filter(|r| r["pass"] == false)
+        .map(|r| r["name"].as_str().unwrap().to_string())
+        .collect()
+}
+
+fn shipped(name: &str) -> String {
+    std::fs::read_to_string(world_path(name)).unwrap()
+}
+
+#[test]
+fn every_shipped_world_passes_its_checks() {
+    let dir = tempfile::tempdir().unwrap();
+    for entry in std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds")).unwrap() {
+        let path = entry.unwrap().path();
+        let world = World::load(&path).unwrap();
+        let (outcome, _) = run_and_read(world, None, None, dir.path());
+        let results = evaluate(&outcome.world, &outcome.summary);
+        assert!(
+            failing(&results).is_empty(),
+            "{}: {:?}",
+            path.display(),
+            results
+        );
+    }
+}
+
+#[test]
+fn avoidance_that_activates_too_late_fails_min_clearance_only() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = shipped("paper-obstacles")
+        .replace("activation_distance = 8.0", "activation_distance = 5.0")
+        .replace("velocity = [2.0, 0.0]", "velocity = [6.0, 0.0]");
+    let (json, data, code) = check_world_text(&text, dir.path());
+    assert_eq!(failed_names(&json), ["min_clearance"]);
+    assert_eq!(code, 1);
+    // The worst agent and time are those of the smallest clearance in /agents.
+    let (t, agent, c) = data
+        .agents
+        .iter()
+        .flat_map(|m| {
+            m.agents
+                .iter()
+                .map(move |a| (m.t, a.id, a.clearance.unwrap()))
+        })
+        .min_by(|a, b| a.2.total_cmp(&b.2))
+        .unwrap();
+    let r = json.iter().find(|r| r["name"] == "min_clearance").unwrap();
+    assert_eq!(r["agent"], agent);
+    assert!((r["t"].as_f64().unwrap() - t).abs() < 1e-9);
+    assert!(c < 5.0, "{c}");
+}
+
+#[test]
+fn a_force_bound_too_low_to_form_fails_the_formation_only() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = shipped("paper-formation").replace("max_force = 20.0", "max_force = 0.25");
+    let (json, data, code) = check_world_text(&text, dir.path());
+    assert_eq!(failed_names(&json), ["formation_settled"]);
+    assert_eq!(code, 1);
+    // The agent named is the one furthest from its point at the end.
+    let last = data.agents.last().unwrap();
+    let worst = last
+        .agents
+        .iter()
+        .max_by(|a, b| a.position_error.total_cmp(&b.position_error))
+        .unwrap();
+    let r = json
+        .iter()
+        .find(|r| r["name"] == "formation_settled")
+        .unwrap();
+    assert_eq!(r["agent"], worst.id);
+    assert_eq!(r["measured"], "not settled");
+}
+
+#[test]
+fn settle_by_too_early_fails_with_the_last_agent_to_settle() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = shipped("paper-formation").replace("settle_by = 15.0", "settle_by = 5.0");
+    let (json, data, _) = check_world_text(&text, dir.path());
+    assert_eq!(failed_names(&json), ["formation_settled"]);
+    let r = json
+        .iter()
+        .find(|r| r["name"] == "formation_settled")
+        .unwrap();
+    let agent = r["agent"].as_u64().unwrap() as usize;
+    let settled = below_from(&data, 0.05, |m| m.agents[agent].position_error).unwrap();
+    assert!((r["t"].as_f64().unwrap() - settled).abs() < 1e-9);
+    let overall = below_from(&data, 0.05, max_position_error).unwrap();
+    assert!(
+        (settled - overall).abs() < 1e-9,
+        "the named agent is the last to settle"
+    );
+    assert!(settled > 5.0);
+}
+
+#[test]
+fn agents_sent_through_each_other_fail_no_collisions_only() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = r#"
+name = "swap"
+[simulation]
+duration = 30.0
+[formation]
+points = [[10.0, 0.0], [-10.0, 0.0]]
+[[agents]]
+start = [-10.0, 0.3]
+[[agents]]
+start = [10.0, -0.3]
+"#;
+    let (json, data, code) = check_world_text(text, dir.path());
+    assert_eq!(failed_names(&json), ["no_collisions"]);
+    assert_eq!(code, 1);
+    let r = json.iter().find(|r| r["name"] == "no_collisions").unwrap();
+    // rapier reports the contact when the discs meet: centres 1 m apart (two radii of 0.5 m).
+    let t = r["t"].as_f64().unwrap();
+    let at = data.agents.iter().find(|m| (m.t - t).abs() < 1e-9).unwrap();
+    let d = ((at.agents[0].q[0] - at.agents[1].q[0]).powi(2)
+        + (at.agents[0].q[1] - at.agents[1].q[1]).powi(2))
+    .sqrt();
+    assert!(
+        (0.9..1.1).contains(&d),
+        "centres {d} m apart at the contact"
+    );
+    assert!(r["detail"]
+        .as_str()
+        .unwrap()
+        .contains("agent 0 touched agent 1"));
+}
+
+#[test]
+fn min_separation_is_checked_between_agents() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = shipped("paper-formation").replace("[checks]", "[checks]\nmin_separation = 30.0");
+    let (json, _, _) = check_world_text(&text, dir.path());
+    let r = json
+        .iter()
+        .find(|r| r["name"] == "min_separation")
+        .expect("the check runs when asked for");
+    assert_eq!(
+        r["pass"], false,
+        "the pentagon's nearest neighbours are ~30 m apart less radii"
+    );
+}
+
+#[test]
+fn a_truncated_log_is_reported_incomplete_with_how_far_it_got() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, _) = run_and_read(load("paper-formation"), None, None, dir.path());
+    let log = dir.path().join("paper-formation-default.mcap");
+    let bytes = std::fs::read(&log).unwrap();
+    let cut = dir.path().join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+    let data = nsbsim::log::read_log(&cut).expect("a cut-off log still reads");
+    assert!(data.truncated.is_some());
+    assert!(!data.agents.is_empty() && data.last_time() < 40.0);
+    let out = nsbsim(&["check", cut.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    let text = String::from_utf8_lossy(&out.stdout);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("read up to t ="), "{err}");
+    assert!(
+        text.contains("completed") && text.contains("incomplete"),
+        "{text}"
+    );
+}
+
+#[test]
+fn a_corrupted_chunk_is_an_error_not_a_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, _) = run_and_read(load("paper-formation"), None, Some(5.0), dir.path());
+    let log = dir.path().join("paper-formation-default.mcap");
+    let mut bytes = std::fs::read(&log).unwrap();
+    let mid = bytes.len() / 2;
+    for b in &mut bytes[mid..mid + 64] {
+        *b ^= 0x5a;
+    }
+    let bad = dir.path().join("bad.mcap");
+    std::fs::write(&bad, &bytes).unwrap();
+    let out = nsbsim(&["check", bad.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.starts_with("error: ") && err.contains("corrupt"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"));
+    let out = nsbsim(&["check", "/nonexistent/x.mcap"]);
+    assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn check_writes_junit_with_one_case_per_check() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, _) = run_and_read(load("paper-formation"), None, Some(5.0), dir.path());
+    let log = dir.path().join("paper-formation-default.mcap");
+    let junit = dir.path().join("checks.xml");
+    let out = nsbsim(&[
+        "check",
+        log.to_str().unwrap(),
+        "--junit",
+        junit.to_str().unwrap(),
+    ]);
+    // 5 s is too short to settle by 15 s: the one failure shows as a failing case.
+    assert_eq!(out.status.code(), Some(1));
+    let xml = std::fs::read_to_string(&junit).unwrap();
+    assert_eq!(xml.matches("<testcase").count(), 4, "{xml}");
+    assert_eq!(xml.matches("<failure").count(), 1, "{xml}");
+    assert!(xml.contains("name=\"formation_settled\""));
+}

@@ -1,0 +1,178 @@
+//! Round trips through the MCAP file: what a run writes reads back with the
+//! `mcap` crate and decodes with Foxglove's own schema types.
+
+mod common;
+
+use std::collections::BTreeMap;
+
+use common::*;
+use foxglove::messages::{Log, SceneUpdate};
+use foxglove::Decode;
+
+#[test]
+fn the_log_explains_itself() {
+    let dir = tempfile::tempdir().unwrap();
+    let world = load("paper-obstacles");
+    let source = world.source.clone();
+    let (outcome, data) = run_and_read(world, None, Some(2.0), dir.path());
+    assert_eq!(data.world_text.as_deref(), Some(source.as_str()));
+    // The resolved world holds the command-line override of the duration.
+    let resolved =
+        nsbsim::world::World::parse(data.resolved_text.as_deref().unwrap(), "resolved").unwrap();
+    assert_eq!(resolved.simulation.duration, 2.0);
+    assert_eq!(data.metadata["controller"], "nftsm");
+    assert_eq!(data.metadata["seed"], "0");
+    assert_eq!(data.metadata["version"], env!("CARGO_PKG_VERSION"));
+    let summary = data.summary.expect("the summary record");
+    assert_eq!(summary, outcome.summary);
+    assert_eq!(data.metrics.len(), data.agents.len());
+}
+
+#[test]
+fn channels_use_their_declared_encodings_and_log_time_is_simulated_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, _) = run_and_read(load("paper-obstacles"), None, Some(1.0), dir.path());
+    let bytes = std::fs::read(dir.path().join("paper-obstacles-default.mcap")).unwrap();
+    let summary = mcap::Summary::read(&bytes)
+        .unwrap()
+        .expect("a summary section");
+    let channels: BTreeMap<String, (String, String, String)> = summary
+        .channels
+        .values()
+        .map(|c| {
+            let s = c.schema.as_ref().unwrap();
+            (
+                c.topic.clone(),
+                (
+                    c.message_encoding.clone(),
+                    s.name.clone(),
+                    s.encoding.clone(),
+                ),
+            )
+        })
+        .collect();
+    assert_eq!(
+        channels["/agents"],
+        ("json".into(), "nsbsim.Agents".into(), "jsonschema".into())
+    );
+    assert_eq!(channels["/metrics"].0, "json");
+    assert_eq!(
+        channels["/scene"],
+        (
+            "protobuf".into(),
+            "foxglove.SceneUpdate".into(),
+            "protobuf".into()
+        )
+    );
+    assert_eq!(
+        channels["/events"],
+        ("protobuf".into(), "foxglove.Log".into(), "protobuf".into())
+    );
+    // The JSON schema is a real schema of the message.
+    let agents = summary
+        .channels
+        .values()
+        .find(|c| c.topic == "/agents")
+        .unwrap();
+    let schema: serde_json::Value =
+        serde_json::from_slice(&agents.schema.as_ref().unwrap().data).unwrap();
+    assert!(schema["properties"]["agents"].is_object());
+    let mut times = Vec::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        if m.channel.topic == "/agents" {
+            let msg: nsbsim::log::AgentsMsg = serde_json::from_slice(&m.data).unwrap();
+            assert_eq!(m.log_time, (msg.t * 1e9).round() as u64);
+            times.push(m.log_time);
+        }
+    }
+    assert_eq!(times.len(), 200);
+    assert!(
+        times.windows(2).all(|w| w[1] - w[0] == 5_000_000),
+        "every 5 ms tick"
+    );
+    // Chunks are zstd-compressed and close at least every simulated second.
+    let chunks = &summary.chunk_indexes;
+    assert!(chunks.iter().all(|c| c.compression == "zstd"));
+    assert!(chunks.len() >= 2, "{} chunks", chunks.len());
+}
+
+#[test]
+fn scene_messages_decode_as_foxglove_scene_updates_matching_the_agents() {
+    let dir = tempfile::tempdir().unwrap();
+    let world = load("paper-obstacles");
+    let n_obstacles = world.obstacles.len();
+    let (_, data) = run_and_read(world, None, Some(3.0), dir.path());
+    assert!(!data.scene.is_empty());
+    let by_time: BTreeMap<u64, &nsbsim::log::AgentsMsg> = data
+        .agents
+        .iter()
+        .map(|m| ((m.t * 1e9).round() as u64, m))
+        .collect();
+    let mut obstacles_seen = std::collections::BTreeSet::new();
+    for raw in &data.scene {
+        let update = SceneUpdate::decode(raw.data.as_slice()).expect("a foxglove.SceneUpdate");
+        let agents = by_time[&raw.log_time];
+        for e in &update.entities {
+            assert_eq!(e.frame_id, "world");
+            if let Some(rest) = e.id.strip_prefix("obstacle/") {
+                obstacles_seen.insert(rest.parse::<usize>().unwrap());
+                assert!(e.lifetime.is_none(), "static entities never expire");
+                // Two rings per point obstacle: safe_distance and activation_distance.
+                assert_eq!(e.lines.len(), 2);
+            }
+            if let Some(i) =
+                e.id.strip_prefix("agent/")
+                    .and_then(|s| s.parse::<usize>().ok())
+            {
+                let disc = &e.cylinders[0];
+                let p = disc.pose.as_ref().unwrap().position.as_ref().unwrap();
+                let q = agents.agents[i].q;
+                assert!(
+                    (p.x - q[0]).abs() < 1e-12 && (p.y - q[1]).abs() < 1e-12,
+                    "agent {i} at {:?} vs {q:?}",
+                    (p.x, p.y)
+                );
+                assert!(
+                    (disc.size.as_ref().unwrap().x - 1.0).abs() < 1e-12,
+                    "a disc of the agent's diameter"
+                );
+            }
+        }
+        let agent_entities = update
+            .entities
+            .iter()
+            .filter(|e| e.id.starts_with("agent/") && !e.id.contains("trail"))
+            .count();
+        assert_eq!(agent_entities, 5);
+    }
+    assert_eq!(obstacles_seen.len(), n_obstacles, "every obstacle sent");
+    // Statics go out once.
+    let first = SceneUpdate::decode(data.scene[0].data.as_slice()).unwrap();
+    let second = SceneUpdate::decode(data.scene[1].data.as_slice()).unwrap();
+    assert!(first.entities.iter().any(|e| e.id.starts_with("obstacle/")));
+    assert!(!second
+        .entities
+        .iter()
+        .any(|e| e.id.starts_with("obstacle/")));
+}
+
+#[test]
+fn events_decode_as_foxglove_logs_and_the_run_end_is_logged() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, data) = run_and_read(load("paper-obstacles"), None, None, dir.path());
+    let events: Vec<Log> = data
+        .events
+        .iter()
+        .map(|r| Log::decode(r.data.as_slice()).unwrap())
+        .collect();
+    assert!(events
+        .iter()
+        .any(|e| e.name == "nsbsim.avoidance" && e.message.contains("avoidance active")));
+    assert!(events
+        .iter()
+        .any(|e| e.name == "nsbsim.avoidance" && e.message.contains("avoidance inactive")));
+    let last = events.last().unwrap();
+    assert_eq!(last.name, "nsbsim.run");
+    assert!(last.message.contains("completed"));
+}
