@@ -40,6 +40,12 @@ enum Command {
     Validate { world: PathBuf },
     /// Evaluate a log's [checks]: exit 0 all pass, 1 any fails, 2 unreadable.
     Check(CheckArgs),
+    /// Measure the per-tick cost against agent and obstacle counts.
+    Bench {
+        /// Ticks per configuration.
+        #[arg(long, default_value_t = 400)]
+        ticks: u64,
+    },
 }
 
 #[derive(clap::Args, Debug, Default)]
@@ -92,6 +98,7 @@ pub fn main() -> i32 {
         Command::Run(args) => run_command(args, command_line),
         Command::Validate { world } => validate_command(&world),
         Command::Check(args) => check_command(&args),
+        Command::Bench { ticks } => bench_command(ticks),
     }
 }
 
@@ -335,4 +342,13 @@ fn check_command(args: &CheckArgs) -> i32 {
     } else {
         EXIT_FAIL
     }
+}
+
+fn bench_command(ticks: u64) -> i32 {
+    let rows: Vec<_> = crate::bench::DEFAULT_CASES
+        .iter()
+        .map(|&(agents, obstacles)| crate::bench::measure(agents, obstacles, ticks))
+        .collect();
+    println!("{}", crate::bench::table(&rows));
+    0
 }

@@ -48,6 +48,7 @@ pub struct EventTracker {
     clearance_violated: Vec<bool>,
     force_violated: Vec<bool>,
     separation_violated: Vec<bool>,
+    formation_violated: Vec<bool>,
     checks: Checks,
     radii: Vec<f64>,
 }
@@ -61,6 +62,7 @@ impl EventTracker {
             clearance_violated: vec![false; n],
             force_violated: vec![false; n],
             separation_violated: vec![false; n],
+            formation_violated: vec![false; n],
             checks: checks.clone(),
             radii: radii.to_vec(),
         }
@@ -108,6 +110,17 @@ impl EventTracker {
                         ),
                     ));
                 }
+            }
+            let tol = self.checks.formation_tolerance;
+            let after = self.checks.settle_by.is_some_and(|by| t >= by);
+            if after && a.position_error >= tol && !self.formation_violated[i] {
+                self.formation_violated[i] = true;
+                out.push(Event::new(
+                    t,
+                    Level::Error,
+                    "constraint",
+                    format!("agent {i}: position error {:.4} m above formation_tolerance {tol} m after settle_by", a.position_error),
+                ));
             }
             let f = crate::math::inf_norm(c.force);
             if f > self.checks.max_force && !self.force_violated[i] {

@@ -11,6 +11,7 @@
 //! step → [`log`].
 
 pub mod adaptation;
+pub mod bench;
 pub mod checks;
 pub mod cli;
 pub mod controller;

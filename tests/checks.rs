@@ -126,6 +126,19 @@ fn settle_by_too_early_fails_with_the_last_agent_to_settle() {
     let settled = below_from(&data, 0.05, |m| m.agents[agent].position_error).unwrap();
     assert!((r["t"].as_f64().unwrap() - settled).abs() < 1e-9);
     let overall = below_from(&data, 0.05, max_position_error).unwrap();
+    // The first violation after settle_by is an event for every agent not yet settled.
+    let events: Vec<foxglove::messages::Log> = data
+        .events
+        .iter()
+        .map(|r| foxglove::Decode::decode(r.data.as_slice()).unwrap())
+        .filter(|e: &foxglove::messages::Log| e.name == "nsbsim.constraint")
+        .collect();
+    assert!(
+        events.iter().any(|e| e
+            .message
+            .starts_with(&format!("agent {agent}: position error"))),
+        "{events:?}"
+    );
     assert!(
         (settled - overall).abs() < 1e-9,
         "the named agent is the last to settle"
