@@ -61,13 +61,12 @@ fn progress_bar(world: &World, enabled: bool) -> indicatif::ProgressBar {
     }
     let bar = indicatif::ProgressBar::new(world.ticks());
     bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{spinner} {prefix} [{bar:30}] t = {msg} s  {per_sec}  eta {eta}",
-        )
-        .expect("the template is valid")
-        .progress_chars("=> "),
+        indicatif::ProgressStyle::with_template("{prefix} [{bar:25}] {msg}  eta {eta}")
+            .expect("the template is valid")
+            .progress_chars("=> "),
     );
     bar.set_prefix(world.name.clone());
+    bar.set_message(format!("t = 0.0 / {:.1} s", world.simulation.duration));
     bar
 }
 
@@ -87,6 +86,7 @@ pub fn run(mut world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> 
     let mut tracker = EventTracker::new(&world.checks, &radii);
     let total = world.ticks();
     let bar = progress_bar(&world, opts.progress);
+    let duration = world.simulation.duration;
     let mut sim = Simulation::new(world.clone(), kind);
     let mut events = Vec::new();
     let mut collisions = Vec::new();
@@ -122,9 +122,13 @@ pub fn run(mut world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> 
         }
         let last = tick.k + 1 == total;
         log.tick(&tick, last)?;
-        if tick.k % 64 == 0 {
+        if tick.k.is_multiple_of(256) {
             bar.set_position(tick.k);
-            bar.set_message(format!("{:.1}", tick.t));
+            let rate = tick.k as f64 / bar.elapsed().as_secs_f64().max(1e-9);
+            bar.set_message(format!(
+                "t = {:.1} / {duration:.1} s  {rate:.0} ticks/s",
+                tick.t
+            ));
         }
     };
     bar.finish_and_clear();
