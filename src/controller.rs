@@ -81,12 +81,7 @@ impl Controller {
         Controller {
             kind,
             dt: world.simulation.dt,
-            surface: Surface {
-                c1: k.c1,
-                c2: if terminal { k.c2 } else { 0.0 },
-                r: k.r(),
-                eps: k.eps,
-            },
+            surface: Surface::new(k.c1, if terminal { k.c2 } else { 0.0 }, k.r(), k.eps),
             c_sigma: k.c_sigma,
             c_s: if terminal { k.c_s } else { 0.0 },
             s: k.s(),
@@ -185,8 +180,14 @@ impl Controller {
         };
         let raw = reaching_law(s.sigma, self.c_sigma, self.c_s, self.s) + y.apply(&state.theta);
         let limit = self.max_force[i];
-        let force = raw.clamp(Vec2::splat(-limit), Vec2::splat(limit));
-        let saturated = force != raw;
+        // A non-finite raw force is passed on as it is, for the run to stop on it:
+        // clamping would quietly turn NaN into a bound.
+        let force = if raw.is_finite() {
+            raw.clamp(Vec2::splat(-limit), Vec2::splat(limit))
+        } else {
+            raw
+        };
+        let saturated = raw.is_finite() && force != raw;
         // Step 9: the adaptive law (7).
         let mut theta = state.theta;
         self.law.update(
@@ -256,7 +257,10 @@ impl Controller {
                 count += 1;
             }
         }
-        (missions::compose(&tasks[..count]), avoidance.is_some())
+        // Avoidance below motion is in the motion task's (empty) null space: it has no effect.
+        let effective =
+            avoidance.is_some() && self.priority.first() == Some(&MissionKind::Avoidance);
+        (missions::compose(&tasks[..count]), effective)
     }
 
     /// Step 10's reference update, after the physics step: `q_r,i ← q_r,i + dt·vr_i`.

@@ -109,7 +109,7 @@ impl ObstacleMap {
     pub fn nearest(&self, centre: Vec2, radius: f64) -> Option<Nearest> {
         let (index, best) = self.bvh.find_best(
             f64::MAX,
-            |node, _| node.aabb().distance_to_local_point(centre, true),
+            |node, _| signed_box_distance(&node.aabb(), centre),
             |leaf, _| {
                 let s = &self.shapes[leaf as usize];
                 let proj = s.shape.project_point(&s.pose, centre, false);
@@ -136,6 +136,18 @@ impl ObstacleMap {
             velocity: Vec2::ZERO,
         })
     }
+}
+
+/// A lower bound on the signed distance from `p` to anything inside `aabb`:
+/// the distance outside, minus the depth inside (so overlapping obstacles are
+/// ranked by how deep the centre is, not pruned at the first one found).
+fn signed_box_distance(aabb: &Aabb, p: Vec2) -> f64 {
+    let outside = aabb.distance_to_local_point(p, true);
+    if outside > 0.0 {
+        return outside;
+    }
+    let depth = (p - aabb.mins).min(aabb.maxs - p);
+    -depth.x.min(depth.y)
 }
 
 /// Twice-signed area / 2 of a polygon (positive for counter-clockwise vertices).
@@ -228,6 +240,26 @@ mod tests {
         let near = map().nearest(Vec2::new(0.0, 9.0), 0.5).unwrap();
         assert!((near.clearance + 1.5).abs() < 1e-12, "{}", near.clearance);
         assert!((near.away - Vec2::new(0.0, -1.0)).length() < 1e-12);
+    }
+
+    #[test]
+    fn overlapping_obstacles_rank_by_depth() {
+        for order in [[0, 1], [1, 0]] {
+            let circles = [
+                Obstacle::Circle {
+                    at: [0.0, 0.0],
+                    radius: 2.0,
+                },
+                Obstacle::Circle {
+                    at: [1.0, 0.0],
+                    radius: 3.0,
+                },
+            ];
+            let m = ObstacleMap::new(&[circles[order[0]].clone(), circles[order[1]].clone()]);
+            let near = m.nearest(Vec2::new(0.5, 0.0), 0.0).unwrap();
+            assert!((near.clearance + 2.5).abs() < 1e-12, "{}", near.clearance);
+            assert_eq!(near.obstacle, order[1]);
+        }
     }
 
     #[test]

@@ -87,6 +87,7 @@ pub fn run(mut world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> 
     let total = world.ticks();
     let bar = progress_bar(&world, opts.progress);
     let duration = world.simulation.duration;
+    let tick_dt = world.simulation.dt;
     let mut sim = Simulation::new(world.clone(), kind);
     let mut events = Vec::new();
     let mut collisions = Vec::new();
@@ -112,7 +113,8 @@ pub fn run(mut world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> 
             tick.contacts
                 .iter()
                 .filter(|c| c.started)
-                .map(|c| summary::collision(tick.t, c)),
+                // Contacts arise during the step from t to t + dt: stamp them at its end.
+                .map(|c| summary::collision(tick.t + tick_dt, c)),
         );
         summary.observe(&tick, &radii, separation, &collisions);
         events.clear();

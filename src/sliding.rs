@@ -11,6 +11,9 @@ pub struct Surface {
     pub r: f64,
     /// `ε`, where β switches from `sig^r` to its quadratic continuation.
     pub eps: f64,
+    /// `ζ1 = (2−r) ε^{r−1}` and `ζ2 = (r−1) ε^{r−2}` of β's inner branch (5).
+    zeta1: f64,
+    zeta2: f64,
 }
 
 /// What the surface gives the control law for one agent in one tick (step 6).
@@ -26,13 +29,15 @@ pub struct SurfaceState {
 }
 
 impl Surface {
-    /// `ζ1 = (2−r) ε^{r−1}` and `ζ2 = (r−1) ε^{r−2}` of β's inner branch (5).
-    fn zetas(&self) -> (f64, f64) {
-        let (r, eps) = (self.r, self.eps);
-        (
-            (2.0 - r) * crate::math::pow(eps, r - 1.0),
-            (r - 1.0) * crate::math::pow(eps, r - 2.0),
-        )
+    pub fn new(c1: f64, c2: f64, r: f64, eps: f64) -> Surface {
+        Surface {
+            c1,
+            c2,
+            r,
+            eps,
+            zeta1: (2.0 - r) * crate::math::pow(eps, r - 1.0),
+            zeta2: (r - 1.0) * crate::math::pow(eps, r - 2.0),
+        }
     }
 
     /// β of one coordinate (5): `sig^r(x)` outside ε, `ζ1 x + ζ2 sig²(x)` inside.
@@ -40,8 +45,7 @@ impl Surface {
         if x.abs() > self.eps {
             sig(x, self.r)
         } else {
-            let (z1, z2) = self.zetas();
-            z1 * x + z2 * sig(x, 2.0)
+            self.zeta1 * x + self.zeta2 * x * x.abs()
         }
     }
 
@@ -50,8 +54,7 @@ impl Surface {
         if x.abs() > self.eps {
             self.r * crate::math::pow(x.abs(), self.r - 1.0) * x_dot
         } else {
-            let (z1, z2) = self.zetas();
-            z1 * x_dot + 2.0 * z2 * x.abs() * x_dot
+            self.zeta1 * x_dot + 2.0 * self.zeta2 * x.abs() * x_dot
         }
     }
 
@@ -89,12 +92,7 @@ mod tests {
     use super::*;
 
     fn surface() -> Surface {
-        Surface {
-            c1: 1.0,
-            c2: 0.5,
-            r: 5.0 / 7.0,
-            eps: 0.01,
-        }
+        Surface::new(1.0, 0.5, 5.0 / 7.0, 0.01)
     }
 
     #[test]

@@ -46,7 +46,8 @@ pub struct AgentMsg {
     pub sigma: [f64; 2],
     /// Applied control force `τ` (after saturation, without disturbance), N.
     pub force: [f64; 2],
-    /// Parameter estimate `Θ̂ = [mass, damping, g_x, g_y]`.
+    /// Parameter estimate `Θ̂ = [mass, damping, g_x, g_y]` after this tick's
+    /// adaptive update (the force used the value before it).
     pub theta: [f64; 4],
     /// Clearance to the nearest obstacle, m; null without obstacles.
     pub clearance: Option<f64>,
@@ -91,31 +92,36 @@ fn v2(v: crate::math::Vec2) -> [f64; 2] {
 
 impl AgentsMsg {
     pub fn from_tick(tick: &crate::sim::Tick) -> AgentsMsg {
-        AgentsMsg {
-            t: tick.t,
-            agents: tick
-                .agents
-                .iter()
-                .enumerate()
-                .map(|(id, a)| AgentMsg {
-                    id,
-                    q: v2(a.q),
-                    v: v2(a.v),
-                    q_r: v2(a.command.q_r),
-                    v_r: v2(a.command.v_r),
-                    q_tilde: v2(a.command.q_tilde),
-                    sigma: v2(a.command.sigma),
-                    force: v2(a.command.force),
-                    theta: a.command.theta,
-                    clearance: a.near.map(|n| n.clearance),
-                    obstacle: a.near.map(|n| n.obstacle),
-                    avoiding: a.command.avoiding,
-                    saturated: a.command.saturated,
-                    desired: v2(a.desired),
-                    position_error: a.position_error,
-                })
-                .collect(),
-        }
+        let mut msg = AgentsMsg {
+            t: 0.0,
+            agents: Vec::new(),
+        };
+        msg.fill_from_tick(tick);
+        msg
+    }
+
+    /// Overwrites this message with a tick, reusing its allocation.
+    pub fn fill_from_tick(&mut self, tick: &crate::sim::Tick) {
+        self.t = tick.t;
+        self.agents.clear();
+        self.agents
+            .extend(tick.agents.iter().enumerate().map(|(id, a)| AgentMsg {
+                id,
+                q: v2(a.q),
+                v: v2(a.v),
+                q_r: v2(a.command.q_r),
+                v_r: v2(a.command.v_r),
+                q_tilde: v2(a.command.q_tilde),
+                sigma: v2(a.command.sigma),
+                force: v2(a.command.force),
+                theta: a.command.theta,
+                clearance: a.near.map(|n| n.clearance),
+                obstacle: a.near.map(|n| n.obstacle),
+                avoiding: a.command.avoiding,
+                saturated: a.command.saturated,
+                desired: v2(a.desired),
+                position_error: a.position_error,
+            }));
     }
 }
 

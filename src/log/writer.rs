@@ -63,6 +63,8 @@ pub struct LogWriter {
     window_max_force: f64,
     scene: super::scene::SceneBuilder,
     buf: Vec<u8>,
+    /// Reused for every logged tick, so logging allocates nothing per tick.
+    agents_msg: AgentsMsg,
 }
 
 fn every(rate: Option<f64>, dt: f64) -> u64 {
@@ -181,6 +183,10 @@ impl LogWriter {
             window_max_force: 0.0,
             scene: super::scene::SceneBuilder::new(world),
             buf: Vec::new(),
+            agents_msg: AgentsMsg {
+                t: 0.0,
+                agents: Vec::new(),
+            },
         })
     }
 
@@ -234,7 +240,10 @@ impl LogWriter {
         }
         self.window_max_force = self.window_max_force.max(m.max_force);
         if tick.k.is_multiple_of(self.log_every) || last {
-            self.write_json(self.channels.agents, tick.t, &AgentsMsg::from_tick(tick))?;
+            self.agents_msg.fill_from_tick(tick);
+            self.buf.clear();
+            serde_json::to_writer(&mut self.buf, &self.agents_msg).expect("log messages serialise");
+            self.write(self.channels.agents, tick.t)?;
             let metrics = MetricsMsg {
                 t: tick.t,
                 max_position_error: m.max_position_error,
