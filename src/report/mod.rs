@@ -1,0 +1,3 @@
+//! `nsbsim report` and `nsbsim compare`: figures and an HTML page from logs alone.
+
+pub mod figures;
