@@ -40,6 +40,21 @@ enum Command {
     Validate { world: PathBuf },
     /// Evaluate a log's [checks]: exit 0 all pass, 1 any fails, 2 unreadable.
     Check(CheckArgs),
+    /// Write a run's figures (PNG + SVG) and index.html; default dir reports/<log stem>/.
+    Report {
+        log: PathBuf,
+        /// Output directory.
+        #[arg(short, long, value_name = "DIR")]
+        output: Option<PathBuf>,
+    },
+    /// Overlay runs of one world (errors on log scales, settling table); default dir reports/compare-<world>/.
+    Compare {
+        #[arg(required = true, num_args = 1..)]
+        logs: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(short, long, value_name = "DIR")]
+        output: Option<PathBuf>,
+    },
 }
 
 #[derive(clap::Args, Debug, Default)]
@@ -87,6 +102,10 @@ pub fn main() -> i32 {
         Command::Run(args) => run_command(args, command_line),
         Command::Validate { world } => validate_command(&world),
         Command::Check(args) => check_command(&args),
+        Command::Report { log, output } => crate::report::report_command(&log, output.as_deref()),
+        Command::Compare { logs, output } => {
+            crate::report::compare_command(&logs, output.as_deref())
+        }
     }
 }
 

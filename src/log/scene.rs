@@ -149,7 +149,7 @@ fn text(at: Vec2, label: String) -> TextPrimitive {
 }
 
 /// The closed curve at `distance` from a convex shape's surface (its Minkowski sum with a disc).
-fn offset_ring(s: &PlacedShape, distance: f64) -> Vec<Vec2> {
+pub fn offset_ring(s: &PlacedShape, distance: f64) -> Vec<Vec2> {
     let support = s.shape.as_support_map();
     (0..RING_SAMPLES)
         .map(|k| {
@@ -165,7 +165,7 @@ fn offset_ring(s: &PlacedShape, distance: f64) -> Vec<Vec2> {
 }
 
 /// Rings around a polyline: one stadium per segment.
-fn segment_rings(points: &[[f64; 2]], distance: f64) -> Vec<Vec<Vec2>> {
+pub fn segment_rings(points: &[[f64; 2]], distance: f64) -> Vec<Vec<Vec2>> {
     points
         .windows(2)
         .map(|w| {

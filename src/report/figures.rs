@@ -583,7 +583,7 @@ fn legend_entries(
     for (kind, name) in [
         (MarkerKind::Start, "start"),
         (MarkerKind::End, "end"),
-        (MarkerKind::Ghost, "ghost"),
+        (MarkerKind::Ghost, "desired point"),
     ] {
         if markers.iter().any(|m| m.1 == kind) {
             out.push(LegendEntry {
