@@ -46,9 +46,11 @@ pub const MAX_POINTS_PER_SERIES: usize = 2000;
 const LINE_WIDTH: u32 = 2;
 
 /// Colour-blind-friendly palette (Okabe–Ito, completed with three colours of
-/// Paul Tol's "muted" scheme). Indexed by [`Series::color`] and friends,
-/// cycled modulo its length.
-pub const PALETTE: [(u8, u8, u8); 10] = [
+/// Paul Tol's "muted" scheme), then three annotation colours (indices 10..13:
+/// dark red, mid grey, dark grey) that no data series gets by default when
+/// at most ten are drawn. Indexed by [`Series::color`] and friends, cycled
+/// modulo its length.
+pub const PALETTE: [(u8, u8, u8); 13] = [
     (0x00, 0x72, 0xB2), // blue
     (0xD5, 0x5E, 0x00), // vermillion
     (0x00, 0x9E, 0x73), // bluish green
@@ -59,6 +61,9 @@ pub const PALETTE: [(u8, u8, u8); 10] = [
     (0x88, 0x22, 0x55), // wine
     (0x99, 0x99, 0x33), // olive
     (0x33, 0x22, 0x88), // indigo
+    (0xA5, 0x00, 0x26), // dark red (annotations)
+    (0x8C, 0x8C, 0x8C), // mid grey (annotations)
+    (0x3A, 0x3A, 0x3A), // dark grey (annotations)
 ];
 
 /// Colour of palette entry `index` (cycled).

@@ -87,6 +87,8 @@ fn opt(v: Option<f64>, digits: usize) -> String {
 }
 
 fn theta(th: [f64; 4]) -> String {
+    // `+ 0.0` turns −0 into 0.
+    let th = th.map(|v| v + 0.0);
     format!("[{:.3}, {:.3}, {:.3}, {:.3}]", th[0], th[1], th[2], th[3])
 }
 
@@ -218,6 +220,9 @@ fn run_meta(run: &Run) -> Vec<(&'static str, String)> {
             ),
         ),
     ];
+    if let Some(n) = &run.world_note {
+        items.push(("world", n.clone()));
+    }
     if let Some(r) = &s.stop_reason {
         items.push(("stopped", r.clone()));
     }

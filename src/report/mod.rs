@@ -23,7 +23,7 @@ use crate::log::{read_log, AgentMsg, LogData, LogReadError};
 use crate::math::Vec2;
 use crate::perception::PlacedShape;
 use crate::summary::{RunSummary, INNER_TOLERANCE};
-use crate::world::{Obstacle, World};
+use crate::world::{ControllerKind, Obstacle, World};
 
 /// Pixel size of the time charts.
 pub const CHART_SIZE: (u32, u32) = (1000, 700);
@@ -34,10 +34,10 @@ pub const MAX_AGENTS_SHOWN: usize = 10;
 /// Window of the steady-state RMS error in `compare`, s.
 pub const RMS_WINDOW: f64 = 10.0;
 /// Palette indices of the safety and activation rings.
-const SAFE_COLOR: usize = 1;
-const ACTIVATION_COLOR: usize = 4;
-/// Palette index of the desired formation (black).
-const FORMATION_COLOR: usize = 6;
+const SAFE_COLOR: usize = 10;
+const ACTIVATION_COLOR: usize = 11;
+/// Palette index of the desired formation and the true parameters (dark grey).
+const FORMATION_COLOR: usize = 12;
 
 #[derive(Debug, thiserror::Error)]
 pub enum ReportError {
@@ -102,22 +102,14 @@ pub(crate) struct Run {
     pub world: World,
     pub summary: RunSummary,
     pub controller: String,
+    /// How the world was recovered, when not from `resolved.toml`.
+    pub world_note: Option<String>,
 }
 
 impl Run {
     fn load(path: &Path) -> Result<Run, ReportError> {
         let data = read_log(path)?;
-        let text = data
-            .resolved_text
-            .as_deref()
-            .or(data.world_text.as_deref())
-            .ok_or_else(|| ReportError::NoWorld { path: path.into() })?;
-        let world = World::parse(text, &format!("{} (embedded world)", path.display())).map_err(
-            |e| ReportError::World {
-                path: path.into(),
-                message: e.to_string(),
-            },
-        )?;
+        let (world, world_note) = Self::world_of(path, &data)?;
         if data.agents.is_empty() {
             return Err(ReportError::NoTicks { path: path.into() });
         }
@@ -134,7 +126,49 @@ impl Run {
             world,
             summary,
             controller,
+            world_note,
         })
+    }
+
+    /// The world as it ran: `resolved.toml`, or, when that does not validate
+    /// (a run shortened below `settle_by` records a world that fails its own
+    /// checks), `world.toml` with the logged controller and duration.
+    fn world_of(path: &Path, data: &LogData) -> Result<(World, Option<String>), ReportError> {
+        let name = format!("{} (embedded world)", path.display());
+        let error = |e: crate::world::WorldErrors| ReportError::World {
+            path: path.into(),
+            message: e.to_string(),
+        };
+        let resolved = data.resolved_text.as_deref().map(|t| World::parse(t, &name));
+        let first_error = match resolved {
+            Some(Ok(w)) => return Ok((w, None)),
+            Some(Err(e)) => Some(e),
+            None => None,
+        };
+        let Some(text) = data.world_text.as_deref() else {
+            return Err(first_error.map_or(ReportError::NoWorld { path: path.into() }, error));
+        };
+        let mut world = match World::parse(text, &name) {
+            Ok(w) => w,
+            Err(e) => return Err(error(first_error.unwrap_or(e))),
+        };
+        let md = &data.metadata;
+        if let Some(kind) = md
+            .get("controller")
+            .and_then(|c| <ControllerKind as clap::ValueEnum>::from_str(c, true).ok())
+        {
+            world.controller.kind = kind;
+        }
+        if let Some(d) = md.get("duration").and_then(|d| d.parse::<f64>().ok()) {
+            world.simulation.duration = d;
+        }
+        let note = first_error.map(|e| {
+            format!(
+                "world.toml with the logged controller and duration (resolved.toml does not validate: {})",
+                e.to_string().trim()
+            )
+        });
+        Ok((world, note))
     }
 
     fn file_name(&self) -> String {
@@ -206,11 +240,8 @@ fn norm(v: [f64; 2]) -> f64 {
 
 /// Seconds, printed short: `30 s`, `12.5 s`.
 fn secs(t: f64) -> String {
-    if (t - t.round()).abs() < 1e-6 {
-        format!("{t:.0}")
-    } else {
-        format!("{t:.1}")
-    }
+    let s = format!("{t:.1}");
+    s.strip_suffix(".0").map_or(s.clone(), str::to_string)
 }
 
 /// A figure to draw, with its file stem.
@@ -349,7 +380,16 @@ fn report_jobs(run: &Run) -> Vec<Job> {
         note: note.clone(),
         ..LineChart::default()
     };
-    let mut jobs = vec![plane_job(run, &shown, note.as_deref())];
+    let plane = plane_figure(run, &shown, note.as_deref());
+    let mut jobs = Vec::new();
+    if let Some(zoom) = zoom_figure(run, &plane) {
+        let size = plane_size(&zoom);
+        jobs.push(Job::Plane("trajectories".into(), plane.clone(), plane_size(&plane)));
+        jobs.push(Job::Plane("trajectories_obstacles".into(), zoom, size));
+    } else {
+        let size = plane_size(&plane);
+        jobs.push(Job::Plane("trajectories".into(), plane, size));
+    }
 
     // Control forces per axis with the ±max_force bounds (Figure 3).
     let mut bounds: Vec<f64> = shown
@@ -385,8 +425,8 @@ fn report_jobs(run: &Run) -> Vec<Job> {
         c.hlines.push((tol, format!("formation tolerance {tol} m")));
         jobs.push(Job::Line(format!("position_error{suffix}"), c));
         let mut c = chart(
-            &format!("Inner-loop error ‖q̃‖ = ‖q − q_r‖{scale}"),
-            "‖q̃‖ [m]",
+            &format!("Inner-loop error ‖q − q_r‖{scale}"),
+            "‖q − q_r‖ [m]",
             per_agent(&|a: &AgentMsg| norm(a.q_tilde)),
         );
         c.log_y = log_y;
@@ -415,10 +455,10 @@ fn report_jobs(run: &Run) -> Vec<Job> {
 
     // Parameter estimates against the true values (dashed).
     let components = [
-        ("mass", "Θ̂₁ = m̂ [kg]", "mass"),
-        ("damping", "Θ̂₂ = d̂ [N·s/m]", "damping"),
-        ("gx", "Θ̂₃ = ĝx [N]", "bias g_x"),
-        ("gy", "Θ̂₄ = ĝy [N]", "bias g_y"),
+        ("mass", "Θ₁, mass m [kg]", "mass"),
+        ("damping", "Θ₂, damping d [N·s/m]", "damping"),
+        ("gx", "Θ₃, bias term gx [N]", "bias term gx"),
+        ("gy", "Θ₄, bias term gy [N]", "bias term gy"),
     ];
     for (c_idx, (file, y_label, what)) in components.into_iter().enumerate() {
         let mut series = per_agent(&|a: &AgentMsg| a.theta[c_idx]);
@@ -501,7 +541,7 @@ fn rings_series(rings: Vec<Vec<Vec2>>) -> Vec<(f64, f64)> {
 }
 
 /// Trajectories, obstacles, rings, start/end and the desired formation at a few instants.
-fn plane_job(run: &Run, shown: &[usize], note: Option<&str>) -> Job {
+fn plane_figure(run: &Run, shown: &[usize], note: Option<&str>) -> PlaneFigure {
     let world = &run.world;
     let av = &world.missions.avoidance;
     let mut fig = PlaneFigure {
@@ -650,8 +690,45 @@ fn plane_job(run: &Run, shown: &[usize], note: Option<&str>) -> Job {
         notes.push("rings are measured from the obstacle's surface to the agent's surface; lines show agent centres".into());
     }
     fig.note = (!notes.is_empty()).then(|| notes.join(" · "));
-    let size = plane_size(&fig);
-    Job::Plane("trajectories".into(), fig, size)
+    fig
+}
+
+/// The trajectory figure cut to the obstacles' activation rings and a margin
+/// around them; `None` without obstacles.
+fn zoom_figure(run: &Run, full: &PlaneFigure) -> Option<PlaneFigure> {
+    let av = &run.world.missions.avoidance;
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for o in &run.world.obstacles {
+        for p in obstacle_rings(o, av.activation_distance).iter().flatten() {
+            x0 = x0.min(p.x);
+            x1 = x1.max(p.x);
+            y0 = y0.min(p.y);
+            y1 = y1.max(p.y);
+        }
+    }
+    if !(x0 <= x1 && y0 <= y1) {
+        return None;
+    }
+    let pad = (0.15 * (x1 - x0).max(y1 - y0)).max(av.activation_distance);
+    let (x0, x1, y0, y1) = (x0 - pad, x1 + pad, y0 - pad, y1 + pad);
+    let inside = |p: &(f64, f64)| p.0 >= x0 && p.0 <= x1 && p.1 >= y0 && p.1 <= y1;
+    let mut zoom = full.clone();
+    zoom.title = format!(
+        "Trajectories near the obstacles — {} ({})",
+        run.world.name, run.controller
+    );
+    zoom.series.retain(|s| !s.label.starts_with("desired formation"));
+    for s in &mut zoom.series {
+        for p in &mut s.points {
+            if !inside(p) {
+                *p = (f64::NAN, f64::NAN);
+            }
+        }
+    }
+    zoom.series
+        .retain(|s| s.points.iter().any(|p| p.0.is_finite() && p.1.is_finite()));
+    zoom.markers.retain(|m| inside(&m.at));
+    Some(zoom)
 }
 
 /// A width of [`PLANE_WIDTH`] and a height that suits the scene's aspect ratio.
@@ -872,8 +949,8 @@ pub fn write_compare(logs: &[PathBuf], out_dir: &Path) -> Result<ReportFiles, Re
         Job::Line(
             "compare_q_tilde".into(),
             chart(
-                "Largest inner-loop error ‖q̃‖ over the agents (log scale)",
-                "max ‖q̃‖ [m]",
+                "Largest inner-loop error ‖q − q_r‖ over the agents (log scale)",
+                "max ‖q − q_r‖ [m]",
                 max_qt,
                 (INNER_TOLERANCE, format!("inner tolerance {INNER_TOLERANCE} m")),
             ),

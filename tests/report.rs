@@ -1,0 +1,355 @@
+//! `nsbsim report` / `nsbsim compare`: every shipped world's report writes
+//! every file, PNGs of the stated size, SVGs that are XML, and an index.html
+//! that links only files that exist.
+
+use std::collections::HashSet;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use nsbsim::report::{write_compare, write_report, ReportFiles};
+use nsbsim::run::{run, RunOptions};
+use nsbsim::world::{ControllerKind, World};
+
+fn worlds_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds")
+}
+
+fn shipped_worlds() -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(worlds_dir())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    v.sort();
+    assert!(v.len() >= 4, "shipped worlds: {v:?}");
+    v
+}
+
+fn run_world(world: World, dir: &Path, name: &str, opts: RunOptions) -> PathBuf {
+    let output = dir.join(format!("{name}.mcap"));
+    let outcome = run(
+        world,
+        &RunOptions {
+            output: output.clone(),
+            ..opts
+        },
+    )
+    .expect("the run writes its log");
+    assert_eq!(outcome.output, output);
+    output
+}
+
+fn png_size(path: &Path) -> (u32, u32) {
+    let decoder = png::Decoder::new(std::fs::File::open(path).unwrap());
+    let mut reader = decoder.read_info().expect("PNG header decodes");
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).expect("PNG frame decodes");
+    // Not a blank image.
+    let bpp = info.color_type.samples();
+    let colours: HashSet<&[u8]> = buf[..info.buffer_size()].chunks(bpp).collect();
+    assert!(colours.len() > 10, "{} looks blank", path.display());
+    (info.width, info.height)
+}
+
+/// The values of every `attr="…"` in the page.
+fn attribute_values(page: &str, attr: &str) -> Vec<String> {
+    let pat = format!(" {attr}=\"");
+    page.match_indices(&pat)
+        .map(|(i, _)| {
+            let rest = &page[i + pat.len()..];
+            rest[..rest.find('"').expect("attribute closes")].to_string()
+        })
+        .collect()
+}
+
+/// Checks every file and every link of a report; returns the page.
+fn check_files(files: &ReportFiles) -> String {
+    for f in files.files() {
+        let len = std::fs::metadata(&f)
+            .unwrap_or_else(|e| panic!("{}: {e}", f.display()))
+            .len();
+        assert!(len > 0, "{} is empty", f.display());
+    }
+    for fig in &files.figures {
+        assert_eq!(png_size(&fig.png), fig.size, "{}", fig.png.display());
+        let svg = std::fs::read_to_string(&fig.svg).unwrap();
+        let doc = roxmltree::Document::parse(&svg)
+            .unwrap_or_else(|e| panic!("{} is not XML: {e}", fig.svg.display()));
+        assert_eq!(doc.root_element().tag_name().name(), "svg");
+        assert!(svg.contains("t [s]") || svg.contains("x [m]"), "axes labelled");
+    }
+    let page = std::fs::read_to_string(&files.index).unwrap();
+    assert!(page.starts_with("<!DOCTYPE html>"));
+    assert!(!page.contains("<script"), "no scripts");
+    assert!(!page.contains("http://") && !page.contains("https://"), "offline");
+    let ids: HashSet<String> = attribute_values(&page, "id").into_iter().collect();
+    let mut linked = HashSet::new();
+    for attr in ["src", "href"] {
+        for v in attribute_values(&page, attr) {
+            if let Some(anchor) = v.strip_prefix('#') {
+                assert!(ids.contains(anchor), "#{anchor} has no target");
+                continue;
+            }
+            assert!(!v.contains('/') && !v.contains(':'), "relative file name: {v}");
+            let target = files.dir.join(&v);
+            assert!(target.is_file(), "index.html links {v}, which does not exist");
+            linked.insert(v);
+        }
+    }
+    for fig in &files.figures {
+        for f in [&fig.png, &fig.svg] {
+            let name = f.file_name().unwrap().to_string_lossy().into_owned();
+            assert!(linked.contains(&name), "index.html does not show {name}");
+        }
+    }
+    page
+}
+
+fn names(files: &ReportFiles) -> Vec<&str> {
+    files.figures.iter().map(|f| f.name.as_str()).collect()
+}
+
+#[test]
+fn report_of_each_shipped_world_writes_every_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    for path in shipped_worlds() {
+        let world = World::load(&path).unwrap();
+        let name = world.name.clone();
+        let has_obstacles = !world.obstacles.is_empty();
+        let description = world.description.clone();
+        let log = run_world(
+            world,
+            tmp.path(),
+            &name,
+            RunOptions {
+                duration: Some(20.0),
+                ..Default::default()
+            },
+        );
+        let out = tmp.path().join(format!("report-{name}"));
+        let files = write_report(&log, &out).unwrap();
+        let page = check_files(&files);
+        let mut expected = vec![
+            "trajectories",
+            "force_x",
+            "force_y",
+            "position_error",
+            "q_tilde",
+            "position_error_log",
+            "q_tilde_log",
+            "theta_mass",
+            "theta_damping",
+            "theta_gx",
+            "theta_gy",
+        ];
+        if has_obstacles {
+            expected.extend(["trajectories_obstacles", "clearance"]);
+        }
+        let mut got = names(&files);
+        got.sort_unstable();
+        expected.sort_unstable();
+        assert_eq!(got, expected, "{name}");
+        assert!(page.contains(&name));
+        assert!(page.contains(&description.replace('&', "&amp;")));
+        assert!(page.contains("Summary per agent") && page.contains("Checks"));
+        // Rings and bounds are drawn and named.
+        let traj = std::fs::read_to_string(out.join("trajectories.svg")).unwrap();
+        assert!(traj.contains("agent 4") && traj.contains("desired formation"));
+        if has_obstacles {
+            assert!(traj.contains("safe_distance") && traj.contains("activation_distance"));
+            let clr = std::fs::read_to_string(out.join("clearance.svg")).unwrap();
+            assert!(clr.contains("safe_distance"));
+        }
+        let force = std::fs::read_to_string(out.join("force_x.svg")).unwrap();
+        assert!(force.contains("max_force 20 N"), "{name}: ±max_force drawn");
+        let theta = std::fs::read_to_string(out.join("theta_mass.svg")).unwrap();
+        assert!(theta.contains("true mass"), "{name}: true Θ drawn");
+    }
+}
+
+#[test]
+fn compare_nftsm_against_asymptotic() {
+    let tmp = tempfile::tempdir().unwrap();
+    let world = World::load(&worlds_dir().join("paper-obstacles.toml")).unwrap();
+    let mut logs = Vec::new();
+    for kind in [ControllerKind::Nftsm, ControllerKind::Asymptotic] {
+        logs.push(run_world(
+            world.clone(),
+            tmp.path(),
+            &kind.to_string(),
+            RunOptions {
+                controller: Some(kind),
+                duration: Some(20.0),
+                ..Default::default()
+            },
+        ));
+    }
+    // The same controller twice, under one file name in two folders: labels stay distinct.
+    let again = tmp.path().join("again");
+    std::fs::create_dir_all(&again).unwrap();
+    std::fs::copy(&logs[0], again.join("nftsm.mcap")).unwrap();
+    logs.push(again.join("nftsm.mcap"));
+
+    let out = tmp.path().join("compare");
+    let files = write_compare(&logs, &out).unwrap();
+    let page = check_files(&files);
+    assert!(names(&files).contains(&"compare_position_error"));
+    assert!(names(&files).contains(&"compare_q_tilde"));
+    for label in [
+        "nftsm (nftsm.mcap) #1",
+        "nftsm (nftsm.mcap) #2",
+        "asymptotic (asymptotic.mcap)",
+    ] {
+        assert!(page.contains(label), "{label} in the table");
+    }
+    let svg = std::fs::read_to_string(out.join("compare_position_error.svg")).unwrap();
+    assert!(svg.contains("asymptotic (asymptotic.mcap)") && svg.contains("10⁻"));
+    assert!(page.contains("settled") && page.contains("RMS error, last 10 s"));
+}
+
+/// Every obstacle shape, more agents than a figure shows, a world name that needs escaping.
+#[test]
+fn report_of_every_shape_and_many_agents() {
+    let tmp = tempfile::tempdir().unwrap();
+    let n = 14;
+    let mut toml = String::from(
+        "name = \"shapes<&>\"\ndescription = \"every <shape> & \\\"quotes\\\"\"\n\
+         [simulation]\ndt = 0.01\nduration = 6.0\n\
+         [missions]\npriority = [\"avoidance\", \"motion\"]\n\
+         [missions.avoidance]\nsafe_distance = 1.0\nactivation_distance = 2.0\n\
+         [formation]\nvelocity = [1.0, 0.0]\npoints = [",
+    );
+    for i in 0..n {
+        toml.push_str(&format!("[{}.0, {}.0],", i % 7 * 3, i / 7 * 3));
+    }
+    toml.push_str("]\n[agent_defaults]\nradius = 0.3\nmax_force = 20.0\n");
+    for i in 0..n {
+        toml.push_str(&format!(
+            "[[agents]]\nstart = [{}.0, {}.0]\n",
+            i % 7 * 3 - 4,
+            i / 7 * 3 - 1
+        ));
+    }
+    toml.push_str(
+        "[[obstacles]]\nshape = \"circle\"\nat = [30.0, 20.0]\nradius = 1.0\n\
+         [[obstacles]]\nshape = \"rectangle\"\nat = [30.0, -10.0]\nsize = [2.0, 1.0]\nangle = 0.5\n\
+         [[obstacles]]\nshape = \"polygon\"\npoints = [[40.0, 20.0], [42.0, 20.0], [41.0, 22.0]]\n\
+         [[obstacles]]\nshape = \"polyline\"\npoints = [[40.0, -10.0], [44.0, -10.0], [44.0, -6.0]]\n\
+         [[obstacles]]\nshape = \"point\"\nat = [50.0, 20.0]\n",
+    );
+    let world = World::parse(&toml, "shapes.toml").unwrap();
+    let log = run_world(world, tmp.path(), "shapes", RunOptions::default());
+    let out = tmp.path().join("report");
+    let files = write_report(&log, &out).unwrap();
+    let page = check_files(&files);
+    assert!(page.contains("shapes&lt;&amp;&gt;"), "world name escaped");
+    assert!(!page.contains("shapes<&>"));
+    assert!(page.contains("every &lt;shape&gt; &amp; &quot;quotes&quot;"));
+    let traj = std::fs::read_to_string(out.join("trajectories.svg")).unwrap();
+    assert!(traj.contains("showing 10 of 14 agents"), "subset said on the figure");
+    assert!(traj.contains("agent 13") && !traj.contains("agent 12<"));
+    let err = std::fs::read_to_string(out.join("position_error.svg")).unwrap();
+    assert!(err.contains("showing 10 of 14 agents"));
+}
+
+#[test]
+fn cut_off_log_still_reports_and_says_so() {
+    let tmp = tempfile::tempdir().unwrap();
+    let world = World::load(&worlds_dir().join("paper-formation.toml")).unwrap();
+    let log = run_world(
+        world,
+        tmp.path(),
+        "full",
+        RunOptions {
+            duration: Some(10.0),
+            ..Default::default()
+        },
+    );
+    let bytes = std::fs::read(&log).unwrap();
+    let cut = tmp.path().join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() * 2 / 3]).unwrap();
+    let files = write_report(&cut, &tmp.path().join("cut")).unwrap();
+    assert!(
+        files.warnings.iter().any(|w| w.contains("cut.mcap")),
+        "{:?}",
+        files.warnings
+    );
+    let page = check_files(&files);
+    assert!(page.contains("class=\"warn\""));
+}
+
+fn nsbsim(args: &[&str], dir: &Path) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_nsbsim"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn cli_report_defaults_and_unreadable_logs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let world = World::load(&worlds_dir().join("paper-formation.toml")).unwrap();
+    let log = run_world(
+        world,
+        tmp.path(),
+        "pf",
+        RunOptions {
+            duration: Some(3.0),
+            ..Default::default()
+        },
+    );
+    let (code, stdout, stderr) = nsbsim(&["report", log.to_str().unwrap()], tmp.path());
+    assert_eq!(code, 0, "{stdout}{stderr}");
+    assert!(tmp.path().join("reports/pf/index.html").is_file());
+    assert!(tmp.path().join("reports/pf/trajectories.png").is_file());
+    let (code, _, stderr) = nsbsim(&["compare", "pf.mcap", "pf.mcap"], tmp.path());
+    assert_eq!(code, 0, "{stderr}");
+    assert!(tmp
+        .path()
+        .join("reports/compare-paper-formation/index.html")
+        .is_file());
+
+    std::fs::write(tmp.path().join("junk.mcap"), b"not a log").unwrap();
+    for args in [
+        vec!["report", "missing.mcap"],
+        vec!["report", "junk.mcap"],
+        vec!["compare", "pf.mcap", "junk.mcap"],
+        vec!["compare", "missing.mcap"],
+    ] {
+        let (code, _, stderr) = nsbsim(&args, tmp.path());
+        assert_eq!(code, 2, "{args:?}: {stderr}");
+        assert!(stderr.starts_with("error: "), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+    }
+}
+
+/// A measurement, not an assertion: how long `write_report` takes for the full
+/// 90 s paper-obstacles log. Run with
+/// `cargo test --release --test report -- --ignored --nocapture`.
+#[test]
+#[ignore = "a measurement; run on a quiet machine"]
+fn bench_report_of_full_paper_obstacles_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let world = World::load(&worlds_dir().join("paper-obstacles.toml")).unwrap();
+    let log = run_world(world, tmp.path(), "paper-obstacles", RunOptions::default());
+    let mut times = Vec::new();
+    for k in 0..5 {
+        let start = std::time::Instant::now();
+        let files = write_report(&log, &tmp.path().join(format!("r{k}"))).unwrap();
+        times.push(start.elapsed().as_secs_f64());
+        if k == 0 {
+            check_files(&files);
+        }
+    }
+    times.sort_by(f64::total_cmp);
+    eprintln!(
+        "write_report, 90 s paper-obstacles log (18000 ticks, 5 agents): median {:.3} s, min {:.3} s, max {:.3} s",
+        times[2], times[0], times[4]
+    );
+}
