@@ -76,12 +76,18 @@ fn check_files(files: &ReportFiles) -> String {
         let doc = roxmltree::Document::parse(&svg)
             .unwrap_or_else(|e| panic!("{} is not XML: {e}", fig.svg.display()));
         assert_eq!(doc.root_element().tag_name().name(), "svg");
-        assert!(svg.contains("t [s]") || svg.contains("x [m]"), "axes labelled");
+        assert!(
+            svg.contains("t [s]") || svg.contains("x [m]"),
+            "axes labelled"
+        );
     }
     let page = std::fs::read_to_string(&files.index).unwrap();
     assert!(page.starts_with("<!DOCTYPE html>"));
     assert!(!page.contains("<script"), "no scripts");
-    assert!(!page.contains("http://") && !page.contains("https://"), "offline");
+    assert!(
+        !page.contains("http://") && !page.contains("https://"),
+        "offline"
+    );
     let ids: HashSet<String> = attribute_values(&page, "id").into_iter().collect();
     let mut linked = HashSet::new();
     for attr in ["src", "href"] {
@@ -90,9 +96,15 @@ fn check_files(files: &ReportFiles) -> String {
                 assert!(ids.contains(anchor), "#{anchor} has no target");
                 continue;
             }
-            assert!(!v.contains('/') && !v.contains(':'), "relative file name: {v}");
+            assert!(
+                !v.contains('/') && !v.contains(':'),
+                "relative file name: {v}"
+            );
             let target = files.dir.join(&v);
-            assert!(target.is_file(), "index.html links {v}, which does not exist");
+            assert!(
+                target.is_file(),
+                "index.html links {v}, which does not exist"
+            );
             linked.insert(v);
         }
     }
@@ -246,7 +258,10 @@ fn report_of_every_shape_and_many_agents() {
     assert!(!page.contains("shapes<&>"));
     assert!(page.contains("every &lt;shape&gt; &amp; &quot;quotes&quot;"));
     let traj = std::fs::read_to_string(out.join("trajectories.svg")).unwrap();
-    assert!(traj.contains("showing 10 of 14 agents"), "subset said on the figure");
+    assert!(
+        traj.contains("showing 10 of 14 agents"),
+        "subset said on the figure"
+    );
     assert!(traj.contains("agent 13") && !traj.contains("agent 12<"));
     let err = std::fs::read_to_string(out.join("position_error.svg")).unwrap();
     assert!(err.contains("showing 10 of 14 agents"));

@@ -305,7 +305,11 @@ pub(crate) fn compare_page(
     );
     if let Some(r) = runs.first() {
         if !r.world.description.is_empty() {
-            let _ = writeln!(out, "<p class=\"desc\">{}</p>", escape(&r.world.description));
+            let _ = writeln!(
+                out,
+                "<p class=\"desc\">{}</p>",
+                escape(&r.world.description)
+            );
         }
     }
     warnings(&mut out, warns);

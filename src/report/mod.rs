@@ -139,7 +139,10 @@ impl Run {
             path: path.into(),
             message: e.to_string(),
         };
-        let resolved = data.resolved_text.as_deref().map(|t| World::parse(t, &name));
+        let resolved = data
+            .resolved_text
+            .as_deref()
+            .map(|t| World::parse(t, &name));
         let first_error = match resolved {
             Some(Ok(w)) => return Ok((w, None)),
             Some(Err(e)) => Some(e),
@@ -172,9 +175,10 @@ impl Run {
     }
 
     fn file_name(&self) -> String {
-        self.path
-            .file_name()
-            .map_or_else(|| self.path.display().to_string(), |n| n.to_string_lossy().into_owned())
+        self.path.file_name().map_or_else(
+            || self.path.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        )
     }
 
     fn warnings(&self) -> Vec<String> {
@@ -217,7 +221,12 @@ impl Run {
             .agents
             .iter()
             .filter(|m| !m.agents.is_empty())
-            .map(|m| (m.t, m.agents.iter().map(&f).fold(f64::NEG_INFINITY, f64::max)))
+            .map(|m| {
+                (
+                    m.t,
+                    m.agents.iter().map(&f).fold(f64::NEG_INFINITY, f64::max),
+                )
+            })
             .collect()
     }
 }
@@ -229,7 +238,11 @@ fn shown_agents(n: usize) -> (Vec<usize>, Option<String>) {
     }
     let k = MAX_AGENTS_SHOWN;
     let ids: Vec<usize> = (0..k).map(|j| j * (n - 1) / (k - 1)).collect();
-    let list = ids.iter().map(usize::to_string).collect::<Vec<_>>().join(", ");
+    let list = ids
+        .iter()
+        .map(usize::to_string)
+        .collect::<Vec<_>>()
+        .join(", ");
     let note = format!("showing {k} of {n} agents (agents {list}) for readability");
     (ids, Some(note))
 }
@@ -294,7 +307,8 @@ fn draw_all(jobs: &[Job], dir: &Path) -> Result<Vec<FigureFile>, ReportError> {
         .map_or(1, |n| n.get())
         .clamp(1, 4)
         .min(jobs.len().max(1));
-    let mut slots: Vec<Option<Result<FigureFile, FigureError>>> = (0..jobs.len()).map(|_| None).collect();
+    let mut slots: Vec<Option<Result<FigureFile, FigureError>>> =
+        (0..jobs.len()).map(|_| None).collect();
     if threads <= 1 {
         for (slot, job) in slots.iter_mut().zip(jobs) {
             *slot = Some(job.draw(dir));
@@ -384,7 +398,11 @@ fn report_jobs(run: &Run) -> Vec<Job> {
     let mut jobs = Vec::new();
     if let Some(zoom) = zoom_figure(run, &plane) {
         let size = plane_size(&zoom);
-        jobs.push(Job::Plane("trajectories".into(), plane.clone(), plane_size(&plane)));
+        jobs.push(Job::Plane(
+            "trajectories".into(),
+            plane.clone(),
+            plane_size(&plane),
+        ));
         jobs.push(Job::Plane("trajectories_obstacles".into(), zoom, size));
     } else {
         let size = plane_size(&plane);
@@ -430,8 +448,10 @@ fn report_jobs(run: &Run) -> Vec<Job> {
             per_agent(&|a: &AgentMsg| norm(a.q_tilde)),
         );
         c.log_y = log_y;
-        c.hlines
-            .push((INNER_TOLERANCE, format!("inner tolerance {INNER_TOLERANCE} m")));
+        c.hlines.push((
+            INNER_TOLERANCE,
+            format!("inner tolerance {INNER_TOLERANCE} m"),
+        ));
         jobs.push(Job::Line(format!("q_tilde{suffix}"), c));
     }
 
@@ -444,7 +464,10 @@ fn report_jobs(run: &Run) -> Vec<Job> {
             per_agent(&|a: &AgentMsg| a.clearance.unwrap_or(f64::NAN)),
         );
         c.hlines = vec![
-            (av.safe_distance, format!("safe_distance {} m", av.safe_distance)),
+            (
+                av.safe_distance,
+                format!("safe_distance {} m", av.safe_distance),
+            ),
             (
                 av.activation_distance,
                 format!("activation_distance {} m", av.activation_distance),
@@ -489,7 +512,11 @@ fn report_jobs(run: &Run) -> Vec<Job> {
         }
         jobs.push(Job::Line(
             format!("theta_{file}"),
-            chart(&format!("Estimate of the {what} (dashed: true value)"), y_label, series),
+            chart(
+                &format!("Estimate of the {what} (dashed: true value)"),
+                y_label,
+                series,
+            ),
         ));
     }
     jobs
@@ -567,7 +594,8 @@ fn plane_figure(run: &Run, shown: &[usize], note: Option<&str>) -> PlaneFigure {
                 color: Some(k),
             });
         }
-        fig.series.push(Series::new(format!("agent {i}"), pts).with_color(k));
+        fig.series
+            .push(Series::new(format!("agent {i}"), pts).with_color(k));
     }
 
     // The desired formation at four instants, from the logged desired points.
@@ -651,10 +679,7 @@ fn plane_figure(run: &Run, shown: &[usize], note: Option<&str>) -> PlaneFigure {
         let rings = obstacle_rings(o, av.activation_distance);
         if let (Some(label), Some(top)) = (
             label,
-            rings
-                .iter()
-                .flatten()
-                .max_by(|a, b| a.y.total_cmp(&b.y)),
+            rings.iter().flatten().max_by(|a, b| a.y.total_cmp(&b.y)),
         ) {
             // An invisible circle carries the label just above the activation ring.
             fig.circles.push(Circle {
@@ -717,7 +742,8 @@ fn zoom_figure(run: &Run, full: &PlaneFigure) -> Option<PlaneFigure> {
         "Trajectories near the obstacles — {} ({})",
         run.world.name, run.controller
     );
-    zoom.series.retain(|s| !s.label.starts_with("desired formation"));
+    zoom.series
+        .retain(|s| !s.label.starts_with("desired formation"));
     for s in &mut zoom.series {
         for p in &mut s.points {
             if !inside(p) {
@@ -796,16 +822,12 @@ fn compare_row(run: &Run, label: String) -> CompareRow {
             count += 1;
         }
     }
-    let final_max_error = run
-        .data
-        .agents
-        .last()
-        .map_or(f64::NAN, |m| {
-            m.agents
-                .iter()
-                .map(|a| a.position_error)
-                .fold(f64::NEG_INFINITY, f64::max)
-        });
+    let final_max_error = run.data.agents.last().map_or(f64::NAN, |m| {
+        m.agents
+            .iter()
+            .map(|a| a.position_error)
+            .fold(f64::NEG_INFINITY, f64::max)
+    });
     CompareRow {
         label,
         controller: run.controller.clone(),
@@ -952,7 +974,10 @@ pub fn write_compare(logs: &[PathBuf], out_dir: &Path) -> Result<ReportFiles, Re
                 "Largest inner-loop error ‖q − q_r‖ over the agents (log scale)",
                 "max ‖q − q_r‖ [m]",
                 max_qt,
-                (INNER_TOLERANCE, format!("inner tolerance {INNER_TOLERANCE} m")),
+                (
+                    INNER_TOLERANCE,
+                    format!("inner tolerance {INNER_TOLERANCE} m"),
+                ),
             ),
         ),
         Job::Line("compare_position_error_agents".into(), per_agent),
@@ -973,7 +998,11 @@ pub fn write_compare(logs: &[PathBuf], out_dir: &Path) -> Result<ReportFiles, Re
 fn list_ids(ids: &[usize]) -> String {
     match (ids.first(), ids.last()) {
         (Some(&a), Some(&b)) if b - a + 1 == ids.len() && ids.len() > 2 => format!("{a}–{b}"),
-        _ => ids.iter().map(usize::to_string).collect::<Vec<_>>().join(", "),
+        _ => ids
+            .iter()
+            .map(usize::to_string)
+            .collect::<Vec<_>>()
+            .join(", "),
     }
 }
 
