@@ -281,6 +281,9 @@ pub(crate) fn report_page(
         .collect();
     out.push_str(&links.join(" · "));
     out.push_str("</p>\n");
+    if w.obstacles.is_empty() {
+        out.push_str("<p>The world has no obstacles: there is no clearance figure.</p>\n");
+    }
     figures(&mut out, figs);
     foot(&mut out);
     out

@@ -874,28 +874,41 @@ fn run_labels(runs: &[Run]) -> Vec<String> {
 }
 
 /// The default output directory of `nsbsim compare`: `reports/compare-<world name>/`,
-/// the world read from the first log (`compare` if it cannot be read).
-pub fn default_compare_dir(logs: &[PathBuf]) -> PathBuf {
-    let name = logs
-        .first()
-        .and_then(|p| read_log(p).ok())
-        .and_then(|d| d.metadata.get("world").cloned())
-        .filter(|n| !n.is_empty() && !n.contains(['/', '\\']) && n != "..")
-        .map_or_else(|| "compare".to_string(), |n| format!("compare-{n}"));
+/// the world being the first log's.
+pub fn default_compare_dir(world_name: &str) -> PathBuf {
+    let safe: String = world_name
+        .chars()
+        .map(|c| {
+            if c == '/' || c == '\\' || c.is_control() {
+                '_'
+            } else {
+                c
+            }
+        })
+        .collect();
+    let name = if safe.is_empty() || safe.chars().all(|c| c == '.') {
+        "compare".to_string()
+    } else {
+        format!("compare-{safe}")
+    };
     PathBuf::from("reports").join(name)
+}
+
+fn load_runs(logs: &[PathBuf]) -> Result<Vec<Run>, ReportError> {
+    if logs.is_empty() {
+        return Err(ReportError::NoLogs);
+    }
+    logs.iter().map(|p| Run::load(p)).collect()
 }
 
 /// Overlays the runs' errors on log scales and writes the comparison table.
 pub fn write_compare(logs: &[PathBuf], out_dir: &Path) -> Result<ReportFiles, ReportError> {
-    if logs.is_empty() {
-        return Err(ReportError::NoLogs);
-    }
-    let runs = logs
-        .iter()
-        .map(|p| Run::load(p))
-        .collect::<Result<Vec<_>, _>>()?;
+    compare_runs(&load_runs(logs)?, out_dir)
+}
+
+fn compare_runs(runs: &[Run], out_dir: &Path) -> Result<ReportFiles, ReportError> {
     create_dir(out_dir)?;
-    let labels = run_labels(&runs);
+    let labels = run_labels(runs);
     let rows: Vec<CompareRow> = runs
         .iter()
         .zip(&labels)
@@ -983,9 +996,8 @@ pub fn write_compare(logs: &[PathBuf], out_dir: &Path) -> Result<ReportFiles, Re
         Job::Line("compare_position_error_agents".into(), per_agent),
     ];
     let figures = draw_all(&jobs, out_dir)?;
-    let page = html::compare_page(&runs, &rows, &figures, &warnings);
+    let page = html::compare_page(runs, &rows, &figures, &warnings);
     let index = write_index(out_dir, page)?;
-    warnings.shrink_to_fit();
     Ok(ReportFiles {
         dir: out_dir.into(),
         index,
@@ -1021,9 +1033,15 @@ pub fn report_command(log: &Path, out: Option<&Path>) -> i32 {
 
 /// `nsbsim compare`: 0 on success, 2 when a log cannot be read or the page written.
 pub fn compare_command(logs: &[PathBuf], out: Option<&Path>) -> i32 {
-    let dir = out.map_or_else(|| default_compare_dir(logs), Path::to_path_buf);
     let start = std::time::Instant::now();
-    match write_compare(logs, &dir) {
+    let written = load_runs(logs).and_then(|runs| {
+        let dir = out.map_or_else(
+            || default_compare_dir(&runs[0].world.name),
+            Path::to_path_buf,
+        );
+        compare_runs(&runs, &dir)
+    });
+    match written {
         Ok(files) => finish(&files, start),
         Err(e) => {
             eprintln!("error: {e}");
