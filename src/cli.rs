@@ -46,6 +46,21 @@ enum Command {
         #[arg(long, default_value_t = 400)]
         ticks: u64,
     },
+    /// Write a run's figures (PNG + SVG) and index.html; default dir reports/<log stem>/.
+    Report {
+        log: PathBuf,
+        /// Output directory.
+        #[arg(short, long, value_name = "DIR")]
+        output: Option<PathBuf>,
+    },
+    /// Overlay runs of one world (errors on log scales, settling table); default dir reports/compare-<world>/.
+    Compare {
+        #[arg(required = true, num_args = 1..)]
+        logs: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(short, long, value_name = "DIR")]
+        output: Option<PathBuf>,
+    },
 }
 
 #[derive(clap::Args, Debug, Default)]
@@ -99,6 +114,10 @@ pub fn main() -> i32 {
         Command::Validate { world } => validate_command(&world),
         Command::Check(args) => check_command(&args),
         Command::Bench { ticks } => bench_command(ticks),
+        Command::Report { log, output } => crate::report::report_command(&log, output.as_deref()),
+        Command::Compare { logs, output } => {
+            crate::report::compare_command(&logs, output.as_deref())
+        }
     }
 }
 
