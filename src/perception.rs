@@ -112,7 +112,14 @@ impl ObstacleMap {
             |node, _| node.aabb().distance_to_local_point(centre, true),
             |leaf, _| {
                 let s = &self.shapes[leaf as usize];
-                let proj = s.shape.project_point(&s.pose, centre, false);
+                let mut proj = s.shape.project_point(&s.pose, centre, false);
+                if !proj.point.is_finite() {
+                    // parry divides 0 by 0 for a point at a ball's centre: every
+                    // surface point is nearest, so take the one towards +x.
+                    let ball = s.shape.as_ball()?;
+                    proj.point = s.pose.translation + Vec2::X * ball.radius;
+                    proj.is_inside = ball.radius > 0.0;
+                }
                 let d = (proj.point - centre).length();
                 Some(Candidate {
                     signed_distance: if proj.is_inside { -d } else { d },
@@ -158,6 +165,12 @@ pub fn check_convex_polygon(points: &[[f64; 2]]) -> Result<(), String> {
             points.len()
         ));
     }
+    if let Some(i) = (0..points.len()).find(|&i| points[i] == points[(i + 1) % points.len()]) {
+        return Err(format!(
+            "repeats vertex {i} as vertex {}, expected distinct vertices of a convex polygon",
+            (i + 1) % points.len()
+        ));
+    }
     let area = signed_area(points);
     if area.abs() < 1e-12 {
         return Err(
@@ -174,6 +187,13 @@ pub fn check_convex_polygon(points: &[[f64; 2]]) -> Result<(), String> {
                 (i + 1) % n
             ));
         }
+    }
+    let mut vertices: Vec<Vec2> = points.iter().map(|p| Vec2::from(*p)).collect();
+    if area < 0.0 {
+        vertices.reverse();
+    }
+    if SharedShape::convex_polyline_unmodified(vertices).is_none() {
+        return Err("is too degenerate for a convex polygon (edges too short), expected distinct, well-separated vertices".into());
     }
     Ok(())
 }

@@ -207,9 +207,23 @@ fn floor_char_boundary(s: &str, mut i: usize) -> usize {
     i
 }
 
-/// Adds "did you mean `x`?" to serde's "unknown field `y`, expected one of …".
+/// The candidate nearest to `unknown` by Jaro-Winkler similarity, if any is close.
+pub fn suggest<'c>(unknown: &str, candidates: &[&'c str]) -> Option<&'c str> {
+    candidates
+        .iter()
+        .map(|c| (strsim::jaro_winkler(unknown, c), *c))
+        .filter(|(score, _)| *score > 0.7)
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, c)| c)
+}
+
+/// Adds "did you mean `x`?" to serde's "unknown field `y`, expected one of …"
+/// (and "unknown variant …").
 pub fn suggest_unknown_field(message: &str) -> String {
-    let Some(rest) = message.strip_prefix("unknown field `") else {
+    let rest = ["unknown field `", "unknown variant `"]
+        .iter()
+        .find_map(|p| message.strip_prefix(p));
+    let Some(rest) = rest else {
         return message.to_string();
     };
     let Some(end) = rest.find('`') else {
@@ -217,15 +231,25 @@ pub fn suggest_unknown_field(message: &str) -> String {
     };
     let unknown = &rest[..end];
     let candidates: Vec<&str> = rest[end..].split('`').skip(2).step_by(2).collect();
-    let best = candidates
-        .iter()
-        .map(|c| (strsim::jaro_winkler(unknown, c), *c))
-        .filter(|(score, _)| *score > 0.7)
-        .max_by(|a, b| a.0.total_cmp(&b.0));
-    match best {
-        Some((_, c)) => format!("{message}; did you mean `{c}`?"),
+    match suggest(unknown, &candidates) {
+        Some(c) => format!("{message}; did you mean `{c}`?"),
         None => message.to_string(),
     }
+}
+
+/// serde's words for what was expected, in a world-file author's words, plus a suggestion.
+pub fn polish_serde_message(message: &str) -> String {
+    let m = suggest_unknown_field(message.trim())
+        .replacen("unknown field `", "unknown key `", 1)
+        .replacen("unknown variant `", "unknown value `", 1);
+    let m = match m.strip_prefix("missing field `") {
+        Some(rest) => format!("is missing the required key `{rest}"),
+        None => m,
+    };
+    m.replace("expected f64", "expected a number")
+        .replace("expected u64", "expected a whole number ≥ 0")
+        .replace("expected i64", "expected a whole number")
+        .replace("expected a sequence", "expected an array")
 }
 
 #[cfg(test)]

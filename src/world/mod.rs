@@ -1,6 +1,7 @@
 //! World files: parse, fill in defaults, validate, and print back fully resolved.
 
 mod error;
+mod load;
 mod schema;
 mod validate;
 
@@ -9,7 +10,7 @@ pub use schema::*;
 
 use std::path::Path;
 
-use error::{suggest_unknown_field, SourceMap};
+use error::SourceMap;
 
 /// The paper's obstacle example, shipped inside the binary so `nsbsim` runs from any folder.
 pub const DEFAULT_WORLD: &str = include_str!("../../worlds/paper-obstacles.toml");
@@ -125,15 +126,7 @@ impl World {
     /// Parses and resolves world-file text; `file` names it in errors.
     pub fn parse(text: &str, file: &str) -> Result<World, WorldErrors> {
         let map = SourceMap::new(file, text);
-        let raw: WorldFile = toml::from_str(text).map_err(|e| {
-            let span = e.span().unwrap_or(0..0);
-            let key = map.key_at(span.start);
-            WorldErrors(vec![map.error_at(
-                span,
-                key,
-                suggest_unknown_field(e.message()),
-            )])
-        })?;
+        let raw = load::world_file(&map)?;
         let world = World::resolve(raw, file, text, &map)?;
         let problems = validate::validate(&world);
         if problems.is_empty() {

@@ -1,0 +1,366 @@
+//! Turns world-file text into a [`WorldFile`], section by section, so that
+//! independent problems are all reported and each points at its own key.
+//!
+//! serde stops at the first error of a document, and an internally tagged enum
+//! (`[[obstacles]] shape = …`) buffers its table and loses every span. So the
+//! document is parsed once into spanned TOML, each section (and each
+//! `[[agents]]` entry) is deserialised on its own, and obstacles are read by hand.
+
+use serde::de::{DeserializeOwned, IntoDeserializer};
+use toml::de::{DeTable, DeValue};
+use toml::Spanned;
+
+use super::error::{polish_serde_message, suggest, SourceMap, WorldError, WorldErrors};
+use super::schema::*;
+
+/// Every top-level key a world file may have.
+const TOP_KEYS: &[&str] = &[
+    "name",
+    "description",
+    "simulation",
+    "controller",
+    "missions",
+    "formation",
+    "agent_defaults",
+    "agents",
+    "disturbance",
+    "checks",
+    "obstacles",
+];
+
+const SHAPES: &[&str] = &["point", "circle", "rectangle", "polygon", "polyline"];
+
+struct Loader<'m, 'a> {
+    map: &'m SourceMap<'a>,
+    errors: Vec<WorldError>,
+}
+
+fn get<'t, 'i>(t: &'t DeTable<'i>, key: &str) -> Option<&'t Spanned<DeValue<'i>>> {
+    t.iter()
+        .find(|(k, _)| k.get_ref().as_ref() == key)
+        .map(|(_, v)| v)
+}
+
+fn backticked(names: &[&str]) -> String {
+    let quoted: Vec<String> = names.iter().map(|n| format!("`{n}`")).collect();
+    match quoted.len() {
+        0 => "nothing".into(),
+        1 => quoted[0].clone(),
+        n => format!("{} or {}", quoted[..n - 1].join(", "), quoted[n - 1]),
+    }
+}
+
+impl Loader<'_, '_> {
+    fn fail(&mut self, span: std::ops::Range<usize>, path: &str, message: String) {
+        let e = self.map.error_at(span, Some(path.to_string()), message);
+        self.errors.push(e);
+    }
+
+    /// Deserialises one value; a serde error keeps its own span and names its key.
+    fn value<T: DeserializeOwned>(&mut self, v: &Spanned<DeValue<'_>>, path: &str) -> Option<T> {
+        match T::deserialize(v.clone().into_deserializer()) {
+            Ok(x) => Some(x),
+            Err(e) => {
+                let span = e.span().unwrap_or_else(|| v.span());
+                let key = self
+                    .map
+                    .key_at(span.start)
+                    .filter(|k| k.starts_with(path))
+                    .unwrap_or_else(|| path.to_string());
+                let mut message = polish_serde_message(e.message());
+                if matches!(key.as_str(), "controller.r" | "controller.s") {
+                    let k = &key["controller.".len()..];
+                    message.push_str(&format!(
+                        "; write `{k} = [p, q]`, two positive odd integers with {k} = p/q"
+                    ));
+                }
+                self.errors.push(self.map.error_at(span, Some(key), message));
+                None
+            }
+        }
+    }
+
+    /// Keys of `t` outside `allowed`, each reported at the key with the nearest valid one.
+    fn unknown_keys(&mut self, t: &DeTable<'_>, prefix: &str, allowed: &[&str], what: &str) {
+        for (k, _) in t.iter() {
+            let name = k.get_ref().as_ref();
+            if allowed.contains(&name) {
+                continue;
+            }
+            let path = if prefix.is_empty() {
+                name.to_string()
+            } else {
+                format!("{prefix}.{name}")
+            };
+            let mut message = format!(
+                "unknown key `{name}`{what}, expected {}",
+                backticked(allowed)
+            );
+            if let Some(best) = suggest(name, allowed) {
+                message.push_str(&format!("; did you mean `{best}`?"));
+            }
+            self.fail(k.span(), &path, message);
+        }
+    }
+
+    fn required<T: DeserializeOwned>(
+        &mut self,
+        t: &DeTable<'_>,
+        key: &str,
+        expected: &str,
+    ) -> Option<T> {
+        match get(t, key) {
+            Some(v) => self.value(v, key),
+            None => {
+                self.fail(0..0, key, format!("is missing; expected {expected}"));
+                None
+            }
+        }
+    }
+
+    fn optional<T: DeserializeOwned + Default>(&mut self, t: &DeTable<'_>, key: &str) -> Option<T> {
+        match get(t, key) {
+            Some(v) => self.value(v, key),
+            None => Some(T::default()),
+        }
+    }
+
+    fn array<'t, 'i>(
+        &mut self,
+        t: &'t DeTable<'i>,
+        key: &str,
+        expected: &str,
+    ) -> Option<&'t [Spanned<DeValue<'i>>]> {
+        let v = get(t, key)?;
+        match v.get_ref().as_array() {
+            Some(a) => Some(a.as_ref()),
+            None => {
+                let found = v.get_ref().type_str();
+                self.fail(v.span(), key, format!("is a {found}, expected {expected}"));
+                None
+            }
+        }
+    }
+
+    fn obstacle(&mut self, v: &Spanned<DeValue<'_>>, i: usize) -> Option<Obstacle> {
+        let path = format!("obstacles[{i}]");
+        let Some(t) = v.get_ref().as_table() else {
+            let found = v.get_ref().type_str();
+            self.fail(
+                v.span(),
+                &path,
+                format!("is a {found}, expected an [[obstacles]] table with a `shape`"),
+            );
+            return None;
+        };
+        let Some(shape) = get(t, "shape") else {
+            self.fail(
+                self.map.span_of(&path),
+                &path,
+                format!(
+                    "has no `shape` key; expected `shape = \"…\"`, one of {}",
+                    backticked(SHAPES)
+                ),
+            );
+            return None;
+        };
+        let shape_path = format!("{path}.shape");
+        let Some(name) = shape.get_ref().as_str() else {
+            let found = shape.get_ref().type_str();
+            self.fail(
+                shape.span(),
+                &shape_path,
+                format!("is a {found}, expected a string: {}", backticked(SHAPES)),
+            );
+            return None;
+        };
+        let fields: &[&str] = match name {
+            "point" => &["shape", "at"],
+            "circle" => &["shape", "at", "radius"],
+            "rectangle" => &["shape", "at", "size", "angle"],
+            "polygon" | "polyline" => &["shape", "points"],
+            other => {
+                let mut message = format!("unknown shape \"{other}\", expected {}", backticked(SHAPES));
+                if let Some(best) = suggest(other, SHAPES) {
+                    message.push_str(&format!("; did you mean `{best}`?"));
+                }
+                self.fail(shape.span(), &shape_path, message);
+                return None;
+            }
+        };
+        let before = self.errors.len();
+        self.unknown_keys(t, &path, fields, &format!(" for a {name} obstacle"));
+        let obstacle = match name {
+            "point" => self
+                .field(t, &path, name, "at", "[x, y]")
+                .map(|at| Obstacle::Point { at }),
+            "circle" => {
+                let at = self.field(t, &path, name, "at", "[x, y]");
+                let radius = self.field(t, &path, name, "radius", "1.0");
+                at.zip(radius)
+                    .map(|(at, radius)| Obstacle::Circle { at, radius })
+            }
+            "rectangle" => {
+                let at = self.field(t, &path, name, "at", "[x, y]");
+                let size = self.field(t, &path, name, "size", "[width, height]");
+                let angle = match get(t, "angle") {
+                    Some(v) => self.value(v, &format!("{path}.angle")),
+                    None => Some(0.0),
+                };
+                match (at, size, angle) {
+                    (Some(at), Some(size), Some(angle)) => {
+                        Some(Obstacle::Rectangle { at, size, angle })
+                    }
+                    _ => None,
+                }
+            }
+            _ => self
+                .field(t, &path, name, "points", "[[x, y], …]")
+                .map(|points| {
+                    if name == "polygon" {
+                        Obstacle::Polygon { points }
+                    } else {
+                        Obstacle::Polyline { points }
+                    }
+                }),
+        };
+        (self.errors.len() == before).then_some(obstacle).flatten()
+    }
+
+    /// A required key of an obstacle table.
+    fn field<T: DeserializeOwned>(
+        &mut self,
+        t: &DeTable<'_>,
+        path: &str,
+        shape: &str,
+        key: &str,
+        example: &str,
+    ) -> Option<T> {
+        match get(t, key) {
+            Some(v) => self.value(v, &format!("{path}.{key}")),
+            None => {
+                self.fail(
+                    self.map.span_of(path),
+                    &format!("{path}.{key}"),
+                    format!("is missing; a {shape} obstacle needs `{key} = {example}`"),
+                );
+                None
+            }
+        }
+    }
+}
+
+pub(super) fn world_file(map: &SourceMap) -> Result<WorldFile, WorldErrors> {
+    let (doc, syntax) = DeTable::parse_recoverable(map.text);
+    if !syntax.is_empty() {
+        let errors = syntax
+            .iter()
+            .map(|e| {
+                let span = e.span().unwrap_or(0..0);
+                map.error_at(span, None, format!("invalid TOML: {}", e.message().trim()))
+            })
+            .collect();
+        return Err(WorldErrors(errors));
+    }
+    let mut l = Loader {
+        map,
+        errors: Vec::new(),
+    };
+    let t = doc.get_ref();
+    l.unknown_keys(t, "", TOP_KEYS, "");
+    let name: Option<String> = l.required(t, "name", "`name = \"…\"`, the world's name");
+    let description: Option<String> = l.optional(t, "description");
+    let simulation: Option<Simulation> = l.required(
+        t,
+        "simulation",
+        "a [simulation] table with at least `duration = …` (seconds)",
+    );
+    let controller: Option<ControllerParams> = l.optional(t, "controller");
+    let missions: Option<Missions> = l.optional(t, "missions");
+    let formation: Option<Formation> = l.required(
+        t,
+        "formation",
+        "a [formation] table with `points = [[x, y], …]`, one per agent",
+    );
+    let agent_defaults: Option<AgentSpec> = l.optional(t, "agent_defaults");
+    let mut agents = Vec::new();
+    let mut agents_ok = true;
+    match l.array(t, "agents", "an array of [[agents]] tables") {
+        Some(items) => {
+            for (i, item) in items.iter().enumerate() {
+                match l.value::<AgentSpec>(item, &format!("agents[{i}]")) {
+                    Some(a) => agents.push(a),
+                    None => agents_ok = false,
+                }
+            }
+        }
+        None if get(t, "agents").is_some() => agents_ok = false,
+        None => {
+            l.fail(
+                0..0,
+                "agents",
+                "is missing; expected at least one [[agents]] entry with `start = [x, y]`".into(),
+            );
+            agents_ok = false;
+        }
+    }
+    let disturbance: Option<Option<Disturbance>> = match get(t, "disturbance") {
+        Some(v) => l.value(v, "disturbance").map(Some),
+        None => Some(None),
+    };
+    let checks: Option<ChecksSpec> = l.optional(t, "checks");
+    let mut obstacles = Vec::new();
+    let mut obstacles_ok = true;
+    match l.array(t, "obstacles", "an array of [[obstacles]] tables") {
+        Some(items) => {
+            for (i, item) in items.iter().enumerate() {
+                match l.obstacle(item, i) {
+                    Some(o) => obstacles.push(o),
+                    None => obstacles_ok = false,
+                }
+            }
+        }
+        None => obstacles_ok = get(t, "obstacles").is_none(),
+    }
+    if !l.errors.is_empty() {
+        let mut errors = l.errors;
+        errors.sort_by_key(|e| (e.line, e.column));
+        return Err(WorldErrors(errors));
+    }
+    match (
+        name,
+        description,
+        simulation,
+        controller,
+        missions,
+        formation,
+        agent_defaults,
+        disturbance,
+        checks,
+    ) {
+        (
+            Some(name),
+            Some(description),
+            Some(simulation),
+            Some(controller),
+            Some(missions),
+            Some(formation),
+            Some(agent_defaults),
+            Some(disturbance),
+            Some(checks),
+        ) if agents_ok && obstacles_ok => Ok(WorldFile {
+            name,
+            description,
+            simulation,
+            controller,
+            missions,
+            formation,
+            agent_defaults,
+            agents,
+            disturbance,
+            checks,
+            obstacles,
+        }),
+        _ => unreachable!("every failed section recorded an error"),
+    }
+}
