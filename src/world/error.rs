@@ -112,7 +112,8 @@ impl<'a> SourceMap<'a> {
         Self {
             file,
             text,
-            doc: DeTable::parse(text).ok(),
+            // A document with syntax errors still maps the keys before and around them.
+            doc: Some(DeTable::parse_recoverable(text).0),
         }
     }
 
@@ -250,6 +251,8 @@ pub fn polish_serde_message(message: &str) -> String {
         .replace("expected u64", "expected a whole number ≥ 0")
         .replace("expected i64", "expected a whole number")
         .replace("expected a sequence", "expected an array")
+        .replace("invalid type: sequence", "invalid type: array")
+        .replace("invalid type: map", "invalid type: table")
 }
 
 #[cfg(test)]

@@ -74,7 +74,8 @@ impl Loader<'_, '_> {
                         "; write `{k} = [p, q]`, two positive odd integers with {k} = p/q"
                     ));
                 }
-                self.errors.push(self.map.error_at(span, Some(key), message));
+                self.errors
+                    .push(self.map.error_at(span, Some(key), message));
                 None
             }
         }
@@ -180,7 +181,8 @@ impl Loader<'_, '_> {
             "rectangle" => &["shape", "at", "size", "angle"],
             "polygon" | "polyline" => &["shape", "points"],
             other => {
-                let mut message = format!("unknown shape \"{other}\", expected {}", backticked(SHAPES));
+                let mut message =
+                    format!("unknown shape \"{other}\", expected {}", backticked(SHAPES));
                 if let Some(best) = suggest(other, SHAPES) {
                     message.push_str(&format!("; did you mean `{best}`?"));
                 }
@@ -257,7 +259,16 @@ pub(super) fn world_file(map: &SourceMap) -> Result<WorldFile, WorldErrors> {
             .iter()
             .map(|e| {
                 let span = e.span().unwrap_or(0..0);
-                map.error_at(span, None, format!("invalid TOML: {}", e.message().trim()))
+                let mut message = format!("invalid TOML: {}", e.message().trim());
+                if message.ends_with("duplicate key") {
+                    let token = map.text.get(span.clone()).unwrap_or("").trim();
+                    if !token.is_empty() {
+                        message.push_str(&format!(
+                            " `{token}`; expected each key at most once per table"
+                        ));
+                    }
+                }
+                map.error_at(span, None, message)
             })
             .collect();
         return Err(WorldErrors(errors));

@@ -216,7 +216,11 @@ fn agents(c: &mut Checker, w: &World) {
         c.non_negative(&key("damping"), a.damping);
         c.finite(&key("bias"), &a.bias);
         c.positive(&key("max_force"), a.max_force);
-        let bounds_ok = k.theta_min.iter().chain(&k.theta_max).all(|b| b.is_finite())
+        let bounds_ok = k
+            .theta_min
+            .iter()
+            .chain(&k.theta_max)
+            .all(|b| b.is_finite())
             && (0..4).all(|j| k.theta_min[j] <= k.theta_max[j]);
         // With bad bounds the estimate cannot be judged: that error is reported on its own.
         if c.finite(&key("estimate"), &a.estimate) && bounds_ok {

@@ -1,0 +1,586 @@
+//! Every kind of bad world file gets one exact `error: FILE:LINE:COL: …` line
+//! (or several, for independent problems), never a panic.
+//!
+//! Each test takes `tests/fixtures/base.toml` (valid), replaces one snippet,
+//! and compares the whole error text `World::parse` returns.
+
+use std::process::Command;
+
+use nsbsim::world::World;
+
+const BASE: &str = include_str!("fixtures/base.toml");
+
+fn mutate(find: &str, replace: &str) -> String {
+    assert_eq!(
+        BASE.matches(find).count(),
+        1,
+        "`{find}` must occur once in base.toml"
+    );
+    BASE.replacen(find, replace, 1)
+}
+
+#[track_caller]
+fn assert_errors(find: &str, replace: &str, expected: &[&str]) {
+    let text = mutate(find, replace);
+    let errors = World::parse(&text, "w.toml").expect_err("the mutated world must be rejected");
+    assert_eq!(errors.to_string(), expected.join("\n"));
+}
+
+#[test]
+fn base_world_is_valid() {
+    World::parse(BASE, "w.toml").expect("base.toml is valid");
+}
+
+#[test]
+fn syntax_unquoted() {
+    assert_errors(
+        "name = \"base\"",
+        "name = base",
+        &[
+        "error: w.toml:2:8: invalid TOML: string values must be quoted, expected literal string",
+        ],
+    );
+}
+
+#[test]
+fn syntax_unclosed() {
+    assert_errors(
+        "[missions.avoidance]",
+        "[missions.avoidance",
+        &["error: w.toml:19:20: invalid TOML: unclosed table, expected `]`"],
+    );
+}
+
+#[test]
+fn syntax_duplicate() {
+    assert_errors(
+        "dt = 0.01",
+        "dt = 0.01\ndt = 0.02",
+        &[
+        "error: w.toml:6:1: invalid TOML: duplicate key `dt`; expected each key at most once per table",
+        ],
+    );
+}
+
+#[test]
+fn unknown_key() {
+    assert_errors(
+        "eps = 0.01",
+        "epss = 0.01",
+        &[
+        "error: w.toml:9:1: `controller.epss`: unknown key `epss`, expected one of `kind`, `c1`, `c2`, `r`, `eps`, `c_sigma`, `c_s`, `s`, `adapt_gain`, `leakage`, `theta_min`, `theta_max`, `freeze_on_saturation`, `accel_limit`, `speed_limit`; did you mean `eps`?",
+        ],
+    );
+}
+
+#[test]
+fn unknown_top() {
+    assert_errors(
+        "[checks]",
+        "[chekcs]",
+        &[
+        "error: w.toml:50:2: `chekcs`: unknown key `chekcs`, expected `name`, `description`, `simulation`, `controller`, `missions`, `formation`, `agent_defaults`, `agents`, `disturbance`, `checks` or `obstacles`; did you mean `checks`?",
+        ],
+    );
+}
+
+#[test]
+fn wrong_type() {
+    assert_errors(
+        "eps = 0.01",
+        "eps = \"small\"",
+        &[
+        "error: w.toml:9:7: `controller.eps`: invalid type: string \"small\", expected a number",
+        ],
+    );
+}
+
+#[test]
+fn wrong_type_array() {
+    assert_errors(
+        "r = [5, 7]",
+        "r = 0.714",
+        &[
+        "error: w.toml:11:5: `controller.r`: invalid type: floating point `0.714`, expected an array of length 2; write `r = [p, q]`, two positive odd integers with r = p/q",
+        ],
+    );
+}
+
+#[test]
+fn missing_duration() {
+    assert_errors(
+        "duration = 1.0",
+        "seed = 1",
+        &["error: w.toml:4:1: `simulation`: is missing the required key `duration`"],
+    );
+}
+
+#[test]
+fn missing_name() {
+    assert_errors(
+        "name = \"base\"",
+        "description = \"x\"",
+        &["error: w.toml:1:1: `name`: is missing; expected `name = \"…\"`, the world's name"],
+    );
+}
+
+#[test]
+fn missing_start() {
+    assert_errors(
+        "start = [3.0, 0.0]",
+        "radius = 0.5",
+        &[
+        "error: w.toml:34:1: `agents[1]`: missing `start`; expected `start = [x, y]` for every agent",
+        ],
+    );
+}
+
+#[test]
+fn dt_zero() {
+    assert_errors(
+        "dt = 0.01",
+        "dt = 0.0",
+        &["error: w.toml:5:6: `simulation.dt`: is 0, expected a number > 0"],
+    );
+}
+
+#[test]
+fn dt_nan() {
+    assert_errors(
+        "dt = 0.01",
+        "dt = nan",
+        &["error: w.toml:5:6: `simulation.dt`: is NaN, expected a finite number > 0"],
+    );
+}
+
+#[test]
+fn duration_neg() {
+    assert_errors(
+        "duration = 1.0",
+        "duration = -1.0",
+        &["error: w.toml:6:12: `simulation.duration`: is -1, expected a number > 0"],
+    );
+}
+
+#[test]
+fn dt_gt_duration() {
+    assert_errors(
+        "dt = 0.01",
+        "dt = 2.0",
+        &[
+        "error: w.toml:5:6: `simulation.dt`: is 2 s, longer than `simulation.duration` = 1 s; expected dt ≤ duration",
+        ],
+    );
+}
+
+#[test]
+fn eps_zero() {
+    assert_errors(
+        "eps = 0.01",
+        "eps = 0.0",
+        &["error: w.toml:9:7: `controller.eps`: is 0, expected a number > 0"],
+    );
+}
+
+#[test]
+fn radius_neg() {
+    assert_errors(
+        "radius = 0.5",
+        "radius = -0.5",
+        &["error: w.toml:28:10: `agents[0].radius`: is -0.5, expected a number ≥ 0"],
+    );
+}
+
+#[test]
+fn mass_neg() {
+    assert_errors(
+        "mass = 1.0",
+        "mass = -1.0",
+        &["error: w.toml:29:8: `agents[0].mass`: is -1, expected a number > 0"],
+    );
+}
+
+#[test]
+fn damping_neg() {
+    assert_errors(
+        "damping = 0.0",
+        "damping = -0.1",
+        &["error: w.toml:30:11: `agents[0].damping`: is -0.1, expected a number ≥ 0"],
+    );
+}
+
+#[test]
+fn max_force_zero() {
+    assert_errors(
+        "max_force = 20.0",
+        "max_force = 0.0",
+        &["error: w.toml:31:13: `agents[0].max_force`: is 0, expected a number > 0"],
+    );
+}
+
+#[test]
+fn gain_zero() {
+    assert_errors(
+        "c_sigma = 4.0",
+        "c_sigma = 0.0",
+        &["error: w.toml:10:11: `controller.c_sigma`: is 0, expected a number > 0"],
+    );
+}
+
+#[test]
+fn gain_inf() {
+    assert_errors(
+        "c_sigma = 4.0",
+        "c_sigma = inf",
+        &["error: w.toml:10:11: `controller.c_sigma`: is inf, expected a finite number > 0"],
+    );
+}
+
+#[test]
+fn r_even() {
+    assert_errors(
+        "r = [5, 7]",
+        "r = [4, 7]",
+        &[
+        "error: w.toml:11:5: `controller.r`: is [4, 7], expected two positive odd integers [p, q] with 1/2 < r < 1",
+        ],
+    );
+}
+
+#[test]
+fn r_range() {
+    assert_errors(
+        "r = [5, 7]",
+        "r = [1, 3]",
+        &["error: w.toml:11:5: `controller.r`: is 1/3 = 0.3333, expected 1/2 < r < 1"],
+    );
+}
+
+#[test]
+fn s_range() {
+    assert_errors(
+        "s = [3, 5]",
+        "s = [5, 3]",
+        &["error: w.toml:12:5: `controller.s`: is 5/3 = 1.6667, expected 0 < s < 1"],
+    );
+}
+
+#[test]
+fn s_neg() {
+    assert_errors(
+        "s = [3, 5]",
+        "s = [-3, 5]",
+        &[
+        "error: w.toml:12:5: `controller.s`: is [-3, 5], expected two positive odd integers [p, q] with 0 < s < 1",
+        ],
+    );
+}
+
+#[test]
+fn theta_order() {
+    assert_errors(
+        "theta_min = [0.2, 0.0, -5.0, -5.0]",
+        "theta_min = [0.2, 6.0, -5.0, -5.0]",
+        &[
+        "error: w.toml:13:13: `controller.theta_min`: component 1 is 6 > `theta_max[1]` = 5; expected theta_min ≤ theta_max",
+        ],
+    );
+}
+
+#[test]
+fn estimate_out() {
+    assert_errors(
+        "estimate = [1.0, 0.0, 0.0, 0.0]",
+        "estimate = [9.0, 0.0, 0.0, 0.0]",
+        &[
+        "error: w.toml:32:12: `agents[0].estimate`: component 0 is 9, outside [theta_min, theta_max] = [0.2, 5]; expected an estimate within the bounds",
+        ],
+    );
+}
+
+#[test]
+fn activation() {
+    assert_errors(
+        "activation_distance = 3.0",
+        "activation_distance = 1.0",
+        &[
+        "error: w.toml:21:23: `missions.avoidance.activation_distance`: is 1 m, below `safe_distance` = 2 m; expected activation_distance ≥ safe_distance",
+        ],
+    );
+}
+
+#[test]
+fn points_count() {
+    assert_errors(
+        "points = [[0.0, 0.0], [3.0, 0.0]]",
+        "points = [[0.0, 0.0]]",
+        &[
+        "error: w.toml:24:10: `formation.points`: has 1 points for 2 agents; expected one point per agent, in agent order",
+        ],
+    );
+}
+
+#[test]
+fn overlap() {
+    assert_errors(
+        "start = [3.0, 0.0]",
+        "start = [0.5, 0.0]",
+        &[
+        "error: w.toml:35:9: `agents[1].start`: overlaps agent 0: centres 0.500 m apart, expected at least the sum of radii 1.000 m",
+        ],
+    );
+}
+
+#[test]
+fn clearance() {
+    assert_errors(
+        "at = [20.0, 0.0]",
+        "at = [5.0, 0.0]",
+        &[
+        "error: w.toml:35:9: `agents[1].start`: is 0.500 m from obstacle 0, expected at least `checks.min_clearance` = 2 m",
+        ],
+    );
+}
+
+#[test]
+fn polygon_zero() {
+    assert_errors(
+        "[[20.0, 10.0], [22.0, 10.0], [21.0, 12.0]]",
+        "[[20.0, 10.0], [22.0, 10.0], [24.0, 10.0]]",
+        &[
+        "error: w.toml:44:10: `obstacles[1].points`: encloses zero area, expected the vertices of a convex polygon with area > 0",
+        ],
+    );
+}
+
+#[test]
+fn polygon_nonconvex() {
+    assert_errors(
+        "[[20.0, 10.0], [22.0, 10.0], [21.0, 12.0]]",
+        "[[20.0, 10.0], [22.0, 10.0], [21.0, 10.5], [21.0, 12.0]]",
+        &[
+        "error: w.toml:44:10: `obstacles[1].points`: is not convex (it turns the other way at vertex 2), expected a convex polygon with vertices in order",
+        ],
+    );
+}
+
+#[test]
+fn polygon_dup() {
+    assert_errors(
+        "[[20.0, 10.0], [22.0, 10.0], [21.0, 12.0]]",
+        "[[20.0, 10.0], [22.0, 10.0], [22.0, 10.0], [21.0, 12.0]]",
+        &[
+        "error: w.toml:44:10: `obstacles[1].points`: repeats vertex 1 as vertex 2, expected distinct vertices of a convex polygon",
+        ],
+    );
+}
+
+#[test]
+fn polyline_one() {
+    assert_errors(
+        "[[-20.0, 0.0], [-20.0, 10.0]]",
+        "[[-20.0, 0.0]]",
+        &["error: w.toml:48:10: `obstacles[2].points`: has 1 point(s), expected at least 2"],
+    );
+}
+
+#[test]
+fn shape_unknown() {
+    assert_errors(
+        "shape = \"circle\"",
+        "shape = \"circel\"",
+        &[
+        "error: w.toml:38:9: `obstacles[0].shape`: unknown shape \"circel\", expected `point`, `circle`, `rectangle`, `polygon` or `polyline`; did you mean `circle`?",
+        ],
+    );
+}
+
+#[test]
+fn obstacle_key() {
+    assert_errors(
+        "radius = 1.0\n\n[[obstacles]]\nshape = \"polygon\"",
+        "radus = 1.0\n\n[[obstacles]]\nshape = \"polygon\"",
+        &[
+        "error: w.toml:37:1: `obstacles[0].radius`: is missing; a circle obstacle needs `radius = 1.0`",
+        "error: w.toml:40:1: `obstacles[0].radus`: unknown key `radus` for a circle obstacle, expected `shape`, `at` or `radius`; did you mean `radius`?",
+        ],
+    );
+}
+
+#[test]
+fn obstacle_type() {
+    assert_errors(
+        "radius = 1.0\n\n[[obstacles]]\nshape = \"polygon\"",
+        "radius = \"big\"\n\n[[obstacles]]\nshape = \"polygon\"",
+        &[
+        "error: w.toml:40:10: `obstacles[0].radius`: invalid type: string \"big\", expected a number",
+        ],
+    );
+}
+
+#[test]
+fn priority_unknown() {
+    assert_errors(
+        "priority = [\"avoidance\", \"motion\"]",
+        "priority = [\"avoidance\", \"motoin\"]",
+        &[
+        "error: w.toml:17:26: `missions.priority[1]`: unknown value `motoin`, expected `avoidance` or `motion`; did you mean `motion`?",
+        ],
+    );
+}
+
+#[test]
+fn priority_dup() {
+    assert_errors(
+        "priority = [\"avoidance\", \"motion\"]",
+        "priority = [\"motion\", \"motion\"]",
+        &[
+        "error: w.toml:17:12: `missions.priority`: names motion twice; expected each mission at most once",
+        ],
+    );
+}
+
+#[test]
+fn several_values() {
+    assert_errors(
+        "eps = 0.01",
+        "eps = -0.01\nc1 = -1.0",
+        &[
+            "error: w.toml:9:7: `controller.eps`: is -0.01, expected a number > 0",
+            "error: w.toml:10:6: `controller.c1`: is -1, expected a number > 0",
+        ],
+    );
+}
+
+#[test]
+fn inside2() {
+    assert_errors(
+        "at = [20.0, 0.0]",
+        "at = [3.2, 0.0]",
+        &[
+        "error: w.toml:27:9: `agents[0].start`: is 1.700 m from obstacle 0, expected at least `checks.min_clearance` = 2 m",
+        "error: w.toml:35:9: `agents[1].start`: is inside obstacle 0 (circle); expected a start outside every obstacle",
+        ],
+    );
+}
+
+#[test]
+fn at_centre() {
+    assert_errors(
+        "at = [20.0, 0.0]",
+        "at = [0.0, 0.0]",
+        &[
+        "error: w.toml:27:9: `agents[0].start`: is inside obstacle 0 (circle); expected a start outside every obstacle",
+        "error: w.toml:35:9: `agents[1].start`: is 1.500 m from obstacle 0, expected at least `checks.min_clearance` = 2 m",
+        ],
+    );
+}
+
+fn nsbsim(args: &[&str], dir: &std::path::Path) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_nsbsim"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("nsbsim runs")
+}
+
+#[track_caller]
+fn assert_clean_usage_error(out: &std::process::Output, expected_stderr: &str) {
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "stderr: {stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(!stderr.contains("backtrace"), "{stderr}");
+    assert_eq!(stderr.trim_end(), expected_stderr);
+}
+
+#[test]
+fn binary_reports_several_errors_with_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = mutate("eps = 0.01", "eps = -0.01\nc1 = -1.0");
+    std::fs::write(dir.path().join("w.toml"), text).unwrap();
+    for cmd in ["validate", "run"] {
+        let out = nsbsim(&[cmd, "w.toml"], dir.path());
+        assert_clean_usage_error(
+            &out,
+            "error: w.toml:9:7: `controller.eps`: is -0.01, expected a number > 0\n\
+             error: w.toml:10:6: `controller.c1`: is -1, expected a number > 0",
+        );
+        assert!(!dir.path().join("logs").exists(), "nothing ran");
+    }
+}
+
+#[test]
+fn binary_reports_an_obstacle_typo_at_its_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = mutate("shape = \"circle\"", "shape = \"circel\"");
+    std::fs::write(dir.path().join("w.toml"), text).unwrap();
+    let out = nsbsim(&["run", "w.toml"], dir.path());
+    assert_clean_usage_error(
+        &out,
+        "error: w.toml:38:9: `obstacles[0].shape`: unknown shape \"circel\", expected `point`, `circle`, `rectangle`, `polygon` or `polyline`; did you mean `circle`?",
+    );
+}
+
+#[test]
+fn missing_world_file_is_a_clean_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = nsbsim(&["validate", "nope.toml"], dir.path());
+    assert_clean_usage_error(
+        &out,
+        "error: nope.toml:0:0: cannot read the world file: No such file or directory (os error 2)",
+    );
+}
+
+#[test]
+fn unwritable_output_fails_before_the_run() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("w.toml"), BASE).unwrap();
+    let start = std::time::Instant::now();
+    // A long run: if the path were checked only at the end this would take minutes.
+    let out = nsbsim(
+        &[
+            "run",
+            "w.toml",
+            "--duration",
+            "100000",
+            "-o",
+            "/proc/forbidden/x.mcap",
+        ],
+        dir.path(),
+    );
+    assert!(
+        start.elapsed().as_secs() < 20,
+        "it failed before simulating"
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "stderr: {stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(
+        stderr.starts_with("error: cannot write the log /proc/forbidden/x.mcap: "),
+        "{stderr}"
+    );
+    assert!(
+        String::from_utf8_lossy(&out.stdout).is_empty(),
+        "no summary printed"
+    );
+}
+
+#[test]
+fn several_schema_errors_in_different_sections() {
+    let text = mutate("duration = 1.0", "seed = -1")
+        .replacen("eps = 0.01", "epss = 0.01", 1)
+        .replacen("mass = 1.0", "mass = \"heavy\"", 1)
+        .replacen("radius = 1.0", "radius = [1.0]", 1);
+    let errors = World::parse(&text, "w.toml").unwrap_err().to_string();
+    let lines: Vec<&str> = errors.lines().collect();
+    assert_eq!(
+        lines,
+        [
+            // serde stops at the first problem inside one table, so `duration` is not reported.
+            "error: w.toml:6:8: `simulation.seed`: invalid value: integer `-1`, expected a whole number ≥ 0",
+            "error: w.toml:9:1: `controller.epss`: unknown key `epss`, expected one of `kind`, `c1`, `c2`, `r`, `eps`, `c_sigma`, `c_s`, `s`, `adapt_gain`, `leakage`, `theta_min`, `theta_max`, `freeze_on_saturation`, `accel_limit`, `speed_limit`; did you mean `eps`?",
+            "error: w.toml:29:8: `agents[0].mass`: invalid type: string \"heavy\", expected a number",
+            "error: w.toml:40:10: `obstacles[0].radius`: invalid type: array, expected a number",
+        ]
+    );
+}
