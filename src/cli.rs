@@ -40,6 +40,8 @@ enum Command {
     Validate { world: PathBuf },
     /// Evaluate a log's [checks]: exit 0 all pass, 1 any fails, 2 unreadable.
     Check(CheckArgs),
+    /// Rewrite a cut-off log (killed run) as a valid, finished MCAP file.
+    Recover { input: PathBuf, output: PathBuf },
 }
 
 #[derive(clap::Args, Debug, Default)]
@@ -58,6 +60,12 @@ struct RunArgs {
     /// Check the log after the run, with `nsbsim check`'s exit codes.
     #[arg(long)]
     check: bool,
+    /// Rerun the world recorded in this log and report whether the new log matches (exit 1 if not).
+    #[arg(long, value_name = "LOG", conflicts_with_all = ["world", "controller", "duration"])]
+    replay: Option<PathBuf>,
+    /// Also close log chunks every SECONDS of wall time (bounds a killed run's loss; logs are then not byte-reproducible).
+    #[arg(long, value_name = "SECONDS")]
+    chunk_wall: Option<f64>,
 }
 
 #[derive(clap::Args, Debug)]
@@ -87,6 +95,7 @@ pub fn main() -> i32 {
         Command::Run(args) => run_command(args, command_line),
         Command::Validate { world } => validate_command(&world),
         Command::Check(args) => check_command(&args),
+        Command::Recover { input, output } => recover_command(&input, &output),
     }
 }
 
@@ -131,11 +140,51 @@ fn install_stop_handler() -> (Arc<AtomicBool>, Arc<Mutex<String>>, Arc<Mutex<i32
     (flag, reason, code)
 }
 
+fn recover_command(input: &Path, output: &Path) -> i32 {
+    match crate::log::raw::recover(input, output) {
+        Ok(r) => {
+            match &r.truncated {
+                Some(why) => println!(
+                    "recovered {} messages up to t = {:.3} s into {} ({}: {why})",
+                    r.messages,
+                    r.t,
+                    output.display(),
+                    input.display()
+                ),
+                None => println!(
+                    "{} was already complete; copied {} messages into {}",
+                    input.display(),
+                    r.messages,
+                    output.display()
+                ),
+            }
+            0
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            EXIT_USAGE
+        }
+    }
+}
+
 fn run_command(args: RunArgs, command_line: String) -> i32 {
-    let world = match load_world(args.world.as_deref()) {
+    let world = match &args.replay {
+        Some(log) => crate::replay::world_of_log(log).map_err(|e| {
+            eprintln!("{e}");
+            EXIT_USAGE
+        }),
+        None => load_world(args.world.as_deref()),
+    };
+    let world = match world {
         Ok(w) => w,
         Err(code) => return code,
     };
+    if let Some(s) = args.chunk_wall {
+        if !(s.is_finite() && s > 0.0) {
+            eprintln!("error: --chunk-wall {s}: expected a number of seconds > 0");
+            return EXIT_USAGE;
+        }
+    }
     if let Some(d) = args.duration {
         if !(d.is_finite() && d > 0.0 && d >= world.simulation.dt) {
             eprintln!(
@@ -145,10 +194,10 @@ fn run_command(args: RunArgs, command_line: String) -> i32 {
             return EXIT_USAGE;
         }
     }
-    let output = args
-        .output
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("logs").join(format!("{}.mcap", world.name)));
+    let output = args.output.clone().unwrap_or_else(|| match &args.replay {
+        Some(log) => crate::replay::default_output(log),
+        None => PathBuf::from("logs").join(format!("{}.mcap", world.name)),
+    });
     let (stop, stop_reason, signal_code) = install_stop_handler();
     let opts = RunOptions {
         controller: args.controller,
@@ -158,6 +207,7 @@ fn run_command(args: RunArgs, command_line: String) -> i32 {
         stop: Some(stop),
         stop_reason: Some(stop_reason),
         progress: true,
+        chunk_wall: args.chunk_wall.map(std::time::Duration::from_secs_f64),
     };
     let outcome = match run(world, &opts) {
         Ok(o) => o,
@@ -182,6 +232,24 @@ fn run_command(args: RunArgs, command_line: String) -> i32 {
         results.len()
     );
     println!("log: {}", outcome.output.display());
+    if let (Some(original), Ending::Completed | Ending::NonFinite(_)) =
+        (&args.replay, &outcome.ending)
+    {
+        return match crate::replay::compare(original, &outcome.output) {
+            Ok(None) => {
+                println!("replay matches {}", original.display());
+                0
+            }
+            Ok(Some(diff)) => {
+                println!("replay differs from {}: {diff}", original.display());
+                EXIT_FAIL
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                EXIT_USAGE
+            }
+        };
+    }
     match &outcome.ending {
         Ending::Stopped(_) => *signal_code.lock().expect("not poisoned"),
         Ending::NonFinite(e) => {
@@ -306,9 +374,11 @@ fn check_command(args: &CheckArgs) -> i32 {
     let results = checks::evaluate(&world, &summary);
     if let Some(why) = &data.truncated {
         eprintln!(
-            "warning: {}: {why}; read up to t = {:.3} s",
+            "warning: {} is truncated: {why}; it reaches t = {:.3} s of {} s ({} logged ticks readable); `nsbsim recover` rewrites it as a finished file",
             args.log.display(),
-            data.last_time()
+            data.last_time(),
+            world.simulation.duration,
+            data.agents.len()
         );
     }
     if args.json {

@@ -20,6 +20,7 @@ pub mod math;
 pub mod missions;
 pub mod perception;
 pub mod physics;
+pub mod replay;
 pub mod run;
 pub mod sim;
 pub mod sliding;

@@ -1,7 +1,7 @@
 //! Step 2 of the spec: each agent's nearest obstacle, from parry, on a BVH that
 //! holds only the obstacles (so adding agents never slows the query).
 
-use rapier2d_f64::math::Pose;
+use rapier2d_f64::math::{Pose, Rotation};
 use rapier2d_f64::parry::bounding_volume::Aabb;
 use rapier2d_f64::parry::partitioning::{Bvh, BvhBuildStrategy, BvhLeafCost};
 use rapier2d_f64::parry::query::PointQuery;
@@ -44,7 +44,11 @@ impl PlacedShape {
             },
             Obstacle::Rectangle { at: p, size, angle } => PlacedShape {
                 shape: SharedShape::cuboid(size[0] / 2.0, size[1] / 2.0),
-                pose: Pose::new(Vec2::from(*p), *angle),
+                // libm, not the platform's sin/cos, so every machine places the box identically.
+                pose: Pose::from_parts(
+                    Vec2::from(*p),
+                    Rotation::from_cos_sin_unchecked(libm::cos(*angle), libm::sin(*angle)),
+                ),
             },
             Obstacle::Polygon { points } => {
                 let mut vertices: Vec<Vec2> = points.iter().map(|p| Vec2::from(*p)).collect();

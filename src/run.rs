@@ -27,6 +27,9 @@ pub struct RunOptions {
     pub stop_reason: Option<Arc<std::sync::Mutex<String>>>,
     /// Show a progress bar when stderr is a terminal.
     pub progress: bool,
+    /// Also close log chunks this often in wall time (bounds a killed run's loss
+    /// in seconds, but the log's bytes then depend on the machine's speed).
+    pub chunk_wall: Option<std::time::Duration>,
 }
 
 /// How a run ended.
@@ -81,6 +84,7 @@ pub fn run(mut world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> 
         command_line: opts.command_line.clone(),
     };
     let mut log = LogWriter::create(&opts.output, &world, &meta)?;
+    log.set_chunk_wall(opts.chunk_wall);
     let mut summary = RunSummary::new(&world, &meta.controller);
     let radii: Vec<f64> = world.agents.iter().map(|a| a.radius).collect();
     let separation = world.checks.min_separation.is_some();

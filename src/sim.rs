@@ -134,7 +134,60 @@ impl Simulation {
         self.physics.step(&self.forces, &mut self.contacts);
         self.controller.advance_references();
         self.k += 1;
-        Ok(self.record(k, t))
+        let metrics = self.record(t);
+        // What is logged must be numbers: JSON has no NaN or inf, and a log
+        // must never show a blown-up value as if it were data.
+        self.check_logged(k, t, &metrics)?;
+        Ok(Tick {
+            k,
+            t,
+            agents: &self.ticks,
+            metrics,
+            contacts: &self.contacts,
+        })
+    }
+
+    fn check_logged(&self, tick: u64, t: f64, m: &Metrics) -> Result<(), NonFinite> {
+        let fail = |agent, quantity| NonFinite {
+            agent,
+            quantity,
+            tick,
+            t,
+        };
+        for (i, a) in self.ticks.iter().enumerate() {
+            let c = &a.command;
+            let bad = [
+                ("desired position", a.desired.is_finite()),
+                ("position error", a.position_error.is_finite()),
+                ("reference position", c.q_r.is_finite()),
+                ("inner-loop error", c.q_tilde.is_finite()),
+                ("reference acceleration", c.a_r.is_finite()),
+                ("disturbance", a.disturbance.is_finite()),
+                (
+                    "obstacle clearance",
+                    a.near.is_none_or(|n| n.clearance.is_finite()),
+                ),
+            ]
+            .into_iter()
+            .find(|(_, ok)| !ok);
+            if let Some((quantity, _)) = bad {
+                return Err(fail(i, quantity));
+            }
+        }
+        if !(m.barycenter_error.is_finite() && m.max_q_tilde.is_finite()) {
+            // Finite per-agent values whose spread overflows: blame the agent farthest out.
+            let worst = self
+                .q
+                .iter()
+                .enumerate()
+                .max_by(|a, b| a.1.length().total_cmp(&b.1.length()))
+                .map_or(0, |(i, _)| i);
+            return Err(fail(
+                worst,
+                "position (the formation's barycenter overflows)",
+            ));
+        }
+        Ok(())
     }
 
     fn check_finite(&self, tick: u64, t: f64) -> Result<(), NonFinite> {
@@ -162,7 +215,7 @@ impl Simulation {
         Ok(())
     }
 
-    fn record(&mut self, k: u64, t: f64) -> Tick<'_> {
+    fn record(&mut self, t: f64) -> Metrics {
         let mut m = Metrics::default();
         for i in 0..self.q.len() {
             let desired = Vec2::from(self.world.desired_point(i, t));
@@ -185,12 +238,6 @@ impl Simulation {
         }
         m.barycenter_error =
             (missions::mean(&self.q) - self.controller.desired_barycenter(t)).length();
-        Tick {
-            k,
-            t,
-            agents: &self.ticks,
-            metrics: m,
-            contacts: &self.contacts,
-        }
+        m
     }
 }

@@ -10,12 +10,13 @@
 //! Attachments `world.toml` (the file as written) and `resolved.toml` (every
 //! default and command-line override filled in); metadata `nsbsim`.
 
+pub mod raw;
 mod reader;
 pub mod scene;
 mod writer;
 
 pub use reader::{read_log, LogData, LogReadError};
-pub use writer::{LogError, LogWriter, RunMeta};
+pub use writer::{LogError, LogWriter, RunMeta, CHUNK_BYTES};
 
 use serde::{Deserialize, Serialize};
 

@@ -100,8 +100,8 @@ fn pose(p: Vec2, z: f64, angle: f64) -> Pose {
         orientation: Some(Quaternion {
             x: 0.0,
             y: 0.0,
-            z: h.sin(),
-            w: h.cos(),
+            z: libm::sin(h),
+            w: libm::cos(h),
         }),
     }
 }
@@ -154,7 +154,7 @@ fn offset_ring(s: &PlacedShape, distance: f64) -> Vec<Vec2> {
     (0..RING_SAMPLES)
         .map(|k| {
             let a = std::f64::consts::TAU * k as f64 / RING_SAMPLES as f64;
-            let dir = Vec2::new(a.cos(), a.sin());
+            let dir = Vec2::new(libm::cos(a), libm::sin(a));
             let base = match support {
                 Some(m) => m.support_point(&s.pose, dir),
                 None => s.pose.translation,
@@ -171,12 +171,12 @@ fn segment_rings(points: &[[f64; 2]], distance: f64) -> Vec<Vec<Vec2>> {
         .map(|w| {
             let (a, b) = (Vec2::from(w[0]), Vec2::from(w[1]));
             let dir = (b - a).try_normalize().unwrap_or(Vec2::X);
-            let start = dir.y.atan2(dir.x) + std::f64::consts::FRAC_PI_2;
+            let start = libm::atan2(dir.y, dir.x) + std::f64::consts::FRAC_PI_2;
             let half = RING_SAMPLES / 2;
             let arc = |c: Vec2, from: f64| {
                 (0..=half).map(move |k| {
                     let t = from + std::f64::consts::PI * k as f64 / half as f64;
-                    c + distance * Vec2::new(t.cos(), t.sin())
+                    c + distance * Vec2::new(libm::cos(t), libm::sin(t))
                 })
             };
             arc(a, start)

@@ -39,8 +39,11 @@ pub struct RunMeta {
 
 /// Chunks close at least this often in simulated time, so a killed run loses at most this much.
 const CHUNK_SIM_SECONDS: f64 = 1.0;
-/// …and at least this often in wall time, for worlds slower than real time.
-const CHUNK_WALL: Duration = Duration::from_secs(2);
+/// …and once they hold this many (uncompressed) bytes. Both triggers depend
+/// only on the run, never on the clock, so one world writes the same bytes
+/// every time; the byte bound also bounds the loss of a world so large that a
+/// simulated second takes long to compute (its messages are large too).
+pub const CHUNK_BYTES: u64 = 256 * 1024;
 
 struct Channels {
     agents: u16,
@@ -59,6 +62,8 @@ pub struct LogWriter {
     scene_every: u64,
     last_chunk_t: f64,
     last_chunk_wall: Instant,
+    /// Also close chunks on wall time: bounds the loss in seconds, at the cost of byte-identical logs.
+    chunk_wall: Option<Duration>,
     window_min_clearance: Option<f64>,
     window_max_force: f64,
     scene: super::scene::SceneBuilder,
@@ -91,7 +96,7 @@ impl LogWriter {
         };
         let mut mcap = WriteOptions::new()
             .compression(Some(Compression::Zstd))
-            .chunk_size(Some(1 << 20))
+            .chunk_size(Some(CHUNK_BYTES))
             .profile("")
             .library(format!("nsbsim {}", env!("CARGO_PKG_VERSION")))
             .create(BufWriter::new(file))
@@ -167,6 +172,9 @@ impl LogWriter {
             metadata,
         })
         .map_err(m)?;
+        // Header, schemas, attachments and metadata reach the disk at once, so even
+        // a run killed in its first second leaves a file that names its world.
+        mcap.flush().map_err(m)?;
         let dt = world.simulation.dt;
         Ok(LogWriter {
             path: path.to_path_buf(),
@@ -177,11 +185,18 @@ impl LogWriter {
             scene_every: every(Some(world.simulation.scene_rate), dt),
             last_chunk_t: 0.0,
             last_chunk_wall: Instant::now(),
+            chunk_wall: None,
             window_min_clearance: None,
             window_max_force: 0.0,
             scene: super::scene::SceneBuilder::new(world),
             buf: Vec::new(),
         })
+    }
+
+    /// Closes chunks at least this often in wall time too (off by default: it makes
+    /// the bytes of a log depend on how fast the machine was).
+    pub fn set_chunk_wall(&mut self, every: Option<Duration>) {
+        self.chunk_wall = every;
     }
 
     pub fn path(&self) -> &Path {
@@ -257,7 +272,9 @@ impl LogWriter {
 
     fn close_chunk_if_due(&mut self, t: f64) -> Result<(), LogError> {
         if t - self.last_chunk_t >= CHUNK_SIM_SECONDS
-            || self.last_chunk_wall.elapsed() >= CHUNK_WALL
+            || self
+                .chunk_wall
+                .is_some_and(|w| self.last_chunk_wall.elapsed() >= w)
         {
             self.mcap.flush().map_err(|e| self.err(e))?;
             self.last_chunk_t = t;

@@ -330,12 +330,8 @@ fn checks(c: &mut Checker, w: &World) {
     c.positive("checks.max_force", k.max_force);
     c.positive("checks.formation_tolerance", k.formation_tolerance);
     if let Some(t) = k.settle_by {
-        let d = w.simulation.duration;
-        c.number(
-            "checks.settle_by",
-            t,
-            |t| (0.0..=d).contains(&t),
-            &format!("in [0, duration = {d}] s"),
-        );
+        // Not bounded by the duration: `--duration` may shorten a run below it, and
+        // the resolved world the log keeps must still load (for check and replay).
+        c.non_negative("checks.settle_by", t);
     }
 }
