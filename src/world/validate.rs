@@ -75,6 +75,9 @@ impl Checker {
     }
 }
 
+/// The most ticks one run may take: beyond this a typo in `dt` would run for days.
+pub const MAX_TICKS: f64 = 1e9;
+
 pub fn validate(w: &World) -> Problems {
     let mut c = Checker {
         problems: Vec::new(),
@@ -102,6 +105,16 @@ fn simulation(c: &mut Checker, w: &World) {
             format!(
                 "is {} s, longer than `simulation.duration` = {} s; expected dt ≤ duration",
                 s.dt, s.duration
+            ),
+        );
+    } else if dt_ok && duration_ok && s.duration / s.dt > MAX_TICKS {
+        c.fail(
+            "simulation.dt",
+            format!(
+                "is {} s, which makes {:.3e} ticks of `simulation.duration` = {} s; expected at most {MAX_TICKS:.0e} ticks (a larger dt or a shorter duration)",
+                s.dt,
+                s.duration / s.dt,
+                s.duration
             ),
         );
     }
