@@ -15,7 +15,7 @@ mod reader;
 pub mod scene;
 mod writer;
 
-pub use reader::{read_log, LogData, LogReadError};
+pub use reader::{read_log, LogData, LogReadError, RawMessage};
 pub use writer::{LogError, LogWriter, RunMeta, CHUNK_BYTES};
 
 use serde::{Deserialize, Serialize};

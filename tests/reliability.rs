@@ -1,0 +1,278 @@
+//! No run loses its log, and the same world writes the same bytes.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use nsbsim::log::raw::{first_difference, read_raw};
+use nsbsim::log::{read_log, RawMessage};
+use nsbsim::run::{run, RunOptions};
+use nsbsim::world::World;
+
+const BIN: &str = env!("CARGO_BIN_EXE_nsbsim");
+const BASE: &str = include_str!("fixtures/base.toml");
+
+fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures")
+        .join(name)
+}
+
+fn paper_obstacles() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/paper-obstacles.toml")
+}
+
+fn nsbsim(args: &[&str]) -> std::process::Output {
+    Command::new(BIN).args(args).output().expect("nsbsim runs")
+}
+
+/// `/events` lines hold their text as a protobuf string: raw UTF-8 bytes.
+fn events_text(events: &[RawMessage]) -> Vec<String> {
+    events
+        .iter()
+        .map(|e| String::from_utf8_lossy(&e.data).into_owned())
+        .collect()
+}
+
+fn run_to(world: World, output: &Path, duration: f64) {
+    let opts = RunOptions {
+        duration: Some(duration),
+        output: output.to_path_buf(),
+        command_line: "nsbsim run (test)".into(),
+        ..RunOptions::default()
+    };
+    run(world, &opts).expect("the log is written");
+}
+
+#[test]
+fn same_world_writes_byte_identical_logs() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a.mcap"), dir.path().join("b.mcap"));
+    // Long enough for several chunks (closed every simulated second and every 256 KiB).
+    run_to(World::default_world(), &a, 6.0);
+    run_to(World::default_world(), &b, 6.0);
+    let (a, b) = (std::fs::read(a).unwrap(), std::fs::read(b).unwrap());
+    assert!(a.len() > 500_000, "a substantial log: {} bytes", a.len());
+    assert!(a == b, "the two logs differ");
+}
+
+#[test]
+fn replay_matches_its_own_log_and_reports_a_difference() {
+    let dir = tempfile::tempdir().unwrap();
+    let world = dir.path().join("w.toml");
+    std::fs::write(&world, BASE).unwrap();
+    let log = dir.path().join("a.mcap");
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    let out = nsbsim(&[
+        "run",
+        &s(&world),
+        "-o",
+        &s(&log),
+        "--controller",
+        "asymptotic",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+
+    let replay = dir.path().join("b.mcap");
+    let out = nsbsim(&["run", "--replay", &s(&log), "-o", &s(&replay)]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{stdout}");
+    assert!(
+        stdout.contains(&format!("replay matches {}", log.display())),
+        "{stdout}"
+    );
+    // The override was replayed: the controller is recorded in the new log too.
+    let data = read_log(&replay).unwrap();
+    assert_eq!(data.metadata["controller"], "asymptotic");
+
+    // A log cut short does not match a full rerun of its world.
+    let bytes = std::fs::read(&log).unwrap();
+    let cut = dir.path().join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+    let fixed = dir.path().join("fixed.mcap");
+    assert!(nsbsim(&["recover", &s(&cut), &s(&fixed)]).status.success());
+    let out = nsbsim(&[
+        "run",
+        "--replay",
+        &s(&fixed),
+        "-o",
+        &s(&dir.path().join("c.mcap")),
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}");
+    assert!(stdout.contains("replay differs from"), "{stdout}");
+
+    // And the comparison itself names the first differing message.
+    let short = dir.path().join("short.mcap");
+    run_to(World::parse(BASE, "w.toml").unwrap(), &short, 0.5);
+    let full = dir.path().join("full.mcap");
+    run_to(World::parse(BASE, "w.toml").unwrap(), &full, 1.0);
+    let diff = first_difference(&read_raw(&full).unwrap(), &read_raw(&short).unwrap());
+    assert!(diff.is_some_and(|d| d.starts_with("message ")));
+}
+
+#[test]
+fn blow_up_world_stops_with_an_error_event_and_a_finished_log() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("blow.mcap");
+    let out = Command::new(BIN)
+        .args(["run", fixture("blow-up.toml").to_str().unwrap(), "-o"])
+        .arg(&log)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    let what = "agent 0: parameter estimate is not finite at tick 11 (t = 0.11 s)";
+    assert!(
+        stderr.contains(&format!("error: the run blew up: {what}")),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
+
+    let data = read_log(&log).expect("a finished, readable log");
+    assert!(data.truncated.is_none());
+    let summary = data.summary.expect("a summary");
+    assert!(!summary.completed);
+    assert_eq!(summary.stop_reason.as_deref(), Some(what));
+    assert!(events_text(&data.events)
+        .iter()
+        .any(|e| e.contains(&format!("run stopped: {what}"))));
+    // Ticks 0-10 are logged; the blown-up tick 11 is not written as if it were data.
+    assert_eq!(data.agents.len(), 11);
+    assert!(data.agents.iter().all(|a| a.t < 0.105));
+}
+
+/// Starts a long run and waits until its log has grown past `bytes`.
+fn start_long_run(log: &Path, bytes: u64) -> std::process::Child {
+    let child = Command::new(BIN)
+        .args([
+            "run",
+            paper_obstacles().to_str().unwrap(),
+            "--duration",
+            "100000",
+            "-o",
+        ])
+        .arg(log)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    while std::fs::metadata(log).map_or(0, |m| m.len()) < bytes {
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "the log never grew"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child
+}
+
+fn signal(child: &std::process::Child, sig: i32) {
+    // SAFETY: sending a signal to our own child process.
+    let r = unsafe { libc::kill(child.id() as libc::pid_t, sig) };
+    assert_eq!(r, 0);
+}
+
+fn stops_cleanly_on(sig: i32, name: &str, code: i32) {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("long.mcap");
+    let child = start_long_run(&log, 300_000);
+    signal(&child, sig);
+    let out = child.wait_with_output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(code), "{stdout}");
+    assert!(
+        stdout.contains(&format!("{name} received")),
+        "the summary is printed: {stdout}"
+    );
+
+    let data = read_log(&log).expect("a readable log");
+    assert!(data.truncated.is_none(), "finished: {:?}", data.truncated);
+    let summary = data.summary.clone().expect("a summary record");
+    assert!(!summary.completed);
+    let reason = summary.stop_reason.unwrap();
+    assert!(reason.contains(&format!("{name} received")), "{reason}");
+    assert!(events_text(&data.events)
+        .iter()
+        .any(|e| e.contains("run stopped at t = ") && e.contains(name)));
+    assert!(data.last_time() > 1.0);
+}
+
+#[test]
+fn sigint_finishes_the_log_and_exits_130() {
+    stops_cleanly_on(libc::SIGINT, "SIGINT", 130);
+}
+
+#[test]
+fn sigterm_finishes_the_log_and_exits_143() {
+    stops_cleanly_on(libc::SIGTERM, "SIGTERM", 143);
+}
+
+#[test]
+fn sigkill_leaves_a_log_that_recovers() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("killed.mcap");
+    let mut child = start_long_run(&log, 600_000);
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+
+    let data = read_log(&log).expect("what was written reads back");
+    assert!(data.truncated.is_some(), "a killed run has no footer");
+    assert!(data.summary.is_none());
+    assert!(!data.agents.is_empty(), "completed chunks are readable");
+    assert!(
+        data.resolved_text.is_some(),
+        "the world is on disk from the start"
+    );
+    let reached = data.last_time();
+    assert!(reached > 1.0);
+
+    let out = nsbsim(&["check", log.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "completed fails: {stderr}");
+    assert!(stderr.contains("is truncated"), "{stderr}");
+    assert!(
+        stderr.contains(&format!("it reaches t = {reached:.3} s of 100000 s")),
+        "{stderr}"
+    );
+
+    let fixed = dir.path().join("fixed.mcap");
+    let out = nsbsim(&["recover", log.to_str().unwrap(), fixed.to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}");
+    assert!(
+        stdout.contains(&format!("up to t = {reached:.3} s")),
+        "{stdout}"
+    );
+
+    let again = read_log(&fixed).expect("the recovered log reads");
+    assert!(again.truncated.is_none(), "{:?}", again.truncated);
+    assert_eq!(again.agents, data.agents);
+    assert_eq!(again.metrics, data.metrics);
+    assert_eq!(again.scene, data.scene);
+    assert_eq!(again.world_text, data.world_text);
+    assert_eq!(again.resolved_text, data.resolved_text);
+    assert_eq!(again.metadata, data.metadata);
+    assert_eq!(again.events.len(), data.events.len() + 1);
+    assert!(events_text(&again.events)
+        .last()
+        .unwrap()
+        .contains(&format!("recovered by `nsbsim recover`")));
+    let summary = again.summary.expect("a rebuilt summary");
+    assert!(!summary.completed);
+
+    let out = nsbsim(&["check", fixed.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "runs; only `completed` fails: {stderr}"
+    );
+    assert!(!stderr.contains("truncated"), "{stderr}");
+    assert!(String::from_utf8_lossy(&out.stdout).contains("completed"));
+}
