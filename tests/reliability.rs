@@ -262,7 +262,7 @@ fn sigkill_leaves_a_log_that_recovers() {
     assert!(events_text(&again.events)
         .last()
         .unwrap()
-        .contains(&format!("recovered by `nsbsim recover`")));
+        .contains("recovered by `nsbsim recover`"));
     let summary = again.summary.expect("a rebuilt summary");
     assert!(!summary.completed);
 

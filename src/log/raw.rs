@@ -100,20 +100,16 @@ pub fn read_raw(path: &Path) -> Result<RawLog, LogReadError> {
                 log.library = h.library;
                 log.profile = h.profile;
             }
-            Record::Schema { header, data } => {
-                if !log.schemas.iter().any(|s| s.id == header.id) {
-                    log.schemas.push(RawSchema {
-                        id: header.id,
-                        name: header.name,
-                        encoding: header.encoding,
-                        data: data.into_owned(),
-                    });
-                }
+            Record::Schema { header, data } if !log.schemas.iter().any(|s| s.id == header.id) => {
+                log.schemas.push(RawSchema {
+                    id: header.id,
+                    name: header.name,
+                    encoding: header.encoding,
+                    data: data.into_owned(),
+                });
             }
-            Record::Channel(c) => {
-                if !log.channels.iter().any(|k| k.id == c.id) {
-                    log.channels.push(c);
-                }
+            Record::Channel(c) if !log.channels.iter().any(|k| k.id == c.id) => {
+                log.channels.push(c);
             }
             Record::Message { header, data } => log.messages.push((header, data.into_owned())),
             Record::Attachment { header, data, .. } => log.attachments.push(RawAttachment {
