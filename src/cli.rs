@@ -61,6 +61,8 @@ enum Command {
         #[arg(short, long, value_name = "DIR")]
         output: Option<PathBuf>,
     },
+    /// Rewrite a cut-off log (killed run) as a valid, finished MCAP file.
+    Recover { input: PathBuf, output: PathBuf },
 }
 
 #[derive(clap::Args, Debug, Default)]
@@ -79,6 +81,12 @@ struct RunArgs {
     /// Check the log after the run, with `nsbsim check`'s exit codes.
     #[arg(long)]
     check: bool,
+    /// Rerun the world recorded in this log and report whether the new log matches (exit 1 if not).
+    #[arg(long, value_name = "LOG", conflicts_with_all = ["world", "controller", "duration"])]
+    replay: Option<PathBuf>,
+    /// Also close log chunks every SECONDS of wall time (bounds a killed run's loss; logs are then not byte-reproducible).
+    #[arg(long, value_name = "SECONDS")]
+    chunk_wall: Option<f64>,
 }
 
 #[derive(clap::Args, Debug)]
@@ -118,6 +126,7 @@ pub fn main() -> i32 {
         Command::Compare { logs, output } => {
             crate::report::compare_command(&logs, output.as_deref())
         }
+        Command::Recover { input, output } => recover_command(&input, &output),
     }
 }
 
@@ -162,11 +171,51 @@ fn install_stop_handler() -> (Arc<AtomicBool>, Arc<Mutex<String>>, Arc<Mutex<i32
     (flag, reason, code)
 }
 
+fn recover_command(input: &Path, output: &Path) -> i32 {
+    match crate::log::raw::recover(input, output) {
+        Ok(r) => {
+            match &r.truncated {
+                Some(why) => println!(
+                    "recovered {} messages up to t = {:.3} s into {} ({}: {why})",
+                    r.messages,
+                    r.t,
+                    output.display(),
+                    input.display()
+                ),
+                None => println!(
+                    "{} was already complete; copied {} messages into {}",
+                    input.display(),
+                    r.messages,
+                    output.display()
+                ),
+            }
+            0
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            EXIT_USAGE
+        }
+    }
+}
+
 fn run_command(args: RunArgs, command_line: String) -> i32 {
-    let world = match load_world(args.world.as_deref()) {
+    let world = match &args.replay {
+        Some(log) => crate::replay::world_of_log(log).map_err(|e| {
+            eprintln!("{e}");
+            EXIT_USAGE
+        }),
+        None => load_world(args.world.as_deref()),
+    };
+    let world = match world {
         Ok(w) => w,
         Err(code) => return code,
     };
+    if let Some(s) = args.chunk_wall {
+        if !(s.is_finite() && s > 0.0) {
+            eprintln!("error: --chunk-wall {s}: expected a number of seconds > 0");
+            return EXIT_USAGE;
+        }
+    }
     if let Some(d) = args.duration {
         if !(d.is_finite() && d > 0.0 && d >= world.simulation.dt) {
             eprintln!(
@@ -176,10 +225,10 @@ fn run_command(args: RunArgs, command_line: String) -> i32 {
             return EXIT_USAGE;
         }
     }
-    let output = args
-        .output
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("logs").join(format!("{}.mcap", world.name)));
+    let output = args.output.clone().unwrap_or_else(|| match &args.replay {
+        Some(log) => crate::replay::default_output(log),
+        None => PathBuf::from("logs").join(format!("{}.mcap", world.name)),
+    });
     let (stop, stop_reason, signal_code) = install_stop_handler();
     let opts = RunOptions {
         controller: args.controller,
@@ -189,6 +238,7 @@ fn run_command(args: RunArgs, command_line: String) -> i32 {
         stop: Some(stop),
         stop_reason: Some(stop_reason),
         progress: true,
+        chunk_wall: args.chunk_wall.map(std::time::Duration::from_secs_f64),
     };
     let outcome = match run(world, &opts) {
         Ok(o) => o,
@@ -213,6 +263,24 @@ fn run_command(args: RunArgs, command_line: String) -> i32 {
         results.len()
     );
     println!("log: {}", outcome.output.display());
+    if let (Some(original), Ending::Completed | Ending::NonFinite(_)) =
+        (&args.replay, &outcome.ending)
+    {
+        return match crate::replay::compare(original, &outcome.output) {
+            Ok(None) => {
+                println!("replay matches {}", original.display());
+                0
+            }
+            Ok(Some(diff)) => {
+                println!("replay differs from {}: {diff}", original.display());
+                EXIT_FAIL
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                EXIT_USAGE
+            }
+        };
+    }
     match &outcome.ending {
         Ending::Stopped(_) => *signal_code.lock().expect("not poisoned"),
         Ending::NonFinite(e) => {
@@ -337,9 +405,11 @@ fn check_command(args: &CheckArgs) -> i32 {
     let results = checks::evaluate(&world, &summary);
     if let Some(why) = &data.truncated {
         eprintln!(
-            "warning: {}: {why}; read up to t = {:.3} s",
+            "warning: {} is truncated: {why}; it reaches t = {:.3} s of {} s ({} logged ticks readable); `nsbsim recover` rewrites it as a finished file",
             args.log.display(),
-            data.last_time()
+            data.last_time(),
+            world.simulation.duration,
+            data.agents.len()
         );
     }
     if args.json {

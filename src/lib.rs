@@ -21,6 +21,7 @@ pub mod math;
 pub mod missions;
 pub mod perception;
 pub mod physics;
+pub mod replay;
 pub mod report;
 pub mod run;
 pub mod sim;

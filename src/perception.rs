@@ -1,7 +1,7 @@
 //! Step 2 of the spec: each agent's nearest obstacle, from parry, on a BVH that
 //! holds only the obstacles (so adding agents never slows the query).
 
-use rapier2d_f64::math::Pose;
+use rapier2d_f64::math::{Pose, Rotation};
 use rapier2d_f64::parry::bounding_volume::Aabb;
 use rapier2d_f64::parry::partitioning::{Bvh, BvhBuildStrategy, BvhLeafCost};
 use rapier2d_f64::parry::query::PointQuery;
@@ -44,7 +44,11 @@ impl PlacedShape {
             },
             Obstacle::Rectangle { at: p, size, angle } => PlacedShape {
                 shape: SharedShape::cuboid(size[0] / 2.0, size[1] / 2.0),
-                pose: Pose::new(Vec2::from(*p), *angle),
+                // libm, not the platform's sin/cos, so every machine places the box identically.
+                pose: Pose::from_parts(
+                    Vec2::from(*p),
+                    Rotation::from_cos_sin_unchecked(libm::cos(*angle), libm::sin(*angle)),
+                ),
             },
             Obstacle::Polygon { points } => {
                 let mut vertices: Vec<Vec2> = points.iter().map(|p| Vec2::from(*p)).collect();
@@ -112,7 +116,14 @@ impl ObstacleMap {
             |node, _| signed_box_distance(&node.aabb(), centre),
             |leaf, _| {
                 let s = &self.shapes[leaf as usize];
-                let proj = s.shape.project_point(&s.pose, centre, false);
+                let mut proj = s.shape.project_point(&s.pose, centre, false);
+                if !proj.point.is_finite() {
+                    // parry divides 0 by 0 for a point at a ball's centre: every
+                    // surface point is nearest, so take the one towards +x.
+                    let ball = s.shape.as_ball()?;
+                    proj.point = s.pose.translation + Vec2::X * ball.radius;
+                    proj.is_inside = ball.radius > 0.0;
+                }
                 let d = (proj.point - centre).length();
                 Some(Candidate {
                     signed_distance: if proj.is_inside { -d } else { d },
@@ -170,6 +181,12 @@ pub fn check_convex_polygon(points: &[[f64; 2]]) -> Result<(), String> {
             points.len()
         ));
     }
+    if let Some(i) = (0..points.len()).find(|&i| points[i] == points[(i + 1) % points.len()]) {
+        return Err(format!(
+            "repeats vertex {i} as vertex {}, expected distinct vertices of a convex polygon",
+            (i + 1) % points.len()
+        ));
+    }
     let area = signed_area(points);
     if area.abs() < 1e-12 {
         return Err(
@@ -186,6 +203,13 @@ pub fn check_convex_polygon(points: &[[f64; 2]]) -> Result<(), String> {
                 (i + 1) % n
             ));
         }
+    }
+    let mut vertices: Vec<Vec2> = points.iter().map(|p| Vec2::from(*p)).collect();
+    if area < 0.0 {
+        vertices.reverse();
+    }
+    if SharedShape::convex_polyline_unmodified(vertices).is_none() {
+        return Err("is too degenerate for a convex polygon (edges too short), expected distinct, well-separated vertices".into());
     }
     Ok(())
 }

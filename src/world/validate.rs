@@ -75,6 +75,9 @@ impl Checker {
     }
 }
 
+/// The most ticks one run may take: beyond this a typo in `dt` would run for days.
+pub const MAX_TICKS: f64 = 1e9;
+
 pub fn validate(w: &World) -> Problems {
     let mut c = Checker {
         problems: Vec::new(),
@@ -102,6 +105,16 @@ fn simulation(c: &mut Checker, w: &World) {
             format!(
                 "is {} s, longer than `simulation.duration` = {} s; expected dt ≤ duration",
                 s.dt, s.duration
+            ),
+        );
+    } else if dt_ok && duration_ok && s.duration / s.dt > MAX_TICKS {
+        c.fail(
+            "simulation.dt",
+            format!(
+                "is {} s, which makes {:.3e} ticks of `simulation.duration` = {} s; expected at most {MAX_TICKS:.0e} ticks (a larger dt or a shorter duration)",
+                s.dt,
+                s.duration / s.dt,
+                s.duration
             ),
         );
     }
@@ -216,7 +229,14 @@ fn agents(c: &mut Checker, w: &World) {
         c.non_negative(&key("damping"), a.damping);
         c.finite(&key("bias"), &a.bias);
         c.positive(&key("max_force"), a.max_force);
-        if c.finite(&key("estimate"), &a.estimate) {
+        let bounds_ok = k
+            .theta_min
+            .iter()
+            .chain(&k.theta_max)
+            .all(|b| b.is_finite())
+            && (0..4).all(|j| k.theta_min[j] <= k.theta_max[j]);
+        // With bad bounds the estimate cannot be judged: that error is reported on its own.
+        if c.finite(&key("estimate"), &a.estimate) && bounds_ok {
             if let Some(j) =
                 (0..4).find(|&j| !(k.theta_min[j]..=k.theta_max[j]).contains(&a.estimate[j]))
             {
@@ -323,7 +343,8 @@ fn checks(c: &mut Checker, w: &World) {
     c.positive("checks.max_force", k.max_force);
     c.positive("checks.formation_tolerance", k.formation_tolerance);
     if let Some(t) = k.settle_by {
-        // Not bounded by the duration: a run shortened on the command line must still load.
+        // Not bounded by the duration: `--duration` may shorten a run below it, and
+        // the resolved world the log keeps must still load (for check and replay).
         c.non_negative("checks.settle_by", t);
     }
 }
