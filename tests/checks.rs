@@ -210,7 +210,10 @@ fn a_truncated_log_is_reported_incomplete_with_how_far_it_got() {
     assert_eq!(out.status.code(), Some(1));
     let text = String::from_utf8_lossy(&out.stdout);
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("is truncated") && err.contains("it reaches t ="), "{err}");
+    assert!(
+        err.contains("is truncated") && err.contains("it reaches t ="),
+        "{err}"
+    );
     assert!(
         text.contains("completed") && text.contains("incomplete"),
         "{text}"
