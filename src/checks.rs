@@ -150,10 +150,9 @@ fn settled_check(world: &World, summary: &RunSummary) -> CheckResult {
                 a.final_position_error,
             )
         })
-        .max_by(|a, b| a.1.total_cmp(&b.1).then(a.2.total_cmp(&b.2)))
-        .map(|(id, t, _)| (id, t));
+        .max_by(|a, b| a.1.total_cmp(&b.1).then(a.2.total_cmp(&b.2)));
     let ends_early = summary.t_end + world.simulation.dt < by - 1e-9;
-    let pass = !ends_early && latest.is_some_and(|(_, t)| t <= by + 1e-9);
+    let pass = !ends_early && latest.is_some_and(|(_, t, _)| t <= by + 1e-9);
     CheckResult {
         name: "formation_settled",
         limit: match c.settle_by {
@@ -161,21 +160,20 @@ fn settled_check(world: &World, summary: &RunSummary) -> CheckResult {
             None => format!("error < {} m at the end", c.formation_tolerance),
         },
         measured: match latest {
-            Some((_, t)) if t.is_finite() => format!("settled from {t:.3} s"),
+            Some((_, t, _)) if t.is_finite() => format!("settled from {t:.3} s"),
             Some(_) => "not settled".into(),
             None => "no agents".into(),
         },
-        agent: latest.map(|(i, _)| i),
-        t: latest.map(|(_, t)| t).filter(|t| t.is_finite()),
+        agent: latest.map(|(i, _, _)| i),
+        t: latest.map(|(_, t, _)| t).filter(|t| t.is_finite()),
         pass,
         detail: (!pass).then(|| match latest {
             _ if ends_early => format!(
                 "the run ends at t = {:.3} s, before settle_by = {by} s",
                 summary.t_end
             ),
-            Some((i, t)) if t.is_finite() => format!("agent {i} settled only from t = {t:.3} s"),
-            Some((i, _)) => {
-                let e = summary.agents[i].final_position_error;
+            Some((i, t, _)) if t.is_finite() => format!("agent {i} settled only from t = {t:.3} s"),
+            Some((i, _, e)) => {
                 format!("agent {i} is not within tolerance at the end (error {e:.4} m)")
             }
             None => "no agents".into(),

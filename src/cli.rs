@@ -42,8 +42,8 @@ enum Command {
     Check(CheckArgs),
     /// Measure the per-tick cost against agent and obstacle counts.
     Bench {
-        /// Ticks per configuration.
-        #[arg(long, default_value_t = 400)]
+        /// Ticks per configuration (1 to 1,000,000).
+        #[arg(long, default_value_t = 400, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
         ticks: u64,
     },
     /// Write a run's figures (PNG + SVG) and index.html; default dir reports/<log stem>/.
@@ -82,7 +82,7 @@ struct RunArgs {
     #[arg(long)]
     check: bool,
     /// Rerun the world recorded in this log and report whether the new log matches (exit 1 if not).
-    #[arg(long, value_name = "LOG", conflicts_with_all = ["world", "controller", "duration"])]
+    #[arg(long, value_name = "LOG", conflicts_with_all = ["world", "controller", "duration", "check"])]
     replay: Option<PathBuf>,
     /// Also close log chunks every SECONDS of wall time (bounds a killed run's loss; logs are then not byte-reproducible).
     #[arg(long, value_name = "SECONDS")]
@@ -216,23 +216,22 @@ fn run_command(args: RunArgs, command_line: String) -> i32 {
             return EXIT_USAGE;
         }
     }
-    if let Some(d) = args.duration {
-        if !(d.is_finite() && d > 0.0 && d >= world.simulation.dt) {
-            eprintln!(
-                "error: --duration {d}: expected a number of seconds > 0 and ≥ dt = {}",
-                world.simulation.dt
-            );
+    let world = match world.with_overrides(args.controller, args.duration) {
+        Ok(w) => w,
+        Err(message) => {
+            eprintln!("{message}");
             return EXIT_USAGE;
         }
-    }
+    };
     let output = args.output.clone().unwrap_or_else(|| match &args.replay {
         Some(log) => crate::replay::default_output(log),
         None => PathBuf::from("logs").join(format!("{}.mcap", world.name)),
     });
     let (stop, stop_reason, signal_code) = install_stop_handler();
     let opts = RunOptions {
-        controller: args.controller,
-        duration: args.duration,
+        // Applied and validated above.
+        controller: None,
+        duration: None,
         output,
         command_line,
         stop: Some(stop),
@@ -379,28 +378,34 @@ fn check_command(args: &CheckArgs) -> i32 {
     };
     let world = match &args.world {
         Some(p) => load_world(Some(p)),
-        None => {
-            let text = data.resolved_text.as_deref().or(data.world_text.as_deref());
-            match text {
-                Some(t) => World::parse(t, &format!("{} (embedded world)", args.log.display()))
-                    .map_err(|e| {
-                        eprintln!("{e}");
-                        EXIT_USAGE
-                    }),
-                None => {
-                    eprintln!(
-                        "error: {} holds no world; pass --world FILE",
-                        args.log.display()
-                    );
-                    Err(EXIT_USAGE)
+        None => crate::log::world_of(&data, &args.log)
+            .map(|(world, note)| {
+                if let Some(note) = note {
+                    eprintln!("warning: checking against {note}");
                 }
-            }
-        }
+                world
+            })
+            .map_err(|e| {
+                eprintln!("error: {e}; pass --world FILE");
+                EXIT_USAGE
+            }),
     };
     let world = match world {
         Ok(w) => w,
         Err(code) => return code,
     };
+    let logged_agents = data
+        .agents
+        .first()
+        .map_or(world.agents.len(), |m| m.agents.len());
+    if logged_agents != world.agents.len() {
+        eprintln!(
+            "error: {} logged {logged_agents} agents but the world has {}; pass the world the log was run with",
+            args.log.display(),
+            world.agents.len()
+        );
+        return EXIT_USAGE;
+    }
     let summary = crate::log::summary_of(&data, &world);
     let results = checks::evaluate(&world, &summary);
     if let Some(why) = &data.truncated {

@@ -118,10 +118,6 @@ impl Controller {
         }
     }
 
-    pub fn state(&self) -> &[AgentState] {
-        &self.agents
-    }
-
     /// Desired barycenter `b_d = mean p + V t`.
     pub fn desired_barycenter(&self, t: f64) -> Vec2 {
         self.mean_point + self.velocity * t

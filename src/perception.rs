@@ -101,14 +101,6 @@ impl ObstacleMap {
         }
     }
 
-    pub fn is_empty(&self) -> bool {
-        self.shapes.is_empty()
-    }
-
-    pub fn shapes(&self) -> &[PlacedShape] {
-        &self.shapes
-    }
-
     /// The obstacle nearest to a disc of `radius` centred at `centre`, by clearance.
     pub fn nearest(&self, centre: Vec2, radius: f64) -> Option<Nearest> {
         let (index, best) = self.bvh.find_best(

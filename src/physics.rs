@@ -98,10 +98,6 @@ impl Physics {
         }
     }
 
-    pub fn agent_count(&self) -> usize {
-        self.agents.len()
-    }
-
     /// Positions and velocities of every agent, in agent order.
     pub fn read(&self, q: &mut [Vec2], v: &mut [Vec2]) {
         for (i, h) in self.agents.iter().enumerate() {
@@ -139,6 +135,7 @@ impl Physics {
     }
 
     /// The force rapier will apply to an agent in the next step.
+    #[cfg(test)]
     pub fn applied_force(&self, agent: usize) -> Vec2 {
         self.world.bodies[self.agents[agent]].user_force()
     }

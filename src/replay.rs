@@ -6,17 +6,15 @@ use crate::log::raw::{first_difference, read_raw};
 use crate::log::read_log;
 use crate::world::World;
 
-/// The world a log ran: its `resolved.toml` attachment, which already holds
-/// every default and command-line override (controller kind, duration).
+/// The world a log ran (see [`crate::log::world_of`]), to run again; a note
+/// goes to stderr when it had to fall back from `resolved.toml`.
 pub fn world_of_log(log: &Path) -> Result<World, String> {
     let data = read_log(log).map_err(|e| format!("error: {e}"))?;
-    let text = data.resolved_text.as_deref().ok_or_else(|| {
-        format!(
-            "error: {} holds no resolved.toml attachment to replay",
-            log.display()
-        )
-    })?;
-    World::parse(text, &format!("{} (resolved.toml)", log.display())).map_err(|e| e.to_string())
+    let (world, note) = crate::log::world_of(&data, log).map_err(|e| format!("error: {e}"))?;
+    if let Some(note) = note {
+        eprintln!("warning: replaying {}", note);
+    }
+    Ok(world)
 }
 
 /// Where a replay of `log` writes by default: `NAME.replay.mcap` beside it.

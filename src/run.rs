@@ -92,7 +92,7 @@ pub fn run(mut world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> 
     let bar = progress_bar(&world, opts.progress);
     let duration = world.simulation.duration;
     let tick_dt = world.simulation.dt;
-    let mut sim = Simulation::new(world.clone(), kind);
+    let mut sim = Simulation::new(world.clone());
     let mut events = Vec::new();
     let mut collisions = Vec::new();
     let ending = loop {

@@ -5,7 +5,7 @@ use crate::math::Vec2;
 use crate::missions;
 use crate::perception::{Nearest, ObstacleMap};
 use crate::physics::{Contact, Physics};
-use crate::world::{ControllerKind, World};
+use crate::world::World;
 
 /// Everything known about one agent at one tick: what was read and what was computed.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -68,7 +68,8 @@ pub struct Simulation {
 }
 
 impl Simulation {
-    pub fn new(world: World, kind: ControllerKind) -> Simulation {
+    pub fn new(world: World) -> Simulation {
+        let kind = world.controller.kind;
         let n = world.agents.len();
         let physics = Physics::new(&world);
         let (mut q, mut v) = (vec![Vec2::ZERO; n], vec![Vec2::ZERO; n]);
@@ -88,15 +89,6 @@ impl Simulation {
             contacts: Vec::new(),
             world,
         }
-    }
-
-    pub fn controller_kind(&self) -> ControllerKind {
-        self.controller.kind
-    }
-
-    /// Ticks taken so far.
-    pub fn tick_count(&self) -> u64 {
-        self.k
     }
 
     pub fn time(&self) -> f64 {

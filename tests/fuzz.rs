@@ -7,6 +7,7 @@ use nsbsim::log::read_log;
 use nsbsim::run::{run, Ending, RunOptions};
 use nsbsim::world::World;
 use proptest::prelude::*;
+use proptest::strategy::ValueTree;
 
 const BASE: &str = include_str!("fixtures/base.toml");
 
@@ -118,39 +119,60 @@ proptest! {
     }
 }
 
+fn mutations() -> impl Strategy<Value = Vec<(prop::sample::Index, toml::Value)>> {
+    proptest::collection::vec((any::<prop::sample::Index>(), nasty_value()), 1..4)
+}
+
+/// Applies the mutations to the base world; a world that loads is run and its
+/// log read back, one that does not must fail with a located error. Returns
+/// whether the world ran.
+fn mutate_and_try(
+    mutations: Vec<(prop::sample::Index, toml::Value)>,
+) -> Result<bool, TestCaseError> {
+    let mut doc: toml::Value = toml::from_str(BASE).unwrap();
+    for (index, value) in mutations {
+        let mut paths = Vec::new();
+        leaves(&doc, &mut Vec::new(), &mut paths);
+        let path = index.get(&paths).clone();
+        *at(&mut doc, &path) = value;
+    }
+    let text = toml::to_string(&doc).expect("a TOML table serialises");
+    match World::parse(&text, "fuzz.toml") {
+        Ok(world) => {
+            let dir = tempfile::tempdir().unwrap();
+            run_briefly(world, dir.path());
+            Ok(true)
+        }
+        Err(errors) => {
+            let message = errors.to_string();
+            prop_assert!(message.starts_with("error: fuzz.toml:"), "{}", message);
+            prop_assert!(!message.contains("NaN ticks"), "{}", message);
+            Ok(false)
+        }
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 200, failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
-    fn mutated_values_load_or_fail_cleanly_and_runs_log(
-        mutations in proptest::collection::vec((any::<prop::sample::Index>(), nasty_value()), 1..4)
-    ) {
-        let mut doc: toml::Value = toml::from_str(BASE).unwrap();
-        for (index, value) in mutations {
-            let mut paths = Vec::new();
-            leaves(&doc, &mut Vec::new(), &mut paths);
-            let path = index.get(&paths).clone();
-            *at(&mut doc, &path) = value;
-        }
-        let text = toml::to_string(&doc).expect("a TOML table serialises");
-        match World::parse(&text, "fuzz.toml") {
-            Ok(world) => {
-                let dir = tempfile::tempdir().unwrap();
-                run_briefly(world, dir.path());
-            }
-            Err(errors) => {
-                let message = errors.to_string();
-                prop_assert!(message.starts_with("error: fuzz.toml:"), "{}", message);
-                prop_assert!(!message.contains("NaN ticks"), "{}", message);
-            }
-        }
+    fn mutated_values_load_or_fail_cleanly_and_runs_log(mutations in mutations()) {
+        mutate_and_try(mutations)?;
     }
 }
 
 #[test]
 fn mutation_strategy_reaches_the_runner() {
-    // The base world itself loads and runs: the runner path is exercised.
-    let world = World::parse(BASE, "fuzz.toml").unwrap();
-    let dir = tempfile::tempdir().unwrap();
-    run_briefly(world, dir.path());
+    // Not every mutation is rejected: a fair share of mutated worlds load and
+    // run, so the property above exercises the runner, not only the loader.
+    let mut runner = proptest::test_runner::TestRunner::deterministic();
+    let (mut ran, cases) = (0, 100);
+    for _ in 0..cases {
+        let m = mutations().new_tree(&mut runner).unwrap().current();
+        ran += mutate_and_try(m).unwrap() as usize;
+    }
+    assert!(
+        ran >= cases / 10,
+        "only {ran} of {cases} mutated worlds ran"
+    );
 }

@@ -176,3 +176,54 @@ fn events_decode_as_foxglove_logs_and_the_run_end_is_logged() {
     assert_eq!(last.name, "nsbsim.run");
     assert!(last.message.contains("completed"));
 }
+
+#[test]
+fn decimated_logging_keeps_every_ticks_extremes() {
+    // The same run logged every tick and at 10 Hz: the 10 Hz log has a tenth of
+    // the /agents messages (+ the final tick), yet its window fields and its
+    // summary hold the extremes of every tick.
+    let dir = tempfile::tempdir().unwrap();
+    let full_world = load("paper-obstacles");
+    let mut sparse_world = full_world.clone();
+    sparse_world.simulation.log_rate = Some(10.0);
+    sparse_world.name = "paper-obstacles-10hz".into();
+    let (full_outcome, full) = run_and_read(full_world, None, None, dir.path());
+    let (_, sparse) = run_and_read(sparse_world, None, None, dir.path());
+    assert_eq!(full.agents.len(), 18_000);
+    assert_eq!(sparse.agents.len(), 900 + 1, "every 20th tick and the last");
+    let every_tick_min = full
+        .metrics
+        .iter()
+        .filter_map(|m| m.min_clearance)
+        .fold(f64::INFINITY, f64::min);
+    let sampled_min = sparse
+        .metrics
+        .iter()
+        .filter_map(|m| m.min_clearance)
+        .fold(f64::INFINITY, f64::min);
+    let window_min = sparse
+        .metrics
+        .iter()
+        .filter_map(|m| m.window_min_clearance)
+        .fold(f64::INFINITY, f64::min);
+    assert_eq!(window_min, every_tick_min);
+    assert!(sampled_min >= every_tick_min);
+    let every_tick_force = full.metrics.iter().map(|m| m.max_force).fold(0.0, f64::max);
+    let window_force = sparse
+        .metrics
+        .iter()
+        .map(|m| m.window_max_force)
+        .fold(0.0, f64::max);
+    assert_eq!(window_force, every_tick_force);
+    // The summaries agree agent by agent (they are computed over every tick either way).
+    let sparse_summary = sparse.summary.unwrap();
+    assert_eq!(sparse_summary.agents, full_outcome.summary.agents);
+    let peak = full_outcome
+        .summary
+        .agents
+        .iter()
+        .filter_map(|a| a.peak_force)
+        .map(|e| e.value)
+        .fold(0.0, f64::max);
+    assert_eq!(peak, every_tick_force);
+}

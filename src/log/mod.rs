@@ -15,7 +15,7 @@ mod reader;
 pub mod scene;
 mod writer;
 
-pub use reader::{read_log, LogData, LogReadError, RawMessage};
+pub use reader::{parse_log, read_log, LogData, LogReadError, RawMessage};
 pub use writer::{LogError, LogWriter, RunMeta, CHUNK_BYTES};
 
 use serde::{Deserialize, Serialize};
@@ -92,15 +92,6 @@ fn v2(v: crate::math::Vec2) -> [f64; 2] {
 }
 
 impl AgentsMsg {
-    pub fn from_tick(tick: &crate::sim::Tick) -> AgentsMsg {
-        let mut msg = AgentsMsg {
-            t: 0.0,
-            agents: Vec::new(),
-        };
-        msg.fill_from_tick(tick);
-        msg
-    }
-
     /// Overwrites this message with a tick, reusing its allocation.
     pub fn fill_from_tick(&mut self, tick: &crate::sim::Tick) {
         self.t = tick.t;
@@ -194,4 +185,53 @@ pub fn summary_of(data: &LogData, world: &crate::world::World) -> crate::summary
         world.simulation.duration
     ));
     summary
+}
+
+/// The world a log ran: its `resolved.toml` (every default and command-line
+/// override filled in), or, when that is missing or does not validate (a log
+/// from an older nsbsim), `world.toml` with the logged controller and duration,
+/// and a note saying so. `Err` says why neither gives a world.
+pub fn world_of(
+    data: &LogData,
+    path: &std::path::Path,
+) -> Result<(crate::world::World, Option<String>), String> {
+    use crate::world::{ControllerKind, World};
+    let name = format!("{} (embedded world)", path.display());
+    let resolved = data
+        .resolved_text
+        .as_deref()
+        .map(|t| World::parse(t, &name));
+    let first_error = match resolved {
+        Some(Ok(w)) => return Ok((w, None)),
+        Some(Err(e)) => Some(e.to_string()),
+        None => None,
+    };
+    let Some(text) = data.world_text.as_deref() else {
+        return Err(first_error.unwrap_or_else(|| {
+            format!(
+                "{} holds no world (no world.toml or resolved.toml attachment)",
+                path.display()
+            )
+        }));
+    };
+    let mut world = World::parse(text, &name)
+        .map_err(|e| first_error.clone().unwrap_or_else(|| e.to_string()))?;
+    let md = &data.metadata;
+    if let Some(kind) = md
+        .get("controller")
+        .and_then(|c| <ControllerKind as clap::ValueEnum>::from_str(c, true).ok())
+    {
+        world.controller.kind = kind;
+    }
+    if let Some(d) = md.get("duration").and_then(|d| d.parse::<f64>().ok()) {
+        world.simulation.duration = d;
+    }
+    let note = format!(
+        "world.toml with the logged controller and duration ({})",
+        first_error.map_or("no resolved.toml".into(), |e| format!(
+            "resolved.toml does not validate: {}",
+            e.trim()
+        ))
+    );
+    Ok((world, Some(note)))
 }

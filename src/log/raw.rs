@@ -1,17 +1,16 @@
 //! A log's records as they are, for `nsbsim recover` (rewrite a cut-off file
 //! whole) and `nsbsim run --replay` (compare two logs message by message).
 
-use std::collections::BTreeMap;
+use std::collections::HashMap;
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::Path;
 
-use enumset::EnumSet;
 use foxglove::Encode;
-use mcap::read::{ChunkFlattener, Options};
 use mcap::records::{Channel, MessageHeader, Metadata, Record};
 use mcap::{Attachment, Compression, WriteOptions};
 
+use super::reader::walk_records;
 use super::writer::CHUNK_BYTES;
 use super::{LogError, LogReadError, EVENTS_TOPIC, SUMMARY_TOPIC};
 
@@ -70,31 +69,12 @@ pub fn read_raw(path: &Path) -> Result<RawLog, LogReadError> {
         path: path.into(),
         source,
     })?;
-    if !bytes.starts_with(mcap::MAGIC) {
-        return Err(LogReadError::NotMcap { path: path.into() });
-    }
-    let complete = bytes.len() >= 2 * mcap::MAGIC.len() && bytes.ends_with(mcap::MAGIC);
-    let records = ChunkFlattener::new_with_options(&bytes, EnumSet::only(Options::IgnoreEndMagic))
-        .map_err(|e| LogReadError::Corrupt {
-            path: path.into(),
-            message: e.to_string(),
-        })?;
+    parse_raw(&bytes, path)
+}
+
+pub fn parse_raw(bytes: &[u8], path: &Path) -> Result<RawLog, LogReadError> {
     let mut log = RawLog::default();
-    let mut saw_footer = false;
-    for record in records {
-        let record = match record {
-            Ok(r) => r,
-            Err(e) if !complete => {
-                log.truncated = Some(format!("the file ends early ({e})"));
-                break;
-            }
-            Err(e) => {
-                return Err(LogReadError::Corrupt {
-                    path: path.into(),
-                    message: e.to_string(),
-                })
-            }
-        };
+    log.truncated = walk_records(bytes, path, |record| {
         match record {
             Record::Header(h) => {
                 log.library = h.library;
@@ -120,13 +100,10 @@ pub fn read_raw(path: &Path) -> Result<RawLog, LogReadError> {
                 data: data.into_owned(),
             }),
             Record::Metadata(m) => log.metadata.push(m),
-            Record::Footer(_) => saw_footer = true,
             _ => {}
         }
-    }
-    if log.truncated.is_none() && !(complete && saw_footer) {
-        log.truncated = Some("the file has no footer: the run that wrote it did not finish".into());
-    }
+        Ok(())
+    })?;
     Ok(log)
 }
 
@@ -144,7 +121,19 @@ pub struct Recovered {
 /// the same schemas, channels, attachments, metadata and messages, plus an
 /// `/events` line saying it was recovered and how far the run got.
 pub fn recover(input: &Path, output: &Path) -> Result<Recovered, RecoverError> {
-    let log = read_raw(input)?;
+    if std::fs::canonicalize(input)
+        .ok()
+        .is_some_and(|a| std::fs::canonicalize(output).ok() == Some(a))
+    {
+        return Err(RecoverError::SameFile { path: input.into() });
+    }
+    let bytes = std::fs::read(input).map_err(|source| LogReadError::Io {
+        path: input.into(),
+        source,
+    })?;
+    let log = parse_raw(&bytes, input)?;
+    // Read before the output is created, so nothing read depends on it.
+    let data = super::parse_log(&bytes, input).ok();
     let io = |source| LogError::Io {
         path: output.to_path_buf(),
         source,
@@ -232,11 +221,10 @@ pub fn recover(input: &Path, output: &Path) -> Result<Recovered, RecoverError> {
         // A summary rebuilt from the logged ticks (marked incomplete), so the
         // tools that read `/summary` work on the recovered file too.
         let summary_channel = log.channels.iter().find(|c| c.topic == SUMMARY_TOPIC);
-        let data = super::read_log(input).ok();
-        let world = data.as_ref().and_then(|d| {
-            let text = d.resolved_text.as_deref().or(d.world_text.as_deref())?;
-            crate::world::World::parse(text, "resolved.toml").ok()
-        });
+        let world = data
+            .as_ref()
+            .and_then(|d| super::world_of(d, input).ok())
+            .map(|(w, _)| w);
         if let (Some(c), Some(data), Some(world)) = (summary_channel, data, world) {
             let summary = super::summary_of(&data, &world);
             let header = MessageHeader {
@@ -259,6 +247,8 @@ pub fn recover(input: &Path, output: &Path) -> Result<Recovered, RecoverError> {
 
 #[derive(Debug, thiserror::Error)]
 pub enum RecoverError {
+    #[error("{path}: recover writes a new file; give an output path other than the input")]
+    SameFile { path: std::path::PathBuf },
     #[error(transparent)]
     Read(#[from] LogReadError),
     #[error(transparent)]
@@ -268,14 +258,29 @@ pub enum RecoverError {
 /// The first difference between two logs' messages (topic, log time, payload
 /// bytes, in file order), or `None` when they are the same.
 pub fn first_difference(a: &RawLog, b: &RawLog) -> Option<String> {
-    let key = |log: &RawLog, i: usize| {
-        log.messages
-            .get(i)
-            .map(|(h, d)| (log.topic(h.channel_id).to_string(), h.log_time, d.clone()))
+    let topics = |log: &RawLog| -> HashMap<u16, String> {
+        log.channels
+            .iter()
+            .map(|c| (c.id, c.topic.clone()))
+            .collect()
     };
-    let n = a.messages.len().max(b.messages.len());
-    for i in 0..n {
-        match (key(a, i), key(b, i)) {
+    let (topics_a, topics_b) = (topics(a), topics(b));
+    fn key<'a>(
+        log: &'a RawLog,
+        topics: &'a HashMap<u16, String>,
+        i: usize,
+    ) -> Option<(&'a str, u64, &'a [u8])> {
+        log.messages.get(i).map(|(h, d)| {
+            (
+                topics.get(&h.channel_id).map_or("", String::as_str),
+                h.log_time,
+                d.as_slice(),
+            )
+        })
+    }
+    let seconds = |ns: u64| ns as f64 * 1e-9;
+    for i in 0..a.messages.len().max(b.messages.len()) {
+        match (key(a, &topics_a, i), key(b, &topics_b, i)) {
             (Some(x), Some(y)) if x == y => continue,
             (Some((ta, la, da)), Some((tb, lb, db))) => {
                 let what = if ta != tb {
@@ -283,7 +288,7 @@ pub fn first_difference(a: &RawLog, b: &RawLog) -> Option<String> {
                 } else if la != lb {
                     format!("log time {la} ns vs {lb} ns")
                 } else {
-                    let at = da.iter().zip(&db).position(|(p, q)| p != q);
+                    let at = da.iter().zip(db).position(|(p, q)| p != q);
                     format!(
                         "payload differs ({} vs {} bytes{})",
                         da.len(),
@@ -291,21 +296,18 @@ pub fn first_difference(a: &RawLog, b: &RawLog) -> Option<String> {
                         at.map_or(String::new(), |k| format!(", first at byte {k}"))
                     )
                 };
-                return Some(format!(
-                    "message {i} ({ta} at t = {:.3} s): {what}",
-                    la as f64 * 1e-9
-                ));
+                return Some(format!("message {i} ({ta} at t = {:.3} s): {what}", seconds(la)));
             }
             (Some((t, l, _)), None) => {
                 return Some(format!(
                     "the original has more messages: message {i} ({t} at t = {:.3} s) is missing from the replay",
-                    l as f64 * 1e-9
+                    seconds(l)
                 ))
             }
             (None, Some((t, l, _))) => {
                 return Some(format!(
                     "the replay has more messages: message {i} ({t} at t = {:.3} s) is not in the original",
-                    l as f64 * 1e-9
+                    seconds(l)
                 ))
             }
             (None, None) => unreachable!("i < the longer length"),
@@ -314,11 +316,65 @@ pub fn first_difference(a: &RawLog, b: &RawLog) -> Option<String> {
     None
 }
 
-/// Metadata of the `nsbsim` record, for the tools.
-pub fn nsbsim_metadata(log: &RawLog) -> BTreeMap<String, String> {
-    log.metadata
-        .iter()
-        .find(|m| m.name == super::METADATA_NAME)
-        .map(|m| m.metadata.clone())
-        .unwrap_or_default()
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn log(messages: &[(u16, u64, &[u8])]) -> RawLog {
+        let channel = |id: u16, topic: &str| Channel {
+            id,
+            schema_id: 0,
+            topic: topic.into(),
+            message_encoding: "json".into(),
+            metadata: Default::default(),
+        };
+        RawLog {
+            channels: vec![channel(1, "/agents"), channel(2, "/metrics")],
+            messages: messages
+                .iter()
+                .enumerate()
+                .map(|(k, &(channel_id, log_time, data))| {
+                    let header = MessageHeader {
+                        channel_id,
+                        sequence: k as u32,
+                        log_time,
+                        publish_time: log_time,
+                    };
+                    (header, data.to_vec())
+                })
+                .collect(),
+            ..RawLog::default()
+        }
+    }
+
+    #[test]
+    fn identical_logs_have_no_difference() {
+        let a = log(&[(1, 0, b"{}"), (2, 5, b"[1]")]);
+        assert_eq!(first_difference(&a, &a.clone()), None);
+    }
+
+    #[test]
+    fn each_kind_of_difference_is_named() {
+        let a = log(&[(1, 0, b"{}"), (2, 5_000_000, b"abcd")]);
+        let payload = log(&[(1, 0, b"{}"), (2, 5_000_000, b"abXd")]);
+        assert_eq!(
+            first_difference(&a, &payload).unwrap(),
+            "message 1 (/metrics at t = 0.005 s): payload differs (4 vs 4 bytes, first at byte 2)"
+        );
+        let time = log(&[(1, 0, b"{}"), (2, 6_000_000, b"abcd")]);
+        assert!(first_difference(&a, &time)
+            .unwrap()
+            .ends_with("log time 5000000 ns vs 6000000 ns"));
+        let topic = log(&[(2, 0, b"{}")]);
+        assert!(first_difference(&a, &topic)
+            .unwrap()
+            .ends_with("topic /agents vs /metrics"));
+        let shorter = log(&[(1, 0, b"{}")]);
+        assert!(first_difference(&a, &shorter)
+            .unwrap()
+            .starts_with("the original has more messages: message 1"));
+        assert!(first_difference(&shorter, &a)
+            .unwrap()
+            .starts_with("the replay has more messages: message 1"));
+    }
 }

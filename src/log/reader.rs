@@ -65,7 +65,14 @@ pub fn read_log(path: &Path) -> Result<LogData, LogReadError> {
     parse_log(&bytes, path)
 }
 
-pub fn parse_log(bytes: &[u8], path: &Path) -> Result<LogData, LogReadError> {
+/// Walks every record of an MCAP file in order (chunks decompressed), calling
+/// `visit` on each, and returns why the file is incomplete, if it is: cut off
+/// mid-record, or without a footer. Damage in a file that is whole is an error.
+pub(crate) fn walk_records(
+    bytes: &[u8],
+    path: &Path,
+    mut visit: impl FnMut(Record) -> Result<(), LogReadError>,
+) -> Result<Option<String>, LogReadError> {
     if !bytes.starts_with(mcap::MAGIC) {
         return Err(LogReadError::NotMcap { path: path.into() });
     }
@@ -76,18 +83,29 @@ pub fn parse_log(bytes: &[u8], path: &Path) -> Result<LogData, LogReadError> {
     let complete = bytes.len() >= 2 * mcap::MAGIC.len() && bytes.ends_with(mcap::MAGIC);
     let records = ChunkFlattener::new_with_options(bytes, EnumSet::only(Options::IgnoreEndMagic))
         .map_err(|e| corrupt(e.to_string()))?;
-    let mut data = LogData::default();
-    let mut topics: HashMap<u16, String> = HashMap::new();
     let mut saw_footer = false;
     for record in records {
-        let record = match record {
-            Ok(r) => r,
-            Err(e) if !complete => {
-                data.truncated = Some(format!("the file ends early ({e})"));
-                break;
+        match record {
+            Ok(r) => {
+                saw_footer |= matches!(r, Record::Footer(_));
+                visit(r)?;
             }
+            Err(e) if !complete => return Ok(Some(format!("the file ends early ({e})"))),
             Err(e) => return Err(corrupt(e.to_string())),
-        };
+        }
+    }
+    Ok((!(complete && saw_footer))
+        .then(|| "the file has no footer: the run that wrote it did not finish".into()))
+}
+
+pub fn parse_log(bytes: &[u8], path: &Path) -> Result<LogData, LogReadError> {
+    let corrupt = |message: String| LogReadError::Corrupt {
+        path: path.into(),
+        message,
+    };
+    let mut data = LogData::default();
+    let mut topics: HashMap<u16, String> = HashMap::new();
+    data.truncated = walk_records(bytes, path, |record| {
         match record {
             Record::Channel(c) => {
                 topics.insert(c.id, c.topic);
@@ -140,13 +158,9 @@ pub fn parse_log(bytes: &[u8], path: &Path) -> Result<LogData, LogReadError> {
                 }
             }
             Record::Metadata(m) if m.name == METADATA_NAME => data.metadata = m.metadata,
-            Record::Footer(_) => saw_footer = true,
             _ => {}
         }
-    }
-    if data.truncated.is_none() && !(complete && saw_footer) {
-        data.truncated =
-            Some("the file has no footer: the run that wrote it did not finish".into());
-    }
+        Ok(())
+    })?;
     Ok(data)
 }

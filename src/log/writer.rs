@@ -205,10 +205,6 @@ impl LogWriter {
         self.chunk_wall = every;
     }
 
-    pub fn path(&self) -> &Path {
-        &self.path
-    }
-
     fn err(&self, source: mcap::McapError) -> LogError {
         LogError::Mcap {
             path: self.path.clone(),

@@ -23,7 +23,7 @@ use crate::log::{read_log, AgentMsg, LogData, LogReadError};
 use crate::math::Vec2;
 use crate::perception::PlacedShape;
 use crate::summary::{RunSummary, INNER_TOLERANCE};
-use crate::world::{ControllerKind, Obstacle, World};
+use crate::world::{Obstacle, World};
 
 /// Pixel size of the time charts.
 pub const CHART_SIZE: (u32, u32) = (1000, 700);
@@ -109,7 +109,14 @@ pub(crate) struct Run {
 impl Run {
     fn load(path: &Path) -> Result<Run, ReportError> {
         let data = read_log(path)?;
-        let (world, world_note) = Self::world_of(path, &data)?;
+        let (world, world_note) =
+            crate::log::world_of(&data, path).map_err(|message| match data.world_text {
+                None if data.resolved_text.is_none() => ReportError::NoWorld { path: path.into() },
+                _ => ReportError::World {
+                    path: path.into(),
+                    message,
+                },
+            })?;
         if data.agents.is_empty() {
             return Err(ReportError::NoTicks { path: path.into() });
         }
@@ -128,50 +135,6 @@ impl Run {
             controller,
             world_note,
         })
-    }
-
-    /// The world as it ran: `resolved.toml`, or, when that does not validate
-    /// (a run shortened below `settle_by` records a world that fails its own
-    /// checks), `world.toml` with the logged controller and duration.
-    fn world_of(path: &Path, data: &LogData) -> Result<(World, Option<String>), ReportError> {
-        let name = format!("{} (embedded world)", path.display());
-        let error = |e: crate::world::WorldErrors| ReportError::World {
-            path: path.into(),
-            message: e.to_string(),
-        };
-        let resolved = data
-            .resolved_text
-            .as_deref()
-            .map(|t| World::parse(t, &name));
-        let first_error = match resolved {
-            Some(Ok(w)) => return Ok((w, None)),
-            Some(Err(e)) => Some(e),
-            None => None,
-        };
-        let Some(text) = data.world_text.as_deref() else {
-            return Err(first_error.map_or(ReportError::NoWorld { path: path.into() }, error));
-        };
-        let mut world = match World::parse(text, &name) {
-            Ok(w) => w,
-            Err(e) => return Err(error(first_error.unwrap_or(e))),
-        };
-        let md = &data.metadata;
-        if let Some(kind) = md
-            .get("controller")
-            .and_then(|c| <ControllerKind as clap::ValueEnum>::from_str(c, true).ok())
-        {
-            world.controller.kind = kind;
-        }
-        if let Some(d) = md.get("duration").and_then(|d| d.parse::<f64>().ok()) {
-            world.simulation.duration = d;
-        }
-        let note = first_error.map(|e| {
-            format!(
-                "world.toml with the logged controller and duration (resolved.toml does not validate: {})",
-                e.to_string().trim()
-            )
-        });
-        Ok((world, note))
     }
 
     fn file_name(&self) -> String {

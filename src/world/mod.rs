@@ -220,6 +220,32 @@ impl World {
         toml::to_string_pretty(&file).expect("a resolved world always serialises")
     }
 
+    /// The world with command-line overrides applied, validated again: an
+    /// override that makes the world invalid (a duration of 1e12 s, say) is an
+    /// error naming the flag, not a run that cannot be checked afterwards.
+    pub fn with_overrides(
+        mut self,
+        controller: Option<ControllerKind>,
+        duration: Option<f64>,
+    ) -> Result<World, String> {
+        if let Some(kind) = controller {
+            self.controller.kind = kind;
+        }
+        if let Some(d) = duration {
+            self.simulation.duration = d;
+        }
+        let problems = validate::validate(&self);
+        if problems.is_empty() {
+            return Ok(self);
+        }
+        let flag = duration.map_or(String::new(), |d| format!("--duration {d}: "));
+        Err(problems
+            .iter()
+            .map(|(key, message)| format!("error: {flag}`{key}` {message}"))
+            .collect::<Vec<_>>()
+            .join("\n"))
+    }
+
     /// Number of ticks the run takes: `round(duration / dt)`.
     pub fn ticks(&self) -> u64 {
         (self.simulation.duration / self.simulation.dt).round() as u64

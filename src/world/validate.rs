@@ -78,10 +78,24 @@ impl Checker {
 /// The most ticks one run may take: beyond this a typo in `dt` would run for days.
 pub const MAX_TICKS: f64 = 1e9;
 
+/// The name becomes the default log file `logs/<name>.mcap`, so it must be a file name.
+fn name(c: &mut Checker, w: &World) {
+    let n = &w.name;
+    let bad = n.is_empty()
+        || n == "."
+        || n == ".."
+        || n.chars()
+            .any(|ch| ch == '/' || ch == '\\' || ch.is_control());
+    if bad {
+        c.fail("name", format!("is {n:?}, expected a non-empty name usable as a file name (no '/', '\\' or control characters)"));
+    }
+}
+
 pub fn validate(w: &World) -> Problems {
     let mut c = Checker {
         problems: Vec::new(),
     };
+    name(&mut c, w);
     simulation(&mut c, w);
     controller(&mut c, w);
     missions(&mut c, w);
