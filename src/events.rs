@@ -50,12 +50,10 @@ pub struct EventTracker {
     separation_violated: Vec<bool>,
     formation_violated: Vec<bool>,
     checks: Checks,
-    radii: Vec<f64>,
 }
 
 impl EventTracker {
-    pub fn new(checks: &Checks, radii: &[f64]) -> EventTracker {
-        let n = radii.len();
+    pub fn new(checks: &Checks, n: usize) -> EventTracker {
         EventTracker {
             avoiding: vec![None; n],
             saturated: vec![false; n],
@@ -64,7 +62,6 @@ impl EventTracker {
             separation_violated: vec![false; n],
             formation_violated: vec![false; n],
             checks: checks.clone(),
-            radii: radii.to_vec(),
         }
     }
 
@@ -122,6 +119,17 @@ impl EventTracker {
                     format!("agent {i}: position error {:.4} m above formation_tolerance {tol} m after settle_by", a.position_error),
                 ));
             }
+            if let (Some(limit), Some((d, j))) = (self.checks.min_separation, a.nearest_agent) {
+                if d < limit && !self.separation_violated[i] {
+                    self.separation_violated[i] = true;
+                    out.push(Event::new(
+                        t,
+                        Level::Error,
+                        "constraint",
+                        format!("agent {i}: separation {d:.3} m to agent {j} below min_separation {limit} m"),
+                    ));
+                }
+            }
             let f = crate::math::inf_norm(c.force);
             if f > self.checks.max_force && !self.force_violated[i] {
                 self.force_violated[i] = true;
@@ -136,9 +144,6 @@ impl EventTracker {
                 ));
             }
         }
-        if let Some(limit) = self.checks.min_separation {
-            self.separation(tick, limit, out);
-        }
         for c in collisions {
             out.push(Event::new(
                 t,
@@ -146,28 +151,6 @@ impl EventTracker {
                 "collision",
                 format!("collision: {} touched {}", c.first, c.second),
             ));
-        }
-    }
-
-    fn separation(&mut self, tick: &Tick, limit: f64, out: &mut Vec<Event>) {
-        for i in 0..tick.agents.len() {
-            if self.separation_violated[i] {
-                continue;
-            }
-            for j in (0..tick.agents.len()).filter(|&j| j != i) {
-                let d =
-                    (tick.agents[i].q - tick.agents[j].q).length() - self.radii[i] - self.radii[j];
-                if d < limit {
-                    self.separation_violated[i] = true;
-                    out.push(Event::new(
-                        tick.t,
-                        Level::Error,
-                        "constraint",
-                        format!("agent {i}: separation {d:.3} m to agent {j} below min_separation {limit} m"),
-                    ));
-                    break;
-                }
-            }
         }
     }
 }

@@ -85,9 +85,7 @@ pub fn run(mut world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> 
     let mut log = LogWriter::create(&opts.output, &world, &meta)?;
     log.set_chunk_wall(opts.chunk_wall);
     let mut summary = RunSummary::new(&world, &meta.controller);
-    let radii: Vec<f64> = world.agents.iter().map(|a| a.radius).collect();
-    let separation = world.checks.min_separation.is_some();
-    let mut tracker = EventTracker::new(&world.checks, &radii);
+    let mut tracker = EventTracker::new(&world.checks, world.agents.len());
     let total = world.ticks();
     let bar = progress_bar(&world, opts.progress);
     let duration = world.simulation.duration;
@@ -120,7 +118,7 @@ pub fn run(mut world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> 
                 // Contacts arise during the step from t to t + dt: stamp them at its end.
                 .map(|c| summary::collision(tick.t + tick_dt, c)),
         );
-        summary.observe(&tick, &radii, separation, &collisions);
+        summary.observe(&tick, &collisions);
         events.clear();
         tracker.observe(&tick, &collisions, &mut events);
         for e in &events {

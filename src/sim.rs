@@ -20,6 +20,26 @@ pub struct AgentTick {
     pub command: AgentCommand,
     /// The disturbance force applied this tick (unknown to the controller).
     pub disturbance: Vec2,
+    /// Surface distance to the nearest other agent and its index; computed
+    /// (O(n²)) only when the world checks `min_separation`.
+    pub nearest_agent: Option<(f64, usize)>,
+}
+
+/// Fills each agent's `nearest_agent` from the positions: one pass over the pairs.
+pub fn nearest_agents(agents: &mut [AgentTick], radii: &[f64]) {
+    for a in agents.iter_mut() {
+        a.nearest_agent = None;
+    }
+    for i in 0..agents.len() {
+        for j in i + 1..agents.len() {
+            let d = (agents[i].q - agents[j].q).length() - radii[i] - radii[j];
+            for (me, other) in [(i, j), (j, i)] {
+                if agents[me].nearest_agent.is_none_or(|(best, _)| d < best) {
+                    agents[me].nearest_agent = Some((d, other));
+                }
+            }
+        }
+    }
 }
 
 /// Whole-formation numbers of one tick.
@@ -65,6 +85,7 @@ pub struct Simulation {
     forces: Vec<Vec2>,
     ticks: Vec<AgentTick>,
     contacts: Vec<Contact>,
+    radii: Vec<f64>,
 }
 
 impl Simulation {
@@ -87,6 +108,7 @@ impl Simulation {
             forces: vec![Vec2::ZERO; n],
             ticks: vec![AgentTick::default(); n],
             contacts: Vec::new(),
+            radii: world.agents.iter().map(|a| a.radius).collect(),
             world,
         }
     }
@@ -227,6 +249,9 @@ impl Simulation {
                         .map_or(n.clearance, |c: f64| c.min(n.clearance)),
                 );
             }
+        }
+        if self.world.checks.min_separation.is_some() {
+            nearest_agents(&mut self.ticks, &self.radii);
         }
         m.barycenter_error =
             (missions::mean(&self.q) - self.controller.desired_barycenter(t)).length();

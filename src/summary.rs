@@ -104,15 +104,8 @@ impl RunSummary {
         }
     }
 
-    /// Folds one tick in. `separation` is true when agent-to-agent distances are
-    /// wanted; `collisions` are the contacts that started this tick.
-    pub fn observe(
-        &mut self,
-        tick: &Tick,
-        radii: &[f64],
-        separation: bool,
-        collisions: &[Collision],
-    ) {
+    /// Folds one tick in; `collisions` are the contacts that started this tick.
+    pub fn observe(&mut self, tick: &Tick, collisions: &[Collision]) {
         let tol = self.formation_tolerance;
         for (s, a) in self.agents.iter_mut().zip(tick.agents) {
             s.final_position_error = a.position_error;
@@ -130,19 +123,12 @@ impl RunSummary {
                 crate::math::inf_norm(a.command.force),
                 tick.t,
             );
+            if let Some((d, other)) = a.nearest_agent {
+                keep_min(&mut s.min_separation, d, tick.t, Some(other));
+            }
             s.final_theta = a.command.theta;
             s.ticks_avoiding += a.command.avoiding as u64;
             s.ticks_saturated += a.command.saturated as u64;
-        }
-        if separation {
-            // O(n²), so only when the world asks for `min_separation`.
-            for i in 0..tick.agents.len() {
-                for j in i + 1..tick.agents.len() {
-                    let d = (tick.agents[i].q - tick.agents[j].q).length() - radii[i] - radii[j];
-                    keep_min(&mut self.agents[i].min_separation, d, tick.t, Some(j));
-                    keep_min(&mut self.agents[j].min_separation, d, tick.t, Some(i));
-                }
-            }
         }
         self.collisions.extend_from_slice(collisions);
         self.ticks = tick.k + 1;

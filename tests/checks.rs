@@ -184,7 +184,7 @@ start = [10.0, -0.3]
 fn min_separation_is_checked_between_agents() {
     let dir = tempfile::tempdir().unwrap();
     let text = shipped("paper-formation").replace("[checks]", "[checks]\nmin_separation = 30.0");
-    let (json, _, _) = check_world_text(&text, dir.path());
+    let (json, data, _) = check_world_text(&text, dir.path());
     let r = json
         .iter()
         .find(|r| r["name"] == "min_separation")
@@ -193,6 +193,43 @@ fn min_separation_is_checked_between_agents() {
         r["pass"], false,
         "the pentagon's nearest neighbours are ~30 m apart less radii"
     );
+    // The worst pair and time, recomputed from /agents (radii 0.5 m each).
+    let (t, i, d) = data
+        .agents
+        .iter()
+        .flat_map(|m| {
+            let a = &m.agents;
+            (0..a.len()).flat_map(move |i| {
+                (0..a.len()).filter(move |&j| j != i).map(move |j| {
+                    let d = ((a[i].q[0] - a[j].q[0]).powi(2) + (a[i].q[1] - a[j].q[1]).powi(2))
+                        .sqrt()
+                        - 1.0;
+                    (m.t, i, d)
+                })
+            })
+        })
+        .min_by(|a, b| a.2.total_cmp(&b.2))
+        .unwrap();
+    assert_eq!(r["measured"], format!("{d:.4} m"));
+    assert!((r["t"].as_f64().unwrap() - t).abs() < 1e-9);
+    let named = r["agent"].as_u64().unwrap() as usize;
+    let partner = data.summary.as_ref().unwrap().agents[named]
+        .min_separation
+        .unwrap()
+        .other
+        .unwrap();
+    assert!(
+        named == i || partner == i,
+        "the pair at the minimum includes agent {i}"
+    );
+    let events: Vec<foxglove::messages::Log> = data
+        .events
+        .iter()
+        .map(|r| foxglove::Decode::decode(r.data.as_slice()).unwrap())
+        .collect();
+    assert!(events
+        .iter()
+        .any(|e| e.name == "nsbsim.constraint" && e.message.contains("below min_separation 30 m")));
 }
 
 #[test]

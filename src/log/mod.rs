@@ -151,6 +151,7 @@ impl AgentsMsg {
                     saturated: a.saturated,
                 },
                 disturbance: Vec2::ZERO,
+                nearest_agent: None,
             })
             .collect()
     }
@@ -167,7 +168,10 @@ pub fn summary_of(data: &LogData, world: &crate::world::World) -> crate::summary
     let radii: Vec<f64> = world.agents.iter().map(|a| a.radius).collect();
     let dt = world.simulation.dt;
     for msg in &data.agents {
-        let agents = msg.to_agent_ticks();
+        let mut agents = msg.to_agent_ticks();
+        if world.checks.min_separation.is_some() && agents.len() == radii.len() {
+            crate::sim::nearest_agents(&mut agents, &radii);
+        }
         let tick = crate::sim::Tick {
             k: (msg.t / dt).round() as u64,
             t: msg.t,
@@ -175,7 +179,7 @@ pub fn summary_of(data: &LogData, world: &crate::world::World) -> crate::summary
             metrics: crate::sim::Metrics::default(),
             contacts: &[],
         };
-        summary.observe(&tick, &radii, world.checks.min_separation.is_some(), &[]);
+        summary.observe(&tick, &[]);
     }
     summary.completed = false;
     summary.stop_reason = Some(format!(
