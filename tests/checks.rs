@@ -300,3 +300,46 @@ fn check_writes_junit_with_one_case_per_check() {
     assert_eq!(xml.matches("<failure").count(), 1, "{xml}");
     assert!(xml.contains("name=\"formation_settled\""));
 }
+
+#[test]
+fn inputs_that_would_corrupt_or_mislead_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, _) = run_and_read(load("paper-formation"), None, Some(1.0), dir.path());
+    let log = dir.path().join("paper-formation-default.mcap");
+    let before = std::fs::read(&log).unwrap();
+    // Recovering a file onto itself would destroy it.
+    let out = nsbsim(&["recover", log.to_str().unwrap(), log.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("give an output path other than the input")
+    );
+    assert_eq!(std::fs::read(&log).unwrap(), before, "the log is untouched");
+    // Checking a log against a world with another agent count.
+    let other = dir.path().join("two.toml");
+    std::fs::write(&other, "name = \"two\"\n[simulation]\nduration = 1.0\n[formation]\npoints = [[0.0, 0.0], [5.0, 0.0]]\n[[agents]]\nstart = [0.0, 0.0]\n[[agents]]\nstart = [5.0, 0.0]\n").unwrap();
+    let out = nsbsim(&[
+        "check",
+        log.to_str().unwrap(),
+        "--world",
+        other.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("logged 5 agents but the world has 2"));
+    // A duration override is validated like the file.
+    let world = world_path("paper-formation");
+    let out = nsbsim(&[
+        "run",
+        world.to_str().unwrap(),
+        "--duration",
+        "1e12",
+        "-o",
+        dir.path().join("never.mcap").to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.starts_with("error: --duration 1000000000000: `simulation.dt`"),
+        "{err}"
+    );
+    assert!(!dir.path().join("never.mcap").exists(), "nothing ran");
+}
