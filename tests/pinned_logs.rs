@@ -9,25 +9,45 @@ use nsbsim::run::{run, RunOptions};
 use nsbsim::world::World;
 use sha2::{Digest, Sha256};
 
-/// Simulated seconds per pinned run: long enough to reach avoidance in none of
-/// the worlds but to exercise every channel, the chunking and the summary.
-const SECONDS: f64 = 3.0;
-
-const PINNED: &[(&str, &str)] = &[
-    ("paper-formation", "1e07f78945a110c469569b0779ce8acd073161f73365366f814083a3988aeab4"),
-    ("paper-formation-disturbed", "94c6b81145b837ae4bdc539d73422b6612c22143519a21038779f7dcc74b51e4"),
-    ("paper-obstacles", "b236475bb902919fbfda487698fa8ce5935667668cffd0d02a75fc73b382a44f"),
-    ("paper-obstacles-uncertain", "ee886b984f35dd83134532209d4691f2fbdac6f8816d10746c15c192d5812e98"),
+/// World, simulated seconds, SHA-256 of the log. A few seconds exercise every
+/// channel, the chunking and the summary; the 50 s run of paper-obstacles
+/// also covers avoidance, which starts there after about 25 s.
+const PINNED: &[(&str, f64, &str)] = &[
+    (
+        "paper-formation",
+        3.0,
+        "1e07f78945a110c469569b0779ce8acd073161f73365366f814083a3988aeab4",
+    ),
+    (
+        "paper-formation-disturbed",
+        3.0,
+        "94c6b81145b837ae4bdc539d73422b6612c22143519a21038779f7dcc74b51e4",
+    ),
+    (
+        "paper-obstacles",
+        3.0,
+        "b236475bb902919fbfda487698fa8ce5935667668cffd0d02a75fc73b382a44f",
+    ),
+    (
+        "paper-obstacles",
+        50.0,
+        "878987fc2ddf3cd98395890bdee7fac66323bb6a505a2b76ab314508ae15cb23",
+    ),
+    (
+        "paper-obstacles-uncertain",
+        3.0,
+        "ee886b984f35dd83134532209d4691f2fbdac6f8816d10746c15c192d5812e98",
+    ),
 ];
 
-fn log_hash(world: &str, dir: &Path) -> String {
+fn log_hash(world: &str, seconds: f64, dir: &Path) -> String {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("worlds")
         .join(format!("{world}.toml"));
     let world = World::load(&path).unwrap_or_else(|e| panic!("{e}"));
     let output = dir.join("pinned.mcap");
     let opts = RunOptions {
-        duration: Some(SECONDS),
+        duration: Some(seconds),
         output: output.clone(),
         command_line: "nsbsim run (pinned)".into(),
         ..RunOptions::default()
@@ -41,10 +61,12 @@ fn log_hash(world: &str, dir: &Path) -> String {
 fn short_runs_of_every_shipped_world_write_the_pinned_bytes() {
     let dir = tempfile::tempdir().unwrap();
     let mut wrong = Vec::new();
-    for (world, pinned) in PINNED {
-        let got = log_hash(world, dir.path());
-        if got != *pinned {
-            wrong.push(format!("(\"{world}\", \"{got}\"), // was {pinned}"));
+    for &(world, seconds, pinned) in PINNED {
+        let got = log_hash(world, seconds, dir.path());
+        if got != pinned {
+            wrong.push(format!(
+                "(\"{world}\", {seconds:?}, \"{got}\"), // was {pinned}"
+            ));
         }
     }
     assert!(wrong.is_empty(), "logs changed:\n{}", wrong.join("\n"));
