@@ -6,25 +6,21 @@
 //! rapier integrates the agents, parry measures clearances, and every run is
 //! logged to one MCAP file that Foxglove plays back.
 //!
-//! One tick ([`sim::Simulation::step`]): [`physics`] read → [`perception`] →
-//! [`missions`] → [`sliding`] + [`adaptation`] (in [`controller`]) → [`physics`]
-//! step → [`log`].
+//! The layers, each importing only those before it:
+//! [`math`] → [`geometry`] → [`world`] → [`control`] → [`sim`] → [`log`] →
+//! [`run`] → [`report`] → [`cli`].
+//!
+//! One tick ([`sim::Simulation::step`]): read the agents from rapier → the
+//! nearest obstacles ([`geometry`]) → the controller ([`control`]) → the
+//! physics step; the run ([`run`]) then folds the tick into the summary and
+//! events and hands it to the log ([`log`]).
 
-pub mod adaptation;
-pub mod bench;
-pub mod checks;
 pub mod cli;
-pub mod controller;
-pub mod events;
+pub mod control;
+pub mod geometry;
 pub mod log;
 pub mod math;
-pub mod missions;
-pub mod perception;
-pub mod physics;
-pub mod replay;
 pub mod report;
 pub mod run;
 pub mod sim;
-pub mod sliding;
-pub mod summary;
 pub mod world;

@@ -7,7 +7,7 @@ use std::path::Path;
 use std::process::Command;
 
 use common::*;
-use nsbsim::checks::{evaluate, CheckResult};
+use nsbsim::run::checks::{evaluate, CheckResult};
 use nsbsim::world::World;
 
 fn nsbsim(args: &[&str]) -> std::process::Output {

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use nsbsim::log::read_log;
 use nsbsim::run::{run, Ending, RunOptions};
-use nsbsim::world::World;
+use nsbsim::world::{Overrides, World};
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
 
@@ -85,11 +85,16 @@ fn run_briefly(world: World, dir: &Path) {
     let duration = world.simulation.duration.min(0.2).min(40.0 * dt).max(dt);
     let output = dir.join("fuzz.mcap");
     let opts = RunOptions {
-        duration: Some(duration),
         output: output.clone(),
         command_line: "fuzz".into(),
         ..RunOptions::default()
     };
+    let world = world
+        .with_overrides(&Overrides {
+            duration: Some(duration),
+            ..Overrides::default()
+        })
+        .expect("a shorter duration stays valid");
     let outcome = run(world, &opts).expect("a tempdir is writable");
     let data = read_log(&output).expect("the log reads back");
     assert!(data.truncated.is_none(), "{:?}", data.truncated);

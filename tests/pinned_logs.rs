@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use nsbsim::run::{run, RunOptions};
-use nsbsim::world::World;
+use nsbsim::world::{Overrides, World};
 use sha2::{Digest, Sha256};
 
 /// World, simulated seconds, SHA-256 of the log. A few seconds exercise every
@@ -46,8 +46,13 @@ fn log_hash(world: &str, seconds: f64, dir: &Path) -> String {
         .join(format!("{world}.toml"));
     let world = World::load(&path).unwrap_or_else(|e| panic!("{e}"));
     let output = dir.join("pinned.mcap");
+    let world = world
+        .with_overrides(&Overrides {
+            duration: Some(seconds),
+            ..Overrides::default()
+        })
+        .expect("a valid duration");
     let opts = RunOptions {
-        duration: Some(seconds),
         output: output.clone(),
         command_line: "nsbsim run (pinned)".into(),
         ..RunOptions::default()

@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 use nsbsim::log::raw::{first_difference, read_raw};
 use nsbsim::log::{read_log, RawMessage};
 use nsbsim::run::{run, RunOptions};
-use nsbsim::world::World;
+use nsbsim::world::{Overrides, World};
 
 const BIN: &str = env!("CARGO_BIN_EXE_nsbsim");
 const BASE: &str = include_str!("fixtures/base.toml");
@@ -36,11 +36,16 @@ fn events_text(events: &[RawMessage]) -> Vec<String> {
 
 fn run_to(world: World, output: &Path, duration: f64) {
     let opts = RunOptions {
-        duration: Some(duration),
         output: output.to_path_buf(),
         command_line: "nsbsim run (test)".into(),
         ..RunOptions::default()
     };
+    let world = world
+        .with_overrides(&Overrides {
+            duration: Some(duration),
+            ..Overrides::default()
+        })
+        .expect("a valid duration");
     run(world, &opts).expect("the log is written");
 }
 

@@ -8,7 +8,7 @@ use std::process::Command;
 
 use nsbsim::report::{write_compare, write_report, ReportFiles};
 use nsbsim::run::{run, RunOptions};
-use nsbsim::world::{ControllerKind, World};
+use nsbsim::world::{ControllerKind, Overrides, World};
 
 fn worlds_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds")
@@ -25,13 +25,14 @@ fn shipped_worlds() -> Vec<PathBuf> {
     v
 }
 
-fn run_world(world: World, dir: &Path, name: &str, opts: RunOptions) -> PathBuf {
+fn run_world(world: World, dir: &Path, name: &str, overrides: Overrides) -> PathBuf {
     let output = dir.join(format!("{name}.mcap"));
+    let world = world.with_overrides(&overrides).expect("valid overrides");
     let outcome = run(
         world,
         &RunOptions {
             output: output.clone(),
-            ..opts
+            ..RunOptions::default()
         },
     )
     .expect("the run writes its log");
@@ -133,7 +134,7 @@ fn report_of_each_shipped_world_writes_every_file() {
             world,
             tmp.path(),
             &name,
-            RunOptions {
+            Overrides {
                 duration: Some(20.0),
                 ..Default::default()
             },
@@ -189,10 +190,9 @@ fn compare_nftsm_against_asymptotic() {
             world.clone(),
             tmp.path(),
             &kind.to_string(),
-            RunOptions {
+            Overrides {
                 controller: Some(kind),
                 duration: Some(20.0),
-                ..Default::default()
             },
         ));
     }
@@ -250,7 +250,7 @@ fn report_of_every_shape_and_many_agents() {
          [[obstacles]]\nshape = \"point\"\nat = [50.0, 20.0]\n",
     );
     let world = World::parse(&toml, "shapes.toml").unwrap();
-    let log = run_world(world, tmp.path(), "shapes", RunOptions::default());
+    let log = run_world(world, tmp.path(), "shapes", Overrides::default());
     let out = tmp.path().join("report");
     let files = write_report(&log, &out).unwrap();
     let page = check_files(&files);
@@ -275,7 +275,7 @@ fn cut_off_log_still_reports_and_says_so() {
         world,
         tmp.path(),
         "full",
-        RunOptions {
+        Overrides {
             duration: Some(10.0),
             ..Default::default()
         },
@@ -314,7 +314,7 @@ fn cli_report_defaults_and_unreadable_logs() {
         world,
         tmp.path(),
         "pf",
-        RunOptions {
+        Overrides {
             duration: Some(3.0),
             ..Default::default()
         },
@@ -352,7 +352,7 @@ fn cli_report_defaults_and_unreadable_logs() {
 fn bench_report_of_full_paper_obstacles_run() {
     let tmp = tempfile::tempdir().unwrap();
     let world = World::load(&worlds_dir().join("paper-obstacles.toml")).unwrap();
-    let log = run_world(world, tmp.path(), "paper-obstacles", RunOptions::default());
+    let log = run_world(world, tmp.path(), "paper-obstacles", Overrides::default());
     let mut times = Vec::new();
     for k in 0..5 {
         let start = std::time::Instant::now();

@@ -5,17 +5,27 @@
 //! - `/metrics` JSON [`MetricsMsg`], one per logged tick;
 //! - `/scene`   `foxglove.SceneUpdate` (protobuf);
 //! - `/events`  `foxglove.Log` (protobuf);
-//! - `/summary` JSON [`crate::summary::RunSummary`], once, at the end.
+//! - `/summary` JSON [`RunSummary`], once, at the end.
 //!
 //! Attachments `world.toml` (the file as written) and `resolved.toml` (every
 //! default and command-line override filled in); metadata `nsbsim`.
 
+mod events;
 pub mod raw;
 mod reader;
+mod record;
+pub mod recover;
 pub mod scene;
+mod summary;
+mod time;
 mod writer;
 
+pub use events::Event;
 pub use reader::{parse_log, read_log, LogData, LogReadError, RawMessage};
+pub(crate) use record::TickRecord;
+pub use summary::{AgentSummary, Collision, Extreme, RunSummary, INNER_TOLERANCE};
+pub use time::nanos;
+pub(crate) use time::timestamp;
 pub use writer::{LogError, LogWriter, RunMeta, CHUNK_BYTES};
 
 use serde::{Deserialize, Serialize};
@@ -85,110 +95,6 @@ pub struct MetricsMsg {
     pub window_min_clearance: Option<f64>,
     /// Largest `‖τ‖∞` over every tick since the previous logged tick.
     pub window_max_force: f64,
-}
-
-fn v2(v: crate::math::Vec2) -> [f64; 2] {
-    [v.x, v.y]
-}
-
-impl AgentsMsg {
-    /// Overwrites this message with a tick, reusing its allocation.
-    pub fn fill_from_tick(&mut self, tick: &crate::sim::Tick) {
-        self.t = tick.t;
-        self.agents.clear();
-        self.agents
-            .extend(tick.agents.iter().enumerate().map(|(id, a)| AgentMsg {
-                id,
-                q: v2(a.q),
-                v: v2(a.v),
-                q_r: v2(a.command.q_r),
-                v_r: v2(a.command.v_r),
-                q_tilde: v2(a.command.q_tilde),
-                sigma: v2(a.command.sigma),
-                force: v2(a.command.force),
-                theta: a.command.theta,
-                clearance: a.near.map(|n| n.clearance),
-                obstacle: a.near.map(|n| n.obstacle),
-                avoiding: a.command.avoiding,
-                saturated: a.command.saturated,
-                desired: v2(a.desired),
-                position_error: a.position_error,
-            }));
-    }
-}
-
-/// Simulated seconds to MCAP nanoseconds.
-pub fn nanos(t: f64) -> u64 {
-    (t * 1e9).round().max(0.0) as u64
-}
-
-impl AgentsMsg {
-    /// The tick as the simulation had it, as far as the log keeps it.
-    pub fn to_agent_ticks(&self) -> Vec<crate::sim::AgentTick> {
-        use crate::math::Vec2;
-        self.agents
-            .iter()
-            .map(|a| crate::sim::AgentTick {
-                q: Vec2::from(a.q),
-                v: Vec2::from(a.v),
-                desired: Vec2::from(a.desired),
-                position_error: a.position_error,
-                near: a.clearance.map(|clearance| crate::perception::Nearest {
-                    obstacle: a.obstacle.unwrap_or(0),
-                    clearance,
-                    away: Vec2::ZERO,
-                    velocity: Vec2::ZERO,
-                }),
-                command: crate::controller::AgentCommand {
-                    q_r: Vec2::from(a.q_r),
-                    q_tilde: Vec2::from(a.q_tilde),
-                    v_r: Vec2::from(a.v_r),
-                    a_r: Vec2::ZERO,
-                    sigma: Vec2::from(a.sigma),
-                    force: Vec2::from(a.force),
-                    theta: a.theta,
-                    avoiding: a.avoiding,
-                    saturated: a.saturated,
-                },
-                disturbance: Vec2::ZERO,
-                nearest_agent: None,
-            })
-            .collect()
-    }
-}
-
-/// The run's summary: the one it wrote, or, for a log cut off before the end,
-/// one rebuilt from the ticks it logged (marked incomplete, saying how far it got).
-pub fn summary_of(data: &LogData, world: &crate::world::World) -> crate::summary::RunSummary {
-    if let Some(s) = &data.summary {
-        return s.clone();
-    }
-    let controller = data.metadata.get("controller").cloned().unwrap_or_default();
-    let mut summary = crate::summary::RunSummary::new(world, &controller);
-    let radii: Vec<f64> = world.agents.iter().map(|a| a.radius).collect();
-    let dt = world.simulation.dt;
-    for msg in &data.agents {
-        let mut agents = msg.to_agent_ticks();
-        if world.checks.min_separation.is_some() && agents.len() == radii.len() {
-            crate::sim::nearest_agents(&mut agents, &radii);
-        }
-        let tick = crate::sim::Tick {
-            k: (msg.t / dt).round() as u64,
-            t: msg.t,
-            agents: &agents,
-            metrics: crate::sim::Metrics::default(),
-            contacts: &[],
-        };
-        summary.observe(&tick, &[]);
-    }
-    summary.completed = false;
-    summary.stop_reason = Some(format!(
-        "the log is incomplete ({}); it reaches t = {:.3} s of {} s",
-        data.truncated.as_deref().unwrap_or("no summary record"),
-        data.last_time(),
-        world.simulation.duration
-    ));
-    summary
 }
 
 /// The world a log ran: its `resolved.toml` (every default and command-line

@@ -2,17 +2,12 @@
 //! whole) and `nsbsim run --replay` (compare two logs message by message).
 
 use std::collections::HashMap;
-use std::fs::File;
-use std::io::BufWriter;
 use std::path::Path;
 
-use foxglove::Encode;
 use mcap::records::{Channel, MessageHeader, Metadata, Record};
-use mcap::{Attachment, Compression, WriteOptions};
 
 use super::reader::walk_records;
-use super::writer::CHUNK_BYTES;
-use super::{LogError, LogReadError, EVENTS_TOPIC, SUMMARY_TOPIC};
+use super::LogReadError;
 
 #[derive(Debug, Clone)]
 pub struct RawSchema {
@@ -105,154 +100,6 @@ pub fn parse_raw(bytes: &[u8], path: &Path) -> Result<RawLog, LogReadError> {
         Ok(())
     })?;
     Ok(log)
-}
-
-/// What `recover` wrote.
-#[derive(Debug, Clone)]
-pub struct Recovered {
-    pub messages: usize,
-    /// Simulated time of the last message kept, s.
-    pub t: f64,
-    /// Why the input was incomplete, or `None` when it was a finished log.
-    pub truncated: Option<String>,
-}
-
-/// Writes everything readable in `input` to `output` as a finished MCAP file:
-/// the same schemas, channels, attachments, metadata and messages, plus an
-/// `/events` line saying it was recovered and how far the run got.
-pub fn recover(input: &Path, output: &Path) -> Result<Recovered, RecoverError> {
-    if std::fs::canonicalize(input)
-        .ok()
-        .is_some_and(|a| std::fs::canonicalize(output).ok() == Some(a))
-    {
-        return Err(RecoverError::SameFile { path: input.into() });
-    }
-    let bytes = std::fs::read(input).map_err(|source| LogReadError::Io {
-        path: input.into(),
-        source,
-    })?;
-    let log = parse_raw(&bytes, input)?;
-    // Read before the output is created, so nothing read depends on it.
-    let data = super::parse_log(&bytes, input).ok();
-    let io = |source| LogError::Io {
-        path: output.to_path_buf(),
-        source,
-    };
-    let m = |source| LogError::Mcap {
-        path: output.to_path_buf(),
-        source,
-    };
-    if let Some(dir) = output.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(io)?;
-    }
-    let file = File::create(output).map_err(io)?;
-    let mut w = WriteOptions::new()
-        .compression(Some(Compression::Zstd))
-        .chunk_size(Some(CHUNK_BYTES))
-        .profile(log.profile.clone())
-        .library(log.library.clone())
-        .create(BufWriter::new(file))
-        .map_err(m)?;
-    for s in &log.schemas {
-        w.add_schema_with_id(s.id, &s.name, &s.encoding, &s.data)
-            .map_err(m)?;
-    }
-    for c in &log.channels {
-        w.add_channel_with_id(
-            c.id,
-            c.schema_id,
-            &c.topic,
-            &c.message_encoding,
-            &c.metadata,
-        )
-        .map_err(m)?;
-    }
-    for a in &log.attachments {
-        w.attach(&Attachment {
-            log_time: a.log_time,
-            create_time: a.create_time,
-            name: a.name.clone(),
-            media_type: a.media_type.clone(),
-            data: a.data.clone().into(),
-        })
-        .map_err(m)?;
-    }
-    for md in &log.metadata {
-        w.write_metadata(md).map_err(m)?;
-    }
-    let mut sequence = 0;
-    for (header, data) in &log.messages {
-        w.write_to_known_channel(header, data).map_err(m)?;
-        sequence = sequence.max(header.sequence + 1);
-    }
-    let last = log.last_log_time();
-    let t = last as f64 * 1e-9;
-    let has_summary = log
-        .messages
-        .iter()
-        .any(|(h, _)| log.topic(h.channel_id) == SUMMARY_TOPIC);
-    if let Some(why) = &log.truncated {
-        if let Some(events) = log.channels.iter().find(|c| c.topic == EVENTS_TOPIC) {
-            let event = crate::events::Event::new(
-                t,
-                foxglove::messages::log::Level::Warning,
-                "run",
-                format!(
-                    "log recovered by `nsbsim recover` from {}: {why}; it holds the run up to t = {t:.3} s{}",
-                    input.display(),
-                    if has_summary { "" } else { " and has no summary" }
-                ),
-            );
-            let mut buf = Vec::new();
-            event
-                .to_foxglove()
-                .encode(&mut buf)
-                .expect("a Vec grows to fit");
-            let header = MessageHeader {
-                channel_id: events.id,
-                sequence,
-                log_time: last,
-                publish_time: last,
-            };
-            w.write_to_known_channel(&header, &buf).map_err(m)?;
-        }
-    }
-    if log.truncated.is_some() && !has_summary {
-        // A summary rebuilt from the logged ticks (marked incomplete), so the
-        // tools that read `/summary` work on the recovered file too.
-        let summary_channel = log.channels.iter().find(|c| c.topic == SUMMARY_TOPIC);
-        let world = data
-            .as_ref()
-            .and_then(|d| super::world_of(d, input).ok())
-            .map(|(w, _)| w);
-        if let (Some(c), Some(data), Some(world)) = (summary_channel, data, world) {
-            let summary = super::summary_of(&data, &world);
-            let header = MessageHeader {
-                channel_id: c.id,
-                sequence: sequence + 1,
-                log_time: last,
-                publish_time: last,
-            };
-            let json = serde_json::to_vec(&summary).expect("summaries serialise");
-            w.write_to_known_channel(&header, &json).map_err(m)?;
-        }
-    }
-    w.finish().map_err(m)?;
-    Ok(Recovered {
-        messages: log.messages.len(),
-        t,
-        truncated: log.truncated,
-    })
-}
-
-#[derive(Debug, thiserror::Error)]
-pub enum RecoverError {
-    #[error("{path}: recover writes a new file; give an output path other than the input")]
-    SameFile { path: std::path::PathBuf },
-    #[error(transparent)]
-    Read(#[from] LogReadError),
-    #[error(transparent)]
-    Write(#[from] LogError),
 }
 
 /// The first difference between two logs' messages (topic, log time, payload

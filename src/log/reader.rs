@@ -8,7 +8,6 @@ use mcap::read::{ChunkFlattener, Options};
 use mcap::records::Record;
 
 use super::*;
-use crate::summary::RunSummary;
 
 #[derive(Debug, thiserror::Error)]
 pub enum LogReadError {

@@ -9,9 +9,9 @@ use foxglove::messages::{
     SceneUpdate, SpherePrimitive, TextPrimitive, Timestamp, TriangleListPrimitive, Vector3,
 };
 
+use super::TickRecord;
+use crate::geometry::{offset_ring, segment_rings, PlacedShape};
 use crate::math::Vec2;
-use crate::perception::PlacedShape;
-use crate::sim::Tick;
 use crate::world::{Obstacle, World};
 
 pub const FRAME: &str = "world";
@@ -19,7 +19,6 @@ pub const FRAME: &str = "world";
 const TRAIL_SPACING: f64 = 0.25;
 /// Trail points per finished (static) trail segment entity.
 const TRAIL_SEGMENT: usize = 40;
-const RING_SAMPLES: usize = 96;
 
 /// Agent colours by what the agent is doing.
 pub const MOTION_COLOR: Color = Color {
@@ -85,8 +84,7 @@ fn trail_id(i: usize, segment: usize) -> String {
 }
 
 fn stamp(t: f64) -> Timestamp {
-    let ns = super::nanos(t);
-    Timestamp::new((ns / 1_000_000_000) as u32, (ns % 1_000_000_000) as u32)
+    super::timestamp(t)
 }
 
 fn point(p: Vec2, z: f64) -> Point3 {
@@ -146,44 +144,6 @@ fn text(at: Vec2, label: String) -> TextPrimitive {
         }),
         text: label,
     }
-}
-
-/// The closed curve at `distance` from a convex shape's surface (its Minkowski sum with a disc).
-pub fn offset_ring(s: &PlacedShape, distance: f64) -> Vec<Vec2> {
-    let support = s.shape.as_support_map();
-    (0..RING_SAMPLES)
-        .map(|k| {
-            let a = std::f64::consts::TAU * k as f64 / RING_SAMPLES as f64;
-            let dir = Vec2::new(libm::cos(a), libm::sin(a));
-            let base = match support {
-                Some(m) => m.support_point(&s.pose, dir),
-                None => s.pose.translation,
-            };
-            base + distance * dir
-        })
-        .collect()
-}
-
-/// Rings around a polyline: one stadium per segment.
-pub fn segment_rings(points: &[[f64; 2]], distance: f64) -> Vec<Vec<Vec2>> {
-    points
-        .windows(2)
-        .map(|w| {
-            let (a, b) = (Vec2::from(w[0]), Vec2::from(w[1]));
-            let dir = (b - a).try_normalize().unwrap_or(Vec2::X);
-            let start = libm::atan2(dir.y, dir.x) + std::f64::consts::FRAC_PI_2;
-            let half = RING_SAMPLES / 2;
-            let arc = |c: Vec2, from: f64| {
-                (0..=half).map(move |k| {
-                    let t = from + std::f64::consts::PI * k as f64 / half as f64;
-                    c + distance * Vec2::new(libm::cos(t), libm::sin(t))
-                })
-            };
-            arc(a, start)
-                .chain(arc(b, start + std::f64::consts::PI))
-                .collect()
-        })
-        .collect()
 }
 
 fn obstacle_entity(j: usize, o: &Obstacle, safe: f64, activation: f64) -> SceneEntity {
@@ -284,16 +244,18 @@ impl SceneBuilder {
     }
 
     /// Called every tick: extends the trails at their spacing.
-    pub fn observe(&mut self, tick: &Tick) {
-        if tick.t + 1e-9 < self.next_trail_t {
+    pub(crate) fn observe(&mut self, tick: &impl TickRecord) {
+        let t = tick.t();
+        if t + 1e-9 < self.next_trail_t {
             return;
         }
-        self.next_trail_t = tick.t + TRAIL_SPACING;
-        for (i, a) in tick.agents.iter().enumerate() {
+        self.next_trail_t = t + TRAIL_SPACING;
+        for i in 0..tick.agent_count() {
+            let a = tick.agent(i);
             let trail = &mut self.trails[i];
-            trail.push(point(a.q, 0.02));
+            trail.push(point(Vec2::from(a.q), 0.02));
             if trail.len() > TRAIL_SEGMENT {
-                let mut e = entity(trail_id(i, self.segments[i]), tick.t);
+                let mut e = entity(trail_id(i, self.segments[i]), t);
                 e.lines.push(line(
                     line_primitive::Type::LineStrip,
                     trail.clone(),
@@ -311,21 +273,24 @@ impl SceneBuilder {
     }
 
     /// One scene update: the statics the first time, then every moving entity.
-    pub fn update(&mut self, tick: &Tick) -> SceneUpdate {
+    pub(crate) fn update(&mut self, tick: &impl TickRecord) -> SceneUpdate {
+        let t = tick.t();
         let mut entities = std::mem::take(&mut self.statics);
         entities.append(&mut self.finished);
-        for (i, a) in tick.agents.iter().enumerate() {
-            let color = if a.command.saturated {
+        for i in 0..tick.agent_count() {
+            let a = tick.agent(i);
+            let (q, desired) = (Vec2::from(a.q), Vec2::from(a.desired));
+            let color = if a.saturated {
                 SATURATED_COLOR
-            } else if a.command.avoiding {
+            } else if a.avoiding {
                 AVOIDING_COLOR
             } else {
                 MOTION_COLOR
             };
             let r = self.radii[i];
-            let mut e = entity(agent_id(i), tick.t);
+            let mut e = entity(agent_id(i), t);
             e.cylinders.push(CylinderPrimitive {
-                pose: Some(pose(a.q, 0.1, 0.0)),
+                pose: Some(pose(q, 0.1, 0.0)),
                 size: Some(Vector3 {
                     x: 2.0 * r,
                     y: 2.0 * r,
@@ -336,18 +301,18 @@ impl SceneBuilder {
                 color: Some(color),
             });
             e.texts
-                .push(text(a.q + Vec2::new(0.0, r + 0.8), format!("agent {i}")));
+                .push(text(q + Vec2::new(0.0, r + 0.8), format!("agent {i}")));
             entities.push(e);
-            let mut trail = entity(trail_id(i, self.segments[i]), tick.t);
+            let mut trail = entity(trail_id(i, self.segments[i]), t);
             let mut pts = self.trails[i].clone();
-            pts.push(point(a.q, 0.02));
+            pts.push(point(q, 0.02));
             trail
                 .lines
                 .push(line(line_primitive::Type::LineStrip, pts, TRAIL_COLOR, 2.0));
             entities.push(trail);
-            let mut ghost = entity(ghost_id(i), tick.t);
+            let mut ghost = entity(ghost_id(i), t);
             ghost.spheres.push(SpherePrimitive {
-                pose: Some(pose(a.desired, 0.0, 0.0)),
+                pose: Some(pose(desired, 0.0, 0.0)),
                 size: Some(Vector3 {
                     x: 2.0 * r,
                     y: 2.0 * r,

@@ -11,9 +11,6 @@ use mcap::records::{MessageHeader, Metadata};
 use mcap::{Attachment, Compression, WriteOptions, Writer};
 
 use super::*;
-use crate::events::Event;
-use crate::sim::Tick;
-use crate::summary::RunSummary;
 use crate::world::World;
 
 #[derive(Debug, thiserror::Error)]
@@ -80,29 +77,46 @@ fn json_schema<T: schemars::JsonSchema>() -> Vec<u8> {
     serde_json::to_vec(&schemars::schema_for!(T)).expect("schemas serialise")
 }
 
+/// Creates `path` (and its folder) as an MCAP file with nsbsim's chunking and
+/// compression: the one writer setup of the run's log and of `recover`.
+pub(crate) fn mcap_writer(
+    path: &Path,
+    profile: String,
+    library: String,
+) -> Result<Writer<BufWriter<File>>, LogError> {
+    let io = |source| LogError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(io)?;
+    }
+    let file = File::create(path).map_err(io)?;
+    WriteOptions::new()
+        .compression(Some(Compression::Zstd))
+        .chunk_size(Some(CHUNK_BYTES))
+        .profile(profile)
+        .library(library)
+        .create(BufWriter::new(file))
+        .map_err(|source| LogError::Mcap {
+            path: path.to_path_buf(),
+            source,
+        })
+}
+
 impl LogWriter {
     /// Creates the file (and its folder) before anything runs, so an unwritable
     /// path is reported at once; writes the world and run metadata.
     pub fn create(path: &Path, world: &World, meta: &RunMeta) -> Result<LogWriter, LogError> {
-        let io = |source| LogError::Io {
-            path: path.to_path_buf(),
-            source,
-        };
-        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(io)?;
-        }
-        let file = File::create(path).map_err(io)?;
+        let mut mcap = mcap_writer(
+            path,
+            String::new(),
+            format!("nsbsim {}", env!("CARGO_PKG_VERSION")),
+        )?;
         let m = |source| LogError::Mcap {
             path: path.to_path_buf(),
             source,
         };
-        let mut mcap = WriteOptions::new()
-            .compression(Some(Compression::Zstd))
-            .chunk_size(Some(CHUNK_BYTES))
-            .profile("")
-            .library(format!("nsbsim {}", env!("CARGO_PKG_VERSION")))
-            .create(BufWriter::new(file))
-            .map_err(m)?;
         let no_meta = BTreeMap::new();
         let agents_schema = mcap
             .add_schema("nsbsim.Agents", "jsonschema", &json_schema::<AgentsMsg>())
@@ -244,35 +258,32 @@ impl LogWriter {
     }
 
     /// Step 11: logs a tick at the world's rates (`last` forces the final tick out).
-    pub fn tick(&mut self, tick: &Tick, last: bool) -> Result<(), LogError> {
-        let m = &tick.metrics;
-        if let Some(c) = m.min_clearance {
+    pub(crate) fn tick(&mut self, tick: &impl TickRecord, last: bool) -> Result<(), LogError> {
+        let (k, t) = (tick.k(), tick.t());
+        let mut metrics = tick.metrics();
+        if let Some(c) = metrics.min_clearance {
             self.window_min_clearance = Some(self.window_min_clearance.map_or(c, |w| w.min(c)));
         }
-        self.window_max_force = self.window_max_force.max(m.max_force);
-        if tick.k.is_multiple_of(self.log_every) || last {
-            self.agents_msg.fill_from_tick(tick);
+        self.window_max_force = self.window_max_force.max(metrics.max_force);
+        if k.is_multiple_of(self.log_every) || last {
+            self.agents_msg.t = t;
+            self.agents_msg.agents.clear();
+            self.agents_msg
+                .agents
+                .extend((0..tick.agent_count()).map(|i| tick.agent(i)));
             self.buf.clear();
             serde_json::to_writer(&mut self.buf, &self.agents_msg).expect("log messages serialise");
-            self.write(self.channels.agents, tick.t)?;
-            let metrics = MetricsMsg {
-                t: tick.t,
-                max_position_error: m.max_position_error,
-                min_clearance: m.min_clearance,
-                max_force: m.max_force,
-                barycenter_error: m.barycenter_error,
-                max_q_tilde: m.max_q_tilde,
-                window_min_clearance: self.window_min_clearance.take(),
-                window_max_force: std::mem::take(&mut self.window_max_force),
-            };
-            self.write_json(self.channels.metrics, tick.t, &metrics)?;
+            self.write(self.channels.agents, t)?;
+            metrics.window_min_clearance = self.window_min_clearance.take();
+            metrics.window_max_force = std::mem::take(&mut self.window_max_force);
+            self.write_json(self.channels.metrics, t, &metrics)?;
         }
         self.scene.observe(tick);
-        if tick.k.is_multiple_of(self.scene_every) || last {
+        if k.is_multiple_of(self.scene_every) || last {
             let update = self.scene.update(tick);
-            self.write_proto(self.channels.scene, tick.t, &update)?;
+            self.write_proto(self.channels.scene, t, &update)?;
         }
-        self.close_chunk_if_due(tick.t)
+        self.close_chunk_if_due(t)
     }
 
     fn close_chunk_if_due(&mut self, t: f64) -> Result<(), LogError> {

@@ -5,8 +5,8 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::{CompareRow, FigureFile, Run};
-use crate::checks::CheckResult;
-use crate::summary::INNER_TOLERANCE;
+use crate::log::INNER_TOLERANCE;
+use crate::run::checks::CheckResult;
 
 const STYLE: &str = "
 body { font-family: 'DejaVu Sans', Verdana, sans-serif; margin: 1.5em auto; max-width: 1250px; padding: 0 1em; color: #222; }
@@ -133,11 +133,10 @@ fn summary_table(out: &mut String, run: &Run) {
         INNER_TOLERANCE
     );
     for a in &s.agents {
-        let truth = run
-            .world
-            .agents
-            .get(a.id)
-            .map_or_else(|| "—".to_string(), |w| theta(w.true_theta()));
+        let truth = run.world.agents.get(a.id).map_or_else(
+            || "—".to_string(),
+            |w| theta(crate::control::agent_true_theta(w)),
+        );
         let clearance = a.min_clearance.map_or_else(
             || "—".to_string(),
             |e| match e.other {

@@ -18,11 +18,11 @@ use figures::{
     Circle, CircleStyle, FigureError, LineChart, Marker, MarkerKind, PlaneFigure, Polygon, Series,
 };
 
-use crate::checks;
+use crate::geometry::{offset_ring, segment_rings, PlacedShape};
 use crate::log::{read_log, AgentMsg, LogData, LogReadError};
+use crate::log::{RunSummary, INNER_TOLERANCE};
 use crate::math::Vec2;
-use crate::perception::PlacedShape;
-use crate::summary::{RunSummary, INNER_TOLERANCE};
+use crate::run::checks;
 use crate::world::{Obstacle, World};
 
 /// Pixel size of the time charts.
@@ -120,7 +120,7 @@ impl Run {
         if data.agents.is_empty() {
             return Err(ReportError::NoTicks { path: path.into() });
         }
-        let summary = crate::log::summary_of(&data, &world);
+        let summary = crate::run::summary_of(&data, &world);
         let controller = data
             .metadata
             .get("controller")
@@ -453,7 +453,12 @@ fn report_jobs(run: &Run) -> Vec<Job> {
         let truths: Vec<(usize, f64)> = shown
             .iter()
             .enumerate()
-            .filter_map(|(k, &i)| run.world.agents.get(i).map(|a| (k, a.true_theta()[c_idx])))
+            .filter_map(|(k, &i)| {
+                run.world
+                    .agents
+                    .get(i)
+                    .map(|a| (k, crate::control::agent_true_theta(a)[c_idx]))
+            })
             .collect();
         let all_same = truths.windows(2).all(|w| w[0].1 == w[1].1);
         if all_same {
@@ -491,7 +496,7 @@ fn obstacle_outline(o: &Obstacle) -> Option<Polygon> {
         Obstacle::Point { .. } | Obstacle::Circle { .. } => return None,
         Obstacle::Rectangle { .. } | Obstacle::Polygon { .. } => {
             let s = PlacedShape::from_obstacle(o);
-            crate::log::scene::offset_ring(&s, 0.0)
+            offset_ring(&s, 0.0)
                 .into_iter()
                 .map(|p| (p.x, p.y))
                 .collect()
@@ -507,9 +512,9 @@ fn obstacle_outline(o: &Obstacle) -> Option<Polygon> {
 
 fn obstacle_rings(o: &Obstacle, distance: f64) -> Vec<Vec<Vec2>> {
     match o {
-        Obstacle::Polyline { points } => crate::log::scene::segment_rings(points, distance),
+        Obstacle::Polyline { points } => segment_rings(points, distance),
         _ => {
-            let mut ring = crate::log::scene::offset_ring(&PlacedShape::from_obstacle(o), distance);
+            let mut ring = offset_ring(&PlacedShape::from_obstacle(o), distance);
             if let Some(&first) = ring.first() {
                 ring.push(first);
             }
@@ -981,49 +986,22 @@ fn list_ids(ids: &[usize]) -> String {
     }
 }
 
-/// `nsbsim report`: 0 on success, 2 when the log cannot be read or the report written.
-pub fn report_command(log: &Path, out: Option<&Path>) -> i32 {
+/// Writes the figures and `index.html` of `log` into `out`, or into
+/// [`default_report_dir`] when `out` is `None`.
+pub fn report(log: &Path, out: Option<&Path>) -> Result<ReportFiles, ReportError> {
     let dir = out.map_or_else(|| default_report_dir(log), Path::to_path_buf);
-    let start = std::time::Instant::now();
-    match write_report(log, &dir) {
-        Ok(files) => finish(&files, start),
-        Err(e) => {
-            eprintln!("error: {e}");
-            crate::cli::EXIT_USAGE
-        }
-    }
+    write_report(log, &dir)
 }
 
-/// `nsbsim compare`: 0 on success, 2 when a log cannot be read or the page written.
-pub fn compare_command(logs: &[PathBuf], out: Option<&Path>) -> i32 {
-    let start = std::time::Instant::now();
-    let written = load_runs(logs).and_then(|runs| {
-        let dir = out.map_or_else(
-            || default_compare_dir(&runs[0].world.name),
-            Path::to_path_buf,
-        );
-        compare_runs(&runs, &dir)
-    });
-    match written {
-        Ok(files) => finish(&files, start),
-        Err(e) => {
-            eprintln!("error: {e}");
-            crate::cli::EXIT_USAGE
-        }
-    }
-}
-
-fn finish(files: &ReportFiles, start: std::time::Instant) -> i32 {
-    for w in &files.warnings {
-        eprintln!("warning: {w}");
-    }
-    println!(
-        "wrote {} figures (PNG + SVG) in {:.2} s",
-        files.figures.len(),
-        start.elapsed().as_secs_f64()
+/// Overlays the runs of `logs` into `out`, or into [`default_compare_dir`] of
+/// the first run's world when `out` is `None`.
+pub fn compare(logs: &[PathBuf], out: Option<&Path>) -> Result<ReportFiles, ReportError> {
+    let runs = load_runs(logs)?;
+    let dir = out.map_or_else(
+        || default_compare_dir(&runs[0].world.name),
+        Path::to_path_buf,
     );
-    println!("report: {}", files.index.display());
-    0
+    compare_runs(&runs, &dir)
 }
 
 #[cfg(test)]

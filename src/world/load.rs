@@ -12,6 +12,7 @@ use toml::Spanned;
 
 use super::error::{polish_serde_message, suggest, SourceMap, WorldError, WorldErrors};
 use super::schema::*;
+use crate::geometry::Obstacle;
 
 /// Every top-level key a world file may have.
 const TOP_KEYS: &[&str] = &[

@@ -2,10 +2,13 @@
 
 mod error;
 mod load;
+mod overrides;
 mod schema;
 mod validate;
 
+pub use crate::geometry::Obstacle;
 pub use error::{WorldError, WorldErrors};
+pub use overrides::{OverrideError, Overrides};
 pub use schema::*;
 
 use std::path::Path;
@@ -63,11 +66,6 @@ impl Agent {
             max_force: Some(self.max_force),
             estimate: Some(self.estimate),
         }
-    }
-
-    /// The true `Θ = [m, d, g_x, g_y]` the estimate should approach.
-    pub fn true_theta(&self) -> [f64; 4] {
-        crate::adaptation::true_theta(self.mass, self.damping, self.bias)
     }
 }
 
@@ -220,42 +218,9 @@ impl World {
         toml::to_string_pretty(&file).expect("a resolved world always serialises")
     }
 
-    /// The world with command-line overrides applied, validated again: an
-    /// override that makes the world invalid (a duration of 1e12 s, say) is an
-    /// error naming the flag, not a run that cannot be checked afterwards.
-    pub fn with_overrides(
-        mut self,
-        controller: Option<ControllerKind>,
-        duration: Option<f64>,
-    ) -> Result<World, String> {
-        if let Some(kind) = controller {
-            self.controller.kind = kind;
-        }
-        if let Some(d) = duration {
-            self.simulation.duration = d;
-        }
-        let problems = validate::validate(&self);
-        if problems.is_empty() {
-            return Ok(self);
-        }
-        let flag = duration.map_or(String::new(), |d| format!("--duration {d}: "));
-        Err(problems
-            .iter()
-            .map(|(key, message)| format!("error: {flag}`{key}` {message}"))
-            .collect::<Vec<_>>()
-            .join("\n"))
-    }
-
     /// Number of ticks the run takes: `round(duration / dt)`.
     pub fn ticks(&self) -> u64 {
         (self.simulation.duration / self.simulation.dt).round() as u64
-    }
-
-    /// Desired formation points `P_i(t) = p_i + V t`.
-    pub fn desired_point(&self, agent: usize, t: f64) -> [f64; 2] {
-        let p = self.formation.points[agent];
-        let v = self.formation.velocity;
-        [p[0] + v[0] * t, p[1] + v[1] * t]
     }
 }
 

@@ -1,7 +1,7 @@
 //! Checks a resolved world for values the simulator cannot run, each tied to its key.
 
 use super::{Obstacle, World};
-use crate::perception::ObstacleMap;
+use crate::geometry::{check_convex_polygon, ObstacleMap};
 
 /// `(key, what is wrong and what was expected)` for every problem found.
 pub type Problems = Vec<(String, String)>;
@@ -289,7 +289,7 @@ fn obstacles(c: &mut Checker, w: &World) {
             }
             Obstacle::Polygon { points } => {
                 if c.finite(&key("points"), &points.concat()) {
-                    if let Err(why) = crate::perception::check_convex_polygon(points) {
+                    if let Err(why) = check_convex_polygon(points) {
                         c.fail(key("points"), why);
                     }
                 }

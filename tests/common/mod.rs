@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use nsbsim::log::{read_log, LogData};
 use nsbsim::run::{run, RunOptions, RunOutcome};
-use nsbsim::world::{ControllerKind, World};
+use nsbsim::world::{ControllerKind, Overrides, World};
 
 pub fn world_path(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -29,9 +29,13 @@ pub fn run_and_read(
         world.name,
         controller.map_or("default".into(), |c| c.to_string())
     ));
+    let world = world
+        .with_overrides(&Overrides {
+            controller,
+            duration,
+        })
+        .expect("valid overrides");
     let opts = RunOptions {
-        controller,
-        duration,
         output: output.clone(),
         ..RunOptions::default()
     };

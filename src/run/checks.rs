@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-use crate::summary::{Extreme, RunSummary};
+use crate::log::{AgentSummary, Extreme, RunSummary};
 use crate::world::World;
 
 /// Slack for comparing a measured force with its bound (the clamp is exact).
@@ -27,7 +27,7 @@ pub struct CheckResult {
 /// The worst agent by `key` (`smallest` picks the minimum) among those that have a value.
 fn worst(
     summary: &RunSummary,
-    key: impl Fn(&crate::summary::AgentSummary) -> Option<Extreme>,
+    key: impl Fn(&AgentSummary) -> Option<Extreme>,
     smallest: bool,
 ) -> Option<(usize, Extreme)> {
     summary

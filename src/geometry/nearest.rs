@@ -1,14 +1,13 @@
-//! Step 2 of the spec: each agent's nearest obstacle, from parry, on a BVH that
-//! holds only the obstacles (so adding agents never slows the query).
+//! Step 2 of the spec: the obstacle nearest to an agent by clearance, from
+//! parry, on a BVH that holds only the obstacles (so adding agents never slows
+//! the query).
 
-use rapier2d_f64::math::{Pose, Rotation};
 use rapier2d_f64::parry::bounding_volume::Aabb;
 use rapier2d_f64::parry::partitioning::{Bvh, BvhBuildStrategy, BvhLeafCost};
 use rapier2d_f64::parry::query::PointQuery;
-use rapier2d_f64::parry::shape::SharedShape;
 
+use super::{Obstacle, PlacedShape};
 use crate::math::Vec2;
-use crate::world::Obstacle;
 
 /// What an agent perceives of its nearest obstacle.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -21,52 +20,6 @@ pub struct Nearest {
     pub away: Vec2,
     /// The obstacle's velocity (`v_o,i`); obstacles are fixed for now.
     pub velocity: Vec2,
-}
-
-/// A parry shape and its placement, built from a world-file obstacle.
-#[derive(Clone)]
-pub struct PlacedShape {
-    pub shape: SharedShape,
-    pub pose: Pose,
-}
-
-impl PlacedShape {
-    pub fn from_obstacle(o: &Obstacle) -> PlacedShape {
-        let at = |p: &[f64; 2]| Pose::from_translation(Vec2::from(*p));
-        match o {
-            Obstacle::Point { at: p } => PlacedShape {
-                shape: SharedShape::ball(0.0),
-                pose: at(p),
-            },
-            Obstacle::Circle { at: p, radius } => PlacedShape {
-                shape: SharedShape::ball(*radius),
-                pose: at(p),
-            },
-            Obstacle::Rectangle { at: p, size, angle } => PlacedShape {
-                shape: SharedShape::cuboid(size[0] / 2.0, size[1] / 2.0),
-                // libm, not the platform's sin/cos, so every machine places the box identically.
-                pose: Pose::from_parts(
-                    Vec2::from(*p),
-                    Rotation::from_cos_sin_unchecked(libm::cos(*angle), libm::sin(*angle)),
-                ),
-            },
-            Obstacle::Polygon { points } => {
-                let mut vertices: Vec<Vec2> = points.iter().map(|p| Vec2::from(*p)).collect();
-                if signed_area(points) < 0.0 {
-                    vertices.reverse();
-                }
-                PlacedShape {
-                    shape: SharedShape::convex_polyline_unmodified(vertices)
-                        .expect("polygons are checked convex when the world is loaded"),
-                    pose: Pose::IDENTITY,
-                }
-            }
-            Obstacle::Polyline { points } => PlacedShape {
-                shape: SharedShape::polyline(points.iter().map(|p| Vec2::from(*p)).collect(), None),
-                pose: Pose::IDENTITY,
-            },
-        }
-    }
 }
 
 /// All obstacles of a world and a BVH over their bounding boxes.
@@ -153,59 +106,6 @@ fn signed_box_distance(aabb: &Aabb, p: Vec2) -> f64 {
     -depth.x.min(depth.y)
 }
 
-/// Twice-signed area / 2 of a polygon (positive for counter-clockwise vertices).
-fn signed_area(points: &[[f64; 2]]) -> f64 {
-    let n = points.len();
-    (0..n)
-        .map(|i| {
-            let (a, b) = (points[i], points[(i + 1) % n]);
-            a[0] * b[1] - b[0] * a[1]
-        })
-        .sum::<f64>()
-        / 2.0
-}
-
-/// Accepts a convex polygon of at least three vertices and positive area, in either order.
-pub fn check_convex_polygon(points: &[[f64; 2]]) -> Result<(), String> {
-    if points.len() < 3 {
-        return Err(format!(
-            "has {} point(s), expected at least 3 vertices of a convex polygon",
-            points.len()
-        ));
-    }
-    if let Some(i) = (0..points.len()).find(|&i| points[i] == points[(i + 1) % points.len()]) {
-        return Err(format!(
-            "repeats vertex {i} as vertex {}, expected distinct vertices of a convex polygon",
-            (i + 1) % points.len()
-        ));
-    }
-    let area = signed_area(points);
-    if area.abs() < 1e-12 {
-        return Err(
-            "encloses zero area, expected the vertices of a convex polygon with area > 0".into(),
-        );
-    }
-    let n = points.len();
-    for i in 0..n {
-        let (a, b, c) = (points[i], points[(i + 1) % n], points[(i + 2) % n]);
-        let cross = (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0]);
-        if cross * area.signum() < -1e-12 {
-            return Err(format!(
-                "is not convex (it turns the other way at vertex {}), expected a convex polygon with vertices in order",
-                (i + 1) % n
-            ));
-        }
-    }
-    let mut vertices: Vec<Vec2> = points.iter().map(|p| Vec2::from(*p)).collect();
-    if area < 0.0 {
-        vertices.reverse();
-    }
-    if SharedShape::convex_polyline_unmodified(vertices).is_none() {
-        return Err("is too degenerate for a convex polygon (edges too short), expected distinct, well-separated vertices".into());
-    }
-    Ok(())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -281,26 +181,5 @@ mod tests {
     #[test]
     fn empty_map_sees_nothing() {
         assert!(ObstacleMap::new(&[]).nearest(Vec2::ZERO, 0.5).is_none());
-    }
-
-    #[test]
-    fn polygon_checks() {
-        assert!(check_convex_polygon(&[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]).is_ok());
-        assert!(check_convex_polygon(&[[0.0, 0.0], [0.0, 1.0], [1.0, 0.0]]).is_ok());
-        assert!(check_convex_polygon(&[[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]])
-            .unwrap_err()
-            .contains("zero area"));
-        assert!(check_convex_polygon(&[
-            [0.0, 0.0],
-            [2.0, 0.0],
-            [1.0, 0.5],
-            [2.0, 2.0],
-            [0.0, 2.0]
-        ])
-        .unwrap_err()
-        .contains("not convex"));
-        assert!(check_convex_polygon(&[[0.0, 0.0], [1.0, 0.0]])
-            .unwrap_err()
-            .contains("at least 3"));
     }
 }

@@ -1,10 +1,12 @@
 //! The NSB/NFTSM controller, steps 1 and 3-9 of the spec, one tick at a time.
 
-use crate::adaptation::{AdaptiveLaw, Regressor, Theta};
+use super::adaptation::{AdaptiveLaw, Regressor, Theta};
+use super::law::{control_law, LawGains};
+use super::missions::{self, TaskOutput};
+use super::reference::Reference;
+use super::sliding::Surface;
+use crate::geometry::Nearest;
 use crate::math::{clamp_length, Vec2};
-use crate::missions::{self, TaskOutput};
-use crate::perception::Nearest;
-use crate::sliding::{reaching_law, Surface};
 use crate::world::{ControllerKind, MissionKind, World};
 
 /// What the controller keeps between ticks, per agent.
@@ -36,12 +38,9 @@ pub struct AgentCommand {
 }
 
 pub struct Controller {
-    pub kind: ControllerKind,
     dt: f64,
     surface: Surface,
-    c_sigma: f64,
-    c_s: f64,
-    s: f64,
+    gains: LawGains,
     law: AdaptiveLaw,
     freeze_on_saturation: bool,
     speed_limit: Option<f64>,
@@ -52,10 +51,9 @@ pub struct Controller {
     safe_distance: f64,
     activation_distance: f64,
     robustness: f64,
+    reference: Reference,
     /// `p_i − mean p`, the formation in the barycenter frame.
     offsets: Vec<Vec2>,
-    mean_point: Vec2,
-    velocity: Vec2,
     max_force: Vec<f64>,
     agents: Vec<AgentState>,
     vf: Vec<Vec2>,
@@ -66,25 +64,21 @@ fn finite_limit(x: f64) -> Option<f64> {
 }
 
 impl Controller {
-    /// A controller for `world` of the given kind; `asymptotic` is the same law with `c2 = c_s = 0`.
-    pub fn new(world: &World, kind: ControllerKind, q0: &[Vec2], v0: &[Vec2]) -> Controller {
+    /// The controller of `world`'s `[controller] kind`; `asymptotic` is the
+    /// same law with `c2 = c_s = 0`. `q0`, `v0`: the agents' initial state.
+    pub fn new(world: &World, q0: &[Vec2], v0: &[Vec2]) -> Controller {
         let k = &world.controller;
-        let terminal = kind == ControllerKind::Nftsm;
-        let points: Vec<Vec2> = world
-            .formation
-            .points
-            .iter()
-            .map(|p| Vec2::from(*p))
-            .collect();
-        let mean_point = missions::mean(&points);
+        let terminal = k.kind == ControllerKind::Nftsm;
+        let reference = Reference::new(world);
         let m = &world.missions;
         Controller {
-            kind,
             dt: world.simulation.dt,
             surface: Surface::new(k.c1, if terminal { k.c2 } else { 0.0 }, k.r(), k.eps),
-            c_sigma: k.c_sigma,
-            c_s: if terminal { k.c_s } else { 0.0 },
-            s: k.s(),
+            gains: LawGains {
+                c_sigma: k.c_sigma,
+                c_s: if terminal { k.c_s } else { 0.0 },
+                s: k.s(),
+            },
             law: AdaptiveLaw {
                 gain: k.adapt_gain,
                 leakage: k.leakage,
@@ -100,9 +94,8 @@ impl Controller {
             safe_distance: m.avoidance.safe_distance,
             activation_distance: m.avoidance.activation_distance,
             robustness: m.avoidance.robustness,
-            offsets: points.iter().map(|p| *p - mean_point).collect(),
-            mean_point,
-            velocity: Vec2::from(world.formation.velocity),
+            offsets: reference.offsets(),
+            reference,
             max_force: world.agents.iter().map(|a| a.max_force).collect(),
             agents: world
                 .agents
@@ -118,9 +111,9 @@ impl Controller {
         }
     }
 
-    /// Desired barycenter `b_d = mean p + V t`.
-    pub fn desired_barycenter(&self, t: f64) -> Vec2 {
-        self.mean_point + self.velocity * t
+    /// The formation's reference trajectory.
+    pub fn reference(&self) -> &Reference {
+        &self.reference
     }
 
     /// Steps 1 and 3-9 for every agent: from the read state and perception to forces
@@ -137,9 +130,9 @@ impl Controller {
         let b = missions::mean(q);
         missions::formation_velocities(q, &self.offsets, b, self.formation_gain, &mut self.vf);
         let vb = missions::barycenter_velocity(
-            self.velocity,
+            self.reference.velocity(),
             self.barycenter_gain,
-            self.desired_barycenter(t),
+            self.reference.desired_barycenter(t),
             b,
         );
         for i in 0..q.len() {
@@ -174,16 +167,7 @@ impl Controller {
             a: s.a_nu,
             v: s.v_nu,
         };
-        let raw = reaching_law(s.sigma, self.c_sigma, self.c_s, self.s) + y.apply(&state.theta);
-        let limit = self.max_force[i];
-        // A non-finite raw force is passed on as it is, for the run to stop on it:
-        // clamping would quietly turn NaN into a bound.
-        let force = if raw.is_finite() {
-            raw.clamp(Vec2::splat(-limit), Vec2::splat(limit))
-        } else {
-            raw
-        };
-        let saturated = raw.is_finite() && force != raw;
+        let force = control_law(s.sigma, &y, &state.theta, self.gains, self.max_force[i]);
         // Step 9: the adaptive law (7).
         let mut theta = state.theta;
         self.law.update(
@@ -191,7 +175,7 @@ impl Controller {
             &y,
             s.sigma,
             self.dt,
-            self.freeze_on_saturation && saturated,
+            self.freeze_on_saturation && force.saturated,
         );
         let st = &mut self.agents[i];
         st.vr_prev = vr;
@@ -202,10 +186,10 @@ impl Controller {
             v_r: vr,
             a_r: ar,
             sigma: s.sigma,
-            force,
+            force: force.tau,
             theta,
             avoiding,
-            saturated,
+            saturated: force.saturated,
         }
     }
 

@@ -1,45 +1,11 @@
-//! The `/events` channel: what changed during a run, as `foxglove.Log` lines.
+//! What changed during a run: transitions and first violations, per agent,
+//! as the `/events` records the log writes.
 
-use foxglove::messages::{log::Level, Log};
+use foxglove::messages::log::Level;
 
+use crate::log::{Collision, Event};
 use crate::sim::Tick;
-use crate::summary::Collision;
 use crate::world::Checks;
-
-#[derive(Debug, Clone, PartialEq)]
-pub struct Event {
-    pub t: f64,
-    pub level: Level,
-    /// `avoidance`, `saturation`, `collision`, `constraint`, `run`.
-    pub kind: &'static str,
-    pub message: String,
-}
-
-impl Event {
-    pub fn new(t: f64, level: Level, kind: &'static str, message: String) -> Event {
-        Event {
-            t,
-            level,
-            kind,
-            message,
-        }
-    }
-
-    pub fn to_foxglove(&self) -> Log {
-        let ns = crate::log::nanos(self.t);
-        Log {
-            timestamp: Some(foxglove::messages::Timestamp::new(
-                (ns / 1_000_000_000) as u32,
-                (ns % 1_000_000_000) as u32,
-            )),
-            level: self.level as i32,
-            message: self.message.clone(),
-            name: format!("nsbsim.{}", self.kind),
-            file: String::new(),
-            line: 0,
-        }
-    }
-}
 
 /// Watches ticks for transitions and first violations, per agent.
 pub struct EventTracker {

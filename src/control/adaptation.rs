@@ -55,6 +55,11 @@ pub fn true_theta(mass: f64, damping: f64, bias: [f64; 2]) -> Theta {
     [mass, damping, -bias[0], -bias[1]]
 }
 
+/// The true `Θ` of a world's agent, the value its estimate should approach.
+pub fn agent_true_theta(agent: &crate::world::Agent) -> Theta {
+    true_theta(agent.mass, agent.damping, agent.bias)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 use std::time::Instant;
 
-use crate::run::{run, RunOptions};
+use super::{run, RunOptions};
 use crate::world::World;
 
 /// One measured configuration.

@@ -8,8 +8,8 @@ use rapier2d_f64::prelude::{
     PhysicsWorld, RigidBodyBuilder, RigidBodyHandle,
 };
 
+use crate::geometry::PlacedShape;
 use crate::math::Vec2;
-use crate::perception::PlacedShape;
 use crate::world::World;
 
 /// What a collider belongs to.

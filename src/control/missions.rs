@@ -60,14 +60,8 @@ pub fn avoidance_error(safe_distance: f64, clearance: f64, relative_speed: f64) 
 
 /// `Δ*_i` of (18), as the paper writes it. Undefined (0/0) when `ρ̃_o,i = 0`;
 /// the controller uses [`avoidance_speed`] instead, which this is tested against.
-pub fn delta_star(
-    rho: f64,
-    speed: f64,
-    q_tilde_norm: f64,
-    beta_norm: f64,
-    c1: f64,
-    c2: f64,
-) -> f64 {
+#[cfg(test)]
+fn delta_star(rho: f64, speed: f64, q_tilde_norm: f64, beta_norm: f64, c1: f64, c2: f64) -> f64 {
     let x = rho * rho;
     let y = -2.0 * rho * (speed + c1 * q_tilde_norm + c2 * beta_norm);
     let z = -speed * speed

@@ -1,11 +1,14 @@
 //! One simulation: physics, perception and controller stepped together, tick by tick.
 
-use crate::controller::{AgentCommand, Controller};
+mod physics;
+
+pub use physics::{Body, Contact};
+
+use crate::control::{AgentCommand, Controller};
+use crate::geometry::{nearest_agents, Nearest, ObstacleMap};
 use crate::math::Vec2;
-use crate::missions;
-use crate::perception::{Nearest, ObstacleMap};
-use crate::physics::{Contact, Physics};
 use crate::world::World;
+use physics::Physics;
 
 /// Everything known about one agent at one tick: what was read and what was computed.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -23,23 +26,6 @@ pub struct AgentTick {
     /// Surface distance to the nearest other agent and its index; computed
     /// (O(n²)) only when the world checks `min_separation`.
     pub nearest_agent: Option<(f64, usize)>,
-}
-
-/// Fills each agent's `nearest_agent` from the positions: one pass over the pairs.
-pub fn nearest_agents(agents: &mut [AgentTick], radii: &[f64]) {
-    for a in agents.iter_mut() {
-        a.nearest_agent = None;
-    }
-    for i in 0..agents.len() {
-        for j in i + 1..agents.len() {
-            let d = (agents[i].q - agents[j].q).length() - radii[i] - radii[j];
-            for (me, other) in [(i, j), (j, i)] {
-                if agents[me].nearest_agent.is_none_or(|(best, _)| d < best) {
-                    agents[me].nearest_agent = Some((d, other));
-                }
-            }
-        }
-    }
 }
 
 /// Whole-formation numbers of one tick.
@@ -86,16 +72,16 @@ pub struct Simulation {
     ticks: Vec<AgentTick>,
     contacts: Vec<Contact>,
     radii: Vec<f64>,
+    separations: Vec<Option<(f64, usize)>>,
 }
 
 impl Simulation {
     pub fn new(world: World) -> Simulation {
-        let kind = world.controller.kind;
         let n = world.agents.len();
         let physics = Physics::new(&world);
         let (mut q, mut v) = (vec![Vec2::ZERO; n], vec![Vec2::ZERO; n]);
         physics.read(&mut q, &mut v);
-        let controller = Controller::new(&world, kind, &q, &v);
+        let controller = Controller::new(&world, &q, &v);
         Simulation {
             obstacles: ObstacleMap::new(&world.obstacles),
             physics,
@@ -109,6 +95,7 @@ impl Simulation {
             ticks: vec![AgentTick::default(); n],
             contacts: Vec::new(),
             radii: world.agents.iter().map(|a| a.radius).collect(),
+            separations: vec![None; n],
             world,
         }
     }
@@ -231,8 +218,9 @@ impl Simulation {
 
     fn record(&mut self, t: f64) -> Metrics {
         let mut m = Metrics::default();
+        let reference = self.controller.reference();
         for i in 0..self.q.len() {
-            let desired = Vec2::from(self.world.desired_point(i, t));
+            let desired = reference.desired_point(i, t);
             let a = &mut self.ticks[i];
             a.q = self.q[i];
             a.v = self.v[i];
@@ -251,10 +239,13 @@ impl Simulation {
             }
         }
         if self.world.checks.min_separation.is_some() {
-            nearest_agents(&mut self.ticks, &self.radii);
+            nearest_agents(&self.q, &self.radii, &mut self.separations);
+            for (a, s) in self.ticks.iter_mut().zip(&self.separations) {
+                a.nearest_agent = *s;
+            }
         }
         m.barycenter_error =
-            (missions::mean(&self.q) - self.controller.desired_barycenter(t)).length();
+            (crate::control::missions::mean(&self.q) - reference.desired_barycenter(t)).length();
         m
     }
 }

@@ -1,6 +1,6 @@
-//! The nonsingular fast terminal sliding surface (5) and the reaching law of (6).
+//! The nonsingular fast terminal sliding surface (5), step 6 of the spec.
 
-use crate::math::{sig, sig2, Vec2};
+use crate::math::{sig, Vec2};
 
 /// The exponents and gains of the sliding surface `σ = q̃̇ + c1 q̃ + c2 β(q̃)` (5).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -82,11 +82,6 @@ impl Surface {
     }
 }
 
-/// The reaching part of the control law (6): `−c_σ σ − c_s sig^s(σ)`.
-pub fn reaching_law(sigma: Vec2, c_sigma: f64, c_s: f64, s: f64) -> Vec2 {
-    -c_sigma * sigma - c_s * sig2(sigma, s)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -157,11 +152,5 @@ mod tests {
         let st = s.evaluate(Vec2::ZERO, vr, vr, Vec2::ZERO);
         assert_eq!(st.sigma, Vec2::ZERO);
         assert_eq!(st.v_nu, vr);
-    }
-
-    #[test]
-    fn reaching_law_opposes_sigma() {
-        let f = reaching_law(Vec2::new(0.5, -2.0), 4.0, 2.0, 0.6);
-        assert!(f.x < 0.0 && f.y > 0.0);
     }
 }

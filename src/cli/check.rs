@@ -1,0 +1,85 @@
+//! `nsbsim check LOG`: the world's `[checks]` evaluated from the log alone.
+
+use std::path::{Path, PathBuf};
+
+use super::tables::checks_table;
+use super::{load_world, CliError, CliResult, Outcome};
+use crate::log::{read_log, world_of, LogData};
+use crate::run::checks::{all_pass, evaluate, junit_xml};
+use crate::run::summary_of;
+use crate::world::World;
+
+#[derive(clap::Args, Debug)]
+pub(super) struct CheckArgs {
+    log: PathBuf,
+    /// Use this world's [checks] instead of the one embedded in the log.
+    #[arg(long)]
+    world: Option<PathBuf>,
+    /// Print the results as JSON.
+    #[arg(long)]
+    json: bool,
+    /// Also write JUnit XML, one test case per check.
+    #[arg(long, value_name = "FILE")]
+    junit: Option<PathBuf>,
+}
+
+pub(super) fn check(args: &CheckArgs) -> CliResult {
+    let data = read_log(&args.log).map_err(CliError::input)?;
+    let world = match &args.world {
+        Some(p) => load_world(Some(p))?,
+        None => embedded_world(&data, &args.log)?,
+    };
+    same_agents(&data, &world, &args.log)?;
+    let results = evaluate(&world, &summary_of(&data, &world));
+    if let Some(why) = &data.truncated {
+        eprintln!(
+            "warning: {} is truncated: {why}; it reaches t = {:.3} s of {} s ({} logged ticks readable); `nsbsim recover` rewrites it as a finished file",
+            args.log.display(),
+            data.last_time(),
+            world.simulation.duration,
+            data.agents.len()
+        );
+    }
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&results).expect("results serialise")
+        );
+    } else {
+        println!("{}", checks_table(&results));
+    }
+    if let Some(path) = &args.junit {
+        std::fs::write(path, junit_xml(&world.name, &results))
+            .map_err(|e| CliError::Input(format!("cannot write {}: {e}", path.display())))?;
+    }
+    Ok(if all_pass(&results) {
+        Outcome::Success
+    } else {
+        Outcome::Failed
+    })
+}
+
+fn embedded_world(data: &LogData, log: &Path) -> Result<World, CliError> {
+    let (world, note) =
+        world_of(data, log).map_err(|e| CliError::Input(format!("{e}; pass --world FILE")))?;
+    if let Some(note) = note {
+        eprintln!("warning: checking against {note}");
+    }
+    Ok(world)
+}
+
+/// A log is checked against the world it ran, not one of another size.
+fn same_agents(data: &LogData, world: &World, log: &Path) -> Result<(), CliError> {
+    let logged = data
+        .agents
+        .first()
+        .map_or(world.agents.len(), |m| m.agents.len());
+    if logged != world.agents.len() {
+        return Err(CliError::Input(format!(
+            "{} logged {logged} agents but the world has {}; pass the world the log was run with",
+            log.display(),
+            world.agents.len()
+        )));
+    }
+    Ok(())
+}

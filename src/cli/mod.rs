@@ -1,0 +1,152 @@
+//! The command line: parses, prints, and maps outcomes to exit codes. Each
+//! subcommand is one file returning `Result<Outcome, CliError>`; [`main`] is
+//! the one place that turns them into exit codes. The library does the work.
+
+mod bench;
+mod check;
+mod recover;
+mod report;
+mod run;
+mod signals;
+mod tables;
+mod validate;
+
+use std::path::{Path, PathBuf};
+
+use clap::{Parser, Subcommand};
+
+use crate::world::{World, WorldErrors};
+
+/// Exit codes: 0 success, 1 a check failed or the run blew up, 2 bad input,
+/// 128 + signal when stopped by SIGINT (130) or SIGTERM (143).
+const EXIT_FAIL: i32 = 1;
+const EXIT_USAGE: i32 = 2;
+
+/// How a command ended, when its input was good.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Outcome {
+    /// Exit 0.
+    Success,
+    /// A check failed, a replay differs, or the run blew up: exit 1.
+    Failed,
+    /// Stopped by a signal: exit 128 + its number.
+    Signalled(i32),
+}
+
+/// Bad input: a world file, an argument, an unreadable log or an unwritable
+/// output. Exit 2, with the message on stderr.
+#[derive(Debug, thiserror::Error)]
+pub(crate) enum CliError {
+    /// Already one `error: FILE:LINE:COL: …` line per problem.
+    #[error("{0}")]
+    World(#[from] WorldErrors),
+    /// One problem per line; each is printed as `error: …`.
+    #[error("{}", prefixed(.0))]
+    Input(String),
+}
+
+fn prefixed(lines: &str) -> String {
+    lines
+        .lines()
+        .map(|l| format!("error: {l}"))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+impl CliError {
+    fn input(e: impl std::fmt::Display) -> CliError {
+        CliError::Input(e.to_string())
+    }
+}
+
+type CliResult = Result<Outcome, CliError>;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "nsbsim",
+    version,
+    about = "Formation control of Euler-Lagrange agents among obstacles (NSB + adaptive NFTSM)."
+)]
+#[command(
+    after_help = "With no command, runs the shipped default world (the paper's obstacle example) into logs/paper-obstacles.mcap."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Run a world and write its MCAP log.
+    Run(run::RunArgs),
+    /// Parse and validate a world, and print it fully resolved.
+    Validate { world: PathBuf },
+    /// Evaluate a log's [checks]: exit 0 all pass, 1 any fails, 2 unreadable.
+    Check(check::CheckArgs),
+    /// Measure the per-tick cost against agent and obstacle counts.
+    Bench {
+        /// Ticks per configuration (1 to 1,000,000).
+        #[arg(long, default_value_t = 400, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+        ticks: u64,
+    },
+    /// Write a run's figures (PNG + SVG) and index.html; default dir reports/<log stem>/.
+    Report {
+        log: PathBuf,
+        /// Output directory.
+        #[arg(short, long, value_name = "DIR")]
+        output: Option<PathBuf>,
+    },
+    /// Overlay runs of one world (errors on log scales, settling table); default dir reports/compare-<world>/.
+    Compare {
+        #[arg(required = true, num_args = 1..)]
+        logs: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(short, long, value_name = "DIR")]
+        output: Option<PathBuf>,
+    },
+    /// Rewrite a cut-off log (killed run) as a valid, finished MCAP file.
+    Recover { input: PathBuf, output: PathBuf },
+}
+
+/// The `nsbsim` binary: returns the process's exit code.
+pub fn main() -> i32 {
+    // Piped into `head`, stop quietly like other Unix tools instead of panicking.
+    // SAFETY: restoring the default disposition of SIGPIPE before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() { EXIT_USAGE } else { 0 };
+        }
+    };
+    let command_line = std::env::args().collect::<Vec<_>>().join(" ");
+    let result = match cli.command.unwrap_or(Command::Run(run::RunArgs::default())) {
+        Command::Run(args) => run::run(args, command_line),
+        Command::Validate { world } => validate::validate(&world),
+        Command::Check(args) => check::check(&args),
+        Command::Bench { ticks } => bench::bench(ticks),
+        Command::Report { log, output } => report::report(&log, output.as_deref()),
+        Command::Compare { logs, output } => report::compare(&logs, output.as_deref()),
+        Command::Recover { input, output } => recover::recover(&input, &output),
+    };
+    match result {
+        Ok(Outcome::Success) => 0,
+        Ok(Outcome::Failed) => EXIT_FAIL,
+        Ok(Outcome::Signalled(code)) => code,
+        Err(e) => {
+            eprintln!("{e}");
+            EXIT_USAGE
+        }
+    }
+}
+
+/// The world at `path`, or the shipped default world without one.
+fn load_world(path: Option<&Path>) -> Result<World, CliError> {
+    Ok(match path {
+        Some(p) => World::load(p)?,
+        None => World::default_world(),
+    })
+}

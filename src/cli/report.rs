@@ -1,0 +1,32 @@
+//! `nsbsim report LOG` and `nsbsim compare LOG…`: figures and an offline page.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use super::{CliError, CliResult, Outcome};
+use crate::report::ReportFiles;
+
+pub(super) fn report(log: &Path, out: Option<&Path>) -> CliResult {
+    let start = Instant::now();
+    let files = crate::report::report(log, out).map_err(CliError::input)?;
+    Ok(finish(&files, start))
+}
+
+pub(super) fn compare(logs: &[PathBuf], out: Option<&Path>) -> CliResult {
+    let start = Instant::now();
+    let files = crate::report::compare(logs, out).map_err(CliError::input)?;
+    Ok(finish(&files, start))
+}
+
+fn finish(files: &ReportFiles, start: Instant) -> Outcome {
+    for w in &files.warnings {
+        eprintln!("warning: {w}");
+    }
+    println!(
+        "wrote {} figures (PNG + SVG) in {:.2} s",
+        files.figures.len(),
+        start.elapsed().as_secs_f64()
+    );
+    println!("report: {}", files.index.display());
+    Outcome::Success
+}

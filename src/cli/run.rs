@@ -1,0 +1,140 @@
+//! `nsbsim run [WORLD]` and `nsbsim run --replay LOG`.
+
+use std::path::PathBuf;
+
+use super::signals::{self, StopSignal};
+use super::tables::{checks_table, summary_table};
+use super::{load_world, CliError, CliResult, Outcome};
+use crate::run::checks::{all_pass, evaluate, CheckResult};
+use crate::run::replay;
+use crate::run::{run as run_world, Ending, RunOptions, RunOutcome};
+use crate::world::{ControllerKind, Overrides, World};
+
+#[derive(clap::Args, Debug, Default)]
+pub(super) struct RunArgs {
+    /// The world file (TOML).
+    world: Option<PathBuf>,
+    /// Output log; default logs/<world name>.mcap.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// Override the world's [controller] kind.
+    #[arg(long, value_enum)]
+    controller: Option<ControllerKind>,
+    /// Override the world's duration, s.
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Check the log after the run, with `nsbsim check`'s exit codes.
+    #[arg(long)]
+    check: bool,
+    /// Rerun the world recorded in this log and report whether the new log matches (exit 1 if not).
+    #[arg(long, value_name = "LOG", conflicts_with_all = ["world", "controller", "duration", "check"])]
+    replay: Option<PathBuf>,
+    /// Also close log chunks every SECONDS of wall time (bounds a killed run's loss; logs are then not byte-reproducible).
+    #[arg(long, value_name = "SECONDS")]
+    chunk_wall: Option<f64>,
+}
+
+pub(super) fn run(args: RunArgs, command_line: String) -> CliResult {
+    let world = world_to_run(&args)?;
+    let chunk_wall = chunk_wall(args.chunk_wall)?;
+    let output = args.output.clone().unwrap_or_else(|| match &args.replay {
+        Some(log) => replay::default_output(log),
+        None => PathBuf::from("logs").join(format!("{}.mcap", world.name)),
+    });
+    let stop = signals::install();
+    let opts = RunOptions {
+        output,
+        command_line,
+        stop: Some(stop.flag.clone()),
+        stop_reason: Some(stop.reason.clone()),
+        progress: true,
+        chunk_wall,
+    };
+    let outcome = run_world(world, &opts).map_err(CliError::input)?;
+    let results = evaluate(&outcome.world, &outcome.summary);
+    print_outcome(&outcome, &results, args.check);
+    if let (Some(original), Ending::Completed | Ending::NonFinite(_)) =
+        (&args.replay, &outcome.ending)
+    {
+        return replay_verdict(original, &outcome);
+    }
+    Ok(verdict(&outcome, &stop, args.check && !all_pass(&results)))
+}
+
+/// The world of the file (or of the replayed log), with the command-line overrides.
+fn world_to_run(args: &RunArgs) -> Result<World, CliError> {
+    let world = match &args.replay {
+        Some(log) => {
+            let (world, note) = replay::world_of_log(log).map_err(CliError::input)?;
+            if let Some(note) = note {
+                eprintln!("warning: replaying {note}");
+            }
+            world
+        }
+        None => load_world(args.world.as_deref())?,
+    };
+    let overrides = Overrides {
+        controller: args.controller,
+        duration: args.duration,
+    };
+    world.with_overrides(&overrides).map_err(CliError::input)
+}
+
+fn chunk_wall(seconds: Option<f64>) -> Result<Option<std::time::Duration>, CliError> {
+    match seconds {
+        Some(s) if !(s.is_finite() && s > 0.0) => Err(CliError::Input(format!(
+            "--chunk-wall {s}: expected a number of seconds > 0"
+        ))),
+        s => Ok(s.map(std::time::Duration::from_secs_f64)),
+    }
+}
+
+fn print_outcome(o: &RunOutcome, results: &[CheckResult], with_checks: bool) {
+    let s = &o.summary;
+    println!(
+        "{} ({}): {} ticks, t = {:.3} s{}",
+        s.world,
+        s.controller,
+        s.ticks,
+        s.t_end,
+        s.stop_reason
+            .as_ref()
+            .map_or(String::new(), |r| format!(" — {r}"))
+    );
+    println!("{}", summary_table(s));
+    if with_checks {
+        println!("{}", checks_table(results));
+    }
+    let verdict = if all_pass(results) { "pass" } else { "FAIL" };
+    println!(
+        "checks: {verdict} ({} of {} passed)",
+        results.iter().filter(|r| r.pass).count(),
+        results.len()
+    );
+    println!("log: {}", o.output.display());
+}
+
+fn replay_verdict(original: &std::path::Path, outcome: &RunOutcome) -> CliResult {
+    match replay::compare(original, &outcome.output).map_err(CliError::input)? {
+        None => {
+            println!("replay matches {}", original.display());
+            Ok(Outcome::Success)
+        }
+        Some(diff) => {
+            println!("replay differs from {}: {diff}", original.display());
+            Ok(Outcome::Failed)
+        }
+    }
+}
+
+fn verdict(outcome: &RunOutcome, stop: &StopSignal, checks_failed: bool) -> Outcome {
+    match &outcome.ending {
+        Ending::Stopped(_) => Outcome::Signalled(*stop.code.lock().expect("not poisoned")),
+        Ending::NonFinite(e) => {
+            eprintln!("error: the run blew up: {e}");
+            Outcome::Failed
+        }
+        Ending::Completed if checks_failed => Outcome::Failed,
+        Ending::Completed => Outcome::Success,
+    }
+}

@@ -1,0 +1,20 @@
+//! Geometry: obstacle shapes and the queries on them. A leaf: it imports
+//! nothing of this crate but `math`.
+//!
+//! One query per file, the way parry lays out its own: [`nearest`] (step 2's
+//! clearance and `r̂`), [`separation`] (agent to agent), [`rings`] (curves at a
+//! distance from a surface), [`convex`] (which polygons are valid).
+
+mod convex;
+mod nearest;
+mod placed;
+mod rings;
+mod separation;
+mod shape;
+
+pub(crate) use convex::check_convex_polygon;
+pub use nearest::{Nearest, ObstacleMap};
+pub(crate) use placed::PlacedShape;
+pub(crate) use rings::{offset_ring, segment_rings};
+pub(crate) use separation::nearest_agents;
+pub use shape::Obstacle;

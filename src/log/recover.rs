@@ -1,0 +1,181 @@
+//! `nsbsim recover`: a cut-off log (a killed run) rewritten as a finished file.
+
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::Path;
+
+use foxglove::Encode;
+use mcap::records::MessageHeader;
+use mcap::{Attachment, Writer};
+
+use super::raw::{parse_raw, RawLog};
+use super::writer::mcap_writer;
+use super::{Event, LogData, LogError, LogReadError, RunSummary, EVENTS_TOPIC, SUMMARY_TOPIC};
+use crate::world::World;
+
+/// What `recover` wrote.
+#[derive(Debug, Clone)]
+pub struct Recovered {
+    pub messages: usize,
+    /// Simulated time of the last message kept, s.
+    pub t: f64,
+    /// Why the input was incomplete, or `None` when it was a finished log.
+    pub truncated: Option<String>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum RecoverError {
+    #[error("{path}: recover writes a new file; give an output path other than the input")]
+    SameFile { path: std::path::PathBuf },
+    #[error(transparent)]
+    Read(#[from] LogReadError),
+    #[error(transparent)]
+    Write(#[from] LogError),
+}
+
+type Out = Writer<BufWriter<File>>;
+
+/// Writes everything readable in `input` to `output` as a finished MCAP file:
+/// the same schemas, channels, attachments, metadata and messages, plus an
+/// `/events` line saying it was recovered and how far the run got, and, when
+/// the input has no summary, the one `rebuild` makes from its logged ticks.
+pub fn recover(
+    input: &Path,
+    output: &Path,
+    rebuild: impl Fn(&LogData, &World) -> RunSummary,
+) -> Result<Recovered, RecoverError> {
+    if std::fs::canonicalize(input)
+        .ok()
+        .is_some_and(|a| std::fs::canonicalize(output).ok() == Some(a))
+    {
+        return Err(RecoverError::SameFile { path: input.into() });
+    }
+    let bytes = std::fs::read(input).map_err(|source| LogReadError::Io {
+        path: input.into(),
+        source,
+    })?;
+    let log = parse_raw(&bytes, input)?;
+    // Read before the output is created, so nothing read depends on it.
+    let data = super::parse_log(&bytes, input).ok();
+    let m = |source| LogError::Mcap {
+        path: output.to_path_buf(),
+        source,
+    };
+    let mut w = mcap_writer(output, log.profile.clone(), log.library.clone())?;
+    let sequence = copy_records(&mut w, &log).map_err(m)?;
+    let last = log.last_log_time();
+    let t = last as f64 * 1e-9;
+    let has_summary = log
+        .messages
+        .iter()
+        .any(|(h, _)| log.topic(h.channel_id) == SUMMARY_TOPIC);
+    if let Some(why) = &log.truncated {
+        let note = format!(
+            "log recovered by `nsbsim recover` from {}: {why}; it holds the run up to t = {t:.3} s{}",
+            input.display(),
+            if has_summary { "" } else { " and has no summary" }
+        );
+        write_recovered_event(&mut w, &log, sequence, last, note).map_err(m)?;
+        if !has_summary {
+            // A summary rebuilt from the logged ticks (marked incomplete), so the
+            // tools that read `/summary` work on the recovered file too.
+            let world = data
+                .as_ref()
+                .and_then(|d| super::world_of(d, input).ok())
+                .map(|(w, _)| w);
+            if let (Some(data), Some(world)) = (data, world) {
+                let summary = rebuild(&data, &world);
+                write_summary(&mut w, &log, sequence + 1, last, &summary).map_err(m)?;
+            }
+        }
+    }
+    w.finish().map_err(m)?;
+    Ok(Recovered {
+        messages: log.messages.len(),
+        t,
+        truncated: log.truncated,
+    })
+}
+
+/// Schemas, channels, attachments, metadata and messages, with their ids;
+/// returns the next free message sequence number.
+fn copy_records(w: &mut Out, log: &RawLog) -> Result<u32, mcap::McapError> {
+    for s in &log.schemas {
+        w.add_schema_with_id(s.id, &s.name, &s.encoding, &s.data)?;
+    }
+    for c in &log.channels {
+        w.add_channel_with_id(
+            c.id,
+            c.schema_id,
+            &c.topic,
+            &c.message_encoding,
+            &c.metadata,
+        )?;
+    }
+    for a in &log.attachments {
+        w.attach(&Attachment {
+            log_time: a.log_time,
+            create_time: a.create_time,
+            name: a.name.clone(),
+            media_type: a.media_type.clone(),
+            data: a.data.clone().into(),
+        })?;
+    }
+    for md in &log.metadata {
+        w.write_metadata(md)?;
+    }
+    let mut sequence = 0;
+    for (header, data) in &log.messages {
+        w.write_to_known_channel(header, data)?;
+        sequence = sequence.max(header.sequence + 1);
+    }
+    Ok(sequence)
+}
+
+fn header(channel_id: u16, sequence: u32, log_time: u64) -> MessageHeader {
+    MessageHeader {
+        channel_id,
+        sequence,
+        log_time,
+        publish_time: log_time,
+    }
+}
+
+/// The `/events` line that says the file was recovered.
+fn write_recovered_event(
+    w: &mut Out,
+    log: &RawLog,
+    sequence: u32,
+    last: u64,
+    note: String,
+) -> Result<(), mcap::McapError> {
+    let Some(events) = log.channels.iter().find(|c| c.topic == EVENTS_TOPIC) else {
+        return Ok(());
+    };
+    let event = Event::new(
+        last as f64 * 1e-9,
+        foxglove::messages::log::Level::Warning,
+        "run",
+        note,
+    );
+    let mut buf = Vec::new();
+    event
+        .to_foxglove()
+        .encode(&mut buf)
+        .expect("a Vec grows to fit");
+    w.write_to_known_channel(&header(events.id, sequence, last), &buf)
+}
+
+fn write_summary(
+    w: &mut Out,
+    log: &RawLog,
+    sequence: u32,
+    last: u64,
+    summary: &RunSummary,
+) -> Result<(), mcap::McapError> {
+    let Some(c) = log.channels.iter().find(|c| c.topic == SUMMARY_TOPIC) else {
+        return Ok(());
+    };
+    let json = serde_json::to_vec(summary).expect("summaries serialise");
+    w.write_to_known_channel(&header(c.id, sequence, last), &json)
+}

@@ -1,0 +1,62 @@
+//! The `/summary` record: per-agent statistics over every tick of a run (not
+//! only the logged ones), so decimated logging cannot hide a violation. The
+//! run computes it (`run::summary`); the log writes and reads it.
+
+use serde::{Deserialize, Serialize};
+
+/// The inner-loop tolerance for "q̃ has converged" (the paper's Figure 4 comparison), m.
+pub const INNER_TOLERANCE: f64 = 1e-3;
+
+/// An extreme value and when (and against what) it happened.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct Extreme {
+    pub value: f64,
+    pub t: f64,
+    /// The obstacle or agent involved, where there is one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub other: Option<usize>,
+}
+
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct AgentSummary {
+    pub id: usize,
+    pub final_position_error: f64,
+    /// Time from which the position error stays below the formation tolerance.
+    pub settled_since: Option<f64>,
+    /// Time from which `‖q̃‖` stays below [`INNER_TOLERANCE`].
+    pub inner_settled_since: Option<f64>,
+    /// Minimum clearance to any obstacle (`other` = obstacle index).
+    pub min_clearance: Option<Extreme>,
+    /// Minimum surface distance to another agent (`other` = agent index), when checked.
+    pub min_separation: Option<Extreme>,
+    /// Peak `‖τ‖∞`.
+    pub peak_force: Option<Extreme>,
+    pub final_theta: [f64; 4],
+    pub ticks_avoiding: u64,
+    pub ticks_saturated: u64,
+}
+
+/// A contact reported by rapier.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct Collision {
+    pub t: f64,
+    /// `"agent 2"`, `"obstacle 0"`.
+    pub first: String,
+    pub second: String,
+    pub agent: usize,
+}
+
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct RunSummary {
+    pub world: String,
+    pub controller: String,
+    /// The run reached its duration.
+    pub completed: bool,
+    /// Why it stopped early, when it did.
+    pub stop_reason: Option<String>,
+    pub ticks: u64,
+    pub t_end: f64,
+    pub formation_tolerance: f64,
+    pub agents: Vec<AgentSummary>,
+    pub collisions: Vec<Collision>,
+}

@@ -1,0 +1,175 @@
+//! A whole run: simulation, summary, events and log together, stoppable at a
+//! tick boundary; and what is judged of it afterwards (checks, replay).
+
+pub mod bench;
+pub mod checks;
+mod events;
+mod progress;
+mod record;
+pub mod replay;
+mod summary;
+
+pub use summary::summary_of;
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use foxglove::messages::log::Level;
+
+use crate::log::recover::{RecoverError, Recovered};
+use crate::log::{Event, LogError, LogWriter, RunMeta, RunSummary};
+use crate::sim::{NonFinite, Simulation};
+use crate::world::World;
+use events::EventTracker;
+use progress::Progress;
+use summary::AgentSample;
+
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    pub output: PathBuf,
+    /// Recorded in the log's metadata.
+    pub command_line: String,
+    /// Set (e.g. by a signal handler) to stop at the end of the current tick.
+    pub stop: Option<Arc<AtomicBool>>,
+    /// Why `stop` was set, for the log ("SIGINT", …); read when it fires.
+    pub stop_reason: Option<Arc<std::sync::Mutex<String>>>,
+    /// Show a progress bar when stderr is a terminal.
+    pub progress: bool,
+    /// Also close log chunks this often in wall time (bounds a killed run's loss
+    /// in seconds, but the log's bytes then depend on the machine's speed).
+    pub chunk_wall: Option<std::time::Duration>,
+}
+
+impl RunOptions {
+    /// Why the run was asked to stop, once it was.
+    fn stop_requested(&self) -> Option<String> {
+        let stop = self.stop.as_ref()?;
+        stop.load(Ordering::SeqCst).then(|| {
+            self.stop_reason
+                .as_ref()
+                .map_or("stopped".to_string(), |r| {
+                    r.lock().expect("not poisoned").clone()
+                })
+        })
+    }
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Ending {
+    Completed,
+    Stopped(String),
+    NonFinite(NonFinite),
+}
+
+impl Ending {
+    /// The `/events` line that closes the log; `t` is when the run stopped.
+    fn event(&self, t: f64) -> Event {
+        match self {
+            Ending::Completed => Event::new(
+                t,
+                Level::Info,
+                "run",
+                format!("run completed at t = {t:.3} s"),
+            ),
+            Ending::Stopped(why) => Event::new(
+                t,
+                Level::Warning,
+                "run",
+                format!("run stopped at t = {t:.3} s: {why}"),
+            ),
+            Ending::NonFinite(e) => {
+                Event::new(e.t, Level::Error, "run", format!("run stopped: {e}"))
+            }
+        }
+    }
+
+    /// The summary's `stop_reason`: `None` for a completed run.
+    fn reason(&self, t: f64) -> Option<String> {
+        match self {
+            Ending::Completed => None,
+            Ending::Stopped(why) => Some(format!("stopped at t = {t:.3} s: {why}")),
+            Ending::NonFinite(e) => Some(e.to_string()),
+        }
+    }
+}
+
+#[derive(Debug)]
+pub struct RunOutcome {
+    pub world: World,
+    pub summary: RunSummary,
+    pub ending: Ending,
+    pub output: PathBuf,
+}
+
+/// Runs `world` to its end (or until stopped) and writes its log. The log is
+/// finished whatever happens to the simulation; only a failure to write it is an error.
+pub fn run(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
+    let meta = RunMeta {
+        controller: world.controller.kind.to_string(),
+        command_line: opts.command_line.clone(),
+    };
+    let mut log = LogWriter::create(&opts.output, &world, &meta)?;
+    log.set_chunk_wall(opts.chunk_wall);
+    let mut summary = RunSummary::new(&world, &meta.controller);
+    let mut tracker = EventTracker::new(&world.checks, world.agents.len());
+    let total = world.ticks();
+    let progress = Progress::new(&world, opts.progress);
+    let tick_dt = world.simulation.dt;
+    let mut sim = Simulation::new(world.clone());
+    let mut events = Vec::new();
+    let mut collisions = Vec::new();
+    let ending = loop {
+        if sim.finished() {
+            break Ending::Completed;
+        }
+        if let Some(why) = opts.stop_requested() {
+            break Ending::Stopped(why);
+        }
+        let tick = match sim.step() {
+            Ok(tick) => tick,
+            Err(e) => break Ending::NonFinite(e),
+        };
+        collisions.clear();
+        collisions.extend(
+            tick.contacts
+                .iter()
+                .filter(|c| c.started)
+                // Contacts arise during the step from t to t + dt: stamp them at its end.
+                .map(|c| summary::collision(tick.t + tick_dt, c)),
+        );
+        summary.observe(
+            tick.k,
+            tick.t,
+            tick.agents.iter().map(AgentSample::from),
+            &collisions,
+        );
+        events.clear();
+        tracker.observe(&tick, &collisions, &mut events);
+        for e in &events {
+            log.event(e)?;
+        }
+        let last = tick.k + 1 == total;
+        log.tick(&tick, last)?;
+        progress.tick(tick.k, tick.t);
+    };
+    progress.finish();
+    let t = sim.time();
+    log.event(&ending.event(t))?;
+    summary.completed = ending == Ending::Completed;
+    summary.stop_reason = ending.reason(t);
+    log.finish(&summary)?;
+    Ok(RunOutcome {
+        world,
+        summary,
+        ending,
+        output: opts.output.clone(),
+    })
+}
+
+/// `nsbsim recover`: rewrites a cut-off log as a finished file, with a summary
+/// rebuilt from its logged ticks when it has none.
+pub fn recover(input: &Path, output: &Path) -> Result<Recovered, RecoverError> {
+    crate::log::recover::recover(input, output, summary_of)
+}

@@ -1,0 +1,213 @@
+//! The run's summary, folded tick by tick: per-agent statistics over every
+//! tick (not only the logged ones), written as the log's `/summary`.
+
+use crate::geometry::nearest_agents;
+use crate::log::{
+    AgentMsg, AgentSummary, Collision, Extreme, LogData, RunSummary, INNER_TOLERANCE,
+};
+use crate::math::{inf_norm, Vec2};
+use crate::sim::{AgentTick, Body, Contact};
+use crate::world::World;
+
+/// Tracks the time from which a quantity stays below a bound: `None` while above.
+fn below_since(slot: &mut Option<f64>, t: f64, below: bool) {
+    if !below {
+        *slot = None;
+    } else if slot.is_none() {
+        *slot = Some(t);
+    }
+}
+
+fn keep_min(slot: &mut Option<Extreme>, value: f64, t: f64, other: Option<usize>) {
+    if slot.is_none_or(|e| value < e.value) {
+        *slot = Some(Extreme { value, t, other });
+    }
+}
+
+fn keep_max(slot: &mut Option<Extreme>, value: f64, t: f64) {
+    if slot.is_none_or(|e| value > e.value) {
+        *slot = Some(Extreme {
+            value,
+            t,
+            other: None,
+        });
+    }
+}
+
+/// What the summary reads of one agent in one tick: the same from a live tick
+/// and from a logged one, so a cut-off log's summary is rebuilt by the same fold.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct AgentSample {
+    pub position_error: f64,
+    /// `‖q̃‖`.
+    pub q_tilde_norm: f64,
+    /// Clearance to the nearest obstacle, and its index.
+    pub clearance: Option<(f64, usize)>,
+    /// `‖τ‖∞`.
+    pub force_inf: f64,
+    /// Surface distance to the nearest other agent, and its index.
+    pub separation: Option<(f64, usize)>,
+    pub theta: [f64; 4],
+    pub avoiding: bool,
+    pub saturated: bool,
+}
+
+impl From<&AgentTick> for AgentSample {
+    fn from(a: &AgentTick) -> AgentSample {
+        AgentSample {
+            position_error: a.position_error,
+            q_tilde_norm: a.command.q_tilde.length(),
+            clearance: a.near.map(|n| (n.clearance, n.obstacle)),
+            force_inf: inf_norm(a.command.force),
+            separation: a.nearest_agent,
+            theta: a.command.theta,
+            avoiding: a.command.avoiding,
+            saturated: a.command.saturated,
+        }
+    }
+}
+
+impl From<&AgentMsg> for AgentSample {
+    /// A logged agent; the log does not keep separations (see [`summary_of`]).
+    fn from(a: &AgentMsg) -> AgentSample {
+        AgentSample {
+            position_error: a.position_error,
+            q_tilde_norm: Vec2::from(a.q_tilde).length(),
+            clearance: a.clearance.map(|c| (c, a.obstacle.unwrap_or(0))),
+            force_inf: inf_norm(Vec2::from(a.force)),
+            separation: None,
+            theta: a.theta,
+            avoiding: a.avoiding,
+            saturated: a.saturated,
+        }
+    }
+}
+
+impl RunSummary {
+    pub fn new(world: &World, controller: &str) -> RunSummary {
+        RunSummary {
+            world: world.name.clone(),
+            controller: controller.to_string(),
+            formation_tolerance: world.checks.formation_tolerance,
+            agents: (0..world.agents.len())
+                .map(|id| AgentSummary {
+                    id,
+                    ..AgentSummary::default()
+                })
+                .collect(),
+            ..RunSummary::default()
+        }
+    }
+
+    /// Folds tick `k` (at time `t`) in; `collisions` are the contacts that started in it.
+    pub(crate) fn observe(
+        &mut self,
+        k: u64,
+        t: f64,
+        agents: impl IntoIterator<Item = AgentSample>,
+        collisions: &[Collision],
+    ) {
+        let tol = self.formation_tolerance;
+        for (s, a) in self.agents.iter_mut().zip(agents) {
+            s.final_position_error = a.position_error;
+            below_since(&mut s.settled_since, t, a.position_error < tol);
+            below_since(
+                &mut s.inner_settled_since,
+                t,
+                a.q_tilde_norm < INNER_TOLERANCE,
+            );
+            if let Some((c, obstacle)) = a.clearance {
+                keep_min(&mut s.min_clearance, c, t, Some(obstacle));
+            }
+            keep_max(&mut s.peak_force, a.force_inf, t);
+            if let Some((d, other)) = a.separation {
+                keep_min(&mut s.min_separation, d, t, Some(other));
+            }
+            s.final_theta = a.theta;
+            s.ticks_avoiding += a.avoiding as u64;
+            s.ticks_saturated += a.saturated as u64;
+        }
+        self.collisions.extend_from_slice(collisions);
+        self.ticks = k + 1;
+        self.t_end = t;
+    }
+}
+
+/// The run's summary: the one its log wrote, or, for a log cut off before the
+/// end, one rebuilt from the ticks it logged (marked incomplete, saying how far it got).
+pub fn summary_of(data: &LogData, world: &World) -> RunSummary {
+    if let Some(s) = &data.summary {
+        return s.clone();
+    }
+    let controller = data.metadata.get("controller").cloned().unwrap_or_default();
+    let mut summary = RunSummary::new(world, &controller);
+    let radii: Vec<f64> = world.agents.iter().map(|a| a.radius).collect();
+    let check_separation = world.checks.min_separation.is_some();
+    let dt = world.simulation.dt;
+    let (mut positions, mut separations) = (Vec::new(), Vec::new());
+    for msg in &data.agents {
+        let mut samples: Vec<AgentSample> = msg.agents.iter().map(AgentSample::from).collect();
+        if check_separation && samples.len() == radii.len() {
+            positions.clear();
+            positions.extend(msg.agents.iter().map(|a| Vec2::from(a.q)));
+            separations.resize(positions.len(), None);
+            nearest_agents(&positions, &radii, &mut separations);
+            for (s, sep) in samples.iter_mut().zip(&separations) {
+                s.separation = *sep;
+            }
+        }
+        summary.observe((msg.t / dt).round() as u64, msg.t, samples, &[]);
+    }
+    summary.completed = false;
+    summary.stop_reason = Some(format!(
+        "the log is incomplete ({}); it reaches t = {:.3} s of {} s",
+        data.truncated.as_deref().unwrap_or("no summary record"),
+        data.last_time(),
+        world.simulation.duration
+    ));
+    summary
+}
+
+/// A contact as the summary and the events name it.
+pub fn collision(t: f64, c: &Contact) -> Collision {
+    let name = |b: Body| match b {
+        Body::Agent(i) => format!("agent {i}"),
+        Body::Obstacle(j) => format!("obstacle {j}"),
+    };
+    let agent = match c.first {
+        Body::Agent(i) => i,
+        Body::Obstacle(_) => match c.second {
+            Body::Agent(i) => i,
+            Body::Obstacle(j) => j,
+        },
+    };
+    Collision {
+        t,
+        first: name(c.first),
+        second: name(c.second),
+        agent,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn below_since_restarts_on_every_excursion() {
+        let mut s = None;
+        for (t, below) in [
+            (0.0, false),
+            (1.0, true),
+            (2.0, true),
+            (3.0, false),
+            (4.0, true),
+            (5.0, true),
+        ] {
+            below_since(&mut s, t, below);
+        }
+        assert_eq!(s, Some(4.0));
+        below_since(&mut s, 6.0, false);
+        assert_eq!(s, None);
+    }
+}
