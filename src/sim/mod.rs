@@ -58,6 +58,17 @@ pub struct NonFinite {
     pub t: f64,
 }
 
+/// The force on an agent's body during step 10: the control force, the
+/// disturbance, and the true model's bias and damping, `τ + w + bias − d·v`,
+/// with `v` the velocity read at step 1. The controller knows none but `τ`.
+///
+/// Damping is applied here, as a force constant over the step, and not by
+/// rapier (which scales the velocity inside its step): in steady motion the
+/// velocity read at step 1 is then exactly the displacement over the tick / dt.
+fn body_force(tau: Vec2, disturbance: Vec2, agent: &crate::world::Agent, v: Vec2) -> Vec2 {
+    tau + disturbance + Vec2::from(agent.bias) - agent.damping * v
+}
+
 pub struct Simulation {
     pub world: World,
     physics: Physics,
@@ -128,9 +139,10 @@ impl Simulation {
                 .world
                 .disturbance
                 .as_ref()
-                .map_or([0.0, 0.0], |d| d.force(i, t));
-            self.ticks[i].disturbance = Vec2::from(d);
-            *f = self.commands[i].force + Vec2::from(d);
+                .map_or(Vec2::ZERO, |d| Vec2::from(d.force(i, t)));
+            self.ticks[i].disturbance = d;
+            let agent = &self.world.agents[i];
+            *f = body_force(self.commands[i].force, d, agent, self.v[i]);
         }
         self.physics.step(&self.forces, &mut self.contacts);
         self.controller.advance_references();

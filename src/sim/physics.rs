@@ -40,7 +40,8 @@ pub struct Physics {
 }
 
 impl Physics {
-    /// Agents become dynamic balls (no gravity, friction, rotation or sleep);
+    /// Agents become dynamic balls (no gravity, friction, rotation, sleep or
+    /// damping of rapier's own);
     /// obstacles become fixed colliders in their true shapes.
     pub fn new(world: &World) -> Physics {
         let mut pw = PhysicsWorld::new();
@@ -54,8 +55,9 @@ impl Physics {
                 .lock_rotations()
                 .can_sleep(false)
                 .additional_mass(a.mass)
-                // rapier's damping is per unit mass: force −d·v is acceleration −(d/m)·v.
-                .linear_damping(a.damping / a.mass)
+                // No rapier damping: it scales the velocity inside the step, so the
+                // velocity read at step 1 would lag the one that moved the body.
+                // The damping force −d·v is applied by the simulation (step 10).
                 .build();
             let handle = pw.bodies.insert(body);
             let collider = ColliderBuilder::ball(a.radius)
@@ -188,17 +190,18 @@ start = [0.0, 0.0]
     }
 
     #[test]
-    fn damping_is_a_force_proportional_to_velocity() {
+    fn rapier_adds_no_damping_of_its_own() {
+        // The damping force is the simulation's (step 10): with no force, a body keeps its speed.
         let w = world("mass = 2.0\ndamping = 4.0");
         let mut p = Physics::new(&w);
         let mut contacts = Vec::new();
-        // Terminal velocity under force F and damping d is F/d.
-        for _ in 0..2000 {
-            p.step(&[Vec2::new(8.0, 0.0)], &mut contacts);
+        p.step(&[Vec2::new(2.0, 0.0)], &mut contacts);
+        for _ in 0..100 {
+            p.step(&[Vec2::ZERO], &mut contacts);
         }
         let (mut q, mut v) = ([Vec2::ZERO], [Vec2::ZERO]);
         p.read(&mut q, &mut v);
-        assert!((v[0].x - 2.0).abs() < 1e-3, "v = {}", v[0].x);
+        assert!((v[0].x - 0.01).abs() < 1e-15, "v = {}", v[0].x);
     }
 
     #[test]
