@@ -1,6 +1,8 @@
 //! The true model the physics applies (issue: bias ignored, damping lagging):
 //! checked against an independent integration of the spec's law for one agent.
 
+#![allow(clippy::needless_range_loop)] // the independent law indexes coordinates as the spec writes them
+
 mod common;
 
 use nsbsim::log::AgentsMsg;
