@@ -6,20 +6,51 @@
 //! rapier integrates the agents, parry measures clearances, and every run is
 //! logged to one MCAP file that Foxglove plays back.
 //!
-//! The layers, each importing only those before it:
-//! [`math`] → [`geometry`] → [`world`] → [`control`] → [`sim`] → [`log`] →
-//! [`run`] → [`report`] → [`cli`].
+//! The layers, each importing only those before it: `math` → `geometry` →
+//! [`world`] → `control` → [`sim`] → [`log`] → [`run`] → [`report`] →
+//! [`cli`]. The law itself (`control`) and the geometry are internal; what is
+//! exported is what an embedding program needs: load a [`world::World`], build
+//! a [`sim::Simulation`], step it and read each agent's [`sim::AgentTick`], or
+//! [`run::run`] a whole world into a log and [`log::read_log`] it back.
 //!
-//! One tick ([`sim::Simulation::step`]): read the agents from rapier → the
-//! nearest obstacles ([`geometry`]) → the controller ([`control`]) → the
-//! physics step; the run ([`run`]) then folds the tick into the summary and
-//! events and hands it to the log ([`log`]).
+//! # Stepping a simulation
+//!
+//! ```
+//! use nsbsim::sim::Simulation;
+//! use nsbsim::world::World;
+//!
+//! let world = World::default_world(); // the paper's obstacle example
+//! let mut sim = Simulation::new(world);
+//! for _ in 0..200 {
+//!     let tick = sim.step().expect("the state stays finite");
+//!     let a = &tick.agents[0];
+//!     assert!(a.command.force.x.abs() <= 20.0); // ‖τ‖∞ ≤ max_force
+//! }
+//! assert!((sim.time() - 1.0).abs() < 1e-9);
+//! ```
+//!
+//! # Running a world into a log
+//!
+//! ```
+//! use nsbsim::run::{run, Ending, RunOptions};
+//! use nsbsim::world::{Overrides, World};
+//!
+//! let dir = tempfile::tempdir().unwrap();
+//! let world = World::default_world()
+//!     .with_overrides(&Overrides { duration: Some(2.0), ..Overrides::default() })
+//!     .unwrap();
+//! let opts = RunOptions { output: dir.path().join("run.mcap"), ..RunOptions::default() };
+//! let outcome = run(world, &opts).unwrap();
+//! assert_eq!(outcome.ending, Ending::Completed);
+//! let log = nsbsim::log::read_log(&opts.output).unwrap();
+//! assert_eq!(log.summary.unwrap().ticks, 400);
+//! ```
 
 pub mod cli;
-pub mod control;
-pub mod geometry;
+pub(crate) mod control;
+pub(crate) mod geometry;
 pub mod log;
-pub mod math;
+pub(crate) mod math;
 pub mod report;
 pub mod run;
 pub mod sim;

@@ -36,7 +36,7 @@ const PINNED: &[(&str, f64, &str)] = &[
     (
         "paper-obstacles-uncertain",
         3.0,
-        "ee886b984f35dd83134532209d4691f2fbdac6f8816d10746c15c192d5812e98",
+        "b736f366684f29fc3267ad820e821b3a1d96b92cc33bebee3b758f4cd20076c4",
     ),
 ];
 

@@ -250,3 +250,83 @@ impl Controller {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::World;
+
+    fn world(kind: &str, extra: &str) -> World {
+        let text = format!(
+            "name = \"t\"\n[simulation]\nduration = 1.0\n[controller]\nkind = \"{kind}\"\n\
+             [formation]\npoints = [[0.0, 0.0]]\nvelocity = [0.0, 0.0]\n\
+             [[agents]]\nstart = [0.0, 0.0]\n{extra}"
+        );
+        World::parse(&text, "t.toml").unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    fn one_tick(c: &mut Controller, q: Vec2, v: Vec2, near: Option<Nearest>) -> AgentCommand {
+        let mut out = [AgentCommand::default()];
+        c.compute(0.0, &[q], &[v], &[near], &mut out);
+        out[0]
+    }
+
+    #[test]
+    fn an_agent_at_rest_on_its_point_needs_no_force() {
+        let w = world("nftsm", "");
+        let mut c = Controller::new(&w, &[Vec2::ZERO], &[Vec2::ZERO]);
+        let cmd = one_tick(&mut c, Vec2::ZERO, Vec2::ZERO, None);
+        assert_eq!(cmd.force, Vec2::ZERO);
+        assert_eq!(cmd.v_r, Vec2::ZERO);
+        assert!(!cmd.avoiding && !cmd.saturated);
+    }
+
+    #[test]
+    fn avoidance_acts_inside_the_activation_distance_along_r_hat() {
+        let w = world("nftsm", "");
+        let near = |clearance| Nearest {
+            obstacle: 0,
+            clearance,
+            away: Vec2::new(0.0, 1.0),
+            velocity: Vec2::ZERO,
+        };
+        let mut c = Controller::new(&w, &[Vec2::ZERO], &[Vec2::ZERO]);
+        assert!(!one_tick(&mut c, Vec2::ZERO, Vec2::ZERO, Some(near(8.5))).avoiding);
+        let mut c = Controller::new(&w, &[Vec2::ZERO], &[Vec2::ZERO]);
+        let cmd = one_tick(&mut c, Vec2::ZERO, Vec2::ZERO, Some(near(4.0)));
+        assert!(cmd.avoiding);
+        // At rest with q̃ = 0: u = 0, so vo = ϱ ρ̃ r̂ = 0.5·(5 − 4)·ŷ, then shaped by accel_limit·dt.
+        assert!(cmd.v_r.x.abs() < 1e-12);
+        assert!(
+            (cmd.v_r.y - (0.5f64).min(10.0 * w.simulation.dt)).abs() < 1e-12,
+            "{:?}",
+            cmd.v_r
+        );
+    }
+
+    #[test]
+    fn the_asymptotic_baseline_drops_the_fractional_terms() {
+        let (q, v) = (Vec2::new(0.3, -0.2), Vec2::new(0.1, 0.0));
+        let mut nftsm = Controller::new(&world("nftsm", ""), &[Vec2::ZERO], &[Vec2::ZERO]);
+        let mut asym = Controller::new(&world("asymptotic", ""), &[Vec2::ZERO], &[Vec2::ZERO]);
+        let (a, b) = (
+            one_tick(&mut nftsm, q, v, None),
+            one_tick(&mut asym, q, v, None),
+        );
+        assert_eq!(a.v_r, b.v_r);
+        // c2 = 0: σ = v − (v_r − c1 q̃) exactly.
+        let expected = v - (b.v_r - q);
+        assert!((b.sigma - expected).length() < 1e-12);
+        assert!((a.sigma - b.sigma).length() > 1e-3);
+    }
+
+    #[test]
+    fn references_integrate_the_shaped_velocity() {
+        let w = world("nftsm", "");
+        let mut c = Controller::new(&w, &[Vec2::ZERO], &[Vec2::ZERO]);
+        let cmd = one_tick(&mut c, Vec2::new(1.0, 0.0), Vec2::ZERO, None);
+        c.advance_references();
+        let next = one_tick(&mut c, Vec2::new(1.0, 0.0), Vec2::ZERO, None);
+        assert!((next.q_r - w.simulation.dt * cmd.v_r).length() < 1e-15);
+    }
+}

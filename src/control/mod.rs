@@ -10,9 +10,8 @@ pub(crate) mod adaptation;
 mod controller;
 pub(crate) mod law;
 pub(crate) mod missions;
-mod reference;
+pub(crate) mod reference;
 pub(crate) mod sliding;
 
 pub use adaptation::{agent_true_theta, Theta};
 pub use controller::{AgentCommand, Controller};
-pub use reference::Reference;

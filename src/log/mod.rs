@@ -15,7 +15,7 @@ pub mod raw;
 mod reader;
 mod record;
 pub mod recover;
-pub mod scene;
+pub(crate) mod scene;
 mod summary;
 mod time;
 mod writer;

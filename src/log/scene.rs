@@ -14,26 +14,26 @@ use crate::geometry::{offset_ring, segment_rings, PlacedShape};
 use crate::math::Vec2;
 use crate::world::{Obstacle, World};
 
-pub const FRAME: &str = "world";
+pub(crate) const FRAME: &str = "world";
 /// A trail point is kept every this many simulated seconds.
 const TRAIL_SPACING: f64 = 0.25;
 /// Trail points per finished (static) trail segment entity.
 const TRAIL_SEGMENT: usize = 40;
 
 /// Agent colours by what the agent is doing.
-pub const MOTION_COLOR: Color = Color {
+pub(crate) const MOTION_COLOR: Color = Color {
     r: 0.12,
     g: 0.47,
     b: 0.71,
     a: 1.0,
 };
-pub const AVOIDING_COLOR: Color = Color {
+pub(crate) const AVOIDING_COLOR: Color = Color {
     r: 1.0,
     g: 0.5,
     b: 0.05,
     a: 1.0,
 };
-pub const SATURATED_COLOR: Color = Color {
+pub(crate) const SATURATED_COLOR: Color = Color {
     r: 0.84,
     g: 0.15,
     b: 0.16,
@@ -70,13 +70,13 @@ const TRAIL_COLOR: Color = Color {
     a: 0.6,
 };
 
-pub fn agent_id(i: usize) -> String {
+pub(crate) fn agent_id(i: usize) -> String {
     format!("agent/{i}")
 }
-pub fn obstacle_id(j: usize) -> String {
+pub(crate) fn obstacle_id(j: usize) -> String {
     format!("obstacle/{j}")
 }
-pub fn ghost_id(i: usize) -> String {
+pub(crate) fn ghost_id(i: usize) -> String {
     format!("formation/{i}")
 }
 fn trail_id(i: usize, segment: usize) -> String {
@@ -213,7 +213,7 @@ fn obstacle_entity(j: usize, o: &Obstacle, safe: f64, activation: f64) -> SceneE
 }
 
 /// Builds `/scene` updates for one run.
-pub struct SceneBuilder {
+pub(crate) struct SceneBuilder {
     statics: Vec<SceneEntity>,
     radii: Vec<f64>,
     /// Trail points of the current (unfinished) segment, per agent.
@@ -225,7 +225,7 @@ pub struct SceneBuilder {
 }
 
 impl SceneBuilder {
-    pub fn new(world: &World) -> SceneBuilder {
+    pub(crate) fn new(world: &World) -> SceneBuilder {
         let a = &world.missions.avoidance;
         let n = world.agents.len();
         SceneBuilder {

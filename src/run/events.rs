@@ -8,7 +8,7 @@ use crate::sim::Tick;
 use crate::world::Checks;
 
 /// Watches ticks for transitions and first violations, per agent.
-pub struct EventTracker {
+pub(crate) struct EventTracker {
     avoiding: Vec<Option<usize>>,
     saturated: Vec<bool>,
     clearance_violated: Vec<bool>,
@@ -19,7 +19,7 @@ pub struct EventTracker {
 }
 
 impl EventTracker {
-    pub fn new(checks: &Checks, n: usize) -> EventTracker {
+    pub(crate) fn new(checks: &Checks, n: usize) -> EventTracker {
         EventTracker {
             avoiding: vec![None; n],
             saturated: vec![false; n],
@@ -32,7 +32,7 @@ impl EventTracker {
     }
 
     /// The events of one tick, appended to `out`; `collisions` are this tick's new contacts.
-    pub fn observe(&mut self, tick: &Tick, collisions: &[Collision], out: &mut Vec<Event>) {
+    pub(crate) fn observe(&mut self, tick: &Tick, collisions: &[Collision], out: &mut Vec<Event>) {
         let t = tick.t;
         for (i, a) in tick.agents.iter().enumerate() {
             let c = &a.command;

@@ -173,3 +173,67 @@ pub fn run(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
 pub fn recover(input: &Path, output: &Path) -> Result<Recovered, RecoverError> {
     crate::log::recover::recover(input, output, summary_of)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::Overrides;
+
+    fn short(seconds: f64) -> World {
+        World::default_world()
+            .with_overrides(&Overrides {
+                duration: Some(seconds),
+                ..Overrides::default()
+            })
+            .unwrap()
+    }
+
+    #[test]
+    fn a_completed_run_folds_every_tick_and_finishes_its_log() {
+        let dir = tempfile::tempdir().unwrap();
+        let opts = RunOptions {
+            output: dir.path().join("a.mcap"),
+            ..RunOptions::default()
+        };
+        let o = run(short(0.5), &opts).unwrap();
+        assert_eq!(o.ending, Ending::Completed);
+        assert_eq!(o.summary.ticks, 100);
+        assert!(o.summary.completed && o.summary.stop_reason.is_none());
+        let data = crate::log::read_log(&opts.output).unwrap();
+        assert_eq!(data.summary.as_ref(), Some(&o.summary));
+    }
+
+    #[test]
+    fn a_stop_request_ends_the_run_at_a_tick_boundary_with_its_reason() {
+        let dir = tempfile::tempdir().unwrap();
+        let opts = RunOptions {
+            output: dir.path().join("s.mcap"),
+            stop: Some(Arc::new(AtomicBool::new(true))),
+            stop_reason: Some(Arc::new(std::sync::Mutex::new("SIGINT received".into()))),
+            ..RunOptions::default()
+        };
+        let o = run(short(0.5), &opts).unwrap();
+        assert_eq!(o.ending, Ending::Stopped("SIGINT received".into()));
+        assert_eq!(o.summary.ticks, 0);
+        assert_eq!(
+            o.summary.stop_reason.as_deref(),
+            Some("stopped at t = 0.000 s: SIGINT received")
+        );
+        assert!(crate::log::read_log(&opts.output)
+            .unwrap()
+            .truncated
+            .is_none());
+    }
+
+    #[test]
+    fn endings_name_themselves_in_the_closing_event() {
+        assert_eq!(
+            Ending::Completed.event(2.0).message,
+            "run completed at t = 2.000 s"
+        );
+        assert_eq!(Ending::Completed.reason(2.0), None);
+        let e = Ending::Stopped("SIGTERM received".into()).event(1.5);
+        assert_eq!(e.level, Level::Warning);
+        assert_eq!(e.message, "run stopped at t = 1.500 s: SIGTERM received");
+    }
+}

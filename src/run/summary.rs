@@ -169,7 +169,7 @@ pub fn summary_of(data: &LogData, world: &World) -> RunSummary {
 }
 
 /// A contact as the summary and the events name it.
-pub fn collision(t: f64, c: &Contact) -> Collision {
+pub(crate) fn collision(t: f64, c: &Contact) -> Collision {
     let name = |b: Body| match b {
         Body::Agent(i) => format!("agent {i}"),
         Body::Obstacle(j) => format!("obstacle {j}"),

@@ -2,11 +2,13 @@
 
 mod physics;
 
+pub use crate::control::{AgentCommand, Theta};
+pub use crate::geometry::Nearest;
+pub use crate::math::Vec2;
 pub use physics::{Body, Contact};
 
-use crate::control::{AgentCommand, Controller};
-use crate::geometry::{nearest_agents, Nearest, ObstacleMap};
-use crate::math::Vec2;
+use crate::control::Controller;
+use crate::geometry::{nearest_agents, ObstacleMap};
 use crate::world::World;
 use physics::Physics;
 
@@ -69,6 +71,8 @@ fn body_force(tau: Vec2, disturbance: Vec2, agent: &crate::world::Agent, v: Vec2
     tau + disturbance + Vec2::from(agent.bias) - agent.damping * v
 }
 
+/// A world being simulated: rapier's bodies, the obstacle map and the
+/// controller's state, advanced one tick per [`Simulation::step`].
 pub struct Simulation {
     pub world: World,
     physics: Physics,
@@ -87,6 +91,7 @@ pub struct Simulation {
 }
 
 impl Simulation {
+    /// Builds the bodies, colliders and controller of a validated world, at t = 0.
     pub fn new(world: World) -> Simulation {
         let n = world.agents.len();
         let physics = Physics::new(&world);
@@ -111,10 +116,12 @@ impl Simulation {
         }
     }
 
+    /// The time of the next tick, `k·dt`, s.
     pub fn time(&self) -> f64 {
         self.k as f64 * self.world.simulation.dt
     }
 
+    /// Whether the world's duration has been simulated.
     pub fn finished(&self) -> bool {
         self.k >= self.world.ticks()
     }
@@ -259,5 +266,71 @@ impl Simulation {
         m.barycenter_error =
             (crate::control::missions::mean(&self.q) - reference.desired_barycenter(t)).length();
         m
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn world(extra: &str) -> World {
+        let text = format!(
+            "name = \"t\"\n[simulation]\ndt = 0.01\nduration = 0.5\n[formation]\n\
+             points = [[0.0, 0.0], [4.0, 0.0]]\nvelocity = [1.0, 0.0]\n\
+             [[agents]]\nstart = [0.0, 0.0]\n{extra}\n[[agents]]\nstart = [4.0, 0.0]\n"
+        );
+        World::parse(&text, "t.toml").unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    #[test]
+    fn ticks_advance_time_until_the_duration() {
+        let mut sim = Simulation::new(world(""));
+        let mut ks = Vec::new();
+        while !sim.finished() {
+            let tick = sim.step().unwrap();
+            ks.push((tick.k, tick.t));
+        }
+        assert_eq!(ks.len(), 50);
+        assert_eq!(ks[10], (10, 10.0 * 0.01));
+        assert!((sim.time() - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn each_tick_records_the_desired_point_and_its_error() {
+        let mut sim = Simulation::new(world(""));
+        for _ in 0..20 {
+            sim.step().unwrap();
+        }
+        let tick = sim.step().unwrap();
+        let t = tick.t;
+        let a = &tick.agents[1];
+        // P_1(t) = p_1 + V t.
+        assert!((a.desired - Vec2::new(4.0 + t, 0.0)).length() < 1e-12);
+        assert!((a.position_error - (a.q - a.desired).length()).abs() < 1e-12);
+        assert_eq!(tick.metrics.min_clearance, None);
+    }
+
+    #[test]
+    fn the_body_feels_bias_and_damping_the_controller_does_not_see() {
+        let w = world("bias = [0.5, -1.0]\ndamping = 2.0");
+        let f = body_force(
+            Vec2::new(1.0, 1.0),
+            Vec2::new(0.25, 0.0),
+            &w.agents[0],
+            Vec2::new(2.0, -1.0),
+        );
+        // τ + w + bias − d·v
+        assert_eq!(f, Vec2::new(1.0 + 0.25 + 0.5 - 4.0, 1.0 - 1.0 + 2.0));
+    }
+
+    #[test]
+    fn separations_are_only_computed_when_checked() {
+        let mut sim = Simulation::new(world(""));
+        assert_eq!(sim.step().unwrap().agents[0].nearest_agent, None);
+        let mut sim = Simulation::new(world("[checks]\nmin_separation = 1.0"));
+        let tick = sim.step().unwrap();
+        let (d, j) = tick.agents[0].nearest_agent.unwrap();
+        assert_eq!(j, 1);
+        assert!((d - 3.0).abs() < 1e-9, "{d}");
     }
 }

@@ -28,7 +28,7 @@ pub struct Contact {
     pub started: bool,
 }
 
-pub struct Physics {
+pub(crate) struct Physics {
     world: PhysicsWorld,
     agents: Vec<RigidBodyHandle>,
     owners: HashMap<ColliderHandle, Body>,
@@ -43,7 +43,7 @@ impl Physics {
     /// Agents become dynamic balls (no gravity, friction, rotation, sleep or
     /// damping of rapier's own);
     /// obstacles become fixed colliders in their true shapes.
-    pub fn new(world: &World) -> Physics {
+    pub(crate) fn new(world: &World) -> Physics {
         let mut pw = PhysicsWorld::new();
         pw.gravity = Vec2::ZERO;
         pw.integration_parameters.dt = world.simulation.dt;
@@ -101,7 +101,7 @@ impl Physics {
     }
 
     /// Positions and velocities of every agent, in agent order.
-    pub fn read(&self, q: &mut [Vec2], v: &mut [Vec2]) {
+    pub(crate) fn read(&self, q: &mut [Vec2], v: &mut [Vec2]) {
         for (i, h) in self.agents.iter().enumerate() {
             let b = &self.world.bodies[*h];
             q[i] = b.translation();
@@ -111,7 +111,7 @@ impl Physics {
 
     /// Replaces every agent's force (rapier keeps user forces across steps) and
     /// advances by one tick; returns the contacts that started or stopped.
-    pub fn step(&mut self, forces: &[Vec2], contacts: &mut Vec<Contact>) {
+    pub(crate) fn step(&mut self, forces: &[Vec2], contacts: &mut Vec<Contact>) {
         for (h, f) in self.agents.iter().zip(forces) {
             let b = &mut self.world.bodies[*h];
             b.reset_forces(true);
@@ -138,7 +138,7 @@ impl Physics {
 
     /// The force rapier will apply to an agent in the next step.
     #[cfg(test)]
-    pub fn applied_force(&self, agent: usize) -> Vec2 {
+    pub(crate) fn applied_force(&self, agent: usize) -> Vec2 {
         self.world.bodies[self.agents[agent]].user_force()
     }
 }

@@ -47,7 +47,7 @@ impl fmt::Display for WorldErrors {
 impl std::error::Error for WorldErrors {}
 
 /// Maps byte spans and key paths of one source text to lines, columns and keys.
-pub struct SourceMap<'a> {
+pub(crate) struct SourceMap<'a> {
     pub file: &'a str,
     pub text: &'a str,
     pub doc: Option<Spanned<DeTable<'a>>>,
@@ -55,13 +55,13 @@ pub struct SourceMap<'a> {
 
 /// One step of a key path.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Seg {
+pub(crate) enum Seg {
     Key(String),
     Index(usize),
 }
 
 /// Splits `agents[2].radius` into `[Key(agents), Index(2), Key(radius)]`.
-pub fn parse_path(path: &str) -> Vec<Seg> {
+pub(crate) fn parse_path(path: &str) -> Vec<Seg> {
     let mut segs = Vec::new();
     for part in path.split('.') {
         let mut rest = part;
@@ -108,7 +108,7 @@ fn table_get<'t, 'i>(
 }
 
 impl<'a> SourceMap<'a> {
-    pub fn new(file: &'a str, text: &'a str) -> Self {
+    pub(crate) fn new(file: &'a str, text: &'a str) -> Self {
         Self {
             file,
             text,
@@ -118,7 +118,7 @@ impl<'a> SourceMap<'a> {
     }
 
     /// 1-based line and column (in characters) of a byte offset.
-    pub fn line_col(&self, offset: usize) -> (usize, usize) {
+    pub(crate) fn line_col(&self, offset: usize) -> (usize, usize) {
         let offset = offset.min(self.text.len());
         let before = &self.text[..floor_char_boundary(self.text, offset)];
         let line = before.matches('\n').count() + 1;
@@ -127,7 +127,7 @@ impl<'a> SourceMap<'a> {
     }
 
     /// The span of the value at `path`, or of the nearest ancestor that exists.
-    pub fn span_of(&self, path: &str) -> Range<usize> {
+    pub(crate) fn span_of(&self, path: &str) -> Range<usize> {
         let Some(doc) = &self.doc else { return 0..0 };
         let mut span = 0..0;
         let mut current: Option<&DeValue> = None;
@@ -147,14 +147,19 @@ impl<'a> SourceMap<'a> {
     }
 
     /// The dotted key whose key or value span holds `offset`, deepest first.
-    pub fn key_at(&self, offset: usize) -> Option<String> {
+    pub(crate) fn key_at(&self, offset: usize) -> Option<String> {
         let doc = self.doc.as_ref()?;
         let mut path = Vec::new();
         find_key(doc.get_ref(), offset, &mut path);
         (!path.is_empty()).then(|| join_path(&path))
     }
 
-    pub fn error_at(&self, span: Range<usize>, key: Option<String>, message: String) -> WorldError {
+    pub(crate) fn error_at(
+        &self,
+        span: Range<usize>,
+        key: Option<String>,
+        message: String,
+    ) -> WorldError {
         let (line, column) = self.line_col(span.start);
         WorldError {
             file: self.file.to_string(),
@@ -166,7 +171,7 @@ impl<'a> SourceMap<'a> {
     }
 
     /// An error about the value at `path` (a defaulted value points at its table).
-    pub fn error(&self, path: &str, message: String) -> WorldError {
+    pub(crate) fn error(&self, path: &str, message: String) -> WorldError {
         self.error_at(self.span_of(path), Some(path.to_string()), message)
     }
 }
@@ -209,7 +214,7 @@ fn floor_char_boundary(s: &str, mut i: usize) -> usize {
 }
 
 /// The candidate nearest to `unknown` by Jaro-Winkler similarity, if any is close.
-pub fn suggest<'c>(unknown: &str, candidates: &[&'c str]) -> Option<&'c str> {
+pub(crate) fn suggest<'c>(unknown: &str, candidates: &[&'c str]) -> Option<&'c str> {
     candidates
         .iter()
         .map(|c| (strsim::jaro_winkler(unknown, c), *c))
@@ -220,7 +225,7 @@ pub fn suggest<'c>(unknown: &str, candidates: &[&'c str]) -> Option<&'c str> {
 
 /// Adds "did you mean `x`?" to serde's "unknown field `y`, expected one of …"
 /// (and "unknown variant …").
-pub fn suggest_unknown_field(message: &str) -> String {
+pub(crate) fn suggest_unknown_field(message: &str) -> String {
     let rest = ["unknown field `", "unknown variant `"]
         .iter()
         .find_map(|p| message.strip_prefix(p));
@@ -239,7 +244,7 @@ pub fn suggest_unknown_field(message: &str) -> String {
 }
 
 /// serde's words for what was expected, in a world-file author's words, plus a suggestion.
-pub fn polish_serde_message(message: &str) -> String {
+pub(crate) fn polish_serde_message(message: &str) -> String {
     let m = suggest_unknown_field(message.trim())
         .replacen("unknown field `", "unknown key `", 1)
         .replacen("unknown variant `", "unknown value `", 1);

@@ -4,7 +4,7 @@ use super::{Obstacle, World};
 use crate::geometry::{check_convex_polygon, ObstacleMap};
 
 /// `(key, what is wrong and what was expected)` for every problem found.
-pub type Problems = Vec<(String, String)>;
+pub(crate) type Problems = Vec<(String, String)>;
 
 struct Checker {
     problems: Problems,
@@ -91,7 +91,7 @@ fn name(c: &mut Checker, w: &World) {
     }
 }
 
-pub fn validate(w: &World) -> Problems {
+pub(crate) fn validate(w: &World) -> Problems {
     let mut c = Checker {
         problems: Vec::new(),
     };
