@@ -16,27 +16,27 @@ const PINNED: &[(&str, f64, &str)] = &[
     (
         "paper-formation",
         3.0,
-        "1e07f78945a110c469569b0779ce8acd073161f73365366f814083a3988aeab4",
+        "b9d29a6a89b8ea2528c391a263fbf877830a527b662441ea1823f4b20d1c067f",
     ),
     (
         "paper-formation-disturbed",
         3.0,
-        "94c6b81145b837ae4bdc539d73422b6612c22143519a21038779f7dcc74b51e4",
+        "770ec4cfcf7ff815eb6010f3ed01d343e909bf52cf27d25cfd0bb603c5888a7a",
     ),
     (
         "paper-obstacles",
         3.0,
-        "b236475bb902919fbfda487698fa8ce5935667668cffd0d02a75fc73b382a44f",
+        "0cb9a9d0d3ffed3a64a35e6a972b3da2aa22a95df01889b11e2c0970a75ac138",
     ),
     (
         "paper-obstacles",
         50.0,
-        "878987fc2ddf3cd98395890bdee7fac66323bb6a505a2b76ab314508ae15cb23",
+        "0ab2526794588b029cfa9020c1d0416df453183c5c8f2399433686d9fba759c6",
     ),
     (
         "paper-obstacles-uncertain",
         3.0,
-        "ee886b984f35dd83134532209d4691f2fbdac6f8816d10746c15c192d5812e98",
+        "026de15c8933e86be77fbe0884e51fbb9abce2c077bf57d4f748d25cb261b887",
     ),
 ];
 
@@ -44,7 +44,11 @@ fn log_hash(world: &str, seconds: f64, dir: &Path) -> String {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("worlds")
         .join(format!("{world}.toml"));
-    let world = World::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    // Named by its path inside the repository: the log records the world's file
+    // name, and the hash must not depend on where the repository is checked out.
+    let text = std::fs::read_to_string(&path).expect("the world reads");
+    let world =
+        World::parse(&text, &format!("worlds/{world}.toml")).unwrap_or_else(|e| panic!("{e}"));
     let output = dir.join("pinned.mcap");
     let opts = RunOptions {
         duration: Some(seconds),
