@@ -8,20 +8,68 @@ use crate::world::World;
 /// Slack for comparing a measured force with its bound (the clamp is exact).
 const FORCE_SLACK: f64 = 1e-9;
 
+/// One check's outcome. In JSON (`check --json`) `limit` and `measured` are
+/// numbers in `unit`, and the check passes when `measured comparison limit`
+/// holds (`comparison` is `">="`, `"<="` or `"=="`); `limit_text` and
+/// `measured_text` are the human table's strings.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CheckResult {
     pub name: &'static str,
-    /// The limit, as the world states it.
+    /// How `measured` must compare with `limit` to pass: `">="`, `"<="` or `"=="`.
+    pub comparison: &'static str,
+    /// The limit as a number in `unit` (`null` when the check has none, e.g. no `settle_by`).
+    #[serde(rename = "limit")]
+    pub limit_value: Option<f64>,
+    /// The worst measured value as a number in `unit` (`null`: nothing measured, or never settled).
+    #[serde(rename = "measured")]
+    pub measured_value: Option<f64>,
+    /// `"m"`, `"N"`, `"s"`, `"contacts"` or `"ticks"`.
+    pub unit: &'static str,
+    /// The limit, as the world states it (the human table's text).
+    #[serde(rename = "limit_text")]
     pub limit: String,
-    /// The worst measured value.
+    /// The worst measured value, with its unit (the human table's text).
+    #[serde(rename = "measured_text")]
     pub measured: String,
     /// The agent that did worst, when one did.
     pub agent: Option<usize>,
-    /// When it happened, s.
+    /// When it happened, s: the tick's index times dt, rounded to dt's decimals.
     pub t: Option<f64>,
     pub pass: bool,
     /// Why, in words, when it fails.
     pub detail: Option<String>,
+}
+
+/// The time of the tick nearest `t`, computed from its index and rounded to
+/// the decimals of `dt` (so 9999 ticks of 0.005 s are 49.995 s, not
+/// 49.995000000000005).
+pub fn tick_time(t: f64, dt: f64) -> f64 {
+    if !(t.is_finite() && dt.is_finite() && dt > 0.0) {
+        return t;
+    }
+    let k = (t / dt).round();
+    let decimals = (0..=9)
+        .find(|&d| {
+            let scaled = dt * 10f64.powi(d);
+            (scaled - scaled.round()).abs() < 1e-9 * scaled.max(1.0)
+        })
+        .unwrap_or(9);
+    let scale = 10f64.powi(decimals);
+    (k * dt * scale).round() / scale
+}
+
+/// `value` with at least `decimals` decimals, and more where needed to show
+/// that it is on the wrong side of `limit` (`below`: value < limit, else
+/// value > limit): 0.49996 against 0.5 prints 0.49996, not 0.500.
+pub fn show_past(value: f64, limit: f64, below: bool, decimals: usize) -> String {
+    let past = |x: f64| if below { x < limit } else { x > limit };
+    if !value.is_finite() || !limit.is_finite() || !past(value) {
+        return format!("{value:.decimals$}");
+    }
+    (decimals..=17)
+        .map(|d| format!("{value:.d$}"))
+        .find(|s| s.parse::<f64>().is_ok_and(past))
+        .unwrap_or_else(|| format!("{value}"))
 }
 
 /// The worst agent by `key` (`smallest` picks the minimum) among those that have a value.
@@ -50,6 +98,7 @@ fn worst(
 
 pub fn evaluate(world: &World, summary: &RunSummary) -> Vec<CheckResult> {
     let c = &world.checks;
+    let dt = world.simulation.dt;
     let mut out = Vec::new();
     if !world.obstacles.is_empty() {
         out.push(minimum_check(
@@ -57,6 +106,7 @@ pub fn evaluate(world: &World, summary: &RunSummary) -> Vec<CheckResult> {
             c.min_clearance,
             worst(summary, |a| a.min_clearance, true),
             "obstacle",
+            dt,
         ));
     }
     if let Some(limit) = c.min_separation {
@@ -65,39 +115,66 @@ pub fn evaluate(world: &World, summary: &RunSummary) -> Vec<CheckResult> {
             limit,
             worst(summary, |a| a.min_separation, true),
             "agent",
+            dt,
         ));
     }
     let peak = worst(summary, |a| a.peak_force, false);
+    let bound = c.max_force + FORCE_SLACK;
     out.push(CheckResult {
         name: "max_force",
+        comparison: "<=",
+        limit_value: Some(c.max_force),
+        measured_value: peak.map(|(_, e)| e.value),
+        unit: "N",
         limit: format!("|τ|∞ ≤ {} N", c.max_force),
-        measured: peak.map_or("no ticks".into(), |(_, e)| format!("{:.4} N", e.value)),
+        measured: peak.map_or("no ticks".into(), |(_, e)| {
+            format!("{} N", show_past(e.value, bound, false, 4))
+        }),
         agent: peak.map(|(i, _)| i),
-        t: peak.map(|(_, e)| e.t),
-        pass: peak.is_some_and(|(_, e)| e.value <= c.max_force + FORCE_SLACK),
-        detail: peak
-            .filter(|(_, e)| e.value > c.max_force + FORCE_SLACK)
-            .map(|(i, e)| format!("agent {i} needed {:.4} N at t = {:.3} s", e.value, e.t)),
+        t: peak.map(|(_, e)| tick_time(e.t, dt)),
+        pass: peak.is_some_and(|(_, e)| e.value <= bound),
+        detail: peak.filter(|(_, e)| e.value > bound).map(|(i, e)| {
+            format!(
+                "agent {i} needed {} N at t = {:.3} s",
+                show_past(e.value, bound, false, 4),
+                tick_time(e.t, dt)
+            )
+        }),
     });
     out.push(settled_check(world, summary));
     if c.no_collisions {
         let first = summary.collisions.first();
         out.push(CheckResult {
             name: "no_collisions",
+            comparison: "==",
+            limit_value: Some(0.0),
+            measured_value: Some(summary.collisions.len() as f64),
+            unit: "contacts",
             limit: "no contacts".into(),
             measured: format!("{} contact(s)", summary.collisions.len()),
             agent: first.map(|c| c.agent),
-            t: first.map(|c| c.t),
+            t: first.map(|c| tick_time(c.t, dt)),
             pass: first.is_none(),
-            detail: first.map(|c| format!("{} touched {} at t = {:.3} s", c.first, c.second, c.t)),
+            detail: first.map(|c| {
+                format!(
+                    "{} touched {} at t = {:.3} s",
+                    c.first,
+                    c.second,
+                    tick_time(c.t, dt)
+                )
+            }),
         });
     }
     out.push(CheckResult {
         name: "completed",
+        comparison: ">=",
+        limit_value: Some(world.ticks() as f64),
+        measured_value: Some(summary.ticks as f64),
+        unit: "ticks",
         limit: format!("runs to {} s", world.simulation.duration),
         measured: format!("{:.3} s", summary.t_end),
         agent: None,
-        t: Some(summary.t_end),
+        t: Some(tick_time(summary.t_end, dt)),
         pass: summary.completed,
         detail: (!summary.completed).then(|| {
             summary
@@ -114,22 +191,30 @@ fn minimum_check(
     limit: f64,
     w: Option<(usize, Extreme)>,
     other: &str,
+    dt: f64,
 ) -> CheckResult {
     let fails = w.filter(|(_, e)| e.value < limit);
     CheckResult {
         name,
+        comparison: ">=",
+        limit_value: Some(limit),
+        measured_value: w.map(|(_, e)| e.value),
+        unit: "m",
         limit: format!("≥ {limit} m"),
-        measured: w.map_or("no ticks".into(), |(_, e)| format!("{:.4} m", e.value)),
+        measured: w.map_or("no ticks".into(), |(_, e)| {
+            format!("{} m", show_past(e.value, limit, true, 4))
+        }),
         agent: w.map(|(i, _)| i),
-        t: w.map(|(_, e)| e.t),
+        t: w.map(|(_, e)| tick_time(e.t, dt)),
         pass: w.is_some() && fails.is_none(),
         detail: fails.map(|(i, e)| {
             let to = e
                 .other
                 .map_or(String::new(), |o| format!(" to {other} {o}"));
             format!(
-                "agent {i} came within {:.4} m{to} at t = {:.3} s",
-                e.value, e.t
+                "agent {i} came within {} m{to} at t = {:.3} s",
+                show_past(e.value, limit, true, 4),
+                tick_time(e.t, dt)
             )
         }),
     }
@@ -151,10 +236,16 @@ fn settled_check(world: &World, summary: &RunSummary) -> CheckResult {
             )
         })
         .max_by(|a, b| a.1.total_cmp(&b.1).then(a.2.total_cmp(&b.2)));
+    let dt = world.simulation.dt;
+    let latest = latest.map(|(i, t, e)| (i, tick_time(t, dt), e));
     let ends_early = summary.t_end + world.simulation.dt < by - 1e-9;
     let pass = !ends_early && latest.is_some_and(|(_, t, _)| t <= by + 1e-9);
     CheckResult {
         name: "formation_settled",
+        comparison: "<=",
+        limit_value: c.settle_by,
+        measured_value: latest.map(|(_, t, _)| t).filter(|t| t.is_finite()),
+        unit: "s",
         limit: match c.settle_by {
             Some(t) => format!("error < {} m from {t} s", c.formation_tolerance),
             None => format!("error < {} m at the end", c.formation_tolerance),
@@ -174,7 +265,10 @@ fn settled_check(world: &World, summary: &RunSummary) -> CheckResult {
             ),
             Some((i, t, _)) if t.is_finite() => format!("agent {i} settled only from t = {t:.3} s"),
             Some((i, _, e)) => {
-                format!("agent {i} is not within tolerance at the end (error {e:.4} m)")
+                format!(
+                    "agent {i} is not within tolerance at the end (error {} m)",
+                    show_past(e, c.formation_tolerance, false, 4)
+                )
             }
             None => "no agents".into(),
         }),
@@ -230,4 +324,26 @@ pub fn junit_xml(suite: &str, results: &[CheckResult]) -> String {
     write(&mut w, Event::End(BytesEnd::new("testsuite")));
     write(&mut w, Event::End(BytesEnd::new("testsuites")));
     String::from_utf8(w.into_inner()).expect("XML is UTF-8")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tick_times_are_rounded_to_the_decimals_of_dt() {
+        assert_eq!(tick_time(9999.0 * 0.005, 0.005), 49.995);
+        assert_eq!(tick_time(7.0 * 0.1, 0.1), 0.7);
+        assert_eq!(tick_time(3.0 * 0.001, 0.001), 0.003);
+        assert_eq!(tick_time(0.0, 0.005), 0.0);
+    }
+
+    #[test]
+    fn violations_print_enough_digits_to_show_them() {
+        assert_eq!(show_past(0.49996, 0.5, true, 3), "0.49996");
+        assert_eq!(show_past(0.4, 0.5, true, 3), "0.400");
+        assert_eq!(show_past(20.0000004, 20.0, false, 3), "20.0000004");
+        // Not a violation: the usual digits.
+        assert_eq!(show_past(0.6, 0.5, true, 3), "0.600");
+    }
 }

@@ -109,7 +109,8 @@ fn a_force_bound_too_low_to_form_fails_the_formation_only() {
         .find(|r| r["name"] == "formation_settled")
         .unwrap();
     assert_eq!(r["agent"], worst.id);
-    assert_eq!(r["measured"], "not settled");
+    assert_eq!(r["measured_text"], "not settled");
+    assert_eq!(r["measured"], serde_json::Value::Null);
 }
 
 #[test]
@@ -210,7 +211,8 @@ fn min_separation_is_checked_between_agents() {
         })
         .min_by(|a, b| a.2.total_cmp(&b.2))
         .unwrap();
-    assert_eq!(r["measured"], format!("{d:.4} m"));
+    assert_eq!(r["measured_text"], format!("{d:.4} m"));
+    assert!((r["measured"].as_f64().unwrap() - d).abs() < 1e-9);
     assert!((r["t"].as_f64().unwrap() - t).abs() < 1e-9);
     let named = r["agent"].as_u64().unwrap() as usize;
     let partner = data.summary.as_ref().unwrap().agents[named]
@@ -342,4 +344,50 @@ fn inputs_that_would_corrupt_or_mislead_are_refused() {
         "{err}"
     );
     assert!(!dir.path().join("never.mcap").exists(), "nothing ran");
+}
+
+#[test]
+fn check_json_gives_numbers_with_units_and_times_of_ticks() {
+    let dir = tempfile::tempdir().unwrap();
+    // 10,000 ticks of 0.005 s: the last is 9999 · 0.005 = 49.995000000000005 in f64.
+    let text = shipped("paper-formation").replace("duration = 40.0", "duration = 50.0");
+    let world = World::parse(&text, "fifty.toml").unwrap();
+    let (_, _) = run_and_read(world, None, None, dir.path());
+    let log = dir.path().join("paper-formation-default.mcap");
+    let out = nsbsim(&["check", log.to_str().unwrap(), "--json"]);
+    assert_eq!(out.status.code(), Some(0));
+    let raw = String::from_utf8(out.stdout).unwrap();
+    assert!(!raw.contains("49.995000000000005"), "{raw}");
+    let json: Vec<serde_json::Value> = serde_json::from_str(&raw).unwrap();
+    for r in &json {
+        assert!(
+            [">=", "<=", "=="].contains(&r["comparison"].as_str().unwrap()),
+            "{r}"
+        );
+        assert!(r["unit"].is_string(), "{r}");
+        assert!(r["limit"].is_number() || r["limit"].is_null(), "{r}");
+        assert!(r["measured"].is_number() || r["measured"].is_null(), "{r}");
+        assert!(r["limit_text"].is_string() && r["measured_text"].is_string());
+        if let Some(t) = r["t"].as_f64() {
+            assert_eq!((t * 1000.0).round() / 1000.0, t, "{r}");
+        }
+    }
+    let force = json.iter().find(|r| r["name"] == "max_force").unwrap();
+    assert_eq!(force["limit"], 20.0);
+    assert_eq!(force["unit"], "N");
+    assert_eq!(force["comparison"], "<=");
+    assert!(force["measured"].as_f64().unwrap() <= 20.0);
+    assert_eq!(force["limit_text"], "|τ|∞ ≤ 20 N");
+    let settled = json
+        .iter()
+        .find(|r| r["name"] == "formation_settled")
+        .unwrap();
+    assert_eq!(settled["limit"], 15.0);
+    assert_eq!(settled["unit"], "s");
+    assert!(settled["measured"].as_f64().unwrap() < 15.0);
+    let completed = json.iter().find(|r| r["name"] == "completed").unwrap();
+    assert_eq!(completed["t"].as_f64(), Some(49.995));
+    assert_eq!(completed["measured"], 10000.0);
+    assert_eq!(completed["limit"], 10000.0);
+    assert_eq!(completed["unit"], "ticks");
 }
