@@ -476,6 +476,57 @@ fn at_centre() {
     );
 }
 
+#[test]
+fn a_bad_polygon_does_not_hide_where_the_agents_start() {
+    // A non-convex polygon (obstacle 1) used to stop placement being checked at all.
+    let text = mutate("at = [20.0, 0.0]", "at = [3.2, 0.0]").replacen(
+        "[[20.0, 10.0], [22.0, 10.0], [21.0, 12.0]]",
+        "[[20.0, 10.0], [22.0, 10.0], [21.0, 10.5], [21.0, 12.0]]",
+        1,
+    );
+    let errors = World::parse(&text, "w.toml").expect_err("rejected");
+    assert_eq!(
+        errors.to_string(),
+        [
+            "error: w.toml:27:9: `agents[0].start`: is 1.700 m from obstacle 0, expected at least `checks.min_clearance` = 2 m",
+            "error: w.toml:35:9: `agents[1].start`: is inside obstacle 0 (circle); expected a start outside every obstacle",
+            "error: w.toml:44:10: `obstacles[1].points`: is not convex (it turns the other way at vertex 2), expected a convex polygon with vertices in order",
+        ]
+        .join("\n")
+    );
+}
+
+#[test]
+fn every_obstacle_too_near_an_agent_is_named() {
+    let text = mutate("at = [20.0, 0.0]", "at = [3.0, 2.5]").replacen(
+        "[[-20.0, 0.0], [-20.0, 10.0]]",
+        "[[5.0, -5.0], [5.0, 5.0]]",
+        1,
+    );
+    let errors = World::parse(&text, "w.toml").expect_err("rejected");
+    assert_eq!(
+        errors.to_string(),
+        [
+            "error: w.toml:35:9: `agents[1].start`: is 1.000 m from obstacle 0, expected at least `checks.min_clearance` = 2 m",
+            "error: w.toml:35:9: `agents[1].start`: is 1.500 m from obstacle 2, expected at least `checks.min_clearance` = 2 m",
+        ]
+        .join("\n")
+    );
+}
+
+#[test]
+fn a_start_just_short_of_the_limit_shows_the_digits_that_make_it_short() {
+    // Agent 1 (radius 0.5) 3.4996 m from the circle's centre (radius 1): clearance
+    // 1.9996 m, which three decimals would print as the limit itself, 2.000 m.
+    assert_errors(
+        "at = [20.0, 0.0]",
+        "at = [6.4996, 0.0]",
+        &[
+        "error: w.toml:35:9: `agents[1].start`: is 1.9996 m from obstacle 0, expected at least `checks.min_clearance` = 2 m",
+        ],
+    );
+}
+
 fn nsbsim(args: &[&str], dir: &std::path::Path) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_nsbsim"))
         .args(args)

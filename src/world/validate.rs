@@ -99,12 +99,11 @@ pub fn validate(w: &World) -> Problems {
     simulation(&mut c, w);
     controller(&mut c, w);
     missions(&mut c, w);
-    agents(&mut c, w);
-    obstacles(&mut c, w);
-    if c.problems.is_empty() {
-        // Placement needs valid shapes and radii, so it runs only on an otherwise valid world.
-        placement(&mut c, w);
-    }
+    let agents_ok = agents(&mut c, w);
+    let obstacles_ok = obstacles(&mut c, w);
+    // Placement needs valid shapes and radii: it checks every agent and obstacle
+    // that is valid on its own, so a bad entry never hides another's problems.
+    placement(&mut c, w, &agents_ok, &obstacles_ok);
     checks(&mut c, w);
     c.problems
 }
@@ -230,15 +229,18 @@ fn missions(c: &mut Checker, w: &World) {
     }
 }
 
-fn agents(c: &mut Checker, w: &World) {
+/// Returns, per agent, whether its start and radius are valid (placement needs both).
+fn agents(c: &mut Checker, w: &World) -> Vec<bool> {
     if w.agents.is_empty() {
         c.fail("agents", "is empty; expected at least one [[agents]] entry");
     }
     let k = &w.controller;
+    let mut placeable = Vec::with_capacity(w.agents.len());
     for (i, a) in w.agents.iter().enumerate() {
         let key = |field: &str| format!("agents[{i}].{field}");
-        c.finite(&key("start"), &a.start);
-        c.non_negative(&key("radius"), a.radius);
+        let start_ok = c.finite(&key("start"), &a.start);
+        let radius_ok = c.non_negative(&key("radius"), a.radius);
+        placeable.push(start_ok && radius_ok);
         c.positive(&key("mass"), a.mass);
         c.non_negative(&key("damping"), a.damping);
         c.finite(&key("bias"), &a.bias);
@@ -264,10 +266,14 @@ fn agents(c: &mut Checker, w: &World) {
             }
         }
     }
+    placeable
 }
 
-fn obstacles(c: &mut Checker, w: &World) {
+/// Returns, per obstacle, whether its shape is valid.
+fn obstacles(c: &mut Checker, w: &World) -> Vec<bool> {
+    let mut valid = Vec::with_capacity(w.obstacles.len());
     for (i, o) in w.obstacles.iter().enumerate() {
+        let before = c.problems.len();
         let key = |field: &str| format!("obstacles[{i}].{field}");
         match o {
             Obstacle::Point { at } => {
@@ -303,47 +309,70 @@ fn obstacles(c: &mut Checker, w: &World) {
                 }
             }
         }
+        valid.push(c.problems.len() == before);
     }
+    valid
 }
 
-fn placement(c: &mut Checker, w: &World) {
+/// Every agent that overlaps another, and every obstacle each agent starts in or
+/// too near (one problem per pair), among the agents and obstacles valid on their own.
+fn placement(c: &mut Checker, w: &World, agents_ok: &[bool], obstacles_ok: &[bool]) {
     for (i, a) in w.agents.iter().enumerate() {
+        if !agents_ok[i] {
+            continue;
+        }
         for (j, b) in w.agents.iter().enumerate().skip(i + 1) {
+            if !agents_ok[j] {
+                continue;
+            }
             let d = ((a.start[0] - b.start[0]).powi(2) + (a.start[1] - b.start[1]).powi(2)).sqrt();
             if d < a.radius + b.radius {
+                let sum = a.radius + b.radius;
                 c.fail(
                     format!("agents[{j}].start"),
                     format!(
-                        "overlaps agent {i}: centres {d:.3} m apart, expected at least the sum of radii {:.3} m",
-                        a.radius + b.radius
+                        "overlaps agent {i}: centres {} m apart, expected at least the sum of radii {sum:.3} m",
+                        crate::checks::show_past(d, sum, true, 3)
                     ),
                 );
             }
         }
     }
-    let map = ObstacleMap::new(&w.obstacles);
+    // One map per obstacle: each obstacle's own clearance, not only the nearest's.
+    let maps: Vec<(usize, ObstacleMap)> = w
+        .obstacles
+        .iter()
+        .enumerate()
+        .filter(|&(j, _)| obstacles_ok[j])
+        .map(|(j, o)| (j, ObstacleMap::new(std::slice::from_ref(o))))
+        .collect();
+    let min_clearance = w.checks.min_clearance;
     for (i, a) in w.agents.iter().enumerate() {
-        let Some(near) = map.nearest(crate::math::Vec2::from(a.start), a.radius) else {
+        if !agents_ok[i] {
             continue;
-        };
+        }
         let key = format!("agents[{i}].start");
-        if near.clearance < 0.0 {
-            c.fail(
-                key,
-                format!(
-                    "is inside obstacle {} ({}); expected a start outside every obstacle",
-                    near.obstacle,
-                    w.obstacles[near.obstacle].kind()
-                ),
-            );
-        } else if near.clearance < w.checks.min_clearance {
-            c.fail(
-                key,
-                format!(
-                    "is {:.3} m from obstacle {}, expected at least `checks.min_clearance` = {} m",
-                    near.clearance, near.obstacle, w.checks.min_clearance
-                ),
-            );
+        for (j, map) in &maps {
+            let Some(near) = map.nearest(crate::math::Vec2::from(a.start), a.radius) else {
+                continue;
+            };
+            if near.clearance < 0.0 {
+                c.fail(
+                    key.clone(),
+                    format!(
+                        "is inside obstacle {j} ({}); expected a start outside every obstacle",
+                        w.obstacles[*j].kind()
+                    ),
+                );
+            } else if min_clearance.is_finite() && near.clearance < min_clearance {
+                c.fail(
+                    key.clone(),
+                    format!(
+                        "is {} m from obstacle {j}, expected at least `checks.min_clearance` = {min_clearance} m",
+                        crate::checks::show_past(near.clearance, min_clearance, true, 3)
+                    ),
+                );
+            }
         }
     }
 }
