@@ -10,12 +10,12 @@ const FORCE_SLACK: f64 = 1e-9;
 
 /// One check's outcome. In JSON (`check --json`) `limit` and `measured` are
 /// numbers in `unit`, and the check passes when `measured comparison limit`
-/// holds (`comparison` is `">="`, `"<="` or `"=="`); `limit_text` and
+/// holds (`comparison` is `">="`, `"<="`, `"<"` or `"=="`); `limit_text` and
 /// `measured_text` are the human table's strings.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CheckResult {
     pub name: &'static str,
-    /// How `measured` must compare with `limit` to pass: `">="`, `"<="` or `"=="`.
+    /// How `measured` must compare with `limit` to pass: `">="`, `"<="`, `"<"` or `"=="`.
     pub comparison: &'static str,
     /// The limit as a number in `unit` (`null` when the check has none, e.g. no `settle_by`).
     #[serde(rename = "limit")]
@@ -142,6 +142,32 @@ pub fn evaluate(world: &World, summary: &RunSummary) -> Vec<CheckResult> {
         }),
     });
     out.push(settled_check(world, summary));
+    if let Some(limit) = c.max_stall {
+        let longest = worst(summary, |a| a.longest_stall, false);
+        let fails = longest.filter(|(_, e)| e.value >= limit - crate::summary::TIME_SLACK);
+        out.push(CheckResult {
+            name: "max_stall",
+            comparison: "<",
+            limit_value: Some(limit),
+            measured_value: Some(longest.map_or(0.0, |(_, e)| tick_time(e.value, dt))),
+            unit: "s",
+            limit: format!("no progress for < {limit} s"),
+            measured: longest.map_or("never above tolerance".into(), |(_, e)| {
+                format!("{:.3} s", tick_time(e.value, dt))
+            }),
+            agent: longest.map(|(i, _)| i),
+            t: longest.map(|(_, e)| tick_time(e.t, dt)),
+            pass: fails.is_none(),
+            detail: fails.map(|(i, e)| {
+                format!(
+                    "agent {i} stalled from t = {:.3} s: its position error stayed above {} m with no new minimum for {:.3} s",
+                    tick_time(e.t, dt),
+                    c.formation_tolerance,
+                    tick_time(e.value, dt)
+                )
+            }),
+        });
+    }
     if c.no_collisions {
         let first = summary.collisions.first();
         out.push(CheckResult {

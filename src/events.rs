@@ -10,7 +10,7 @@ use crate::world::Checks;
 pub struct Event {
     pub t: f64,
     pub level: Level,
-    /// `avoidance`, `saturation`, `collision`, `constraint`, `run`.
+    /// `avoidance`, `saturation`, `collision`, `constraint`, `stalled`, `run`.
     pub kind: &'static str,
     pub message: String,
 }
@@ -49,6 +49,10 @@ pub struct EventTracker {
     force_violated: Vec<bool>,
     separation_violated: Vec<bool>,
     formation_violated: Vec<bool>,
+    /// Per agent, the stall being tracked (see [`crate::summary::track_stall`])
+    /// and whether it has been reported.
+    stall: Vec<Option<crate::summary::Extreme>>,
+    stall_reported: Vec<bool>,
     checks: Checks,
 }
 
@@ -61,6 +65,8 @@ impl EventTracker {
             force_violated: vec![false; n],
             separation_violated: vec![false; n],
             formation_violated: vec![false; n],
+            stall: vec![None; n],
+            stall_reported: vec![false; n],
             checks: checks.clone(),
         }
     }
@@ -128,6 +134,32 @@ impl EventTracker {
                         "constraint",
                         format!("agent {i}: separation {d:.3} m to agent {j} below min_separation {limit} m"),
                     ));
+                }
+            }
+            if let Some(limit) = self.checks.max_stall {
+                let tracked =
+                    crate::summary::track_stall(&mut self.stall[i], a.position_error, t, tol);
+                match tracked {
+                    Some(d) if d >= limit - crate::summary::TIME_SLACK => {
+                        if !self.stall_reported[i] {
+                            self.stall_reported[i] = true;
+                            out.push(Event::new(
+                                t,
+                                Level::Error,
+                                "stalled",
+                                format!(
+                                    "agent {i}: stalled: position error {:.4} m above formation_tolerance {tol} m with no new minimum for {:.3} s (since t = {:.3} s, max_stall {limit} s)",
+                                    a.position_error,
+                                    d,
+                                    t - d
+                                ),
+                            ));
+                        }
+                    }
+                    // Progress (or back within the tolerance) ends the stall.
+                    Some(d) if d == 0.0 => self.stall_reported[i] = false,
+                    None => self.stall_reported[i] = false,
+                    Some(_) => {}
                 }
             }
             let f = crate::math::inf_norm(c.force);

@@ -153,6 +153,7 @@ pub fn run(mut world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> 
         Ending::NonFinite(e) => Event::new(e.t, Level::Error, "run", format!("run stopped: {e}")),
     };
     log.event(&end_event)?;
+    summary.finish();
     summary.completed = ending == Ending::Completed;
     summary.stop_reason = match &ending {
         Ending::Completed => None,

@@ -18,6 +18,32 @@ fn below_since(slot: &mut Option<f64>, t: f64, below: bool) {
     }
 }
 
+/// One tick of stall tracking. `slot` holds, while the error is at or above
+/// `tol`, the smallest error since it left the tolerance and when it was
+/// reached; a new minimum is one at least `tol` below that (so creeping by
+/// rounding-sized steps is no progress). Returns how long the agent has gone
+/// without a new minimum (0 on a new minimum, `None` within the tolerance).
+pub fn track_stall(slot: &mut Option<Extreme>, error: f64, t: f64, tol: f64) -> Option<f64> {
+    if error < tol {
+        *slot = None;
+        return None;
+    }
+    match slot {
+        Some(best) if error > best.value - tol => Some(t - best.t),
+        _ => {
+            *slot = Some(Extreme {
+                value: error,
+                t,
+                other: None,
+            });
+            Some(0.0)
+        }
+    }
+}
+
+/// Slack on comparisons of tick times (k·dt carries rounding).
+pub const TIME_SLACK: f64 = 1e-9;
+
 /// An extreme value and when (and against what) it happened.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Extreme {
@@ -48,9 +74,10 @@ fn keep_max(slot: &mut Option<Extreme>, value: f64, t: f64) {
 pub struct AgentSummary {
     pub id: usize,
     pub final_position_error: f64,
-    /// Time from which the position error stays below the formation tolerance.
+    /// Time from which the position error stays below the formation tolerance
+    /// (after [`RunSummary::finish`]: only if that held for `settle_window`).
     pub settled_since: Option<f64>,
-    /// Time from which `‖q̃‖` stays below [`INNER_TOLERANCE`].
+    /// Time from which `‖q̃‖` stays below [`INNER_TOLERANCE`] (same window rule).
     pub inner_settled_since: Option<f64>,
     /// Minimum clearance to any obstacle (`other` = obstacle index).
     pub min_clearance: Option<Extreme>,
@@ -61,6 +88,15 @@ pub struct AgentSummary {
     pub final_theta: [f64; 4],
     pub ticks_avoiding: u64,
     pub ticks_saturated: u64,
+    /// While the error is above the formation tolerance: its smallest value since
+    /// it left the tolerance (by at least the tolerance, see [`track_stall`]) and
+    /// when; `None` within the tolerance. The current stall began at `t`.
+    #[serde(default)]
+    pub stall: Option<Extreme>,
+    /// The longest time above the tolerance without a new minimum (`value`, s)
+    /// and when that stall began (`t`); `None` if never above the tolerance.
+    #[serde(default)]
+    pub longest_stall: Option<Extreme>,
 }
 
 /// A contact reported by rapier.
@@ -84,6 +120,9 @@ pub struct RunSummary {
     pub ticks: u64,
     pub t_end: f64,
     pub formation_tolerance: f64,
+    /// s: settle times count only when held this long before the end (see [`RunSummary::finish`]).
+    #[serde(default)]
+    pub settle_window: f64,
     pub agents: Vec<AgentSummary>,
     pub collisions: Vec<Collision>,
 }
@@ -94,6 +133,7 @@ impl RunSummary {
             world: world.name.clone(),
             controller: controller.to_string(),
             formation_tolerance: world.checks.formation_tolerance,
+            settle_window: world.checks.settle_window,
             agents: (0..world.agents.len())
                 .map(|id| AgentSummary {
                     id,
@@ -126,6 +166,16 @@ impl RunSummary {
             if let Some((d, other)) = a.nearest_agent {
                 keep_min(&mut s.min_separation, d, tick.t, Some(other));
             }
+            if let Some(d) = track_stall(&mut s.stall, a.position_error, tick.t, tol) {
+                let since = tick.t - d;
+                if s.longest_stall.is_none_or(|e| d > e.value) {
+                    s.longest_stall = Some(Extreme {
+                        value: d,
+                        t: since,
+                        other: None,
+                    });
+                }
+            }
             s.final_theta = a.command.theta;
             s.ticks_avoiding += a.command.avoiding as u64;
             s.ticks_saturated += a.command.saturated as u64;
@@ -133,6 +183,19 @@ impl RunSummary {
         self.collisions.extend_from_slice(collisions);
         self.ticks = tick.k + 1;
         self.t_end = tick.t;
+    }
+
+    /// After the last tick: a settle time stands only if the error stayed
+    /// below its bound for at least `settle_window` s up to the last tick;
+    /// otherwise the agent is "not settled" (`None`). So an agent that
+    /// dips below the tolerance at the last tick is not reported as settled then.
+    pub fn finish(&mut self) {
+        let (end, window) = (self.t_end, self.settle_window);
+        let held = |since: Option<f64>| since.filter(|s| end - s >= window - TIME_SLACK);
+        for a in &mut self.agents {
+            a.settled_since = held(a.settled_since);
+            a.inner_settled_since = held(a.inner_settled_since);
+        }
     }
 }
 
@@ -177,5 +240,50 @@ mod tests {
         assert_eq!(s, Some(4.0));
         below_since(&mut s, 6.0, false);
         assert_eq!(s, None);
+    }
+
+    #[test]
+    fn a_stall_is_time_above_the_tolerance_without_a_new_minimum_by_the_tolerance() {
+        let tol = 0.05;
+        let mut slot = None;
+        assert_eq!(track_stall(&mut slot, 0.01, 0.0, tol), None);
+        assert_eq!(track_stall(&mut slot, 1.0, 1.0, tol), Some(0.0));
+        assert_eq!(
+            track_stall(&mut slot, 0.99, 2.0, tol),
+            Some(1.0),
+            "creeping"
+        );
+        assert_eq!(
+            track_stall(&mut slot, 3.0, 3.0, tol),
+            Some(2.0),
+            "moving away"
+        );
+        assert_eq!(track_stall(&mut slot, 0.9, 4.0, tol), Some(0.0), "progress");
+        assert_eq!(track_stall(&mut slot, 0.04, 5.0, tol), None);
+        assert_eq!(slot, None);
+    }
+
+    #[test]
+    fn settle_times_stand_only_when_held_for_the_window() {
+        let mut s = RunSummary {
+            t_end: 10.0,
+            settle_window: 1.0,
+            agents: vec![
+                AgentSummary {
+                    settled_since: Some(9.5),
+                    inner_settled_since: Some(10.0),
+                    ..AgentSummary::default()
+                },
+                AgentSummary {
+                    settled_since: Some(9.0),
+                    ..AgentSummary::default()
+                },
+            ],
+            ..RunSummary::default()
+        };
+        s.finish();
+        assert_eq!(s.agents[0].settled_since, None);
+        assert_eq!(s.agents[0].inner_settled_since, None);
+        assert_eq!(s.agents[1].settled_since, Some(9.0));
     }
 }

@@ -361,7 +361,7 @@ fn check_json_gives_numbers_with_units_and_times_of_ticks() {
     let json: Vec<serde_json::Value> = serde_json::from_str(&raw).unwrap();
     for r in &json {
         assert!(
-            [">=", "<=", "=="].contains(&r["comparison"].as_str().unwrap()),
+            [">=", "<=", "<", "=="].contains(&r["comparison"].as_str().unwrap()),
             "{r}"
         );
         assert!(r["unit"].is_string(), "{r}");
@@ -390,4 +390,105 @@ fn check_json_gives_numbers_with_units_and_times_of_ticks() {
     assert_eq!(completed["measured"], 10000.0);
     assert_eq!(completed["limit"], 10000.0);
     assert_eq!(completed["unit"], "ticks");
+}
+
+/// One agent whose formation point runs through a circle on its axis: the
+/// avoidance mission stops it short (its motion velocity is normal to the
+/// circle, NSB's local minimum) and it never moves on.
+const STUCK: &str = r#"
+name = "stuck"
+[simulation]
+duration = 40.0
+[formation]
+points = [[0.0, 0.0]]
+velocity = [2.0, 0.0]
+[[agents]]
+start = [0.0, 0.0]
+[[obstacles]]
+shape = "circle"
+at = [30.0, 0.0]
+radius = 5.0
+[checks]
+max_stall = 5.0
+"#;
+
+#[test]
+fn a_stuck_agent_fails_max_stall_with_an_event_and_is_not_settled() {
+    let dir = tempfile::tempdir().unwrap();
+    let (json, data, code) = check_world_text(STUCK, dir.path());
+    assert_eq!(code, 1);
+    let failed = failed_names(&json);
+    assert!(failed.contains(&"max_stall".to_string()), "{json:?}");
+    let r = json.iter().find(|r| r["name"] == "max_stall").unwrap();
+    assert_eq!(r["agent"], 0);
+    assert_eq!(r["unit"], "s");
+    assert_eq!(r["limit"], 5.0);
+    let began = r["t"].as_f64().unwrap();
+    let longest = r["measured"].as_f64().unwrap();
+    // It stops around t ≈ 8 s (8 m of activation before a circle 25 m ahead) and stays.
+    assert!((5.0..15.0).contains(&began), "{r}");
+    assert!((longest - (39.995 - began)).abs() < 1e-6, "{r}");
+    assert!(r["detail"]
+        .as_str()
+        .unwrap()
+        .starts_with(&format!("agent 0 stalled from t = {began:.3} s")));
+    let events: Vec<foxglove::messages::Log> = data
+        .events
+        .iter()
+        .map(|r| foxglove::Decode::decode(r.data.as_slice()).unwrap())
+        .filter(|e: &foxglove::messages::Log| e.name == "nsbsim.stalled")
+        .collect();
+    assert_eq!(events.len(), 1, "{events:?}");
+    assert!(
+        events[0].message.starts_with("agent 0: stalled"),
+        "{events:?}"
+    );
+    let at = events[0].timestamp.unwrap();
+    let t = at.sec() as f64 + at.nsec() as f64 * 1e-9;
+    assert!(
+        (t - (began + 5.0)).abs() < 0.006,
+        "event at {t}, stall from {began}"
+    );
+    let s = &data.summary.as_ref().unwrap().agents[0];
+    assert_eq!(s.settled_since, None);
+    // Without max_stall the check is off and no stalled event is logged.
+    let dir = tempfile::tempdir().unwrap();
+    let (json, data, _) = check_world_text(&STUCK.replace("max_stall = 5.0", ""), dir.path());
+    assert!(json.iter().all(|r| r["name"] != "max_stall"));
+    assert!(data.events.iter().all(|r| {
+        let e: foxglove::messages::Log = foxglove::Decode::decode(r.data.as_slice()).unwrap();
+        e.name != "nsbsim.stalled"
+    }));
+}
+
+#[test]
+fn a_settle_time_counts_only_when_it_held_for_the_settle_window() {
+    let dir = tempfile::tempdir().unwrap();
+    let (full, _) = run_and_read(load("paper-formation"), None, None, dir.path());
+    let (agent, settled) = full
+        .summary
+        .agents
+        .iter()
+        .map(|a| (a.id, a.settled_since.unwrap()))
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap();
+    // Cut the run 0.2 s after the last agent settles: it held for less than the
+    // default 1 s window, so that agent is not settled (it used to be "settled from" then).
+    for (after, expect) in [(0.2, None), (1.5, Some(settled))] {
+        let dir = tempfile::tempdir().unwrap();
+        let duration = ((settled + after) / 0.005).round() * 0.005;
+        let (short, _) = run_and_read(load("paper-formation"), None, Some(duration), dir.path());
+        let got = short.summary.agents[agent].settled_since;
+        match expect {
+            None => assert_eq!(got, None, "held {after} s"),
+            Some(t) => assert!((got.unwrap() - t).abs() < 1e-9, "{got:?} vs {t}"),
+        }
+    }
+    // settle_window = 0 gives the old rule back: settled as of the last tick.
+    let dir = tempfile::tempdir().unwrap();
+    let text = shipped("paper-formation").replace("[checks]", "[checks]\nsettle_window = 0.0");
+    let world = World::parse(&text, "w.toml").unwrap();
+    let duration = ((settled + 0.2) / 0.005).round() * 0.005;
+    let (short, _) = run_and_read(world, None, Some(duration), dir.path());
+    assert!((short.summary.agents[agent].settled_since.unwrap() - settled).abs() < 1e-9);
 }

@@ -16,27 +16,27 @@ const PINNED: &[(&str, f64, &str)] = &[
     (
         "paper-formation",
         3.0,
-        "b9d29a6a89b8ea2528c391a263fbf877830a527b662441ea1823f4b20d1c067f",
+        "bdab3d8d94d071cddd9ba49171a4eff3ff187c03b178cb161a2dcfb57be6a6eb",
     ),
     (
         "paper-formation-disturbed",
         3.0,
-        "770ec4cfcf7ff815eb6010f3ed01d343e909bf52cf27d25cfd0bb603c5888a7a",
+        "ea422084f7c6e0798cd6df37284264a4826e7b4f38c0ff5681ad9300f27a635f",
     ),
     (
         "paper-obstacles",
         3.0,
-        "0cb9a9d0d3ffed3a64a35e6a972b3da2aa22a95df01889b11e2c0970a75ac138",
+        "b6fa1913e2f95fa090bd26678de5776672262463a0c036c6c6e7d5f25b34ef6e",
     ),
     (
         "paper-obstacles",
         50.0,
-        "0ab2526794588b029cfa9020c1d0416df453183c5c8f2399433686d9fba759c6",
+        "f165d726fc03ba86c82e892974c610f3293361be0cbf6ce07a123800bba4bc6f",
     ),
     (
         "paper-obstacles-uncertain",
         3.0,
-        "026de15c8933e86be77fbe0884e51fbb9abce2c077bf57d4f748d25cb261b887",
+        "6fc77a08494f20740fe2e60a7ba443179e7ad13f4caa5364387afa44f86b7bae",
     ),
 ];
 

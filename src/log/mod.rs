@@ -181,6 +181,7 @@ pub fn summary_of(data: &LogData, world: &crate::world::World) -> crate::summary
         };
         summary.observe(&tick, &[]);
     }
+    summary.finish();
     summary.completed = false;
     summary.stop_reason = Some(format!(
         "the log is incomplete ({}); it reaches t = {:.3} s of {} s",

@@ -80,7 +80,16 @@ pub struct Checks {
     pub formation_tolerance: f64,
     pub settle_by: Option<f64>,
     pub no_collisions: bool,
+    /// s: a settle time is reported only when the error then stayed below the
+    /// tolerance for at least this long (default [`DEFAULT_SETTLE_WINDOW`]).
+    pub settle_window: f64,
+    /// s: an agent above the tolerance whose error reaches no new minimum for
+    /// this long is stalled (off when `None`).
+    pub max_stall: Option<f64>,
 }
+
+/// The default `[checks] settle_window`, s.
+pub const DEFAULT_SETTLE_WINDOW: f64 = 1.0;
 
 /// A world ready to run: every key resolved and validated.
 #[derive(Debug, Clone, PartialEq)]
@@ -177,6 +186,8 @@ impl World {
             formation_tolerance: c.formation_tolerance.unwrap_or(0.05),
             settle_by: c.settle_by,
             no_collisions: c.no_collisions.unwrap_or(true),
+            settle_window: c.settle_window.unwrap_or(DEFAULT_SETTLE_WINDOW),
+            max_stall: c.max_stall,
         };
         Ok(World {
             name: raw.name,
@@ -214,6 +225,8 @@ impl World {
                 formation_tolerance: Some(c.formation_tolerance),
                 settle_by: c.settle_by,
                 no_collisions: Some(c.no_collisions),
+                settle_window: Some(c.settle_window),
+                max_stall: c.max_stall,
             },
             obstacles: self.obstacles.clone(),
         };

@@ -297,4 +297,10 @@ pub struct ChecksSpec {
     pub settle_by: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub no_collisions: Option<bool>,
+    /// s: a settle time counts only if the error then stays below the tolerance this long.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub settle_window: Option<f64>,
+    /// s: longest an agent may stay above the tolerance without a new minimum of its error.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_stall: Option<f64>,
 }

@@ -390,4 +390,8 @@ fn checks(c: &mut Checker, w: &World) {
         // the resolved world the log keeps must still load (for check and replay).
         c.non_negative("checks.settle_by", t);
     }
+    c.non_negative("checks.settle_window", k.settle_window);
+    if let Some(s) = k.max_stall {
+        c.positive("checks.max_stall", s);
+    }
 }
