@@ -156,10 +156,9 @@ impl EventTracker {
                             ));
                         }
                     }
-                    // Progress (or back within the tolerance) ends the stall.
-                    Some(d) if d == 0.0 => self.stall_reported[i] = false,
+                    // Progress (0: a new minimum) or being back within the tolerance ends the stall.
+                    Some(d) => self.stall_reported[i] &= d > 0.0,
                     None => self.stall_reported[i] = false,
-                    Some(_) => {}
                 }
             }
             let f = crate::math::inf_norm(c.force);
