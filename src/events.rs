@@ -2,6 +2,7 @@
 
 use foxglove::messages::{log::Level, Log};
 
+use crate::checks::show_past;
 use crate::sim::Tick;
 use crate::summary::Collision;
 use crate::world::Checks;
@@ -108,8 +109,10 @@ impl EventTracker {
                         Level::Error,
                         "constraint",
                         format!(
-                            "agent {i}: clearance {:.3} m to obstacle {} below min_clearance {} m",
-                            n.clearance, n.obstacle, self.checks.min_clearance
+                            "agent {i}: clearance {} m to obstacle {} below min_clearance {} m",
+                            show_past(n.clearance, self.checks.min_clearance, true, 3),
+                            n.obstacle,
+                            self.checks.min_clearance
                         ),
                     ));
                 }
@@ -122,7 +125,10 @@ impl EventTracker {
                     t,
                     Level::Error,
                     "constraint",
-                    format!("agent {i}: position error {:.4} m above formation_tolerance {tol} m after settle_by", a.position_error),
+                    format!(
+                        "agent {i}: position error {} m above formation_tolerance {tol} m after settle_by",
+                        show_past(a.position_error, tol, false, 4)
+                    ),
                 ));
             }
             if let (Some(limit), Some((d, j))) = (self.checks.min_separation, a.nearest_agent) {
@@ -132,7 +138,10 @@ impl EventTracker {
                         t,
                         Level::Error,
                         "constraint",
-                        format!("agent {i}: separation {d:.3} m to agent {j} below min_separation {limit} m"),
+                        format!(
+                            "agent {i}: separation {} m to agent {j} below min_separation {limit} m",
+                            show_past(d, limit, true, 3)
+                        ),
                     ));
                 }
             }
@@ -169,7 +178,8 @@ impl EventTracker {
                     Level::Error,
                     "constraint",
                     format!(
-                        "agent {i}: |τ|∞ = {f:.3} N above max_force {} N",
+                        "agent {i}: |τ|∞ = {} N above max_force {} N",
+                        show_past(f, self.checks.max_force, false, 3),
                         self.checks.max_force
                     ),
                 ));
@@ -183,5 +193,56 @@ impl EventTracker {
                 format!("collision: {} touched {}", c.first, c.second),
             ));
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::controller::AgentCommand;
+    use crate::math::Vec2;
+    use crate::sim::{AgentTick, Metrics};
+
+    #[test]
+    fn a_violation_by_less_than_the_printed_digits_still_shows() {
+        let w = crate::world::World::default_world();
+        let mut checks = w.checks.clone();
+        checks.min_separation = Some(0.5);
+        let mut tracker = EventTracker::new(&checks, 1);
+        let agent = AgentTick {
+            q: Vec2::ZERO,
+            v: Vec2::ZERO,
+            desired: Vec2::ZERO,
+            position_error: 0.0,
+            near: None,
+            command: AgentCommand {
+                q_r: Vec2::ZERO,
+                q_tilde: Vec2::ZERO,
+                v_r: Vec2::ZERO,
+                a_r: Vec2::ZERO,
+                sigma: Vec2::ZERO,
+                force: Vec2::ZERO,
+                theta: [1.0, 0.0, 0.0, 0.0],
+                avoiding: false,
+                saturated: false,
+            },
+            disturbance: Vec2::ZERO,
+            nearest_agent: Some((0.49996, 1)),
+        };
+        let agents = [agent];
+        let tick = Tick {
+            k: 0,
+            t: 0.0,
+            agents: &agents,
+            metrics: Metrics::default(),
+            contacts: &[],
+        };
+        let mut out = Vec::new();
+        tracker.observe(&tick, &[], &mut out);
+        assert_eq!(out.len(), 1, "{out:?}");
+        assert_eq!(
+            out[0].message,
+            "agent 0: separation 0.49996 m to agent 1 below min_separation 0.5 m"
+        );
     }
 }

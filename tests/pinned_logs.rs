@@ -16,27 +16,27 @@ const PINNED: &[(&str, f64, &str)] = &[
     (
         "paper-formation",
         3.0,
-        "bdab3d8d94d071cddd9ba49171a4eff3ff187c03b178cb161a2dcfb57be6a6eb",
+        "c74ac15af474d40dfc997a1f33120a89842eb7d516e09238156bf4d60036a774",
     ),
     (
         "paper-formation-disturbed",
         3.0,
-        "ea422084f7c6e0798cd6df37284264a4826e7b4f38c0ff5681ad9300f27a635f",
+        "3cdf50c4b7c144d19c7214e92cbe3e505e4ee0874c63560dfc89feb8aa6413ca",
     ),
     (
         "paper-obstacles",
         3.0,
-        "b6fa1913e2f95fa090bd26678de5776672262463a0c036c6c6e7d5f25b34ef6e",
+        "11c82da02d646ef71c7e33c7e4751da75e048b29cb8ea8d4a9b1466ca8ef9932",
     ),
     (
         "paper-obstacles",
         50.0,
-        "f165d726fc03ba86c82e892974c610f3293361be0cbf6ce07a123800bba4bc6f",
+        "02d810da76c310b6cd593b32b49e181ee35f5ece7abe25ed5ee6cc82bd6068a5",
     ),
     (
         "paper-obstacles-uncertain",
         3.0,
-        "6fc77a08494f20740fe2e60a7ba443179e7ad13f4caa5364387afa44f86b7bae",
+        "ffe77a20220cac0d031a98df4b6ab2abee2f4373e12b4efd5f4173b71a932278",
     ),
 ];
 

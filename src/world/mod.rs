@@ -230,7 +230,29 @@ impl World {
             },
             obstacles: self.obstacles.clone(),
         };
-        toml::to_string_pretty(&file).expect("a resolved world always serialises")
+        // Inline arrays, so a vector reads `[x, y]` on one line; lists of points
+        // (`[formation] points`, polygons, polylines) one point per line.
+        let text = toml::to_string(&file).expect("a resolved world always serialises");
+        let mut out = String::with_capacity(text.len());
+        for line in text.lines() {
+            match line
+                .strip_prefix("points = [[")
+                .and_then(|l| l.strip_suffix("]]"))
+            {
+                Some(inner) if inner.contains("], [") => {
+                    out.push_str("points = [\n");
+                    for point in inner.split("], [") {
+                        out.push_str(&format!("    [{point}],\n"));
+                    }
+                    out.push_str("]\n");
+                }
+                _ => {
+                    out.push_str(line);
+                    out.push('\n');
+                }
+            }
+        }
+        out
     }
 
     /// The world with command-line overrides applied, validated again: an
@@ -285,5 +307,33 @@ mod tests {
         assert_eq!(again.to_toml(), w.to_toml());
         assert_eq!(again.agents, w.agents);
         assert_eq!(again.checks, w.checks);
+    }
+
+    #[test]
+    fn resolved_worlds_print_one_point_per_line() {
+        let w = World::default_world();
+        let text = w.to_toml();
+        // 222 lines with every number on its own line before.
+        assert!(text.lines().count() < 120, "{text}");
+        assert!(text.contains("start = [-50.0, -40.0]\n"), "{text}");
+        assert!(
+            text.contains("points = [\n    [-14.0, 28.0],\n    [14.0, 14.0],\n"),
+            "{text}"
+        );
+        assert!(
+            text.contains("theta_min = [0.2, 0.0, -5.0, -5.0]\n"),
+            "{text}"
+        );
+        let polygon = "name = \"p\"\n[simulation]\nduration = 1.0\n[formation]\npoints = [[0.0, 0.0]]\n[[agents]]\nstart = [0.0, 0.0]\n[[obstacles]]\nshape = \"polygon\"\npoints = [[20.0, 10.0], [22.0, 10.0], [21.0, 12.0]]\n";
+        let w = World::parse(polygon, "p.toml").unwrap();
+        let text = w.to_toml();
+        assert!(
+            text.contains(
+                "points = [\n    [20.0, 10.0],\n    [22.0, 10.0],\n    [21.0, 12.0],\n]\n"
+            ),
+            "{text}"
+        );
+        assert!(text.contains("points = [[0.0, 0.0]]\n"), "{text}");
+        assert_eq!(World::parse(&text, "again.toml").unwrap().to_toml(), text);
     }
 }
