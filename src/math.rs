@@ -39,6 +39,20 @@ pub fn inf_norm(v: Vec2) -> f64 {
     v.x.abs().max(v.y.abs())
 }
 
+/// `value` with at least `decimals` decimals, and more where needed to show
+/// that it is on the wrong side of `limit` (`below`: value < limit, else
+/// value > limit): 0.49996 against 0.5 prints 0.49996, not 0.500.
+pub(crate) fn show_past(value: f64, limit: f64, below: bool, decimals: usize) -> String {
+    let past = |x: f64| if below { x < limit } else { x > limit };
+    if !value.is_finite() || !limit.is_finite() || !past(value) {
+        return format!("{value:.decimals$}");
+    }
+    (decimals..=17)
+        .map(|d| format!("{value:.d$}"))
+        .find(|s| s.parse::<f64>().is_ok_and(past))
+        .unwrap_or_else(|| format!("{value}"))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -16,27 +16,27 @@ const PINNED: &[(&str, f64, &str)] = &[
     (
         "paper-formation",
         3.0,
-        "1e07f78945a110c469569b0779ce8acd073161f73365366f814083a3988aeab4",
+        "56a8d6e6ff627e3079c2bd7a3c3e2c47938d2887dd5efc63ac3525eecf3c14b3",
     ),
     (
         "paper-formation-disturbed",
         3.0,
-        "94c6b81145b837ae4bdc539d73422b6612c22143519a21038779f7dcc74b51e4",
+        "8194fe2118375aac0568853006ba9ae50ae5cc1d6fa62fbdf22b186ec6088581",
     ),
     (
         "paper-obstacles",
         3.0,
-        "b236475bb902919fbfda487698fa8ce5935667668cffd0d02a75fc73b382a44f",
+        "41d9565a535c05d29de1cb86211b24c8a5817b31c2931f516e713bf7c9476d1b",
     ),
     (
         "paper-obstacles",
         50.0,
-        "878987fc2ddf3cd98395890bdee7fac66323bb6a505a2b76ab314508ae15cb23",
+        "18605a896a8c3e84daaa4e539607eff16b8cc021a9520bf9575b55ac64cdc7ea",
     ),
     (
         "paper-obstacles-uncertain",
         3.0,
-        "b736f366684f29fc3267ad820e821b3a1d96b92cc33bebee3b758f4cd20076c4",
+        "a9840bb53eb5141ca3b69e8bb897e2ca6b8766f201e185b38bdba65a1d62c0cb",
     ),
 ];
 
@@ -44,7 +44,11 @@ fn log_hash(world: &str, seconds: f64, dir: &Path) -> String {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("worlds")
         .join(format!("{world}.toml"));
-    let world = World::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    // Named by its path inside the repository: the log records the world's file
+    // name, and the hash must not depend on where the repository is checked out.
+    let text = std::fs::read_to_string(&path).expect("the world reads");
+    let world =
+        World::parse(&text, &format!("worlds/{world}.toml")).unwrap_or_else(|e| panic!("{e}"));
     let output = dir.join("pinned.mcap");
     let world = world
         .with_overrides(&Overrides {

@@ -21,9 +21,10 @@ pub struct Extreme {
 pub struct AgentSummary {
     pub id: usize,
     pub final_position_error: f64,
-    /// Time from which the position error stays below the formation tolerance.
+    /// Time from which the position error stays below the formation tolerance
+    /// to the end of the run, if that held for the summary's `settle_window`.
     pub settled_since: Option<f64>,
-    /// Time from which `‖q̃‖` stays below [`INNER_TOLERANCE`].
+    /// Time from which `‖q̃‖` stays below [`INNER_TOLERANCE`] (same window rule).
     pub inner_settled_since: Option<f64>,
     /// Minimum clearance to any obstacle (`other` = obstacle index).
     pub min_clearance: Option<Extreme>,
@@ -34,6 +35,15 @@ pub struct AgentSummary {
     pub final_theta: [f64; 4],
     pub ticks_avoiding: u64,
     pub ticks_saturated: u64,
+    /// While the error is above the formation tolerance: its smallest value since
+    /// it left the tolerance (by at least the tolerance) and when; `None` within
+    /// the tolerance. The current stall began at `t`.
+    #[serde(default)]
+    pub stall: Option<Extreme>,
+    /// The longest time above the tolerance without a new minimum (`value`, s)
+    /// and when that stall began (`t`); `None` if never above the tolerance.
+    #[serde(default)]
+    pub longest_stall: Option<Extreme>,
 }
 
 /// A contact reported by rapier.
@@ -57,6 +67,9 @@ pub struct RunSummary {
     pub ticks: u64,
     pub t_end: f64,
     pub formation_tolerance: f64,
+    /// s: settle times count only when held this long before the end.
+    #[serde(default)]
+    pub settle_window: f64,
     pub agents: Vec<AgentSummary>,
     pub collisions: Vec<Collision>,
 }

@@ -3,7 +3,9 @@
 
 use foxglove::messages::log::Level;
 
-use crate::log::{Collision, Event};
+use super::checks::show_past;
+use super::summary::{track_stall, TIME_SLACK};
+use crate::log::{Collision, Event, Extreme};
 use crate::sim::Tick;
 use crate::world::Checks;
 
@@ -15,6 +17,10 @@ pub(crate) struct EventTracker {
     force_violated: Vec<bool>,
     separation_violated: Vec<bool>,
     formation_violated: Vec<bool>,
+    /// Per agent, the stall being tracked (see [`track_stall`])
+    /// and whether it has been reported.
+    stall: Vec<Option<Extreme>>,
+    stall_reported: Vec<bool>,
     checks: Checks,
 }
 
@@ -27,6 +33,8 @@ impl EventTracker {
             force_violated: vec![false; n],
             separation_violated: vec![false; n],
             formation_violated: vec![false; n],
+            stall: vec![None; n],
+            stall_reported: vec![false; n],
             checks: checks.clone(),
         }
     }
@@ -68,8 +76,10 @@ impl EventTracker {
                         Level::Error,
                         "constraint",
                         format!(
-                            "agent {i}: clearance {:.3} m to obstacle {} below min_clearance {} m",
-                            n.clearance, n.obstacle, self.checks.min_clearance
+                            "agent {i}: clearance {} m to obstacle {} below min_clearance {} m",
+                            show_past(n.clearance, self.checks.min_clearance, true, 3),
+                            n.obstacle,
+                            self.checks.min_clearance
                         ),
                     ));
                 }
@@ -82,7 +92,10 @@ impl EventTracker {
                     t,
                     Level::Error,
                     "constraint",
-                    format!("agent {i}: position error {:.4} m above formation_tolerance {tol} m after settle_by", a.position_error),
+                    format!(
+                        "agent {i}: position error {} m above formation_tolerance {tol} m after settle_by",
+                        show_past(a.position_error, tol, false, 4)
+                    ),
                 ));
             }
             if let (Some(limit), Some((d, j))) = (self.checks.min_separation, a.nearest_agent) {
@@ -92,8 +105,35 @@ impl EventTracker {
                         t,
                         Level::Error,
                         "constraint",
-                        format!("agent {i}: separation {d:.3} m to agent {j} below min_separation {limit} m"),
+                        format!(
+                            "agent {i}: separation {} m to agent {j} below min_separation {limit} m",
+                            show_past(d, limit, true, 3)
+                        ),
                     ));
+                }
+            }
+            if let Some(limit) = self.checks.max_stall {
+                let tracked = track_stall(&mut self.stall[i], a.position_error, t, tol);
+                match tracked {
+                    Some(d) if d >= limit - TIME_SLACK => {
+                        if !self.stall_reported[i] {
+                            self.stall_reported[i] = true;
+                            out.push(Event::new(
+                                t,
+                                Level::Error,
+                                "stalled",
+                                format!(
+                                    "agent {i}: stalled: position error {:.4} m above formation_tolerance {tol} m with no new minimum for {:.3} s (since t = {:.3} s, max_stall {limit} s)",
+                                    a.position_error,
+                                    d,
+                                    t - d
+                                ),
+                            ));
+                        }
+                    }
+                    // Progress (0: a new minimum) or being back within the tolerance ends the stall.
+                    Some(d) => self.stall_reported[i] &= d > 0.0,
+                    None => self.stall_reported[i] = false,
                 }
             }
             let f = crate::math::inf_norm(c.force);
@@ -104,7 +144,8 @@ impl EventTracker {
                     Level::Error,
                     "constraint",
                     format!(
-                        "agent {i}: |τ|∞ = {f:.3} N above max_force {} N",
+                        "agent {i}: |τ|∞ = {} N above max_force {} N",
+                        show_past(f, self.checks.max_force, false, 3),
                         self.checks.max_force
                     ),
                 ));
@@ -118,5 +159,56 @@ impl EventTracker {
                 format!("collision: {} touched {}", c.first, c.second),
             ));
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::AgentCommand;
+    use crate::math::Vec2;
+    use crate::sim::{AgentTick, Metrics};
+
+    #[test]
+    fn a_violation_by_less_than_the_printed_digits_still_shows() {
+        let w = crate::world::World::default_world();
+        let mut checks = w.checks.clone();
+        checks.min_separation = Some(0.5);
+        let mut tracker = EventTracker::new(&checks, 1);
+        let agent = AgentTick {
+            q: Vec2::ZERO,
+            v: Vec2::ZERO,
+            desired: Vec2::ZERO,
+            position_error: 0.0,
+            near: None,
+            command: AgentCommand {
+                q_r: Vec2::ZERO,
+                q_tilde: Vec2::ZERO,
+                v_r: Vec2::ZERO,
+                a_r: Vec2::ZERO,
+                sigma: Vec2::ZERO,
+                force: Vec2::ZERO,
+                theta: [1.0, 0.0, 0.0, 0.0],
+                avoiding: false,
+                saturated: false,
+            },
+            disturbance: Vec2::ZERO,
+            nearest_agent: Some((0.49996, 1)),
+        };
+        let agents = [agent];
+        let tick = Tick {
+            k: 0,
+            t: 0.0,
+            agents: &agents,
+            metrics: Metrics::default(),
+            contacts: &[],
+        };
+        let mut out = Vec::new();
+        tracker.observe(&tick, &[], &mut out);
+        assert_eq!(out.len(), 1, "{out:?}");
+        assert_eq!(
+            out[0].message,
+            "agent 0: separation 0.49996 m to agent 1 below min_separation 0.5 m"
+        );
     }
 }

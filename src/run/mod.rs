@@ -157,6 +157,7 @@ pub fn run(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
     progress.finish();
     let t = sim.time();
     log.event(&ending.event(t))?;
+    summary.finish();
     summary.completed = ending == Ending::Completed;
     summary.stop_reason = ending.reason(t);
     log.finish(&summary)?;

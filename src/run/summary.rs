@@ -18,6 +18,32 @@ fn below_since(slot: &mut Option<f64>, t: f64, below: bool) {
     }
 }
 
+/// One tick of stall tracking. `slot` holds, while the error is at or above
+/// `tol`, the smallest error since it left the tolerance and when it was
+/// reached; a new minimum is one at least `tol` below that (so creeping by
+/// rounding-sized steps is no progress). Returns how long the agent has gone
+/// without a new minimum (0 on a new minimum, `None` within the tolerance).
+pub(crate) fn track_stall(slot: &mut Option<Extreme>, error: f64, t: f64, tol: f64) -> Option<f64> {
+    if error < tol {
+        *slot = None;
+        return None;
+    }
+    match slot {
+        Some(best) if error > best.value - tol => Some(t - best.t),
+        _ => {
+            *slot = Some(Extreme {
+                value: error,
+                t,
+                other: None,
+            });
+            Some(0.0)
+        }
+    }
+}
+
+/// Slack on comparisons of tick times (k·dt carries rounding).
+pub(crate) const TIME_SLACK: f64 = 1e-9;
+
 fn keep_min(slot: &mut Option<Extreme>, value: f64, t: f64, other: Option<usize>) {
     if slot.is_none_or(|e| value < e.value) {
         *slot = Some(Extreme { value, t, other });
@@ -89,6 +115,7 @@ impl RunSummary {
             world: world.name.clone(),
             controller: controller.to_string(),
             formation_tolerance: world.checks.formation_tolerance,
+            settle_window: world.checks.settle_window,
             agents: (0..world.agents.len())
                 .map(|id| AgentSummary {
                     id,
@@ -123,6 +150,15 @@ impl RunSummary {
             if let Some((d, other)) = a.separation {
                 keep_min(&mut s.min_separation, d, t, Some(other));
             }
+            if let Some(d) = track_stall(&mut s.stall, a.position_error, t, tol) {
+                if s.longest_stall.is_none_or(|e| d > e.value) {
+                    s.longest_stall = Some(Extreme {
+                        value: d,
+                        t: t - d,
+                        other: None,
+                    });
+                }
+            }
             s.final_theta = a.theta;
             s.ticks_avoiding += a.avoiding as u64;
             s.ticks_saturated += a.saturated as u64;
@@ -130,6 +166,19 @@ impl RunSummary {
         self.collisions.extend_from_slice(collisions);
         self.ticks = k + 1;
         self.t_end = t;
+    }
+
+    /// After the last tick: a settle time stands only if the error stayed
+    /// below its bound for at least `settle_window` s up to the last tick;
+    /// otherwise the agent is "not settled" (`None`). So an agent that
+    /// dips below the tolerance at the last tick is not reported as settled then.
+    pub(crate) fn finish(&mut self) {
+        let (end, window) = (self.t_end, self.settle_window);
+        let held = |since: Option<f64>| since.filter(|s| end - s >= window - TIME_SLACK);
+        for a in &mut self.agents {
+            a.settled_since = held(a.settled_since);
+            a.inner_settled_since = held(a.inner_settled_since);
+        }
     }
 }
 
@@ -158,6 +207,7 @@ pub fn summary_of(data: &LogData, world: &World) -> RunSummary {
         }
         summary.observe((msg.t / dt).round() as u64, msg.t, samples, &[]);
     }
+    summary.finish();
     summary.completed = false;
     summary.stop_reason = Some(format!(
         "the log is incomplete ({}); it reaches t = {:.3} s of {} s",
@@ -209,5 +259,50 @@ mod tests {
         assert_eq!(s, Some(4.0));
         below_since(&mut s, 6.0, false);
         assert_eq!(s, None);
+    }
+
+    #[test]
+    fn a_stall_is_time_above_the_tolerance_without_a_new_minimum_by_the_tolerance() {
+        let tol = 0.05;
+        let mut slot = None;
+        assert_eq!(track_stall(&mut slot, 0.01, 0.0, tol), None);
+        assert_eq!(track_stall(&mut slot, 1.0, 1.0, tol), Some(0.0));
+        assert_eq!(
+            track_stall(&mut slot, 0.99, 2.0, tol),
+            Some(1.0),
+            "creeping"
+        );
+        assert_eq!(
+            track_stall(&mut slot, 3.0, 3.0, tol),
+            Some(2.0),
+            "moving away"
+        );
+        assert_eq!(track_stall(&mut slot, 0.9, 4.0, tol), Some(0.0), "progress");
+        assert_eq!(track_stall(&mut slot, 0.04, 5.0, tol), None);
+        assert_eq!(slot, None);
+    }
+
+    #[test]
+    fn settle_times_stand_only_when_held_for_the_window() {
+        let mut s = RunSummary {
+            t_end: 10.0,
+            settle_window: 1.0,
+            agents: vec![
+                AgentSummary {
+                    settled_since: Some(9.5),
+                    inner_settled_since: Some(10.0),
+                    ..AgentSummary::default()
+                },
+                AgentSummary {
+                    settled_since: Some(9.0),
+                    ..AgentSummary::default()
+                },
+            ],
+            ..RunSummary::default()
+        };
+        s.finish();
+        assert_eq!(s.agents[0].settled_since, None);
+        assert_eq!(s.agents[0].inner_settled_since, None);
+        assert_eq!(s.agents[1].settled_since, Some(9.0));
     }
 }

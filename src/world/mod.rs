@@ -78,7 +78,16 @@ pub struct Checks {
     pub formation_tolerance: f64,
     pub settle_by: Option<f64>,
     pub no_collisions: bool,
+    /// s: a settle time is reported only when the error then stayed below the
+    /// tolerance for at least this long (default [`DEFAULT_SETTLE_WINDOW`]).
+    pub settle_window: f64,
+    /// s: an agent above the tolerance whose error reaches no new minimum for
+    /// this long is stalled (off when `None`).
+    pub max_stall: Option<f64>,
 }
+
+/// The default `[checks] settle_window`, s.
+pub const DEFAULT_SETTLE_WINDOW: f64 = 1.0;
 
 /// A world ready to run: every key resolved and validated.
 #[derive(Debug, Clone, PartialEq)]
@@ -175,6 +184,8 @@ impl World {
             formation_tolerance: c.formation_tolerance.unwrap_or(0.05),
             settle_by: c.settle_by,
             no_collisions: c.no_collisions.unwrap_or(true),
+            settle_window: c.settle_window.unwrap_or(DEFAULT_SETTLE_WINDOW),
+            max_stall: c.max_stall,
         };
         Ok(World {
             name: raw.name,
@@ -212,10 +223,34 @@ impl World {
                 formation_tolerance: Some(c.formation_tolerance),
                 settle_by: c.settle_by,
                 no_collisions: Some(c.no_collisions),
+                settle_window: Some(c.settle_window),
+                max_stall: c.max_stall,
             },
             obstacles: self.obstacles.clone(),
         };
-        toml::to_string_pretty(&file).expect("a resolved world always serialises")
+        // Inline arrays, so a vector reads `[x, y]` on one line; lists of points
+        // (`[formation] points`, polygons, polylines) one point per line.
+        let text = toml::to_string(&file).expect("a resolved world always serialises");
+        let mut out = String::with_capacity(text.len());
+        for line in text.lines() {
+            match line
+                .strip_prefix("points = [[")
+                .and_then(|l| l.strip_suffix("]]"))
+            {
+                Some(inner) if inner.contains("], [") => {
+                    out.push_str("points = [\n");
+                    for point in inner.split("], [") {
+                        out.push_str(&format!("    [{point}],\n"));
+                    }
+                    out.push_str("]\n");
+                }
+                _ => {
+                    out.push_str(line);
+                    out.push('\n');
+                }
+            }
+        }
+        out
     }
 
     /// Number of ticks the run takes: `round(duration / dt)`.
@@ -237,5 +272,33 @@ mod tests {
         assert_eq!(again.to_toml(), w.to_toml());
         assert_eq!(again.agents, w.agents);
         assert_eq!(again.checks, w.checks);
+    }
+
+    #[test]
+    fn resolved_worlds_print_one_point_per_line() {
+        let w = World::default_world();
+        let text = w.to_toml();
+        // 222 lines with every number on its own line before.
+        assert!(text.lines().count() < 120, "{text}");
+        assert!(text.contains("start = [-50.0, -40.0]\n"), "{text}");
+        assert!(
+            text.contains("points = [\n    [-14.0, 28.0],\n    [14.0, 14.0],\n"),
+            "{text}"
+        );
+        assert!(
+            text.contains("theta_min = [0.2, 0.0, -5.0, -5.0]\n"),
+            "{text}"
+        );
+        let polygon = "name = \"p\"\n[simulation]\nduration = 1.0\n[formation]\npoints = [[0.0, 0.0]]\n[[agents]]\nstart = [0.0, 0.0]\n[[obstacles]]\nshape = \"polygon\"\npoints = [[20.0, 10.0], [22.0, 10.0], [21.0, 12.0]]\n";
+        let w = World::parse(polygon, "p.toml").unwrap();
+        let text = w.to_toml();
+        assert!(
+            text.contains(
+                "points = [\n    [20.0, 10.0],\n    [22.0, 10.0],\n    [21.0, 12.0],\n]\n"
+            ),
+            "{text}"
+        );
+        assert!(text.contains("points = [[0.0, 0.0]]\n"), "{text}");
+        assert_eq!(World::parse(&text, "again.toml").unwrap().to_toml(), text);
     }
 }
