@@ -395,10 +395,13 @@ fn check_json_gives_numbers_with_units_and_times_of_ticks() {
 /// One agent whose formation point runs through a circle on its axis: the
 /// avoidance mission stops it short (its motion velocity is normal to the
 /// circle, NSB's local minimum) and it never moves on.
+/// Head-on into a circle with the sidestep off: the agent stops for good (NSB's local minimum).
 const STUCK: &str = r#"
 name = "stuck"
 [simulation]
 duration = 40.0
+[missions.avoidance]
+sidestep = 0.0
 [formation]
 points = [[0.0, 0.0]]
 velocity = [2.0, 0.0]

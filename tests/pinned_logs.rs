@@ -16,27 +16,27 @@ const PINNED: &[(&str, f64, &str)] = &[
     (
         "paper-formation",
         3.0,
-        "56a8d6e6ff627e3079c2bd7a3c3e2c47938d2887dd5efc63ac3525eecf3c14b3",
+        "bb1a1cbc2b93f9160d7c32816a74754410194bbff33117ba91cd688db4b6b222",
     ),
     (
         "paper-formation-disturbed",
         3.0,
-        "8194fe2118375aac0568853006ba9ae50ae5cc1d6fa62fbdf22b186ec6088581",
+        "e67fca8e34e3369a412f7d7c734a89a304af393a1e24ad5da848e6025813128d",
     ),
     (
         "paper-obstacles",
         3.0,
-        "41d9565a535c05d29de1cb86211b24c8a5817b31c2931f516e713bf7c9476d1b",
+        "dc03bf5191eb99f52aaabdab8bb6e55917c8c8c28eb519ceb88cf39059f0eabe",
     ),
     (
         "paper-obstacles",
         50.0,
-        "18605a896a8c3e84daaa4e539607eff16b8cc021a9520bf9575b55ac64cdc7ea",
+        "045f1315a0434064567faa76276689dbf9b687928246631cde5e3aac3fec83b0",
     ),
     (
         "paper-obstacles-uncertain",
         3.0,
-        "a9840bb53eb5141ca3b69e8bb897e2ca6b8766f201e185b38bdba65a1d62c0cb",
+        "885a0bd4c79c231656cc1ded6371b45e477f8952ecfdef2632116552464f8ea2",
     ),
 ];
 

@@ -1,6 +1,7 @@
 //! The NSB/NFTSM controller, steps 1 and 3-9 of the spec, one tick at a time.
 
 use super::adaptation::{AdaptiveLaw, Regressor, Theta};
+use super::avoidance::{Repulsion, Tracking};
 use super::law::{control_law, LawGains};
 use super::missions::{self, TaskOutput};
 use super::reference::Reference;
@@ -48,9 +49,17 @@ pub struct Controller {
     priority: Vec<MissionKind>,
     formation_gain: f64,
     barycenter_gain: f64,
-    safe_distance: f64,
-    activation_distance: f64,
-    robustness: f64,
+    avoidance: Repulsion,
+    /// `max_active`: up to this many obstacles give rows at once.
+    max_active: usize,
+    /// The separation mission's rules, when `priority` names it.
+    separation: Option<Repulsion>,
+    /// Per agent: whether avoidance was on last tick (`None` before tick 0).
+    avoid_on: Vec<Option<bool>>,
+    /// Per agent, with `max_active` ≥ 2: the obstacles whose own state is on.
+    active: Vec<Vec<usize>>,
+    /// Per agent: whether separation was on last tick.
+    separate_on: Vec<Option<bool>>,
     reference: Reference,
     /// `p_i − mean p`, the formation in the barycenter frame.
     offsets: Vec<Vec2>,
@@ -61,6 +70,22 @@ pub struct Controller {
 
 fn finite_limit(x: f64) -> Option<f64> {
     x.is_finite().then_some(x)
+}
+
+/// The deceleration the braking margin assumes: the reference's, when braking is on.
+fn braking(on: bool, accel_limit: f64) -> Option<f64> {
+    finite_limit(accel_limit).filter(|_| on)
+}
+
+/// What step 2 perceived, per agent.
+#[derive(Debug, Clone, Copy)]
+pub struct Perceived<'a> {
+    /// The nearest obstacle by clearance.
+    pub nearest: &'a [Option<Nearest>],
+    /// With `max_active` ≥ 2: every obstacle within [`Controller::reach`], nearest first.
+    pub around: &'a [Vec<Nearest>],
+    /// With separation: the nearest other live agent, as a moving obstacle.
+    pub nearest_agent: &'a [Option<Nearest>],
 }
 
 impl Controller {
@@ -91,9 +116,29 @@ impl Controller {
             priority: m.priority.clone(),
             formation_gain: m.formation.gain,
             barycenter_gain: m.barycenter.gain,
-            safe_distance: m.avoidance.safe_distance,
-            activation_distance: m.avoidance.activation_distance,
-            robustness: m.avoidance.robustness,
+            avoidance: Repulsion {
+                safe: m.avoidance.safe_distance,
+                activation: m.avoidance.activation_distance,
+                release: m.avoidance.release(),
+                robustness: m.avoidance.robustness,
+                braking_accel: braking(m.avoidance.braking, k.accel_limit),
+                sidestep: m.avoidance.sidestep,
+            },
+            max_active: m.avoidance.max_active,
+            separation: m.priority.contains(&MissionKind::Separation).then(|| {
+                let sep = &m.separation;
+                Repulsion {
+                    safe: sep.safe_distance,
+                    activation: sep.activation_distance,
+                    release: sep.release(),
+                    robustness: sep.robustness,
+                    braking_accel: braking(sep.braking, k.accel_limit),
+                    sidestep: sep.sidestep,
+                }
+            }),
+            avoid_on: vec![None; world.agents.len()],
+            active: vec![Vec::new(); world.agents.len()],
+            separate_on: vec![None; world.agents.len()],
             offsets: reference.offsets(),
             reference,
             max_force: world.agents.iter().map(|a| a.max_force).collect(),
@@ -123,7 +168,7 @@ impl Controller {
         t: f64,
         q: &[Vec2],
         v: &[Vec2],
-        near: &[Option<Nearest>],
+        seen: &Perceived,
         out: &mut [AgentCommand],
     ) {
         // Step 3: the motion mission.
@@ -137,7 +182,7 @@ impl Controller {
         );
         for i in 0..q.len() {
             let vm = missions::motion_velocity(self.vf[i], vb, self.speed_limit);
-            out[i] = self.agent_tick(i, q[i], v[i], vm, near[i]);
+            out[i] = self.agent_tick(i, q[i], v[i], vm, seen);
         }
     }
 
@@ -147,13 +192,13 @@ impl Controller {
         q: Vec2,
         v: Vec2,
         vm: Vec2,
-        near: Option<Nearest>,
+        seen: &Perceived,
     ) -> AgentCommand {
         let state = self.agents[i];
         // Step 1.
         let q_tilde = q - state.q_r;
         // Step 4: the avoidance mission and the composition by priority (13).
-        let (vr, avoiding) = self.reference_velocity(q_tilde, v, vm, near);
+        let (vr, avoiding) = self.reference_velocity(i, q_tilde, v, vm, seen);
         // Step 5: reference shaping.
         let vr = match self.accel_limit {
             Some(limit) => state.vr_prev + clamp_length(vr - state.vr_prev, limit * self.dt),
@@ -193,54 +238,121 @@ impl Controller {
         }
     }
 
-    /// Step 4: `vr_i` from the missions in priority order, and whether avoidance is active.
+    /// How far from an agent moving at `v` an obstacle may still have its
+    /// avoidance on: `max(d_rel, d_act + b)` for the largest braking margin
+    /// `b` at a closing speed of `‖v‖ + max_obstacle_speed`.
+    pub fn reach(&self, v: Vec2, max_obstacle_speed: f64) -> f64 {
+        let a = &self.avoidance;
+        let closing = v.length() + max_obstacle_speed;
+        let b = a
+            .braking_accel
+            .map_or(0.0, |acc| closing * closing / (2.0 * acc));
+        a.release.max(a.activation + b)
+    }
+
+    /// Step 4: `vr_i` from the missions in priority order, and whether avoidance acts.
     fn reference_velocity(
-        &self,
+        &mut self,
+        i: usize,
         q_tilde: Vec2,
         v: Vec2,
         vm: Vec2,
-        near: Option<Nearest>,
+        seen: &Perceived,
     ) -> (Vec2, bool) {
-        let avoidance = near
-            .filter(|n| {
-                n.clearance < self.activation_distance
-                    && self.priority.contains(&MissionKind::Avoidance)
-            })
-            .map(|n| {
-                let rho = missions::avoidance_error(
-                    self.safe_distance,
-                    n.clearance,
-                    (v - n.velocity).length(),
-                );
-                let beta = self.surface.beta2(q_tilde).length();
-                let u = missions::avoidance_speed(
-                    v.length(),
-                    q_tilde.length(),
-                    beta,
-                    self.surface.c1,
-                    self.surface.c2,
-                );
-                TaskOutput::Along {
-                    velocity: missions::avoidance_velocity(u, self.robustness, rho, n.away),
-                    direction: n.away,
-                }
-            });
-        let mut tasks = [TaskOutput::Full(Vec2::ZERO); 2];
+        let surface = self.surface;
+        let tracking = || Tracking {
+            q_tilde_norm: q_tilde.length(),
+            beta_norm: surface.beta2(q_tilde).length(),
+            c1: surface.c1,
+            c2: surface.c2,
+        };
+        let mut tasks = [TaskOutput::Full(Vec2::ZERO); 3];
         let mut count = 0;
-        for mission in &self.priority {
-            let task = match mission {
-                MissionKind::Motion => Some(TaskOutput::Full(vm)),
-                MissionKind::Avoidance => avoidance,
+        let mut avoiding = false;
+        let mut below_motion = false;
+        for m in 0..self.priority.len() {
+            let task = match self.priority[m] {
+                MissionKind::Motion => {
+                    below_motion = true;
+                    Some(TaskOutput::Full(vm))
+                }
+                MissionKind::Avoidance => {
+                    let task = self.avoidance_task(i, v, seen, &tracking);
+                    // Below motion it lies in the motion task's (empty) null space.
+                    avoiding = task.is_some() && !below_motion;
+                    task
+                }
+                MissionKind::Separation => self.separation_task(i, v, seen, &tracking),
             };
             if let Some(task) = task {
                 tasks[count] = task;
                 count += 1;
             }
         }
-        // Avoidance below motion is in the motion task's (empty) null space: it has no effect.
-        let effective =
-            avoidance.is_some() && self.priority.first() == Some(&MissionKind::Avoidance);
-        (missions::compose(&tasks[..count]), effective)
+        (missions::compose(&tasks[..count]), avoiding)
+    }
+
+    /// The avoidance task of agent `i`, switched with hysteresis; `None` when off.
+    fn avoidance_task(
+        &mut self,
+        i: usize,
+        v: Vec2,
+        seen: &Perceived,
+        tracking: &impl Fn() -> Tracking,
+    ) -> Option<TaskOutput> {
+        if self.max_active > 1 {
+            return self.stacked_avoidance_task(i, v, &seen.around[i], tracking);
+        }
+        let rule = self.avoidance;
+        let on = single_row(&rule, &mut self.avoid_on[i], seen.nearest[i], v)?;
+        Some(along(&rule, &on, v, &tracking()))
+    }
+
+    /// `max_active` ≥ 2: each obstacle in reach keeps its own state; the up to
+    /// `max_active` nearest that are on give the rows.
+    fn stacked_avoidance_task(
+        &mut self,
+        i: usize,
+        v: Vec2,
+        around: &[Nearest],
+        tracking: &impl Fn() -> Tracking,
+    ) -> Option<TaskOutput> {
+        let rule = self.avoidance;
+        let first = self.avoid_on[i].is_none();
+        let was_on = std::mem::take(&mut self.active[i]);
+        let mut on = Vec::new();
+        for n in around {
+            let previous = (!first).then(|| was_on.contains(&n.obstacle));
+            let margin = rule.braking_margin(n.away, v - n.velocity);
+            if rule.switch(previous, n.clearance, margin) {
+                on.push(*n);
+            }
+        }
+        self.active[i] = on.iter().map(|n| n.obstacle).collect();
+        self.avoid_on[i] = Some(!on.is_empty());
+        on.truncate(self.max_active);
+        match on.as_slice() {
+            [] => None,
+            [one] => Some(along(&rule, one, v, &tracking())),
+            many => {
+                let e = tracking();
+                let rows: Vec<(Vec2, f64)> = many.iter().map(|n| rule.row(n, v, &e)).collect();
+                Some(missions::stacked_rows(&rows))
+            }
+        }
+    }
+
+    /// The separation task of agent `i` against its nearest other live agent.
+    fn separation_task(
+        &mut self,
+        i: usize,
+        v: Vec2,
+        seen: &Perceived,
+        tracking: &impl Fn() -> Tracking,
+    ) -> Option<TaskOutput> {
+        let rule = self.separation?;
+        let on = single_row(&rule, &mut self.separate_on[i], seen.nearest_agent[i], v)?;
+        Some(along(&rule, &on, v, &tracking()))
     }
 
     /// Step 10's reference update, after the physics step: `q_r,i ← q_r,i + dt·vr_i`.
@@ -248,6 +360,33 @@ impl Controller {
         for st in &mut self.agents {
             st.q_r += self.dt * st.vr_prev;
         }
+    }
+}
+
+/// Step 4's switch for one row: updates `state` and returns the obstacle while on.
+fn single_row(
+    rule: &Repulsion,
+    state: &mut Option<bool>,
+    near: Option<Nearest>,
+    v: Vec2,
+) -> Option<Nearest> {
+    let Some(n) = near else {
+        *state = Some(false);
+        return None;
+    };
+    let margin = rule.braking_margin(n.away, v - n.velocity);
+    let on = rule.switch(*state, n.clearance, margin);
+    *state = Some(on);
+    on.then_some(n)
+}
+
+/// One row as a task: `(u + ϱρ̃ + r̂ᵀv_o) r̂` along `r̂`, with the sidestep.
+fn along(rule: &Repulsion, n: &Nearest, v: Vec2, e: &Tracking) -> TaskOutput {
+    let (away, speed) = rule.row(n, v, e);
+    TaskOutput::Along {
+        velocity: speed * away,
+        direction: away,
+        sidestep: rule.sidestep,
     }
 }
 
@@ -267,7 +406,12 @@ mod tests {
 
     fn one_tick(c: &mut Controller, q: Vec2, v: Vec2, near: Option<Nearest>) -> AgentCommand {
         let mut out = [AgentCommand::default()];
-        c.compute(0.0, &[q], &[v], &[near], &mut out);
+        let seen = Perceived {
+            nearest: &[near],
+            around: &[Vec::new()],
+            nearest_agent: &[None],
+        };
+        c.compute(0.0, &[q], &[v], &seen, &mut out);
         out[0]
     }
 

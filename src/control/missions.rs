@@ -82,34 +82,83 @@ pub fn avoidance_speed(speed: f64, q_tilde_norm: f64, beta_norm: f64, c1: f64, c
     a + b + (2.0 * b * b + 4.0 * a * b).sqrt()
 }
 
-/// Avoidance mission velocity `q̇_o,i = (u_i + ϱ ρ̃_o,i) r̂_i` (section 3.2, with Δ = Δ* + ϱ).
-pub fn avoidance_velocity(u: f64, robustness: f64, rho: f64, away: Vec2) -> Vec2 {
-    (u + robustness * rho) * away
-}
-
 /// A mission's output for one agent: its velocity and the rows of its Jacobian.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum TaskOutput {
     /// The motion mission commands both coordinates (Jacobian = I₂).
     Full(Vec2),
-    /// The avoidance mission commands one direction `r̂` (Jacobian = r̂ᵀ).
-    Along { velocity: Vec2, direction: Vec2 },
+    /// One avoidance row `r̂ᵀ`, with its sidestep κ (step 4).
+    Along {
+        velocity: Vec2,
+        direction: Vec2,
+        sidestep: f64,
+    },
+    /// Several rows `J`: velocity `J^† s` and null-space projector `I − J^† J`
+    /// (symmetric, `[n_xx, n_xy, n_yy]`).
+    Rows { velocity: Vec2, null: [f64; 3] },
 }
 
 impl TaskOutput {
-    /// `(I − J^† J) x`: what of `x` is left in this task's null space.
+    /// `(I − J^† J) x`: what of `x` is left in this task's null space (with the
+    /// sidestep for a single row).
     fn null_space_projection(&self, x: Vec2) -> Vec2 {
         match *self {
             TaskOutput::Full(_) => Vec2::ZERO,
-            TaskOutput::Along { direction, .. } => x - direction * direction.dot(x),
+            TaskOutput::Along {
+                direction,
+                sidestep,
+                ..
+            } => super::avoidance::sidestep(direction, x, sidestep),
+            TaskOutput::Rows {
+                null: [a, b, c], ..
+            } => Vec2::new(a * x.x + b * x.y, b * x.x + c * x.y),
         }
     }
 
     fn velocity(&self) -> Vec2 {
         match *self {
             TaskOutput::Full(v) => v,
-            TaskOutput::Along { velocity, .. } => velocity,
+            TaskOutput::Along { velocity, .. } | TaskOutput::Rows { velocity, .. } => velocity,
         }
+    }
+}
+
+/// Singular values of a task's Jacobian below this are dropped from its
+/// pseudo-inverse (two parallel rows count once).
+const PINV_TOLERANCE: f64 = 1e-9;
+
+/// Several rows `r̂_jᵀ` with speeds `s_j`: `J^† s` and `I − J^† J` through the
+/// 2×2 eigen-decomposition of `JᵀJ = Σ r̂_j r̂_jᵀ` ("Several obstacles at once").
+pub fn stacked_rows(rows: &[(Vec2, f64)]) -> TaskOutput {
+    let (mut a, mut b, mut c) = (0.0, 0.0, 0.0);
+    let mut jts = Vec2::ZERO;
+    for &(r, s) in rows {
+        a += r.x * r.x;
+        b += r.x * r.y;
+        c += r.y * r.y;
+        jts += s * r;
+    }
+    // Eigenvalues λ = m ± h of [[a, b], [b, c]], eigenvectors e1 (λ1 ≥ λ2) and e2 ⊥ e1.
+    let (m, h) = ((a + c) / 2.0, ((a - c) / 2.0).hypot(b));
+    let angle = 0.5 * libm::atan2(2.0 * b, a - c);
+    let e1 = Vec2::new(libm::cos(angle), libm::sin(angle));
+    let e2 = Vec2::new(-e1.y, e1.x);
+    let tol = PINV_TOLERANCE * PINV_TOLERANCE; // on λ = σ²
+    let mut velocity = Vec2::ZERO;
+    let mut range = [0.0; 3];
+    for (lambda, e) in [(m + h, e1), (m - h, e2)] {
+        if lambda > tol {
+            velocity += e * (e.dot(jts) / lambda);
+            range = [
+                range[0] + e.x * e.x,
+                range[1] + e.x * e.y,
+                range[2] + e.y * e.y,
+            ];
+        }
+    }
+    TaskOutput::Rows {
+        velocity,
+        null: [1.0 - range[0], -range[1], 1.0 - range[2]],
     }
 }
 
@@ -224,6 +273,7 @@ mod tests {
         let avoid = TaskOutput::Along {
             velocity: 3.0 * r,
             direction: r,
+            sidestep: 0.0,
         };
         let motion = TaskOutput::Full(Vec2::new(-4.0, 1.0));
         let v = compose(&[avoid, motion]);
@@ -234,5 +284,26 @@ mod tests {
         // Motion first: its Jacobian is full rank, nothing is left for avoidance.
         assert_eq!(compose(&[motion, avoid]), motion.velocity());
         assert_eq!(compose(&[motion]), motion.velocity());
+    }
+
+    #[test]
+    fn stacked_rows_solve_both_rows_and_count_parallel_rows_once() {
+        let (x, y) = (Vec2::new(1.0, 0.0), Vec2::new(0.0, 1.0));
+        // A corner: two orthogonal walls, each row kept exactly; nothing left below.
+        let corner = stacked_rows(&[(x, 2.0), (y, 3.0)]);
+        assert!((corner.velocity() - Vec2::new(2.0, 3.0)).length() < 1e-12);
+        assert!(corner.null_space_projection(Vec2::new(5.0, -7.0)).length() < 1e-12);
+        // Two rows at 60°: J v = s holds for both.
+        let r2 = Vec2::new(0.5, 0.75f64.sqrt());
+        let v = stacked_rows(&[(x, 1.0), (r2, 2.0)]).velocity();
+        assert!((v.dot(x) - 1.0).abs() < 1e-12 && (v.dot(r2) - 2.0).abs() < 1e-12);
+        // Parallel rows: the least-squares speed, and the tangent stays free.
+        let par = stacked_rows(&[(x, 1.0), (x, 3.0)]);
+        assert!((par.velocity() - Vec2::new(2.0, 0.0)).length() < 1e-12);
+        let kept = par.null_space_projection(Vec2::new(4.0, 5.0));
+        assert!((kept - Vec2::new(0.0, 5.0)).length() < 1e-12, "{kept:?}");
+        // One row equals the single-row task without sidestep.
+        let one = stacked_rows(&[(r2, 2.0)]);
+        assert!((one.velocity() - 2.0 * r2).length() < 1e-12);
     }
 }

@@ -1,12 +1,14 @@
 //! The control law, and nothing else: steps 1 and 3-9 of the spec.
 //!
 //! [`missions`] (formation (3), barycenter, avoidance (18), composition (13)),
+//! `avoidance` (hysteresis, braking margin, rows with obstacle velocity, sidestep),
 //! [`reference`] (`P_i(t)`, `b_d(t)`), [`sliding`] (the surface (5)),
 //! [`law`] (control law (6) and its saturation), [`adaptation`] (regressor of
 //! Property 3 and adaptive law (7)); [`controller`] runs them in the spec's
 //! order for every agent.
 
 pub(crate) mod adaptation;
+mod avoidance;
 mod controller;
 pub(crate) mod law;
 pub(crate) mod missions;
@@ -14,4 +16,4 @@ pub(crate) mod reference;
 pub(crate) mod sliding;
 
 pub use adaptation::{agent_true_theta, Theta};
-pub use controller::{AgentCommand, Controller};
+pub use controller::{AgentCommand, Controller, Perceived};

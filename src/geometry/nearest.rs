@@ -59,38 +59,70 @@ impl ObstacleMap {
         let (index, best) = self.bvh.find_best(
             f64::MAX,
             |node, _| signed_box_distance(&node.aabb(), centre),
-            |leaf, _| {
-                let s = &self.shapes[leaf as usize];
-                let mut proj = s.shape.project_point(&s.pose, centre, false);
-                if !proj.point.is_finite() {
-                    // parry divides 0 by 0 for a point at a ball's centre: every
-                    // surface point is nearest, so take the one towards +x.
-                    let ball = s.shape.as_ball()?;
-                    proj.point = s.pose.translation + Vec2::X * ball.radius;
-                    proj.is_inside = ball.radius > 0.0;
-                }
-                let d = (proj.point - centre).length();
-                Some(Candidate {
-                    signed_distance: if proj.is_inside { -d } else { d },
-                    point: proj.point,
-                    inside: proj.is_inside,
-                })
-            },
+            |leaf, _| self.measure(leaf as usize, centre),
         )?;
-        let offset = if best.inside {
-            best.point - centre
+        Some(best.seen_from(index as usize, centre, radius))
+    }
+
+    /// Every obstacle whose clearance to the disc is below `reach`, nearest
+    /// first (ties by index), into `out`: the candidates of `max_active` ≥ 2.
+    pub fn within(&self, centre: Vec2, radius: f64, reach: f64, out: &mut Vec<Nearest>) {
+        out.clear();
+        let r = radius + reach.max(0.0);
+        let query = Aabb::new(centre - Vec2::splat(r), centre + Vec2::splat(r));
+        for leaf in self.bvh.intersect_aabb(&query) {
+            let Some(c) = self.measure(leaf as usize, centre) else {
+                continue;
+            };
+            let near = c.seen_from(leaf as usize, centre, radius);
+            if near.clearance < reach {
+                out.push(near);
+            }
+        }
+        out.sort_by(|a, b| {
+            a.clearance
+                .total_cmp(&b.clearance)
+                .then(a.obstacle.cmp(&b.obstacle))
+        });
+    }
+
+    /// The signed distance from `centre` to obstacle `index` and its nearest point.
+    fn measure(&self, index: usize, centre: Vec2) -> Option<Candidate> {
+        let s = &self.shapes[index];
+        let mut proj = s.shape.project_point(&s.pose, centre, false);
+        if !proj.point.is_finite() {
+            // parry divides 0 by 0 for a point at a ball's centre: every
+            // surface point is nearest, so take the one towards +x.
+            let ball = s.shape.as_ball()?;
+            proj.point = s.pose.translation + Vec2::X * ball.radius;
+            proj.is_inside = ball.radius > 0.0;
+        }
+        let d = (proj.point - centre).length();
+        Some(Candidate {
+            signed_distance: if proj.is_inside { -d } else { d },
+            point: proj.point,
+            inside: proj.is_inside,
+        })
+    }
+}
+
+impl Candidate {
+    /// What an agent (a disc of `radius` at `centre`) perceives of this obstacle.
+    fn seen_from(&self, obstacle: usize, centre: Vec2, radius: f64) -> Nearest {
+        let offset = if self.inside {
+            self.point - centre
         } else {
-            centre - best.point
+            centre - self.point
         };
         // On the surface itself (or a point obstacle at the centre) any direction is
         // as good; pick +x so the mission still pushes somewhere definite.
         let away = offset.try_normalize().unwrap_or(Vec2::X);
-        Some(Nearest {
-            obstacle: index as usize,
-            clearance: best.signed_distance - radius,
+        Nearest {
+            obstacle,
+            clearance: self.signed_distance - radius,
             away,
             velocity: Vec2::ZERO,
-        })
+        }
     }
 }
 
@@ -175,6 +207,20 @@ mod tests {
             let near = m.nearest(Vec2::new(0.5, 0.0), 0.0).unwrap();
             assert!((near.clearance + 2.5).abs() < 1e-12, "{}", near.clearance);
             assert_eq!(near.obstacle, order[1]);
+        }
+    }
+
+    #[test]
+    fn within_lists_every_obstacle_in_reach_nearest_first() {
+        let m = map();
+        let mut out = Vec::new();
+        m.within(Vec2::new(0.0, 0.0), 0.5, 9.0, &mut out);
+        let ids: Vec<usize> = out.iter().map(|n| n.obstacle).collect();
+        // Rectangle at 9 − 0.5, circle 8 − 0.5, polygon 10 − 0.5 (not < 9), point 9.5.
+        assert_eq!(ids, vec![1, 2], "{out:?}");
+        for n in &out {
+            let alone = m.nearest(Vec2::ZERO, 0.5).unwrap();
+            assert!(n.clearance >= alone.clearance);
         }
     }
 

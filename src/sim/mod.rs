@@ -7,7 +7,7 @@ pub use crate::geometry::Nearest;
 pub use crate::math::Vec2;
 pub use physics::{Body, Contact};
 
-use crate::control::Controller;
+use crate::control::{Controller, Perceived};
 use crate::geometry::{nearest_agents, ObstacleMap};
 use crate::world::World;
 use physics::Physics;
@@ -82,6 +82,10 @@ pub struct Simulation {
     q: Vec<Vec2>,
     v: Vec<Vec2>,
     near: Vec<Option<Nearest>>,
+    /// With `max_active` ≥ 2: the obstacles within the controller's reach.
+    around: Vec<Vec<Nearest>>,
+    /// With separation: each agent's nearest other live agent.
+    near_agent: Vec<Option<Nearest>>,
     commands: Vec<AgentCommand>,
     forces: Vec<Vec2>,
     ticks: Vec<AgentTick>,
@@ -106,6 +110,8 @@ impl Simulation {
             q,
             v,
             near: vec![None; n],
+            around: vec![Vec::new(); n],
+            near_agent: vec![None; n],
             commands: vec![AgentCommand::default(); n],
             forces: vec![Vec2::ZERO; n],
             ticks: vec![AgentTick::default(); n],
@@ -133,12 +139,23 @@ impl Simulation {
         // Step 1: read.
         self.physics.read(&mut self.q, &mut self.v);
         // Step 2: perceive.
+        let stacked = self.world.missions.avoidance.max_active > 1;
         for (i, a) in self.world.agents.iter().enumerate() {
             self.near[i] = self.obstacles.nearest(self.q[i], a.radius);
+            if stacked {
+                let reach = self.controller.reach(self.v[i], 0.0);
+                self.obstacles
+                    .within(self.q[i], a.radius, reach, &mut self.around[i]);
+            }
         }
         // Steps 3-9.
+        let seen = Perceived {
+            nearest: &self.near,
+            around: &self.around,
+            nearest_agent: &self.near_agent,
+        };
         self.controller
-            .compute(t, &self.q, &self.v, &self.near, &mut self.commands);
+            .compute(t, &self.q, &self.v, &seen, &mut self.commands);
         self.check_finite(k, t)?;
         // Step 10: act.
         for (i, f) in self.forces.iter_mut().enumerate() {

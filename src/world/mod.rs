@@ -69,6 +69,13 @@ impl Agent {
     }
 }
 
+/// Missions with every default filled in (the release distances).
+fn resolve_missions(mut m: Missions) -> Missions {
+    m.avoidance.release_distance = Some(m.avoidance.release());
+    m.separation.release_distance = Some(m.separation.release());
+    m
+}
+
 /// `[checks]` with every default filled in.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Checks {
@@ -192,7 +199,7 @@ impl World {
             description: raw.description,
             simulation: raw.simulation,
             controller: raw.controller,
-            missions: raw.missions,
+            missions: resolve_missions(raw.missions),
             formation: raw.formation,
             agents,
             obstacles: raw.obstacles,
@@ -279,7 +286,7 @@ mod tests {
         let w = World::default_world();
         let text = w.to_toml();
         // 222 lines with every number on its own line before.
-        assert!(text.lines().count() < 120, "{text}");
+        assert!(text.lines().count() < 140, "{text}");
         assert!(text.contains("start = [-50.0, -40.0]\n"), "{text}");
         assert!(
             text.contains("points = [\n    [-14.0, 28.0],\n    [14.0, 14.0],\n"),

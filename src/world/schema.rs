@@ -134,6 +134,8 @@ impl ControllerParams {
 #[serde(rename_all = "lowercase")]
 pub enum MissionKind {
     Avoidance,
+    /// Agents avoid each other (`[missions.separation]`).
+    Separation,
     Motion,
 }
 
@@ -145,6 +147,8 @@ pub struct Missions {
     pub formation: GainMission,
     pub barycenter: GainMission,
     pub avoidance: AvoidanceMission,
+    /// Used when `priority` names `"separation"`.
+    pub separation: SeparationMission,
 }
 
 impl Default for Missions {
@@ -154,6 +158,7 @@ impl Default for Missions {
             formation: GainMission { gain: 0.5 },
             barycenter: GainMission { gain: 0.5 },
             avoidance: AvoidanceMission::default(),
+            separation: SeparationMission::default(),
         }
     }
 }
@@ -169,10 +174,21 @@ pub struct GainMission {
 pub struct AvoidanceMission {
     /// `d_i`, m: the clearance the mission keeps.
     pub safe_distance: f64,
-    /// m: the mission is active while the clearance is below this.
+    /// m: the mission turns on when the clearance falls below this.
     pub activation_distance: f64,
+    /// m: …and off when it rises above this (hysteresis); default
+    /// `activation_distance + 1`, filled in when the world is resolved.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub release_distance: Option<f64>,
     /// `ϱ_i`.
     pub robustness: f64,
+    /// Raise both thresholds by the distance needed to stop the approach.
+    pub braking: bool,
+    /// κ: the smallest tangential share of the motion velocity kept while
+    /// the motion velocity points into the obstacle (0 = off).
+    pub sidestep: f64,
+    /// Up to this many obstacles at once give the task's rows.
+    pub max_active: usize,
 }
 
 impl Default for AvoidanceMission {
@@ -180,8 +196,56 @@ impl Default for AvoidanceMission {
         Self {
             safe_distance: 5.0,
             activation_distance: 8.0,
+            release_distance: None,
             robustness: 0.5,
+            braking: true,
+            sidestep: 0.2,
+            max_active: 1,
         }
+    }
+}
+
+impl AvoidanceMission {
+    /// `d_rel`, m.
+    pub fn release(&self) -> f64 {
+        self.release_distance
+            .unwrap_or(self.activation_distance + 1.0)
+    }
+}
+
+/// `[missions.separation]`: agents as moving obstacles to each other, with
+/// distances between agents' surfaces.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SeparationMission {
+    pub safe_distance: f64,
+    pub activation_distance: f64,
+    /// Default `activation_distance + 1`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub release_distance: Option<f64>,
+    pub robustness: f64,
+    pub braking: bool,
+    pub sidestep: f64,
+}
+
+impl Default for SeparationMission {
+    fn default() -> Self {
+        Self {
+            safe_distance: 1.0,
+            activation_distance: 2.5,
+            release_distance: None,
+            robustness: 0.5,
+            braking: true,
+            sidestep: 0.2,
+        }
+    }
+}
+
+impl SeparationMission {
+    /// `d_rel`, m.
+    pub fn release(&self) -> f64 {
+        self.release_distance
+            .unwrap_or(self.activation_distance + 1.0)
     }
 }
 

@@ -208,6 +208,42 @@ fn missions(c: &mut Checker, w: &World) {
         );
     }
     c.non_negative("missions.avoidance.robustness", a.robustness);
+    repulsion(
+        c,
+        "missions.avoidance",
+        a.activation_distance,
+        a.release(),
+        a.sidestep,
+    );
+    if a.max_active < 1 {
+        c.fail(
+            "missions.avoidance.max_active",
+            "is 0, expected at least 1 obstacle at once".to_string(),
+        );
+    }
+    let sep = &m.separation;
+    let safe_ok = c.non_negative("missions.separation.safe_distance", sep.safe_distance);
+    let act_ok = c.non_negative(
+        "missions.separation.activation_distance",
+        sep.activation_distance,
+    );
+    if safe_ok && act_ok && sep.activation_distance < sep.safe_distance {
+        c.fail(
+            "missions.separation.activation_distance",
+            format!(
+                "is {} m, below `safe_distance` = {} m; expected activation_distance ≥ safe_distance",
+                sep.activation_distance, sep.safe_distance
+            ),
+        );
+    }
+    c.non_negative("missions.separation.robustness", sep.robustness);
+    repulsion(
+        c,
+        "missions.separation",
+        sep.activation_distance,
+        sep.release(),
+        sep.sidestep,
+    );
     let f = &w.formation;
     c.finite("formation.velocity", &f.velocity);
     for (i, p) in f.points.iter().enumerate() {
@@ -226,6 +262,27 @@ fn missions(c: &mut Checker, w: &World) {
     if let Some(d) = &w.disturbance {
         c.finite("disturbance.amplitude", &d.amplitude);
         c.finite("disturbance.frequency", &d.frequency);
+    }
+}
+
+/// The hysteresis band and the sidestep of an avoidance-like mission.
+fn repulsion(c: &mut Checker, section: &str, activation: f64, release: f64, sidestep: f64) {
+    if c.non_negative(&format!("{section}.release_distance"), release)
+        && activation.is_finite()
+        && release < activation
+    {
+        c.fail(
+            &format!("{section}.release_distance"),
+            format!(
+                "is {release} m, below `activation_distance` = {activation} m; expected release_distance ≥ activation_distance"
+            ),
+        );
+    }
+    if !(0.0..=1.0).contains(&sidestep) {
+        c.fail(
+            &format!("{section}.sidestep"),
+            format!("is {sidestep}, expected a fraction in [0, 1]"),
+        );
     }
 }
 

@@ -1,0 +1,189 @@
+//! The avoidance mission's switching and rows (step 4, and "Missions beyond
+//! the paper"): hysteresis, the braking margin, the task velocity of one
+//! obstacle (18) with its velocity, and the sidestep tie-break. Separation uses
+//! the same rules with agents as moving obstacles.
+
+use super::missions::{avoidance_error, avoidance_speed};
+use crate::geometry::Nearest;
+use crate::math::Vec2;
+
+/// The parameters of one avoidance-like mission (obstacles or other agents).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Repulsion {
+    /// `d`, m.
+    pub safe: f64,
+    /// `d_act`, m.
+    pub activation: f64,
+    /// `d_rel`, m.
+    pub release: f64,
+    /// `ϱ`.
+    pub robustness: f64,
+    /// The reference's `accel_limit` when braking is on (`None`: no margin).
+    pub braking_accel: Option<f64>,
+    /// κ of the sidestep (0 = off).
+    pub sidestep: f64,
+}
+
+impl Repulsion {
+    /// The braking margin `b_i = max(0, −r̂ᵀ(v − v_o))² / (2·accel_limit)`: the
+    /// distance the agent needs to stop its approach.
+    pub fn braking_margin(&self, away: Vec2, v_rel: Vec2) -> f64 {
+        match self.braking_accel {
+            Some(a) => {
+                let closing = (-away.dot(v_rel)).max(0.0);
+                closing * closing / (2.0 * a)
+            }
+            None => 0.0,
+        }
+    }
+
+    /// The hysteresis of step 4: on when `c < d_act + b`, off when
+    /// `c > max(d_rel, d_act + b)`, else as before; `previous = None` at tick 0
+    /// (on iff `c < d_act`).
+    pub fn switch(&self, previous: Option<bool>, clearance: f64, margin: f64) -> bool {
+        let Some(was_on) = previous else {
+            return clearance < self.activation;
+        };
+        let on_below = self.activation + margin;
+        if clearance < on_below {
+            true
+        } else if clearance > self.release.max(on_below) {
+            false
+        } else {
+            was_on
+        }
+    }
+
+    /// The task of one obstacle: its row `r̂` and speed
+    /// `s = u + ϱ ρ̃_o + r̂ᵀ v_o` with `u = ρ̃_o Δ*` of (18) in closed form, on
+    /// the relative velocity. The clearance then grows at `u + ϱ ρ̃_o`
+    /// whatever the obstacle does.
+    pub fn row(&self, near: &Nearest, v: Vec2, e: &Tracking) -> (Vec2, f64) {
+        let v_rel = v - near.velocity;
+        let relative_speed = v_rel.length();
+        let rho = avoidance_error(self.safe, near.clearance, relative_speed);
+        let u = avoidance_speed(relative_speed, e.q_tilde_norm, e.beta_norm, e.c1, e.c2);
+        (
+            near.away,
+            u + self.robustness * rho + near.away.dot(near.velocity),
+        )
+    }
+}
+
+/// The inner-loop error terms of `b = c1‖q̃‖ + c2‖β(q̃)‖` in (18).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Tracking {
+    pub q_tilde_norm: f64,
+    pub beta_norm: f64,
+    pub c1: f64,
+    pub c2: f64,
+}
+
+/// The sidestep of step 4: what of the lower-priority velocity `x` survives
+/// the row `r̂`, `t = (I − r̂r̂ᵀ)x`, lengthened to `κ‖x‖` when `x` points into
+/// the obstacle and `t` is shorter (along `r̂` turned +90° when `t = 0`).
+pub(crate) fn sidestep(away: Vec2, x: Vec2, kappa: f64) -> Vec2 {
+    let t = x - away * away.dot(x);
+    if kappa <= 0.0 || away.dot(x) >= 0.0 {
+        return t;
+    }
+    let min = kappa * x.length();
+    let len = t.length();
+    if len >= min {
+        t
+    } else if len == 0.0 {
+        min * Vec2::new(-away.y, away.x)
+    } else {
+        t * (min / len)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rule(release: f64, braking: bool) -> Repulsion {
+        Repulsion {
+            safe: 5.0,
+            activation: 8.0,
+            release,
+            robustness: 0.5,
+            braking_accel: braking.then_some(10.0),
+            sidestep: 0.2,
+        }
+    }
+
+    #[test]
+    fn hysteresis_keeps_its_state_inside_the_band() {
+        let r = rule(9.0, false);
+        assert!(!r.switch(None, 8.5, 0.0));
+        assert!(r.switch(None, 7.9, 0.0));
+        assert!(r.switch(Some(true), 8.5, 0.0), "stays on in the band");
+        assert!(!r.switch(Some(false), 8.5, 0.0), "stays off in the band");
+        assert!(!r.switch(Some(true), 9.1, 0.0));
+        // release = activation is the single threshold.
+        let single = rule(8.0, false);
+        assert!(!single.switch(Some(true), 8.01, 0.0));
+        assert!(single.switch(Some(false), 7.99, 0.0));
+    }
+
+    #[test]
+    fn braking_raises_both_thresholds_by_the_stopping_distance() {
+        let r = rule(9.0, true);
+        let away = Vec2::new(-1.0, 0.0);
+        // Closing at 8 m/s with 10 m/s²: 3.2 m to stop.
+        let b = r.braking_margin(away, Vec2::new(8.0, 0.0));
+        assert!((b - 3.2).abs() < 1e-12);
+        assert_eq!(
+            r.braking_margin(away, Vec2::new(-8.0, 0.0)),
+            0.0,
+            "moving away"
+        );
+        assert!(r.switch(Some(false), 11.0, b), "11 < 8 + 3.2");
+        assert!(r.switch(Some(true), 11.1, b), "still inside max(9, 11.2)");
+        assert!(!r.switch(Some(true), 11.3, b));
+        assert_eq!(
+            rule(9.0, false).braking_margin(away, Vec2::new(8.0, 0.0)),
+            0.0
+        );
+    }
+
+    #[test]
+    fn the_row_cancels_the_obstacles_own_motion() {
+        let r = rule(9.0, false);
+        let near = |velocity| Nearest {
+            obstacle: 0,
+            clearance: 6.0,
+            away: Vec2::new(0.0, 1.0),
+            velocity,
+        };
+        let v = Vec2::new(1.0, 0.0);
+        let e = Tracking {
+            q_tilde_norm: 0.1,
+            beta_norm: 0.2,
+            c1: 1.0,
+            c2: 0.5,
+        };
+        let (_, still) = r.row(&near(Vec2::ZERO), v, &e);
+        // Obstacle and agent moving together: same relative state, plus its speed along r̂.
+        let (_, moving) = r.row(&near(Vec2::new(0.0, 2.0)), v + Vec2::new(0.0, 2.0), &e);
+        assert!((moving - still - 2.0).abs() < 1e-12, "{still} {moving}");
+    }
+
+    #[test]
+    fn sidestep_breaks_the_head_on_tie_and_leaves_the_rest() {
+        let away = Vec2::new(-1.0, 0.0);
+        // Head-on: the motion velocity points straight at the obstacle.
+        let t = sidestep(away, Vec2::new(2.0, 0.0), 0.2);
+        assert!((t - Vec2::new(0.0, -0.4)).length() < 1e-12, "{t:?}");
+        // A small tangential part is lengthened in its own direction.
+        let t = sidestep(away, Vec2::new(2.0, 0.1), 0.2);
+        assert!((t.y - 0.2 * Vec2::new(2.0, 0.1).length()).abs() < 1e-12 && t.x.abs() < 1e-12);
+        // Moving away, or κ = 0: the plain projection.
+        assert_eq!(
+            sidestep(away, Vec2::new(-2.0, 0.1), 0.2),
+            Vec2::new(0.0, 0.1)
+        );
+        assert_eq!(sidestep(away, Vec2::new(2.0, 0.0), 0.0), Vec2::ZERO);
+    }
+}

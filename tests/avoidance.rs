@@ -1,0 +1,114 @@
+//! Avoidance that neither chatters, overshoots nor gets stuck (spec step 4):
+//! hysteresis, the braking margin and the sidestep, measured on real worlds.
+
+mod common;
+
+use common::*;
+use nsbsim::log::LogData;
+use nsbsim::world::World;
+
+/// paper-obstacles with `[missions.avoidance]` keys replaced by `keys`.
+fn paper_obstacles_with(keys: &str) -> World {
+    let text = std::fs::read_to_string(world_path("paper-obstacles")).unwrap();
+    let text = text.replace("robustness = 0.5\n", &format!("robustness = 0.5\n{keys}\n"));
+    World::parse(&text, "worlds/paper-obstacles.toml").unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Avoidance on/off transitions summed over the agents, from every logged tick.
+fn switches(data: &LogData) -> usize {
+    data.agents
+        .windows(2)
+        .map(|w| {
+            w[0].agents
+                .iter()
+                .zip(&w[1].agents)
+                .filter(|(a, b)| a.avoiding != b.avoiding)
+                .count()
+        })
+        .sum()
+}
+
+fn min_clearance(data: &LogData) -> f64 {
+    data.agents
+        .iter()
+        .flat_map(|m| m.agents.iter().filter_map(|a| a.clearance))
+        .fold(f64::INFINITY, f64::min)
+}
+
+fn peak_force(data: &LogData) -> f64 {
+    data.agents.iter().map(max_force).fold(0.0, f64::max)
+}
+
+#[test]
+fn hysteresis_braking_and_sidestep_stop_the_chatter_on_paper_world_b() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, new) = run_and_read(load("paper-obstacles"), None, None, dir.path());
+    let old_world = paper_obstacles_with("release_distance = 8.0\nbraking = false\nsidestep = 0.0");
+    let (_, old) = run_and_read(old_world, None, None, dir.path());
+    let (n_new, n_old) = (switches(&new), switches(&old));
+    println!(
+        "paper-obstacles: {n_new} switches (single threshold: {n_old}), peak |τ|∞ {:.2} N (was {:.2} N), min clearance {:.3} m (was {:.3} m)",
+        peak_force(&new),
+        peak_force(&old),
+        min_clearance(&new),
+        min_clearance(&old)
+    );
+    assert!(n_new <= 40, "{n_new} switches");
+    assert_eq!(
+        n_old, 184,
+        "the single threshold reproduces the old behaviour"
+    );
+    assert!(min_clearance(&new) >= 5.0);
+    assert!(peak_force(&new) < peak_force(&old));
+}
+
+/// The head-on fixture, with `[missions.avoidance]` keys added.
+fn head_on(keys: &str) -> World {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/head-on-circle.toml");
+    let text = std::fs::read_to_string(path).unwrap();
+    let text = text.replace(
+        "[checks]",
+        &format!("[missions.avoidance]\n{keys}\n\n[checks]"),
+    );
+    World::parse(&text, "tests/fixtures/head-on-circle.toml").unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn braking_keeps_an_agent_coming_back_at_the_speed_limit_outside_the_safe_distance() {
+    let dir = tempfile::tempdir().unwrap();
+    let (with, _) = run_and_read(head_on(""), None, None, dir.path());
+    let (without, _) = run_and_read(head_on("braking = false"), None, None, dir.path());
+    let clearance = |o: &nsbsim::run::RunOutcome| o.summary.agents[0].min_clearance.unwrap().value;
+    println!(
+        "head-on circle: min clearance {:.3} m with braking, {:.3} m without",
+        clearance(&with),
+        clearance(&without)
+    );
+    assert!(clearance(&with) >= 5.0);
+    assert!(
+        clearance(&without) < 5.0,
+        "without the margin it overshoots"
+    );
+}
+
+#[test]
+fn sidestep_gets_an_agent_round_a_circle_it_meets_head_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let (with, _) = run_and_read(head_on(""), None, None, dir.path());
+    let (without, _) = run_and_read(head_on("sidestep = 0.0"), None, None, dir.path());
+    let settled = |o: &nsbsim::run::RunOutcome| o.summary.agents[0].settled_since;
+    println!(
+        "head-on circle: settled from {:?} s with sidestep, {:?} without (final error {:.1} m)",
+        settled(&with),
+        settled(&without),
+        without.summary.agents[0].final_position_error
+    );
+    assert!(settled(&with).is_some_and(|t| t < 80.0));
+    assert_eq!(
+        settled(&without),
+        None,
+        "without it the agent stops for good"
+    );
+    assert!(without.summary.agents[0].final_position_error > 10.0);
+}
