@@ -424,7 +424,7 @@ fn priority_unknown() {
         "priority = [\"avoidance\", \"motion\"]",
         "priority = [\"avoidance\", \"motoin\"]",
         &[
-        "error: w.toml:17:26: `missions.priority[1]`: unknown value `motoin`, expected `avoidance` or `motion`; did you mean `motion`?",
+        "error: w.toml:17:26: `missions.priority[1]`: unknown value `motoin`, expected one of `avoidance`, `separation`, `motion`; did you mean `motion`?",
         ],
     );
 }

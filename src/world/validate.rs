@@ -272,7 +272,7 @@ fn repulsion(c: &mut Checker, section: &str, activation: f64, release: f64, side
         && release < activation
     {
         c.fail(
-            &format!("{section}.release_distance"),
+            format!("{section}.release_distance"),
             format!(
                 "is {release} m, below `activation_distance` = {activation} m; expected release_distance ≥ activation_distance"
             ),
@@ -280,7 +280,7 @@ fn repulsion(c: &mut Checker, section: &str, activation: f64, release: f64, side
     }
     if !(0.0..=1.0).contains(&sidestep) {
         c.fail(
-            &format!("{section}.sidestep"),
+            format!("{section}.sidestep"),
             format!("is {sidestep}, expected a fraction in [0, 1]"),
         );
     }
