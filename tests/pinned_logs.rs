@@ -16,27 +16,27 @@ const PINNED: &[(&str, f64, &str)] = &[
     (
         "paper-formation",
         3.0,
-        "bb1a1cbc2b93f9160d7c32816a74754410194bbff33117ba91cd688db4b6b222",
+        "bc70b69b3188f599d9f351e977e4f7421ef685df85650001b27560d0320cfeb6",
     ),
     (
         "paper-formation-disturbed",
         3.0,
-        "e67fca8e34e3369a412f7d7c734a89a304af393a1e24ad5da848e6025813128d",
+        "9ec1986d1babbbe7692013c1e5bfc950bc000a18d9014070e793753129b2f9a3",
     ),
     (
         "paper-obstacles",
         3.0,
-        "dc03bf5191eb99f52aaabdab8bb6e55917c8c8c28eb519ceb88cf39059f0eabe",
+        "8da7f216d808f8f59d432692aee02ec47e2e5f9124ddadad8a1ebebf5a51afa5",
     ),
     (
         "paper-obstacles",
         50.0,
-        "045f1315a0434064567faa76276689dbf9b687928246631cde5e3aac3fec83b0",
+        "fda587a8120b5f99ce59b10ee5d3c6213547f6cc00ddbd36f035bfbad447b413",
     ),
     (
         "paper-obstacles-uncertain",
         3.0,
-        "885a0bd4c79c231656cc1ded6371b45e477f8952ecfdef2632116552464f8ea2",
+        "0d18604de8ac421e31481284bb97faf1abaf735b56929b9d0938f575b94e405c",
     ),
 ];
 

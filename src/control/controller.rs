@@ -86,6 +86,8 @@ pub struct Perceived<'a> {
     pub around: &'a [Vec<Nearest>],
     /// With separation: the nearest other live agent, as a moving obstacle.
     pub nearest_agent: &'a [Option<Nearest>],
+    /// Which agents are alive (not failed, "Failed agents" of the spec).
+    pub live: &'a [bool],
 }
 
 impl Controller {
@@ -171,18 +173,87 @@ impl Controller {
         seen: &Perceived,
         out: &mut [AgentCommand],
     ) {
-        // Step 3: the motion mission.
-        let b = missions::mean(q);
-        missions::formation_velocities(q, &self.offsets, b, self.formation_gain, &mut self.vf);
-        let vb = missions::barycenter_velocity(
-            self.reference.velocity(),
-            self.barycenter_gain,
-            self.reference.desired_barycenter(t),
-            b,
-        );
+        // Step 3: the motion mission, over the live agents.
+        if seen.live.iter().all(|&l| l) {
+            let b = missions::mean(q);
+            missions::formation_velocities(q, &self.offsets, b, self.formation_gain, &mut self.vf);
+            let bd = self.reference.desired_barycenter(t);
+            self.motion_and_rest(q, v, b, bd, seen, out);
+        } else {
+            let (b, bd) = self.live_formation(t, q, seen.live);
+            self.motion_and_rest(q, v, b, bd, seen, out);
+        }
+    }
+
+    /// Steps 3 (barycenter) to 9 for every agent, once `vf` holds the formation velocities.
+    fn motion_and_rest(
+        &mut self,
+        q: &[Vec2],
+        v: &[Vec2],
+        b: Vec2,
+        bd: Vec2,
+        seen: &Perceived,
+        out: &mut [AgentCommand],
+    ) {
+        let vb =
+            missions::barycenter_velocity(self.reference.velocity(), self.barycenter_gain, bd, b);
         for i in 0..q.len() {
+            if !seen.live[i] {
+                out[i] = self.failed(i, q[i], v[i]);
+                continue;
+            }
             let vm = missions::motion_velocity(self.vf[i], vb, self.speed_limit);
             out[i] = self.agent_tick(i, q[i], v[i], vm, seen);
+        }
+    }
+
+    /// The formation mission (3) over the live agents alone: their offsets
+    /// `p_i − mean_live p`, barycenter and desired barycenter. Writes `vf`
+    /// (zero for failed agents) and returns `(b, b_d)`.
+    fn live_formation(&mut self, t: f64, q: &[Vec2], live: &[bool]) -> (Vec2, Vec2) {
+        let count = live.iter().filter(|&&l| l).count().max(1) as f64;
+        let alive = |xs: &[Vec2]| {
+            xs.iter()
+                .zip(live)
+                .filter(|(_, &l)| l)
+                .map(|(x, _)| *x)
+                .sum::<Vec2>()
+                / count
+        };
+        let points: Vec<Vec2> = (0..q.len())
+            .map(|i| self.reference.desired_point(i, 0.0))
+            .collect();
+        let mean_p = alive(&points);
+        let b = alive(q);
+        for i in 0..q.len() {
+            self.vf[i] = if live[i] {
+                self.formation_gain * ((points[i] - mean_p) - (q[i] - b))
+            } else {
+                Vec2::ZERO
+            };
+        }
+        let m = alive(&self.vf);
+        for (vf, _) in self.vf.iter_mut().zip(live).filter(|(_, &l)| l) {
+            *vf -= m;
+        }
+        (b, mean_p + self.reference.velocity() * t)
+    }
+
+    /// A failed agent: no force, nothing integrated; its estimate is kept as it was.
+    fn failed(&mut self, i: usize, q: Vec2, v: Vec2) -> AgentCommand {
+        let st = &mut self.agents[i];
+        st.q_r = q;
+        st.vr_prev = v;
+        AgentCommand {
+            q_r: q,
+            q_tilde: Vec2::ZERO,
+            v_r: v,
+            a_r: Vec2::ZERO,
+            sigma: Vec2::ZERO,
+            force: Vec2::ZERO,
+            theta: st.theta,
+            avoiding: false,
+            saturated: false,
         }
     }
 
@@ -410,6 +481,7 @@ mod tests {
             nearest: &[near],
             around: &[Vec::new()],
             nearest_agent: &[None],
+            live: &[true],
         };
         c.compute(0.0, &[q], &[v], &seen, &mut out);
         out[0]

@@ -16,5 +16,5 @@ pub(crate) use convex::check_convex_polygon;
 pub use nearest::{Nearest, ObstacleMap};
 pub(crate) use placed::PlacedShape;
 pub(crate) use rings::{offset_ring, segment_rings};
-pub(crate) use separation::nearest_agents;
+pub(crate) use separation::{nearest_agents, AgentMap};
 pub use shape::Obstacle;

@@ -70,6 +70,9 @@ pub struct AgentMsg {
     pub desired: [f64; 2],
     /// `‖q − P_i(t)‖`, m.
     pub position_error: f64,
+    /// The agent has failed (`fail_at`); absent (false) while it is alive.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub failed: bool,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]

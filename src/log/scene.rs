@@ -39,6 +39,13 @@ pub(crate) const SATURATED_COLOR: Color = Color {
     b: 0.16,
     a: 1.0,
 };
+/// A failed agent (`fail_at`): grey.
+pub(crate) const FAILED_COLOR: Color = Color {
+    r: 0.55,
+    g: 0.55,
+    b: 0.55,
+    a: 1.0,
+};
 const OBSTACLE_COLOR: Color = Color {
     r: 0.35,
     g: 0.35,
@@ -280,7 +287,9 @@ impl SceneBuilder {
         for i in 0..tick.agent_count() {
             let a = tick.agent(i);
             let (q, desired) = (Vec2::from(a.q), Vec2::from(a.desired));
-            let color = if a.saturated {
+            let color = if a.failed {
+                FAILED_COLOR
+            } else if a.saturated {
                 SATURATED_COLOR
             } else if a.avoiding {
                 AVOIDING_COLOR

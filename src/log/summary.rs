@@ -44,6 +44,10 @@ pub struct AgentSummary {
     /// and when that stall began (`t`); `None` if never above the tolerance.
     #[serde(default)]
     pub longest_stall: Option<Extreme>,
+    /// When the agent failed (`fail_at`), if it did; its formation error is not
+    /// followed from then on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub failed_at: Option<f64>,
 }
 
 /// A contact reported by rapier.

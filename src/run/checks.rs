@@ -241,6 +241,8 @@ fn settled_check(world: &World, summary: &RunSummary) -> CheckResult {
     let latest = summary
         .agents
         .iter()
+        // A failed agent is no longer held to the formation.
+        .filter(|a| a.failed_at.is_none())
         .map(|a| {
             (
                 a.id,

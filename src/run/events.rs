@@ -42,7 +42,18 @@ impl EventTracker {
     /// The events of one tick, appended to `out`; `collisions` are this tick's new contacts.
     pub(crate) fn observe(&mut self, tick: &Tick, collisions: &[Collision], out: &mut Vec<Event>) {
         let t = tick.t;
+        for &i in tick.failing {
+            out.push(Event::new(
+                t,
+                Level::Warning,
+                "failure",
+                format!("agent {i}: failed (fail_at); uncontrolled from now on, an obstacle to the others"),
+            ));
+        }
         for (i, a) in tick.agents.iter().enumerate() {
+            if a.failed {
+                continue;
+            }
             let c = &a.command;
             let obstacle = a.near.filter(|_| c.avoiding).map(|n| n.obstacle);
             if obstacle != self.avoiding[i] {
@@ -194,6 +205,7 @@ mod tests {
             },
             disturbance: Vec2::ZERO,
             nearest_agent: Some((0.49996, 1)),
+            failed: false,
         };
         let agents = [agent];
         let tick = Tick {
@@ -202,6 +214,7 @@ mod tests {
             agents: &agents,
             metrics: Metrics::default(),
             contacts: &[],
+            failing: &[],
         };
         let mut out = Vec::new();
         tracker.observe(&tick, &[], &mut out);

@@ -40,6 +40,7 @@ impl TickRecord for Tick<'_> {
             saturated: c.saturated,
             desired: v2(a.desired),
             position_error: a.position_error,
+            failed: a.failed,
         }
     }
 

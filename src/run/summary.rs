@@ -76,6 +76,7 @@ pub(crate) struct AgentSample {
     pub theta: [f64; 4],
     pub avoiding: bool,
     pub saturated: bool,
+    pub failed: bool,
 }
 
 impl From<&AgentTick> for AgentSample {
@@ -89,6 +90,7 @@ impl From<&AgentTick> for AgentSample {
             theta: a.command.theta,
             avoiding: a.command.avoiding,
             saturated: a.command.saturated,
+            failed: a.failed,
         }
     }
 }
@@ -105,6 +107,7 @@ impl From<&AgentMsg> for AgentSample {
             theta: a.theta,
             avoiding: a.avoiding,
             saturated: a.saturated,
+            failed: a.failed,
         }
     }
 }
@@ -136,6 +139,11 @@ impl RunSummary {
     ) {
         let tol = self.formation_tolerance;
         for (s, a) in self.agents.iter_mut().zip(agents) {
+            if a.failed {
+                // Checks follow live agents only; a failed one is an obstacle now.
+                s.failed_at.get_or_insert(t);
+                continue;
+            }
             s.final_position_error = a.position_error;
             below_since(&mut s.settled_since, t, a.position_error < tol);
             below_since(

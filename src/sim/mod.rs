@@ -1,5 +1,6 @@
 //! One simulation: physics, perception and controller stepped together, tick by tick.
 
+mod perception;
 mod physics;
 
 pub use crate::control::{AgentCommand, Theta};
@@ -26,8 +27,10 @@ pub struct AgentTick {
     /// The disturbance force applied this tick (unknown to the controller).
     pub disturbance: Vec2,
     /// Surface distance to the nearest other agent and its index; computed
-    /// (O(n²)) only when the world checks `min_separation`.
+    /// (on a BVH of the agents) only when the world checks `min_separation`.
     pub nearest_agent: Option<(f64, usize)>,
+    /// The agent has failed (`fail_at`): uncontrolled, an obstacle to the others.
+    pub failed: bool,
 }
 
 /// Whole-formation numbers of one tick.
@@ -48,6 +51,8 @@ pub struct Tick<'a> {
     pub metrics: Metrics,
     /// Contacts that started or stopped during this tick's physics step.
     pub contacts: &'a [Contact],
+    /// Agents that failed at this tick.
+    pub failing: &'a [usize],
 }
 
 /// A quantity that stopped being a finite number: the run cannot go on.
@@ -86,6 +91,10 @@ pub struct Simulation {
     around: Vec<Vec<Nearest>>,
     /// With separation: each agent's nearest other live agent.
     near_agent: Vec<Option<Nearest>>,
+    /// Which agents have not failed.
+    live: Vec<bool>,
+    /// The agents that failed at this tick.
+    failing: Vec<usize>,
     commands: Vec<AgentCommand>,
     forces: Vec<Vec2>,
     ticks: Vec<AgentTick>,
@@ -112,6 +121,8 @@ impl Simulation {
             near: vec![None; n],
             around: vec![Vec::new(); n],
             near_agent: vec![None; n],
+            live: vec![true; n],
+            failing: Vec::new(),
             commands: vec![AgentCommand::default(); n],
             forces: vec![Vec2::ZERO; n],
             ticks: vec![AgentTick::default(); n],
@@ -139,20 +150,14 @@ impl Simulation {
         // Step 1: read.
         self.physics.read(&mut self.q, &mut self.v);
         // Step 2: perceive.
-        let stacked = self.world.missions.avoidance.max_active > 1;
-        for (i, a) in self.world.agents.iter().enumerate() {
-            self.near[i] = self.obstacles.nearest(self.q[i], a.radius);
-            if stacked {
-                let reach = self.controller.reach(self.v[i], 0.0);
-                self.obstacles
-                    .within(self.q[i], a.radius, reach, &mut self.around[i]);
-            }
-        }
+        self.failing = self.update_live(t);
+        self.perceive();
         // Steps 3-9.
         let seen = Perceived {
             nearest: &self.near,
             around: &self.around,
             nearest_agent: &self.near_agent,
+            live: &self.live,
         };
         self.controller
             .compute(t, &self.q, &self.v, &seen, &mut self.commands);
@@ -181,6 +186,7 @@ impl Simulation {
             agents: &self.ticks,
             metrics,
             contacts: &self.contacts,
+            failing: &self.failing,
         })
     }
 
@@ -263,6 +269,7 @@ impl Simulation {
             a.desired = desired;
             a.position_error = (self.q[i] - desired).length();
             a.near = self.near[i];
+            a.failed = !self.live[i];
             a.command = self.commands[i];
             m.max_position_error = m.max_position_error.max(a.position_error);
             m.max_force = m.max_force.max(crate::math::inf_norm(a.command.force));

@@ -30,6 +30,8 @@ pub struct Agent {
     pub bias: [f64; 2],
     pub max_force: f64,
     pub estimate: [f64; 4],
+    /// s: the agent fails (τ = 0, uncontrolled) from the first tick at or after this.
+    pub fail_at: Option<f64>,
 }
 
 impl Agent {
@@ -41,6 +43,7 @@ impl Agent {
         bias: Some([0.0, 0.0]),
         max_force: Some(20.0),
         estimate: Some([1.0, 0.0, 0.0, 0.0]),
+        fail_at: None,
     };
 
     fn resolve(own: &AgentSpec, defaults: &AgentSpec) -> Option<Agent> {
@@ -53,6 +56,7 @@ impl Agent {
             bias: own.bias.or(defaults.bias).or(d.bias)?,
             max_force: own.max_force.or(defaults.max_force).or(d.max_force)?,
             estimate: own.estimate.or(defaults.estimate).or(d.estimate)?,
+            fail_at: own.fail_at.or(defaults.fail_at),
         })
     }
 
@@ -65,6 +69,7 @@ impl Agent {
             bias: Some(self.bias),
             max_force: Some(self.max_force),
             estimate: Some(self.estimate),
+            fail_at: self.fail_at,
         }
     }
 }

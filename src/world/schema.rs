@@ -281,6 +281,9 @@ pub struct AgentSpec {
     /// The controller's initial `[mass, damping, g_x, g_y]`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub estimate: Option<[f64; 4]>,
+    /// s: from this time the agent is uncontrolled (τ = 0), an obstacle to the others.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fail_at: Option<f64>,
 }
 
 impl AgentSpec {

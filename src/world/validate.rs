@@ -322,6 +322,15 @@ fn agents(c: &mut Checker, w: &World) -> Vec<bool> {
                 );
             }
         }
+        if let Some(t) = a.fail_at {
+            c.non_negative(&key("fail_at"), t);
+        }
+    }
+    if !w.agents.is_empty() && w.agents.iter().all(|a| a.fail_at == Some(0.0)) {
+        c.fail(
+            "agents",
+            "all fail at t = 0 (`fail_at = 0`); expected at least one agent alive at the start",
+        );
     }
     placeable
 }

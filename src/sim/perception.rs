@@ -1,0 +1,91 @@
+//! Step 2 of the spec: what each agent perceives. The nearest obstacle (and,
+//! with `max_active` ≥ 2, every obstacle in reach) from parry; failed agents
+//! as moving obstacles; with separation, the nearest other live agent. All
+//! through BVHs: O(n log n) per tick, never a pass over all pairs.
+
+use super::Simulation;
+use crate::geometry::{AgentMap, Nearest};
+use crate::world::MissionKind;
+
+/// Slack on comparing a tick's time with `fail_at` (k·dt carries rounding).
+const TIME_SLACK: f64 = 1e-9;
+
+impl Simulation {
+    /// Marks the agents whose `fail_at` has come; returns the ones failing now.
+    pub(super) fn update_live(&mut self, t: f64) -> Vec<usize> {
+        let mut failing = Vec::new();
+        for (i, a) in self.world.agents.iter().enumerate() {
+            let failed = a.fail_at.is_some_and(|f| t + TIME_SLACK >= f);
+            if failed && self.live[i] {
+                failing.push(i);
+            }
+            self.live[i] = !failed;
+        }
+        failing
+    }
+
+    /// Fills `near`, `around` and `near_agent` from the positions just read.
+    pub(super) fn perceive(&mut self) {
+        let stacked = self.world.missions.avoidance.max_active > 1;
+        for (i, a) in self.world.agents.iter().enumerate() {
+            self.near[i] = self.obstacles.nearest(self.q[i], a.radius);
+            if stacked {
+                let reach = self.controller.reach(self.v[i], 0.0);
+                self.obstacles
+                    .within(self.q[i], a.radius, reach, &mut self.around[i]);
+            }
+        }
+        if self.live.iter().any(|&l| !l) {
+            self.perceive_failed();
+        }
+        if self
+            .world
+            .missions
+            .priority
+            .contains(&MissionKind::Separation)
+        {
+            let map = AgentMap::new(&self.q, &self.radii, Some(&self.live));
+            for i in 0..self.q.len() {
+                self.near_agent[i] = if self.live[i] {
+                    map.nearest_as_obstacle(i, Some(&self.live), &self.v)
+                } else {
+                    None
+                };
+            }
+        }
+    }
+
+    /// Failed agents are moving obstacles (circles of their radius) to the
+    /// live ones; failed agent `j` is named obstacle `obstacles.len() + j`.
+    fn perceive_failed(&mut self) {
+        let failed: Vec<bool> = self.live.iter().map(|&l| !l).collect();
+        let map = AgentMap::new(&self.q, &self.radii, Some(&failed));
+        let first_id = self.world.obstacles.len();
+        for i in 0..self.q.len() {
+            if !self.live[i] {
+                continue;
+            }
+            let Some(mut n) = map.nearest_as_obstacle(i, Some(&failed), &self.v) else {
+                continue;
+            };
+            n.obstacle += first_id;
+            if self.near[i].is_none_or(|o: Nearest| n.clearance < o.clearance) {
+                self.near[i] = Some(n);
+            }
+            if self.world.missions.avoidance.max_active > 1 {
+                let reach = self
+                    .controller
+                    .reach(self.v[i], self.v[n.obstacle - first_id].length());
+                if n.clearance < reach {
+                    let around = &mut self.around[i];
+                    around.push(n);
+                    around.sort_by(|a, b| {
+                        a.clearance
+                            .total_cmp(&b.clearance)
+                            .then(a.obstacle.cmp(&b.obstacle))
+                    });
+                }
+            }
+        }
+    }
+}
