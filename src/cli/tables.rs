@@ -1,65 +1,36 @@
-//! The terminal's tables: the run summary and the check results.
+//! The terminal's tables: the run summary, the check results and the
+//! comparison, rendered from the report's table model (the same cells that
+//! `index.html` shows).
 
-use comfy_table::{presets::UTF8_FULL_CONDENSED, Table};
+use comfy_table::{presets::UTF8_FULL_CONDENSED, CellAlignment, Table};
 
 use crate::log::RunSummary;
+use crate::report::table::{self, Align};
 use crate::run::checks::CheckResult;
 
-fn opt(v: Option<f64>, unit: &str) -> String {
-    v.map_or("—".into(), |v| format!("{v:.4}{unit}"))
+/// A [`table::Table`] for the terminal.
+pub(super) fn render(model: &table::Table) -> Table {
+    let cell = |c: &table::Cell| {
+        comfy_table::Cell::new(&c.text).set_alignment(match c.align {
+            Align::Left => CellAlignment::Left,
+            Align::Right => CellAlignment::Right,
+        })
+    };
+    let mut t = Table::new();
+    t.load_preset(UTF8_FULL_CONDENSED);
+    t.set_header(model.header.iter().map(cell));
+    for row in &model.rows {
+        t.add_row(row.iter().map(cell));
+    }
+    t
 }
 
 /// One row per agent: the numbers a user looks at first.
 pub(super) fn summary_table(summary: &RunSummary) -> Table {
-    let mut t = Table::new();
-    t.load_preset(UTF8_FULL_CONDENSED);
-    t.set_header(vec![
-        "agent",
-        "final error [m]",
-        &format!("settled (< {} m) from [s]", summary.formation_tolerance),
-        "min clearance [m]",
-        "peak |τ|∞ [N]",
-        "Θ̂ = [m, d, gx, gy]",
-    ]);
-    for a in &summary.agents {
-        let th = a.final_theta;
-        t.add_row(vec![
-            a.id.to_string(),
-            format!("{:.3e}", a.final_position_error),
-            opt(a.settled_since, ""),
-            opt(a.min_clearance.map(|e| e.value), ""),
-            opt(a.peak_force.map(|e| e.value), ""),
-            format!("[{:.3}, {:.3}, {:.3}, {:.3}]", th[0], th[1], th[2], th[3]),
-        ]);
-    }
-    t
+    render(&table::summary_table(summary, None))
 }
 
 /// One row per check: limit, worst value, agent, time, verdict.
 pub(super) fn checks_table(results: &[CheckResult]) -> Table {
-    let mut t = Table::new();
-    t.load_preset(UTF8_FULL_CONDENSED);
-    t.set_header(vec![
-        "check",
-        "limit",
-        "measured (worst)",
-        "agent",
-        "t [s]",
-        "result",
-    ]);
-    for r in results {
-        t.add_row(vec![
-            r.name.to_string(),
-            r.limit.clone(),
-            r.measured.clone(),
-            r.agent.map_or("—".into(), |a| a.to_string()),
-            opt(r.t, ""),
-            if r.pass {
-                "pass".into()
-            } else {
-                format!("FAIL: {}", r.detail.clone().unwrap_or_default())
-            },
-        ]);
-    }
-    t
+    render(&table::checks_table(results))
 }

@@ -4,8 +4,10 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::{CompareRow, FigureFile, Run};
-use crate::log::INNER_TOLERANCE;
+use super::compare::CompareRow;
+use super::run_data::Run;
+use super::table::{self, Align, Table, Tone};
+use super::FigureFile;
 use crate::run::checks::CheckResult;
 
 const STYLE: &str = "
@@ -82,16 +84,6 @@ fn href(path: &Path) -> String {
     out
 }
 
-fn opt(v: Option<f64>, digits: usize) -> String {
-    v.map_or_else(|| "—".to_string(), |v| format!("{v:.digits$}"))
-}
-
-fn theta(th: [f64; 4]) -> String {
-    // `+ 0.0` turns −0 into 0.
-    let th = th.map(|v| v + 0.0);
-    format!("[{:.3}, {:.3}, {:.3}, {:.3}]", th[0], th[1], th[2], th[3])
-}
-
 fn warnings(out: &mut String, warnings: &[String]) {
     for w in warnings {
         let _ = writeln!(out, "<p class=\"warn\">⚠ {}</p>", escape(w));
@@ -122,41 +114,35 @@ fn meta_list(out: &mut String, items: &[(&str, String)]) {
     out.push_str("</dl>\n");
 }
 
-fn summary_table(out: &mut String, run: &Run) {
-    let s = &run.summary;
-    let _ = writeln!(
-        out,
-        "<table>\n<tr><th>agent</th><th>final error [m]</th><th>settled (&lt; {} m) from [s]</th>\
-         <th>‖q̃‖ &lt; {} m from [s]</th><th>min clearance [m]</th><th>peak |τ|∞ [N]</th>\
-         <th class=\"l\">Θ̂ = [m, d, gx, gy]</th><th class=\"l\">true Θ</th></tr>",
-        escape(&s.formation_tolerance.to_string()),
-        INNER_TOLERANCE
-    );
-    for a in &s.agents {
-        let truth = run.world.agents.get(a.id).map_or_else(
-            || "—".to_string(),
-            |w| theta(crate::control::agent_true_theta(w)),
-        );
-        let clearance = a.min_clearance.map_or_else(
-            || "—".to_string(),
-            |e| match e.other {
-                Some(o) => format!("{:.4} (obstacle {o}, t = {:.2} s)", e.value, e.t),
-                None => format!("{:.4}", e.value),
-            },
-        );
-        let _ = writeln!(
-            out,
-            "<tr><td>{}</td><td>{:.3e}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>\
-             <td class=\"l\">{}</td><td class=\"l\">{}</td></tr>",
-            a.id,
-            a.final_position_error,
-            opt(a.settled_since, 3),
-            opt(a.inner_settled_since, 3),
-            escape(&clearance),
-            opt(a.peak_force.map(|e| e.value), 3),
-            theta(a.final_theta),
-            truth
-        );
+/// A [`Table`] as an HTML table: left-aligned cells get class `l`, results
+/// `pass` or `fail`, hints become `title` attributes.
+fn table(out: &mut String, t: &Table) {
+    out.push_str("<table>\n<tr>");
+    for c in &t.header {
+        let class = if c.align == Align::Left {
+            " class=\"l\""
+        } else {
+            ""
+        };
+        let _ = write!(out, "<th{class}>{}</th>", escape(&c.text));
+    }
+    out.push_str("</tr>\n");
+    for row in &t.rows {
+        out.push_str("<tr>");
+        for c in row {
+            let class = match (c.tone, c.align) {
+                (Tone::Pass, _) => " class=\"pass\"",
+                (Tone::Fail, _) => " class=\"fail\"",
+                (Tone::Plain, Align::Left) => " class=\"l\"",
+                (Tone::Plain, Align::Right) => "",
+            };
+            let title = c
+                .hint
+                .as_ref()
+                .map_or_else(String::new, |h| format!(" title=\"{}\"", escape(h)));
+            let _ = write!(out, "<td{class}{title}>{}</td>", escape(&c.text));
+        }
+        out.push_str("</tr>\n");
     }
     out.push_str("</table>\n");
 }
@@ -166,30 +152,7 @@ fn checks_table(out: &mut String, results: &[CheckResult]) {
         out.push_str("<p>The world states no checks.</p>\n");
         return;
     }
-    out.push_str(
-        "<table>\n<tr><th class=\"l\">check</th><th class=\"l\">limit</th>\
-         <th class=\"l\">measured (worst)</th><th>agent</th><th>t [s]</th><th class=\"l\">result</th></tr>\n",
-    );
-    for r in results {
-        let result = if r.pass {
-            "<td class=\"pass\">pass</td>".to_string()
-        } else {
-            format!(
-                "<td class=\"fail\">FAIL: {}</td>",
-                escape(r.detail.as_deref().unwrap_or_default())
-            )
-        };
-        let _ = writeln!(
-            out,
-            "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td>{result}</tr>",
-            escape(r.name),
-            escape(&r.limit),
-            escape(&r.measured),
-            r.agent.map_or_else(|| "—".to_string(), |a| a.to_string()),
-            opt(r.t, 3),
-        );
-    }
-    out.push_str("</table>\n");
+    table(out, &table::checks_table(results));
 }
 
 fn run_meta(run: &Run) -> Vec<(&'static str, String)> {
@@ -272,7 +235,10 @@ pub(crate) fn report_page(
     );
     checks_table(&mut out, results);
     out.push_str("<h2>Summary per agent</h2>\n");
-    summary_table(&mut out, run);
+    table(
+        &mut out,
+        &table::summary_table(&run.summary, Some(&run.world)),
+    );
     out.push_str("<h2>Figures</h2>\n<p>");
     let links: Vec<String> = figs
         .iter()
@@ -315,32 +281,9 @@ pub(crate) fn compare_page(
         }
     }
     warnings(&mut out, warns);
-    let tol = rows.first().map_or(0.0, |r| r.formation_tolerance);
-    let _ = writeln!(
-        out,
-        "<h2>Settling and steady state</h2>\n<table>\n<tr><th class=\"l\">run</th><th class=\"l\">world</th>\
-         <th>settled (every agent &lt; {} m) at [s]</th><th>‖q̃‖ &lt; {} m (every agent) at [s]</th>\
-         <th>final max error [m]</th><th>RMS error, last {} s [m]</th></tr>",
-        escape(&tol.to_string()),
-        INNER_TOLERANCE,
-        super::RMS_WINDOW
-    );
-    for r in rows {
-        let _ = writeln!(
-            out,
-            "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{:.3e}</td><td title=\"t = {:.2}–{:.2} s\">{:.3e}</td></tr>",
-            escape(&r.label),
-            escape(&r.world),
-            r.settled.map_or_else(|| "not settled".into(), |t| format!("{t:.3}")),
-            r.inner_settled
-                .map_or_else(|| "not settled".into(), |t| format!("{t:.3}")),
-            r.final_max_error,
-            r.rms_window.0,
-            r.rms_window.1,
-            r.rms_error,
-        );
-    }
-    out.push_str("</table>\n<p>Settling times are the latest over the agents (from each log's summary, every simulated tick); the errors are computed from the logged ticks.</p>\n");
+    out.push_str("<h2>Settling and steady state</h2>\n");
+    table(&mut out, &table::compare_table(rows));
+    out.push_str("<p>Settling times are the latest over the agents (from each log's summary, every simulated tick); the errors are computed from the logged ticks.</p>\n");
     out.push_str("<h2>Figures</h2>\n");
     figures(&mut out, figs);
     out.push_str("<h2>Runs</h2>\n");

@@ -1,0 +1,254 @@
+//! `nsbsim compare`: several runs of one world overlaid on log-scale error
+//! plots, with a table of settling times and steady-state errors.
+
+use std::path::{Path, PathBuf};
+
+use crate::log::INNER_TOLERANCE;
+
+use super::figures::{LineChart, Series};
+use super::html;
+use super::jobs::{create_dir, draw_all, write_index, Job};
+use super::run_data::{list_ids, norm, shown_agents, Run};
+use super::{ReportError, ReportFiles, RMS_WINDOW};
+
+/// One run's row of the comparison table.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct CompareRow {
+    pub(crate) label: String,
+    pub(crate) controller: String,
+    pub(crate) file: String,
+    pub(crate) world: String,
+    /// Max over agents of `settled_since`; `None` when an agent never settled.
+    pub(crate) settled: Option<f64>,
+    /// Max over agents of `inner_settled_since`.
+    pub(crate) inner_settled: Option<f64>,
+    pub(crate) final_max_error: f64,
+    /// RMS of the position error over agents and the last [`RMS_WINDOW`] s.
+    pub(crate) rms_error: f64,
+    /// The window the RMS covers, s.
+    pub(crate) rms_window: (f64, f64),
+    pub(crate) formation_tolerance: f64,
+}
+
+pub(crate) fn max_all(values: impl Iterator<Item = Option<f64>>) -> Option<f64> {
+    let mut best: Option<f64> = None;
+    for v in values {
+        let v = v?;
+        best = Some(best.map_or(v, |b: f64| b.max(v)));
+    }
+    best
+}
+
+fn compare_row(run: &Run, label: String) -> CompareRow {
+    let s = &run.summary;
+    let t_end = run.data.last_time();
+    let from = t_end - RMS_WINDOW;
+    let (mut sum, mut count) = (0.0, 0usize);
+    let mut start = t_end;
+    for m in run.data.agents.iter().filter(|m| m.t >= from - 1e-9) {
+        start = start.min(m.t);
+        for a in &m.agents {
+            sum += a.position_error * a.position_error;
+            count += 1;
+        }
+    }
+    let final_max_error = run.data.agents.last().map_or(f64::NAN, |m| {
+        m.agents
+            .iter()
+            .map(|a| a.position_error)
+            .fold(f64::NEG_INFINITY, f64::max)
+    });
+    CompareRow {
+        label,
+        controller: run.controller.clone(),
+        file: run.file_name(),
+        world: run.world.name.clone(),
+        settled: if s.agents.is_empty() {
+            None
+        } else {
+            max_all(s.agents.iter().map(|a| a.settled_since))
+        },
+        inner_settled: if s.agents.is_empty() {
+            None
+        } else {
+            max_all(s.agents.iter().map(|a| a.inner_settled_since))
+        },
+        final_max_error,
+        rms_error: if count > 0 {
+            (sum / count as f64).sqrt()
+        } else {
+            f64::NAN
+        },
+        rms_window: (start, t_end),
+        formation_tolerance: s.formation_tolerance,
+    }
+}
+
+/// Distinct labels `controller (file)`, numbered where two would be the same.
+fn run_labels(runs: &[Run]) -> Vec<String> {
+    let base: Vec<String> = runs
+        .iter()
+        .map(|r| format!("{} ({})", r.controller, r.file_name()))
+        .collect();
+    let mut out = Vec::with_capacity(base.len());
+    for (i, b) in base.iter().enumerate() {
+        let same = base.iter().filter(|o| *o == b).count();
+        if same > 1 {
+            let nth = base[..=i].iter().filter(|o| *o == b).count();
+            out.push(format!("{b} #{nth}"));
+        } else {
+            out.push(b.clone());
+        }
+    }
+    out
+}
+
+/// The default output directory of `nsbsim compare`: `reports/compare-<world name>/`,
+/// the world being the first log's.
+pub fn default_compare_dir(world_name: &str) -> PathBuf {
+    let safe: String = world_name
+        .chars()
+        .map(|c| {
+            if c == '/' || c == '\\' || c.is_control() {
+                '_'
+            } else {
+                c
+            }
+        })
+        .collect();
+    let name = if safe.is_empty() || safe.chars().all(|c| c == '.') {
+        "compare".to_string()
+    } else {
+        format!("compare-{safe}")
+    };
+    PathBuf::from("reports").join(name)
+}
+
+pub(crate) fn load_runs(logs: &[PathBuf]) -> Result<Vec<Run>, ReportError> {
+    if logs.is_empty() {
+        return Err(ReportError::NoLogs);
+    }
+    logs.iter().map(|p| Run::load(p)).collect()
+}
+
+/// Overlays the runs' errors on log scales and writes the comparison table.
+pub fn write_compare(logs: &[PathBuf], out_dir: &Path) -> Result<ReportFiles, ReportError> {
+    compare_runs(&load_runs(logs)?, out_dir)
+}
+
+pub(crate) fn compare_runs(runs: &[Run], out_dir: &Path) -> Result<ReportFiles, ReportError> {
+    create_dir(out_dir)?;
+    let labels = run_labels(runs);
+    let rows: Vec<CompareRow> = runs
+        .iter()
+        .zip(&labels)
+        .map(|(r, l)| compare_row(r, l.clone()))
+        .collect();
+    let warnings = compare_warnings(runs);
+    let figures = draw_all(&compare_jobs(runs, &labels), out_dir)?;
+    let page = html::compare_page(runs, &rows, &figures, &warnings);
+    let index = write_index(out_dir, page)?;
+    Ok(ReportFiles {
+        dir: out_dir.into(),
+        index,
+        figures,
+        warnings,
+    })
+}
+
+/// Each run's warnings, and one when the runs are of different worlds.
+fn compare_warnings(runs: &[Run]) -> Vec<String> {
+    let mut warnings: Vec<String> = runs.iter().flat_map(Run::warnings).collect();
+    let mut worlds: Vec<&str> = runs.iter().map(|r| r.world.name.as_str()).collect();
+    worlds.dedup();
+    if worlds.len() > 1 {
+        warnings.push(format!(
+            "these runs are of different worlds ({}); the comparison may mean little",
+            worlds.join(", ")
+        ));
+    }
+    warnings
+}
+
+/// A log-scale chart over time with one bound line.
+fn log_chart(title: &str, y: &str, series: Vec<Series>, hline: (f64, String)) -> LineChart {
+    LineChart {
+        title: title.into(),
+        x_label: "t [s]".into(),
+        y_label: y.into(),
+        series,
+        log_y: true,
+        hlines: vec![hline],
+        note: None,
+    }
+}
+
+/// The comparison's three charts: the largest position and inner-loop
+/// errors per run, and every agent's position error coloured by run.
+fn compare_jobs(runs: &[Run], labels: &[String]) -> Vec<Job> {
+    let tol = runs[0].world.checks.formation_tolerance;
+    let max_of = |f: fn(&crate::log::AgentMsg) -> f64| -> Vec<Series> {
+        runs.iter()
+            .zip(labels)
+            .enumerate()
+            .map(|(k, (r, l))| Series::new(l.clone(), r.max_series(f)).with_color(k))
+            .collect()
+    };
+    vec![
+        Job::Line(
+            "compare_position_error".into(),
+            log_chart(
+                "Largest position error over the agents (log scale)",
+                "max ‖q − P(t)‖ [m]",
+                max_of(|a| a.position_error),
+                (tol, format!("formation tolerance {tol} m")),
+            ),
+        ),
+        Job::Line(
+            "compare_q_tilde".into(),
+            log_chart(
+                "Largest inner-loop error ‖q − q_r‖ over the agents (log scale)",
+                "max ‖q − q_r‖ [m]",
+                max_of(|a| norm(a.q_tilde)),
+                (
+                    INNER_TOLERANCE,
+                    format!("inner tolerance {INNER_TOLERANCE} m"),
+                ),
+            ),
+        ),
+        Job::Line(
+            "compare_position_error_agents".into(),
+            every_agent_chart(runs, labels, tol),
+        ),
+    ]
+}
+
+/// Every agent of every run, coloured by run (the paper's Figures 4(a)/(b) in one plot).
+fn every_agent_chart(runs: &[Run], labels: &[String], tol: f64) -> LineChart {
+    let mut all = Vec::new();
+    let mut notes = Vec::new();
+    for (k, (r, l)) in runs.iter().zip(labels).enumerate() {
+        let (shown, note) = shown_agents(r.agent_count());
+        if let Some(n) = note {
+            notes.push(format!("{l}: {n}"));
+        }
+        for (j, &i) in shown.iter().enumerate() {
+            let name = if j == 0 {
+                format!("{l}, agents {}", list_ids(&shown))
+            } else {
+                String::new()
+            };
+            let mut s = Series::new(name, r.series_of(i, |a| a.position_error)).with_color(k);
+            s.dashed = k % 2 == 1;
+            all.push(s);
+        }
+    }
+    let mut per_agent = log_chart(
+        "Position error of every agent, by run (log scale)",
+        "‖q − P(t)‖ [m]",
+        all,
+        (tol, format!("formation tolerance {tol} m")),
+    );
+    per_agent.note = (!notes.is_empty()).then(|| notes.join(" · "));
+    per_agent
+}

@@ -1,0 +1,101 @@
+//! Backends, fonts and errors: one prepared figure written as PNG and SVG.
+
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::Path;
+use std::sync::OnceLock;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::{register_font, FontStyle};
+
+use super::{FigureError, FONT_FAMILY};
+
+/// Registers the bundled font once; returns whether it is usable.
+pub(super) fn fonts_ready() -> bool {
+    static READY: OnceLock<bool> = OnceLock::new();
+    *READY.get_or_init(|| {
+        register_font(FONT_FAMILY, FontStyle::Normal, dejavu::sans::regular()).is_ok()
+            && register_font(FONT_FAMILY, FontStyle::Bold, dejavu::sans::bold()).is_ok()
+    })
+}
+
+/// A prepared figure that can be drawn on any plotters backend (a trait,
+/// because closures cannot be generic over the backend type).
+pub(super) trait Figure {
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        bitmap: bool,
+    ) -> Result<(), String>;
+}
+
+pub(super) fn render_both<F: Figure>(
+    png_path: &Path,
+    svg_path: &Path,
+    size: (u32, u32),
+    fig: &F,
+) -> Result<(), FigureError> {
+    for path in [png_path, svg_path] {
+        check_target(path, size)?;
+    }
+    run_guarded(png_path, || {
+        let root = BitMapBackend::new(png_path, size).into_drawing_area();
+        fig.draw(&root, true)?;
+        root.present().map_err(err)
+    })?;
+    run_guarded(svg_path, || {
+        let root = SVGBackend::new(svg_path, size).into_drawing_area();
+        fig.draw(&root, false)?;
+        root.present().map_err(err)
+    })
+}
+
+pub(super) fn check_target(path: &Path, (width, height): (u32, u32)) -> Result<(), FigureError> {
+    let valid = 64..=16384;
+    if !valid.contains(&width) || !valid.contains(&height) {
+        return Err(FigureError::InvalidSize {
+            path: path.to_path_buf(),
+            width,
+            height,
+        });
+    }
+    if !fonts_ready() {
+        return Err(FigureError::Font {
+            path: path.to_path_buf(),
+        });
+    }
+    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent).map_err(|source| FigureError::CreateDir {
+            path: path.to_path_buf(),
+            source,
+        })?;
+    }
+    Ok(())
+}
+
+/// Runs `f`, turning both its error and any panic into [`FigureError::Draw`].
+pub(super) fn run_guarded(
+    path: &Path,
+    f: impl FnOnce() -> Result<(), String>,
+) -> Result<(), FigureError> {
+    let message = match catch_unwind(AssertUnwindSafe(f)) {
+        Ok(Ok(())) => return Ok(()),
+        Ok(Err(message)) => message,
+        Err(payload) => {
+            let what = payload
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".to_string());
+            format!("plotters panicked: {what}")
+        }
+    };
+    Err(FigureError::Draw {
+        path: path.to_path_buf(),
+        message,
+    })
+}
+
+pub(super) fn err<E: std::fmt::Display>(e: E) -> String {
+    e.to_string()
+}

@@ -1,0 +1,146 @@
+//! One run as the report reads it: the log, its world and summary, and the
+//! per-agent series the figures plot.
+
+use std::path::{Path, PathBuf};
+
+use crate::log::{read_log, AgentMsg, LogData, RunSummary};
+use crate::world::World;
+
+use super::{ReportError, MAX_AGENTS_SHOWN};
+
+/// A log with its world and summary.
+pub(crate) struct Run {
+    pub(crate) path: PathBuf,
+    pub(crate) data: LogData,
+    pub(crate) world: World,
+    pub(crate) summary: RunSummary,
+    pub(crate) controller: String,
+    /// How the world was recovered, when not from `resolved.toml`.
+    pub(crate) world_note: Option<String>,
+}
+
+impl Run {
+    pub(crate) fn load(path: &Path) -> Result<Run, ReportError> {
+        let data = read_log(path)?;
+        let (world, world_note) =
+            crate::log::world_of(&data, path).map_err(|message| match data.world_text {
+                None if data.resolved_text.is_none() => ReportError::NoWorld { path: path.into() },
+                _ => ReportError::World {
+                    path: path.into(),
+                    message,
+                },
+            })?;
+        if data.agents.is_empty() {
+            return Err(ReportError::NoTicks { path: path.into() });
+        }
+        let summary = crate::run::summary_of(&data, &world);
+        let controller = data
+            .metadata
+            .get("controller")
+            .cloned()
+            .filter(|c| !c.is_empty())
+            .unwrap_or_else(|| summary.controller.clone());
+        Ok(Run {
+            path: path.into(),
+            data,
+            world,
+            summary,
+            controller,
+            world_note,
+        })
+    }
+
+    pub(crate) fn file_name(&self) -> String {
+        self.path.file_name().map_or_else(
+            || self.path.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        )
+    }
+
+    pub(crate) fn warnings(&self) -> Vec<String> {
+        self.data
+            .truncated
+            .iter()
+            .map(|why| {
+                format!(
+                    "{}: {why}; figures stop at t = {:.3} s of {} s",
+                    self.path.display(),
+                    self.data.last_time(),
+                    self.world.simulation.duration
+                )
+            })
+            .collect()
+    }
+
+    /// Number of agents in the log (and the world).
+    pub(crate) fn agent_count(&self) -> usize {
+        self.data
+            .agents
+            .iter()
+            .map(|m| m.agents.len())
+            .max()
+            .unwrap_or(0)
+    }
+
+    /// `(t, f(agent))` for every logged tick that has the agent.
+    pub(crate) fn series_of(&self, agent: usize, f: impl Fn(&AgentMsg) -> f64) -> Vec<(f64, f64)> {
+        self.data
+            .agents
+            .iter()
+            .filter_map(|m| m.agents.get(agent).map(|a| (m.t, f(a))))
+            .collect()
+    }
+
+    /// `(t, max over agents of f)` per logged tick.
+    pub(crate) fn max_series(&self, f: impl Fn(&AgentMsg) -> f64) -> Vec<(f64, f64)> {
+        self.data
+            .agents
+            .iter()
+            .filter(|m| !m.agents.is_empty())
+            .map(|m| {
+                (
+                    m.t,
+                    m.agents.iter().map(&f).fold(f64::NEG_INFINITY, f64::max),
+                )
+            })
+            .collect()
+    }
+}
+
+/// The agents a per-agent figure shows, and the note saying so when not all.
+pub(crate) fn shown_agents(n: usize) -> (Vec<usize>, Option<String>) {
+    if n <= MAX_AGENTS_SHOWN {
+        return ((0..n).collect(), None);
+    }
+    let k = MAX_AGENTS_SHOWN;
+    let ids: Vec<usize> = (0..k).map(|j| j * (n - 1) / (k - 1)).collect();
+    let list = ids
+        .iter()
+        .map(usize::to_string)
+        .collect::<Vec<_>>()
+        .join(", ");
+    let note = format!("showing {k} of {n} agents (agents {list}) for readability");
+    (ids, Some(note))
+}
+
+pub(crate) fn norm(v: [f64; 2]) -> f64 {
+    v[0].hypot(v[1])
+}
+
+/// Seconds, printed short: `30 s`, `12.5 s`.
+pub(crate) fn secs(t: f64) -> String {
+    let s = format!("{t:.1}");
+    s.strip_suffix(".0").map_or(s.clone(), str::to_string)
+}
+
+/// `0–4` for a contiguous range, else a comma list.
+pub(crate) fn list_ids(ids: &[usize]) -> String {
+    match (ids.first(), ids.last()) {
+        (Some(&a), Some(&b)) if b - a + 1 == ids.len() && ids.len() > 2 => format!("{a}–{b}"),
+        _ => ids
+            .iter()
+            .map(usize::to_string)
+            .collect::<Vec<_>>()
+            .join(", "),
+    }
+}

@@ -1,0 +1,250 @@
+//! `nsbsim report`: every figure of one run (the paper's Figures 2–7 and the
+//! parameter estimates) and its `index.html`.
+
+use std::path::{Path, PathBuf};
+
+use crate::log::{AgentMsg, INNER_TOLERANCE};
+use crate::run::checks;
+
+use super::figures::{LineChart, Series};
+use super::html;
+use super::jobs::{create_dir, draw_all, write_index, Job};
+use super::run_data::{norm, secs, shown_agents, Run};
+use super::trajectories::{plane_figure, plane_size, zoom_figure};
+use super::{ReportError, ReportFiles, FORMATION_COLOR};
+
+/// The default output directory of `nsbsim report LOG`: `reports/<log file stem>/`.
+pub fn default_report_dir(log: &Path) -> PathBuf {
+    let stem = log
+        .file_stem()
+        .map_or_else(|| "report".into(), |s| s.to_string_lossy().into_owned());
+    PathBuf::from("reports").join(stem)
+}
+
+/// Writes every figure of one run and `index.html` into `out_dir`.
+pub fn write_report(log: &Path, out_dir: &Path) -> Result<ReportFiles, ReportError> {
+    let run = Run::load(log)?;
+    create_dir(out_dir)?;
+    let jobs = report_jobs(&run);
+    let figures = draw_all(&jobs, out_dir)?;
+    let results = checks::evaluate(&run.world, &run.summary);
+    let warnings = run.warnings();
+    let page = html::report_page(&run, &figures, &results, &warnings);
+    let index = write_index(out_dir, page)?;
+    Ok(ReportFiles {
+        dir: out_dir.into(),
+        index,
+        figures,
+        warnings,
+    })
+}
+
+/// Every figure of the report, in page order.
+fn report_jobs(run: &Run) -> Vec<Job> {
+    let (shown, note) = shown_agents(run.agent_count());
+    let per = PerAgent {
+        run,
+        shown: &shown,
+        note,
+    };
+    let mut jobs = trajectory_jobs(run, &shown, per.note.as_deref());
+    jobs.extend(force_jobs(&per));
+    jobs.extend(error_jobs(&per));
+    jobs.extend(clearance_job(&per));
+    jobs.extend(theta_jobs(&per));
+    jobs
+}
+
+/// The agents a per-agent chart shows, and how to chart them.
+struct PerAgent<'a> {
+    run: &'a Run,
+    shown: &'a [usize],
+    note: Option<String>,
+}
+
+impl PerAgent<'_> {
+    /// One series of `f` per shown agent, coloured by its place in the list.
+    fn series(&self, f: &dyn Fn(&AgentMsg) -> f64) -> Vec<Series> {
+        self.shown
+            .iter()
+            .enumerate()
+            .map(|(k, &i)| {
+                Series::new(format!("agent {i}"), self.run.series_of(i, f)).with_color(k)
+            })
+            .collect()
+    }
+
+    fn chart(&self, title: &str, y_label: &str, series: Vec<Series>) -> LineChart {
+        LineChart {
+            title: title.to_string(),
+            x_label: "t [s]".into(),
+            y_label: y_label.to_string(),
+            series,
+            note: self.note.clone(),
+            ..LineChart::default()
+        }
+    }
+}
+
+/// The trajectories, and the same cut to the obstacles when there are any (Figures 2, 5).
+fn trajectory_jobs(run: &Run, shown: &[usize], note: Option<&str>) -> Vec<Job> {
+    let plane = plane_figure(run, shown, note);
+    let size = plane_size(&plane);
+    match zoom_figure(run, &plane) {
+        Some(zoom) => {
+            let zoom_size = plane_size(&zoom);
+            vec![
+                Job::Plane("trajectories".into(), plane, size),
+                Job::Plane("trajectories_obstacles".into(), zoom, zoom_size),
+            ]
+        }
+        None => vec![Job::Plane("trajectories".into(), plane, size)],
+    }
+}
+
+/// Control forces per axis with the ±max_force bounds (Figure 3).
+fn force_jobs(per: &PerAgent) -> Vec<Job> {
+    let mut bounds: Vec<f64> = per
+        .shown
+        .iter()
+        .filter_map(|&i| per.run.world.agents.get(i).map(|a| a.max_force))
+        .collect();
+    bounds.sort_by(f64::total_cmp);
+    bounds.dedup();
+    [(0, "x"), (1, "y")]
+        .into_iter()
+        .map(|(axis, name)| {
+            let mut c = per.chart(
+                &format!("Control force τ{name} per agent"),
+                &format!("τ{name} [N]"),
+                per.series(&|a: &AgentMsg| a.force[axis]),
+            );
+            for &b in &bounds {
+                c.hlines.push((b, format!("+max_force {} N", secs(b))));
+                c.hlines.push((-b, format!("−max_force {} N", secs(b))));
+            }
+            Job::Line(format!("force_{name}"), c)
+        })
+        .collect()
+}
+
+/// Position errors and inner-loop errors, linear and log (Figures 4, 7).
+fn error_jobs(per: &PerAgent) -> Vec<Job> {
+    let tol = per.run.world.checks.formation_tolerance;
+    let mut jobs = Vec::new();
+    for log_y in [false, true] {
+        let suffix = if log_y { "_log" } else { "" };
+        let scale = if log_y { " (log scale)" } else { "" };
+        let mut c = per.chart(
+            &format!("Position error ‖q − P(t)‖{scale}"),
+            "‖q − P(t)‖ [m]",
+            per.series(&|a: &AgentMsg| a.position_error),
+        );
+        c.log_y = log_y;
+        c.hlines.push((tol, format!("formation tolerance {tol} m")));
+        jobs.push(Job::Line(format!("position_error{suffix}"), c));
+        let mut c = per.chart(
+            &format!("Inner-loop error ‖q − q_r‖{scale}"),
+            "‖q − q_r‖ [m]",
+            per.series(&|a: &AgentMsg| norm(a.q_tilde)),
+        );
+        c.log_y = log_y;
+        c.hlines.push((
+            INNER_TOLERANCE,
+            format!("inner tolerance {INNER_TOLERANCE} m"),
+        ));
+        jobs.push(Job::Line(format!("q_tilde{suffix}"), c));
+    }
+    jobs
+}
+
+/// Clearance to the nearest obstacle (Figure 6); none without obstacles.
+fn clearance_job(per: &PerAgent) -> Option<Job> {
+    if per.run.world.obstacles.is_empty() {
+        return None;
+    }
+    let av = &per.run.world.missions.avoidance;
+    let mut c = per.chart(
+        "Clearance to the nearest obstacle",
+        "clearance [m]",
+        per.series(&|a: &AgentMsg| a.clearance.unwrap_or(f64::NAN)),
+    );
+    c.hlines = vec![
+        (
+            av.safe_distance,
+            format!("safe_distance {} m", av.safe_distance),
+        ),
+        (
+            av.activation_distance,
+            format!("activation_distance {} m", av.activation_distance),
+        ),
+    ];
+    Some(Job::Line("clearance".into(), c))
+}
+
+/// Parameter estimates against the true values (dashed).
+fn theta_jobs(per: &PerAgent) -> Vec<Job> {
+    let components = [
+        ("mass", "Θ₁, mass m [kg]", "mass"),
+        ("damping", "Θ₂, damping d [N·s/m]", "damping"),
+        ("gx", "Θ₃, bias term gx [N]", "bias term gx"),
+        ("gy", "Θ₄, bias term gy [N]", "bias term gy"),
+    ];
+    components
+        .into_iter()
+        .enumerate()
+        .map(|(c_idx, (file, y_label, what))| {
+            let mut series = per.series(&|a: &AgentMsg| a.theta[c_idx]);
+            series.extend(true_theta_lines(per, c_idx, what));
+            Job::Line(
+                format!("theta_{file}"),
+                per.chart(
+                    &format!("Estimate of the {what} (dashed: true value)"),
+                    y_label,
+                    series,
+                ),
+            )
+        })
+        .collect()
+}
+
+/// Dashed lines at the true value of component `c_idx` of Θ: one for all
+/// agents when they share it, else one per shown agent.
+fn true_theta_lines(per: &PerAgent, c_idx: usize, what: &str) -> Vec<Series> {
+    let run = per.run;
+    let t0 = run.data.agents.first().map_or(0.0, |m| m.t);
+    let t1 = run.data.last_time();
+    let truths: Vec<(usize, f64)> = per
+        .shown
+        .iter()
+        .enumerate()
+        .filter_map(|(k, &i)| {
+            run.world
+                .agents
+                .get(i)
+                .map(|a| (k, crate::control::agent_true_theta(a)[c_idx]))
+        })
+        .collect();
+    if truths.windows(2).all(|w| w[0].1 == w[1].1) {
+        return truths
+            .first()
+            .map(|&(_, v)| {
+                Series::new(format!("true {what} (all agents)"), vec![(t0, v), (t1, v)])
+                    .with_color(FORMATION_COLOR)
+                    .dashed()
+            })
+            .into_iter()
+            .collect();
+    }
+    truths
+        .iter()
+        .map(|&(k, v)| {
+            Series::new(
+                format!("true, agent {}", per.shown[k]),
+                vec![(t0, v), (t1, v)],
+            )
+            .with_color(k)
+            .dashed()
+        })
+        .collect()
+}
