@@ -368,3 +368,121 @@ fn bench_report_of_full_paper_obstacles_run() {
         times[2], times[0], times[4]
     );
 }
+
+/// The text of every `<text>` element of an SVG file, trimmed.
+fn svg_texts(path: &Path) -> Vec<String> {
+    let svg = std::fs::read_to_string(path).unwrap();
+    let doc = roxmltree::Document::parse(&svg).unwrap();
+    doc.descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .filter_map(|n| n.text().map(|t| t.trim().to_string()))
+        .collect()
+}
+
+fn shows(texts: &[String], label: &str) -> bool {
+    texts.iter().any(|t| t == label)
+}
+
+/// 48 agents resting on their desired points but one, far off and too weak
+/// to get there: the stuck one appears in every per-agent figure.
+fn crowd_with_a_stuck_agent(dir: &Path) -> PathBuf {
+    let mut toml = String::from(
+        "name = \"crowd\"\n[simulation]\ndt = 0.01\nduration = 2.0\nseed = 0\n[controller]\nkind = \"nftsm\"\n[formation]\nvelocity = [0.0, 0.0]\npoints = [",
+    );
+    let points: Vec<String> = (0..48).map(|i| format!("[{}.0, 0.0]", 3 * i)).collect();
+    toml.push_str(&points.join(", "));
+    toml.push_str("]\n[agent_defaults]\nradius = 0.5\nmass = 1.0\nmax_force = 20.0\n");
+    toml.push_str("[[obstacles]]\nshape = \"circle\"\nat = [60.0, -40.0]\nradius = 1.0\n");
+    for i in 0..48 {
+        if i == 17 {
+            toml.push_str("[[agents]]\nstart = [51.0, 30.0]\nmass = 50.0\nmax_force = 0.01\n");
+        } else {
+            toml.push_str(&format!("[[agents]]\nstart = [{}.0, 0.0]\n", 3 * i));
+        }
+    }
+    let path = dir.join("crowd.toml");
+    std::fs::write(&path, toml).unwrap();
+    let world = World::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    run_world(world, dir, "crowd", Overrides::default())
+}
+
+#[test]
+fn the_stuck_agent_of_48_is_in_every_per_agent_figure() {
+    let tmp = tempfile::tempdir().unwrap();
+    let log = crowd_with_a_stuck_agent(tmp.path());
+    let files = write_report(&log, &tmp.path().join("report")).unwrap();
+    let mut checked = 0;
+    for fig in &files.figures {
+        let texts = svg_texts(&fig.svg);
+        if !texts.iter().any(|t| t.starts_with("agent ")) {
+            continue;
+        }
+        checked += 1;
+        assert!(
+            shows(&texts, "agent 17"),
+            "{}: agent 17 is not shown",
+            fig.name
+        );
+    }
+    assert!(checked >= 9, "only {checked} per-agent figures");
+}
+
+#[test]
+fn report_agents_picks_the_agents_and_names_an_unknown_one() {
+    let tmp = tempfile::tempdir().unwrap();
+    let log = crowd_with_a_stuck_agent(tmp.path());
+    let out = tmp.path().join("picked");
+    let status = Command::new(env!("CARGO_BIN_EXE_nsbsim"))
+        .args(["report", log.to_str().unwrap(), "--agents", "3,24", "-o"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    let texts = svg_texts(&out.join("force_x.svg"));
+    assert!(
+        shows(&texts, "agent 3") && shows(&texts, "agent 24"),
+        "{texts:?}"
+    );
+    assert!(!shows(&texts, "agent 17") && !shows(&texts, "agent 0"));
+    let bad = Command::new(env!("CARGO_BIN_EXE_nsbsim"))
+        .args(["report", log.to_str().unwrap(), "--agents", "3,99", "-o"])
+        .arg(tmp.path().join("bad"))
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        err.contains("no agent 99") && err.contains("agents 0–47"),
+        "{err}"
+    );
+}
+
+#[test]
+fn desired_points_are_labelled_with_their_time_and_the_zoom_follows_avoidance() {
+    let tmp = tempfile::tempdir().unwrap();
+    let log = run_world(
+        World::load(&worlds_dir().join("paper-obstacles.toml")).unwrap(),
+        tmp.path(),
+        "obstacles",
+        Overrides {
+            duration: Some(20.0),
+            ..Default::default()
+        },
+    );
+    let files = write_report(&log, &tmp.path().join("r")).unwrap();
+    let texts = svg_texts(&files.dir.join("trajectories.svg"));
+    assert!(
+        shows(&texts, "t = 0 s"),
+        "the first instant is labelled: {texts:?}"
+    );
+    assert!(shows(&texts, "t = 20 s"), "the last instant is labelled");
+    let zoom = svg_texts(&files.dir.join("trajectories_obstacles.svg"));
+    assert!(
+        zoom.iter().any(|t| t.contains("distance + agent radius")),
+        "rings are agent-centre loci"
+    );
+}

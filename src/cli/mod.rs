@@ -95,6 +95,10 @@ enum Command {
         /// Output directory.
         #[arg(short, long, value_name = "DIR")]
         output: Option<PathBuf>,
+        /// Show exactly these agents in the per-agent figures, e.g. `3,24`
+        /// (default: a spread of them plus each figure's worst).
+        #[arg(long, value_name = "IDS", value_delimiter = ',')]
+        agents: Option<Vec<usize>>,
     },
     /// Overlay runs of one world (errors on log scales, settling table); default dir reports/compare-<world>/.
     Compare {
@@ -128,7 +132,11 @@ pub fn main() -> i32 {
         Command::Validate { world } => validate::validate(&world),
         Command::Check(args) => check::check(&args),
         Command::Bench { ticks } => bench::bench(ticks),
-        Command::Report { log, output } => report::report(&log, output.as_deref()),
+        Command::Report {
+            log,
+            output,
+            agents,
+        } => report::report(&log, output.as_deref(), agents),
         Command::Compare { logs, output } => report::compare(&logs, output.as_deref()),
         Command::Recover { input, output } => recover::recover(&input, &output),
     };

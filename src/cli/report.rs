@@ -4,11 +4,12 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::{CliError, CliResult, Outcome};
-use crate::report::ReportFiles;
+use crate::report::{ReportFiles, ReportOptions};
 
-pub(super) fn report(log: &Path, out: Option<&Path>) -> CliResult {
+pub(super) fn report(log: &Path, out: Option<&Path>, agents: Option<Vec<usize>>) -> CliResult {
     let start = Instant::now();
-    let files = crate::report::report(log, out).map_err(CliError::input)?;
+    let opts = ReportOptions { agents };
+    let files = crate::report::report(log, out, &opts).map_err(CliError::input)?;
     Ok(finish(&files, start))
 }
 

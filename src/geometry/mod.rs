@@ -15,6 +15,6 @@ mod shape;
 pub(crate) use convex::check_convex_polygon;
 pub use nearest::{Nearest, ObstacleMap};
 pub(crate) use placed::PlacedShape;
-pub(crate) use rings::{offset_ring, segment_rings};
+pub(crate) use rings::{offset_curves, offset_ring, segment_rings};
 pub(crate) use separation::nearest_agents;
 pub use shape::Obstacle;

@@ -27,7 +27,7 @@ mod trajectories;
 use std::path::{Path, PathBuf};
 
 pub use compare::{default_compare_dir, write_compare};
-pub use run_report::{default_report_dir, write_report};
+pub use run_report::{default_report_dir, write_report, write_report_with, ReportOptions};
 
 use crate::log::LogReadError;
 use figures::FigureError;
@@ -56,6 +56,12 @@ pub enum ReportError {
     World { path: PathBuf, message: String },
     #[error("{path} holds no /agents messages: nothing to plot")]
     NoTicks { path: PathBuf },
+    #[error("{}", unknown_agents(path, unknown, *count))]
+    UnknownAgents {
+        path: PathBuf,
+        unknown: Vec<usize>,
+        count: usize,
+    },
     #[error("compare needs at least one log")]
     NoLogs,
     #[error(transparent)]
@@ -65,6 +71,23 @@ pub enum ReportError {
         path: PathBuf,
         source: std::io::Error,
     },
+}
+
+fn unknown_agents(path: &Path, unknown: &[usize], count: usize) -> String {
+    let range = match count {
+        0 => "none".to_string(),
+        1 => "agent 0".to_string(),
+        n => format!("agents 0–{}", n - 1),
+    };
+    if unknown.is_empty() {
+        return format!("no agent chosen; {} has {range}", path.display());
+    }
+    let ids: Vec<String> = unknown.iter().map(usize::to_string).collect();
+    format!(
+        "no agent {} in {} (it has {range})",
+        ids.join(", "),
+        path.display()
+    )
 }
 
 /// One figure as written: both files and what it shows.
@@ -104,9 +127,13 @@ impl ReportFiles {
 
 /// Writes the figures and `index.html` of `log` into `out`, or into
 /// [`default_report_dir`] when `out` is `None`.
-pub fn report(log: &Path, out: Option<&Path>) -> Result<ReportFiles, ReportError> {
+pub fn report(
+    log: &Path,
+    out: Option<&Path>,
+    opts: &ReportOptions,
+) -> Result<ReportFiles, ReportError> {
     let dir = out.map_or_else(|| default_report_dir(log), Path::to_path_buf);
-    write_report(log, &dir)
+    write_report_with(log, &dir, opts)
 }
 
 /// Overlays the runs of `logs` into `out`, or into [`default_compare_dir`] of

@@ -123,6 +123,66 @@ pub(crate) fn shown_agents(n: usize) -> (Vec<usize>, Option<String>) {
     (ids, Some(note))
 }
 
+/// Per-agent figures always include this many of their worst agents.
+pub(crate) const WORST_SHOWN: usize = 3;
+
+/// The agents a per-agent figure shows and the note saying which: the
+/// user's `chosen` ones; else all of them when few; else the `worst` by the
+/// figure's quantity (`what`) and an evenly spaced sample, at most
+/// [`MAX_AGENTS_SHOWN`] in all.
+pub(crate) fn pick_agents(
+    n: usize,
+    chosen: Option<&[usize]>,
+    worst: &[usize],
+    what: &str,
+) -> (Vec<usize>, Option<String>) {
+    if let Some(ids) = chosen {
+        let note = (ids.len() < n).then(|| format!("showing the chosen agents {}", list_ids(ids)));
+        return (ids.to_vec(), note);
+    }
+    if n <= MAX_AGENTS_SHOWN {
+        return ((0..n).collect(), None);
+    }
+    let mut worst: Vec<usize> = worst.iter().copied().filter(|&i| i < n).collect();
+    let mut seen = std::collections::HashSet::new();
+    worst.retain(|i| seen.insert(*i));
+    worst.truncate(MAX_AGENTS_SHOWN);
+    let k = MAX_AGENTS_SHOWN - worst.len();
+    let mut ids = worst.clone();
+    let sample = (0..n).filter(|i| !worst.contains(i)).collect::<Vec<_>>();
+    for j in 0..k.min(sample.len()) {
+        let at = if k > 1 {
+            j * (sample.len() - 1) / (k - 1)
+        } else {
+            0
+        };
+        ids.push(sample[at]);
+    }
+    ids.sort_unstable();
+    ids.dedup();
+    let note = format!(
+        "showing {} of {n} agents (agents {}), including the worst by {what}: {}",
+        ids.len(),
+        list_ids(&ids),
+        worst
+            .iter()
+            .map(usize::to_string)
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    (ids, Some(note))
+}
+
+/// Agent ids ordered by `key`, largest first (NaN and missing last).
+pub(crate) fn ranked(keys: impl Iterator<Item = Option<f64>>) -> Vec<usize> {
+    let mut v: Vec<(usize, f64)> = keys
+        .enumerate()
+        .filter_map(|(i, k)| k.filter(|k| !k.is_nan()).map(|k| (i, k)))
+        .collect();
+    v.sort_by(|a, b| b.1.total_cmp(&a.1));
+    v.into_iter().map(|(i, _)| i).collect()
+}
+
 pub(crate) fn norm(v: [f64; 2]) -> f64 {
     v[0].hypot(v[1])
 }

@@ -9,7 +9,7 @@ use crate::run::checks;
 use super::figures::{LineChart, Series};
 use super::html;
 use super::jobs::{create_dir, draw_all, write_index, Job};
-use super::run_data::{norm, secs, shown_agents, Run};
+use super::run_data::{norm, pick_agents, ranked, secs, Run, WORST_SHOWN};
 use super::trajectories::{plane_figure, plane_size, zoom_figure};
 use super::{ReportError, ReportFiles, FORMATION_COLOR};
 
@@ -21,11 +21,38 @@ pub fn default_report_dir(log: &Path) -> PathBuf {
     PathBuf::from("reports").join(stem)
 }
 
+/// What the user asks of a report beyond the log.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ReportOptions {
+    /// Show exactly these agents in the per-agent figures (ids in the log).
+    pub agents: Option<Vec<usize>>,
+}
+
 /// Writes every figure of one run and `index.html` into `out_dir`.
 pub fn write_report(log: &Path, out_dir: &Path) -> Result<ReportFiles, ReportError> {
+    write_report_with(log, out_dir, &ReportOptions::default())
+}
+
+/// [`write_report`] with options: an unknown agent id is an error naming it.
+pub fn write_report_with(
+    log: &Path,
+    out_dir: &Path,
+    opts: &ReportOptions,
+) -> Result<ReportFiles, ReportError> {
     let run = Run::load(log)?;
+    let n = run.agent_count();
+    if let Some(ids) = &opts.agents {
+        let unknown: Vec<usize> = ids.iter().copied().filter(|&i| i >= n).collect();
+        if !unknown.is_empty() || ids.is_empty() {
+            return Err(ReportError::UnknownAgents {
+                path: log.into(),
+                unknown,
+                count: n,
+            });
+        }
+    }
     create_dir(out_dir)?;
-    let jobs = report_jobs(&run);
+    let jobs = report_jobs(&run, opts.agents.as_deref());
     let figures = draw_all(&jobs, out_dir)?;
     let results = checks::evaluate(&run.world, &run.summary);
     let warnings = run.warnings();
@@ -39,27 +66,41 @@ pub fn write_report(log: &Path, out_dir: &Path) -> Result<ReportFiles, ReportErr
     })
 }
 
-/// Every figure of the report, in page order.
-fn report_jobs(run: &Run) -> Vec<Job> {
-    let (shown, note) = shown_agents(run.agent_count());
-    let per = PerAgent {
-        run,
-        shown: &shown,
-        note,
+/// Every figure of the report, in page order. Each per-agent figure shows
+/// its own worst agents (and the worst by final error) unless the user chose.
+fn report_jobs(run: &Run, chosen: Option<&[usize]>) -> Vec<Job> {
+    let s = &run.summary.agents;
+    let by_error = ranked(s.iter().map(|a| Some(a.final_position_error)));
+    let with_error = |mut v: Vec<usize>| {
+        v.truncate(WORST_SHOWN);
+        v.extend(by_error.first());
+        v
     };
-    let mut jobs = trajectory_jobs(run, &shown, per.note.as_deref());
-    jobs.extend(force_jobs(&per));
-    jobs.extend(error_jobs(&per));
-    jobs.extend(clearance_job(&per));
-    jobs.extend(theta_jobs(&per));
+    let errors = with_error(by_error.clone());
+    let forces = with_error(ranked(s.iter().map(|a| a.peak_force.map(|e| e.value))));
+    let clearances = with_error(ranked(s.iter().map(|a| a.min_clearance.map(|e| -e.value))));
+    let per = |worst: &[usize], what: &str| PerAgent::new(run, chosen, worst, what);
+    let traj = per(&errors, "final position error");
+    let mut jobs = trajectory_jobs(run, &traj.shown, traj.note.as_deref());
+    jobs.extend(force_jobs(&per(&forces, "peak force")));
+    jobs.extend(error_jobs(&traj));
+    jobs.extend(clearance_job(&per(&clearances, "smallest clearance")));
+    jobs.extend(theta_jobs(&traj));
     jobs
 }
 
 /// The agents a per-agent chart shows, and how to chart them.
 struct PerAgent<'a> {
     run: &'a Run,
-    shown: &'a [usize],
+    shown: Vec<usize>,
     note: Option<String>,
+}
+
+impl<'a> PerAgent<'a> {
+    fn new(run: &'a Run, chosen: Option<&[usize]>, worst: &[usize], what: &str) -> Self {
+        let (shown, note) = pick_agents(run.agent_count(), chosen, worst, what);
+        PerAgent { run, shown, note }
+    }
 }
 
 impl PerAgent<'_> {

@@ -2,7 +2,7 @@
 //! obstacles in their true shape with their rings, start/end markers and the
 //! desired formation at a few instants; and the same cut to the obstacles.
 
-use crate::geometry::{offset_ring, segment_rings, PlacedShape};
+use crate::geometry::{offset_curves, offset_ring, PlacedShape};
 use crate::math::Vec2;
 use crate::world::Obstacle;
 
@@ -30,17 +30,23 @@ fn obstacle_outline(o: &Obstacle) -> Option<Polygon> {
     })
 }
 
-fn obstacle_rings(o: &Obstacle, distance: f64) -> Vec<Vec<Vec2>> {
-    match o {
-        Obstacle::Polyline { points } => segment_rings(points, distance),
-        _ => {
-            let mut ring = offset_ring(&PlacedShape::from_obstacle(o), distance);
-            if let Some(&first) = ring.first() {
-                ring.push(first);
-            }
-            vec![ring]
-        }
+/// The agent radius the rings are drawn for, and a note when agents differ.
+fn ring_radius(run: &Run) -> (f64, Option<String>) {
+    let radii: Vec<f64> = run.world.agents.iter().map(|a| a.radius).collect();
+    let r = radii.iter().copied().fold(f64::INFINITY, f64::min);
+    if !r.is_finite() {
+        return (0.0, None);
     }
+    let differ = radii.iter().any(|&x| x != r);
+    (
+        r,
+        differ.then(|| format!("rings drawn for the smallest agent radius, {r} m")),
+    )
+}
+
+/// The rings where an agent's centre is when its surface is `distance` from the obstacle's.
+fn obstacle_rings(o: &Obstacle, distance: f64, agent_radius: f64) -> Vec<Vec<Vec2>> {
+    offset_curves(o, distance + agent_radius)
 }
 
 /// Rings joined into one series, separated by a NaN point (which splits the line).
@@ -66,7 +72,9 @@ pub(crate) fn plane_figure(run: &Run, shown: &[usize], note: Option<&str>) -> Pl
     obstacles_and_rings(&mut fig, run);
     let mut notes: Vec<String> = note.map(str::to_string).into_iter().collect();
     if !run.world.obstacles.is_empty() {
-        notes.push("rings are measured from the obstacle's surface to the agent's surface; lines show agent centres".into());
+        let (r, differ) = ring_radius(run);
+        notes.push(format!("rings: where an agent's centre is when its surface is at that distance from the obstacle's (distance + agent radius {r} m)"));
+        notes.extend(differ);
     }
     fig.note = (!notes.is_empty()).then(|| notes.join(" · "));
     fig
@@ -86,11 +94,13 @@ fn agent_paths(fig: &mut PlaneFigure, run: &Run, shown: &[usize]) {
                 at: a,
                 kind: MarkerKind::Start,
                 color: Some(k),
+                label: None,
             });
             fig.markers.push(Marker {
                 at: b,
                 kind: MarkerKind::End,
                 color: Some(k),
+                label: None,
             });
         }
         fig.series
@@ -125,6 +135,8 @@ fn desired_formation(fig: &mut PlaneFigure, run: &Run, shown: &[usize]) {
                     at: (a.desired[0], a.desired[1]),
                     kind: MarkerKind::Ghost,
                     color: Some(k),
+                    // One time label per instant, beside the first shown agent's point.
+                    label: (k == 0).then(|| format!("t = {} s", secs(msg.t))),
                 });
             }
         }
@@ -161,6 +173,7 @@ fn obstacles_and_rings(fig: &mut PlaneFigure, run: &Run) {
     }
     let dot = (span * 0.004).clamp(0.05, 1.0);
     let label_obstacles = world.obstacles.len() <= 8;
+    let (r, _) = ring_radius(run);
     let mut safe = Vec::new();
     let mut activation = Vec::new();
     for (j, o) in world.obstacles.iter().enumerate() {
@@ -182,8 +195,8 @@ fn obstacles_and_rings(fig: &mut PlaneFigure, run: &Run) {
             }),
             _ => fig.polygons.extend(obstacle_outline(o)),
         }
-        safe.extend(obstacle_rings(o, av.safe_distance));
-        let rings = obstacle_rings(o, av.activation_distance);
+        safe.extend(obstacle_rings(o, av.safe_distance, r));
+        let rings = obstacle_rings(o, av.activation_distance, r);
         if let (Some(label), Some(top)) = (
             label,
             rings.iter().flatten().max_by(|a, b| a.y.total_cmp(&b.y)),
@@ -219,20 +232,41 @@ fn obstacles_and_rings(fig: &mut PlaneFigure, run: &Run) {
     }
 }
 
-/// The trajectory figure cut to the obstacles' activation rings and a margin
-/// around them; `None` without obstacles.
+/// The trajectory figure cut to where avoidance was active (the positions of
+/// avoiding agents and the activation rings of the obstacles they avoided)
+/// and a margin; to every obstacle's ring when no agent ever avoided; `None`
+/// without obstacles.
 pub(crate) fn zoom_figure(run: &Run, full: &PlaneFigure) -> Option<PlaneFigure> {
     let av = &run.world.missions.avoidance;
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-    for o in &run.world.obstacles {
-        for p in obstacle_rings(o, av.activation_distance).iter().flatten() {
-            x0 = x0.min(p.x);
-            x1 = x1.max(p.x);
-            y0 = y0.min(p.y);
-            y1 = y1.max(p.y);
+    let (r, _) = ring_radius(run);
+    let mut avoided = vec![false; run.world.obstacles.len()];
+    let mut active = Vec::new();
+    for a in run.data.agents.iter().flat_map(|m| &m.agents) {
+        if a.avoiding {
+            active.push(Vec2::new(a.q[0], a.q[1]));
+            if let Some(seen) = a.obstacle.and_then(|j| avoided.get_mut(j)) {
+                *seen = true;
+            }
         }
     }
-    if !(x0 <= x1 && y0 <= y1) {
+    let any = avoided.iter().any(|&b| b);
+    for (j, o) in run.world.obstacles.iter().enumerate() {
+        if avoided[j] || !any {
+            active.extend(
+                obstacle_rings(o, av.activation_distance, r)
+                    .into_iter()
+                    .flatten(),
+            );
+        }
+    }
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for p in active.iter().filter(|p| p.x.is_finite() && p.y.is_finite()) {
+        x0 = x0.min(p.x);
+        x1 = x1.max(p.x);
+        y0 = y0.min(p.y);
+        y1 = y1.max(p.y);
+    }
+    if run.world.obstacles.is_empty() || !(x0 <= x1 && y0 <= y1) {
         return None;
     }
     let pad = (0.15 * (x1 - x0).max(y1 - y0)).max(av.activation_distance);
@@ -280,4 +314,22 @@ pub(crate) fn plane_size(fig: &PlaneFigure) -> (u32, u32) {
     let plot_w = f64::from(PLANE_WIDTH - 380);
     let h = (plot_w * aspect + 190.0).clamp(480.0, 900.0);
     (PLANE_WIDTH, h.round() as u32)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rings_are_the_locus_of_the_agent_centre() {
+        let poly = Obstacle::Polygon {
+            points: vec![[0.0, 0.0], [4.0, 0.0], [5.0, 3.0], [1.0, 4.0]],
+        };
+        let s = PlacedShape::from_obstacle(&poly);
+        let (d, r) = (2.0, 0.5);
+        for p in obstacle_rings(&poly, d, r).iter().flatten() {
+            let dist = s.shape.distance_to_point(&s.pose, *p, true);
+            assert!((dist - (d + r)).abs() < 1e-9, "{dist} ≠ {}", d + r);
+        }
+    }
 }

@@ -121,6 +121,8 @@ pub struct Marker {
     pub kind: MarkerKind,
     /// Palette index; `None` draws black.
     pub color: Option<usize>,
+    /// Text drawn beside the marker (e.g. the time of a desired point).
+    pub label: Option<String>,
 }
 
 /// Trajectories and obstacles in the x-y plane, drawn with equal aspect ratio

@@ -49,6 +49,8 @@ pub(super) struct PreparedPlane {
     pub(super) circles: Vec<PreparedCircle>,
     pub(super) polygons: Vec<PreparedPolygon>,
     pub(super) markers: Vec<((f64, f64), MarkerKind, RGBColor)>,
+    /// Text beside markers: `(position, text)`.
+    pub(super) marker_labels: Vec<((f64, f64), String)>,
     pub(super) x: Extent,
     pub(super) y: Extent,
 }
@@ -100,6 +102,13 @@ impl PreparedPlane {
             .map(|m| (m.at, m.kind, m.color.map_or(BLACK, palette_color)))
             .collect();
 
+        let marker_labels = fig
+            .markers
+            .iter()
+            .filter(|m| usable(m.at.0) && usable(m.at.1))
+            .filter_map(|m| m.label.clone().map(|l| (m.at, l)))
+            .filter(|(_, l)| !l.trim().is_empty())
+            .collect();
         let mut x = Extent::EMPTY;
         let mut y = Extent::EMPTY;
         let all = lines
@@ -119,6 +128,7 @@ impl PreparedPlane {
             circles,
             polygons,
             markers,
+            marker_labels,
             x,
             y,
         }
@@ -169,6 +179,16 @@ impl Figure for PreparedPlane {
         }
         for &(at, kind, color) in &self.markers {
             draw_marker(root, kind, chart.backend_coord(&at), color, &st)?;
+        }
+        for (at, label) in &self.marker_labels {
+            let text = Text::new(
+                label.clone(),
+                (st.px(8.0) as i32, -(st.px(4.0) as i32)),
+                st.small().pos(Pos::new(HPos::Left, VPos::Bottom)),
+            );
+            chart
+                .draw_series(std::iter::once(EmptyElement::at(*at) + text))
+                .map_err(err)?;
         }
         if self.x.is_empty() {
             no_data_text(&mut chart, &xa.range, &ya.range, &st)?;

@@ -141,11 +141,13 @@ fn plane_figure() -> PlaneFigure {
                         at: (-8.0, y),
                         kind: MarkerKind::Start,
                         color: Some(k),
+                        label: None,
                     },
                     Marker {
                         at: (8.0, y),
                         kind: MarkerKind::End,
                         color: Some(k),
+                        label: None,
                     },
                 ]
             })
@@ -260,6 +262,7 @@ fn nan_inf_and_empty_data_do_not_panic() {
                 at: (f64::NAN, 1.0),
                 kind: MarkerKind::Ghost,
                 color: None,
+                label: Some("t = 1 s".into()),
             }],
             note: Some(String::new()),
         },
