@@ -486,3 +486,39 @@ fn desired_points_are_labelled_with_their_time_and_the_zoom_follows_avoidance() 
         "rings are agent-centre loci"
     );
 }
+
+#[test]
+fn compare_prints_its_table_in_the_terminal() {
+    let tmp = tempfile::tempdir().unwrap();
+    let world = World::load(&worlds_dir().join("paper-formation.toml")).unwrap();
+    let short = |controller| Overrides {
+        duration: Some(2.0),
+        controller,
+    };
+    let a = run_world(world.clone(), tmp.path(), "a", short(None));
+    let b = run_world(
+        world,
+        tmp.path(),
+        "b",
+        short(Some(ControllerKind::Asymptotic)),
+    );
+    let out = Command::new(env!("CARGO_BIN_EXE_nsbsim"))
+        .args(["compare", a.to_str().unwrap(), b.to_str().unwrap(), "-o"])
+        .arg(tmp.path().join("cmp"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    for want in [
+        "final max error [m]",
+        "RMS error, last",
+        "(a.mcap)",
+        "(b.mcap)",
+    ] {
+        assert!(text.contains(want), "no {want:?} in:\n{text}");
+    }
+}

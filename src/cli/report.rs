@@ -20,6 +20,9 @@ pub(super) fn compare(logs: &[PathBuf], out: Option<&Path>) -> CliResult {
 }
 
 fn finish(files: &ReportFiles, start: Instant) -> Outcome {
+    if let Some(t) = &files.table {
+        println!("{}", super::tables::render(t));
+    }
     for w in &files.warnings {
         eprintln!("warning: {w}");
     }

@@ -153,6 +153,7 @@ pub(crate) fn compare_runs(runs: &[Run], out_dir: &Path) -> Result<ReportFiles, 
         index,
         figures,
         warnings,
+        table: Some(super::table::compare_table(&rows)),
     })
 }
 

@@ -21,7 +21,7 @@ mod html;
 mod jobs;
 mod run_data;
 mod run_report;
-pub(crate) mod table;
+pub mod table;
 mod trajectories;
 
 use std::path::{Path, PathBuf};
@@ -110,6 +110,8 @@ pub struct ReportFiles {
     pub figures: Vec<FigureFile>,
     /// Things the reader should know (a cut-off log, different worlds…).
     pub warnings: Vec<String>,
+    /// The table the page leads with, for the terminal too (the comparison's).
+    pub table: Option<table::Table>,
 }
 
 impl ReportFiles {

@@ -63,6 +63,7 @@ pub fn write_report_with(
         index,
         figures,
         warnings,
+        table: None,
     })
 }
 
