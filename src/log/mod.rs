@@ -21,6 +21,7 @@ mod time;
 mod writer;
 
 pub use events::Event;
+pub(crate) use reader::walk_records;
 pub use reader::{parse_log, read_log, LogData, LogReadError, RawMessage};
 pub(crate) use record::TickRecord;
 pub use summary::{AgentSummary, Collision, Extreme, RunSummary, INNER_TOLERANCE};

@@ -8,8 +8,9 @@ use crate::log::INNER_TOLERANCE;
 use super::figures::{LineChart, Series};
 use super::html;
 use super::jobs::{create_dir, draw_all, write_index, Job};
-use super::run_data::{list_ids, norm, shown_agents, Run};
-use super::{ReportError, ReportFiles, RMS_WINDOW};
+use super::run_data::{list_ids, shown_agents, Run};
+use super::ticks::Quantity;
+use super::{ReportError, ReportFiles};
 
 /// One run's row of the comparison table.
 #[derive(Debug, Clone, PartialEq)]
@@ -41,23 +42,13 @@ pub(crate) fn max_all(values: impl Iterator<Item = Option<f64>>) -> Option<f64> 
 
 fn compare_row(run: &Run, label: String) -> CompareRow {
     let s = &run.summary;
-    let t_end = run.data.last_time();
-    let from = t_end - RMS_WINDOW;
-    let (mut sum, mut count) = (0.0, 0usize);
-    let mut start = t_end;
-    for m in run.data.agents.iter().filter(|m| m.t >= from - 1e-9) {
-        start = start.min(m.t);
-        for a in &m.agents {
-            sum += a.position_error * a.position_error;
-            count += 1;
-        }
-    }
-    let final_max_error = run.data.agents.last().map_or(f64::NAN, |m| {
-        m.agents
-            .iter()
-            .map(|a| a.position_error)
-            .fold(f64::NEG_INFINITY, f64::max)
-    });
+    let (rms_error, rms_window) = run.ticks.tail_rms();
+    let final_max_error = run
+        .ticks
+        .final_errors
+        .iter()
+        .copied()
+        .fold(f64::NEG_INFINITY, f64::max);
     CompareRow {
         label,
         controller: run.controller.clone(),
@@ -74,12 +65,8 @@ fn compare_row(run: &Run, label: String) -> CompareRow {
             max_all(s.agents.iter().map(|a| a.inner_settled_since))
         },
         final_max_error,
-        rms_error: if count > 0 {
-            (sum / count as f64).sqrt()
-        } else {
-            f64::NAN
-        },
-        rms_window: (start, t_end),
+        rms_error,
+        rms_window,
         formation_tolerance: s.formation_tolerance,
     }
 }
@@ -188,11 +175,11 @@ fn log_chart(title: &str, y: &str, series: Vec<Series>, hline: (f64, String)) ->
 /// errors per run, and every agent's position error coloured by run.
 fn compare_jobs(runs: &[Run], labels: &[String]) -> Vec<Job> {
     let tol = runs[0].world.checks.formation_tolerance;
-    let max_of = |f: fn(&crate::log::AgentMsg) -> f64| -> Vec<Series> {
+    let max_of = |q_tilde: bool| -> Vec<Series> {
         runs.iter()
             .zip(labels)
             .enumerate()
-            .map(|(k, (r, l))| Series::new(l.clone(), r.max_series(f)).with_color(k))
+            .map(|(k, (r, l))| Series::new(l.clone(), r.ticks.max_series(q_tilde)).with_color(k))
             .collect()
     };
     vec![
@@ -201,7 +188,7 @@ fn compare_jobs(runs: &[Run], labels: &[String]) -> Vec<Job> {
             log_chart(
                 "Largest position error over the agents (log scale)",
                 "max ‖q − P(t)‖ [m]",
-                max_of(|a| a.position_error),
+                max_of(false),
                 (tol, format!("formation tolerance {tol} m")),
             ),
         ),
@@ -210,7 +197,7 @@ fn compare_jobs(runs: &[Run], labels: &[String]) -> Vec<Job> {
             log_chart(
                 "Largest inner-loop error ‖q − q_r‖ over the agents (log scale)",
                 "max ‖q − q_r‖ [m]",
-                max_of(|a| norm(a.q_tilde)),
+                max_of(true),
                 (
                     INNER_TOLERANCE,
                     format!("inner tolerance {INNER_TOLERANCE} m"),
@@ -239,7 +226,7 @@ fn every_agent_chart(runs: &[Run], labels: &[String], tol: f64) -> LineChart {
             } else {
                 String::new()
             };
-            let mut s = Series::new(name, r.series_of(i, |a| a.position_error)).with_color(k);
+            let mut s = Series::new(name, r.series_of(i, Quantity::PositionError)).with_color(k);
             s.dashed = k % 2 == 1;
             all.push(s);
         }

@@ -175,11 +175,7 @@ fn run_meta(run: &Run) -> Vec<(&'static str, String)> {
         ),
         (
             "logged",
-            format!(
-                "{} ticks of {} agents",
-                run.data.agents.len(),
-                run.agent_count()
-            ),
+            format!("{} ticks of {} agents", run.ticks.count, run.agent_count()),
         ),
     ];
     if let Some(n) = &run.world_note {

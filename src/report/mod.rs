@@ -22,6 +22,7 @@ mod jobs;
 mod run_data;
 mod run_report;
 pub mod table;
+mod ticks;
 mod trajectories;
 
 use std::path::{Path, PathBuf};

@@ -3,15 +3,26 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::log::{read_log, AgentMsg, LogData, RunSummary};
+use std::collections::HashMap;
+
+use mcap::records::Record;
+
+use crate::log::{
+    read_log, walk_records, AgentsMsg, LogData, LogReadError, RunSummary, AGENTS_TOPIC,
+    METADATA_NAME, RESOLVED_ATTACHMENT, SUMMARY_TOPIC, WORLD_ATTACHMENT,
+};
 use crate::world::World;
 
+use super::ticks::{Quantity, Ticks};
 use super::{ReportError, MAX_AGENTS_SHOWN};
 
-/// A log with its world and summary.
+/// A log with its world and summary; its ticks folded into [`Ticks`] as
+/// they are read (the log's `/agents` messages are not kept).
 pub(crate) struct Run {
     pub(crate) path: PathBuf,
+    /// Everything but the ticks (`agents` is empty).
     pub(crate) data: LogData,
+    pub(crate) ticks: Ticks,
     pub(crate) world: World,
     pub(crate) summary: RunSummary,
     pub(crate) controller: String,
@@ -21,7 +32,7 @@ pub(crate) struct Run {
 
 impl Run {
     pub(crate) fn load(path: &Path) -> Result<Run, ReportError> {
-        let data = read_log(path)?;
+        let (data, ticks) = read_streamed(path)?;
         let (world, world_note) =
             crate::log::world_of(&data, path).map_err(|message| match data.world_text {
                 None if data.resolved_text.is_none() => ReportError::NoWorld { path: path.into() },
@@ -30,10 +41,14 @@ impl Run {
                     message,
                 },
             })?;
-        if data.agents.is_empty() {
+        if ticks.count == 0 {
             return Err(ReportError::NoTicks { path: path.into() });
         }
-        let summary = crate::run::summary_of(&data, &world);
+        let summary = match &data.summary {
+            Some(s) => s.clone(),
+            // A cut-off log has no summary: fold every tick again, the way `check` does.
+            None => crate::run::summary_of(&read_log(path)?, &world),
+        };
         let controller = data
             .metadata
             .get("controller")
@@ -43,6 +58,7 @@ impl Run {
         Ok(Run {
             path: path.into(),
             data,
+            ticks,
             world,
             summary,
             controller,
@@ -65,7 +81,7 @@ impl Run {
                 format!(
                     "{}: {why}; figures stop at t = {:.3} s of {} s",
                     self.path.display(),
-                    self.data.last_time(),
+                    self.ticks.t_last,
                     self.world.simulation.duration
                 )
             })
@@ -74,37 +90,74 @@ impl Run {
 
     /// Number of agents in the log (and the world).
     pub(crate) fn agent_count(&self) -> usize {
-        self.data
-            .agents
-            .iter()
-            .map(|m| m.agents.len())
-            .max()
-            .unwrap_or(0)
+        self.ticks.agents
     }
 
-    /// `(t, f(agent))` for every logged tick that has the agent.
-    pub(crate) fn series_of(&self, agent: usize, f: impl Fn(&AgentMsg) -> f64) -> Vec<(f64, f64)> {
-        self.data
-            .agents
-            .iter()
-            .filter_map(|m| m.agents.get(agent).map(|a| (m.t, f(a))))
-            .collect()
+    /// `(t, q)` of one agent, decimated.
+    pub(crate) fn series_of(&self, agent: usize, q: Quantity) -> Vec<(f64, f64)> {
+        self.ticks.series(agent, q)
     }
+}
 
-    /// `(t, max over agents of f)` per logged tick.
-    pub(crate) fn max_series(&self, f: impl Fn(&AgentMsg) -> f64) -> Vec<(f64, f64)> {
-        self.data
-            .agents
-            .iter()
-            .filter(|m| !m.agents.is_empty())
-            .map(|m| {
-                (
-                    m.t,
-                    m.agents.iter().map(&f).fold(f64::NEG_INFINITY, f64::max),
-                )
-            })
-            .collect()
-    }
+/// Reads a log record by record, folding each `/agents` message into
+/// [`Ticks`] as it is decoded; the rest as [`read_log`] reads it.
+fn read_streamed(path: &Path) -> Result<(LogData, Ticks), ReportError> {
+    let bytes = std::fs::read(path).map_err(|source| LogReadError::Io {
+        path: path.into(),
+        source,
+    })?;
+    let corrupt = |message: String| LogReadError::Corrupt {
+        path: path.into(),
+        message,
+    };
+    let mut data = LogData::default();
+    let mut ticks = Ticks::default();
+    let mut topics: HashMap<u16, String> = HashMap::new();
+    data.truncated = walk_records(&bytes, path, |record| {
+        match record {
+            Record::Channel(c) => {
+                topics.insert(c.id, c.topic);
+            }
+            Record::Message {
+                header,
+                data: payload,
+            } => {
+                let topic = topics.get(&header.channel_id).map_or("", String::as_str);
+                let bad = |e: serde_json::Error| {
+                    corrupt(format!(
+                        "a {topic} message at {} ns does not decode: {e}",
+                        header.log_time
+                    ))
+                };
+                match topic {
+                    AGENTS_TOPIC => {
+                        let msg: AgentsMsg = serde_json::from_slice(&payload).map_err(bad)?;
+                        ticks.add(&msg);
+                    }
+                    SUMMARY_TOPIC => {
+                        data.summary = Some(serde_json::from_slice(&payload).map_err(bad)?)
+                    }
+                    _ => {}
+                }
+            }
+            Record::Attachment {
+                header,
+                data: payload,
+                ..
+            } => {
+                let text = String::from_utf8_lossy(&payload).into_owned();
+                match header.name.as_str() {
+                    WORLD_ATTACHMENT => data.world_text = Some(text),
+                    RESOLVED_ATTACHMENT => data.resolved_text = Some(text),
+                    _ => {}
+                }
+            }
+            Record::Metadata(m) if m.name == METADATA_NAME => data.metadata = m.metadata,
+            _ => {}
+        }
+        Ok(())
+    })?;
+    Ok((data, ticks))
 }
 
 /// The agents a per-agent figure shows, and the note saying so when not all.
@@ -181,10 +234,6 @@ pub(crate) fn ranked(keys: impl Iterator<Item = Option<f64>>) -> Vec<usize> {
         .collect();
     v.sort_by(|a, b| b.1.total_cmp(&a.1));
     v.into_iter().map(|(i, _)| i).collect()
-}
-
-pub(crate) fn norm(v: [f64; 2]) -> f64 {
-    v[0].hypot(v[1])
 }
 
 /// Seconds, printed short: `30 s`, `12.5 s`.

@@ -3,13 +3,14 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::log::{AgentMsg, INNER_TOLERANCE};
+use crate::log::INNER_TOLERANCE;
 use crate::run::checks;
 
 use super::figures::{LineChart, Series};
 use super::html;
 use super::jobs::{create_dir, draw_all, write_index, Job};
-use super::run_data::{norm, pick_agents, ranked, secs, Run, WORST_SHOWN};
+use super::run_data::{pick_agents, ranked, secs, Run, WORST_SHOWN};
+use super::ticks::Quantity;
 use super::trajectories::{plane_figure, plane_size, zoom_figure};
 use super::{ReportError, ReportFiles, FORMATION_COLOR};
 
@@ -106,12 +107,12 @@ impl<'a> PerAgent<'a> {
 
 impl PerAgent<'_> {
     /// One series of `f` per shown agent, coloured by its place in the list.
-    fn series(&self, f: &dyn Fn(&AgentMsg) -> f64) -> Vec<Series> {
+    fn series(&self, q: Quantity) -> Vec<Series> {
         self.shown
             .iter()
             .enumerate()
             .map(|(k, &i)| {
-                Series::new(format!("agent {i}"), self.run.series_of(i, f)).with_color(k)
+                Series::new(format!("agent {i}"), self.run.series_of(i, q)).with_color(k)
             })
             .collect()
     }
@@ -159,7 +160,7 @@ fn force_jobs(per: &PerAgent) -> Vec<Job> {
             let mut c = per.chart(
                 &format!("Control force τ{name} per agent"),
                 &format!("τ{name} [N]"),
-                per.series(&|a: &AgentMsg| a.force[axis]),
+                per.series(Quantity::Force(axis)),
             );
             for &b in &bounds {
                 c.hlines.push((b, format!("+max_force {} N", secs(b))));
@@ -180,7 +181,7 @@ fn error_jobs(per: &PerAgent) -> Vec<Job> {
         let mut c = per.chart(
             &format!("Position error ‖q − P(t)‖{scale}"),
             "‖q − P(t)‖ [m]",
-            per.series(&|a: &AgentMsg| a.position_error),
+            per.series(Quantity::PositionError),
         );
         c.log_y = log_y;
         c.hlines.push((tol, format!("formation tolerance {tol} m")));
@@ -188,7 +189,7 @@ fn error_jobs(per: &PerAgent) -> Vec<Job> {
         let mut c = per.chart(
             &format!("Inner-loop error ‖q − q_r‖{scale}"),
             "‖q − q_r‖ [m]",
-            per.series(&|a: &AgentMsg| norm(a.q_tilde)),
+            per.series(Quantity::QTilde),
         );
         c.log_y = log_y;
         c.hlines.push((
@@ -209,7 +210,7 @@ fn clearance_job(per: &PerAgent) -> Option<Job> {
     let mut c = per.chart(
         "Clearance to the nearest obstacle",
         "clearance [m]",
-        per.series(&|a: &AgentMsg| a.clearance.unwrap_or(f64::NAN)),
+        per.series(Quantity::Clearance),
     );
     c.hlines = vec![
         (
@@ -236,7 +237,7 @@ fn theta_jobs(per: &PerAgent) -> Vec<Job> {
         .into_iter()
         .enumerate()
         .map(|(c_idx, (file, y_label, what))| {
-            let mut series = per.series(&|a: &AgentMsg| a.theta[c_idx]);
+            let mut series = per.series(Quantity::Theta(c_idx));
             series.extend(true_theta_lines(per, c_idx, what));
             Job::Line(
                 format!("theta_{file}"),
@@ -254,8 +255,8 @@ fn theta_jobs(per: &PerAgent) -> Vec<Job> {
 /// agents when they share it, else one per shown agent.
 fn true_theta_lines(per: &PerAgent, c_idx: usize, what: &str) -> Vec<Series> {
     let run = per.run;
-    let t0 = run.data.agents.first().map_or(0.0, |m| m.t);
-    let t1 = run.data.last_time();
+    let t0 = run.ticks.t_first.unwrap_or(0.0);
+    let t1 = run.ticks.t_last;
     let truths: Vec<(usize, f64)> = per
         .shown
         .iter()

@@ -83,12 +83,7 @@ pub(crate) fn plane_figure(run: &Run, shown: &[usize], note: Option<&str>) -> Pl
 /// One line per shown agent, with its start and end markers.
 fn agent_paths(fig: &mut PlaneFigure, run: &Run, shown: &[usize]) {
     for (k, &i) in shown.iter().enumerate() {
-        let pts: Vec<(f64, f64)> = run
-            .data
-            .agents
-            .iter()
-            .filter_map(|m| m.agents.get(i).map(|a| (a.q[0], a.q[1])))
-            .collect();
+        let pts = run.ticks.path(i);
         if let (Some(&a), Some(&b)) = (pts.first(), pts.last()) {
             fig.markers.push(Marker {
                 at: a,
@@ -112,41 +107,36 @@ fn agent_paths(fig: &mut PlaneFigure, run: &Run, shown: &[usize]) {
 /// formation's outline when every agent is shown.
 fn desired_formation(fig: &mut PlaneFigure, run: &Run, shown: &[usize]) {
     // The desired formation at four instants, from the logged desired points.
-    let t_last = run.data.last_time();
-    let t_first = run.data.agents.first().map_or(0.0, |m| m.t);
+    let t_last = run.ticks.t_last;
+    let t_first = run.ticks.t_first.unwrap_or(0.0);
     let instants: Vec<f64> = (0..4)
         .map(|j| t_first + (t_last - t_first) * j as f64 / 3.0)
         .collect();
     let mut outline = Vec::new();
     let mut at_times = Vec::new();
     for &t in &instants {
-        let Some(msg) = run
-            .data
-            .agents
-            .iter()
-            .min_by(|a, b| (a.t - t).abs().total_cmp(&(b.t - t).abs()))
-        else {
+        let Some((msg_t, desired)) = run.ticks.desired_near(t) else {
             continue;
         };
-        at_times.push(secs(msg.t));
+        at_times.push(secs(msg_t));
         for (k, &i) in shown.iter().enumerate() {
-            if let Some(a) = msg.agents.get(i) {
+            if let Some(a) = desired.get(i) {
                 fig.markers.push(Marker {
-                    at: (a.desired[0], a.desired[1]),
+                    at: (a[0], a[1]),
                     kind: MarkerKind::Ghost,
                     color: Some(k),
                     // One time label per instant, beside the first shown agent's point.
-                    label: (k == 0).then(|| format!("t = {} s", secs(msg.t))),
+                    label: (k == 0).then(|| format!("t = {} s", secs(msg_t))),
                 });
             }
         }
-        if shown.len() >= 2 && shown.len() == msg.agents.len() {
+        if shown.len() >= 2 && shown.len() == desired.len() {
             if !outline.is_empty() {
                 outline.push((f64::NAN, f64::NAN));
             }
-            outline.extend(msg.agents.iter().map(|a| (a.desired[0], a.desired[1])));
+            outline.extend(desired.iter().map(|a| (a[0], a[1])));
             if shown.len() >= 3 {
-                outline.push((msg.agents[0].desired[0], msg.agents[0].desired[1]));
+                outline.push((desired[0][0], desired[0][1]));
             }
         }
     }
@@ -239,19 +229,16 @@ fn obstacles_and_rings(fig: &mut PlaneFigure, run: &Run) {
 pub(crate) fn zoom_figure(run: &Run, full: &PlaneFigure) -> Option<PlaneFigure> {
     let av = &run.world.missions.avoidance;
     let (r, _) = ring_radius(run);
-    let mut avoided = vec![false; run.world.obstacles.len()];
-    let mut active = Vec::new();
-    for a in run.data.agents.iter().flat_map(|m| &m.agents) {
-        if a.avoiding {
-            active.push(Vec2::new(a.q[0], a.q[1]));
-            if let Some(seen) = a.obstacle.and_then(|j| avoided.get_mut(j)) {
-                *seen = true;
-            }
-        }
-    }
-    let any = avoided.iter().any(|&b| b);
+    let avoided = |j: usize| run.ticks.avoided.get(j).copied().unwrap_or(false);
+    let mut active: Vec<Vec2> = run
+        .ticks
+        .avoiding_at
+        .iter()
+        .map(|&p| Vec2::from(p))
+        .collect();
+    let any = (0..run.world.obstacles.len()).any(avoided);
     for (j, o) in run.world.obstacles.iter().enumerate() {
-        if avoided[j] || !any {
+        if avoided(j) || !any {
             active.extend(
                 obstacle_rings(o, av.activation_distance, r)
                     .into_iter()

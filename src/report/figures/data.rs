@@ -60,7 +60,7 @@ impl Line {
 /// Reduces `points` to about `max` points: per bucket of consecutive points
 /// it keeps the first, the last and those with the smallest and largest y
 /// (and x, if `keep_x_extrema`), in their original order, so peaks survive.
-pub(super) fn decimate(points: &[(f64, f64)], max: usize, keep_x_extrema: bool) -> Vec<(f64, f64)> {
+pub(crate) fn decimate(points: &[(f64, f64)], max: usize, keep_x_extrema: bool) -> Vec<(f64, f64)> {
     let per_bucket = if keep_x_extrema { 6 } else { 4 };
     if points.len() <= max.max(per_bucket) {
         return points.to_vec();

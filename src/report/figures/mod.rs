@@ -36,6 +36,7 @@ use std::path::{Path, PathBuf};
 
 use plotters::prelude::RGBColor;
 
+pub(crate) use data::decimate;
 use line::PreparedLine;
 use plane::PreparedPlane;
 use render::render_both;
