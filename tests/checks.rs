@@ -386,7 +386,8 @@ fn check_json_gives_numbers_with_units_and_times_of_ticks() {
     assert_eq!(settled["unit"], "s");
     assert!(settled["measured"].as_f64().unwrap() < 15.0);
     let completed = json.iter().find(|r| r["name"] == "completed").unwrap();
-    assert_eq!(completed["t"].as_f64(), Some(49.995));
+    // The run's end: ticks × dt (the final event and `/summary` say the same).
+    assert_eq!(completed["t"].as_f64(), Some(50.0));
     assert_eq!(completed["measured"], 10000.0);
     assert_eq!(completed["limit"], 10000.0);
     assert_eq!(completed["unit"], "ticks");

@@ -51,37 +51,21 @@ fn channels_use_their_declared_encodings_and_log_time_is_simulated_time() {
             )
         })
         .collect();
-    assert_eq!(
-        channels["/agents"],
-        ("json".into(), "nsbsim.Agents".into(), "jsonschema".into())
-    );
-    assert_eq!(channels["/metrics"].0, "json");
-    assert_eq!(
-        channels["/scene"],
-        (
-            "protobuf".into(),
-            "foxglove.SceneUpdate".into(),
-            "protobuf".into()
-        )
-    );
-    assert_eq!(
-        channels["/events"],
-        ("protobuf".into(), "foxglove.Log".into(), "protobuf".into())
-    );
-    // The JSON schema is a real schema of the message.
-    let agents = summary
-        .channels
-        .values()
-        .find(|c| c.topic == "/agents")
-        .unwrap();
-    let schema: serde_json::Value =
-        serde_json::from_slice(&agents.schema.as_ref().unwrap().data).unwrap();
-    assert!(schema["properties"]["agents"].is_object());
+    for (topic, schema) in [
+        ("/agents", "nsbsim.Agents"),
+        ("/metrics", "nsbsim.Metrics"),
+        ("/summary", "nsbsim.Summary"),
+    ] {
+        assert_eq!(
+            channels[topic],
+            ("protobuf".into(), schema.into(), "protobuf".into())
+        );
+    }
     let mut times = Vec::new();
     for m in mcap::MessageStream::new(&bytes).unwrap() {
         let m = m.unwrap();
         if m.channel.topic == "/agents" {
-            let msg: nsbsim::log::AgentsMsg = serde_json::from_slice(&m.data).unwrap();
+            let msg = <nsbsim::log::proto::Agents as prost::Message>::decode(&*m.data).unwrap();
             assert_eq!(m.log_time, (msg.t * 1e9).round() as u64);
             times.push(m.log_time);
         }

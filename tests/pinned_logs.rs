@@ -16,27 +16,27 @@ const PINNED: &[(&str, f64, &str)] = &[
     (
         "paper-formation",
         3.0,
-        "56a8d6e6ff627e3079c2bd7a3c3e2c47938d2887dd5efc63ac3525eecf3c14b3",
+        "0bae580589aac4534d06a274d9a0611cc267ca7917ac9df3960ca39ff1b129f9",
     ),
     (
         "paper-formation-disturbed",
         3.0,
-        "8194fe2118375aac0568853006ba9ae50ae5cc1d6fa62fbdf22b186ec6088581",
+        "d281c448096ed7e51abe5a429853427c614f2edc27ee0cbdcacbae6f1e1dbaca",
     ),
     (
         "paper-obstacles",
         3.0,
-        "41d9565a535c05d29de1cb86211b24c8a5817b31c2931f516e713bf7c9476d1b",
+        "4beadd521c8adc1bdfd9c79e9f9053ddda3ac325c6d610748cc1a56ccec8475b",
     ),
     (
         "paper-obstacles",
         50.0,
-        "18605a896a8c3e84daaa4e539607eff16b8cc021a9520bf9575b55ac64cdc7ea",
+        "53232ff1e0e30d7cd88c5976a920ee32d53ae5bfcd2f5cf3f4afbbd002eb2cb9",
     ),
     (
         "paper-obstacles-uncertain",
         3.0,
-        "a9840bb53eb5141ca3b69e8bb897e2ca6b8766f201e185b38bdba65a1d62c0cb",
+        "5bb3641ad67ceb647c0dc28bb86a76b81d1ce4fd5737cb0722c95f0604bf1e2a",
     ),
 ];
 

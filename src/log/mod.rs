@@ -1,16 +1,19 @@
 //! The run log: one MCAP file per run, the contract other tools read.
 //!
 //! Channels (log time = simulated time in ns):
-//! - `/agents`  JSON [`AgentsMsg`], one per logged tick;
-//! - `/metrics` JSON [`MetricsMsg`], one per logged tick;
+//! - `/agents`  `nsbsim.Agents` (protobuf, [`AgentsMsg`] in memory), one per logged tick;
+//! - `/metrics` `nsbsim.Metrics` (protobuf, [`MetricsMsg`]), one per logged tick;
 //! - `/scene`   `foxglove.SceneUpdate` (protobuf);
 //! - `/events`  `foxglove.Log` (protobuf);
-//! - `/summary` JSON [`RunSummary`], once, at the end.
+//! - `/summary` `nsbsim.Summary` (protobuf, [`RunSummary`]), once, last, at the run's end.
+//!
+//! The nsbsim schemas are in [`proto`]; logs written before them (JSON) still read.
 //!
 //! Attachments `world.toml` (the file as written) and `resolved.toml` (every
 //! default and command-line override filled in); metadata `nsbsim`.
 
 mod events;
+pub mod proto;
 pub mod raw;
 mod reader;
 mod record;
@@ -38,6 +41,9 @@ pub const SUMMARY_TOPIC: &str = "/summary";
 pub const WORLD_ATTACHMENT: &str = "world.toml";
 pub const RESOLVED_ATTACHMENT: &str = "resolved.toml";
 pub const METADATA_NAME: &str = "nsbsim";
+pub const AGENTS_SCHEMA: &str = "nsbsim.Agents";
+pub const METRICS_SCHEMA: &str = "nsbsim.Metrics";
+pub const SUMMARY_SCHEMA: &str = "nsbsim.Summary";
 
 /// One agent in one logged tick.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]

@@ -97,27 +97,42 @@ pub(crate) fn walk_records(
         .then(|| "the file has no footer: the run that wrote it did not finish".into()))
 }
 
+/// One nsbsim message: protobuf `P`, or JSON (logs written before protobuf).
+fn decode<P, T>(encoding: &str, payload: &[u8]) -> Result<T, String>
+where
+    P: prost::Message + Default + Into<T>,
+    T: serde::de::DeserializeOwned,
+{
+    if encoding == "json" {
+        serde_json::from_slice(payload).map_err(|e| e.to_string())
+    } else {
+        P::decode(payload)
+            .map(Into::into)
+            .map_err(|e| e.to_string())
+    }
+}
+
 pub fn parse_log(bytes: &[u8], path: &Path) -> Result<LogData, LogReadError> {
     let corrupt = |message: String| LogReadError::Corrupt {
         path: path.into(),
         message,
     };
     let mut data = LogData::default();
-    let mut topics: HashMap<u16, String> = HashMap::new();
+    // Channel id → (topic, message encoding).
+    let mut topics: HashMap<u16, (String, String)> = HashMap::new();
     data.truncated = walk_records(bytes, path, |record| {
         match record {
             Record::Channel(c) => {
-                topics.insert(c.id, c.topic);
+                topics.insert(c.id, (c.topic, c.message_encoding));
             }
             Record::Message {
                 header,
                 data: payload,
             } => {
-                let topic = topics
+                let (topic, encoding) = topics
                     .get(&header.channel_id)
-                    .map(String::as_str)
-                    .unwrap_or("");
-                let bad = |e: serde_json::Error| {
+                    .map_or(("", ""), |(t, e)| (t.as_str(), e.as_str()));
+                let bad = |e: String| {
                     corrupt(format!(
                         "a {topic} message at {} ns does not decode: {e}",
                         header.log_time
@@ -126,12 +141,15 @@ pub fn parse_log(bytes: &[u8], path: &Path) -> Result<LogData, LogReadError> {
                 match topic {
                     AGENTS_TOPIC => data
                         .agents
-                        .push(serde_json::from_slice(&payload).map_err(bad)?),
-                    METRICS_TOPIC => data
-                        .metrics
-                        .push(serde_json::from_slice(&payload).map_err(bad)?),
+                        .push(decode::<proto::Agents, AgentsMsg>(encoding, &payload).map_err(bad)?),
+                    METRICS_TOPIC => data.metrics.push(
+                        decode::<proto::Metrics, MetricsMsg>(encoding, &payload).map_err(bad)?,
+                    ),
                     SUMMARY_TOPIC => {
-                        data.summary = Some(serde_json::from_slice(&payload).map_err(bad)?)
+                        data.summary = Some(
+                            decode::<proto::Summary, RunSummary>(encoding, &payload)
+                                .map_err(bad)?,
+                        )
                     }
                     SCENE_TOPIC => data.scene.push(RawMessage {
                         log_time: header.log_time,

@@ -176,6 +176,11 @@ fn write_summary(
     let Some(c) = log.channels.iter().find(|c| c.topic == SUMMARY_TOPIC) else {
         return Ok(());
     };
-    let json = serde_json::to_vec(summary).expect("summaries serialise");
-    w.write_to_known_channel(&header(c.id, sequence, last), &json)
+    // In the channel's own encoding: a log from before protobuf keeps JSON.
+    let payload = if c.message_encoding == "json" {
+        serde_json::to_vec(summary).expect("summaries serialise")
+    } else {
+        super::proto::encode_summary(summary)
+    };
+    w.write_to_known_channel(&header(c.id, sequence, last), &payload)
 }

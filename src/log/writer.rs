@@ -66,15 +66,11 @@ pub struct LogWriter {
     scene: super::scene::SceneBuilder,
     buf: Vec<u8>,
     /// Reused for every logged tick, so logging allocates nothing per tick.
-    agents_msg: AgentsMsg,
+    agents_msg: super::proto::Agents,
 }
 
 fn every(rate: Option<f64>, dt: f64) -> u64 {
     rate.map_or(1, |r| ((1.0 / (r * dt)).round() as u64).max(1))
-}
-
-fn json_schema<T: schemars::JsonSchema>() -> Vec<u8> {
-    serde_json::to_vec(&schemars::schema_for!(T)).expect("schemas serialise")
 }
 
 /// Creates `path` (and its folder) as an MCAP file with nsbsim's chunking and
@@ -118,14 +114,15 @@ impl LogWriter {
             source,
         };
         let no_meta = BTreeMap::new();
+        let descriptors = super::proto::descriptor_set();
         let agents_schema = mcap
-            .add_schema("nsbsim.Agents", "jsonschema", &json_schema::<AgentsMsg>())
+            .add_schema(AGENTS_SCHEMA, "protobuf", descriptors)
             .map_err(m)?;
         let metrics_schema = mcap
-            .add_schema("nsbsim.Metrics", "jsonschema", &json_schema::<MetricsMsg>())
+            .add_schema(METRICS_SCHEMA, "protobuf", descriptors)
             .map_err(m)?;
         let summary_schema = mcap
-            .add_schema("nsbsim.Summary", "jsonschema", &json_schema::<RunSummary>())
+            .add_schema(SUMMARY_SCHEMA, "protobuf", descriptors)
             .map_err(m)?;
         let proto = |mcap: &mut Writer<_>, s: foxglove::Schema| {
             mcap.add_schema(&s.name, &s.encoding, &s.data)
@@ -142,10 +139,10 @@ impl LogWriter {
         .map_err(m)?;
         let channels = Channels {
             agents: mcap
-                .add_channel(agents_schema, AGENTS_TOPIC, "json", &no_meta)
+                .add_channel(agents_schema, AGENTS_TOPIC, "protobuf", &no_meta)
                 .map_err(m)?,
             metrics: mcap
-                .add_channel(metrics_schema, METRICS_TOPIC, "json", &no_meta)
+                .add_channel(metrics_schema, METRICS_TOPIC, "protobuf", &no_meta)
                 .map_err(m)?,
             scene: mcap
                 .add_channel(scene_schema, SCENE_TOPIC, "protobuf", &no_meta)
@@ -154,7 +151,7 @@ impl LogWriter {
                 .add_channel(log_schema, EVENTS_TOPIC, "protobuf", &no_meta)
                 .map_err(m)?,
             summary: mcap
-                .add_channel(summary_schema, SUMMARY_TOPIC, "json", &no_meta)
+                .add_channel(summary_schema, SUMMARY_TOPIC, "protobuf", &no_meta)
                 .map_err(m)?,
         };
         for (name, text) in [
@@ -206,10 +203,7 @@ impl LogWriter {
             window_max_force: 0.0,
             scene: super::scene::SceneBuilder::new(world),
             buf: Vec::new(),
-            agents_msg: AgentsMsg {
-                t: 0.0,
-                agents: Vec::new(),
-            },
+            agents_msg: super::proto::Agents::default(),
         })
     }
 
@@ -240,14 +234,14 @@ impl LogWriter {
         r.map_err(|e| self.err(e))
     }
 
-    fn write_json<T: serde::Serialize>(
+    fn write_prost<T: prost::Message>(
         &mut self,
         channel: u16,
         t: f64,
         msg: &T,
     ) -> Result<(), LogError> {
         self.buf.clear();
-        serde_json::to_writer(&mut self.buf, msg).expect("log messages serialise");
+        msg.encode(&mut self.buf).expect("a Vec grows to fit");
         self.write(channel, t)
     }
 
@@ -270,13 +264,14 @@ impl LogWriter {
             self.agents_msg.agents.clear();
             self.agents_msg
                 .agents
-                .extend((0..tick.agent_count()).map(|i| tick.agent(i)));
+                .extend((0..tick.agent_count()).map(|i| (&tick.agent(i)).into()));
             self.buf.clear();
-            serde_json::to_writer(&mut self.buf, &self.agents_msg).expect("log messages serialise");
+            prost::Message::encode(&self.agents_msg, &mut self.buf).expect("a Vec grows to fit");
             self.write(self.channels.agents, t)?;
             metrics.window_min_clearance = self.window_min_clearance.take();
             metrics.window_max_force = std::mem::take(&mut self.window_max_force);
-            self.write_json(self.channels.metrics, t, &metrics)?;
+            let metrics = super::proto::Metrics::from(&metrics);
+            self.write_prost(self.channels.metrics, t, &metrics)?;
         }
         self.scene.observe(tick);
         if k.is_multiple_of(self.scene_every) || last {
@@ -304,9 +299,11 @@ impl LogWriter {
         self.write_proto(self.channels.events, event.t, &msg)
     }
 
-    /// Writes the summary record and the MCAP summary section, and closes the file.
+    /// Writes the summary record, stamped at the run's end (`summary.t_end`:
+    /// the last message in log time), then the MCAP summary section, and closes the file.
     pub fn finish(mut self, summary: &RunSummary) -> Result<(), LogError> {
-        self.write_json(self.channels.summary, summary.t_end, summary)?;
+        let msg = super::proto::Summary::from(summary);
+        self.write_prost(self.channels.summary, summary.t_end, &msg)?;
         self.mcap.finish().map_err(|e| self.err(e))?;
         Ok(())
     }

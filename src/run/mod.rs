@@ -79,9 +79,7 @@ impl Ending {
                 "run",
                 format!("run stopped at t = {t:.3} s: {why}"),
             ),
-            Ending::NonFinite(e) => {
-                Event::new(e.t, Level::Error, "run", format!("run stopped: {e}"))
-            }
+            Ending::NonFinite(e) => Event::new(t, Level::Error, "run", format!("run stopped: {e}")),
         }
     }
 
@@ -155,9 +153,13 @@ pub fn run(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
         progress.tick(tick.k, tick.t);
     };
     progress.finish();
+    // The run's end: the simulated time reached (ticks run × dt, 90.000 s for a
+    // completed 90 s run). The final event, `/summary`'s `t_end` and its log
+    // time all use it, and `/summary` is the last message in log time.
     let t = sim.time();
     log.event(&ending.event(t))?;
     summary.finish();
+    summary.t_end = t;
     summary.completed = ending == Ending::Completed;
     summary.stop_reason = ending.reason(t);
     log.finish(&summary)?;

@@ -1,0 +1,758 @@
+//! The protobuf encoding of `/agents`, `/metrics` and `/summary`.
+//!
+//! The messages are hand-written `prost` structs (no `protoc`, no build
+//! script); [`SCHEMA`] describes the same messages once more, and from it come
+//! both the `FileDescriptorSet` each MCAP schema record carries (what a
+//! generic viewer such as Foxglove decodes with) and the `.proto` text the
+//! README documents. A test decodes the structs' bytes with that descriptor,
+//! so the two cannot drift apart.
+//!
+//! The in-memory types ([`AgentsMsg`], [`MetricsMsg`], [`RunSummary`]) stay
+//! what the rest of the crate reads; this module only converts.
+
+use std::sync::OnceLock;
+
+use prost::Message;
+use prost_types::field_descriptor_proto::{Label, Type};
+use prost_types::{
+    DescriptorProto, FieldDescriptorProto, FileDescriptorProto, FileDescriptorSet,
+    OneofDescriptorProto,
+};
+
+use super::{AgentMsg, AgentSummary, AgentsMsg, Collision, Extreme, MetricsMsg, RunSummary};
+
+/// The protobuf package of nsbsim's messages.
+pub const PACKAGE: &str = "nsbsim";
+/// The file name inside the descriptor set.
+pub const FILE_NAME: &str = "nsbsim.proto";
+
+/// A vector, m or m/s or N: `foxglove.Vector2`'s shape.
+#[derive(Clone, Copy, PartialEq, Message)]
+pub struct Vec2 {
+    #[prost(double, tag = "1")]
+    pub x: f64,
+    #[prost(double, tag = "2")]
+    pub y: f64,
+}
+
+/// The parameter estimate `Θ̂ = [m, d, g_x, g_y]`.
+#[derive(Clone, Copy, PartialEq, Message)]
+pub struct Theta {
+    #[prost(double, tag = "1")]
+    pub mass: f64,
+    #[prost(double, tag = "2")]
+    pub damping: f64,
+    #[prost(double, tag = "3")]
+    pub g_x: f64,
+    #[prost(double, tag = "4")]
+    pub g_y: f64,
+}
+
+#[derive(Clone, PartialEq, Message)]
+pub struct Agent {
+    #[prost(uint32, tag = "1")]
+    pub id: u32,
+    #[prost(message, optional, tag = "2")]
+    pub q: Option<Vec2>,
+    #[prost(message, optional, tag = "3")]
+    pub v: Option<Vec2>,
+    #[prost(message, optional, tag = "4")]
+    pub q_r: Option<Vec2>,
+    #[prost(message, optional, tag = "5")]
+    pub v_r: Option<Vec2>,
+    #[prost(message, optional, tag = "6")]
+    pub q_tilde: Option<Vec2>,
+    #[prost(message, optional, tag = "7")]
+    pub sigma: Option<Vec2>,
+    #[prost(message, optional, tag = "8")]
+    pub force: Option<Vec2>,
+    #[prost(message, optional, tag = "9")]
+    pub theta: Option<Theta>,
+    #[prost(double, optional, tag = "10")]
+    pub clearance: Option<f64>,
+    #[prost(uint32, optional, tag = "11")]
+    pub obstacle: Option<u32>,
+    #[prost(bool, tag = "12")]
+    pub avoiding: bool,
+    #[prost(bool, tag = "13")]
+    pub saturated: bool,
+    #[prost(message, optional, tag = "14")]
+    pub desired: Option<Vec2>,
+    #[prost(double, tag = "15")]
+    pub position_error: f64,
+}
+
+#[derive(Clone, PartialEq, Message)]
+pub struct Agents {
+    #[prost(double, tag = "1")]
+    pub t: f64,
+    #[prost(message, repeated, tag = "2")]
+    pub agents: Vec<Agent>,
+}
+
+#[derive(Clone, PartialEq, Message)]
+pub struct Metrics {
+    #[prost(double, tag = "1")]
+    pub t: f64,
+    #[prost(double, tag = "2")]
+    pub max_position_error: f64,
+    #[prost(double, optional, tag = "3")]
+    pub min_clearance: Option<f64>,
+    #[prost(double, tag = "4")]
+    pub max_force: f64,
+    #[prost(double, tag = "5")]
+    pub barycenter_error: f64,
+    #[prost(double, tag = "6")]
+    pub max_q_tilde: f64,
+    #[prost(double, optional, tag = "7")]
+    pub window_min_clearance: Option<f64>,
+    #[prost(double, tag = "8")]
+    pub window_max_force: f64,
+}
+
+#[derive(Clone, Copy, PartialEq, Message)]
+pub struct ExtremeMsg {
+    #[prost(double, tag = "1")]
+    pub value: f64,
+    #[prost(double, tag = "2")]
+    pub t: f64,
+    #[prost(uint32, optional, tag = "3")]
+    pub other: Option<u32>,
+}
+
+#[derive(Clone, PartialEq, Message)]
+pub struct AgentSummaryMsg {
+    #[prost(uint32, tag = "1")]
+    pub id: u32,
+    #[prost(double, tag = "2")]
+    pub final_position_error: f64,
+    #[prost(double, optional, tag = "3")]
+    pub settled_since: Option<f64>,
+    #[prost(double, optional, tag = "4")]
+    pub inner_settled_since: Option<f64>,
+    #[prost(message, optional, tag = "5")]
+    pub min_clearance: Option<ExtremeMsg>,
+    #[prost(message, optional, tag = "6")]
+    pub min_separation: Option<ExtremeMsg>,
+    #[prost(message, optional, tag = "7")]
+    pub peak_force: Option<ExtremeMsg>,
+    #[prost(message, optional, tag = "8")]
+    pub final_theta: Option<Theta>,
+    #[prost(uint64, tag = "9")]
+    pub ticks_avoiding: u64,
+    #[prost(uint64, tag = "10")]
+    pub ticks_saturated: u64,
+    #[prost(message, optional, tag = "11")]
+    pub stall: Option<ExtremeMsg>,
+    #[prost(message, optional, tag = "12")]
+    pub longest_stall: Option<ExtremeMsg>,
+}
+
+#[derive(Clone, PartialEq, Message)]
+pub struct CollisionMsg {
+    #[prost(double, tag = "1")]
+    pub t: f64,
+    #[prost(string, tag = "2")]
+    pub first: String,
+    #[prost(string, tag = "3")]
+    pub second: String,
+    #[prost(uint32, tag = "4")]
+    pub agent: u32,
+}
+
+#[derive(Clone, PartialEq, Message)]
+pub struct Summary {
+    #[prost(string, tag = "1")]
+    pub world: String,
+    #[prost(string, tag = "2")]
+    pub controller: String,
+    #[prost(bool, tag = "3")]
+    pub completed: bool,
+    #[prost(string, optional, tag = "4")]
+    pub stop_reason: Option<String>,
+    #[prost(uint64, tag = "5")]
+    pub ticks: u64,
+    #[prost(double, tag = "6")]
+    pub t_end: f64,
+    #[prost(double, tag = "7")]
+    pub formation_tolerance: f64,
+    #[prost(double, tag = "8")]
+    pub settle_window: f64,
+    #[prost(message, repeated, tag = "9")]
+    pub agents: Vec<AgentSummaryMsg>,
+    #[prost(message, repeated, tag = "10")]
+    pub collisions: Vec<CollisionMsg>,
+}
+
+// ---- the schema, once more, as data -------------------------------------------------
+
+/// A field's type in [`SCHEMA`]: a scalar or one of the package's messages.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Ty {
+    Double,
+    Uint32,
+    Uint64,
+    Bool,
+    String,
+    Msg(&'static str),
+}
+
+/// `plain` (proto3 implicit presence), `optional` (may be absent) or `repeated`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Rule {
+    Plain,
+    Optional,
+    Repeated,
+}
+
+use Rule::{Optional as Opt, Plain, Repeated as Rep};
+use Ty::{Bool, Double, Msg, Uint32, Uint64};
+
+/// Every message of the package: name, then its fields (name, tag, type, rule).
+/// Message-typed fields are always optional in proto3 (absent = not set).
+pub type MessageSchema = (&'static str, &'static [(&'static str, u32, Ty, Rule)]);
+
+pub const SCHEMA: &[MessageSchema] = &[
+    ("Vec2", &[("x", 1, Double, Plain), ("y", 2, Double, Plain)]),
+    (
+        "Theta",
+        &[
+            ("mass", 1, Double, Plain),
+            ("damping", 2, Double, Plain),
+            ("g_x", 3, Double, Plain),
+            ("g_y", 4, Double, Plain),
+        ],
+    ),
+    (
+        "Agent",
+        &[
+            ("id", 1, Uint32, Plain),
+            ("q", 2, Msg("Vec2"), Plain),
+            ("v", 3, Msg("Vec2"), Plain),
+            ("q_r", 4, Msg("Vec2"), Plain),
+            ("v_r", 5, Msg("Vec2"), Plain),
+            ("q_tilde", 6, Msg("Vec2"), Plain),
+            ("sigma", 7, Msg("Vec2"), Plain),
+            ("force", 8, Msg("Vec2"), Plain),
+            ("theta", 9, Msg("Theta"), Plain),
+            ("clearance", 10, Double, Opt),
+            ("obstacle", 11, Uint32, Opt),
+            ("avoiding", 12, Bool, Plain),
+            ("saturated", 13, Bool, Plain),
+            ("desired", 14, Msg("Vec2"), Plain),
+            ("position_error", 15, Double, Plain),
+        ],
+    ),
+    (
+        "Agents",
+        &[("t", 1, Double, Plain), ("agents", 2, Msg("Agent"), Rep)],
+    ),
+    (
+        "Metrics",
+        &[
+            ("t", 1, Double, Plain),
+            ("max_position_error", 2, Double, Plain),
+            ("min_clearance", 3, Double, Opt),
+            ("max_force", 4, Double, Plain),
+            ("barycenter_error", 5, Double, Plain),
+            ("max_q_tilde", 6, Double, Plain),
+            ("window_min_clearance", 7, Double, Opt),
+            ("window_max_force", 8, Double, Plain),
+        ],
+    ),
+    (
+        "Extreme",
+        &[
+            ("value", 1, Double, Plain),
+            ("t", 2, Double, Plain),
+            ("other", 3, Uint32, Opt),
+        ],
+    ),
+    (
+        "AgentSummary",
+        &[
+            ("id", 1, Uint32, Plain),
+            ("final_position_error", 2, Double, Plain),
+            ("settled_since", 3, Double, Opt),
+            ("inner_settled_since", 4, Double, Opt),
+            ("min_clearance", 5, Msg("Extreme"), Plain),
+            ("min_separation", 6, Msg("Extreme"), Plain),
+            ("peak_force", 7, Msg("Extreme"), Plain),
+            ("final_theta", 8, Msg("Theta"), Plain),
+            ("ticks_avoiding", 9, Uint64, Plain),
+            ("ticks_saturated", 10, Uint64, Plain),
+            ("stall", 11, Msg("Extreme"), Plain),
+            ("longest_stall", 12, Msg("Extreme"), Plain),
+        ],
+    ),
+    (
+        "Collision",
+        &[
+            ("t", 1, Double, Plain),
+            ("first", 2, Ty::String, Plain),
+            ("second", 3, Ty::String, Plain),
+            ("agent", 4, Uint32, Plain),
+        ],
+    ),
+    (
+        "Summary",
+        &[
+            ("world", 1, Ty::String, Plain),
+            ("controller", 2, Ty::String, Plain),
+            ("completed", 3, Bool, Plain),
+            ("stop_reason", 4, Ty::String, Opt),
+            ("ticks", 5, Uint64, Plain),
+            ("t_end", 6, Double, Plain),
+            ("formation_tolerance", 7, Double, Plain),
+            ("settle_window", 8, Double, Plain),
+            ("agents", 9, Msg("AgentSummary"), Rep),
+            ("collisions", 10, Msg("Collision"), Rep),
+        ],
+    ),
+];
+
+fn field(name: &str, tag: u32, ty: Ty, rule: Rule, oneof: Option<i32>) -> FieldDescriptorProto {
+    let (t, type_name) = match ty {
+        Ty::Double => (Type::Double, None),
+        Ty::Uint32 => (Type::Uint32, None),
+        Ty::Uint64 => (Type::Uint64, None),
+        Ty::Bool => (Type::Bool, None),
+        Ty::String => (Type::String, None),
+        Ty::Msg(m) => (Type::Message, Some(format!(".{PACKAGE}.{m}"))),
+    };
+    FieldDescriptorProto {
+        name: Some(name.into()),
+        number: Some(tag as i32),
+        label: Some(if rule == Rep {
+            Label::Repeated
+        } else {
+            Label::Optional
+        } as i32),
+        r#type: Some(t as i32),
+        type_name,
+        json_name: Some(name.into()),
+        oneof_index: oneof,
+        proto3_optional: oneof.map(|_| true),
+        ..Default::default()
+    }
+}
+
+/// The package as a `FileDescriptorProto` (proto3; `optional` fields carry the
+/// synthetic one-of that `protoc` gives them).
+pub fn file_descriptor() -> FileDescriptorProto {
+    let message_type = SCHEMA
+        .iter()
+        .map(|&(name, fields)| {
+            let mut oneof_decl = Vec::new();
+            let field = fields
+                .iter()
+                .map(|&(f, tag, ty, rule)| {
+                    let oneof = (rule == Opt).then(|| {
+                        oneof_decl.push(OneofDescriptorProto {
+                            name: Some(format!("_{f}")),
+                            options: None,
+                        });
+                        oneof_decl.len() as i32 - 1
+                    });
+                    field(f, tag, ty, rule, oneof)
+                })
+                .collect();
+            DescriptorProto {
+                name: Some(name.into()),
+                field,
+                oneof_decl,
+                ..Default::default()
+            }
+        })
+        .collect();
+    FileDescriptorProto {
+        name: Some(FILE_NAME.into()),
+        package: Some(PACKAGE.into()),
+        message_type,
+        syntax: Some("proto3".into()),
+        ..Default::default()
+    }
+}
+
+/// The encoded `FileDescriptorSet` that every nsbsim schema record carries.
+pub fn descriptor_set() -> &'static [u8] {
+    static SET: OnceLock<Vec<u8>> = OnceLock::new();
+    SET.get_or_init(|| {
+        FileDescriptorSet {
+            file: vec![file_descriptor()],
+        }
+        .encode_to_vec()
+    })
+}
+
+/// [`SCHEMA`] as `.proto` source (what the README shows).
+pub fn proto_text() -> String {
+    let mut s = format!("syntax = \"proto3\";\npackage {PACKAGE};\n");
+    for &(name, fields) in SCHEMA {
+        s += &format!("\nmessage {name} {{\n");
+        for &(f, tag, ty, rule) in fields {
+            let ty = match ty {
+                Ty::Double => "double",
+                Ty::Uint32 => "uint32",
+                Ty::Uint64 => "uint64",
+                Ty::Bool => "bool",
+                Ty::String => "string",
+                Ty::Msg(m) => m,
+            };
+            let rule = match rule {
+                Plain => "",
+                Opt => "optional ",
+                Rep => "repeated ",
+            };
+            s += &format!("  {rule}{ty} {f} = {tag};\n");
+        }
+        s += "}\n";
+    }
+    s
+}
+
+// ---- conversions ----------------------------------------------------------------------
+
+fn v2(v: [f64; 2]) -> Option<Vec2> {
+    Some(Vec2 { x: v[0], y: v[1] })
+}
+
+fn arr(v: Option<Vec2>) -> [f64; 2] {
+    v.map_or([0.0; 2], |v| [v.x, v.y])
+}
+
+fn theta(t: [f64; 4]) -> Option<Theta> {
+    Some(Theta {
+        mass: t[0],
+        damping: t[1],
+        g_x: t[2],
+        g_y: t[3],
+    })
+}
+
+fn theta_arr(t: Option<Theta>) -> [f64; 4] {
+    t.map_or([0.0; 4], |t| [t.mass, t.damping, t.g_x, t.g_y])
+}
+
+impl From<&AgentMsg> for Agent {
+    fn from(a: &AgentMsg) -> Agent {
+        Agent {
+            id: a.id as u32,
+            q: v2(a.q),
+            v: v2(a.v),
+            q_r: v2(a.q_r),
+            v_r: v2(a.v_r),
+            q_tilde: v2(a.q_tilde),
+            sigma: v2(a.sigma),
+            force: v2(a.force),
+            theta: theta(a.theta),
+            clearance: a.clearance,
+            obstacle: a.obstacle.map(|o| o as u32),
+            avoiding: a.avoiding,
+            saturated: a.saturated,
+            desired: v2(a.desired),
+            position_error: a.position_error,
+        }
+    }
+}
+
+impl From<Agent> for AgentMsg {
+    fn from(a: Agent) -> AgentMsg {
+        AgentMsg {
+            id: a.id as usize,
+            q: arr(a.q),
+            v: arr(a.v),
+            q_r: arr(a.q_r),
+            v_r: arr(a.v_r),
+            q_tilde: arr(a.q_tilde),
+            sigma: arr(a.sigma),
+            force: arr(a.force),
+            theta: theta_arr(a.theta),
+            clearance: a.clearance,
+            obstacle: a.obstacle.map(|o| o as usize),
+            avoiding: a.avoiding,
+            saturated: a.saturated,
+            desired: arr(a.desired),
+            position_error: a.position_error,
+        }
+    }
+}
+
+impl From<Agents> for AgentsMsg {
+    fn from(m: Agents) -> AgentsMsg {
+        AgentsMsg {
+            t: m.t,
+            agents: m.agents.into_iter().map(AgentMsg::from).collect(),
+        }
+    }
+}
+
+impl From<&MetricsMsg> for Metrics {
+    fn from(m: &MetricsMsg) -> Metrics {
+        Metrics {
+            t: m.t,
+            max_position_error: m.max_position_error,
+            min_clearance: m.min_clearance,
+            max_force: m.max_force,
+            barycenter_error: m.barycenter_error,
+            max_q_tilde: m.max_q_tilde,
+            window_min_clearance: m.window_min_clearance,
+            window_max_force: m.window_max_force,
+        }
+    }
+}
+
+impl From<Metrics> for MetricsMsg {
+    fn from(m: Metrics) -> MetricsMsg {
+        MetricsMsg {
+            t: m.t,
+            max_position_error: m.max_position_error,
+            min_clearance: m.min_clearance,
+            max_force: m.max_force,
+            barycenter_error: m.barycenter_error,
+            max_q_tilde: m.max_q_tilde,
+            window_min_clearance: m.window_min_clearance,
+            window_max_force: m.window_max_force,
+        }
+    }
+}
+
+fn extreme(e: Option<Extreme>) -> Option<ExtremeMsg> {
+    e.map(|e| ExtremeMsg {
+        value: e.value,
+        t: e.t,
+        other: e.other.map(|o| o as u32),
+    })
+}
+
+fn extreme_back(e: Option<ExtremeMsg>) -> Option<Extreme> {
+    e.map(|e| Extreme {
+        value: e.value,
+        t: e.t,
+        other: e.other.map(|o| o as usize),
+    })
+}
+
+impl From<&RunSummary> for Summary {
+    fn from(s: &RunSummary) -> Summary {
+        Summary {
+            world: s.world.clone(),
+            controller: s.controller.clone(),
+            completed: s.completed,
+            stop_reason: s.stop_reason.clone(),
+            ticks: s.ticks,
+            t_end: s.t_end,
+            formation_tolerance: s.formation_tolerance,
+            settle_window: s.settle_window,
+            agents: s
+                .agents
+                .iter()
+                .map(|a| AgentSummaryMsg {
+                    id: a.id as u32,
+                    final_position_error: a.final_position_error,
+                    settled_since: a.settled_since,
+                    inner_settled_since: a.inner_settled_since,
+                    min_clearance: extreme(a.min_clearance),
+                    min_separation: extreme(a.min_separation),
+                    peak_force: extreme(a.peak_force),
+                    final_theta: theta(a.final_theta),
+                    ticks_avoiding: a.ticks_avoiding,
+                    ticks_saturated: a.ticks_saturated,
+                    stall: extreme(a.stall),
+                    longest_stall: extreme(a.longest_stall),
+                })
+                .collect(),
+            collisions: s
+                .collisions
+                .iter()
+                .map(|c| CollisionMsg {
+                    t: c.t,
+                    first: c.first.clone(),
+                    second: c.second.clone(),
+                    agent: c.agent as u32,
+                })
+                .collect(),
+        }
+    }
+}
+
+impl From<Summary> for RunSummary {
+    fn from(s: Summary) -> RunSummary {
+        RunSummary {
+            world: s.world,
+            controller: s.controller,
+            completed: s.completed,
+            stop_reason: s.stop_reason,
+            ticks: s.ticks,
+            t_end: s.t_end,
+            formation_tolerance: s.formation_tolerance,
+            settle_window: s.settle_window,
+            agents: s
+                .agents
+                .into_iter()
+                .map(|a| AgentSummary {
+                    id: a.id as usize,
+                    final_position_error: a.final_position_error,
+                    settled_since: a.settled_since,
+                    inner_settled_since: a.inner_settled_since,
+                    min_clearance: extreme_back(a.min_clearance),
+                    min_separation: extreme_back(a.min_separation),
+                    peak_force: extreme_back(a.peak_force),
+                    final_theta: theta_arr(a.final_theta),
+                    ticks_avoiding: a.ticks_avoiding,
+                    ticks_saturated: a.ticks_saturated,
+                    stall: extreme_back(a.stall),
+                    longest_stall: extreme_back(a.longest_stall),
+                })
+                .collect(),
+            collisions: s
+                .collisions
+                .into_iter()
+                .map(|c| Collision {
+                    t: c.t,
+                    first: c.first,
+                    second: c.second,
+                    agent: c.agent as usize,
+                })
+                .collect(),
+        }
+    }
+}
+
+/// `summary` as `/summary`'s payload.
+pub fn encode_summary(summary: &RunSummary) -> Vec<u8> {
+    Summary::from(summary).encode_to_vec()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_struct_field_is_in_the_schema_with_its_tag() {
+        // The derive and SCHEMA agree: a message with every field set, encoded by
+        // prost, has exactly the tags SCHEMA lists (no more, no fewer).
+        fn tags(bytes: &[u8]) -> Vec<u32> {
+            let mut buf = bytes;
+            let mut out = Vec::new();
+            while !buf.is_empty() {
+                let (tag, wire) = prost::encoding::decode_key(&mut buf).unwrap();
+                out.push(tag);
+                prost::encoding::skip_field(wire, tag, &mut buf, Default::default()).unwrap();
+            }
+            out
+        }
+        let schema = |name: &str| -> Vec<u32> {
+            SCHEMA
+                .iter()
+                .find(|m| m.0 == name)
+                .unwrap()
+                .1
+                .iter()
+                .map(|f| f.1)
+                .collect()
+        };
+        let v = v2([1.0, 2.0]);
+        let agent = Agent {
+            id: 1,
+            q: v,
+            v,
+            q_r: v,
+            v_r: v,
+            q_tilde: v,
+            sigma: v,
+            force: v,
+            theta: theta([1.0; 4]),
+            clearance: Some(1.0),
+            obstacle: Some(1),
+            avoiding: true,
+            saturated: true,
+            desired: v,
+            position_error: 1.0,
+        };
+        assert_eq!(tags(&agent.encode_to_vec()), schema("Agent"));
+        let metrics = Metrics {
+            t: 1.0,
+            max_position_error: 1.0,
+            min_clearance: Some(1.0),
+            max_force: 1.0,
+            barycenter_error: 1.0,
+            max_q_tilde: 1.0,
+            window_min_clearance: Some(1.0),
+            window_max_force: 1.0,
+        };
+        assert_eq!(tags(&metrics.encode_to_vec()), schema("Metrics"));
+        let extreme = ExtremeMsg {
+            value: 1.0,
+            t: 1.0,
+            other: Some(1),
+        };
+        assert_eq!(tags(&extreme.encode_to_vec()), schema("Extreme"));
+        let e = Some(extreme);
+        let a = AgentSummaryMsg {
+            id: 1,
+            final_position_error: 1.0,
+            settled_since: Some(1.0),
+            inner_settled_since: Some(1.0),
+            min_clearance: e,
+            min_separation: e,
+            peak_force: e,
+            final_theta: theta([1.0; 4]),
+            ticks_avoiding: 1,
+            ticks_saturated: 1,
+            stall: e,
+            longest_stall: e,
+        };
+        assert_eq!(tags(&a.encode_to_vec()), schema("AgentSummary"));
+        let c = CollisionMsg {
+            t: 1.0,
+            first: "a".into(),
+            second: "b".into(),
+            agent: 1,
+        };
+        assert_eq!(tags(&c.encode_to_vec()), schema("Collision"));
+        let s = Summary {
+            world: "w".into(),
+            controller: "c".into(),
+            completed: true,
+            stop_reason: Some("r".into()),
+            ticks: 1,
+            t_end: 1.0,
+            formation_tolerance: 1.0,
+            settle_window: 1.0,
+            agents: vec![a],
+            collisions: vec![c],
+        };
+        assert_eq!(tags(&s.encode_to_vec()), schema("Summary"));
+        let agents = Agents {
+            t: 1.0,
+            agents: vec![agent],
+        };
+        assert_eq!(tags(&agents.encode_to_vec()), schema("Agents"));
+        assert_eq!(
+            tags(&theta([1.0; 4]).unwrap().encode_to_vec()),
+            schema("Theta")
+        );
+        assert_eq!(tags(&v.unwrap().encode_to_vec()), schema("Vec2"));
+    }
+
+    #[test]
+    fn absent_values_stay_absent_and_present_zeros_stay_present() {
+        let mut m = MetricsMsg {
+            t: 0.0,
+            max_position_error: 0.0,
+            min_clearance: None,
+            max_force: 0.0,
+            barycenter_error: 0.0,
+            max_q_tilde: 0.0,
+            window_min_clearance: Some(0.0),
+            window_max_force: 0.0,
+        };
+        let back = MetricsMsg::from(Metrics::decode(&*Metrics::from(&m).encode_to_vec()).unwrap());
+        assert_eq!(back, m);
+        m.min_clearance = Some(0.0);
+        m.window_min_clearance = None;
+        let back = MetricsMsg::from(Metrics::decode(&*Metrics::from(&m).encode_to_vec()).unwrap());
+        assert_eq!(back, m);
+    }
+}

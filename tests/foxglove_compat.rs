@@ -1,0 +1,334 @@
+//! The log as a generic viewer (Foxglove) sees it: every message of every
+//! channel decoded with the protobuf descriptors the file itself carries (not
+//! with nsbsim's Rust types), the nsbsim schemas checked against the README,
+//! every path of the shipped Foxglove layout checked against the schemas, and
+//! the log's end.
+
+mod common;
+
+use std::collections::BTreeMap;
+
+use common::*;
+use prost_reflect::{DescriptorPool, DynamicMessage, Kind, MessageDescriptor, ReflectMessage};
+
+/// The `.proto` block of the README: message → [(rule, type, field, number)].
+fn readme_schema() -> BTreeMap<String, Vec<(String, String, String, u32)>> {
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let start = readme
+        .find("```proto\n")
+        .expect("the README shows the schema")
+        + 9;
+    let block = &readme[start..start + readme[start..].find("```").unwrap()];
+    let mut out = BTreeMap::new();
+    let mut current: Option<String> = None;
+    for line in block.lines().map(str::trim) {
+        if let Some(name) = line.strip_prefix("message ") {
+            current = Some(name.trim_end_matches(" {").to_string());
+            out.insert(current.clone().unwrap(), Vec::new());
+        } else if line == "}" {
+            current = None;
+        } else if let Some(m) = &current {
+            let words: Vec<&str> = line.trim_end_matches(';').split_whitespace().collect();
+            let (rule, rest) = match words[0] {
+                "optional" | "repeated" => (words[0], &words[1..]),
+                _ => ("", &words[..]),
+            };
+            assert_eq!(rest[2], "=", "README line {line:?}");
+            out.get_mut(m).unwrap().push((
+                rule.to_string(),
+                rest[0].to_string(),
+                rest[1].to_string(),
+                rest[3].parse().unwrap(),
+            ));
+        }
+    }
+    out
+}
+
+fn kind_name(k: &Kind) -> String {
+    match k {
+        Kind::Double => "double".into(),
+        Kind::Float => "float".into(),
+        Kind::Uint32 => "uint32".into(),
+        Kind::Uint64 => "uint64".into(),
+        Kind::Int32 => "int32".into(),
+        Kind::Int64 => "int64".into(),
+        Kind::Bool => "bool".into(),
+        Kind::String => "string".into(),
+        Kind::Bytes => "bytes".into(),
+        Kind::Message(m) => m.name().into(),
+        Kind::Enum(e) => e.name().into(),
+        other => format!("{other:?}"),
+    }
+}
+
+/// The fields of a message as the README writes them.
+fn described(m: &MessageDescriptor) -> Vec<(String, String, String, u32)> {
+    m.fields()
+        .map(|f| {
+            let rule = if f.is_list() {
+                "repeated"
+            } else if f.field_descriptor_proto().proto3_optional() {
+                "optional"
+            } else {
+                ""
+            };
+            (
+                rule.to_string(),
+                kind_name(&f.kind()),
+                f.name().to_string(),
+                f.number(),
+            )
+        })
+        .collect()
+}
+
+struct Decoded {
+    /// topic → (schema name, every message decoded, log time).
+    channels: BTreeMap<String, (String, Vec<(u64, DynamicMessage)>)>,
+    /// (topic, log time) in file order.
+    order: Vec<(String, u64)>,
+}
+
+/// Decodes every message of every channel the way a generic viewer does.
+fn decode_as_a_viewer(bytes: &[u8]) -> Decoded {
+    let mut channels: BTreeMap<String, (String, Vec<(u64, DynamicMessage)>)> = BTreeMap::new();
+    let mut order = Vec::new();
+    let mut pools: BTreeMap<u16, MessageDescriptor> = BTreeMap::new();
+    for m in mcap::MessageStream::new(bytes).unwrap() {
+        let m = m.unwrap();
+        let c = &m.channel;
+        let schema = c.schema.as_ref().expect("every channel has a schema");
+        assert_eq!(c.message_encoding, "protobuf", "{}", c.topic);
+        assert_eq!(schema.encoding, "protobuf", "{}", c.topic);
+        let desc = pools.entry(schema.id).or_insert_with(|| {
+            DescriptorPool::decode(&*schema.data)
+                .unwrap_or_else(|e| panic!("{}: the descriptor set decodes: {e}", c.topic))
+                .get_message_by_name(&schema.name)
+                .unwrap_or_else(|| panic!("{} names {} in its descriptors", c.topic, schema.name))
+        });
+        let msg = DynamicMessage::decode(desc.clone(), &*m.data)
+            .unwrap_or_else(|e| panic!("a {} message at {} ns: {e}", c.topic, m.log_time));
+        assert_eq!(
+            msg.unknown_fields().count(),
+            0,
+            "{} at {} ns has fields its schema does not name",
+            c.topic,
+            m.log_time
+        );
+        // Nothing is lost: the viewer's message re-encodes to the same bytes.
+        assert_eq!(
+            prost::Message::encode_to_vec(&msg),
+            &*m.data,
+            "{} at {} ns",
+            c.topic,
+            m.log_time
+        );
+        order.push((c.topic.clone(), m.log_time));
+        channels
+            .entry(c.topic.clone())
+            .or_insert_with(|| (schema.name.clone(), Vec::new()))
+            .1
+            .push((m.log_time, msg));
+    }
+    Decoded { channels, order }
+}
+
+fn run_world(name: &str, seconds: Option<f64>, dir: &std::path::Path) -> Vec<u8> {
+    let world = load(name);
+    let (_, _) = run_and_read(world, None, seconds, dir);
+    std::fs::read(dir.join(format!("{name}-default.mcap"))).unwrap()
+}
+
+#[test]
+fn every_message_of_every_channel_decodes_with_the_files_own_descriptors() {
+    let dir = tempfile::tempdir().unwrap();
+    let readme = readme_schema();
+    // With obstacles (clearances present) and without (absent).
+    for (world, seconds) in [("paper-obstacles", None), ("paper-formation", Some(5.0))] {
+        let bytes = run_world(world, seconds, dir.path());
+        let d = decode_as_a_viewer(&bytes);
+        let topics: Vec<&str> = d.channels.keys().map(String::as_str).collect();
+        assert_eq!(
+            topics,
+            ["/agents", "/events", "/metrics", "/scene", "/summary"],
+            "{world}"
+        );
+        for (topic, (schema, messages)) in &d.channels {
+            assert!(!messages.is_empty(), "{world}: {topic}");
+            let Some(name) = schema.strip_prefix("nsbsim.") else {
+                assert!(schema.starts_with("foxglove."), "{topic}: {schema}");
+                continue;
+            };
+            // The field set of the schema and of every message it references is
+            // the README's.
+            let desc = messages[0].1.descriptor();
+            let mut todo = vec![desc.clone()];
+            let mut seen = std::collections::BTreeSet::new();
+            while let Some(m) = todo.pop() {
+                if !seen.insert(m.full_name().to_string()) {
+                    continue;
+                }
+                assert_eq!(m.package_name(), "nsbsim");
+                let documented = readme
+                    .get(m.name())
+                    .unwrap_or_else(|| panic!("{name}: the README documents {}", m.name()));
+                assert_eq!(&described(&m), documented, "{}", m.full_name());
+                todo.extend(m.fields().filter_map(|f| match f.kind() {
+                    Kind::Message(m) => Some(m),
+                    _ => None,
+                }));
+            }
+        }
+        // Absent means absent: clearance is set exactly when the world has obstacles.
+        let (_, agents) = &d.channels["/agents"];
+        let last = &agents.last().unwrap().1;
+        let list = last.get_field_by_name("agents").unwrap();
+        let first = list.as_list().unwrap()[0].as_message().unwrap().clone();
+        assert_eq!(
+            first.has_field_by_name("clearance"),
+            world == "paper-obstacles",
+            "{world}"
+        );
+        assert_eq!(
+            d.channels["/metrics"].1[0]
+                .1
+                .has_field_by_name("min_clearance"),
+            world == "paper-obstacles"
+        );
+    }
+}
+
+#[test]
+fn the_readme_shows_the_schema_the_log_writes() {
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    assert!(
+        readme.contains(&nsbsim::log::proto::proto_text()),
+        "README's ```proto block differs from nsbsim::log::proto::proto_text():\n{}",
+        nsbsim::log::proto::proto_text()
+    );
+}
+
+/// A Foxglove message path (`/agents.agents[2].q.x`) against the descriptors:
+/// every step names a field, indices only on repeated fields, and the path
+/// ends at a number or a bool (something a plot draws).
+fn check_path(path: &str, schemas: &BTreeMap<String, MessageDescriptor>) -> Result<(), String> {
+    let rest = path.strip_prefix('/').ok_or("not a topic path")?;
+    let mut parts = rest.split('.');
+    let topic = format!("/{}", parts.next().unwrap());
+    let mut desc = schemas
+        .get(&topic)
+        .ok_or(format!("no topic {topic}"))?
+        .clone();
+    let mut kind = None;
+    for part in parts {
+        if let Some(Kind::Message(m)) = &kind {
+            desc = m.clone();
+        } else if kind.is_some() {
+            return Err(format!("{part}: its parent is not a message"));
+        }
+        let (name, index) = match part.split_once('[') {
+            Some((n, i)) => (n, Some(i.trim_end_matches(']'))),
+            None => (part, None),
+        };
+        let f = desc
+            .get_field_by_name(name)
+            .ok_or(format!("{} has no field {name}", desc.full_name()))?;
+        if index.is_some() != f.is_list() {
+            return Err(format!("{name}: index on a non-list or list without index"));
+        }
+        if let Some(i) = index {
+            i.parse::<usize>()
+                .map_err(|e| format!("{name}[{i}]: {e}"))?;
+        }
+        kind = Some(f.kind());
+    }
+    match kind {
+        Some(Kind::Message(_)) | Some(Kind::String) | Some(Kind::Bytes) | None => {
+            Err("does not end at a number".into())
+        }
+        Some(_) => Ok(()),
+    }
+}
+
+fn layout_paths(v: &serde_json::Value, out: &mut Vec<String>) {
+    match v {
+        serde_json::Value::Object(o) => {
+            for (k, v) in o {
+                match v {
+                    serde_json::Value::String(s) if k == "value" && s.starts_with('/') => {
+                        out.push(s.clone())
+                    }
+                    _ => layout_paths(v, out),
+                }
+            }
+        }
+        serde_json::Value::Array(a) => a.iter().for_each(|v| layout_paths(v, out)),
+        _ => {}
+    }
+}
+
+#[test]
+fn every_path_of_the_shipped_layout_exists_in_the_logs_schema() {
+    let dir = tempfile::tempdir().unwrap();
+    let bytes = run_world("paper-obstacles", Some(1.0), dir.path());
+    let d = decode_as_a_viewer(&bytes);
+    let schemas: BTreeMap<String, MessageDescriptor> = d
+        .channels
+        .iter()
+        .map(|(t, (_, m))| (t.clone(), m[0].1.descriptor()))
+        .collect();
+    let layout: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/foxglove/nsbsim-layout.json"
+        ))
+        .unwrap(),
+    )
+    .unwrap();
+    let mut paths = Vec::new();
+    layout_paths(&layout, &mut paths);
+    assert!(paths.len() > 20, "{} paths", paths.len());
+    let bad: Vec<String> = paths
+        .iter()
+        .filter_map(|p| check_path(p, &schemas).err().map(|e| format!("{p}: {e}")))
+        .collect();
+    assert!(
+        bad.is_empty(),
+        "layout paths not in the schema:\n{}",
+        bad.join("\n")
+    );
+    // The checker itself rejects what a viewer would not plot.
+    for wrong in [
+        "/agents.agents[0].force[0]",
+        "/agents.agents[0].q",
+        "/agents.agents.q.x",
+        "/metrics.nope",
+    ] {
+        assert!(check_path(wrong, &schemas).is_err(), "{wrong}");
+    }
+}
+
+#[test]
+fn the_log_ends_once_with_the_summary_last() {
+    let dir = tempfile::tempdir().unwrap();
+    let bytes = run_world("paper-obstacles", Some(4.0), dir.path());
+    let d = decode_as_a_viewer(&bytes);
+    let (topic, end) = d.order.last().unwrap().clone();
+    assert_eq!(topic, "/summary", "the last message in file order");
+    assert!(d.order.iter().all(|(_, t)| *t <= end), "and in log time");
+    assert_eq!(end, 4_000_000_000);
+    let summary = &d.channels["/summary"].1[0].1;
+    let t_end = summary
+        .get_field_by_name("t_end")
+        .unwrap()
+        .as_f64()
+        .unwrap();
+    assert_eq!(nsbsim::log::nanos(t_end), end);
+    let (t_event, last_event) = d.channels["/events"].1.last().unwrap();
+    assert_eq!(*t_event, end);
+    let message = last_event.get_field_by_name("message").unwrap();
+    assert_eq!(message.as_str().unwrap(), "run completed at t = 4.000 s");
+}
