@@ -16,27 +16,27 @@ const PINNED: &[(&str, f64, &str)] = &[
     (
         "paper-formation",
         3.0,
-        "bc70b69b3188f599d9f351e977e4f7421ef685df85650001b27560d0320cfeb6",
+        "bed54eb28f562bdb7f193f6ba487deffbc2e603b7176f33ab92e2df32654ae40",
     ),
     (
         "paper-formation-disturbed",
         3.0,
-        "9ec1986d1babbbe7692013c1e5bfc950bc000a18d9014070e793753129b2f9a3",
+        "49094bff395192b09f45bf4638538081a3a93b43154b850c40d85b84faa454ad",
     ),
     (
         "paper-obstacles",
         3.0,
-        "8da7f216d808f8f59d432692aee02ec47e2e5f9124ddadad8a1ebebf5a51afa5",
+        "8a7d85467b7a19d135e27829aa02872f95575f0b69c9d0ca2255b66a5e6e25bb",
     ),
     (
         "paper-obstacles",
         50.0,
-        "fda587a8120b5f99ce59b10ee5d3c6213547f6cc00ddbd36f035bfbad447b413",
+        "f69deb944674939836952abb60ffd2f3d2ddf31270906d3fe5461025b60284b4",
     ),
     (
         "paper-obstacles-uncertain",
         3.0,
-        "0d18604de8ac421e31481284bb97faf1abaf735b56929b9d0938f575b94e405c",
+        "1a750d5d018bd052d03de437c002ce2c36d7e9bf62fec0b0cfcd878fe0250911",
     ),
 ];
 

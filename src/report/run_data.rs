@@ -3,14 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use std::collections::HashMap;
-
-use mcap::records::Record;
-
-use crate::log::{
-    read_log, walk_records, AgentsMsg, LogData, LogReadError, RunSummary, AGENTS_TOPIC,
-    METADATA_NAME, RESOLVED_ATTACHMENT, SUMMARY_TOPIC, WORLD_ATTACHMENT,
-};
+use crate::log::{read_log, visit_log, LogData, LogReadError, RunSummary};
 use crate::world::World;
 
 use super::ticks::{Quantity, Ticks};
@@ -99,64 +92,15 @@ impl Run {
     }
 }
 
-/// Reads a log record by record, folding each `/agents` message into
-/// [`Ticks`] as it is decoded; the rest as [`read_log`] reads it.
+/// Reads a log, folding each `/agents` message into [`Ticks`] as it is
+/// decoded (none is kept); the rest as [`read_log`] reads it.
 fn read_streamed(path: &Path) -> Result<(LogData, Ticks), ReportError> {
     let bytes = std::fs::read(path).map_err(|source| LogReadError::Io {
         path: path.into(),
         source,
     })?;
-    let corrupt = |message: String| LogReadError::Corrupt {
-        path: path.into(),
-        message,
-    };
-    let mut data = LogData::default();
     let mut ticks = Ticks::default();
-    let mut topics: HashMap<u16, String> = HashMap::new();
-    data.truncated = walk_records(&bytes, path, |record| {
-        match record {
-            Record::Channel(c) => {
-                topics.insert(c.id, c.topic);
-            }
-            Record::Message {
-                header,
-                data: payload,
-            } => {
-                let topic = topics.get(&header.channel_id).map_or("", String::as_str);
-                let bad = |e: serde_json::Error| {
-                    corrupt(format!(
-                        "a {topic} message at {} ns does not decode: {e}",
-                        header.log_time
-                    ))
-                };
-                match topic {
-                    AGENTS_TOPIC => {
-                        let msg: AgentsMsg = serde_json::from_slice(&payload).map_err(bad)?;
-                        ticks.add(&msg);
-                    }
-                    SUMMARY_TOPIC => {
-                        data.summary = Some(serde_json::from_slice(&payload).map_err(bad)?)
-                    }
-                    _ => {}
-                }
-            }
-            Record::Attachment {
-                header,
-                data: payload,
-                ..
-            } => {
-                let text = String::from_utf8_lossy(&payload).into_owned();
-                match header.name.as_str() {
-                    WORLD_ATTACHMENT => data.world_text = Some(text),
-                    RESOLVED_ATTACHMENT => data.resolved_text = Some(text),
-                    _ => {}
-                }
-            }
-            Record::Metadata(m) if m.name == METADATA_NAME => data.metadata = m.metadata,
-            _ => {}
-        }
-        Ok(())
-    })?;
+    let data = visit_log(&bytes, path, |msg| ticks.add(&msg))?;
     Ok((data, ticks))
 }
 
