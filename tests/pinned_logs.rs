@@ -16,27 +16,27 @@ const PINNED: &[(&str, f64, &str)] = &[
     (
         "paper-formation",
         3.0,
-        "bb1a1cbc2b93f9160d7c32816a74754410194bbff33117ba91cd688db4b6b222",
+        "877d5cabebddb0c208d81a4039f7cf94a18e1f97cac10b10e0e7acb8c137e872",
     ),
     (
         "paper-formation-disturbed",
         3.0,
-        "e67fca8e34e3369a412f7d7c734a89a304af393a1e24ad5da848e6025813128d",
+        "ddb589cc214eee785d8ce81157439e71852b413bb181da38bcc22ee765ecbcb1",
     ),
     (
         "paper-obstacles",
         3.0,
-        "dc03bf5191eb99f52aaabdab8bb6e55917c8c8c28eb519ceb88cf39059f0eabe",
+        "11c1de5e7b334c8c0a646d45ed4e2797e3dbc5ce8a1c5b8e5cde085d4350970a",
     ),
     (
         "paper-obstacles",
         50.0,
-        "045f1315a0434064567faa76276689dbf9b687928246631cde5e3aac3fec83b0",
+        "caf5bfe840db05acf5c2004e424479c68dcfcc147d254ec5b158edd855bc2e4e",
     ),
     (
         "paper-obstacles-uncertain",
         3.0,
-        "885a0bd4c79c231656cc1ded6371b45e477f8952ecfdef2632116552464f8ea2",
+        "fcc99d084489ac8ab4b05a0229dd652a2471785c154eaf9377f17799a710ea7e",
     ),
 ];
 

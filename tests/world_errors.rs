@@ -644,3 +644,70 @@ fn dt_too_small_for_the_duration() {
         &["error: w.toml:5:6: `simulation.dt`: is 0.000000000001 s, which makes 1.000e12 ticks of `simulation.duration` = 1 s; expected at most 1e9 ticks (a larger dt or a shorter duration)"],
     );
 }
+
+#[test]
+fn phases_out_of_order_and_with_the_wrong_point_count() {
+    assert_errors(
+        "points = [[0.0, 0.0], [3.0, 0.0]]\n\n[[agents]]",
+        "points = [[0.0, 0.0], [3.0, 0.0]]\n[[formation.phases]]\nat = 20.0\nvelocity = [1.0, 0.0]\n\
+         [[formation.phases]]\nat = 10.0\npoints = [[0.0, 0.0], [3.0, 0.0], [6.0, 0.0]]\n\
+         [[formation.phases]]\nat = 30.0\n\n[[agents]]",
+        &[
+            "error: w.toml:29:6: `formation.phases[1].at`: is 10 s, not after `formation.phases[0].at` = 20 s; expected phases in increasing `at`",
+            "error: w.toml:30:10: `formation.phases[1].points`: has 3 points for 2 agents; expected one point per agent, in agent order",
+            "error: w.toml:31:1: `formation.phases[2]`: changes nothing; expected new `points` and/or `velocity`",
+        ],
+    );
+}
+
+#[test]
+fn waypoints_too_few_repeated_with_a_bad_speed_and_a_velocity() {
+    assert_errors(
+        "points = [[0.0, 0.0], [3.0, 0.0]]\n",
+        "points = [[0.0, 0.0], [3.0, 0.0]]\nvelocity = [2.0, 0.0]\n\
+         waypoints = [[0.0, 0.0], [5.0, 0.0], [5.0, 0.0]]\nspeed = 0.0\n",
+        &[
+            "error: w.toml:25:12: `formation.velocity`: is [2.0, 0.0] with `formation.waypoints`; expected no velocity (or [0.0, 0.0]): the waypoints and `speed` move the formation",
+            "error: w.toml:26:38: `formation.waypoints[2]`: repeats waypoint 1 [5.0, 0.0]; expected consecutive waypoints to differ",
+            "error: w.toml:27:9: `formation.speed`: is 0, expected a number > 0",
+        ],
+    );
+    assert_errors(
+        "points = [[0.0, 0.0], [3.0, 0.0]]\n",
+        "points = [[0.0, 0.0], [3.0, 0.0]]\nwaypoints = [[1.0, 2.0]]\n",
+        &[
+            "error: w.toml:25:13: `formation.waypoints`: has no `speed`; expected `speed = …` (m/s) in [formation]",
+            "error: w.toml:25:13: `formation.waypoints`: has 1 point(s), expected at least 2",
+        ],
+    );
+}
+
+#[test]
+fn speed_and_rotate_need_waypoints_and_settle_within_must_be_positive() {
+    assert_errors(
+        "points = [[0.0, 0.0], [3.0, 0.0]]\n",
+        "points = [[0.0, 0.0], [3.0, 0.0]]\nspeed = 2.0\nrotate = true\n",
+        &[
+            "error: w.toml:25:9: `formation.speed`: is 2 m/s without `formation.waypoints`; expected waypoints to follow, or `velocity` instead",
+            "error: w.toml:26:10: `formation.rotate`: is true without `formation.waypoints`; expected waypoints whose heading to turn with",
+        ],
+    );
+    assert_errors(
+        "min_clearance = 2.0",
+        "min_clearance = 2.0\nsettle_within = -1.0",
+        &["error: w.toml:52:17: `checks.settle_within`: is -1, expected a number > 0"],
+    );
+}
+
+#[test]
+fn a_phase_velocity_with_waypoints_and_a_phase_at_zero() {
+    assert_errors(
+        "points = [[0.0, 0.0], [3.0, 0.0]]\n\n[[agents]]",
+        "points = [[0.0, 0.0], [3.0, 0.0]]\nwaypoints = [[0.0, 0.0], [5.0, 0.0]]\nspeed = 1.0\n\
+         [[formation.phases]]\nat = 0.0\nvelocity = [1.0, 0.0]\n\n[[agents]]",
+        &[
+            "error: w.toml:28:6: `formation.phases[0].at`: is 0, expected a number > 0",
+            "error: w.toml:29:12: `formation.phases[0].velocity`: is [1.0, 0.0] with `formation.waypoints`; expected no velocity: the waypoints and `speed` move the formation",
+        ],
+    );
+}

@@ -173,9 +173,12 @@ impl Controller {
     ) {
         // Step 3: the motion mission.
         let b = missions::mean(q);
+        if self.reference.reshapes() {
+            self.reference.offsets_at(t, &mut self.offsets);
+        }
         missions::formation_velocities(q, &self.offsets, b, self.formation_gain, &mut self.vf);
         let vb = missions::barycenter_velocity(
-            self.reference.velocity(),
+            self.reference.velocity_at(t),
             self.barycenter_gain,
             self.reference.desired_barycenter(t),
             b,

@@ -23,7 +23,7 @@ mod writer;
 pub use events::Event;
 pub use reader::{parse_log, read_log, LogData, LogReadError, RawMessage};
 pub(crate) use record::TickRecord;
-pub use summary::{AgentSummary, Collision, Extreme, RunSummary, INNER_TOLERANCE};
+pub use summary::{AgentSummary, Collision, Extreme, PhaseSummary, RunSummary, INNER_TOLERANCE};
 pub use time::nanos;
 pub(crate) use time::timestamp;
 pub use writer::{LogError, LogWriter, RunMeta, CHUNK_BYTES};

@@ -72,4 +72,22 @@ pub struct RunSummary {
     pub settle_window: f64,
     pub agents: Vec<AgentSummary>,
     pub collisions: Vec<Collision>,
+    /// With `[[formation.phases]]` or `[checks] settle_within`: one entry per
+    /// formation phase, the first being the formation as written (from t = 0).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub phases: Vec<PhaseSummary>,
+}
+
+/// How fast the formation settled after one phase started.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct PhaseSummary {
+    /// s: when the phase starts.
+    pub start: f64,
+    /// s: the start of the first stretch within the phase in which every
+    /// agent's position error stayed below the formation tolerance for the
+    /// summary's `settle_window`; `None` if there was none.
+    pub settled_at: Option<f64>,
+    /// While every error is below the tolerance in this phase: since when.
+    #[serde(default)]
+    pub below_since: Option<f64>,
 }

@@ -129,6 +129,9 @@ pub fn evaluate(world: &World, summary: &RunSummary) -> Vec<CheckResult> {
         }),
     });
     out.push(settled_check(world, summary));
+    if let Some(limit) = c.settle_within {
+        out.push(phases_check(world, summary, limit));
+    }
     if let Some(limit) = c.max_stall {
         let longest = worst(summary, |a| a.longest_stall, false);
         let fails = longest.filter(|(_, e)| e.value >= limit - super::summary::TIME_SLACK);
@@ -284,6 +287,59 @@ fn settled_check(world: &World, summary: &RunSummary) -> CheckResult {
                 )
             }
             None => "no agents".into(),
+        }),
+    }
+}
+
+/// `settle_within`: every formation phase that started before the run ended
+/// (the formation as written is phase 0, from t = 0) settled within `limit` s
+/// of its start. The measured value is the slowest phase's delay.
+fn phases_check(world: &World, summary: &RunSummary, limit: f64) -> CheckResult {
+    let dt = world.simulation.dt;
+    let tol = world.checks.formation_tolerance;
+    // Per started phase: (index, start, delay or +∞ when it never settled).
+    let delays: Vec<(usize, f64, f64)> = summary
+        .phases
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| p.start <= summary.t_end + super::summary::TIME_SLACK)
+        .map(|(k, p)| {
+            let delay = p
+                .settled_at
+                .map_or(f64::INFINITY, |s| tick_time(s - p.start, dt));
+            (k, p.start, delay)
+        })
+        .collect();
+    let worst = delays.iter().copied().max_by(|a, b| a.2.total_cmp(&b.2));
+    let fails = worst.filter(|&(_, _, d)| d > limit + super::summary::TIME_SLACK);
+    CheckResult {
+        name: "settle_within",
+        comparison: "<=",
+        limit_value: Some(limit),
+        measured_value: worst.map(|(_, _, d)| d).filter(|d| d.is_finite()),
+        unit: "s",
+        limit: format!("error < {tol} m within {limit} s of each phase"),
+        measured: match worst {
+            Some((k, _, d)) if d.is_finite() => format!("phase {k}: {d:.3} s"),
+            Some((k, _, _)) => format!("phase {k}: not settled"),
+            None => "no phases".into(),
+        },
+        agent: None,
+        t: worst.map(|(_, start, _)| tick_time(start, dt)),
+        pass: worst.is_some() && fails.is_none(),
+        detail: fails.map(|(k, start, d)| {
+            if d.is_finite() {
+                format!(
+                    "phase {k} (from t = {:.3} s) settled only {d:.3} s after it started",
+                    tick_time(start, dt)
+                )
+            } else {
+                format!(
+                    "phase {k} (from t = {:.3} s) never had every error below {tol} m for settle_window = {} s",
+                    tick_time(start, dt),
+                    world.checks.settle_window
+                )
+            }
         }),
     }
 }

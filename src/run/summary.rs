@@ -3,7 +3,7 @@
 
 use crate::geometry::nearest_agents;
 use crate::log::{
-    AgentMsg, AgentSummary, Collision, Extreme, LogData, RunSummary, INNER_TOLERANCE,
+    AgentMsg, AgentSummary, Collision, Extreme, LogData, PhaseSummary, RunSummary, INNER_TOLERANCE,
 };
 use crate::math::{inf_norm, Vec2};
 use crate::sim::{AgentTick, Body, Contact};
@@ -122,6 +122,12 @@ impl RunSummary {
                     ..AgentSummary::default()
                 })
                 .collect(),
+            phases: phase_starts(world)
+                .map(|start| PhaseSummary {
+                    start,
+                    ..PhaseSummary::default()
+                })
+                .collect(),
             ..RunSummary::default()
         }
     }
@@ -135,7 +141,9 @@ impl RunSummary {
         collisions: &[Collision],
     ) {
         let tol = self.formation_tolerance;
+        let mut all_below = true;
         for (s, a) in self.agents.iter_mut().zip(agents) {
+            all_below &= a.position_error < tol;
             s.final_position_error = a.position_error;
             below_since(&mut s.settled_since, t, a.position_error < tol);
             below_since(
@@ -163,9 +171,31 @@ impl RunSummary {
             s.ticks_avoiding += a.avoiding as u64;
             s.ticks_saturated += a.saturated as u64;
         }
+        self.observe_phase(t, all_below);
         self.collisions.extend_from_slice(collisions);
         self.ticks = k + 1;
         self.t_end = t;
+    }
+
+    /// One tick of the current phase's settling: `all_below` when every
+    /// agent's error is below the tolerance.
+    fn observe_phase(&mut self, t: f64, all_below: bool) {
+        let k = self
+            .phases
+            .partition_point(|p| p.start <= t + TIME_SLACK)
+            .saturating_sub(1);
+        let window = self.settle_window;
+        let Some(p) = self.phases.get_mut(k) else {
+            return;
+        };
+        if !all_below {
+            p.below_since = None;
+            return;
+        }
+        let since = *p.below_since.get_or_insert(t);
+        if p.settled_at.is_none() && t - since >= window - TIME_SLACK {
+            p.settled_at = Some(since);
+        }
     }
 
     /// After the last tick: a settle time stands only if the error stayed
@@ -180,6 +210,16 @@ impl RunSummary {
             a.inner_settled_since = held(a.inner_settled_since);
         }
     }
+}
+
+/// When each formation phase starts (the formation as written at 0), for
+/// worlds with `[[formation.phases]]` or `[checks] settle_within`; none otherwise.
+fn phase_starts(world: &World) -> impl Iterator<Item = f64> + '_ {
+    let phases = &world.formation.phases;
+    let tracked = !phases.is_empty() || world.checks.settle_within.is_some();
+    std::iter::once(0.0)
+        .chain(phases.iter().map(|p| p.at))
+        .filter(move |_| tracked)
 }
 
 /// The run's summary: the one its log wrote, or, for a log cut off before the

@@ -91,6 +91,8 @@ pub struct Checks {
     /// s: an agent above the tolerance whose error reaches no new minimum for
     /// this long is stalled (off when `None`).
     pub max_stall: Option<f64>,
+    /// s: after each formation phase starts, every error is below the tolerance within this long.
+    pub settle_within: Option<f64>,
 }
 
 /// The default `[checks] settle_window`, s.
@@ -193,6 +195,7 @@ impl World {
             no_collisions: c.no_collisions.unwrap_or(true),
             settle_window: c.settle_window.unwrap_or(DEFAULT_SETTLE_WINDOW),
             max_stall: c.max_stall,
+            settle_within: c.settle_within,
         };
         Ok(World {
             name: raw.name,
@@ -232,6 +235,7 @@ impl World {
                 no_collisions: Some(c.no_collisions),
                 settle_window: Some(c.settle_window),
                 max_stall: c.max_stall,
+                settle_within: c.settle_within,
             },
             obstacles: self.obstacles.clone(),
         };
@@ -240,12 +244,15 @@ impl World {
         let text = toml::to_string(&file).expect("a resolved world always serialises");
         let mut out = String::with_capacity(text.len());
         for line in text.lines() {
-            match line
-                .strip_prefix("points = [[")
-                .and_then(|l| l.strip_suffix("]]"))
-            {
-                Some(inner) if inner.contains("], [") => {
-                    out.push_str("points = [\n");
+            let list = ["points", "waypoints"].into_iter().find_map(|key| {
+                line.strip_prefix(key)
+                    .and_then(|l| l.strip_prefix(" = [["))
+                    .and_then(|l| l.strip_suffix("]]"))
+                    .map(|inner| (key, inner))
+            });
+            match list {
+                Some((key, inner)) if inner.contains("], [") => {
+                    out.push_str(&format!("{key} = [\n"));
                     for point in inner.split("], [") {
                         out.push_str(&format!("    [{point}],\n"));
                     }

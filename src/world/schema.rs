@@ -257,6 +257,33 @@ pub struct Formation {
     /// The formation's constant velocity, m/s.
     #[serde(default)]
     pub velocity: [f64; 2],
+    /// A polyline the desired barycenter follows at `speed` from its first
+    /// point, stopping at its last (then `velocity` must be zero).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub waypoints: Option<Vec<[f64; 2]>>,
+    /// m/s along `waypoints`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed: Option<f64>,
+    /// Turn the formation with the heading of the waypoints' segment.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub rotate: bool,
+    /// Formation changes, in increasing `at`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub phases: Vec<Phase>,
+}
+
+/// `[[formation.phases]]`: from `at` on, a new shape and/or velocity.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Phase {
+    /// s: when the phase starts.
+    pub at: f64,
+    /// The new shape, one point per agent (only their offsets from their mean count).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub points: Option<Vec<[f64; 2]>>,
+    /// The new constant velocity, m/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity: Option<[f64; 2]>,
 }
 
 /// `[agent_defaults]` and each `[[agents]]` entry; an agent's keys override the defaults.
@@ -329,4 +356,7 @@ pub struct ChecksSpec {
     /// s: longest an agent may stay above the tolerance without a new minimum of its error.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_stall: Option<f64>,
+    /// s after each formation phase starts: by then every error is below the tolerance.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub settle_within: Option<f64>,
 }

@@ -99,6 +99,7 @@ pub(crate) fn validate(w: &World) -> Problems {
     simulation(&mut c, w);
     controller(&mut c, w);
     missions(&mut c, w);
+    formation_changes(&mut c, w);
     let agents_ok = agents(&mut c, w);
     let obstacles_ok = obstacles(&mut c, w);
     // Placement needs valid shapes and radii: it checks every agent and obstacle
@@ -262,6 +263,110 @@ fn missions(c: &mut Checker, w: &World) {
     if let Some(d) = &w.disturbance {
         c.finite("disturbance.amplitude", &d.amplitude);
         c.finite("disturbance.frequency", &d.frequency);
+    }
+}
+
+/// `[[formation.phases]]` and `waypoints`/`speed`/`rotate`.
+fn formation_changes(c: &mut Checker, w: &World) {
+    let f = &w.formation;
+    let n = w.agents.len();
+    let mut previous: Option<(usize, f64)> = None;
+    for (k, phase) in f.phases.iter().enumerate() {
+        let key = |field: &str| format!("formation.phases[{k}].{field}");
+        // > 0: the formation as written is the phase from t = 0.
+        if c.positive(&key("at"), phase.at) {
+            if let Some((j, before)) = previous.filter(|&(_, b)| phase.at <= b) {
+                c.fail(
+                    key("at"),
+                    format!(
+                        "is {} s, not after `formation.phases[{j}].at` = {before} s; expected phases in increasing `at`",
+                        phase.at
+                    ),
+                );
+            }
+            previous = Some((k, phase.at));
+        }
+        if phase.points.is_none() && phase.velocity.is_none() {
+            c.fail(
+                format!("formation.phases[{k}]"),
+                "changes nothing; expected new `points` and/or `velocity`",
+            );
+        }
+        if let Some(points) = &phase.points {
+            c.finite(&key("points"), &points.concat());
+            if points.len() != n {
+                c.fail(
+                    key("points"),
+                    format!(
+                        "has {} points for {n} agents; expected one point per agent, in agent order",
+                        points.len()
+                    ),
+                );
+            }
+        }
+        if let Some(v) = &phase.velocity {
+            if c.finite(&key("velocity"), v) && f.waypoints.is_some() && *v != [0.0, 0.0] {
+                c.fail(
+                    key("velocity"),
+                    format!(
+                        "is {v:?} with `formation.waypoints`; expected no velocity: the waypoints and `speed` move the formation"
+                    ),
+                );
+            }
+        }
+    }
+    let Some(waypoints) = &f.waypoints else {
+        if let Some(speed) = f.speed {
+            c.fail(
+                "formation.speed",
+                format!("is {speed} m/s without `formation.waypoints`; expected waypoints to follow, or `velocity` instead"),
+            );
+        }
+        if f.rotate {
+            c.fail(
+                "formation.rotate",
+                "is true without `formation.waypoints`; expected waypoints whose heading to turn with",
+            );
+        }
+        return;
+    };
+    if f.velocity != [0.0, 0.0] && f.velocity.iter().all(|v| v.is_finite()) {
+        c.fail(
+            "formation.velocity",
+            format!(
+                "is {:?} with `formation.waypoints`; expected no velocity (or [0.0, 0.0]): the waypoints and `speed` move the formation",
+                f.velocity
+            ),
+        );
+    }
+    match f.speed {
+        Some(speed) => {
+            c.positive("formation.speed", speed);
+        }
+        None => c.fail(
+            "formation.waypoints",
+            "has no `speed`; expected `speed = …` (m/s) in [formation]",
+        ),
+    }
+    if !c.finite("formation.waypoints", &waypoints.concat()) {
+        return;
+    }
+    if waypoints.len() < 2 {
+        c.fail(
+            "formation.waypoints",
+            format!("has {} point(s), expected at least 2", waypoints.len()),
+        );
+    }
+    for (j, pair) in waypoints.windows(2).enumerate() {
+        if pair[0] == pair[1] {
+            c.fail(
+                format!("formation.waypoints[{}]", j + 1),
+                format!(
+                    "repeats waypoint {j} {:?}; expected consecutive waypoints to differ",
+                    pair[1]
+                ),
+            );
+        }
     }
 }
 
@@ -450,5 +555,8 @@ fn checks(c: &mut Checker, w: &World) {
     c.non_negative("checks.settle_window", k.settle_window);
     if let Some(s) = k.max_stall {
         c.positive("checks.max_stall", s);
+    }
+    if let Some(s) = k.settle_within {
+        c.positive("checks.settle_within", s);
     }
 }
