@@ -16,27 +16,27 @@ const PINNED: &[(&str, f64, &str)] = &[
     (
         "paper-formation",
         3.0,
-        "bed54eb28f562bdb7f193f6ba487deffbc2e603b7176f33ab92e2df32654ae40",
+        "450270e9fb55cb5e405891a6584e62fda0798b06efc93c33160810da96e69b7c",
     ),
     (
         "paper-formation-disturbed",
         3.0,
-        "49094bff395192b09f45bf4638538081a3a93b43154b850c40d85b84faa454ad",
+        "b76c56afc673d44274e48e67e9149a238bffc79663515f8c45a13ef22ea0b200",
     ),
     (
         "paper-obstacles",
         3.0,
-        "8a7d85467b7a19d135e27829aa02872f95575f0b69c9d0ca2255b66a5e6e25bb",
+        "b32917a66c14b6027793b714418a8a7d66a001058c19adcc59b28549f1e14091",
     ),
     (
         "paper-obstacles",
         50.0,
-        "f69deb944674939836952abb60ffd2f3d2ddf31270906d3fe5461025b60284b4",
+        "5bbbd031f73e18ba05767729c4ac313db6eb6a898be9c611277803681f1af3a7",
     ),
     (
         "paper-obstacles-uncertain",
         3.0,
-        "1a750d5d018bd052d03de437c002ce2c36d7e9bf62fec0b0cfcd878fe0250911",
+        "ab56c69924af3edcbd5e79179d031664625adb6bbee08a994b19126423747a39",
     ),
 ];
 

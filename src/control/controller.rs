@@ -174,20 +174,24 @@ impl Controller {
         out: &mut [AgentCommand],
     ) {
         // Step 3: the motion mission, over the live agents.
-        if seen.live.iter().all(|&l| l) {
+        if self.reference.reshapes() {
+            self.reference.offsets_at(t, &mut self.offsets);
+        }
+        let (b, bd) = if seen.live.iter().all(|&l| l) {
             let b = missions::mean(q);
             missions::formation_velocities(q, &self.offsets, b, self.formation_gain, &mut self.vf);
-            let bd = self.reference.desired_barycenter(t);
-            self.motion_and_rest(q, v, b, bd, seen, out);
+            (b, self.reference.desired_barycenter(t))
         } else {
-            let (b, bd) = self.live_formation(t, q, seen.live);
-            self.motion_and_rest(q, v, b, bd, seen, out);
-        }
+            self.live_formation(t, q, seen.live)
+        };
+        self.motion_and_rest(t, q, v, b, bd, seen, out);
     }
 
     /// Steps 3 (barycenter) to 9 for every agent, once `vf` holds the formation velocities.
+    #[allow(clippy::too_many_arguments)] // one tick's inputs, as the spec names them
     fn motion_and_rest(
         &mut self,
+        t: f64,
         q: &[Vec2],
         v: &[Vec2],
         b: Vec2,
@@ -195,8 +199,12 @@ impl Controller {
         seen: &Perceived,
         out: &mut [AgentCommand],
     ) {
-        let vb =
-            missions::barycenter_velocity(self.reference.velocity(), self.barycenter_gain, bd, b);
+        let vb = missions::barycenter_velocity(
+            self.reference.velocity_at(t),
+            self.barycenter_gain,
+            bd,
+            b,
+        );
         for i in 0..q.len() {
             if !seen.live[i] {
                 out[i] = self.failed(i, q[i], v[i]);
@@ -220,14 +228,12 @@ impl Controller {
                 .sum::<Vec2>()
                 / count
         };
-        let points: Vec<Vec2> = (0..q.len())
-            .map(|i| self.reference.desired_point(i, 0.0))
-            .collect();
-        let mean_p = alive(&points);
+        // p_i − mean_live p = (p_i − mean p) − mean_live (p − mean p).
+        let shift = alive(&self.offsets);
         let b = alive(q);
         for i in 0..q.len() {
             self.vf[i] = if live[i] {
-                self.formation_gain * ((points[i] - mean_p) - (q[i] - b))
+                self.formation_gain * ((self.offsets[i] - shift) - (q[i] - b))
             } else {
                 Vec2::ZERO
             };
@@ -236,7 +242,7 @@ impl Controller {
         for (vf, _) in self.vf.iter_mut().zip(live).filter(|(_, &l)| l) {
             *vf -= m;
         }
-        (b, mean_p + self.reference.velocity() * t)
+        (b, self.reference.desired_barycenter(t) + shift)
     }
 
     /// A failed agent: no force, nothing integrated; its estimate is kept as it was.

@@ -19,7 +19,9 @@ use prost_types::{
     OneofDescriptorProto,
 };
 
-use super::{AgentMsg, AgentSummary, AgentsMsg, Collision, Extreme, MetricsMsg, RunSummary};
+use super::{
+    AgentMsg, AgentSummary, AgentsMsg, Collision, Extreme, MetricsMsg, PhaseSummary, RunSummary,
+};
 
 /// The protobuf package of nsbsim's messages.
 pub const PACKAGE: &str = "nsbsim";
@@ -186,6 +188,19 @@ pub struct Summary {
     pub agents: Vec<AgentSummaryMsg>,
     #[prost(message, repeated, tag = "10")]
     pub collisions: Vec<CollisionMsg>,
+    #[prost(message, repeated, tag = "11")]
+    pub phases: Vec<PhaseMsg>,
+}
+
+/// How fast the formation settled after one phase started.
+#[derive(Clone, Copy, PartialEq, Message)]
+pub struct PhaseMsg {
+    #[prost(double, tag = "1")]
+    pub start: f64,
+    #[prost(double, optional, tag = "2")]
+    pub settled_at: Option<f64>,
+    #[prost(double, optional, tag = "3")]
+    pub below_since: Option<f64>,
 }
 
 // ---- the schema, once more, as data -------------------------------------------------
@@ -301,6 +316,14 @@ pub const SCHEMA: &[MessageSchema] = &[
         ],
     ),
     (
+        "Phase",
+        &[
+            ("start", 1, Double, Plain),
+            ("settled_at", 2, Double, Opt),
+            ("below_since", 3, Double, Opt),
+        ],
+    ),
+    (
         "Summary",
         &[
             ("world", 1, Ty::String, Plain),
@@ -313,6 +336,7 @@ pub const SCHEMA: &[MessageSchema] = &[
             ("settle_window", 8, Double, Plain),
             ("agents", 9, Msg("AgentSummary"), Rep),
             ("collisions", 10, Msg("Collision"), Rep),
+            ("phases", 11, Msg("Phase"), Rep),
         ],
     ),
 ];
@@ -581,6 +605,15 @@ impl From<&RunSummary> for Summary {
                     agent: c.agent as u32,
                 })
                 .collect(),
+            phases: s
+                .phases
+                .iter()
+                .map(|p| PhaseMsg {
+                    start: p.start,
+                    settled_at: p.settled_at,
+                    below_since: p.below_since,
+                })
+                .collect(),
         }
     }
 }
@@ -623,6 +656,15 @@ impl From<Summary> for RunSummary {
                     first: c.first,
                     second: c.second,
                     agent: c.agent as usize,
+                })
+                .collect(),
+            phases: s
+                .phases
+                .into_iter()
+                .map(|p| PhaseSummary {
+                    start: p.start,
+                    settled_at: p.settled_at,
+                    below_since: p.below_since,
                 })
                 .collect(),
         }
@@ -734,6 +776,11 @@ mod tests {
             settle_window: 1.0,
             agents: vec![a],
             collisions: vec![c],
+            phases: vec![PhaseMsg {
+                start: 1.0,
+                settled_at: Some(1.0),
+                below_since: Some(1.0),
+            }],
         };
         assert_eq!(tags(&s.encode_to_vec()), schema("Summary"));
         let agents = Agents {
