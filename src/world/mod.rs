@@ -1,5 +1,6 @@
 //! World files: parse, fill in defaults, validate, and print back fully resolved.
 
+mod dotted;
 mod error;
 mod load;
 mod overrides;
@@ -7,6 +8,7 @@ mod schema;
 mod validate;
 
 pub use crate::geometry::Obstacle;
+pub use dotted::{check_dotted_key, DottedProblem};
 pub use error::{WorldError, WorldErrors};
 pub use overrides::{OverrideError, Overrides};
 pub use schema::*;
