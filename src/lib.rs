@@ -54,4 +54,5 @@ pub(crate) mod math;
 pub mod report;
 pub mod run;
 pub mod sim;
+pub mod sweep;
 pub mod world;

@@ -8,6 +8,7 @@ mod recover;
 mod report;
 mod run;
 mod signals;
+mod sweep;
 mod tables;
 mod validate;
 
@@ -106,6 +107,9 @@ enum Command {
     },
     /// Rewrite a cut-off log (killed run) as a valid, finished MCAP file.
     Recover { input: PathBuf, output: PathBuf },
+    /// Parameter studies and Monte Carlo runs: plan, run (in shards), slurm, collect.
+    #[command(subcommand)]
+    Sweep(sweep::SweepCommand),
 }
 
 /// The `nsbsim` binary: returns the process's exit code.
@@ -131,6 +135,7 @@ pub fn main() -> i32 {
         Command::Report { log, output } => report::report(&log, output.as_deref()),
         Command::Compare { logs, output } => report::compare(&logs, output.as_deref()),
         Command::Recover { input, output } => recover::recover(&input, &output),
+        Command::Sweep(command) => sweep::sweep(command),
     };
     match result {
         Ok(Outcome::Success) => 0,

@@ -1,0 +1,217 @@
+//! `nsbsim sweep plan|run|slurm|collect`.
+
+use std::path::{Path, PathBuf};
+
+use super::signals;
+use super::{CliError, CliResult, Outcome};
+use crate::sweep::collect::collect as collect_dir;
+use crate::sweep::plan::show_value;
+use crate::sweep::run::{run_sweep, write_plan, RunConfig};
+use crate::sweep::slurm::{submit, write_script, SlurmJob};
+use crate::sweep::{Plan, Shard, SweepFile};
+
+#[derive(clap::Subcommand, Debug)]
+pub(super) enum SweepCommand {
+    /// List the runs of a sweep file and their parameters (exit 2 on a bad sweep file).
+    Plan {
+        sweep: PathBuf,
+        /// One JSON object per run instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Run the sweep's runs (or one shard of them) in parallel; finished runs are skipped.
+    Run {
+        sweep: PathBuf,
+        /// Output folder: plan.json, runs/<id>.json, logs/<id>.mcap.
+        #[arg(short, long, value_name = "DIR")]
+        output: PathBuf,
+        /// Runs at a time (default: every core).
+        #[arg(long, value_parser = clap::value_parser!(u64).range(1..=4096))]
+        jobs: Option<u64>,
+        /// Only the runs k with k mod N = I (0 ≤ I < N).
+        #[arg(long, value_name = "I/N")]
+        shard: Option<Shard>,
+    },
+    /// Write DIR/sweep.sbatch, a Slurm job array of shards; --submit hands it to sbatch.
+    Slurm {
+        sweep: PathBuf,
+        #[arg(short, long, value_name = "DIR")]
+        output: PathBuf,
+        /// Array tasks (shards).
+        #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+        tasks: u64,
+        /// Cores per task (`--cpus-per-task`, and `sweep run --jobs`).
+        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=4096))]
+        cpus: u64,
+        #[arg(long)]
+        partition: Option<String>,
+        /// Time limit per task, as sbatch takes it (e.g. 00:30:00).
+        #[arg(long)]
+        time: Option<String>,
+        /// Submit with sbatch and print the job id.
+        #[arg(long)]
+        submit: bool,
+        /// With --submit: wait for every task to end (sbatch --wait).
+        #[arg(long, requires = "submit")]
+        wait: bool,
+    },
+    /// Write DIR/results.csv and DIR/index.html from the finished runs; exit 1 if any is missing.
+    Collect { dir: PathBuf },
+}
+
+fn planned(sweep: &Path) -> Result<Plan, CliError> {
+    Ok(SweepFile::load(sweep)?.plan()?)
+}
+
+pub(super) fn sweep(command: SweepCommand) -> CliResult {
+    match command {
+        SweepCommand::Plan { sweep, json } => plan(&sweep, json),
+        SweepCommand::Run {
+            sweep,
+            output,
+            jobs,
+            shard,
+        } => run(&sweep, &output, jobs, shard.unwrap_or(Shard::ALL)),
+        SweepCommand::Slurm {
+            sweep,
+            output,
+            tasks,
+            cpus,
+            partition,
+            time,
+            submit: go,
+            wait,
+        } => {
+            let plan = planned(&sweep)?;
+            write_plan(&output, &plan).map_err(CliError::input)?;
+            let job = SlurmJob {
+                tasks: tasks as usize,
+                partition,
+                time,
+                cpus: cpus as usize,
+            };
+            let script =
+                write_script(&sweep, &output, &plan.sweep.name, &job).map_err(CliError::input)?;
+            println!(
+                "wrote {} ({} runs in {} array tasks)",
+                script.display(),
+                plan.runs.len(),
+                tasks
+            );
+            if go {
+                let id = submit(&script, wait).map_err(CliError::input)?;
+                println!("submitted job {id}");
+            }
+            Ok(Outcome::Success)
+        }
+        SweepCommand::Collect { dir } => {
+            let c = collect_dir(&dir).map_err(CliError::input)?;
+            let not_ok = c.records.iter().filter(|(_, r)| r.exit_code != 0).count();
+            println!(
+                "collected {} of {} runs ({} not ok) into {} and {}",
+                c.records.len(),
+                c.plan.runs.len(),
+                not_ok,
+                c.csv.display(),
+                c.html.display()
+            );
+            if c.missing.is_empty() {
+                Ok(Outcome::Success)
+            } else {
+                let list: Vec<String> = c
+                    .missing
+                    .iter()
+                    .map(|(i, id)| format!("{i} ({id})"))
+                    .collect();
+                println!("missing {} runs: {}", c.missing.len(), list.join(", "));
+                Ok(Outcome::Failed)
+            }
+        }
+    }
+}
+
+fn plan(sweep: &Path, json: bool) -> CliResult {
+    let plan = planned(sweep)?;
+    let keys = plan.sweep.keys();
+    if json {
+        for r in &plan.runs {
+            let params: serde_json::Map<String, serde_json::Value> = r
+                .params
+                .iter()
+                .map(|(k, v)| {
+                    (
+                        k.clone(),
+                        serde_json::to_value(v).unwrap_or(serde_json::Value::Null),
+                    )
+                })
+                .collect();
+            let line = serde_json::json!({
+                "index": r.index,
+                "id": r.id,
+                "params": params,
+                "invalid": r.world.as_ref().err(),
+            });
+            println!("{line}");
+        }
+        return Ok(Outcome::Success);
+    }
+    let mut table = comfy_table::Table::new();
+    table.load_preset(comfy_table::presets::UTF8_FULL_CONDENSED);
+    let mut header = vec!["#".to_string(), "id".to_string()];
+    header.extend(keys.iter().cloned());
+    header.push("world".into());
+    table.set_header(header);
+    for r in &plan.runs {
+        let mut row = vec![r.index.to_string(), r.id.clone()];
+        row.extend(r.params.iter().map(|(_, v)| show_value(v)));
+        row.push(if r.world.is_ok() {
+            "ok".into()
+        } else {
+            "invalid".into()
+        });
+        table.add_row(row);
+    }
+    println!(
+        "sweep {} of {}: {} runs",
+        plan.sweep.name,
+        plan.sweep.base.display(),
+        plan.runs.len()
+    );
+    println!("{table}");
+    for r in plan.runs.iter().filter_map(|r| r.world.as_ref().err()) {
+        for line in r.lines() {
+            eprintln!("warning: {line}");
+        }
+    }
+    Ok(Outcome::Success)
+}
+
+fn run(sweep: &Path, output: &Path, jobs: Option<u64>, shard: Shard) -> CliResult {
+    let plan = planned(sweep)?;
+    let jobs = jobs.map_or_else(
+        || std::thread::available_parallelism().map_or(1, |n| n.get()),
+        |j| j as usize,
+    );
+    let stop = signals::install();
+    let config = RunConfig {
+        jobs,
+        shard,
+        stop: Some(stop.flag.clone()),
+        stop_reason: Some(stop.reason.clone()),
+        verbose: true,
+    };
+    let report = run_sweep(&plan, output, &config).map_err(CliError::input)?;
+    println!(
+        "shard {shard}: {} runs, {} already done, {} run now ({} not ok); results in {}",
+        report.runs,
+        report.skipped,
+        report.done,
+        report.not_ok,
+        output.join("runs").display()
+    );
+    if report.stopped {
+        println!("stopped before the end: run the same command again to resume");
+        return Ok(Outcome::Signalled(*stop.code.lock().expect("not poisoned")));
+    }
+    Ok(Outcome::Success)
+}

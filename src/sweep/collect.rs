@@ -1,0 +1,192 @@
+//! `sweep collect DIR`: `DIR/results.csv` (one row per finished run, in plan
+//! order) and `DIR/index.html` with its figures, and the runs still missing.
+//!
+//! Columns: `index,id`, every swept key, `status,exit_code`, every figure of
+//! merit of `[outputs] metrics` but the wall time, `error`, then `wall_time`
+//! last (when asked for): every byte before that column is the same wherever
+//! and however the runs were done. Numbers are written in Rust's shortest
+//! round-trip form; an empty cell is a value not measured.
+
+use std::path::{Path, PathBuf};
+
+use super::figures;
+use super::plan::Metric;
+use super::run::{record_path, write_atomic, PlanRecord, RunRecord};
+use super::SweepError;
+
+/// What `collect` found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Collected {
+    pub plan: PlanRecord,
+    /// Records in plan order.
+    pub records: Vec<(usize, RunRecord)>,
+    /// `(index, id)` of runs without a record.
+    pub missing: Vec<(usize, String)>,
+    pub csv: PathBuf,
+    pub html: PathBuf,
+}
+
+pub fn read_plan(dir: &Path) -> Result<PlanRecord, SweepError> {
+    let path = dir.join("plan.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        SweepError::Other(format!(
+            "{}: {e}; is {} a sweep's output folder (`nsbsim sweep run S.toml -o DIR`)?",
+            path.display(),
+            dir.display()
+        ))
+    })?;
+    serde_json::from_str(&text)
+        .map_err(|e| SweepError::Other(format!("{}: not a sweep plan: {e}", path.display())))
+}
+
+/// Reads every record there is and writes the table and the figures.
+pub fn collect(dir: &Path) -> Result<Collected, SweepError> {
+    let plan = read_plan(dir)?;
+    let mut records = Vec::new();
+    let mut missing = Vec::new();
+    for run in &plan.runs {
+        let path = record_path(dir, &run.id);
+        match std::fs::read_to_string(&path) {
+            Ok(text) => {
+                let r: RunRecord = serde_json::from_str(&text).map_err(|e| {
+                    SweepError::Other(format!("{}: not a run record: {e}", path.display()))
+                })?;
+                records.push((run.index, r));
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                missing.push((run.index, run.id.clone()))
+            }
+            Err(e) => return Err(SweepError::io(&path, e)),
+        }
+    }
+    let csv = dir.join("results.csv");
+    write_atomic(&csv, table(&plan, &records).as_bytes()).map_err(|e| SweepError::io(&csv, e))?;
+    let html = dir.join("index.html");
+    let figs = figures::draw(&plan, &records, dir)?;
+    write_atomic(&html, page(&plan, &records, &missing, &figs).as_bytes())
+        .map_err(|e| SweepError::io(&html, e))?;
+    Ok(Collected {
+        plan,
+        records,
+        missing,
+        csv,
+        html,
+    })
+}
+
+fn cell(text: &str) -> String {
+    if text.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", text.replace('"', "\"\""))
+    } else {
+        text.to_string()
+    }
+}
+
+fn number(m: Metric, v: Option<f64>) -> String {
+    match (m, v) {
+        (_, None) => String::new(),
+        (Metric::ChecksPassed, Some(x)) => (x == 1.0).to_string(),
+        (_, Some(x)) => format!("{x}"),
+    }
+}
+
+/// The CSV text.
+pub fn table(plan: &PlanRecord, records: &[(usize, RunRecord)]) -> String {
+    let measured: Vec<Metric> = plan
+        .metrics
+        .iter()
+        .copied()
+        .filter(|m| *m != Metric::WallTime)
+        .collect();
+    let wall = plan.metrics.contains(&Metric::WallTime);
+    let mut header = vec!["index".to_string(), "id".to_string()];
+    header.extend(plan.keys.iter().cloned());
+    header.extend(["status".into(), "exit_code".into()]);
+    header.extend(measured.iter().map(|m| m.name().to_string()));
+    header.push("error".into());
+    if wall {
+        header.push("wall_time".into());
+    }
+    let mut out = header.iter().map(|h| cell(h)).collect::<Vec<_>>().join(",") + "\n";
+    for (index, r) in records {
+        let mut row = vec![index.to_string(), r.id.clone()];
+        row.extend(plan.runs[*index].params.iter().map(|p| cell(p)));
+        row.extend([r.status.name().to_string(), r.exit_code.to_string()]);
+        row.extend(
+            measured
+                .iter()
+                .map(|m| number(*m, r.metrics.get(m.name()).copied().flatten())),
+        );
+        row.push(cell(r.error.as_deref().unwrap_or("")));
+        if wall {
+            row.push(format!("{:.3}", r.wall_time));
+        }
+        out.push_str(&row.join(","));
+        out.push('\n');
+    }
+    out
+}
+
+fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+fn page(
+    plan: &PlanRecord,
+    records: &[(usize, RunRecord)],
+    missing: &[(usize, String)],
+    figs: &[PathBuf],
+) -> String {
+    let mut h = String::new();
+    h.push_str(&format!(
+        "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>sweep {0}</title>\n<style>body{{font-family:sans-serif;margin:2em}}img{{max-width:48%;margin:0.5%}}table{{border-collapse:collapse}}td,th{{border:1px solid #ccc;padding:2px 6px}}</style></head><body>\n<h1>sweep {0}</h1>\n",
+        escape(&plan.name)
+    ));
+    let not_ok = records.iter().filter(|(_, r)| r.exit_code != 0).count();
+    h.push_str(&format!(
+        "<p>From <code>{}</code>: {} runs planned, {} finished ({} not ok), {} missing. Table: <a href=\"results.csv\">results.csv</a>.</p>\n",
+        escape(&plan.sweep_file),
+        plan.runs.len(),
+        records.len(),
+        not_ok,
+        missing.len()
+    ));
+    if !missing.is_empty() {
+        h.push_str("<h2>Missing runs</h2>\n<p>");
+        let list: Vec<String> = missing
+            .iter()
+            .map(|(i, id)| format!("{i} <code>{id}</code>"))
+            .collect();
+        h.push_str(&list.join(", "));
+        h.push_str("</p>\n");
+    }
+    let failed: Vec<&(usize, RunRecord)> =
+        records.iter().filter(|(_, r)| r.exit_code != 0).collect();
+    if !failed.is_empty() {
+        h.push_str("<h2>Runs not ok</h2>\n<table><tr><th>index</th><th>id</th><th>status</th><th>error</th></tr>\n");
+        for (i, r) in failed {
+            h.push_str(&format!(
+                "<tr><td>{i}</td><td><code>{}</code></td><td>{}</td><td>{}</td></tr>\n",
+                r.id,
+                r.status.name(),
+                escape(r.error.as_deref().unwrap_or(""))
+            ));
+        }
+        h.push_str("</table>\n");
+    }
+    h.push_str("<h2>Figures</h2>\n");
+    for f in figs {
+        let rel = f
+            .strip_prefix(f.parent().and_then(Path::parent).unwrap_or(Path::new("")))
+            .unwrap_or(f);
+        h.push_str(&format!(
+            "<img src=\"{}\">\n",
+            escape(&rel.display().to_string())
+        ));
+    }
+    h.push_str("</body></html>\n");
+    h
+}

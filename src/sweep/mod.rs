@@ -1,0 +1,33 @@
+//! Sweeps: parameter studies and Monte Carlo runs of one base world, planned
+//! from a sweep file, run in shards (locally on all cores or as a Slurm job
+//! array), resumed after a failure, and collected into one table and its
+//! figures. One stage per file: [`plan`] (the sweep file and its runs),
+//! [`ids`] (stable run ids), [`shard`], [`run`], [`collect`] (+ `figures`),
+//! [`slurm`].
+
+pub mod collect;
+mod figures;
+pub mod ids;
+pub mod plan;
+pub mod run;
+pub mod shard;
+pub mod slurm;
+
+use std::path::Path;
+
+pub use plan::{Plan, SweepFile};
+pub use shard::Shard;
+
+/// A sweep that cannot go on: an unreadable or foreign output folder, a file
+/// that cannot be written, sbatch failing.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SweepError {
+    #[error("{0}")]
+    Other(String),
+}
+
+impl SweepError {
+    pub(crate) fn io(path: &Path, e: std::io::Error) -> SweepError {
+        SweepError::Other(format!("{}: {e}", path.display()))
+    }
+}

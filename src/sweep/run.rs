@@ -1,0 +1,457 @@
+//! `sweep run`: a shard's runs in parallel, each finished run written as
+//! `DIR/runs/<id>.json` atomically (a temporary file renamed into place), and
+//! runs already there skipped, so a killed sweep resumes where it stopped and
+//! a killed task leaves no half-written result.
+//!
+//! Every run is independent and deterministic, and the records hold nothing
+//! that depends on the order they finish in (except `wall_time`), so the
+//! results do not depend on `--jobs` or on the sharding.
+
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::plan::{show_value, KeepLogs, Metric, Plan, PlannedRun};
+use super::shard::Shard;
+use super::SweepError;
+use crate::log::{read_log, RunSummary};
+use crate::run::checks::{all_pass, evaluate};
+use crate::run::{run, Ending, RunOptions};
+use crate::world::World;
+
+/// What `DIR/plan.json` holds: everything `collect` needs without the sweep file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlanRecord {
+    pub name: String,
+    pub sweep_file: String,
+    /// Every swept key: grid keys, then random keys.
+    pub keys: Vec<String>,
+    pub grid_keys: Vec<String>,
+    pub random_keys: Vec<String>,
+    pub metrics: Vec<Metric>,
+    pub keep_logs: KeepLogs,
+    pub runs: Vec<PlannedRecord>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlannedRecord {
+    pub index: usize,
+    pub id: String,
+    /// Each swept key's value as the table shows it.
+    pub params: Vec<String>,
+}
+
+impl PlanRecord {
+    pub fn of(plan: &Plan) -> PlanRecord {
+        let s = &plan.sweep;
+        PlanRecord {
+            name: s.name.clone(),
+            sweep_file: s.file.clone(),
+            keys: s.keys(),
+            grid_keys: s.grid.iter().map(|a| a.key.clone()).collect(),
+            random_keys: s.random_keys(),
+            metrics: s.metrics.clone(),
+            keep_logs: s.keep_logs,
+            runs: plan
+                .runs
+                .iter()
+                .map(|r| PlannedRecord {
+                    index: r.index,
+                    id: r.id.clone(),
+                    params: r.params.iter().map(|(_, v)| show_value(v)).collect(),
+                })
+                .collect(),
+        }
+    }
+}
+
+/// How a run ended, as the table says it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// Completed, every check passed (exit code 0).
+    Ok,
+    /// Completed, a check failed (exit code 1).
+    ChecksFailed,
+    /// A non-finite state stopped it (exit code 1).
+    BlewUp,
+    /// Its world is invalid (a random sample out of range; exit code 2).
+    Invalid,
+    /// Its log could not be written or read back (exit code 2).
+    Error,
+}
+
+impl Status {
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Ok => "ok",
+            Status::ChecksFailed => "checks_failed",
+            Status::BlewUp => "blew_up",
+            Status::Invalid => "invalid",
+            Status::Error => "error",
+        }
+    }
+
+    pub fn exit_code(self) -> i32 {
+        match self {
+            Status::Ok => 0,
+            Status::ChecksFailed | Status::BlewUp => 1,
+            Status::Invalid | Status::Error => 2,
+        }
+    }
+}
+
+/// `DIR/runs/<id>.json`: one finished run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    pub id: String,
+    pub index: usize,
+    pub status: Status,
+    pub exit_code: i32,
+    pub error: Option<String>,
+    /// Figures of merit by name (`None`: not measured, e.g. never settled).
+    pub metrics: BTreeMap<String, Option<f64>>,
+    /// s of wall time.
+    pub wall_time: f64,
+}
+
+/// What a shard did.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ShardReport {
+    /// Runs of the shard.
+    pub runs: usize,
+    /// Already finished before this call.
+    pub skipped: usize,
+    /// Finished by this call.
+    pub done: usize,
+    /// Of those, how many did not end `ok`.
+    pub not_ok: usize,
+    /// Stopped by a signal before finishing them all.
+    pub stopped: bool,
+}
+
+/// How `sweep run` runs: jobs, shard, and the stop flag a signal sets.
+#[derive(Debug, Clone)]
+pub struct RunConfig {
+    pub jobs: usize,
+    pub shard: Shard,
+    pub stop: Option<Arc<AtomicBool>>,
+    pub stop_reason: Option<Arc<Mutex<String>>>,
+    /// Print one line per finished run.
+    pub verbose: bool,
+}
+
+pub fn runs_dir(dir: &Path) -> PathBuf {
+    dir.join("runs")
+}
+
+pub fn record_path(dir: &Path, id: &str) -> PathBuf {
+    runs_dir(dir).join(format!("{id}.json"))
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same folder and a rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let name = path
+        .file_name()
+        .map_or("out".into(), |n| n.to_string_lossy().to_string());
+    let tmp = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
+    {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+    }
+    std::fs::rename(&tmp, path)
+}
+
+/// Writes `DIR/plan.json`, or checks that the one there is this plan's.
+pub fn write_plan(dir: &Path, plan: &Plan) -> Result<(), SweepError> {
+    let record = PlanRecord::of(plan);
+    let text = serde_json::to_string_pretty(&record).expect("a plan serialises") + "\n";
+    let path = dir.join("plan.json");
+    std::fs::create_dir_all(runs_dir(dir)).map_err(|e| SweepError::io(&runs_dir(dir), e))?;
+    match std::fs::read_to_string(&path) {
+        Ok(existing) => {
+            let theirs: Result<PlanRecord, _> = serde_json::from_str(&existing);
+            match theirs {
+                Ok(t)
+                    if t.runs == record.runs
+                        && t.keys == record.keys
+                        && t.metrics == record.metrics =>
+                {
+                    Ok(())
+                }
+                Ok(t) => Err(SweepError::Other(format!(
+                    "{} holds another sweep ({}, {} runs); use another -o DIR",
+                    dir.display(),
+                    t.name,
+                    t.runs.len()
+                ))),
+                Err(e) => Err(SweepError::Other(format!(
+                    "{}: not a sweep plan: {e}",
+                    path.display()
+                ))),
+            }
+        }
+        Err(_) => write_atomic(&path, text.as_bytes()).map_err(|e| SweepError::io(&path, e)),
+    }
+}
+
+/// Runs the shard's runs that have no record yet, `jobs` at a time.
+pub fn run_sweep(plan: &Plan, dir: &Path, config: &RunConfig) -> Result<ShardReport, SweepError> {
+    write_plan(dir, plan)?;
+    let logs = dir.join("logs");
+    std::fs::create_dir_all(&logs).map_err(|e| SweepError::io(&logs, e))?;
+    let mine: Vec<&PlannedRun> = plan
+        .runs
+        .iter()
+        .filter(|r| config.shard.contains(r.index))
+        .collect();
+    let pending: Vec<&PlannedRun> = mine
+        .iter()
+        .copied()
+        .filter(|r| !record_path(dir, &r.id).exists())
+        .collect();
+    let mut report = ShardReport {
+        runs: mine.len(),
+        skipped: mine.len() - pending.len(),
+        ..ShardReport::default()
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(config.jobs.max(1))
+        .build()
+        .map_err(|e| SweepError::Other(format!("cannot start {} threads: {e}", config.jobs)))?;
+    let finished = AtomicUsize::new(0);
+    let total = pending.len();
+    let results: Vec<Result<Option<RunRecord>, SweepError>> = pool.install(|| {
+        pending
+            .par_iter()
+            .map(|r| {
+                if config
+                    .stop
+                    .as_ref()
+                    .is_some_and(|s| s.load(Ordering::SeqCst))
+                {
+                    return Ok(None);
+                }
+                let Some(record) = run_one(plan, r, dir, config) else {
+                    return Ok(None);
+                };
+                let path = record_path(dir, &r.id);
+                let text =
+                    serde_json::to_string_pretty(&record).expect("a record serialises") + "\n";
+                write_atomic(&path, text.as_bytes()).map_err(|e| SweepError::io(&path, e))?;
+                let n = finished.fetch_add(1, Ordering::SeqCst) + 1;
+                if config.verbose {
+                    println!(
+                        "[{n}/{total}] run {} {}: {} ({:.2} s)",
+                        r.index,
+                        r.id,
+                        record.status.name(),
+                        record.wall_time
+                    );
+                }
+                Ok(Some(record))
+            })
+            .collect()
+    });
+    for r in results {
+        match r? {
+            Some(record) => {
+                report.done += 1;
+                report.not_ok += usize::from(record.status != Status::Ok);
+            }
+            None => report.stopped = true,
+        }
+    }
+    Ok(report)
+}
+
+/// One run to its record; `None` when stopped by a signal (no record, so it reruns).
+fn run_one(plan: &Plan, r: &PlannedRun, dir: &Path, config: &RunConfig) -> Option<RunRecord> {
+    let metrics = &plan.sweep.metrics;
+    let started = Instant::now();
+    let world = match &r.world {
+        Ok(w) => w.clone(),
+        Err(message) => {
+            return Some(record(
+                r,
+                Status::Invalid,
+                Some(message.clone()),
+                empty(metrics),
+                0.0,
+            ));
+        }
+    };
+    let log = dir.join("logs").join(format!("{}.mcap", r.id));
+    let opts = RunOptions {
+        output: log.clone(),
+        command_line: format!(
+            "nsbsim sweep run {} (run {} {})",
+            plan.sweep.file, r.index, r.id
+        ),
+        stop: config.stop.clone(),
+        stop_reason: config.stop_reason.clone(),
+        progress: false,
+        chunk_wall: None,
+    };
+    let outcome = match run(world, &opts) {
+        Ok(o) => o,
+        Err(e) => {
+            let wall = started.elapsed().as_secs_f64();
+            return Some(record(
+                r,
+                Status::Error,
+                Some(format!("cannot write the log: {e}")),
+                empty(metrics),
+                wall,
+            ));
+        }
+    };
+    let (status, error) = match &outcome.ending {
+        Ending::Stopped(_) => {
+            let _ = std::fs::remove_file(&log);
+            return None;
+        }
+        Ending::NonFinite(e) => (Status::BlewUp, Some(format!("the run blew up: {e}"))),
+        Ending::Completed => {
+            if all_pass(&evaluate(&outcome.world, &outcome.summary)) {
+                (Status::Ok, None)
+            } else {
+                (Status::ChecksFailed, None)
+            }
+        }
+    };
+    let rms = if metrics.contains(&Metric::RmsError) {
+        match rms_error(&log) {
+            Ok(x) => x,
+            Err(e) => {
+                let wall = started.elapsed().as_secs_f64();
+                return Some(record(r, Status::Error, Some(e), empty(metrics), wall));
+            }
+        }
+    } else {
+        None
+    };
+    let values = measure(&outcome.world, &outcome.summary, metrics, rms);
+    let keep = match plan.sweep.keep_logs {
+        KeepLogs::All => true,
+        KeepLogs::Failed => status != Status::Ok,
+        KeepLogs::None => false,
+    };
+    if !keep {
+        let _ = std::fs::remove_file(&log);
+    }
+    let wall = started.elapsed().as_secs_f64();
+    Some(record(r, status, error, values, wall))
+}
+
+fn record(
+    r: &PlannedRun,
+    status: Status,
+    error: Option<String>,
+    metrics: BTreeMap<String, Option<f64>>,
+    wall_time: f64,
+) -> RunRecord {
+    RunRecord {
+        id: r.id.clone(),
+        index: r.index,
+        status,
+        exit_code: status.exit_code(),
+        error,
+        metrics,
+        wall_time,
+    }
+}
+
+fn empty(metrics: &[Metric]) -> BTreeMap<String, Option<f64>> {
+    metrics
+        .iter()
+        .filter(|m| **m != Metric::WallTime)
+        .map(|m| (m.name().to_string(), None))
+        .collect()
+}
+
+/// RMS of every agent's position error over the logged ticks in the second half of the run.
+fn rms_error(log: &Path) -> Result<Option<f64>, String> {
+    let data = read_log(log).map_err(|e| format!("cannot read the log back: {e}"))?;
+    let half = data.last_time() / 2.0;
+    let (mut sum, mut n) = (0.0, 0usize);
+    for msg in data.agents.iter().filter(|m| m.t >= half) {
+        for a in &msg.agents {
+            sum += a.position_error * a.position_error;
+            n += 1;
+        }
+    }
+    Ok((n > 0).then(|| (sum / n as f64).sqrt()))
+}
+
+/// The figures of merit of a finished run (everything but the wall time).
+pub fn measure(
+    world: &World,
+    s: &RunSummary,
+    metrics: &[Metric],
+    rms: Option<f64>,
+) -> BTreeMap<String, Option<f64>> {
+    let agents = &s.agents;
+    let max = |xs: Vec<Option<f64>>| -> Option<f64> {
+        xs.into_iter()
+            .flatten()
+            .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x))))
+    };
+    let min = |xs: Vec<Option<f64>>| -> Option<f64> {
+        xs.into_iter()
+            .flatten()
+            .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.min(x))))
+    };
+    let dt = world.simulation.dt;
+    metrics
+        .iter()
+        .filter(|m| **m != Metric::WallTime)
+        .map(|m| {
+            let v = match m {
+                Metric::SettleTime => {
+                    if agents.iter().all(|a| a.settled_since.is_some()) {
+                        max(agents.iter().map(|a| a.settled_since).collect())
+                    } else {
+                        None
+                    }
+                }
+                Metric::FinalError => max(agents
+                    .iter()
+                    .map(|a| Some(a.final_position_error))
+                    .collect()),
+                Metric::RmsError => rms,
+                Metric::MinClearance => min(agents
+                    .iter()
+                    .map(|a| a.min_clearance.map(|e| e.value))
+                    .collect()),
+                Metric::MinSeparation => min(agents
+                    .iter()
+                    .map(|a| a.min_separation.map(|e| e.value))
+                    .collect()),
+                Metric::PeakForce => max(agents
+                    .iter()
+                    .map(|a| a.peak_force.map(|e| e.value))
+                    .collect()),
+                Metric::SaturationTime => max(agents
+                    .iter()
+                    .map(|a| Some(a.ticks_saturated as f64 * dt))
+                    .collect()),
+                Metric::Collisions => Some(s.collisions.len() as f64),
+                Metric::ChecksPassed => Some(if all_pass(&evaluate(world, s)) {
+                    1.0
+                } else {
+                    0.0
+                }),
+                Metric::WallTime => None,
+            };
+            (m.name().to_string(), v)
+        })
+        .collect()
+}
