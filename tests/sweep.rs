@@ -320,3 +320,70 @@ fn slurm_array_matches_a_local_run() {
         "slurm: 8 runs in 4 array tasks match the local run byte for byte (wall time excluded)"
     );
 }
+
+#[test]
+fn a_killed_sweep_leaves_only_whole_records_and_resumes() {
+    let tmp = tempfile::tempdir().unwrap();
+    // 8 runs of 40 s: a few seconds in all, so the kills land mid-way.
+    let body = SMALL.replace("[2.0]", "[40.0]");
+    let sweep = sweep_file(tmp.path(), "kill", "worlds/paper-obstacles.toml", &body);
+    let out = tmp.path().join("out");
+    let args = [
+        "sweep",
+        "run",
+        sweep.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--jobs",
+        "1",
+    ];
+    // SIGKILL mid-way (as Slurm does past a task's time limit).
+    let mut child = Command::new(env!("CARGO_BIN_EXE_nsbsim"))
+        .args(args)
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let mut whole = 0;
+    for e in std::fs::read_dir(out.join("runs")).unwrap() {
+        let path = e.unwrap().path();
+        let name = path.file_name().unwrap().to_string_lossy().to_string();
+        if name.starts_with('.') {
+            continue; // a temporary file, never read as a record
+        }
+        let text = std::fs::read_to_string(&path).unwrap();
+        serde_json::from_str::<serde_json::Value>(&text).unwrap();
+        whole += 1;
+    }
+    assert!(whole < 8, "the kill came too late to test anything");
+    // SIGTERM: the running run stops at a tick boundary, unrecorded; exit 143.
+    let child = Command::new(env!("CARGO_BIN_EXE_nsbsim"))
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    // SAFETY: signalling a child process this test started and still owns.
+    unsafe {
+        libc::kill(child.id() as i32, libc::SIGTERM);
+    }
+    let done = child.wait_with_output().unwrap();
+    if done.status.code() == Some(143) {
+        let stdout = String::from_utf8_lossy(&done.stdout);
+        assert!(
+            stdout.contains("run the same command again to resume"),
+            "{stdout}"
+        );
+    }
+    // Resuming finishes the rest.
+    let again = nsbsim(&args);
+    assert_eq!(again.status.code(), Some(0));
+    let stdout = String::from_utf8_lossy(&again.stdout);
+    if whole > 0 {
+        assert!(!stdout.contains(" 0 already done"), "{stdout}");
+    }
+    let c = collect(&out).unwrap();
+    assert!(c.missing.is_empty() && c.records.len() == 8);
+}
