@@ -3,9 +3,37 @@
 //! obstacle (18) with its velocity, and the sidestep tie-break. Separation uses
 //! the same rules with agents as moving obstacles.
 
-use super::missions::{avoidance_error, avoidance_speed};
 use crate::geometry::Nearest;
 use crate::math::Vec2;
+
+/// The avoidance mission error `ρ̃_o,i = max(d − c_i, 0) + ‖v_i − v_o,i‖` (section 3.2).
+pub fn avoidance_error(safe_distance: f64, clearance: f64, relative_speed: f64) -> f64 {
+    (safe_distance - clearance).max(0.0) + relative_speed
+}
+
+/// `Δ*_i` of (18), as the paper writes it. Undefined (0/0) when `ρ̃_o,i = 0`;
+/// the controller uses [`avoidance_speed`] instead, which this is tested against.
+#[cfg(test)]
+fn delta_star(rho: f64, speed: f64, q_tilde_norm: f64, beta_norm: f64, c1: f64, c2: f64) -> f64 {
+    let x = rho * rho;
+    let y = -2.0 * rho * (speed + c1 * q_tilde_norm + c2 * beta_norm);
+    let z = -speed * speed
+        + c1 * c1 * q_tilde_norm * q_tilde_norm
+        + c2 * c2 * beta_norm * beta_norm
+        + 2.0 * c1 * speed * q_tilde_norm
+        + 2.0 * c2 * speed * beta_norm
+        + 2.0 * c1 * c2 * q_tilde_norm * beta_norm;
+    // The discriminant is exactly 0 when b = 0; keep rounding from making it negative.
+    (-y + (y * y + 4.0 * x * z).max(0.0).sqrt()) / (2.0 * x)
+}
+
+/// `u_i = ρ̃_o,i Δ*_i` from (18) in closed form: `a + b + sqrt(2b² + 4ab)` with
+/// `a = ‖v_i‖`, `b = c1‖q̃_i‖ + c2‖β(q̃_i)‖`. Finite where (18) divides 0 by 0.
+pub fn avoidance_speed(speed: f64, q_tilde_norm: f64, beta_norm: f64, c1: f64, c2: f64) -> f64 {
+    let a = speed;
+    let b = c1 * q_tilde_norm + c2 * beta_norm;
+    a + b + (2.0 * b * b + 4.0 * a * b).sqrt()
+}
 
 /// The parameters of one avoidance-like mission (obstacles or other agents).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -101,6 +129,31 @@ pub(crate) fn sidestep(away: Vec2, x: Vec2, kappa: f64) -> Vec2 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn closed_form_avoidance_speed_equals_equation_18() {
+        let (c1, c2) = (1.0, 0.5);
+        let mut checked = 0;
+        for &rho in &[1e-3, 0.2, 1.0, 3.7, 12.0] {
+            for &speed in &[0.0, 0.4, 2.0, 8.0] {
+                for &qt in &[0.0, 1e-4, 0.05, 1.5] {
+                    for &beta in &[0.0, 0.01, 0.3, 2.0] {
+                        let closed = avoidance_speed(speed, qt, beta, c1, c2);
+                        let paper = rho * delta_star(rho, speed, qt, beta, c1, c2);
+                        assert!(
+                            (closed - paper).abs() <= 1e-9 * closed.abs().max(1.0),
+                            "ρ̃={rho} a={speed} q̃={qt} β={beta}: {closed} vs {paper}"
+                        );
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(checked, 5 * 4 * 4 * 4);
+        // Where (18) is 0/0 the closed form is still finite.
+        assert!(delta_star(0.0, 1.0, 0.1, 0.1, c1, c2).is_nan());
+        assert!(avoidance_speed(1.0, 0.1, 0.1, c1, c2).is_finite());
+    }
 
     fn rule(release: f64, braking: bool) -> Repulsion {
         Repulsion {
