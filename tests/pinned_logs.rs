@@ -16,27 +16,27 @@ const PINNED: &[(&str, f64, &str)] = &[
     (
         "paper-formation",
         3.0,
-        "450270e9fb55cb5e405891a6584e62fda0798b06efc93c33160810da96e69b7c",
+        "96d911f417228b8d00b74954594bf26fc4415365a424fddd248fef70b43c0f46",
     ),
     (
         "paper-formation-disturbed",
         3.0,
-        "b76c56afc673d44274e48e67e9149a238bffc79663515f8c45a13ef22ea0b200",
+        "b253849089b8bbca7d4f5624f7d3a83c2d14f4bc2cf1a2f3ff5534427ee36c5e",
     ),
     (
         "paper-obstacles",
         3.0,
-        "b32917a66c14b6027793b714418a8a7d66a001058c19adcc59b28549f1e14091",
+        "a5ae14c1ea44ce8830a384b48b93984430bcf3018370cb039e782e7f62357175",
     ),
     (
         "paper-obstacles",
         50.0,
-        "5bbbd031f73e18ba05767729c4ac313db6eb6a898be9c611277803681f1af3a7",
+        "2d509332257d94984f60d72798861026d33802f170606bac9a2c43a796c2f8b6",
     ),
     (
         "paper-obstacles-uncertain",
         3.0,
-        "ab56c69924af3edcbd5e79179d031664625adb6bbee08a994b19126423747a39",
+        "84e28aa3db1b427f9b968b1e8c49fb8251d27b891d92246d1fa415b0c6db443f",
     ),
 ];
 

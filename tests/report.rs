@@ -167,7 +167,10 @@ fn report_of_each_shipped_world_writes_every_file() {
         assert!(page.contains("Summary per agent") && page.contains("Checks"));
         // Rings and bounds are drawn and named.
         let traj = std::fs::read_to_string(out.join("trajectories.svg")).unwrap();
-        assert!(traj.contains("agent ") && traj.contains("desired"), "{name}");
+        assert!(
+            traj.contains("agent ") && traj.contains("desired"),
+            "{name}"
+        );
         if has_obstacles {
             assert!(traj.contains("safe_distance") && traj.contains("activation_distance"));
             let clr = std::fs::read_to_string(out.join("clearance.svg")).unwrap();

@@ -130,3 +130,52 @@ fn the_new_keys_are_validated_with_located_errors() {
     let e = errors_of("fail_at = 0.0", "");
     assert!(e.contains("all fail at t = 0"), "{e}");
 }
+
+fn noisy(seed: u64) -> World {
+    let text = std::fs::read_to_string(world_path("noisy-obstacles")).unwrap();
+    let text = text.replace("seed = 0", &format!("seed = {seed}"));
+    World::parse(&text, "worlds/noisy-obstacles.toml").unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn log_bytes(world: World, path: &std::path::Path) -> Vec<u8> {
+    let world = world
+        .with_overrides(&nsbsim::world::Overrides {
+            duration: Some(20.0),
+            ..Default::default()
+        })
+        .unwrap();
+    let opts = nsbsim::run::RunOptions {
+        output: path.to_path_buf(),
+        ..Default::default()
+    };
+    nsbsim::run::run(world, &opts).unwrap();
+    std::fs::read(path).unwrap()
+}
+
+#[test]
+fn sensor_noise_is_seeded_logged_beside_the_truth_and_keeps_the_error_bounded() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = log_bytes(noisy(0), &dir.path().join("a.mcap"));
+    let b = log_bytes(noisy(0), &dir.path().join("b.mcap"));
+    let c = log_bytes(noisy(1), &dir.path().join("c.mcap"));
+    assert!(a == b, "the same seed writes the same bytes");
+    assert!(a != c, "another seed, other noise");
+    let (outcome, data) = run_and_read(noisy(0), None, None, dir.path());
+    let msg = &data.agents[100].agents[0];
+    let (mq, mv) = (msg.measured_q.unwrap(), msg.measured_v.unwrap());
+    let dq = (mq[0] - msg.q[0]).hypot(mq[1] - msg.q[1]);
+    let dv = (mv[0] - msg.v[0]).hypot(mv[1] - msg.v[1]);
+    assert!(dq > 0.0 && dq < 0.2 && dv > 0.0 && dv < 0.5, "{dq} {dv}");
+    let worst = outcome
+        .summary
+        .agents
+        .iter()
+        .map(|a| a.final_position_error)
+        .fold(0.0, f64::max);
+    let rms = rms_position_error_since(&data, 80.0);
+    println!("noisy-obstacles: final max error {worst:.4} m, RMS over the last 10 s {rms:.4} m");
+    assert!(worst < 0.05 && rms < 0.05);
+    // Without noise nothing measured is logged.
+    let (_, clean) = run_and_read(load("paper-formation"), None, Some(1.0), dir.path());
+    assert!(clean.agents[0].agents[0].measured_q.is_none());
+}

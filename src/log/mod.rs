@@ -80,6 +80,12 @@ pub struct AgentMsg {
     /// The agent has failed (`fail_at`); absent (false) while it is alive.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub failed: bool,
+    /// With `[noise]`: the position the controller read, m; absent without noise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub measured_q: Option<[f64; 2]>,
+    /// With `[noise]`: the velocity the controller read, m/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub measured_v: Option<[f64; 2]>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]

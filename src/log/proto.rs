@@ -84,6 +84,10 @@ pub struct Agent {
     pub position_error: f64,
     #[prost(bool, tag = "16")]
     pub failed: bool,
+    #[prost(message, optional, tag = "17")]
+    pub measured_q: Option<Vec2>,
+    #[prost(message, optional, tag = "18")]
+    pub measured_v: Option<Vec2>,
 }
 
 #[derive(Clone, PartialEq, Message)]
@@ -261,6 +265,8 @@ pub const SCHEMA: &[MessageSchema] = &[
             ("desired", 14, Msg("Vec2"), Plain),
             ("position_error", 15, Double, Plain),
             ("failed", 16, Bool, Plain),
+            ("measured_q", 17, Msg("Vec2"), Plain),
+            ("measured_v", 18, Msg("Vec2"), Plain),
         ],
     ),
     (
@@ -483,6 +489,8 @@ impl From<&AgentMsg> for Agent {
             desired: v2(a.desired),
             position_error: a.position_error,
             failed: a.failed,
+            measured_q: a.measured_q.map(|m| Vec2 { x: m[0], y: m[1] }),
+            measured_v: a.measured_v.map(|m| Vec2 { x: m[0], y: m[1] }),
         }
     }
 }
@@ -506,6 +514,8 @@ impl From<Agent> for AgentMsg {
             desired: arr(a.desired),
             position_error: a.position_error,
             failed: a.failed,
+            measured_q: a.measured_q.map(|m| [m.x, m.y]),
+            measured_v: a.measured_v.map(|m| [m.x, m.y]),
         }
     }
 }
@@ -722,6 +732,8 @@ mod tests {
             desired: v,
             position_error: 1.0,
             failed: true,
+            measured_q: v,
+            measured_v: v,
         };
         assert_eq!(tags(&agent.encode_to_vec()), schema("Agent"));
         let metrics = Metrics {

@@ -206,6 +206,7 @@ mod tests {
             disturbance: Vec2::ZERO,
             nearest_agent: Some((0.49996, 1)),
             failed: false,
+            measured: None,
         };
         let agents = [agent];
         let tick = Tick {

@@ -41,6 +41,8 @@ impl TickRecord for Tick<'_> {
             desired: v2(a.desired),
             position_error: a.position_error,
             failed: a.failed,
+            measured_q: a.measured.map(|(q, _)| v2(q)),
+            measured_v: a.measured.map(|(_, v)| v2(v)),
         }
     }
 

@@ -1,5 +1,6 @@
 //! One simulation: physics, perception and controller stepped together, tick by tick.
 
+mod noise;
 mod perception;
 mod physics;
 
@@ -31,6 +32,8 @@ pub struct AgentTick {
     pub nearest_agent: Option<(f64, usize)>,
     /// The agent has failed (`fail_at`): uncontrolled, an obstacle to the others.
     pub failed: bool,
+    /// With `[noise]`: the position and velocity the controller read.
+    pub measured: Option<(Vec2, Vec2)>,
 }
 
 /// Whole-formation numbers of one tick.
@@ -93,6 +96,10 @@ pub struct Simulation {
     near_agent: Vec<Option<Nearest>>,
     /// Which agents have not failed.
     live: Vec<bool>,
+    /// The true state; `q`, `v` are what the controller reads (noisy with a sensor).
+    q_true: Vec<Vec2>,
+    v_true: Vec<Vec2>,
+    sensor: Option<noise::Sensor>,
     /// The agents that failed at this tick.
     failing: Vec<usize>,
     commands: Vec<AgentCommand>,
@@ -122,6 +129,12 @@ impl Simulation {
             around: vec![Vec::new(); n],
             near_agent: vec![None; n],
             live: vec![true; n],
+            q_true: vec![Vec2::ZERO; n],
+            v_true: vec![Vec2::ZERO; n],
+            sensor: world
+                .noise
+                .as_ref()
+                .map(|noise| noise::Sensor::new(noise, world.simulation.seed)),
             failing: Vec::new(),
             commands: vec![AgentCommand::default(); n],
             forces: vec![Vec2::ZERO; n],
@@ -147,8 +160,15 @@ impl Simulation {
     pub fn step(&mut self) -> Result<Tick<'_>, NonFinite> {
         let k = self.k;
         let t = self.time();
-        // Step 1: read.
-        self.physics.read(&mut self.q, &mut self.v);
+        // Step 1: read (through the noisy sensor, when the world has one).
+        self.physics.read(&mut self.q_true, &mut self.v_true);
+        match &mut self.sensor {
+            Some(sensor) => sensor.measure(&self.q_true, &self.v_true, &mut self.q, &mut self.v),
+            None => {
+                self.q.copy_from_slice(&self.q_true);
+                self.v.copy_from_slice(&self.v_true);
+            }
+        }
         // Step 2: perceive.
         self.failing = self.update_live(t);
         self.perceive();
@@ -171,7 +191,7 @@ impl Simulation {
                 .map_or(Vec2::ZERO, |d| Vec2::from(d.force(i, t)));
             self.ticks[i].disturbance = d;
             let agent = &self.world.agents[i];
-            *f = body_force(self.commands[i].force, d, agent, self.v[i]);
+            *f = body_force(self.commands[i].force, d, agent, self.v_true[i]);
         }
         self.physics.step(&self.forces, &mut self.contacts);
         self.controller.advance_references();
@@ -264,10 +284,11 @@ impl Simulation {
         for i in 0..self.q.len() {
             let desired = reference.desired_point(i, t);
             let a = &mut self.ticks[i];
-            a.q = self.q[i];
-            a.v = self.v[i];
+            a.q = self.q_true[i];
+            a.v = self.v_true[i];
+            a.measured = self.sensor.is_some().then(|| (self.q[i], self.v[i]));
             a.desired = desired;
-            a.position_error = (self.q[i] - desired).length();
+            a.position_error = (self.q_true[i] - desired).length();
             a.near = self.near[i];
             a.failed = !self.live[i];
             a.command = self.commands[i];
@@ -282,13 +303,14 @@ impl Simulation {
             }
         }
         if self.world.checks.min_separation.is_some() {
-            nearest_agents(&self.q, &self.radii, &mut self.separations);
+            nearest_agents(&self.q_true, &self.radii, &mut self.separations);
             for (a, s) in self.ticks.iter_mut().zip(&self.separations) {
                 a.nearest_agent = *s;
             }
         }
-        m.barycenter_error =
-            (crate::control::missions::mean(&self.q) - reference.desired_barycenter(t)).length();
+        m.barycenter_error = (crate::control::missions::mean(&self.q_true)
+            - reference.desired_barycenter(t))
+        .length();
         m
     }
 }

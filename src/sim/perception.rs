@@ -28,11 +28,11 @@ impl Simulation {
     pub(super) fn perceive(&mut self) {
         let stacked = self.world.missions.avoidance.max_active > 1;
         for (i, a) in self.world.agents.iter().enumerate() {
-            self.near[i] = self.obstacles.nearest(self.q[i], a.radius);
+            self.near[i] = self.obstacles.nearest(self.q_true[i], a.radius);
             if stacked {
-                let reach = self.controller.reach(self.v[i], 0.0);
+                let reach = self.controller.reach(self.v_true[i], 0.0);
                 self.obstacles
-                    .within(self.q[i], a.radius, reach, &mut self.around[i]);
+                    .within(self.q_true[i], a.radius, reach, &mut self.around[i]);
             }
         }
         if self.live.iter().any(|&l| !l) {
@@ -44,10 +44,10 @@ impl Simulation {
             .priority
             .contains(&MissionKind::Separation)
         {
-            let map = AgentMap::new(&self.q, &self.radii, Some(&self.live));
-            for i in 0..self.q.len() {
+            let map = AgentMap::new(&self.q_true, &self.radii, Some(&self.live));
+            for i in 0..self.q_true.len() {
                 self.near_agent[i] = if self.live[i] {
-                    map.nearest_as_obstacle(i, Some(&self.live), &self.v)
+                    map.nearest_as_obstacle(i, Some(&self.live), &self.v_true)
                 } else {
                     None
                 };
@@ -59,13 +59,13 @@ impl Simulation {
     /// live ones; failed agent `j` is named obstacle `obstacles.len() + j`.
     fn perceive_failed(&mut self) {
         let failed: Vec<bool> = self.live.iter().map(|&l| !l).collect();
-        let map = AgentMap::new(&self.q, &self.radii, Some(&failed));
+        let map = AgentMap::new(&self.q_true, &self.radii, Some(&failed));
         let first_id = self.world.obstacles.len();
-        for i in 0..self.q.len() {
+        for i in 0..self.q_true.len() {
             if !self.live[i] {
                 continue;
             }
-            let Some(mut n) = map.nearest_as_obstacle(i, Some(&failed), &self.v) else {
+            let Some(mut n) = map.nearest_as_obstacle(i, Some(&failed), &self.v_true) else {
                 continue;
             };
             n.obstacle += first_id;
@@ -75,7 +75,7 @@ impl Simulation {
             if self.world.missions.avoidance.max_active > 1 {
                 let reach = self
                     .controller
-                    .reach(self.v[i], self.v[n.obstacle - first_id].length());
+                    .reach(self.v_true[i], self.v_true[n.obstacle - first_id].length());
                 if n.clearance < reach {
                     let around = &mut self.around[i];
                     around.push(n);

@@ -25,6 +25,7 @@ const TOP_KEYS: &[&str] = &[
     "agent_defaults",
     "agents",
     "disturbance",
+    "noise",
     "checks",
     "obstacles",
 ];
@@ -320,6 +321,10 @@ pub(super) fn world_file(map: &SourceMap) -> Result<WorldFile, WorldErrors> {
         Some(v) => l.value(v, "disturbance").map(Some),
         None => Some(None),
     };
+    let noise: Option<Option<Noise>> = match get(t, "noise") {
+        Some(v) => l.value(v, "noise").map(Some),
+        None => Some(None),
+    };
     let checks: Option<ChecksSpec> = l.optional(t, "checks");
     let mut obstacles = Vec::new();
     let mut obstacles_ok = true;
@@ -348,6 +353,7 @@ pub(super) fn world_file(map: &SourceMap) -> Result<WorldFile, WorldErrors> {
         formation,
         agent_defaults,
         disturbance,
+        noise,
         checks,
     ) {
         (
@@ -359,6 +365,7 @@ pub(super) fn world_file(map: &SourceMap) -> Result<WorldFile, WorldErrors> {
             Some(formation),
             Some(agent_defaults),
             Some(disturbance),
+            Some(noise),
             Some(checks),
         ) if agents_ok && obstacles_ok => Ok(WorldFile {
             name,
@@ -370,6 +377,7 @@ pub(super) fn world_file(map: &SourceMap) -> Result<WorldFile, WorldErrors> {
             agent_defaults,
             agents,
             disturbance,
+            noise,
             checks,
             obstacles,
         }),

@@ -117,6 +117,8 @@ pub struct World {
     pub agents: Vec<Agent>,
     pub obstacles: Vec<Obstacle>,
     pub disturbance: Option<Disturbance>,
+    /// Sensor noise on the state the controller reads.
+    pub noise: Option<Noise>,
     pub checks: Checks,
     /// Where the world came from (a path, or the embedded default's name).
     pub file: String,
@@ -214,6 +216,7 @@ impl World {
             agents,
             obstacles: raw.obstacles,
             disturbance: raw.disturbance,
+            noise: raw.noise,
             checks,
             file: file.to_string(),
             source: text.to_string(),
@@ -233,6 +236,7 @@ impl World {
             agent_defaults: AgentSpec::default(),
             agents: self.agents.iter().map(Agent::spec).collect(),
             disturbance: self.disturbance.clone(),
+            noise: self.noise.clone(),
             checks: ChecksSpec {
                 min_clearance: Some(c.min_clearance),
                 min_separation: c.min_separation,

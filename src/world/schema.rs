@@ -24,6 +24,8 @@ pub struct WorldFile {
     pub agents: Vec<AgentSpec>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub disturbance: Option<Disturbance>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise: Option<Noise>,
     #[serde(default)]
     pub checks: ChecksSpec,
     #[serde(default)]
@@ -317,6 +319,18 @@ impl AgentSpec {
     pub fn is_empty(&self) -> bool {
         self == &AgentSpec::default()
     }
+}
+
+/// `[noise]`: Gaussian sensor noise on what the controller reads (step 1),
+/// standard deviations per component, from one generator seeded by
+/// `[simulation] seed`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Noise {
+    /// σ_q, m.
+    pub position: f64,
+    /// σ_v, m/s.
+    pub velocity: f64,
 }
 
 /// Unknown to the controller: agent i gets `[ax sin(wx t + i), ay cos(wy t + 2i)]`.

@@ -260,6 +260,10 @@ fn missions(c: &mut Checker, w: &World) {
             ),
         );
     }
+    if let Some(n) = &w.noise {
+        c.non_negative("noise.position", n.position);
+        c.non_negative("noise.velocity", n.velocity);
+    }
     if let Some(d) = &w.disturbance {
         c.finite("disturbance.amplitude", &d.amplitude);
         c.finite("disturbance.frequency", &d.frequency);
