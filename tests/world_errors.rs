@@ -79,7 +79,7 @@ fn unknown_top() {
         "[checks]",
         "[chekcs]",
         &[
-        "error: w.toml:50:2: `chekcs`: unknown key `chekcs`, expected `name`, `description`, `simulation`, `controller`, `missions`, `formation`, `agent_defaults`, `agents`, `disturbance`, `checks` or `obstacles`; did you mean `checks`?",
+        "error: w.toml:50:2: `chekcs`: unknown key `chekcs`, expected `name`, `description`, `simulation`, `controller`, `missions`, `formation`, `agent_defaults`, `agents`, `disturbance`, `noise`, `checks` or `obstacles`; did you mean `checks`?",
         ],
     );
 }
