@@ -69,8 +69,16 @@ pub struct LogWriter {
     agents_msg: super::proto::Agents,
 }
 
+/// `/agents` and `/metrics` without a `log_rate`: at most this often, Hz. At
+/// the paper's dt = 5 ms that is every tick (its figures stay exact); at
+/// dt = 1 ms every 5th tick, not 100 MB for 90 s of 5 agents. The `window_`
+/// fields of `/metrics` and `/summary` still cover every tick.
+pub(crate) const DEFAULT_LOG_RATE: f64 = 200.0;
+
+/// "Every k-th tick" for a rate: k = round(1 / (rate·dt)) ≥ 1.
 fn every(rate: Option<f64>, dt: f64) -> u64 {
-    rate.map_or(1, |r| ((1.0 / (r * dt)).round() as u64).max(1))
+    let r = rate.unwrap_or(DEFAULT_LOG_RATE);
+    ((1.0 / (r * dt)).round() as u64).max(1)
 }
 
 /// Creates `path` (and its folder) as an MCAP file with nsbsim's chunking and
@@ -306,5 +314,18 @@ impl LogWriter {
         self.write_prost(self.channels.summary, summary.t_end, &msg)?;
         self.mcap.finish().map_err(|e| self.err(e))?;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_log_rate_logs_every_paper_tick_and_thins_small_steps() {
+        assert_eq!(every(None, 0.005), 1);
+        assert_eq!(every(None, 0.001), 5);
+        assert_eq!(every(None, 0.05), 1);
+        assert_eq!(every(Some(30.0), 0.005), 7);
     }
 }
