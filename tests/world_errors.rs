@@ -79,7 +79,7 @@ fn unknown_top() {
         "[checks]",
         "[chekcs]",
         &[
-        "error: w.toml:50:2: `chekcs`: unknown key `chekcs`, expected `name`, `description`, `simulation`, `controller`, `missions`, `formation`, `agent_defaults`, `agents`, `disturbance`, `checks` or `obstacles`; did you mean `checks`?",
+        "error: w.toml:50:2: `chekcs`: unknown key `chekcs`, expected `name`, `description`, `simulation`, `controller`, `missions`, `formation`, `agent_defaults`, `agents`, `agent_groups`, `disturbance`, `checks`, `obstacles` or `obstacle_fields`; did you mean `checks`?",
         ],
     );
 }
@@ -708,6 +708,83 @@ fn a_phase_velocity_with_waypoints_and_a_phase_at_zero() {
         &[
             "error: w.toml:28:6: `formation.phases[0].at`: is 0, expected a number > 0",
             "error: w.toml:29:12: `formation.phases[0].velocity`: is [1.0, 0.0] with `formation.waypoints`; expected no velocity: the waypoints and `speed` move the formation",
+        ],
+    );
+}
+
+#[test]
+fn generators_with_impossible_requests() {
+    assert_errors(
+        "[[agents]]\nstart = [3.0, 0.0]\n",
+        "[[agents]]\nstart = [3.0, 0.0]\n\
+         [[agent_groups]]\nrandom = {count = 500, region = [[-100.0, 50.0], [-90.0, 60.0]], min_gap = 1.0}\n\
+         [[agent_groups]]\ngrid = {rows = 0, cols = 3, spacing = 2.0}\n\
+         [[agent_groups]]\ngrid = {rows = 1, cols = 3, spacing = 0.5}\n\
+         [[agent_groups]]\ngrid = {rows = 1, cols = 3, spacing = 2.0}\nrandom = {count = 1, region = [[0.0, 0.0], [1.0, 1.0]]}\n\
+         [[agent_groups]]\nmass = 2.0\n",
+        &[
+            "error: w.toml:37:19: `agent_groups[0].random.count`: is 500, more than the 16 that fit at random in a 10 m × 10 m region with centres 2 m apart (min_gap 1 m + twice the radius 0.5 m); expected a larger region, a smaller count or min_gap, or a grid",
+            "error: w.toml:39:16: `agent_groups[1].grid.rows`: is 0, expected at least 1",
+            "error: w.toml:41:39: `agent_groups[2].grid.spacing`: is 0.5 m, less than twice the radius 0.5 m: neighbours would overlap; expected spacing ≥ 1",
+            "error: w.toml:44:10: `agent_groups[3].random`: is given with `grid`; expected one of `grid = {…}` or `random = {…}`",
+            "error: w.toml:45:1: `agent_groups[4]`: places nothing; expected `grid = {rows, cols, spacing, origin}` or `random = {count, region, min_gap, seed}`",
+        ],
+    );
+}
+
+#[test]
+fn obstacle_fields_and_formation_shapes_with_bad_keys() {
+    assert_errors(
+        "[checks]",
+        "[[obstacle_fields]]\nshape = \"circle\"\nrandom = {count = 3, region = [[50.0, 0.0], [40.0, 10.0]]}\n\
+         [[obstacle_fields]]\nshape = \"rectangle\"\nradius = 1.0\nrandom = {count = 3, region = [[50.0, 0.0], [60.0, 10.0]], min_gap = -1.0}\n\
+         [checks]",
+        &[
+            "error: w.toml:50:1: `obstacle_fields[0]`: has no `radius`; a circle field needs `radius = 1.0`",
+            "error: w.toml:52:31: `obstacle_fields[0].random.region`: is [[50.0, 0.0], [40.0, 10.0]], expected [[x0, y0], [x1, y1]] with x0 < x1 and y0 < y1",
+            "error: w.toml:53:1: `obstacle_fields[1]`: has no `size`; a rectangle field needs `size = [width, height]`",
+            "error: w.toml:55:10: `obstacle_fields[1].radius`: is given for a rectangle field, which has none",
+            "error: w.toml:56:70: `obstacle_fields[1].random.min_gap`: is -1, expected a finite number ≥ 0",
+        ],
+    );
+    // A key that does not load hides the value checks of every generator (as elsewhere).
+    assert_errors(
+        "[checks]",
+        "[[obstacle_fields]]\nshape = \"circel\"\nrandom = {count = 3, region = [[50.0, 0.0], [60.0, 10.0]]}\n[checks]",
+        &["error: w.toml:51:9: `obstacle_fields[0].shape`: unknown value `circel`, expected one of `point`, `circle`, `rectangle`; did you mean `circle`?"],
+    );
+    assert_errors(
+        "points = [[0.0, 0.0], [3.0, 0.0]]",
+        "points = [[0.0, 0.0], [3.0, 0.0]]\nshape = {kind = \"wedge\", spacing = 2.0}",
+        &["error: w.toml:25:9: `formation.shape`: is given with `points`; expected one of `points = [[x, y], …]` or `shape = {kind, spacing}`"],
+    );
+    assert_errors(
+        "points = [[0.0, 0.0], [3.0, 0.0]]",
+        "shape = {kind = \"star\", spacing = 0.0}",
+        &["error: w.toml:24:17: `formation.shape.kind`: unknown value `star`, expected one of `grid`, `circle`, `wedge`, `line`"],
+    );
+    assert_errors(
+        "points = [[0.0, 0.0], [3.0, 0.0]]",
+        "shape = {kind = \"line\", spacing = 0.0}",
+        &["error: w.toml:24:35: `formation.shape.spacing`: is 0, expected a finite number > 0"],
+    );
+    assert_errors(
+        "points = [[0.0, 0.0], [3.0, 0.0]]",
+        "velocity = [1.0, 0.0]",
+        &["error: w.toml:23:1: `formation`: has no `points`; expected `points = [[x, y], …]`, one per agent, or `shape = {kind = \"grid\", spacing = …}`"],
+    );
+}
+
+#[test]
+fn generated_entities_that_collide_name_their_generator() {
+    assert_errors(
+        "[checks]",
+        "[[agent_groups]]\ngrid = {rows = 1, cols = 2, spacing = 2.0, origin = [20.0, 0.0]}\nmass = -1.0\n[checks]",
+        &[
+            "error: w.toml:24:10: `formation.points`: has 2 points for 4 agents; expected one point per agent, in agent order",
+            "error: w.toml:51:8: `agent_groups[0].grid`: generated agent 2: is inside obstacle 0 (circle); expected a start outside every obstacle",
+            "error: w.toml:51:8: `agent_groups[0].grid`: generated agent 3: is 0.500 m from obstacle 0, expected at least `checks.min_clearance` = 2 m",
+            "error: w.toml:52:8: `agent_groups[0].mass`: is -1, expected a number > 0",
         ],
     );
 }

@@ -81,7 +81,13 @@ enum Command {
     /// Run a world and write its MCAP log.
     Run(run::RunArgs),
     /// Parse and validate a world, and print it fully resolved.
-    Validate { world: PathBuf },
+    Validate {
+        world: PathBuf,
+        /// Print generated agents, obstacles and formation points as plain
+        /// `[[agents]]`, `[[obstacles]]` and `points`.
+        #[arg(long)]
+        expand: bool,
+    },
     /// Evaluate a log's [checks]: exit 0 all pass, 1 any fails, 2 unreadable.
     Check(check::CheckArgs),
     /// Measure the per-tick cost against agent and obstacle counts.
@@ -133,7 +139,7 @@ pub fn main() -> i32 {
     let command_line = std::env::args().collect::<Vec<_>>().join(" ");
     let result = match cli.command.unwrap_or(Command::Run(run::RunArgs::default())) {
         Command::Run(args) => run::run(args, command_line),
-        Command::Validate { world } => validate::validate(&world),
+        Command::Validate { world, expand } => validate::validate(&world, expand),
         Command::Check(args) => check::check(&args),
         Command::Bench { ticks } => bench::bench(ticks),
         Command::Report {

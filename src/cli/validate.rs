@@ -1,11 +1,15 @@
-//! `nsbsim validate WORLD`: the world fully resolved, or its errors.
+//! `nsbsim validate WORLD [--expand]`: the world fully resolved, or its errors.
 
 use std::path::Path;
 
 use super::{load_world, CliResult, Outcome};
 
-pub(super) fn validate(path: &Path) -> CliResult {
+pub(super) fn validate(path: &Path, expand: bool) -> CliResult {
     let world = load_world(Some(path))?;
-    print!("{}", world.to_toml());
+    if expand {
+        print!("{}", world.to_toml_expanded());
+    } else {
+        print!("{}", world.to_toml());
+    }
     Ok(Outcome::Success)
 }

@@ -24,9 +24,11 @@ const TOP_KEYS: &[&str] = &[
     "formation",
     "agent_defaults",
     "agents",
+    "agent_groups",
     "disturbance",
     "checks",
     "obstacles",
+    "obstacle_fields",
 ];
 
 const SHAPES: &[&str] = &["point", "circle", "rectangle", "polygon", "polyline"];
@@ -307,14 +309,28 @@ pub(super) fn world_file(map: &SourceMap) -> Result<WorldFile, WorldErrors> {
             }
         }
         None if get(t, "agents").is_some() => agents_ok = false,
+        None if get(t, "agent_groups").is_some() => {}
         None => {
             l.fail(
                 0..0,
                 "agents",
-                "is missing; expected at least one [[agents]] entry with `start = [x, y]`".into(),
+                "is missing; expected at least one [[agents]] entry with `start = [x, y]` (or an [[agent_groups]] entry)".into(),
             );
             agents_ok = false;
         }
+    }
+    let mut agent_groups = Vec::new();
+    match l.array(t, "agent_groups", "an array of [[agent_groups]] tables") {
+        Some(items) => {
+            for (i, item) in items.iter().enumerate() {
+                match l.value::<AgentGroup>(item, &format!("agent_groups[{i}]")) {
+                    Some(g) => agent_groups.push(g),
+                    None => agents_ok = false,
+                }
+            }
+        }
+        None if get(t, "agent_groups").is_some() => agents_ok = false,
+        None => {}
     }
     let disturbance: Option<Option<Disturbance>> = match get(t, "disturbance") {
         Some(v) => l.value(v, "disturbance").map(Some),
@@ -333,6 +349,24 @@ pub(super) fn world_file(map: &SourceMap) -> Result<WorldFile, WorldErrors> {
             }
         }
         None => obstacles_ok = get(t, "obstacles").is_none(),
+    }
+    let mut fields_ok = true;
+    let mut obstacle_fields = Vec::new();
+    match l.array(
+        t,
+        "obstacle_fields",
+        "an array of [[obstacle_fields]] tables",
+    ) {
+        Some(items) => {
+            for (i, item) in items.iter().enumerate() {
+                match l.value::<ObstacleField>(item, &format!("obstacle_fields[{i}]")) {
+                    Some(f) => obstacle_fields.push(f),
+                    None => fields_ok = false,
+                }
+            }
+        }
+        None if get(t, "obstacle_fields").is_some() => fields_ok = false,
+        None => {}
     }
     if !l.errors.is_empty() {
         let mut errors = l.errors;
@@ -360,7 +394,7 @@ pub(super) fn world_file(map: &SourceMap) -> Result<WorldFile, WorldErrors> {
             Some(agent_defaults),
             Some(disturbance),
             Some(checks),
-        ) if agents_ok && obstacles_ok => Ok(WorldFile {
+        ) if agents_ok && obstacles_ok && fields_ok => Ok(WorldFile {
             name,
             description,
             simulation,
@@ -369,9 +403,11 @@ pub(super) fn world_file(map: &SourceMap) -> Result<WorldFile, WorldErrors> {
             formation,
             agent_defaults,
             agents,
+            agent_groups,
             disturbance,
             checks,
             obstacles,
+            obstacle_fields,
         }),
         _ => unreachable!("every failed section recorded an error"),
     }

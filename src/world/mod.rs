@@ -2,6 +2,7 @@
 
 mod dotted;
 mod error;
+mod generate;
 mod load;
 mod overrides;
 mod schema;
@@ -10,6 +11,7 @@ mod validate;
 pub use crate::geometry::Obstacle;
 pub use dotted::{check_dotted_key, DottedProblem};
 pub use error::{WorldError, WorldErrors};
+pub use generate::{MAX_GENERATED, RANDOM_PACKING};
 pub use overrides::{OverrideError, Overrides};
 pub use schema::*;
 
@@ -122,6 +124,78 @@ pub struct World {
     pub file: String,
     /// The world file's text as written.
     pub source: String,
+    /// The generators the agents, obstacles and formation points came from.
+    pub generators: Generators,
+}
+
+/// What `[[agent_groups]]`, `[[obstacle_fields]]` and `[formation] shape`
+/// generated, kept so the resolved world prints them compactly (every default
+/// filled in) and errors about a generated entity point at its generator.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Generators {
+    /// The groups with every agent key and the seed filled in, and the agents each made.
+    pub agent_groups: Vec<(AgentGroup, std::ops::Range<usize>)>,
+    /// The fields with their seeds filled in, and the obstacles each made.
+    pub obstacle_fields: Vec<(ObstacleField, std::ops::Range<usize>)>,
+    /// The formation's shape with its origin filled in.
+    pub formation_shape: Option<FormationShape>,
+}
+
+impl Generators {
+    pub fn is_empty(&self) -> bool {
+        self.agent_groups.is_empty()
+            && self.obstacle_fields.is_empty()
+            && self.formation_shape.is_none()
+    }
+
+    /// A validation problem about `agents[k]…`/`obstacles[k]…` of a generated
+    /// entity, moved to the generator's key.
+    fn relocate(&self, key: String, message: String) -> (String, String) {
+        let entries = [
+            (
+                "agents[",
+                "agent_groups",
+                "agent",
+                self.agent_groups
+                    .iter()
+                    .map(|(g, r)| (g.grid.is_some(), r.clone()))
+                    .collect::<Vec<_>>(),
+            ),
+            (
+                "obstacles[",
+                "obstacle_fields",
+                "obstacle",
+                self.obstacle_fields
+                    .iter()
+                    .map(|(f, r)| (f.grid.is_some(), r.clone()))
+                    .collect(),
+            ),
+        ];
+        for (prefix, section, what, ranges) in entries {
+            let Some(rest) = key.strip_prefix(prefix) else {
+                continue;
+            };
+            let Some((index, field)) = rest.split_once(']') else {
+                continue;
+            };
+            let Ok(k) = index.parse::<usize>() else {
+                continue;
+            };
+            let Some(g) = ranges.iter().position(|(_, r)| r.contains(&k)) else {
+                continue;
+            };
+            let field = field.strip_prefix('.').unwrap_or(field);
+            let placement = if ranges[g].0 { "grid" } else { "random" };
+            return match field {
+                "start" | "at" | "" => (
+                    format!("{section}[{g}].{placement}"),
+                    format!("generated {what} {k}: {message}"),
+                ),
+                _ => (format!("{section}[{g}].{field}"), message),
+            };
+        }
+        (key, message)
+    }
 }
 
 impl World {
@@ -155,8 +229,11 @@ impl World {
         if problems.is_empty() {
             Ok(world)
         } else {
+            let mut seen = std::collections::HashSet::new();
             let mut errors: Vec<WorldError> = problems
                 .into_iter()
+                .map(|(key, msg)| world.generators.relocate(key, msg))
+                .filter(|p| seen.insert(p.clone()))
                 .map(|(key, msg)| map.error(&key, msg))
                 .collect();
             errors.sort_by_key(|e| (e.line, e.column));
@@ -189,6 +266,110 @@ impl World {
         if !missing.is_empty() {
             return Err(WorldErrors(missing));
         }
+        let mut agents = agents;
+        let mut obstacles = raw.obstacles;
+        let mut formation = raw.formation;
+        let mut generators = Generators::default();
+        let mut problems = generate::Problems::new();
+        for (i, group) in raw.agent_groups.iter().enumerate() {
+            let path = format!("agent_groups[{i}]");
+            let mut spec = group.spec();
+            spec.start = Some([0.0, 0.0]);
+            let template = Agent::resolve(&spec, &raw.agent_defaults).expect("the start is given");
+            let seed = raw.simulation.seed.wrapping_add(i as u64);
+            let Some(starts) = generate::centres(
+                group.grid.as_ref(),
+                group.random.as_ref(),
+                &path,
+                seed,
+                template.radius,
+                &mut problems,
+            ) else {
+                continue;
+            };
+            let first = agents.len();
+            agents.extend(starts.into_iter().map(|start| Agent {
+                start,
+                ..template.clone()
+            }));
+            let mut resolved = AgentGroup {
+                grid: group.grid.clone(),
+                random: group.random.clone(),
+                ..AgentGroup::from_spec(&template.spec())
+            };
+            if let Some(r) = &mut resolved.random {
+                r.seed = Some(r.seed.unwrap_or(seed));
+            }
+            generators
+                .agent_groups
+                .push((resolved, first..agents.len()));
+        }
+        for (i, field) in raw.obstacle_fields.iter().enumerate() {
+            let path = format!("obstacle_fields[{i}]");
+            let template = generate::field_template(field, &path, &mut problems);
+            let seed = raw.simulation.seed.wrapping_add(i as u64);
+            // Placement is checked even with a bad shape (as a point), so both are reported.
+            let centres = generate::centres(
+                field.grid.as_ref(),
+                field.random.as_ref(),
+                &path,
+                seed,
+                template.as_ref().map_or(0.0, |t| t.1),
+                &mut problems,
+            );
+            let (Some((template, _)), Some(centres)) = (template, centres) else {
+                continue;
+            };
+            let first = obstacles.len();
+            obstacles.extend(
+                centres
+                    .into_iter()
+                    .map(|at| generate::placed(&template, at)),
+            );
+            let mut resolved = field.clone();
+            if let Some(r) = &mut resolved.random {
+                r.seed = Some(r.seed.unwrap_or(seed));
+            }
+            if resolved.shape == FieldShape::Rectangle {
+                resolved.angle = Some(resolved.angle.unwrap_or(0.0));
+            }
+            generators
+                .obstacle_fields
+                .push((resolved, first..obstacles.len()));
+        }
+        match (&formation.shape, formation.points.is_empty()) {
+            (Some(_), false) => problems.push((
+                "formation.shape".into(),
+                "is given with `points`; expected one of `points = [[x, y], …]` or `shape = {kind, spacing}`".into(),
+            )),
+            (None, true) => problems.push((
+                "formation".into(),
+                "has no `points`; expected `points = [[x, y], …]`, one per agent, or `shape = {kind = \"grid\", spacing = …}`".into(),
+            )),
+            (Some(shape), true) => {
+                let starts: Vec<[f64; 2]> = agents.iter().map(|a| a.start).collect();
+                let origin = shape.origin.unwrap_or_else(|| generate::mean(&starts));
+                if let Some(points) =
+                    generate::formation(shape, agents.len(), origin, &mut problems)
+                {
+                    formation.points = points;
+                }
+                generators.formation_shape = Some(FormationShape {
+                    origin: Some(origin),
+                    ..shape.clone()
+                });
+            }
+            (None, false) => {}
+        }
+        formation.shape = None;
+        if !problems.is_empty() {
+            let mut errors: Vec<WorldError> = problems
+                .into_iter()
+                .map(|(key, msg)| map.error(&key, msg))
+                .collect();
+            errors.sort_by_key(|e| (e.line, e.column));
+            return Err(WorldErrors(errors));
+        }
         let largest_force_bound = agents.iter().map(|a| a.max_force).fold(0.0, f64::max);
         let c = &raw.checks;
         let checks = Checks {
@@ -210,28 +391,65 @@ impl World {
             simulation: raw.simulation,
             controller: raw.controller,
             missions: resolve_missions(raw.missions),
-            formation: raw.formation,
+            formation,
             agents,
-            obstacles: raw.obstacles,
+            obstacles,
             disturbance: raw.disturbance,
             checks,
             file: file.to_string(),
             source: text.to_string(),
+            generators,
         })
     }
 
-    /// The world as a file again, every default written out: what `nsbsim validate` prints.
+    /// The world as a file again, every default written out: what `nsbsim
+    /// validate` prints (and the log's `resolved.toml`). Generated agents,
+    /// obstacles and formation points stay generators, with their defaults and
+    /// seeds filled in; [`World::to_toml_expanded`] writes them out.
     pub fn to_toml(&self) -> String {
+        self.toml(false)
+    }
+
+    /// The world as a file of plain `[[agents]]`, `[[obstacles]]` and
+    /// `[formation] points`: what `nsbsim validate --expand` prints.
+    pub fn to_toml_expanded(&self) -> String {
+        self.toml(true)
+    }
+
+    fn toml(&self, expand: bool) -> String {
         let c = &self.checks;
+        let g = &self.generators;
+        let compact = !expand && !g.is_empty();
+        let explicit_agents = match g.agent_groups.first() {
+            Some((_, r)) if compact => r.start,
+            _ => self.agents.len(),
+        };
+        let explicit_obstacles = match g.obstacle_fields.first() {
+            Some((_, r)) if compact => r.start,
+            _ => self.obstacles.len(),
+        };
+        let mut formation = self.formation.clone();
+        if compact && g.formation_shape.is_some() {
+            formation.points.clear();
+            formation.shape = g.formation_shape.clone();
+        }
         let file = WorldFile {
             name: self.name.clone(),
             description: self.description.clone(),
             simulation: self.simulation.clone(),
             controller: self.controller.clone(),
             missions: self.missions.clone(),
-            formation: self.formation.clone(),
+            formation,
             agent_defaults: AgentSpec::default(),
-            agents: self.agents.iter().map(Agent::spec).collect(),
+            agents: self.agents[..explicit_agents]
+                .iter()
+                .map(Agent::spec)
+                .collect(),
+            agent_groups: if compact {
+                g.agent_groups.iter().map(|(a, _)| a.clone()).collect()
+            } else {
+                Vec::new()
+            },
             disturbance: self.disturbance.clone(),
             checks: ChecksSpec {
                 min_clearance: Some(c.min_clearance),
@@ -244,7 +462,12 @@ impl World {
                 max_stall: c.max_stall,
                 settle_within: c.settle_within,
             },
-            obstacles: self.obstacles.clone(),
+            obstacles: self.obstacles[..explicit_obstacles].to_vec(),
+            obstacle_fields: if compact {
+                g.obstacle_fields.iter().map(|(f, _)| f.clone()).collect()
+            } else {
+                Vec::new()
+            },
         };
         // Inline arrays, so a vector reads `[x, y]` on one line; lists of points
         // (`[formation] points`, polygons, polylines) one point per line.

@@ -21,13 +21,20 @@ pub struct WorldFile {
     pub formation: Formation,
     #[serde(default, skip_serializing_if = "AgentSpec::is_empty")]
     pub agent_defaults: AgentSpec,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub agents: Vec<AgentSpec>,
+    /// Generated agents, after the `[[agents]]` entries, in file order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub agent_groups: Vec<AgentGroup>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub disturbance: Option<Disturbance>,
     #[serde(default)]
     pub checks: ChecksSpec,
     #[serde(default)]
     pub obstacles: Vec<Obstacle>,
+    /// Generated obstacles, after the `[[obstacles]]` entries, in file order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub obstacle_fields: Vec<ObstacleField>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -252,8 +259,12 @@ impl SeparationMission {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Formation {
-    /// Desired positions at t = 0, one per agent.
+    /// Desired positions at t = 0, one per agent (or generated from `shape`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub points: Vec<[f64; 2]>,
+    /// Instead of `points`: a generated shape, one point per agent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shape: Option<FormationShape>,
     /// The formation's constant velocity, m/s.
     #[serde(default)]
     pub velocity: [f64; 2],
@@ -362,4 +373,143 @@ pub struct ChecksSpec {
     /// s after each formation phase starts: by then every error is below the tolerance.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub settle_within: Option<f64>,
+}
+
+/// `[formation] shape = {kind, spacing, origin}`: the formation's points generated
+/// for however many agents the world has (see `src/world/generate.rs`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FormationShape {
+    pub kind: ShapeKind,
+    /// m: between neighbouring points.
+    pub spacing: f64,
+    /// The shape's centre (the mean of its points); default the agents' mean start.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub origin: Option<[f64; 2]>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ShapeKind {
+    /// Rows along x, `ceil(sqrt(n))` points per row.
+    Grid,
+    /// Evenly on a circle whose neighbouring points are `spacing` apart.
+    Circle,
+    /// A V with its apex ahead (+x), arms at 45°.
+    Wedge,
+    /// A line abreast, along y.
+    Line,
+}
+
+/// `grid = {rows, cols, spacing, origin}`: point (r, c) at `origin + spacing·[c, r]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridSpec {
+    pub rows: u64,
+    pub cols: u64,
+    /// m, between neighbouring centres.
+    pub spacing: f64,
+    /// The first point (row 0, column 0).
+    #[serde(default)]
+    pub origin: [f64; 2],
+}
+
+/// `random = {count, region, min_gap, seed}`: `count` centres drawn uniformly in
+/// `region = [[x0, y0], [x1, y1]]`, each pair of surfaces at least `min_gap` apart.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RandomSpec {
+    pub count: u64,
+    pub region: [[f64; 2]; 2],
+    /// m between the surfaces of any two generated entities (their bounding discs).
+    #[serde(default)]
+    pub min_gap: f64,
+    /// Default: `[simulation] seed` plus the entry's index.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed: Option<u64>,
+}
+
+/// `[[agent_groups]]`: agents placed by `grid` or `random`, every other key a
+/// default for the group (over `[agent_defaults]`).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AgentGroup {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub grid: Option<GridSpec>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub random: Option<RandomSpec>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bias: Option<[f64; 2]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_force: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub estimate: Option<[f64; 4]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fail_at: Option<f64>,
+}
+
+impl AgentGroup {
+    /// A group with an agent entry's keys (its start ignored) and no placement.
+    pub fn from_spec(a: &AgentSpec) -> AgentGroup {
+        AgentGroup {
+            grid: None,
+            random: None,
+            radius: a.radius,
+            mass: a.mass,
+            damping: a.damping,
+            bias: a.bias,
+            max_force: a.max_force,
+            estimate: a.estimate,
+            fail_at: a.fail_at,
+        }
+    }
+
+    /// The group's keys as an agent entry without a start.
+    pub fn spec(&self) -> AgentSpec {
+        AgentSpec {
+            start: None,
+            radius: self.radius,
+            mass: self.mass,
+            damping: self.damping,
+            bias: self.bias,
+            max_force: self.max_force,
+            estimate: self.estimate,
+            fail_at: self.fail_at,
+        }
+    }
+}
+
+/// The shape every obstacle of an `[[obstacle_fields]]` entry has.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FieldShape {
+    Point,
+    Circle,
+    Rectangle,
+}
+
+/// `[[obstacle_fields]]`: obstacles of one `shape` placed by `random` (or `grid`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleField {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub grid: Option<GridSpec>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub random: Option<RandomSpec>,
+    pub shape: FieldShape,
+    /// m, a circle's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    /// `[width, height]`, a rectangle's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub size: Option<[f64; 2]>,
+    /// rad, a rectangle's (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub angle: Option<f64>,
 }

@@ -487,60 +487,94 @@ fn obstacles(c: &mut Checker, w: &World) -> Vec<bool> {
 
 /// Every agent that overlaps another, and every obstacle each agent starts in or
 /// too near (one problem per pair), among the agents and obstacles valid on their own.
+///
+/// O(n + m) expected, not O(n·m): overlapping agents are found in a hash grid of
+/// cells as wide as the largest diameter, and each agent's obstacles within
+/// `min_clearance` in one BVH over every valid obstacle.
 fn placement(c: &mut Checker, w: &World, agents_ok: &[bool], obstacles_ok: &[bool]) {
-    for (i, a) in w.agents.iter().enumerate() {
-        if !agents_ok[i] {
-            continue;
-        }
-        for (j, b) in w.agents.iter().enumerate().skip(i + 1) {
+    let largest = w
+        .agents
+        .iter()
+        .zip(agents_ok)
+        .filter(|(_, ok)| **ok)
+        .map(|(a, _)| a.radius)
+        .fold(0.0, f64::max);
+    let mut overlaps: Vec<(usize, usize, f64, f64)> = Vec::new();
+    if largest > 0.0 {
+        let cell = 2.0 * largest;
+        let key = |p: [f64; 2]| ((p[0] / cell).floor() as i64, (p[1] / cell).floor() as i64);
+        let mut cells: std::collections::HashMap<(i64, i64), Vec<usize>> =
+            std::collections::HashMap::new();
+        for (j, b) in w.agents.iter().enumerate() {
             if !agents_ok[j] {
                 continue;
             }
-            let d = ((a.start[0] - b.start[0]).powi(2) + (a.start[1] - b.start[1]).powi(2)).sqrt();
-            if d < a.radius + b.radius {
-                let sum = a.radius + b.radius;
-                c.fail(
-                    format!("agents[{j}].start"),
-                    format!(
-                        "overlaps agent {i}: centres {} m apart, expected at least the sum of radii {sum:.3} m",
-                        crate::math::show_past(d, sum, true, 3)
-                    ),
-                );
+            let (cx, cy) = key(b.start);
+            for x in cx - 1..=cx + 1 {
+                for y in cy - 1..=cy + 1 {
+                    for &i in cells.get(&(x, y)).map_or(&[][..], |v| v.as_slice()) {
+                        let a = &w.agents[i];
+                        let d = ((a.start[0] - b.start[0]).powi(2)
+                            + (a.start[1] - b.start[1]).powi(2))
+                        .sqrt();
+                        if d < a.radius + b.radius {
+                            overlaps.push((i, j, d, a.radius + b.radius));
+                        }
+                    }
+                }
             }
+            cells.entry((cx, cy)).or_default().push(j);
         }
     }
-    // One map per obstacle: each obstacle's own clearance, not only the nearest's.
-    let maps: Vec<(usize, ObstacleMap)> = w
-        .obstacles
-        .iter()
-        .enumerate()
-        .filter(|&(j, _)| obstacles_ok[j])
-        .map(|(j, o)| (j, ObstacleMap::new(std::slice::from_ref(o))))
+    overlaps.sort_by_key(|&(i, j, _, _)| (i, j));
+    for (i, j, d, sum) in overlaps {
+        c.fail(
+            format!("agents[{j}].start"),
+            format!(
+                "overlaps agent {i}: centres {} m apart, expected at least the sum of radii {sum:.3} m",
+                crate::math::show_past(d, sum, true, 3)
+            ),
+        );
+    }
+    // One map of every valid obstacle: each obstacle's own clearance, not only the nearest's.
+    let valid: Vec<usize> = (0..w.obstacles.len())
+        .filter(|&j| obstacles_ok[j])
         .collect();
+    if valid.is_empty() {
+        return;
+    }
+    let shapes: Vec<Obstacle> = valid.iter().map(|&j| w.obstacles[j].clone()).collect();
+    let map = ObstacleMap::new(&shapes);
     let min_clearance = w.checks.min_clearance;
+    let reach = if min_clearance.is_finite() {
+        min_clearance.max(0.0)
+    } else {
+        0.0
+    };
+    let mut near = Vec::new();
     for (i, a) in w.agents.iter().enumerate() {
         if !agents_ok[i] {
             continue;
         }
+        map.within(crate::math::Vec2::from(a.start), a.radius, reach, &mut near);
+        near.sort_by_key(|n| n.obstacle);
         let key = format!("agents[{i}].start");
-        for (j, map) in &maps {
-            let Some(near) = map.nearest(crate::math::Vec2::from(a.start), a.radius) else {
-                continue;
-            };
-            if near.clearance < 0.0 {
+        for n in &near {
+            let j = valid[n.obstacle];
+            if n.clearance < 0.0 {
                 c.fail(
                     key.clone(),
                     format!(
                         "is inside obstacle {j} ({}); expected a start outside every obstacle",
-                        w.obstacles[*j].kind()
+                        w.obstacles[j].kind()
                     ),
                 );
-            } else if min_clearance.is_finite() && near.clearance < min_clearance {
+            } else if min_clearance.is_finite() && n.clearance < min_clearance {
                 c.fail(
                     key.clone(),
                     format!(
                         "is {} m from obstacle {j}, expected at least `checks.min_clearance` = {min_clearance} m",
-                        crate::math::show_past(near.clearance, min_clearance, true, 3)
+                        crate::math::show_past(n.clearance, min_clearance, true, 3)
                     ),
                 );
             }
