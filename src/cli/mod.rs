@@ -90,12 +90,9 @@ enum Command {
     },
     /// Evaluate a log's [checks]: exit 0 all pass, 1 any fails, 2 unreadable.
     Check(check::CheckArgs),
-    /// Measure the per-tick cost against agent and obstacle counts.
-    Bench {
-        /// Ticks per configuration (1 to 1,000,000).
-        #[arg(long, default_value_t = 400, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
-        ticks: u64,
-    },
+    /// Measure the tick and its parts (controller, queries, physics, logging)
+    /// against a bare rapier step, on generated worlds.
+    Bench(bench::BenchArgs),
     /// Write a run's figures (PNG + SVG) and index.html; default dir reports/<log stem>/.
     Report {
         log: PathBuf,
@@ -141,7 +138,7 @@ pub fn main() -> i32 {
         Command::Run(args) => run::run(args, command_line),
         Command::Validate { world, expand } => validate::validate(&world, expand),
         Command::Check(args) => check::check(&args),
-        Command::Bench { ticks } => bench::bench(ticks),
+        Command::Bench(args) => bench::bench(&args),
         Command::Report {
             log,
             output,

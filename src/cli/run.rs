@@ -49,6 +49,7 @@ pub(super) fn run(args: RunArgs, command_line: String) -> CliResult {
         stop_reason: Some(stop.reason.clone()),
         progress: true,
         chunk_wall,
+        timing: false,
     };
     let outcome = run_world(world, &opts).map_err(CliError::input)?;
     let results = evaluate(&outcome.world, &outcome.summary);

@@ -1,92 +1,155 @@
-//! `nsbsim bench`: per-tick cost against agent and obstacle counts, printed as a
-//! table. Speed is measured here, never asserted in tests.
+//! `nsbsim bench`: the cost of a tick and of its parts against agent and
+//! obstacle counts, on generated worlds. Speed is measured here, never
+//! asserted in tests.
+//!
+//! Per size, in one process: the full tick of `nsbsim run` (logging at 10 Hz,
+//! scene at 2 Hz), split into the controller (steps 3-9), the obstacle queries
+//! as the run makes them (step 2) and the logging (summary, events, MCAP);
+//! then, on the same world, a bare rapier step (the same bodies and colliders,
+//! forces set, nothing else) and the obstacle queries alone (one BVH
+//! nearest-obstacle query per agent). The floor is bare step + queries.
 
-use std::fmt::Write as _;
+use std::path::PathBuf;
 use std::time::Instant;
 
+use serde::Serialize;
+
 use super::{run, RunOptions};
+use crate::geometry::ObstacleMap;
+use crate::math::Vec2;
 use crate::world::World;
 
-/// One measured configuration.
-#[derive(Debug, Clone, PartialEq)]
+/// One measured size; times are seconds per tick.
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct BenchRow {
     pub agents: usize,
     pub obstacles: usize,
     pub ticks: u64,
-    pub seconds: f64,
+    /// s: parse, generate and validate the world file, build the simulation, open the log.
+    pub startup: f64,
+    /// s per tick: everything `nsbsim run` does per tick.
+    pub full: f64,
+    /// s per tick: the controller (steps 3-9) inside the full tick.
+    pub controller: f64,
+    /// s per tick: perception (step 2) inside the full tick.
+    pub perception: f64,
+    /// s per tick: rapier's step inside the full tick.
+    pub physics: f64,
+    /// s per tick: summary, events and the MCAP writer inside the full tick.
+    pub logging: f64,
+    /// s per tick: a bare rapier step of the same world.
+    pub bare_step: f64,
+    /// s per tick: the obstacle queries alone.
+    pub queries: f64,
+    pub ticks_per_second: f64,
+    pub agent_ticks_per_second: f64,
+    /// full / (bare_step + queries).
+    pub ratio: f64,
     pub log_bytes: u64,
 }
 
-impl BenchRow {
-    pub fn micros_per_tick(&self) -> f64 {
-        self.seconds * 1e6 / self.ticks as f64
-    }
-    pub fn micros_per_agent_tick(&self) -> f64 {
-        self.micros_per_tick() / self.agents as f64
-    }
+/// The largest divisor of `n` at most √n: the rows of an n-agent block.
+fn rows_of(n: usize) -> usize {
+    (1..=(n as f64).sqrt() as usize)
+        .rev()
+        .find(|r| n.is_multiple_of(*r))
+        .unwrap_or(1)
 }
 
-/// A world of `agents` on a grid forming a wider grid while moving through
-/// `obstacles` point obstacles laid out ahead of them.
-pub fn synthetic_world(agents: usize, obstacles: usize, duration: f64) -> World {
-    let side = (agents as f64).sqrt().ceil() as usize;
+/// A world file of `agents` on a 3 m grid moving (2 m/s along x) into a 6 m
+/// grid formation past `obstacles` random point obstacles (one per 400 m²
+/// on average, at least 5 m apart) ahead of them; `log_rate = 10`, `scene_rate = 2`.
+pub fn world_text(agents: usize, obstacles: usize, ticks: u64) -> String {
+    let rows = rows_of(agents.max(1));
+    let cols = agents.max(1) / rows;
+    let height = 3.0 * (rows - 1) as f64;
+    let x0 = -3.0 * (cols - 1) as f64 - 10.0;
+    let side = (400.0 * obstacles as f64).sqrt().max(20.0);
     let mut text = format!(
-        "name = \"bench-{agents}x{obstacles}\"\n[simulation]\nduration = {duration}\nlog_rate = 20.0\n\
-         [checks]\nmin_clearance = 0.0\n[formation]\nvelocity = [2.0, 0.0]\npoints = ["
+        "name = \"bench-{agents}x{obstacles}\"\n\
+         [simulation]\nduration = {}\nlog_rate = 10.0\nscene_rate = 2.0\n\
+         [checks]\nmin_clearance = 0.0\n\
+         [formation]\nvelocity = [2.0, 0.0]\nshape = {{kind = \"grid\", spacing = 6.0}}\n\
+         [[agent_groups]]\ngrid = {{rows = {rows}, cols = {cols}, spacing = 3.0, origin = [{x0:?}, 0.0]}}\n",
+        ticks as f64 * 0.005,
     );
-    for i in 0..agents {
-        let (r, c) = ((i / side) as f64, (i % side) as f64);
-        write!(text, "[{}, {}],", 6.0 * c, 6.0 * r).expect("writing to a String");
+    if obstacles > 0 {
+        let (y0, y1) = (height / 2.0 - side / 2.0, height / 2.0 + side / 2.0);
+        text.push_str(&format!(
+            "[[obstacle_fields]]\nshape = \"point\"\n\
+             random = {{count = {obstacles}, region = [[10.0, {y0:?}], [{:?}, {y1:?}]], min_gap = 5.0, seed = 1}}\n",
+            10.0 + side
+        ));
     }
-    text.push_str("]\n");
-    for i in 0..agents {
-        let (r, c) = ((i / side) as f64, (i % side) as f64);
-        write!(
-            text,
-            "[[agents]]\nstart = [{}, {}]\n",
-            3.0 * c - 30.0,
-            3.0 * r
-        )
-        .expect("writing to a String");
-    }
-    let oside = (obstacles as f64).sqrt().ceil().max(1.0) as usize;
-    for j in 0..obstacles {
-        let (r, c) = ((j / oside) as f64, (j % oside) as f64);
-        write!(
-            text,
-            "[[obstacles]]\nshape = \"point\"\nat = [{}, {}]\n",
-            40.0 + 23.0 * c,
-            -11.0 + 23.0 * r
-        )
-        .expect("writing to a String");
-    }
-    World::parse(&text, "bench").expect("the synthetic world is valid")
+    text
 }
 
-/// Runs one configuration for `ticks` ticks, logging into a temporary file.
+/// A bare rapier step and the obstacle queries alone on `world`, s per tick.
+fn floor(world: &World, ticks: u64) -> (f64, f64) {
+    let bare = crate::sim::bare_step_seconds(world, ticks) / ticks as f64;
+    let map = ObstacleMap::new(&world.obstacles);
+    let dt = world.simulation.dt;
+    let start = Instant::now();
+    let mut sink = 0.0;
+    for k in 0..ticks {
+        // The agents as if moving at the formation's speed, so queries differ tick to tick.
+        let shift = Vec2::new(2.0 * dt * k as f64, 0.0);
+        for a in &world.agents {
+            if let Some(n) = map.nearest(Vec2::from(a.start) + shift, a.radius) {
+                sink += n.clearance;
+            }
+        }
+    }
+    std::hint::black_box(sink);
+    (bare, start.elapsed().as_secs_f64() / ticks as f64)
+}
+
+/// Measures one size for `ticks` ticks, logging into a temporary file.
 pub fn measure(agents: usize, obstacles: usize, ticks: u64) -> BenchRow {
-    let world = synthetic_world(agents, obstacles, ticks as f64 * 0.005);
+    let text = world_text(agents, obstacles, ticks);
+    let start = Instant::now();
+    let world = World::parse(&text, "bench.toml").expect("the generated world is valid");
+    let parse = start.elapsed().as_secs_f64();
     let dir = std::env::temp_dir().join(format!("nsbsim-bench-{}", std::process::id()));
-    let output = dir.join(format!("{}.mcap", world.name));
+    let output: PathBuf = dir.join(format!("{}.mcap", world.name));
     let opts = RunOptions {
         output: output.clone(),
+        timing: true,
         ..RunOptions::default()
     };
-    let start = Instant::now();
-    let outcome = run(world, &opts).expect("the temporary folder is writable");
-    let seconds = start.elapsed().as_secs_f64();
+    let outcome = run(world.clone(), &opts).expect("the temporary folder is writable");
     let log_bytes = std::fs::metadata(&output).map_or(0, |m| m.len());
     let _ = std::fs::remove_dir_all(&dir);
+    let timing = outcome.timing.expect("timing was asked for");
+    let n = outcome.summary.ticks.max(1) as f64;
+    let (bare_step, queries) = floor(&world, ticks);
+    let full = timing.ticks / n;
     BenchRow {
-        agents,
-        obstacles,
+        agents: world.agents.len(),
+        obstacles: world.obstacles.len(),
         ticks: outcome.summary.ticks,
-        seconds,
+        startup: parse + timing.startup,
+        full,
+        controller: timing.step.control / n,
+        perception: timing.step.perceive / n,
+        physics: timing.step.physics / n,
+        logging: timing.logging / n,
+        bare_step,
+        queries,
+        ticks_per_second: 1.0 / full,
+        agent_ticks_per_second: world.agents.len() as f64 / full,
+        ratio: full / (bare_step + queries),
         log_bytes,
     }
 }
 
-pub const DEFAULT_CASES: &[(usize, usize)] = &[(5, 4), (50, 4), (500, 4), (50, 400), (500, 400)];
+/// The sizes of the issue: agents × obstacles.
+pub const AGENTS: &[usize] = &[5, 100, 1_000, 10_000, 100_000];
+pub const OBSTACLES: &[usize] = &[4, 1_000, 10_000];
+
+fn ms(s: f64) -> String {
+    format!("{:.3}", s * 1e3)
+}
 
 pub fn table(rows: &[BenchRow]) -> comfy_table::Table {
     let mut t = comfy_table::Table::new();
@@ -95,20 +158,34 @@ pub fn table(rows: &[BenchRow]) -> comfy_table::Table {
         "agents",
         "obstacles",
         "ticks",
-        "wall [s]",
-        "µs / tick",
-        "µs / agent·tick",
-        "log [MB]",
+        "start-up [s]",
+        "full [ms]",
+        "controller [ms]",
+        "perception [ms]",
+        "physics [ms]",
+        "logging [ms]",
+        "bare step [ms]",
+        "queries [ms]",
+        "ticks/s",
+        "agent-ticks/s",
+        "full / floor",
     ]);
     for r in rows {
         t.add_row(vec![
             r.agents.to_string(),
             r.obstacles.to_string(),
             r.ticks.to_string(),
-            format!("{:.3}", r.seconds),
-            format!("{:.1}", r.micros_per_tick()),
-            format!("{:.2}", r.micros_per_agent_tick()),
-            format!("{:.2}", r.log_bytes as f64 / 1e6),
+            format!("{:.3}", r.startup),
+            ms(r.full),
+            ms(r.controller),
+            ms(r.perception),
+            ms(r.physics),
+            ms(r.logging),
+            ms(r.bare_step),
+            ms(r.queries),
+            format!("{:.1}", r.ticks_per_second),
+            format!("{:.3e}", r.agent_ticks_per_second),
+            format!("{:.2}", r.ratio),
         ]);
     }
     t
@@ -119,14 +196,16 @@ mod tests {
     use super::*;
 
     #[test]
-    fn synthetic_worlds_are_valid_and_sized_as_asked() {
-        let w = synthetic_world(7, 3, 1.0);
-        assert_eq!(
-            (w.agents.len(), w.obstacles.len(), w.formation.points.len()),
-            (7, 3, 7)
-        );
+    fn generated_bench_worlds_are_valid_and_sized_as_asked() {
+        for (a, o) in [(5, 4), (7, 3), (12, 0)] {
+            let w = World::parse(&world_text(a, o, 10), "b.toml").unwrap();
+            assert_eq!((w.agents.len(), w.obstacles.len()), (a, o));
+        }
         let row = measure(3, 2, 20);
-        assert_eq!(row.ticks, 20);
+        assert_eq!((row.agents, row.obstacles, row.ticks), (3, 2, 20));
         assert!(row.log_bytes > 0);
+        assert!(row.full > 0.0 && row.bare_step > 0.0 && row.ratio > 0.0);
+        let json = serde_json::to_value(&row).unwrap();
+        assert_eq!(json["agents"], 3);
     }
 }

@@ -39,6 +39,21 @@ pub struct RunOptions {
     /// Also close log chunks this often in wall time (bounds a killed run's loss
     /// in seconds, but the log's bytes then depend on the machine's speed).
     pub chunk_wall: Option<std::time::Duration>,
+    /// Measure where the time goes (`nsbsim bench`): fills [`RunOutcome::timing`].
+    pub timing: bool,
+}
+
+/// Wall time of a run's parts, s (`RunOptions::timing`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RunTiming {
+    /// Opening the log and building the simulation.
+    pub startup: f64,
+    /// Every tick, everything included.
+    pub ticks: f64,
+    /// The summary, events and log writer within `ticks`.
+    pub logging: f64,
+    /// The simulation's own parts within `ticks`.
+    pub step: crate::sim::StepTimes,
 }
 
 impl RunOptions {
@@ -99,11 +114,14 @@ pub struct RunOutcome {
     pub summary: RunSummary,
     pub ending: Ending,
     pub output: PathBuf,
+    /// Where the time went, when `RunOptions::timing` asked.
+    pub timing: Option<RunTiming>,
 }
 
 /// Runs `world` to its end (or until stopped) and writes its log. The log is
 /// finished whatever happens to the simulation; only a failure to write it is an error.
 pub fn run(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
+    let started = std::time::Instant::now();
     let meta = RunMeta {
         controller: world.controller.kind.to_string(),
         command_line: opts.command_line.clone(),
@@ -116,8 +134,14 @@ pub fn run(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
     let progress = Progress::new(&world, opts.progress);
     let tick_dt = world.simulation.dt;
     let mut sim = Simulation::new(world.clone());
+    if opts.timing {
+        sim.time_steps();
+    }
     let mut events = Vec::new();
     let mut collisions = Vec::new();
+    let startup = started.elapsed().as_secs_f64();
+    let ticking = std::time::Instant::now();
+    let mut logging = 0.0;
     let ending = loop {
         if sim.finished() {
             break Ending::Completed;
@@ -129,6 +153,7 @@ pub fn run(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
             Ok(tick) => tick,
             Err(e) => break Ending::NonFinite(e),
         };
+        let logged = opts.timing.then(std::time::Instant::now);
         collisions.clear();
         collisions.extend(
             tick.contacts
@@ -150,8 +175,12 @@ pub fn run(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
         }
         let last = tick.k + 1 == total;
         log.tick(&tick, last)?;
+        if let Some(logged) = logged {
+            logging += logged.elapsed().as_secs_f64();
+        }
         progress.tick(tick.k, tick.t);
     };
+    let ticks = ticking.elapsed().as_secs_f64();
     progress.finish();
     // The run's end: the simulated time reached (ticks run × dt, 90.000 s for a
     // completed 90 s run). The final event, `/summary`'s `t_end` and its log
@@ -168,6 +197,12 @@ pub fn run(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
         summary,
         ending,
         output: opts.output.clone(),
+        timing: opts.timing.then(|| RunTiming {
+            startup,
+            ticks,
+            logging,
+            step: sim.step_times().unwrap_or_default(),
+        }),
     })
 }
 

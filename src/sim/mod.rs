@@ -55,6 +55,52 @@ pub struct Tick<'a> {
     pub failing: &'a [usize],
 }
 
+/// Wall time spent in the parts of [`Simulation::step`], s summed over ticks
+/// (`nsbsim bench`; off unless [`Simulation::time_steps`] is called).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StepTimes {
+    /// Step 1.
+    pub read: f64,
+    /// Step 2: obstacle (and agent) queries.
+    pub perceive: f64,
+    /// Steps 3-9 and the finiteness check.
+    pub control: f64,
+    /// Step 10: forces and rapier's step.
+    pub physics: f64,
+    /// The tick's record and metrics.
+    pub record: f64,
+}
+
+/// Seconds since the last split (0 when off).
+struct Lap(Option<std::time::Instant>);
+
+impl Lap {
+    fn split(&mut self) -> f64 {
+        match &mut self.0 {
+            Some(last) => {
+                let now = std::time::Instant::now();
+                let s = (now - *last).as_secs_f64();
+                *last = now;
+                s
+            }
+            None => 0.0,
+        }
+    }
+}
+
+/// A bare rapier step of `world` for `ticks` ticks (the same bodies and
+/// colliders, a constant force set on every agent each tick, nothing else): s.
+pub fn bare_step_seconds(world: &World, ticks: u64) -> f64 {
+    let mut physics = Physics::new(world);
+    let forces = vec![Vec2::new(1.0, 0.0); world.agents.len()];
+    let mut contacts = Vec::new();
+    let start = std::time::Instant::now();
+    for _ in 0..ticks {
+        physics.step(&forces, &mut contacts);
+    }
+    start.elapsed().as_secs_f64()
+}
+
 /// A quantity that stopped being a finite number: the run cannot go on.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("agent {agent}: {quantity} is not finite at tick {tick} (t = {t} s)")]
@@ -101,6 +147,7 @@ pub struct Simulation {
     contacts: Vec<Contact>,
     radii: Vec<f64>,
     separations: Vec<Option<(f64, usize)>>,
+    times: Option<StepTimes>,
 }
 
 impl Simulation {
@@ -129,6 +176,7 @@ impl Simulation {
             contacts: Vec::new(),
             radii: world.agents.iter().map(|a| a.radius).collect(),
             separations: vec![None; n],
+            times: None,
             world,
         }
     }
@@ -143,15 +191,28 @@ impl Simulation {
         self.k >= self.world.ticks()
     }
 
+    /// Starts summing the wall time of each part of [`Simulation::step`].
+    pub fn time_steps(&mut self) {
+        self.times = Some(StepTimes::default());
+    }
+
+    /// What [`Simulation::time_steps`] has summed so far.
+    pub fn step_times(&self) -> Option<StepTimes> {
+        self.times
+    }
+
     /// One tick of the spec (steps 1-10); the returned record is step 11's input.
     pub fn step(&mut self) -> Result<Tick<'_>, NonFinite> {
         let k = self.k;
         let t = self.time();
+        let mut lap = Lap(self.times.is_some().then(std::time::Instant::now));
         // Step 1: read.
         self.physics.read(&mut self.q, &mut self.v);
+        let read = lap.split();
         // Step 2: perceive.
         self.failing = self.update_live(t);
         self.perceive();
+        let perceive = lap.split();
         // Steps 3-9.
         let seen = Perceived {
             nearest: &self.near,
@@ -162,6 +223,7 @@ impl Simulation {
         self.controller
             .compute(t, &self.q, &self.v, &seen, &mut self.commands);
         self.check_finite(k, t)?;
+        let control = lap.split();
         // Step 10: act.
         for (i, f) in self.forces.iter_mut().enumerate() {
             let d = self
@@ -174,9 +236,17 @@ impl Simulation {
             *f = body_force(self.commands[i].force, d, agent, self.v[i]);
         }
         self.physics.step(&self.forces, &mut self.contacts);
+        let physics = lap.split();
         self.controller.advance_references();
         self.k += 1;
         let metrics = self.record(t);
+        if let Some(times) = &mut self.times {
+            times.read += read;
+            times.perceive += perceive;
+            times.control += control;
+            times.physics += physics;
+            times.record += lap.split();
+        }
         // What is logged must be numbers: JSON has no NaN or inf, and a log
         // must never show a blown-up value as if it were data.
         self.check_logged(k, t, &metrics)?;
