@@ -81,15 +81,18 @@ enum Command {
     /// Run a world and write its MCAP log.
     Run(run::RunArgs),
     /// Parse and validate a world, and print it fully resolved.
-    Validate { world: PathBuf },
+    Validate {
+        world: PathBuf,
+        /// Print generated agents, obstacles and formation points as plain
+        /// `[[agents]]`, `[[obstacles]]` and `points`.
+        #[arg(long)]
+        expand: bool,
+    },
     /// Evaluate a log's [checks]: exit 0 all pass, 1 any fails, 2 unreadable.
     Check(check::CheckArgs),
-    /// Measure the per-tick cost against agent and obstacle counts.
-    Bench {
-        /// Ticks per configuration (1 to 1,000,000).
-        #[arg(long, default_value_t = 400, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
-        ticks: u64,
-    },
+    /// Measure the tick and its parts (controller, queries, physics, logging)
+    /// against a bare rapier step, on generated worlds.
+    Bench(bench::BenchArgs),
     /// Write a run's figures (PNG + SVG) and index.html; default dir reports/<log stem>/.
     Report {
         log: PathBuf,
@@ -133,9 +136,9 @@ pub fn main() -> i32 {
     let command_line = std::env::args().collect::<Vec<_>>().join(" ");
     let result = match cli.command.unwrap_or(Command::Run(run::RunArgs::default())) {
         Command::Run(args) => run::run(args, command_line),
-        Command::Validate { world } => validate::validate(&world),
+        Command::Validate { world, expand } => validate::validate(&world, expand),
         Command::Check(args) => check::check(&args),
-        Command::Bench { ticks } => bench::bench(ticks),
+        Command::Bench(args) => bench::bench(&args),
         Command::Report {
             log,
             output,
