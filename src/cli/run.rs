@@ -1,10 +1,13 @@
 //! `nsbsim run [WORLD]` and `nsbsim run --replay LOG`.
 
+use std::net::SocketAddr;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use super::signals::{self, StopSignal};
 use super::tables::{checks_table, summary_table};
 use super::{load_world, CliError, CliResult, Outcome};
+use crate::log::live::{LiveServer, DEFAULT_LIVE_ADDR};
 use crate::run::checks::{all_pass, evaluate, CheckResult};
 use crate::run::replay;
 use crate::run::{run as run_world, Ending, RunOptions, RunOutcome};
@@ -32,6 +35,15 @@ pub(super) struct RunArgs {
     /// Also close log chunks every SECONDS of wall time (bounds a killed run's loss; logs are then not byte-reproducible).
     #[arg(long, value_name = "SECONDS")]
     chunk_wall: Option<f64>,
+    /// Serve the run live to Foxglove (WebSocket) at ADDR while logging; default 127.0.0.1:8765 (loopback only; any other address serves everyone who can reach it).
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = DEFAULT_LIVE_ADDR)]
+    live: Option<SocketAddr>,
+    /// Pace the run to FACTOR × wall-clock time (1 = real time, 0 = as fast as possible); default 1 with --live, else 0.
+    #[arg(long, value_name = "FACTOR")]
+    realtime: Option<f64>,
+    /// With --live: hold the run at t = 0 until a client subscribes.
+    #[arg(long, requires = "live")]
+    wait_for_client: bool,
 }
 
 pub(super) fn run(args: RunArgs, command_line: String) -> CliResult {
@@ -41,6 +53,8 @@ pub(super) fn run(args: RunArgs, command_line: String) -> CliResult {
         Some(log) => replay::default_output(log),
         None => PathBuf::from("logs").join(format!("{}.mcap", world.name)),
     });
+    let realtime = realtime(args.realtime, args.live.is_some())?;
+    let live = args.live.map(start_live).transpose()?;
     let stop = signals::install();
     let opts = RunOptions {
         output,
@@ -49,8 +63,18 @@ pub(super) fn run(args: RunArgs, command_line: String) -> CliResult {
         stop_reason: Some(stop.reason.clone()),
         progress: true,
         chunk_wall,
+        live: live.clone(),
+        wait_for_client: args.wait_for_client,
+        realtime,
     };
-    let outcome = run_world(world, &opts).map_err(CliError::input)?;
+    if args.wait_for_client {
+        eprintln!("waiting for a client to subscribe (Ctrl-C stops)");
+    }
+    let outcome = run_world(world, &opts);
+    if let Some(live) = &live {
+        live.stop();
+    }
+    let outcome = outcome.map_err(CliError::input)?;
     let results = evaluate(&outcome.world, &outcome.summary);
     print_outcome(&outcome, &results, args.check);
     if let (Some(original), Ending::Completed | Ending::NonFinite(_)) =
@@ -78,6 +102,33 @@ fn world_to_run(args: &RunArgs) -> Result<World, CliError> {
         duration: args.duration,
     };
     world.with_overrides(&overrides).map_err(CliError::input)
+}
+
+/// Starts the live view's server; its address (with the bound port, for
+/// `--live 127.0.0.1:0`) goes to stderr as `live: ws://ADDR`.
+fn start_live(addr: SocketAddr) -> Result<Arc<LiveServer>, CliError> {
+    if !addr.ip().is_loopback() {
+        eprintln!(
+            "warning: --live {addr} is not a loopback address: anyone who can reach it can watch the run"
+        );
+    }
+    let server = LiveServer::start(addr).map_err(CliError::input)?;
+    eprintln!(
+        "live: {} (Foxglove → Open connection → Foxglove WebSocket)",
+        server.url()
+    );
+    Ok(Arc::new(server))
+}
+
+fn realtime(factor: Option<f64>, live: bool) -> Result<f64, CliError> {
+    match factor {
+        Some(f) if !(f.is_finite() && f >= 0.0) => Err(CliError::Input(format!(
+            "--realtime {f}: expected a factor ≥ 0 (0 = as fast as possible)"
+        ))),
+        Some(f) => Ok(f),
+        None if live => Ok(1.0),
+        None => Ok(0.0),
+    }
 }
 
 fn chunk_wall(seconds: Option<f64>) -> Result<Option<std::time::Duration>, CliError> {

@@ -9,10 +9,13 @@
 //!
 //! The nsbsim schemas are in [`proto`]; logs written before them (JSON) still read.
 //!
+//! [`live`] serves the same channels to Foxglove over WebSocket while a run goes on.
+//!
 //! Attachments `world.toml` (the file as written) and `resolved.toml` (every
 //! default and command-line override filled in); metadata `nsbsim`.
 
 mod events;
+pub mod live;
 pub mod proto;
 pub mod raw;
 mod reader;

@@ -67,6 +67,8 @@ pub struct LogWriter {
     buf: Vec<u8>,
     /// Reused for every logged tick, so logging allocates nothing per tick.
     agents_msg: super::proto::Agents,
+    /// The live view's channels: every message written goes there too.
+    live: Option<super::live::LiveChannels>,
 }
 
 fn every(rate: Option<f64>, dt: f64) -> u64 {
@@ -204,6 +206,7 @@ impl LogWriter {
             scene: super::scene::SceneBuilder::new(world),
             buf: Vec::new(),
             agents_msg: super::proto::Agents::default(),
+            live: None,
         })
     }
 
@@ -211,6 +214,33 @@ impl LogWriter {
     /// the bytes of a log depend on how fast the machine was).
     pub fn set_chunk_wall(&mut self, every: Option<Duration>) {
         self.chunk_wall = every;
+    }
+
+    /// Publishes every message from now on to `server` too: the same topics,
+    /// schemas, bytes and log times as the file (the file's bytes do not change).
+    pub fn set_live(&mut self, server: &super::live::LiveServer) {
+        let descriptors = super::proto::descriptor_set();
+        let nsbsim = |name: &str| foxglove::Schema::new(name, "protobuf", descriptors);
+        let foxglove_schema = |s: Option<foxglove::Schema>| s.expect("foxglove schemas exist");
+        let c = &self.channels;
+        self.live = Some(super::live::LiveChannels::new(
+            server,
+            [
+                (c.agents, AGENTS_TOPIC, nsbsim(AGENTS_SCHEMA)),
+                (c.metrics, METRICS_TOPIC, nsbsim(METRICS_SCHEMA)),
+                (
+                    c.scene,
+                    SCENE_TOPIC,
+                    foxglove_schema(foxglove::messages::SceneUpdate::get_schema()),
+                ),
+                (
+                    c.events,
+                    EVENTS_TOPIC,
+                    foxglove_schema(foxglove::messages::Log::get_schema()),
+                ),
+                (c.summary, SUMMARY_TOPIC, nsbsim(SUMMARY_SCHEMA)),
+            ],
+        ));
     }
 
     fn err(&self, source: mcap::McapError) -> LogError {
@@ -230,6 +260,9 @@ impl LogWriter {
         self.sequence += 1;
         let buf = std::mem::take(&mut self.buf);
         let r = self.mcap.write_to_known_channel(&header, &buf);
+        if let Some(live) = &self.live {
+            live.publish(channel, header.log_time, &buf);
+        }
         self.buf = buf;
         r.map_err(|e| self.err(e))
     }

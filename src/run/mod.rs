@@ -4,6 +4,7 @@
 pub mod bench;
 pub mod checks;
 mod events;
+mod pace;
 mod progress;
 mod record;
 pub mod replay;
@@ -39,6 +40,12 @@ pub struct RunOptions {
     /// Also close log chunks this often in wall time (bounds a killed run's loss
     /// in seconds, but the log's bytes then depend on the machine's speed).
     pub chunk_wall: Option<std::time::Duration>,
+    /// Also publish every logged message to this live-view server.
+    pub live: Option<Arc<crate::log::live::LiveServer>>,
+    /// Hold the run at t = 0 until a client subscribes on `live`.
+    pub wait_for_client: bool,
+    /// Pace the run to this many simulated seconds per wall second; 0 = as fast as possible.
+    pub realtime: f64,
 }
 
 impl RunOptions {
@@ -110,6 +117,12 @@ pub fn run(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
     };
     let mut log = LogWriter::create(&opts.output, &world, &meta)?;
     log.set_chunk_wall(opts.chunk_wall);
+    if let Some(live) = &opts.live {
+        log.set_live(live);
+        if opts.wait_for_client {
+            live.wait_for_subscriber(&|| opts.stop_requested().is_some());
+        }
+    }
     let mut summary = RunSummary::new(&world, &meta.controller);
     let mut tracker = EventTracker::new(&world.checks, world.agents.len());
     let total = world.ticks();
@@ -118,6 +131,7 @@ pub fn run(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
     let mut sim = Simulation::new(world.clone());
     let mut events = Vec::new();
     let mut collisions = Vec::new();
+    let pacer = pace::Pacer::new(opts.realtime);
     let ending = loop {
         if sim.finished() {
             break Ending::Completed;
@@ -151,6 +165,7 @@ pub fn run(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
         let last = tick.k + 1 == total;
         log.tick(&tick, last)?;
         progress.tick(tick.k, tick.t);
+        pacer.wait_until(tick.t + tick_dt);
     };
     progress.finish();
     // The run's end: the simulated time reached (ticks run × dt, 90.000 s for a

@@ -299,6 +299,7 @@ fn run_one(plan: &Plan, r: &PlannedRun, dir: &Path, config: &RunConfig) -> Optio
         stop_reason: config.stop_reason.clone(),
         progress: false,
         chunk_wall: None,
+        ..RunOptions::default()
     };
     let outcome = match run(world, &opts) {
         Ok(o) => o,

@@ -1,0 +1,411 @@
+//! `nsbsim run --live`: a real WebSocket client (tungstenite) watches a run and
+//! gets the log's messages. Loopback only.
+//!
+//! The `foxglove` crate's server (0.30) negotiates `foxglove.sdk.v1` (and
+//! `v1.1`), the renamed `foxglove.websocket.v1`: the same JSON control
+//! messages and binary Message Data frames, schemas inline in `advertise`. It
+//! answers a client offering only `foxglove.websocket.v1` with 400.
+
+use std::collections::HashMap;
+use std::io::{BufRead, BufReader};
+use std::net::TcpStream;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use nsbsim::log::raw::read_raw;
+use nsbsim::log::read_log;
+use prost_reflect::{DescriptorPool, DynamicMessage};
+use serde_json::{json, Value};
+use tungstenite::client::IntoClientRequest;
+use tungstenite::stream::MaybeTlsStream;
+use tungstenite::{Message, WebSocket};
+
+/// Schemas inline in `advertise` (v1.1 would send them once in a schema table).
+const SUBPROTOCOL: &str = "foxglove.sdk.v1";
+const BIN: &str = env!("CARGO_BIN_EXE_nsbsim");
+
+fn world() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/paper-formation.toml")
+}
+
+/// A run that is killed if the test fails before it ends.
+struct Run(Child);
+
+impl Drop for Run {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+/// Starts `nsbsim run --live 127.0.0.1:0 …` and returns it with the address it serves.
+fn start(log: &Path, extra: &[&str]) -> (Run, String) {
+    let mut child = Command::new(BIN)
+        .args([
+            "run",
+            world().to_str().unwrap(),
+            "--live",
+            "127.0.0.1:0",
+            "-o",
+        ])
+        .arg(log)
+        .args(extra)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stderr = BufReader::new(child.stderr.take().unwrap());
+    let mut line = String::new();
+    let url = loop {
+        line.clear();
+        assert!(stderr.read_line(&mut line).unwrap() > 0, "no live: line");
+        if let Some(rest) = line.strip_prefix("live: ") {
+            break rest.split_whitespace().next().unwrap().to_string();
+        }
+    };
+    assert!(url.starts_with("ws://127.0.0.1:"), "{url}");
+    // Keep draining stderr so the run never blocks on it.
+    std::thread::spawn(move || std::io::copy(&mut stderr, &mut std::io::sink()));
+    (Run(child), url)
+}
+
+type Ws = WebSocket<MaybeTlsStream<TcpStream>>;
+
+struct Channel {
+    topic: String,
+    schema_name: String,
+    schema: Vec<u8>,
+}
+
+struct LiveClient {
+    ws: Ws,
+    channels: HashMap<u64, Channel>,
+    /// Subscription id → channel id.
+    subscriptions: HashMap<u32, u64>,
+    subscribe_msg: Option<String>,
+}
+
+/// One data message: topic, log time, payload.
+type Received = (String, u64, Vec<u8>);
+
+impl LiveClient {
+    fn connect(url: &str) -> LiveClient {
+        let mut request = url.into_client_request().unwrap();
+        request
+            .headers_mut()
+            .insert("Sec-WebSocket-Protocol", SUBPROTOCOL.parse().unwrap());
+        let (ws, response) = tungstenite::connect(request).expect("connects");
+        assert_eq!(response.headers()["Sec-WebSocket-Protocol"], SUBPROTOCOL);
+        if let MaybeTlsStream::Plain(s) = ws.get_ref() {
+            s.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
+        }
+        LiveClient {
+            ws,
+            channels: HashMap::new(),
+            subscriptions: HashMap::new(),
+            subscribe_msg: None,
+        }
+    }
+
+    /// Reads `serverInfo`, then `advertise` messages until every topic is known.
+    fn handshake(&mut self, topics: &[&str]) -> Value {
+        let info = self.next_text();
+        assert_eq!(info["op"], "serverInfo", "{info}");
+        while !topics
+            .iter()
+            .all(|t| self.channels.values().any(|c| c.topic == *t))
+        {
+            let msg = self.next_text();
+            if msg["op"] != "advertise" {
+                continue;
+            }
+            for c in msg["channels"].as_array().unwrap() {
+                assert_eq!(c["encoding"], "protobuf");
+                assert_eq!(c["schemaEncoding"], "protobuf");
+                self.channels.insert(
+                    c["id"].as_u64().unwrap(),
+                    Channel {
+                        topic: c["topic"].as_str().unwrap().to_string(),
+                        schema_name: c["schemaName"].as_str().unwrap().to_string(),
+                        schema: base64(c["schema"].as_str().unwrap()),
+                    },
+                );
+            }
+        }
+        info
+    }
+
+    fn next_text(&mut self) -> Value {
+        loop {
+            match self.ws.read().expect("the server talks") {
+                Message::Text(t) => return serde_json::from_str(&t).unwrap(),
+                Message::Binary(_) | Message::Ping(_) | Message::Pong(_) => {}
+                m => panic!("unexpected {m:?}"),
+            }
+        }
+    }
+
+    fn subscribe(&mut self, topics: &[&str]) {
+        let mut subs = Vec::new();
+        for (i, topic) in topics.iter().enumerate() {
+            let (&id, _) = self
+                .channels
+                .iter()
+                .find(|(_, c)| c.topic == *topic)
+                .unwrap();
+            let sub = i as u32 + 1;
+            self.subscriptions.insert(sub, id);
+            subs.push(json!({"id": sub, "channelId": id}));
+        }
+        let msg = json!({"op": "subscribe", "subscriptions": subs}).to_string();
+        self.subscribe_msg = Some(msg.clone());
+        self.ws.send(Message::text(msg)).unwrap();
+    }
+
+    /// The next data message, or `None` once the server closed the connection.
+    fn next_data(&mut self) -> Option<Received> {
+        loop {
+            match self.ws.read() {
+                Ok(Message::Binary(b)) => {
+                    assert_eq!(b[0], 0x01, "opcode Message Data");
+                    let sub = u32::from_le_bytes(b[1..5].try_into().unwrap());
+                    let log_time = u64::from_le_bytes(b[5..13].try_into().unwrap());
+                    let topic = self.channels[&self.subscriptions[&sub]].topic.clone();
+                    return Some((topic, log_time, b[13..].to_vec()));
+                }
+                Ok(Message::Close(_)) | Err(_) => return None,
+                Ok(Message::Text(t)) => {
+                    // The SDK (0.30) sends `advertise` before it records the
+                    // channel for the client, so a subscribe that answers it
+                    // very fast can be refused; a client subscribes again.
+                    if t.contains("Unknown channel ID") {
+                        let again = self.subscribe_msg.clone().unwrap();
+                        self.ws.send(Message::text(again)).unwrap();
+                    } else {
+                        eprintln!("server says: {t}");
+                    }
+                }
+                Ok(_) => {}
+            }
+        }
+    }
+
+    fn schema_of(&self, topic: &str) -> &Channel {
+        self.channels.values().find(|c| c.topic == topic).unwrap()
+    }
+}
+
+fn base64(s: &str) -> Vec<u8> {
+    const A: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = Vec::new();
+    let (mut acc, mut bits) = (0u32, 0);
+    for c in s.bytes().filter(|&c| c != b'=') {
+        let v = A.iter().position(|&a| a == c).expect("base64") as u32;
+        acc = (acc << 6) | v;
+        bits += 6;
+        if bits >= 8 {
+            bits -= 8;
+            out.push((acc >> bits) as u8);
+            acc &= (1 << bits) - 1;
+        }
+    }
+    out
+}
+
+/// The log's messages on `topic`, in order: (log time, payload).
+fn logged(log: &Path, topic: &str) -> Vec<(u64, Vec<u8>)> {
+    let raw = read_raw(log).unwrap();
+    raw.messages
+        .iter()
+        .filter(|(h, _)| raw.topic(h.channel_id) == topic)
+        .map(|(h, d)| (h.log_time, d.clone()))
+        .collect()
+}
+
+/// What a client received on `topic` is the log's stream from t = 0 on, byte
+/// for byte and with the same log times, without a gap (the tail may be cut
+/// by the server closing): returns how many arrived.
+fn same_as_log(received: &[Received], log: &Path, topic: &str) -> usize {
+    let want = logged(log, topic);
+    let got: Vec<(u64, Vec<u8>)> = received
+        .iter()
+        .filter(|(t, ..)| t == topic)
+        .map(|(_, lt, d)| (*lt, d.clone()))
+        .collect();
+    assert!(!got.is_empty(), "nothing on {topic}");
+    assert!(got.len() <= want.len());
+    for (i, (g, w)) in got.iter().zip(&want).enumerate() {
+        assert_eq!(g.0, w.0, "{topic} message {i}: log time");
+        assert!(g.1 == w.1, "{topic} message {i} (t = {} ns): bytes", g.0);
+    }
+    got.len()
+}
+
+#[test]
+fn a_client_gets_the_logs_messages_with_the_advertised_schemas() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("live.mcap");
+    let (mut child, url) = start(
+        &log,
+        &["--duration", "1", "--realtime", "2", "--wait-for-client"],
+    );
+    let mut client = LiveClient::connect(&url);
+    let info = client.handshake(&["/agents", "/scene", "/metrics", "/events", "/summary"]);
+    assert!(
+        info["name"].as_str().unwrap().starts_with("nsbsim"),
+        "{info}"
+    );
+    client.subscribe(&["/agents", "/scene"]);
+    let mut received = Vec::new();
+    while let Some(m) = client.next_data() {
+        received.push(m);
+    }
+    let status = child.0.wait().unwrap();
+    assert_eq!(status.code(), Some(0));
+
+    // The advertised schemas are the log's.
+    let raw = read_raw(&log).unwrap();
+    for topic in ["/agents", "/scene"] {
+        let c = client.schema_of(topic);
+        let channel = raw.channels.iter().find(|ch| ch.topic == topic).unwrap();
+        let schema = raw
+            .schemas
+            .iter()
+            .find(|s| s.id == channel.schema_id)
+            .unwrap();
+        assert_eq!(c.schema_name, schema.name);
+        assert!(c.schema == schema.data, "{topic}: schema bytes");
+    }
+
+    // Every message (from t = 0: the run waited) equals the log's at its log time.
+    let agents = same_as_log(&received, &log, "/agents");
+    let scene = same_as_log(&received, &log, "/scene");
+    let data = read_log(&log).unwrap();
+    assert!(
+        agents * 10 >= data.agents.len() * 9,
+        "{agents} of {}",
+        data.agents.len()
+    );
+    assert!(
+        scene * 10 >= data.scene.len() * 9,
+        "{scene} of {}",
+        data.scene.len()
+    );
+
+    // …and decodes with the advertised schema to what the log says.
+    let c = client.schema_of("/agents");
+    let pool = DescriptorPool::decode(c.schema.as_slice()).unwrap();
+    let desc = pool.get_message_by_name(&c.schema_name).unwrap();
+    for ((_, log_time, payload), logged) in received
+        .iter()
+        .filter(|(t, ..)| t == "/agents")
+        .zip(&data.agents)
+    {
+        let msg = DynamicMessage::decode(desc.clone(), payload.as_slice()).unwrap();
+        let t = msg.get_field_by_name("t").unwrap().as_f64().unwrap();
+        assert_eq!(t, logged.t);
+        assert_eq!(*log_time, nsbsim::log::nanos(t));
+        let agents = msg.get_field_by_name("agents").unwrap();
+        assert_eq!(agents.as_list().unwrap().len(), logged.agents.len());
+    }
+    let c = client.schema_of("/scene");
+    let pool = DescriptorPool::decode(c.schema.as_slice()).unwrap();
+    let desc = pool.get_message_by_name(&c.schema_name).unwrap();
+    let (_, _, first) = received.iter().find(|(t, ..)| t == "/scene").unwrap();
+    let scene = DynamicMessage::decode(desc, first.as_slice()).unwrap();
+    assert!(!scene
+        .get_field_by_name("entities")
+        .unwrap()
+        .as_list()
+        .unwrap()
+        .is_empty());
+}
+
+#[test]
+fn two_clients_each_get_the_stream_and_one_leaving_does_not_stop_the_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("two.mcap");
+    let (mut child, url) = start(
+        &log,
+        &["--duration", "1.5", "--realtime", "1", "--wait-for-client"],
+    );
+    let started = Instant::now();
+    let mut clients: Vec<LiveClient> = (0..3).map(|_| LiveClient::connect(&url)).collect();
+    for c in &mut clients {
+        c.handshake(&["/agents"]);
+        c.subscribe(&["/agents"]);
+    }
+    // The third leaves after a few messages, without a close handshake.
+    let leaver = clients.pop().unwrap();
+    let mut leaver = leaver;
+    for _ in 0..5 {
+        leaver.next_data().expect("data before leaving");
+    }
+    drop(leaver);
+    let handles: Vec<_> = clients
+        .into_iter()
+        .map(|mut c| {
+            std::thread::spawn(move || {
+                let mut got = Vec::new();
+                while let Some(m) = c.next_data() {
+                    got.push(m);
+                }
+                got
+            })
+        })
+        .collect();
+    let status = child.0.wait().unwrap();
+    let wall = started.elapsed().as_secs_f64();
+    assert_eq!(status.code(), Some(0));
+    assert!(wall < 6.0, "a 1.5 s run at real time took {wall} s");
+    let total = read_log(&log).unwrap().agents.len();
+    for h in handles {
+        let got = h.join().unwrap();
+        let n = same_as_log(&got, &log, "/agents");
+        assert!(n * 10 >= total * 9, "{n} of {total}");
+    }
+}
+
+#[test]
+fn ctrl_c_with_a_client_connected_still_finishes_the_log() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("int.mcap");
+    let (mut child, url) = start(&log, &["--duration", "1000", "--realtime", "1"]);
+    let mut client = LiveClient::connect(&url);
+    client.handshake(&["/agents"]);
+    client.subscribe(&["/agents"]);
+    for i in 0..20 {
+        client
+            .next_data()
+            .unwrap_or_else(|| panic!("data message {i}"));
+    }
+    // SAFETY: signalling our own child.
+    assert_eq!(
+        unsafe { libc::kill(child.0.id() as libc::pid_t, libc::SIGINT) },
+        0
+    );
+    assert_eq!(child.0.wait().unwrap().code(), Some(130));
+    let data = read_log(&log).unwrap();
+    assert!(data.truncated.is_none(), "{:?}", data.truncated);
+    let summary = data.summary.unwrap();
+    assert!(!summary.completed);
+    assert!(summary.stop_reason.unwrap().contains("SIGINT received"));
+}
+
+#[test]
+fn a_log_written_while_live_has_the_same_messages_as_a_plain_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let plain = dir.path().join("plain.mcap");
+    let out = Command::new(BIN)
+        .args(["run", world().to_str().unwrap(), "--duration", "1", "-o"])
+        .arg(&plain)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let live = dir.path().join("live.mcap");
+    let (mut child, _url) = start(&live, &["--duration", "1", "--realtime", "0"]);
+    assert_eq!(child.0.wait().unwrap().code(), Some(0));
+    let (a, b) = (read_raw(&plain).unwrap(), read_raw(&live).unwrap());
+    assert_eq!(a.messages, b.messages);
+}
