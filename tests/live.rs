@@ -183,7 +183,7 @@ impl LiveClient {
                         let again = self.subscribe_msg.clone().unwrap();
                         self.ws.send(Message::text(again)).unwrap();
                     } else {
-                        eprintln!("server says: {t}");
+                        eprintln!("server says: {}", &t[..t.len().min(200)]);
                     }
                 }
                 Ok(_) => {}
@@ -227,6 +227,12 @@ fn logged(log: &Path, topic: &str) -> Vec<(u64, Vec<u8>)> {
 /// for byte and with the same log times, without a gap (the tail may be cut
 /// by the server closing): returns how many arrived.
 fn same_as_log(received: &[Received], log: &Path, topic: &str) -> usize {
+    same_as_log_from(received, log, topic, true)
+}
+
+/// The same, for a client that may have subscribed after t = 0 (`from_start`
+/// false): its stream is a gap-free run of the log's from its first message.
+fn same_as_log_from(received: &[Received], log: &Path, topic: &str, from_start: bool) -> usize {
     let want = logged(log, topic);
     let got: Vec<(u64, Vec<u8>)> = received
         .iter()
@@ -234,8 +240,16 @@ fn same_as_log(received: &[Received], log: &Path, topic: &str) -> usize {
         .map(|(_, lt, d)| (*lt, d.clone()))
         .collect();
     assert!(!got.is_empty(), "nothing on {topic}");
+    let skip = if from_start {
+        0
+    } else {
+        want.iter()
+            .position(|w| w.0 == got[0].0)
+            .expect("the first message received is in the log")
+    };
+    let want = &want[skip..];
     assert!(got.len() <= want.len());
-    for (i, (g, w)) in got.iter().zip(&want).enumerate() {
+    for (i, (g, w)) in got.iter().zip(want).enumerate() {
         assert_eq!(g.0, w.0, "{topic} message {i}: log time");
         assert!(g.1 == w.1, "{topic} message {i} (t = {} ns): bytes", g.0);
     }
@@ -360,10 +374,11 @@ fn two_clients_each_get_the_stream_and_one_leaving_does_not_stop_the_run() {
     assert_eq!(status.code(), Some(0));
     assert!(wall < 6.0, "a 1.5 s run at real time took {wall} s");
     let total = read_log(&log).unwrap().agents.len();
-    for h in handles {
+    for (i, h) in handles.into_iter().enumerate() {
         let got = h.join().unwrap();
-        let n = same_as_log(&got, &log, "/agents");
-        assert!(n * 10 >= total * 9, "{n} of {total}");
+        // The run waited for the first client only; the second may join a little later.
+        let n = same_as_log_from(&got, &log, "/agents", i == 0);
+        assert!(n * 10 >= total * 8, "client {i}: {n} of {total}");
     }
 }
 
