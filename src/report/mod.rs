@@ -11,7 +11,7 @@
 
 //!
 //! Layout: [`figures`] draws (it knows plotters, not runs); `run_data` reads a
-//! log into a [`Run`](run_data::Run); `trajectories` and `run_report` build
+//! log into a `Run` (`run_data.rs`); `trajectories` and `run_report` build
 //! the figures of one run, `compare` those of several; `jobs` draws them in
 //! parallel; `table` holds the tables that `html` (and the terminal) render.
 

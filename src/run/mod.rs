@@ -4,6 +4,7 @@
 pub mod bench;
 pub mod checks;
 mod events;
+mod pace;
 mod progress;
 mod record;
 pub mod replay;
@@ -41,6 +42,12 @@ pub struct RunOptions {
     pub chunk_wall: Option<std::time::Duration>,
     /// Measure where the time goes (`nsbsim bench`): fills [`RunOutcome::timing`].
     pub timing: bool,
+    /// Also publish every logged message to this live-view server.
+    pub live: Option<Arc<crate::log::live::LiveServer>>,
+    /// Hold the run at t = 0 until a client subscribes on `live`.
+    pub wait_for_client: bool,
+    /// Pace the run to this many simulated seconds per wall second; 0 = as fast as possible.
+    pub realtime: f64,
 }
 
 /// Wall time of a run's parts, s (`RunOptions::timing`).
@@ -128,6 +135,12 @@ pub fn run(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
     };
     let mut log = LogWriter::create(&opts.output, &world, &meta)?;
     log.set_chunk_wall(opts.chunk_wall);
+    if let Some(live) = &opts.live {
+        log.set_live(live);
+        if opts.wait_for_client {
+            live.wait_for_subscriber(&|| opts.stop_requested().is_some());
+        }
+    }
     let mut summary = RunSummary::new(&world, &meta.controller);
     let mut tracker = EventTracker::new(&world.checks, world.agents.len());
     let total = world.ticks();
@@ -142,6 +155,7 @@ pub fn run(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
     let startup = started.elapsed().as_secs_f64();
     let ticking = std::time::Instant::now();
     let mut logging = 0.0;
+    let pacer = pace::Pacer::new(opts.realtime);
     let ending = loop {
         if sim.finished() {
             break Ending::Completed;
@@ -179,6 +193,7 @@ pub fn run(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
             logging += logged.elapsed().as_secs_f64();
         }
         progress.tick(tick.k, tick.t);
+        pacer.wait_until(tick.t + tick_dt);
     };
     let ticks = ticking.elapsed().as_secs_f64();
     progress.finish();

@@ -300,6 +300,7 @@ fn run_one(plan: &Plan, r: &PlannedRun, dir: &Path, config: &RunConfig) -> Optio
         progress: false,
         chunk_wall: None,
         timing: false,
+        ..RunOptions::default()
     };
     let outcome = match run(world, &opts) {
         Ok(o) => o,

@@ -9,7 +9,7 @@ pub struct Series {
     /// Points `(x, y)` in drawing order; non-finite points are skipped and
     /// split the line.
     pub points: Vec<(f64, f64)>,
-    /// Palette index ([`PALETTE`]); `None` uses the series' position.
+    /// Palette index (`style::PALETTE`); `None` uses the series' position.
     pub color: Option<usize>,
     /// Draw the line dashed.
     pub dashed: bool,
