@@ -312,9 +312,7 @@ fn inputs_that_would_corrupt_or_mislead_are_refused() {
     // Recovering a file onto itself would destroy it.
     let out = nsbsim(&["recover", log.to_str().unwrap(), log.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2));
-    assert!(
-        String::from_utf8_lossy(&out.stderr).contains("give an output path other than the input")
-    );
+    assert!(String::from_utf8_lossy(&out.stderr).contains("refusing to write over an input"));
     assert_eq!(std::fs::read(&log).unwrap(), before, "the log is untouched");
     // Checking a log against a world with another agent count.
     let other = dir.path().join("two.toml");

@@ -2,6 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
+use super::paths::{refuse_overwrite, Input};
 use super::tables::checks_table;
 use super::{load_world, CliError, CliResult, Outcome};
 use crate::log::{read_log, world_of, LogData};
@@ -24,6 +25,19 @@ pub(super) struct CheckArgs {
 }
 
 pub(super) fn check(args: &CheckArgs) -> CliResult {
+    if let Some(junit) = &args.junit {
+        let mut inputs = vec![Input {
+            what: "the log",
+            path: &args.log,
+        }];
+        if let Some(w) = &args.world {
+            inputs.push(Input {
+                what: "the world file",
+                path: w,
+            });
+        }
+        refuse_overwrite("--junit ", junit, &inputs)?;
+    }
     let data = read_log(&args.log).map_err(CliError::input)?;
     let world = match &args.world {
         Some(p) => load_world(Some(p))?,

@@ -4,6 +4,7 @@
 
 mod bench;
 mod check;
+mod paths;
 mod recover;
 mod report;
 mod run;

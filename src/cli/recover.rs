@@ -2,9 +2,15 @@
 
 use std::path::Path;
 
+use super::paths::{refuse_overwrite, Input};
 use super::{CliError, CliResult, Outcome};
 
 pub(super) fn recover(input: &Path, output: &Path) -> CliResult {
+    let inputs = [Input {
+        what: "the log to recover",
+        path: input,
+    }];
+    refuse_overwrite("", output, &inputs)?;
     let r = crate::run::recover(input, output).map_err(CliError::input)?;
     match &r.truncated {
         Some(why) => println!(

@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use super::paths::{refuse_overwrite, Input};
 use super::signals::{self, StopSignal};
 use super::tables::{checks_table, summary_table};
 use super::{load_world, CliError, CliResult, Outcome};
@@ -41,6 +42,21 @@ pub(super) fn run(args: RunArgs, command_line: String) -> CliResult {
         Some(log) => replay::default_output(log),
         None => PathBuf::from("logs").join(format!("{}.mcap", world.name)),
     });
+    let mut inputs = Vec::new();
+    if let Some(w) = &args.world {
+        inputs.push(Input {
+            what: "the world file",
+            path: w,
+        });
+    }
+    if let Some(log) = &args.replay {
+        inputs.push(Input {
+            what: "the replayed log",
+            path: log,
+        });
+    }
+    let flag = if args.output.is_some() { "-o " } else { "" };
+    refuse_overwrite(flag, &output, &inputs)?;
     let stop = signals::install();
     let opts = RunOptions {
         output,

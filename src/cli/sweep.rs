@@ -2,6 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
+use super::paths::{refuse_inside, refuse_overwrite, Input};
 use super::signals;
 use super::{CliError, CliResult, Outcome};
 use crate::sweep::collect::collect as collect_dir;
@@ -63,6 +64,28 @@ fn planned(sweep: &Path) -> Result<Plan, CliError> {
     Ok(SweepFile::load(sweep)?.plan()?)
 }
 
+/// The sweep file and its base world are never among the files written into
+/// `dir` (`plan.json`, `sweep.sbatch`, `runs/`, `logs/`).
+fn refuse_overwriting_inputs(sweep: &Path, plan: &Plan, dir: &Path) -> Result<(), CliError> {
+    let inputs = [
+        Input {
+            what: "the sweep file",
+            path: sweep,
+        },
+        Input {
+            what: "the base world",
+            path: &plan.sweep.base,
+        },
+    ];
+    for name in ["plan.json", "sweep.sbatch"] {
+        refuse_overwrite("-o ", &dir.join(name), &inputs)?;
+    }
+    for sub in ["runs", "logs"] {
+        refuse_inside("-o ", &dir.join(sub), &inputs)?;
+    }
+    Ok(())
+}
+
 pub(super) fn sweep(command: SweepCommand) -> CliResult {
     match command {
         SweepCommand::Plan { sweep, json } => plan(&sweep, json),
@@ -83,6 +106,7 @@ pub(super) fn sweep(command: SweepCommand) -> CliResult {
             wait,
         } => {
             let plan = planned(&sweep)?;
+            refuse_overwriting_inputs(&sweep, &plan, &output)?;
             write_plan(&output, &plan).map_err(CliError::input)?;
             let job = SlurmJob {
                 tasks: tasks as usize,
@@ -188,6 +212,7 @@ fn plan(sweep: &Path, json: bool) -> CliResult {
 
 fn run(sweep: &Path, output: &Path, jobs: Option<u64>, shard: Shard) -> CliResult {
     let plan = planned(sweep)?;
+    refuse_overwriting_inputs(sweep, &plan, output)?;
     let jobs = jobs.map_or_else(
         || std::thread::available_parallelism().map_or(1, |n| n.get()),
         |j| j as usize,
