@@ -100,3 +100,51 @@ fn no_command_writes_over_a_file_it_reads() {
         .unwrap()
         .contains("<testsuite"));
 }
+
+#[test]
+fn odd_flags_and_a_full_stdout_are_errors_not_panics() {
+    let dir = tempfile::tempdir().unwrap();
+    let (world, log) = world_and_log(dir.path());
+    let out = dir.path().join("o.mcap");
+    for bad in ["1e20", "inf", "nan", "0", "-1", "86401"] {
+        let flag = format!("--chunk-wall={bad}");
+        let o = nsbsim(&["run", s(&world), "-o", s(&out), &flag]);
+        assert_eq!(
+            o.status.code(),
+            Some(2),
+            "--chunk-wall {bad}: {}",
+            stderr(&o)
+        );
+        assert!(stderr(&o).contains("--chunk-wall"), "{}", stderr(&o));
+    }
+    let full = || {
+        std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .unwrap()
+    };
+    let to_full = |args: &[&str]| {
+        Command::new(BIN)
+            .args(args)
+            .stdin(Stdio::null())
+            .stdout(full())
+            .output()
+            .unwrap()
+    };
+    for args in [
+        vec!["validate", s(&world)],
+        vec!["check", s(&log)],
+        vec!["check", s(&log), "--json"],
+        vec!["run", s(&world), "-o", s(&out), "--duration", "0.1"],
+        vec!["recover", s(&log), s(&out)],
+    ] {
+        let o = to_full(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("cannot write to stdout: No space left on device"),
+            "{args:?}: {}",
+            stderr(&o)
+        );
+        assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
+    }
+}

@@ -8,6 +8,6 @@ pub(super) fn bench(ticks: u64) -> CliResult {
         .iter()
         .map(|&(agents, obstacles)| measure(agents, obstacles, ticks))
         .collect();
-    println!("{}", table(&rows));
+    outln!("{}", table(&rows))?;
     Ok(Outcome::Success)
 }

@@ -55,12 +55,12 @@ pub(super) fn check(args: &CheckArgs) -> CliResult {
         );
     }
     if args.json {
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&results).expect("results serialise")
-        );
+        )?;
     } else {
-        println!("{}", checks_table(&results));
+        outln!("{}", checks_table(&results))?;
     }
     if let Some(path) = &args.junit {
         std::fs::write(path, junit_xml(&world.name, &results))

@@ -2,6 +2,22 @@
 //! subcommand is one file returning `Result<Outcome, CliError>`; [`main`] is
 //! the one place that turns them into exit codes. The library does the work.
 
+/// `print!` that returns a [`CliError`] instead of panicking when stdout
+/// cannot be written (`> /dev/full`, a closed terminal); a broken pipe still
+/// ends the process quietly (SIGPIPE keeps its default action).
+macro_rules! out {
+    ($($arg:tt)*) => {
+        $crate::cli::write_stdout(format_args!($($arg)*))
+    };
+}
+
+/// `println!` as [`out!`] does it.
+macro_rules! outln {
+    ($($arg:tt)*) => {
+        $crate::cli::write_stdout(format_args!("{}\n", format_args!($($arg)*)))
+    };
+}
+
 mod bench;
 mod check;
 mod paths;
@@ -62,6 +78,16 @@ impl CliError {
 }
 
 type CliResult = Result<Outcome, CliError>;
+
+/// Writes to a locked stdout and flushes, so a failed write is an error here.
+pub(crate) fn write_stdout(args: std::fmt::Arguments<'_>) -> Result<(), CliError> {
+    use std::io::Write;
+    let mut stdout = std::io::stdout().lock();
+    stdout
+        .write_fmt(args)
+        .and_then(|()| stdout.flush())
+        .map_err(|e| CliError::Input(format!("cannot write to stdout: {e}")))
+}
 
 #[derive(Parser, Debug)]
 #[command(

@@ -13,19 +13,19 @@ pub(super) fn recover(input: &Path, output: &Path) -> CliResult {
     refuse_overwrite("", output, &inputs)?;
     let r = crate::run::recover(input, output).map_err(CliError::input)?;
     match &r.truncated {
-        Some(why) => println!(
+        Some(why) => outln!(
             "recovered {} messages up to t = {:.3} s into {} ({}: {why})",
             r.messages,
             r.t,
             output.display(),
             input.display()
-        ),
-        None => println!(
+        )?,
+        None => outln!(
             "{} was already complete; copied {} messages into {}",
             input.display(),
             r.messages,
             output.display()
-        ),
+        )?,
     }
     Ok(Outcome::Success)
 }

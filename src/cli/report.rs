@@ -10,27 +10,27 @@ pub(super) fn report(log: &Path, out: Option<&Path>, agents: Option<Vec<usize>>)
     let start = Instant::now();
     let opts = ReportOptions { agents };
     let files = crate::report::report(log, out, &opts).map_err(CliError::input)?;
-    Ok(finish(&files, start))
+    finish(&files, start)
 }
 
 pub(super) fn compare(logs: &[PathBuf], out: Option<&Path>) -> CliResult {
     let start = Instant::now();
     let files = crate::report::compare(logs, out).map_err(CliError::input)?;
-    Ok(finish(&files, start))
+    finish(&files, start)
 }
 
-fn finish(files: &ReportFiles, start: Instant) -> Outcome {
+fn finish(files: &ReportFiles, start: Instant) -> CliResult {
     if let Some(t) = &files.table {
-        println!("{}", super::tables::render(t));
+        outln!("{}", super::tables::render(t))?;
     }
     for w in &files.warnings {
         eprintln!("warning: {w}");
     }
-    println!(
+    outln!(
         "wrote {} figures (PNG + SVG) in {:.2} s",
         files.figures.len(),
         start.elapsed().as_secs_f64()
-    );
-    println!("report: {}", files.index.display());
-    Outcome::Success
+    )?;
+    outln!("report: {}", files.index.display())?;
+    Ok(Outcome::Success)
 }

@@ -68,7 +68,7 @@ pub(super) fn run(args: RunArgs, command_line: String) -> CliResult {
     };
     let outcome = run_world(world, &opts).map_err(CliError::input)?;
     let results = evaluate(&outcome.world, &outcome.summary);
-    print_outcome(&outcome, &results, args.check);
+    print_outcome(&outcome, &results, args.check)?;
     if let (Some(original), Ending::Completed | Ending::NonFinite(_)) =
         (&args.replay, &outcome.ending)
     {
@@ -96,18 +96,28 @@ fn world_to_run(args: &RunArgs) -> Result<World, CliError> {
     world.with_overrides(&overrides).map_err(CliError::input)
 }
 
+/// The largest `--chunk-wall`, s: one day (a chunk still closes every
+/// simulated second, so a longer wall-time bound would change nothing).
+pub(crate) const MAX_CHUNK_WALL: f64 = 86_400.0;
+
 fn chunk_wall(seconds: Option<f64>) -> Result<Option<std::time::Duration>, CliError> {
     match seconds {
-        Some(s) if !(s.is_finite() && s > 0.0) => Err(CliError::Input(format!(
-            "--chunk-wall {s}: expected a number of seconds > 0"
-        ))),
+        Some(s) if !(s.is_finite() && s > 0.0 && s <= MAX_CHUNK_WALL) => {
+            Err(CliError::Input(format!(
+                "--chunk-wall {s}: expected a number of seconds > 0 and ≤ {MAX_CHUNK_WALL} (one day)"
+            )))
+        }
         s => Ok(s.map(std::time::Duration::from_secs_f64)),
     }
 }
 
-fn print_outcome(o: &RunOutcome, results: &[CheckResult], with_checks: bool) {
+fn print_outcome(
+    o: &RunOutcome,
+    results: &[CheckResult],
+    with_checks: bool,
+) -> Result<(), CliError> {
     let s = &o.summary;
-    println!(
+    outln!(
         "{} ({}): {} ticks, t = {:.3} s{}",
         s.world,
         s.controller,
@@ -116,28 +126,28 @@ fn print_outcome(o: &RunOutcome, results: &[CheckResult], with_checks: bool) {
         s.stop_reason
             .as_ref()
             .map_or(String::new(), |r| format!(" — {r}"))
-    );
-    println!("{}", summary_table(s));
+    )?;
+    outln!("{}", summary_table(s))?;
     if with_checks {
-        println!("{}", checks_table(results));
+        outln!("{}", checks_table(results))?;
     }
     let verdict = if all_pass(results) { "pass" } else { "FAIL" };
-    println!(
+    outln!(
         "checks: {verdict} ({} of {} passed)",
         results.iter().filter(|r| r.pass).count(),
         results.len()
-    );
-    println!("log: {}", o.output.display());
+    )?;
+    outln!("log: {}", o.output.display())
 }
 
 fn replay_verdict(original: &std::path::Path, outcome: &RunOutcome) -> CliResult {
     match replay::compare(original, &outcome.output).map_err(CliError::input)? {
         None => {
-            println!("replay matches {}", original.display());
+            outln!("replay matches {}", original.display())?;
             Ok(Outcome::Success)
         }
         Some(diff) => {
-            println!("replay differs from {}: {diff}", original.display());
+            outln!("replay differs from {}: {diff}", original.display())?;
             Ok(Outcome::Failed)
         }
     }

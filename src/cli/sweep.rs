@@ -116,29 +116,29 @@ pub(super) fn sweep(command: SweepCommand) -> CliResult {
             };
             let script =
                 write_script(&sweep, &output, &plan.sweep.name, &job).map_err(CliError::input)?;
-            println!(
+            outln!(
                 "wrote {} ({} runs in {} array tasks)",
                 script.display(),
                 plan.runs.len(),
                 tasks
-            );
+            )?;
             if go {
                 let id = submit(&script, wait).map_err(CliError::input)?;
-                println!("submitted job {id}");
+                outln!("submitted job {id}")?;
             }
             Ok(Outcome::Success)
         }
         SweepCommand::Collect { dir } => {
             let c = collect_dir(&dir).map_err(CliError::input)?;
             let not_ok = c.records.iter().filter(|(_, r)| r.exit_code != 0).count();
-            println!(
+            outln!(
                 "collected {} of {} runs ({} not ok) into {} and {}",
                 c.records.len(),
                 c.plan.runs.len(),
                 not_ok,
                 c.csv.display(),
                 c.html.display()
-            );
+            )?;
             if c.missing.is_empty() {
                 Ok(Outcome::Success)
             } else {
@@ -147,7 +147,7 @@ pub(super) fn sweep(command: SweepCommand) -> CliResult {
                     .iter()
                     .map(|(i, id)| format!("{i} ({id})"))
                     .collect();
-                println!("missing {} runs: {}", c.missing.len(), list.join(", "));
+                outln!("missing {} runs: {}", c.missing.len(), list.join(", "))?;
                 Ok(Outcome::Failed)
             }
         }
@@ -175,7 +175,7 @@ fn plan(sweep: &Path, json: bool) -> CliResult {
                 "params": params,
                 "invalid": r.world.as_ref().err(),
             });
-            println!("{line}");
+            outln!("{line}")?;
         }
         return Ok(Outcome::Success);
     }
@@ -195,13 +195,13 @@ fn plan(sweep: &Path, json: bool) -> CliResult {
         });
         table.add_row(row);
     }
-    println!(
+    outln!(
         "sweep {} of {}: {} runs",
         plan.sweep.name,
         plan.sweep.base.display(),
         plan.runs.len()
-    );
-    println!("{table}");
+    )?;
+    outln!("{table}")?;
     for r in plan.runs.iter().filter_map(|r| r.world.as_ref().err()) {
         for line in r.lines() {
             eprintln!("warning: {line}");
@@ -226,16 +226,16 @@ fn run(sweep: &Path, output: &Path, jobs: Option<u64>, shard: Shard) -> CliResul
         verbose: true,
     };
     let report = run_sweep(&plan, output, &config).map_err(CliError::input)?;
-    println!(
+    outln!(
         "shard {shard}: {} runs, {} already done, {} run now ({} not ok); results in {}",
         report.runs,
         report.skipped,
         report.done,
         report.not_ok,
         output.join("runs").display()
-    );
+    )?;
     if report.stopped {
-        println!("stopped before the end: run the same command again to resume");
+        outln!("stopped before the end: run the same command again to resume")?;
         return Ok(Outcome::Signalled(*stop.code.lock().expect("not poisoned")));
     }
     Ok(Outcome::Success)

@@ -6,6 +6,6 @@ use super::{load_world, CliResult, Outcome};
 
 pub(super) fn validate(path: &Path) -> CliResult {
     let world = load_world(Some(path))?;
-    print!("{}", world.to_toml());
+    out!("{}", world.to_toml())?;
     Ok(Outcome::Success)
 }

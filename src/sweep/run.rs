@@ -248,7 +248,11 @@ pub fn run_sweep(plan: &Plan, dir: &Path, config: &RunConfig) -> Result<ShardRep
                 write_atomic(&path, text.as_bytes()).map_err(|e| SweepError::io(&path, e))?;
                 let n = finished.fetch_add(1, Ordering::SeqCst) + 1;
                 if config.verbose {
-                    println!(
+                    // A progress line; a failing stdout is reported by the
+                    // command's last line, not by a panic in a worker.
+                    use std::io::Write;
+                    let _ = writeln!(
+                        std::io::stdout().lock(),
                         "[{n}/{total}] run {} {}: {} ({:.2} s)",
                         r.index,
                         r.id,
