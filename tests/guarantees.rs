@@ -148,3 +148,50 @@ fn odd_flags_and_a_full_stdout_are_errors_not_panics() {
         assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
     }
 }
+
+#[test]
+fn special_and_huge_files_are_refused_without_reading_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("fifo");
+    let c = std::ffi::CString::new(s(&fifo)).unwrap();
+    // SAFETY: a plain mkfifo(3) on a path we own.
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+    let out = dir.path().join("o.mcap");
+    for special in ["/dev/zero", s(&fifo), s(dir.path())] {
+        for args in [
+            vec!["validate", special],
+            vec!["run", special, "-o", s(&out)],
+            vec!["check", special],
+            vec!["report", special, "-o", s(dir.path())],
+            vec!["recover", special, s(&out)],
+            vec!["run", "--replay", special, "-o", s(&out)],
+        ] {
+            let start = std::time::Instant::now();
+            let o = nsbsim(&args);
+            assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+            assert!(
+                stderr(&o).contains("not a regular file"),
+                "{args:?}: {}",
+                stderr(&o)
+            );
+            assert!(
+                start.elapsed().as_secs() < 10,
+                "{args:?} took {:?}",
+                start.elapsed()
+            );
+        }
+    }
+    // A world file over 64 MiB (sparse: no disk used) is refused by its size.
+    let huge = dir.path().join("huge.toml");
+    std::fs::File::create(&huge)
+        .unwrap()
+        .set_len(nsbsim::world::MAX_WORLD_BYTES + 1)
+        .unwrap();
+    let o = nsbsim(&["validate", s(&huge)]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("larger than the limit of 67108864 bytes"),
+        "{}",
+        stderr(&o)
+    );
+}

@@ -60,7 +60,7 @@ impl RawLog {
 
 /// Reads every record up to the first one that is cut off or damaged.
 pub fn read_raw(path: &Path) -> Result<RawLog, LogReadError> {
-    let bytes = std::fs::read(path).map_err(|source| LogReadError::Io {
+    let bytes = crate::world::read_regular_file(path, None).map_err(|source| LogReadError::Io {
         path: path.into(),
         source,
     })?;

@@ -57,7 +57,7 @@ impl LogData {
 /// chunks, with `truncated` saying so; a file that is not MCAP, or whose data
 /// is damaged, is an error.
 pub fn read_log(path: &Path) -> Result<LogData, LogReadError> {
-    let bytes = std::fs::read(path).map_err(|source| LogReadError::Io {
+    let bytes = crate::world::read_regular_file(path, None).map_err(|source| LogReadError::Io {
         path: path.into(),
         source,
     })?;

@@ -50,10 +50,11 @@ pub fn recover(
     {
         return Err(RecoverError::SameFile { path: input.into() });
     }
-    let bytes = std::fs::read(input).map_err(|source| LogReadError::Io {
-        path: input.into(),
-        source,
-    })?;
+    let bytes =
+        crate::world::read_regular_file(input, None).map_err(|source| LogReadError::Io {
+            path: input.into(),
+            source,
+        })?;
     let log = parse_raw(&bytes, input)?;
     // Read before the output is created, so nothing read depends on it.
     let data = super::parse_log(&bytes, input).ok();

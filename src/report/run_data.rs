@@ -95,7 +95,7 @@ impl Run {
 /// Reads a log, folding each `/agents` message into [`Ticks`] as it is
 /// decoded (none is kept); the rest as [`read_log`] reads it.
 fn read_streamed(path: &Path) -> Result<(LogData, Ticks), ReportError> {
-    let bytes = std::fs::read(path).map_err(|source| LogReadError::Io {
+    let bytes = crate::world::read_regular_file(path, None).map_err(|source| LogReadError::Io {
         path: path.into(),
         source,
     })?;

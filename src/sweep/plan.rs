@@ -534,7 +534,7 @@ impl SweepFile {
     /// Reads a sweep file; every problem is one located error.
     pub fn load(path: &Path) -> Result<SweepFile, WorldErrors> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| {
+        let text = crate::world::read_world_text(path).map_err(|e| {
             WorldErrors(vec![WorldError {
                 file: file.clone(),
                 line: 0,
@@ -718,7 +718,7 @@ impl SweepFile {
     /// recorded with its error when the sweep runs.
     pub fn plan(self) -> Result<Plan, WorldErrors> {
         let base_file = self.base.display().to_string();
-        let base_text = std::fs::read_to_string(&self.base).map_err(|e| {
+        let base_text = crate::world::read_world_text(&self.base).map_err(|e| {
             WorldErrors(vec![WorldError {
                 file: self.file.clone(),
                 line: 1,

@@ -2,6 +2,7 @@
 
 mod dotted;
 mod error;
+mod file;
 mod load;
 mod overrides;
 mod schema;
@@ -10,6 +11,7 @@ mod validate;
 pub use crate::geometry::Obstacle;
 pub use dotted::{check_dotted_key, DottedProblem};
 pub use error::{WorldError, WorldErrors};
+pub use file::{read_regular_file, read_world_text, MAX_WORLD_BYTES};
 pub use overrides::{OverrideError, Overrides};
 pub use schema::*;
 
@@ -128,7 +130,7 @@ impl World {
     /// Reads and resolves a world file.
     pub fn load(path: &Path) -> Result<World, WorldErrors> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| {
+        let text = read_world_text(path).map_err(|e| {
             WorldErrors(vec![WorldError {
                 file: file.clone(),
                 line: 0,
