@@ -7,9 +7,9 @@ use super::{load_world, CliResult, Outcome};
 pub(super) fn validate(path: &Path, expand: bool) -> CliResult {
     let world = load_world(Some(path))?;
     if expand {
-        print!("{}", world.to_toml_expanded());
+        out!("{}", world.to_toml_expanded())?;
     } else {
-        print!("{}", world.to_toml());
+        out!("{}", world.to_toml())?;
     }
     Ok(Outcome::Success)
 }

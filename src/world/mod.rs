@@ -2,6 +2,7 @@
 
 mod dotted;
 mod error;
+mod file;
 mod generate;
 mod load;
 mod overrides;
@@ -11,6 +12,7 @@ mod validate;
 pub use crate::geometry::Obstacle;
 pub use dotted::{check_dotted_key, DottedProblem};
 pub use error::{WorldError, WorldErrors};
+pub use file::{read_regular_file, read_world_text, MAX_WORLD_BYTES};
 pub use generate::{MAX_GENERATED, RANDOM_PACKING};
 pub use overrides::{OverrideError, Overrides};
 pub use schema::*;
@@ -204,7 +206,7 @@ impl World {
     /// Reads and resolves a world file.
     pub fn load(path: &Path) -> Result<World, WorldErrors> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| {
+        let text = read_world_text(path).map_err(|e| {
             WorldErrors(vec![WorldError {
                 file: file.clone(),
                 line: 0,
