@@ -6,7 +6,7 @@ use super::paths::{refuse_inside, refuse_overwrite, Input};
 use super::signals;
 use super::{CliError, CliResult, Outcome};
 use crate::sweep::collect::collect as collect_dir;
-use crate::sweep::plan::show_value;
+use crate::sweep::file::show_value;
 use crate::sweep::run::{run_sweep, write_plan, RunConfig};
 use crate::sweep::slurm::{submit, write_script, SlurmJob};
 use crate::sweep::{Plan, Shard, SweepFile};

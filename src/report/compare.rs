@@ -9,27 +9,9 @@ use super::figures::{LineChart, Series};
 use super::html;
 use super::jobs::{create_dir, draw_all, write_index, Job};
 use super::run_data::{list_ids, shown_agents, Run};
+use super::table::CompareRow;
 use super::ticks::Quantity;
 use super::{ReportError, ReportFiles};
-
-/// One run's row of the comparison table.
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) struct CompareRow {
-    pub(crate) label: String,
-    pub(crate) controller: String,
-    pub(crate) file: String,
-    pub(crate) world: String,
-    /// Max over agents of `settled_since`; `None` when an agent never settled.
-    pub(crate) settled: Option<f64>,
-    /// Max over agents of `inner_settled_since`.
-    pub(crate) inner_settled: Option<f64>,
-    pub(crate) final_max_error: f64,
-    /// RMS of the position error over agents and the last [`RMS_WINDOW`] s.
-    pub(crate) rms_error: f64,
-    /// The window the RMS covers, s.
-    pub(crate) rms_window: (f64, f64),
-    pub(crate) formation_tolerance: f64,
-}
 
 pub(crate) fn max_all(values: impl Iterator<Item = Option<f64>>) -> Option<f64> {
     let mut best: Option<f64> = None;

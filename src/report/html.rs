@@ -4,9 +4,8 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::compare::CompareRow;
 use super::run_data::Run;
-use super::table::{self, Align, Table, Tone};
+use super::table::{self, Align, CompareRow, Table, Tone};
 use super::FigureFile;
 use crate::run::checks::CheckResult;
 

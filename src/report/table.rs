@@ -7,7 +7,6 @@ use crate::log::{RunSummary, INNER_TOLERANCE};
 use crate::run::checks::CheckResult;
 use crate::world::World;
 
-use super::compare::CompareRow;
 use super::RMS_WINDOW;
 
 /// Where a cell's text sits: numbers right, words left.
@@ -162,6 +161,25 @@ pub fn checks_table(results: &[CheckResult]) -> Table {
         })
         .collect();
     Table { header, rows }
+}
+
+/// One run's row of the comparison table.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct CompareRow {
+    pub(crate) label: String,
+    pub(crate) controller: String,
+    pub(crate) file: String,
+    pub(crate) world: String,
+    /// Max over agents of `settled_since`; `None` when an agent never settled.
+    pub(crate) settled: Option<f64>,
+    /// Max over agents of `inner_settled_since`.
+    pub(crate) inner_settled: Option<f64>,
+    pub(crate) final_max_error: f64,
+    /// RMS of the position error over agents and the last [`RMS_WINDOW`] s.
+    pub(crate) rms_error: f64,
+    /// The window the RMS covers, s.
+    pub(crate) rms_window: (f64, f64),
+    pub(crate) formation_tolerance: f64,
 }
 
 /// One row per compared run: settling times and steady-state errors.

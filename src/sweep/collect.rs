@@ -10,7 +10,7 @@
 use std::path::{Path, PathBuf};
 
 use super::figures;
-use super::plan::Metric;
+use super::metric::Metric;
 use super::run::{record_path, write_atomic, PlanRecord, RunRecord};
 use super::SweepError;
 

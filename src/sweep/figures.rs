@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use plotters::prelude::*;
 use plotters::style::{register_font, FontStyle};
 
-use super::plan::Metric;
+use super::metric::Metric;
 use super::run::{PlanRecord, RunRecord};
 use super::SweepError;
 use crate::report::figures::{draw_line_chart, LineChart, Series};

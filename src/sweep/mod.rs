@@ -1,21 +1,26 @@
 //! Sweeps: parameter studies and Monte Carlo runs of one base world, planned
 //! from a sweep file, run in shards (locally on all cores or as a Slurm job
 //! array), resumed after a failure, and collected into one table and its
-//! figures. One stage per file: [`plan`] (the sweep file and its runs),
+//! figures. One stage per file: [`read`] (the sweep file, located errors),
+//! [`file`] and [`metric`] (what it holds), [`plan`] (its runs),
 //! [`ids`] (stable run ids), [`shard`], [`run`], [`collect`] (+ `figures`),
 //! [`slurm`].
 
 pub mod collect;
 mod figures;
+pub mod file;
 pub mod ids;
+pub mod metric;
 pub mod plan;
+mod read;
 pub mod run;
 pub mod shard;
 pub mod slurm;
 
 use std::path::Path;
 
-pub use plan::{Plan, SweepFile};
+pub use file::SweepFile;
+pub use plan::Plan;
 pub use shard::Shard;
 
 /// A sweep that cannot go on: an unreadable or foreign output folder, a file

@@ -17,7 +17,9 @@ use std::time::Instant;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::plan::{show_value, KeepLogs, Metric, Plan, PlannedRun};
+use super::file::show_value;
+use super::metric::{KeepLogs, Metric};
+use super::plan::{Plan, PlannedRun};
 use super::shard::Shard;
 use super::SweepError;
 use crate::log::{read_log, RunSummary};

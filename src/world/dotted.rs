@@ -5,7 +5,7 @@
 //! problem is reported against the override that caused it, so the caller
 //! (the sweep file) can say where that override was written.
 
-use super::error::{parse_path, Seg, WorldError};
+use super::error::{join_path, parse_path, Seg, WorldError};
 use super::World;
 
 /// One problem of a world with overrides: which override it is about (its
@@ -59,7 +59,7 @@ fn set(root: &mut toml::Value, segs: &[Seg], value: toml::Value) -> Result<(), S
     let mut here = root;
     for (i, seg) in segs.iter().enumerate() {
         let last = i + 1 == segs.len();
-        let so_far = describe(&segs[..i]);
+        let so_far = join_path(&segs[..i]);
         here = match (seg, here) {
             (Seg::Key(k), toml::Value::Table(t)) => {
                 if last {
@@ -67,7 +67,7 @@ fn set(root: &mut toml::Value, segs: &[Seg], value: toml::Value) -> Result<(), S
                     return Ok(());
                 }
                 if matches!(segs[i + 1], Seg::Index(_)) && !t.contains_key(k) {
-                    let whole = describe(&segs[..=i]);
+                    let whole = join_path(&segs[..=i]);
                     return Err(format!(
                         "`{whole}` is not in the world file, so it has no entries to set; set the whole `{whole}` instead, or use a base world that sets it"
                     ));
@@ -108,22 +108,6 @@ fn set(root: &mut toml::Value, segs: &[Seg], value: toml::Value) -> Result<(), S
         };
     }
     Ok(())
-}
-
-fn describe(segs: &[Seg]) -> String {
-    let mut out = String::new();
-    for s in segs {
-        match s {
-            Seg::Key(k) => {
-                if !out.is_empty() {
-                    out.push('.');
-                }
-                out.push_str(k);
-            }
-            Seg::Index(i) => out.push_str(&format!("[{i}]")),
-        }
-    }
-    out
 }
 
 /// Whether a problem at world key `problem` is about the override `key`:

@@ -82,7 +82,7 @@ pub(crate) fn parse_path(path: &str) -> Vec<Seg> {
     segs
 }
 
-fn join_path(segs: &[Seg]) -> String {
+pub(crate) fn join_path(segs: &[Seg]) -> String {
     let mut out = String::new();
     for s in segs {
         match s {

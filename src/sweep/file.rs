@@ -1,0 +1,86 @@
+//! A sweep file, read and checked but not yet planned: its grid axes, random
+//! keys and outputs, each value with where it is written.
+
+use std::path::PathBuf;
+
+use super::metric::{KeepLogs, Metric};
+
+/// A random distribution of one dotted key.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Dist {
+    Uniform(f64, f64),
+    Normal(f64, f64),
+    Choice(Vec<toml::Value>),
+}
+
+/// A place in the sweep file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct At {
+    pub line: usize,
+    pub column: usize,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Axis {
+    pub key: String,
+    /// Each value with where it is written.
+    pub values: Vec<(toml::Value, At)>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct RandomKey {
+    pub key: String,
+    pub dist: Dist,
+    pub at: At,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Random {
+    pub samples: usize,
+    pub seed: u64,
+    pub keys: Vec<RandomKey>,
+}
+
+/// A sweep file, read and checked (but not yet planned).
+#[derive(Debug, Clone)]
+pub struct SweepFile {
+    /// As given on the command line (names it in messages).
+    pub file: String,
+    pub name: String,
+    /// The base world, relative to the sweep file's folder.
+    pub base: PathBuf,
+    pub grid: Vec<Axis>,
+    pub random: Option<Random>,
+    pub metrics: Vec<Metric>,
+    pub keep_logs: KeepLogs,
+}
+
+impl SweepFile {
+    /// Every swept key: grid keys, then random keys.
+    pub fn keys(&self) -> Vec<String> {
+        let mut keys: Vec<String> = self.grid.iter().map(|a| a.key.clone()).collect();
+        if let Some(r) = &self.random {
+            keys.extend(r.keys.iter().map(|k| k.key.clone()));
+        }
+        keys
+    }
+
+    /// The random keys only.
+    pub fn random_keys(&self) -> Vec<String> {
+        self.random
+            .as_ref()
+            .map(|r| r.keys.iter().map(|k| k.key.clone()).collect())
+            .unwrap_or_default()
+    }
+}
+
+/// A swept value as the table shows it: strings bare, numbers in Rust's
+/// shortest round-trip form.
+pub fn show_value(v: &toml::Value) -> String {
+    match v {
+        toml::Value::String(s) => s.clone(),
+        toml::Value::Float(f) => format!("{f}"),
+        toml::Value::Integer(i) => format!("{i}"),
+        other => other.to_string(),
+    }
+}

@@ -1,0 +1,484 @@
+//! Reading a sweep file with every problem located at its line and key.
+
+use std::path::{Path, PathBuf};
+
+use serde::de::IntoDeserializer;
+use serde::Deserialize;
+use toml::de::{DeTable, DeValue};
+use toml::Spanned;
+
+use super::file::{At, Axis, Dist, Random, RandomKey, SweepFile};
+use super::metric::{KeepLogs, Metric, ALL_METRICS};
+use super::plan::MAX_RUNS;
+use crate::world::{check_dotted_key, WorldError, WorldErrors};
+
+struct Reader<'a> {
+    file: &'a str,
+    text: &'a str,
+    errors: Vec<WorldError>,
+}
+
+impl Reader<'_> {
+    fn at(&self, offset: usize) -> At {
+        let offset = offset.min(self.text.len());
+        let mut o = offset;
+        while o > 0 && !self.text.is_char_boundary(o) {
+            o -= 1;
+        }
+        let before = &self.text[..o];
+        At {
+            line: before.matches('\n').count() + 1,
+            column: before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1,
+        }
+    }
+
+    fn error(&self, at: At, key: Option<&str>, message: String) -> WorldError {
+        WorldError {
+            file: self.file.to_string(),
+            line: at.line,
+            column: at.column,
+            key: key.map(str::to_string),
+            message,
+        }
+    }
+
+    fn fail(&mut self, offset: usize, key: &str, message: String) {
+        let e = self.error(self.at(offset), Some(key), message);
+        self.errors.push(e);
+    }
+
+    /// Entries of a table in file order (the parsed map is sorted by key).
+    fn entries<'t, 'i>(
+        t: &'t DeTable<'i>,
+    ) -> Vec<(
+        &'t Spanned<std::borrow::Cow<'i, str>>,
+        &'t Spanned<DeValue<'i>>,
+    )> {
+        let mut v: Vec<_> = t.iter().collect();
+        v.sort_by_key(|(k, _)| k.span().start);
+        v
+    }
+
+    fn unknown(&mut self, t: &DeTable<'_>, prefix: &str, allowed: &[&str]) {
+        for (k, _) in Self::entries(t) {
+            let name = k.get_ref().as_ref();
+            if !allowed.contains(&name) {
+                let key = if prefix.is_empty() {
+                    name.to_string()
+                } else {
+                    format!("{prefix}.{name}")
+                };
+                let quoted: Vec<String> = allowed.iter().map(|a| format!("`{a}`")).collect();
+                self.fail(
+                    k.span().start,
+                    &key,
+                    format!("unknown key `{name}`, expected {}", quoted.join(", ")),
+                );
+            }
+        }
+    }
+
+    fn number(&mut self, v: &Spanned<DeValue<'_>>, key: &str) -> Option<f64> {
+        let x = match v.get_ref() {
+            DeValue::Float(f) => f.as_str().replace('_', "").parse::<f64>().ok(),
+            DeValue::Integer(i) => i.as_str().replace('_', "").parse::<f64>().ok(),
+            _ => None,
+        };
+        match x {
+            Some(x) if x.is_finite() => Some(x),
+            _ => {
+                self.fail(v.span().start, key, "expected a finite number".into());
+                None
+            }
+        }
+    }
+
+    fn toml_value(&mut self, v: &Spanned<DeValue<'_>>, key: &str) -> Option<toml::Value> {
+        match toml::Value::deserialize(v.clone().into_deserializer()) {
+            Ok(x) => Some(x),
+            Err(e) => {
+                self.fail(v.span().start, key, e.message().to_string());
+                None
+            }
+        }
+    }
+
+    fn dotted(&mut self, k: &Spanned<std::borrow::Cow<'_, str>>, section: &str) -> Option<String> {
+        let key = k.get_ref().to_string();
+        match check_dotted_key(&key) {
+            Ok(()) => Some(key),
+            Err(message) => {
+                self.fail(k.span().start, &format!("{section}.\"{key}\""), message);
+                None
+            }
+        }
+    }
+
+    fn grid(&mut self, v: &Spanned<DeValue<'_>>) -> Vec<Axis> {
+        let Some(t) = v.get_ref().as_table() else {
+            self.fail(
+                v.span().start,
+                "grid",
+                "expected a [grid] table of `\"dotted.key\" = [values…]`".into(),
+            );
+            return Vec::new();
+        };
+        let mut axes = Vec::new();
+        for (k, v) in Self::entries(t) {
+            let Some(key) = self.dotted(k, "grid") else {
+                continue;
+            };
+            let Some(items) = v.get_ref().as_array() else {
+                self.fail(
+                    v.span().start,
+                    &key,
+                    format!("is a {}, expected an array of the values to sweep, e.g. `\"{key}\" = [1.0, 2.0]`", v.get_ref().type_str()),
+                );
+                continue;
+            };
+            if items.as_ref().is_empty() {
+                self.fail(
+                    v.span().start,
+                    &key,
+                    "is empty; expected at least one value".into(),
+                );
+                continue;
+            }
+            let mut values = Vec::new();
+            for item in items.iter() {
+                if let Some(x) = self.toml_value(item, &key) {
+                    values.push((x, self.at(item.span().start)));
+                }
+            }
+            axes.push(Axis { key, values });
+        }
+        axes
+    }
+
+    fn random(&mut self, v: &Spanned<DeValue<'_>>) -> Option<Random> {
+        let Some(t) = v.get_ref().as_table() else {
+            self.fail(v.span().start, "random", "expected a [random] table".into());
+            return None;
+        };
+        let mut samples = None;
+        let mut seed = 0u64;
+        let mut keys = Vec::new();
+        for (k, v) in Self::entries(t) {
+            match k.get_ref().as_ref() {
+                "samples" => match v
+                    .get_ref()
+                    .as_integer()
+                    .and_then(|i| i.as_str().parse::<usize>().ok())
+                {
+                    Some(n) if (1..=MAX_RUNS).contains(&n) => samples = Some(n),
+                    _ => self.fail(
+                        v.span().start,
+                        "random.samples",
+                        format!("expected a whole number of samples from 1 to {MAX_RUNS}"),
+                    ),
+                },
+                "seed" => match v
+                    .get_ref()
+                    .as_integer()
+                    .and_then(|i| i.as_str().parse::<u64>().ok())
+                {
+                    Some(s) => seed = s,
+                    None => self.fail(
+                        v.span().start,
+                        "random.seed",
+                        "expected a whole number ≥ 0".into(),
+                    ),
+                },
+                _ => {
+                    let Some(key) = self.dotted(k, "random") else {
+                        continue;
+                    };
+                    if let Some(dist) = self.dist(v, &key) {
+                        keys.push(RandomKey {
+                            key,
+                            dist,
+                            at: self.at(v.span().start),
+                        });
+                    }
+                }
+            }
+        }
+        match samples {
+            Some(samples) => Some(Random {
+                samples,
+                seed,
+                keys,
+            }),
+            None => {
+                self.fail(
+                    v.span().start,
+                    "random.samples",
+                    "is missing; expected `samples = N`, the number of random samples".into(),
+                );
+                None
+            }
+        }
+    }
+
+    fn dist(&mut self, v: &Spanned<DeValue<'_>>, key: &str) -> Option<Dist> {
+        const EXPECTED: &str =
+            "expected `{uniform = [lo, hi]}`, `{normal = [mean, sd]}` or `{choice = [a, b, …]}`";
+        let entries: Vec<_> = v
+            .get_ref()
+            .as_table()
+            .map(Self::entries)
+            .unwrap_or_default();
+        let [(kind, args)] = entries.as_slice() else {
+            self.fail(v.span().start, key, EXPECTED.into());
+            return None;
+        };
+        let kind_name = kind.get_ref().as_ref();
+        let Some(items) = args.get_ref().as_array() else {
+            self.fail(args.span().start, key, EXPECTED.into());
+            return None;
+        };
+        let items = items.as_ref();
+        match kind_name {
+            "uniform" | "normal" => {
+                if items.len() != 2 {
+                    self.fail(
+                        args.span().start,
+                        key,
+                        format!("`{kind_name}` takes two numbers; {EXPECTED}"),
+                    );
+                    return None;
+                }
+                let a = self.number(&items[0], key)?;
+                let b = self.number(&items[1], key)?;
+                if kind_name == "uniform" {
+                    if a > b {
+                        self.fail(
+                            args.span().start,
+                            key,
+                            format!("`uniform = [{a}, {b}]`: expected lo ≤ hi"),
+                        );
+                        return None;
+                    }
+                    Some(Dist::Uniform(a, b))
+                } else {
+                    if b < 0.0 {
+                        self.fail(
+                            args.span().start,
+                            key,
+                            format!("`normal = [{a}, {b}]`: expected sd ≥ 0"),
+                        );
+                        return None;
+                    }
+                    Some(Dist::Normal(a, b))
+                }
+            }
+            "choice" => {
+                if items.is_empty() {
+                    self.fail(
+                        args.span().start,
+                        key,
+                        "`choice` is empty; expected at least one value".into(),
+                    );
+                    return None;
+                }
+                let values: Option<Vec<_>> =
+                    items.iter().map(|i| self.toml_value(i, key)).collect();
+                values.map(Dist::Choice)
+            }
+            other => {
+                self.fail(
+                    kind.span().start,
+                    key,
+                    format!("unknown distribution `{other}`; {EXPECTED}"),
+                );
+                None
+            }
+        }
+    }
+
+    fn outputs(&mut self, v: &Spanned<DeValue<'_>>) -> (Vec<Metric>, KeepLogs) {
+        let mut metrics = ALL_METRICS.to_vec();
+        let mut keep = KeepLogs::Failed;
+        let Some(t) = v.get_ref().as_table() else {
+            self.fail(
+                v.span().start,
+                "outputs",
+                "expected an [outputs] table".into(),
+            );
+            return (metrics, keep);
+        };
+        self.unknown(t, "outputs", &["metrics", "keep_logs"]);
+        for (k, v) in Self::entries(t) {
+            match k.get_ref().as_ref() {
+                "metrics" => {
+                    let names: Vec<&str> = ALL_METRICS.iter().map(|m| m.name()).collect();
+                    let expected = names
+                        .iter()
+                        .map(|n| format!("`{n}`"))
+                        .collect::<Vec<_>>()
+                        .join(", ");
+                    let Some(items) = v.get_ref().as_array() else {
+                        self.fail(
+                            v.span().start,
+                            "outputs.metrics",
+                            format!("expected an array of {expected}"),
+                        );
+                        continue;
+                    };
+                    let mut chosen = Vec::new();
+                    for item in items.iter() {
+                        match item.get_ref().as_str().and_then(Metric::parse) {
+                            Some(m) if !chosen.contains(&m) => chosen.push(m),
+                            Some(m) => self.fail(
+                                item.span().start,
+                                "outputs.metrics",
+                                format!("`{}` is listed twice", m.name()),
+                            ),
+                            None => self.fail(
+                                item.span().start,
+                                "outputs.metrics",
+                                format!("unknown figure of merit; expected one of {expected}"),
+                            ),
+                        }
+                    }
+                    // wall time, when asked for, is always the last column.
+                    chosen.sort_by_key(|m| *m == Metric::WallTime);
+                    metrics = chosen;
+                }
+                "keep_logs" => match v.get_ref().as_str() {
+                    Some("all") => keep = KeepLogs::All,
+                    Some("failed") => keep = KeepLogs::Failed,
+                    Some("none") => keep = KeepLogs::None,
+                    _ => self.fail(
+                        v.span().start,
+                        "outputs.keep_logs",
+                        "expected \"all\", \"failed\" or \"none\"".into(),
+                    ),
+                },
+                _ => {}
+            }
+        }
+        (metrics, keep)
+    }
+}
+
+impl SweepFile {
+    /// Reads a sweep file; every problem is one located error.
+    pub fn load(path: &Path) -> Result<SweepFile, WorldErrors> {
+        let file = path.display().to_string();
+        let text = crate::world::read_world_text(path).map_err(|e| {
+            WorldErrors(vec![WorldError {
+                file: file.clone(),
+                line: 0,
+                column: 0,
+                key: None,
+                message: format!("cannot read the sweep file: {e}"),
+            }])
+        })?;
+        let folder = path.parent().unwrap_or(Path::new(""));
+        SweepFile::parse(&text, &file, folder)
+    }
+
+    /// Parses sweep-file text; `base` is taken relative to `folder`.
+    pub fn parse(text: &str, file: &str, folder: &Path) -> Result<SweepFile, WorldErrors> {
+        let mut r = Reader {
+            file,
+            text,
+            errors: Vec::new(),
+        };
+        let doc = match DeTable::parse(text) {
+            Ok(doc) => doc,
+            Err(e) => {
+                let at = r.at(e.span().map_or(0, |s| s.start));
+                return Err(WorldErrors(vec![r.error(
+                    at,
+                    None,
+                    format!("invalid TOML: {}", e.message().trim()),
+                )]));
+            }
+        };
+        let t = doc.get_ref();
+        r.unknown(
+            t,
+            "",
+            &["name", "description", "base", "grid", "random", "outputs"],
+        );
+        let get = |key: &str| {
+            t.iter()
+                .find(|(k, _)| k.get_ref().as_ref() == key)
+                .map(|(_, v)| v)
+        };
+        let name = match get("name").map(|v| (v, v.get_ref().as_str())) {
+            Some((_, Some(n))) if !n.is_empty() && !n.contains(['/', '\\']) => n.to_string(),
+            Some((v, _)) => {
+                r.fail(
+                    v.span().start,
+                    "name",
+                    "expected a non-empty string without slashes".into(),
+                );
+                String::new()
+            }
+            None => {
+                r.fail(
+                    0,
+                    "name",
+                    "is missing; expected `name = \"…\"`, the sweep's name".into(),
+                );
+                String::new()
+            }
+        };
+        let base = match get("base").map(|v| (v, v.get_ref().as_str())) {
+            Some((_, Some(b))) => folder.join(b),
+            Some((v, None)) => {
+                r.fail(
+                    v.span().start,
+                    "base",
+                    "expected a string: the world file, relative to the sweep file".into(),
+                );
+                PathBuf::new()
+            }
+            None => {
+                r.fail(0, "base", "is missing; expected `base = \"../worlds/….toml\"`, relative to the sweep file".into());
+                PathBuf::new()
+            }
+        };
+        let grid = get("grid").map(|v| r.grid(v)).unwrap_or_default();
+        let random = get("random").and_then(|v| r.random(v));
+        let (metrics, keep_logs) = match get("outputs") {
+            Some(v) => r.outputs(v),
+            None => (ALL_METRICS.to_vec(), KeepLogs::Failed),
+        };
+        if let Some(random) = &random {
+            for k in &random.keys {
+                if grid.iter().any(|a| a.key == k.key) {
+                    let e = r.error(
+                        k.at,
+                        Some(&k.key),
+                        "is both in [grid] and in [random]; sweep each key in one of them".into(),
+                    );
+                    r.errors.push(e);
+                }
+            }
+        }
+        if grid.is_empty()
+            && random.as_ref().is_none_or(|r| r.keys.is_empty())
+            && r.errors.is_empty()
+        {
+            r.fail(0, "grid", "nothing to sweep: expected a [grid] or a [random] table with at least one dotted world key".into());
+        }
+        if !r.errors.is_empty() {
+            let mut errors = r.errors;
+            errors.sort_by_key(|e| (e.line, e.column));
+            return Err(WorldErrors(errors));
+        }
+        Ok(SweepFile {
+            file: file.to_string(),
+            name,
+            base,
+            grid,
+            random,
+            metrics,
+            keep_logs,
+        })
+    }
+}
