@@ -3,9 +3,11 @@
 //!
 //! One query per file, the way parry lays out its own: [`nearest`] (step 2's
 //! clearance and `r̂`), [`separation`] (agent to agent), [`rings`] (curves at a
-//! distance from a surface), [`convex`] (which polygons are valid).
+//! distance from a surface), [`convex`] (which polygons are valid), [`motion`]
+//! (where a moving obstacle is at time t).
 
 mod convex;
+mod motion;
 mod nearest;
 mod placed;
 mod rings;
@@ -13,6 +15,7 @@ mod separation;
 mod shape;
 
 pub(crate) use convex::check_convex_polygon;
+pub use motion::{Motion, Trajectory};
 pub use nearest::{Nearest, ObstacleMap};
 pub(crate) use placed::PlacedShape;
 pub(crate) use rings::{offset_curves, offset_ring, segment_rings};

@@ -1,12 +1,15 @@
 //! Step 2 of the spec: the obstacle nearest to an agent by clearance, from
 //! parry, on a BVH that holds only the obstacles (so adding agents never slows
-//! the query).
+//! the query). Fixed obstacles are in one BVH built once; moving ones
+//! (`velocity` or `path`) in a second, small BVH rebuilt by
+//! [`ObstacleMap::move_to`] each tick.
 
+use rapier2d_f64::math::Pose;
 use rapier2d_f64::parry::bounding_volume::Aabb;
 use rapier2d_f64::parry::partitioning::{Bvh, BvhBuildStrategy, BvhLeafCost};
 use rapier2d_f64::parry::query::PointQuery;
 
-use super::{Obstacle, PlacedShape};
+use super::{Obstacle, PlacedShape, Trajectory};
 use crate::math::Vec2;
 
 /// What an agent perceives of its nearest obstacle.
@@ -18,14 +21,29 @@ pub struct Nearest {
     pub clearance: f64,
     /// Unit vector from the obstacle's nearest point towards the agent's centre (`r̂_i`).
     pub away: Vec2,
-    /// The obstacle's velocity (`v_o,i`); obstacles are fixed for now.
+    /// The obstacle's velocity (`v_o,i`): zero for a fixed one.
     pub velocity: Vec2,
 }
 
-/// All obstacles of a world and a BVH over their bounding boxes.
+/// All obstacles of a world: a BVH over the fixed ones' bounding boxes, and
+/// one over the moving ones' at the time of the last [`ObstacleMap::move_to`].
 pub struct ObstacleMap {
+    /// Every obstacle's shape; a moving one's pose is where it is now.
     shapes: Vec<PlacedShape>,
+    /// The world-file index of each leaf of `bvh`.
+    fixed: Vec<usize>,
     bvh: Bvh,
+    moving: Vec<Moving>,
+    /// Over `moving`, in its order.
+    moving_bvh: Bvh,
+}
+
+/// A moving obstacle: its index, its pose as written, its motion and velocity now.
+struct Moving {
+    index: usize,
+    written: Pose,
+    trajectory: Trajectory,
+    velocity: Vec2,
 }
 
 /// A candidate during the best-first search: its signed centre distance.
@@ -42,26 +60,103 @@ impl BvhLeafCost for Candidate {
 }
 
 impl ObstacleMap {
+    /// A map of fixed obstacles.
     pub fn new(obstacles: &[Obstacle]) -> ObstacleMap {
+        ObstacleMap::with_motion(obstacles, &vec![None; obstacles.len()])
+    }
+
+    /// A map where obstacle `j` moves along `trajectories[j]` (fixed when
+    /// `None`), placed at t = 0.
+    pub fn with_motion(obstacles: &[Obstacle], trajectories: &[Option<Trajectory>]) -> ObstacleMap {
         let shapes: Vec<PlacedShape> = obstacles.iter().map(PlacedShape::from_obstacle).collect();
-        let leaves: Vec<Aabb> = shapes
-            .iter()
-            .map(|s| s.shape.compute_aabb(&s.pose))
+        let fixed: Vec<usize> = (0..shapes.len())
+            .filter(|&j| trajectories.get(j).is_none_or(Option::is_none))
             .collect();
-        ObstacleMap {
+        let leaves: Vec<Aabb> = fixed
+            .iter()
+            .map(|&j| shapes[j].shape.compute_aabb(&shapes[j].pose))
+            .collect();
+        let moving = trajectories
+            .iter()
+            .enumerate()
+            .filter_map(|(index, tr)| {
+                Some(Moving {
+                    index,
+                    written: shapes[index].pose,
+                    trajectory: tr.clone()?,
+                    velocity: Vec2::ZERO,
+                })
+            })
+            .collect();
+        let mut map = ObstacleMap {
             bvh: Bvh::from_leaves(BvhBuildStrategy::Binned, &leaves),
+            fixed,
             shapes,
+            moving,
+            moving_bvh: Bvh::new(),
+        };
+        map.move_to(0.0);
+        map
+    }
+
+    /// Places the moving obstacles where they are at time `t` (the fixed BVH is untouched).
+    pub fn move_to(&mut self, t: f64) {
+        if self.moving.is_empty() {
+            return;
         }
+        for m in &mut self.moving {
+            let mut pose = m.written;
+            pose.translation += m.trajectory.offset(t);
+            self.shapes[m.index].pose = pose;
+            m.velocity = m.trajectory.velocity(t);
+        }
+        let leaves: Vec<Aabb> = self
+            .moving
+            .iter()
+            .map(|m| {
+                let s = &self.shapes[m.index];
+                s.shape.compute_aabb(&s.pose)
+            })
+            .collect();
+        self.moving_bvh = Bvh::from_leaves(BvhBuildStrategy::Binned, &leaves);
+    }
+
+    /// The fastest moving obstacle's speed now, m/s (0 without moving obstacles).
+    pub fn max_speed(&self) -> f64 {
+        self.moving
+            .iter()
+            .map(|m| m.velocity.length())
+            .fold(0.0, f64::max)
     }
 
     /// The obstacle nearest to a disc of `radius` centred at `centre`, by clearance.
     pub fn nearest(&self, centre: Vec2, radius: f64) -> Option<Nearest> {
-        let (index, best) = self.bvh.find_best(
-            f64::MAX,
-            |node, _| signed_box_distance(&node.aabb(), centre),
-            |leaf, _| self.measure(leaf as usize, centre),
-        )?;
-        Some(best.seen_from(index as usize, centre, radius))
+        let best_in = |bvh: &Bvh, index: &dyn Fn(u32) -> usize| {
+            let (leaf, c) = bvh.find_best(
+                f64::MAX,
+                |node, _| signed_box_distance(&node.aabb(), centre),
+                |leaf, _| self.measure(index(leaf), centre),
+            )?;
+            Some((index(leaf), c))
+        };
+        let fixed = best_in(&self.bvh, &|leaf| self.fixed[leaf as usize]);
+        let moving = if self.moving.is_empty() {
+            None
+        } else {
+            best_in(&self.moving_bvh, &|leaf| self.moving[leaf as usize].index)
+        };
+        let (index, best) = match (fixed, moving) {
+            (Some(f), Some(m)) => {
+                let m_first = (m.1.signed_distance, m.0) < (f.1.signed_distance, f.0);
+                if m_first {
+                    m
+                } else {
+                    f
+                }
+            }
+            (f, m) => f.or(m)?,
+        };
+        Some(self.seen(&best, index, centre, radius))
     }
 
     /// Every obstacle whose clearance to the disc is below `reach`, nearest
@@ -70,11 +165,19 @@ impl ObstacleMap {
         out.clear();
         let r = radius + reach.max(0.0);
         let query = Aabb::new(centre - Vec2::splat(r), centre + Vec2::splat(r));
-        for leaf in self.bvh.intersect_aabb(&query) {
-            let Some(c) = self.measure(leaf as usize, centre) else {
+        let fixed = self
+            .bvh
+            .intersect_aabb(&query)
+            .map(|leaf| self.fixed[leaf as usize]);
+        let moving = self
+            .moving_bvh
+            .intersect_aabb(&query)
+            .map(|leaf| self.moving[leaf as usize].index);
+        for index in fixed.chain(moving) {
+            let Some(c) = self.measure(index, centre) else {
                 continue;
             };
-            let near = c.seen_from(leaf as usize, centre, radius);
+            let near = self.seen(&c, index, centre, radius);
             if near.clearance < reach {
                 out.push(near);
             }
@@ -84,6 +187,17 @@ impl ObstacleMap {
                 .total_cmp(&b.clearance)
                 .then(a.obstacle.cmp(&b.obstacle))
         });
+    }
+
+    /// What the disc perceives of obstacle `index`, with its velocity now.
+    fn seen(&self, c: &Candidate, index: usize, centre: Vec2, radius: f64) -> Nearest {
+        let mut near = c.seen_from(index, centre, radius);
+        if !self.moving.is_empty() {
+            if let Ok(k) = self.moving.binary_search_by_key(&index, |m| m.index) {
+                near.velocity = self.moving[k].velocity;
+            }
+        }
+        near
     }
 
     /// The signed distance from `centre` to obstacle `index` and its nearest point.

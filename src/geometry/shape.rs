@@ -31,6 +31,30 @@ pub enum Obstacle {
 }
 
 impl Obstacle {
+    /// The same obstacle moved by `d` (where a moving obstacle is drawn).
+    pub fn translated(&self, d: [f64; 2]) -> Obstacle {
+        let add = |p: &[f64; 2]| [p[0] + d[0], p[1] + d[1]];
+        let all = |ps: &[[f64; 2]]| ps.iter().map(add).collect();
+        match self {
+            Obstacle::Point { at } => Obstacle::Point { at: add(at) },
+            Obstacle::Circle { at, radius } => Obstacle::Circle {
+                at: add(at),
+                radius: *radius,
+            },
+            Obstacle::Rectangle { at, size, angle } => Obstacle::Rectangle {
+                at: add(at),
+                size: *size,
+                angle: *angle,
+            },
+            Obstacle::Polygon { points } => Obstacle::Polygon {
+                points: all(points),
+            },
+            Obstacle::Polyline { points } => Obstacle::Polyline {
+                points: all(points),
+            },
+        }
+    }
+
     pub fn kind(&self) -> &'static str {
         match self {
             Obstacle::Point { .. } => "point",

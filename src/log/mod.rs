@@ -89,6 +89,10 @@ pub struct AgentMsg {
     /// With `[noise]`: the velocity the controller read, m/s.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub measured_v: Option<[f64; 2]>,
+    /// The velocity `v_o` of the nearest obstacle, m/s, as the agent sees it;
+    /// absent when that obstacle is still (every fixed obstacle).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub obstacle_velocity: Option<[f64; 2]>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]

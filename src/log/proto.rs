@@ -88,6 +88,8 @@ pub struct Agent {
     pub measured_q: Option<Vec2>,
     #[prost(message, optional, tag = "18")]
     pub measured_v: Option<Vec2>,
+    #[prost(message, optional, tag = "19")]
+    pub obstacle_velocity: Option<Vec2>,
 }
 
 #[derive(Clone, PartialEq, Message)]
@@ -267,6 +269,7 @@ pub const SCHEMA: &[MessageSchema] = &[
             ("failed", 16, Bool, Plain),
             ("measured_q", 17, Msg("Vec2"), Plain),
             ("measured_v", 18, Msg("Vec2"), Plain),
+            ("obstacle_velocity", 19, Msg("Vec2"), Plain),
         ],
     ),
     (
@@ -491,6 +494,7 @@ impl From<&AgentMsg> for Agent {
             failed: a.failed,
             measured_q: a.measured_q.map(|m| Vec2 { x: m[0], y: m[1] }),
             measured_v: a.measured_v.map(|m| Vec2 { x: m[0], y: m[1] }),
+            obstacle_velocity: a.obstacle_velocity.map(|m| Vec2 { x: m[0], y: m[1] }),
         }
     }
 }
@@ -516,6 +520,7 @@ impl From<Agent> for AgentMsg {
             failed: a.failed,
             measured_q: a.measured_q.map(|m| [m.x, m.y]),
             measured_v: a.measured_v.map(|m| [m.x, m.y]),
+            obstacle_velocity: a.obstacle_velocity.map(|m| [m.x, m.y]),
         }
     }
 }
@@ -734,6 +739,7 @@ mod tests {
             failed: true,
             measured_q: v,
             measured_v: v,
+            obstacle_velocity: v,
         };
         assert_eq!(tags(&agent.encode_to_vec()), schema("Agent"));
         let metrics = Metrics {

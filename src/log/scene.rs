@@ -1,7 +1,8 @@
 //! The `/scene` channel: the run as a Foxglove 3D scene in frame `world`.
 //!
-//! Obstacles and their `safe_distance` / `activation_distance` rings are sent in
-//! the first update and never expire; agents, their trails and the desired
+//! Fixed obstacles and their `safe_distance` / `activation_distance` rings are
+//! sent in the first update and never expire; moving ones are sent in every
+//! update where they are then; agents, their trails and the desired
 //! formation points are replaced under stable ids on every update.
 
 use foxglove::messages::{
@@ -12,7 +13,7 @@ use foxglove::messages::{
 use super::TickRecord;
 use crate::geometry::{offset_ring, segment_rings, PlacedShape};
 use crate::math::Vec2;
-use crate::world::{Obstacle, World};
+use crate::world::{Obstacle, Trajectory, World};
 
 pub(crate) const FRAME: &str = "world";
 /// A trail point is kept every this many simulated seconds.
@@ -153,9 +154,9 @@ fn text(at: Vec2, label: String) -> TextPrimitive {
     }
 }
 
-fn obstacle_entity(j: usize, o: &Obstacle, safe: f64, activation: f64) -> SceneEntity {
+fn obstacle_entity(j: usize, o: &Obstacle, safe: f64, activation: f64, t: f64) -> SceneEntity {
     let s = PlacedShape::from_obstacle(o);
-    let mut e = entity(obstacle_id(j), 0.0);
+    let mut e = entity(obstacle_id(j), t);
     let centre = s.pose.translation;
     match o {
         Obstacle::Point { .. } => e.spheres.push(SpherePrimitive {
@@ -222,6 +223,10 @@ fn obstacle_entity(j: usize, o: &Obstacle, safe: f64, activation: f64) -> SceneE
 /// Builds `/scene` updates for one run.
 pub(crate) struct SceneBuilder {
     statics: Vec<SceneEntity>,
+    /// Moving obstacles: index, shape as written, motion.
+    moving: Vec<(usize, Obstacle, Trajectory)>,
+    /// `safe_distance`, `activation_distance`: the rings drawn round obstacles.
+    rings: (f64, f64),
     radii: Vec<f64>,
     /// Trail points of the current (unfinished) segment, per agent.
     trails: Vec<Vec<Point3>>,
@@ -235,13 +240,25 @@ impl SceneBuilder {
     pub(crate) fn new(world: &World) -> SceneBuilder {
         let a = &world.missions.avoidance;
         let n = world.agents.len();
+        let trajectories = world.trajectories();
+        let mut moving = Vec::new();
+        let mut statics = Vec::new();
+        for ((j, o), tr) in world.obstacles.iter().enumerate().zip(trajectories) {
+            match tr {
+                Some(tr) => moving.push((j, o.clone(), tr)),
+                None => statics.push(obstacle_entity(
+                    j,
+                    o,
+                    a.safe_distance,
+                    a.activation_distance,
+                    0.0,
+                )),
+            }
+        }
         SceneBuilder {
-            statics: world
-                .obstacles
-                .iter()
-                .enumerate()
-                .map(|(j, o)| obstacle_entity(j, o, a.safe_distance, a.activation_distance))
-                .collect(),
+            statics,
+            moving,
+            rings: (a.safe_distance, a.activation_distance),
             radii: world.agents.iter().map(|a| a.radius).collect(),
             trails: vec![Vec::new(); n],
             finished: Vec::new(),
@@ -284,6 +301,12 @@ impl SceneBuilder {
         let t = tick.t();
         let mut entities = std::mem::take(&mut self.statics);
         entities.append(&mut self.finished);
+        let (safe, activation) = self.rings;
+        for (j, o, tr) in &self.moving {
+            let d = tr.offset(t);
+            let here = o.translated([d.x, d.y]);
+            entities.push(obstacle_entity(*j, &here, safe, activation, t));
+        }
         for i in 0..tick.agent_count() {
             let a = tick.agent(i);
             let (q, desired) = (Vec2::from(a.q), Vec2::from(a.desired));

@@ -43,6 +43,10 @@ impl TickRecord for Tick<'_> {
             failed: a.failed,
             measured_q: a.measured.map(|(q, _)| v2(q)),
             measured_v: a.measured.map(|(_, v)| v2(v)),
+            obstacle_velocity: a
+                .near
+                .filter(|n| n.velocity != Vec2::ZERO)
+                .map(|n| v2(n.velocity)),
         }
     }
 

@@ -166,7 +166,7 @@ impl Simulation {
         physics.read(&mut q, &mut v);
         let controller = Controller::new(&world, &q, &v);
         Simulation {
-            obstacles: ObstacleMap::new(&world.obstacles),
+            obstacles: ObstacleMap::with_motion(&world.obstacles, &world.trajectories()),
             physics,
             controller,
             k: 0,
@@ -229,8 +229,9 @@ impl Simulation {
             }
         }
         let read = lap.split();
-        // Step 2: perceive.
+        // Step 2: perceive (moving obstacles where they are at t).
         self.failing = self.update_live(t);
+        self.obstacles.move_to(t);
         self.perceive();
         let perceive = lap.split();
         // Steps 3-9.
@@ -255,6 +256,7 @@ impl Simulation {
             let agent = &self.world.agents[i];
             *f = body_force(self.commands[i].force, d, agent, self.v_true[i]);
         }
+        self.physics.move_obstacles(t);
         self.physics.step(&self.forces, &mut self.contacts);
         let physics = lap.split();
         self.controller.advance_references();

@@ -27,10 +27,11 @@ impl Simulation {
     /// Fills `near`, `around` and `near_agent` from the positions just read.
     pub(super) fn perceive(&mut self) {
         let stacked = self.world.missions.avoidance.max_active > 1;
+        let obstacle_speed = self.obstacles.max_speed();
         for (i, a) in self.world.agents.iter().enumerate() {
             self.near[i] = self.obstacles.nearest(self.q_true[i], a.radius);
             if stacked {
-                let reach = self.controller.reach(self.v_true[i], 0.0);
+                let reach = self.controller.reach(self.v_true[i], obstacle_speed);
                 self.obstacles
                     .within(self.q_true[i], a.radius, reach, &mut self.around[i]);
             }

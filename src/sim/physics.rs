@@ -8,7 +8,7 @@ use rapier2d_f64::prelude::{
     PhysicsWorld, RigidBodyBuilder, RigidBodyHandle,
 };
 
-use crate::geometry::PlacedShape;
+use crate::geometry::{PlacedShape, Trajectory};
 use crate::math::Vec2;
 use crate::world::World;
 
@@ -31,6 +31,8 @@ pub struct Contact {
 pub(crate) struct Physics {
     world: PhysicsWorld,
     agents: Vec<RigidBodyHandle>,
+    /// Moving obstacles: their body, translation as written and motion.
+    moving: Vec<(RigidBodyHandle, Vec2, Trajectory)>,
     owners: HashMap<ColliderHandle, Body>,
     events: ChannelEventCollector,
     collisions: Receiver<CollisionEvent>,
@@ -42,7 +44,9 @@ pub(crate) struct Physics {
 impl Physics {
     /// Agents become dynamic balls (no gravity, friction, rotation, sleep or
     /// damping of rapier's own);
-    /// obstacles become fixed colliders in their true shapes.
+    /// obstacles become fixed colliders in their true shapes, on kinematic
+    /// (velocity-based) bodies when they move, so contacts with agents see
+    /// their velocity.
     pub(crate) fn new(world: &World) -> Physics {
         let mut pw = PhysicsWorld::new();
         pw.gravity = Vec2::ZERO;
@@ -72,11 +76,17 @@ impl Physics {
             owners.insert(ch, Body::Agent(i));
             agents.push(handle);
         }
-        for (j, o) in world.obstacles.iter().enumerate() {
+        let mut moving = Vec::new();
+        for ((j, o), trajectory) in world.obstacles.iter().enumerate().zip(world.trajectories()) {
             let placed = PlacedShape::from_obstacle(o);
-            let body = pw
-                .bodies
-                .insert(RigidBodyBuilder::fixed().pose(placed.pose).build());
+            let builder = match trajectory {
+                Some(_) => RigidBodyBuilder::kinematic_velocity_based().can_sleep(false),
+                None => RigidBodyBuilder::fixed(),
+            };
+            let body = pw.bodies.insert(builder.pose(placed.pose).build());
+            if let Some(tr) = trajectory {
+                moving.push((body, placed.pose.translation, tr));
+            }
             let collider = ColliderBuilder::new(placed.shape)
                 .friction(0.0)
                 .restitution(0.0)
@@ -92,6 +102,7 @@ impl Physics {
         Physics {
             world: pw,
             agents,
+            moving,
             owners,
             events: ChannelEventCollector::new(tx, ftx, ttx),
             collisions,
@@ -106,6 +117,16 @@ impl Physics {
             let b = &self.world.bodies[*h];
             q[i] = b.translation();
             v[i] = b.linvel();
+        }
+    }
+
+    /// Places each moving obstacle where its trajectory has it at time `t`
+    /// and gives it that instant's velocity for the coming step.
+    pub(crate) fn move_obstacles(&mut self, t: f64) {
+        for (h, written, tr) in &self.moving {
+            let b = &mut self.world.bodies[*h];
+            b.set_translation(*written + tr.offset(t), true);
+            b.set_linvel(tr.velocity(t), true);
         }
     }
 
@@ -202,6 +223,28 @@ start = [0.0, 0.0]
         let (mut q, mut v) = ([Vec2::ZERO], [Vec2::ZERO]);
         p.read(&mut q, &mut v);
         assert!((v[0].x - 0.01).abs() < 1e-15, "v = {}", v[0].x);
+    }
+
+    #[test]
+    fn moving_obstacles_are_kinematic_and_push_agents_physically() {
+        // A wall-like box sweeping at 2 m/s into a resting agent, no control force.
+        let w = world(
+            "[[obstacles]]\nshape = \"rectangle\"\nat = [-3.0, 0.0]\nsize = [1.0, 4.0]\nvelocity = [2.0, 0.0]\n[checks]\nmin_clearance = 0.0",
+        );
+        let mut p = Physics::new(&w);
+        let mut contacts = Vec::new();
+        let (mut q, mut v) = ([Vec2::ZERO], [Vec2::ZERO]);
+        for k in 0..200 {
+            p.move_obstacles(k as f64 * 0.01);
+            p.step(&[Vec2::ZERO], &mut contacts);
+        }
+        p.read(&mut q, &mut v);
+        // After 2 s the box's front face is at −2.5 + 4 = 1.5: the agent was pushed
+        // ahead of it at about the box's speed, not tunnelled through.
+        assert!(q[0].x > 1.5 + 0.5 - 0.05, "x = {}", q[0].x);
+        assert!((v[0].x - 2.0).abs() < 0.1, "v = {}", v[0].x);
+        let box_at = p.world.bodies[p.moving[0].0].translation();
+        assert!((box_at - Vec2::new(1.0, 0.0)).length() < 1e-9, "{box_at:?}");
     }
 
     #[test]

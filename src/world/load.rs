@@ -12,7 +12,7 @@ use toml::Spanned;
 
 use super::error::{polish_serde_message, suggest, SourceMap, WorldError, WorldErrors};
 use super::schema::*;
-use crate::geometry::Obstacle;
+use crate::geometry::{Motion, Obstacle};
 
 /// Every top-level key a world file may have.
 const TOP_KEYS: &[&str] = &[
@@ -33,6 +33,9 @@ const TOP_KEYS: &[&str] = &[
 ];
 
 const SHAPES: &[&str] = &["point", "circle", "rectangle", "polygon", "polyline"];
+
+/// The keys that make any obstacle move (see [`Motion`]).
+const MOTION_KEYS: &[&str] = &["velocity", "path", "speed", "loop"];
 
 struct Loader<'m, 'a> {
     map: &'m SourceMap<'a>,
@@ -147,7 +150,7 @@ impl Loader<'_, '_> {
         }
     }
 
-    fn obstacle(&mut self, v: &Spanned<DeValue<'_>>, i: usize) -> Option<Obstacle> {
+    fn obstacle(&mut self, v: &Spanned<DeValue<'_>>, i: usize) -> Option<(Obstacle, Motion)> {
         let path = format!("obstacles[{i}]");
         let Some(t) = v.get_ref().as_table() else {
             let found = v.get_ref().type_str();
@@ -195,7 +198,21 @@ impl Loader<'_, '_> {
             }
         };
         let before = self.errors.len();
-        self.unknown_keys(t, &path, fields, &format!(" for a {name} obstacle"));
+        let fields = [fields, MOTION_KEYS].concat();
+        self.unknown_keys(t, &path, &fields, &format!(" for a {name} obstacle"));
+        let mut motion = Motion::default();
+        if let Some(v) = get(t, "velocity") {
+            motion.velocity = self.value(v, &format!("{path}.velocity"));
+        }
+        if let Some(v) = get(t, "path") {
+            motion.path = self.value(v, &format!("{path}.path"));
+        }
+        if let Some(v) = get(t, "speed") {
+            motion.speed = self.value(v, &format!("{path}.speed"));
+        }
+        if let Some(v) = get(t, "loop") {
+            motion.looped = self.value(v, &format!("{path}.loop"));
+        }
         let obstacle = match name {
             "point" => self
                 .field(t, &path, name, "at", "[x, y]")
@@ -230,7 +247,10 @@ impl Loader<'_, '_> {
                     }
                 }),
         };
-        (self.errors.len() == before).then_some(obstacle).flatten()
+        (self.errors.len() == before)
+            .then_some(obstacle)
+            .flatten()
+            .map(|o| (o, motion))
     }
 
     /// A required key of an obstacle table.
@@ -343,12 +363,16 @@ pub(super) fn world_file(map: &SourceMap) -> Result<WorldFile, WorldErrors> {
     };
     let checks: Option<ChecksSpec> = l.optional(t, "checks");
     let mut obstacles = Vec::new();
+    let mut motions = Vec::new();
     let mut obstacles_ok = true;
     match l.array(t, "obstacles", "an array of [[obstacles]] tables") {
         Some(items) => {
             for (i, item) in items.iter().enumerate() {
                 match l.obstacle(item, i) {
-                    Some(o) => obstacles.push(o),
+                    Some((o, m)) => {
+                        obstacles.push(o);
+                        motions.push(m);
+                    }
                     None => obstacles_ok = false,
                 }
             }
@@ -414,7 +438,11 @@ pub(super) fn world_file(map: &SourceMap) -> Result<WorldFile, WorldErrors> {
             disturbance,
             noise,
             checks,
-            obstacles,
+            obstacles: obstacles
+                .into_iter()
+                .zip(motions)
+                .map(|(shape, motion)| ObstacleEntry { shape, motion })
+                .collect(),
             obstacle_fields,
         }),
         _ => unreachable!("every failed section recorded an error"),

@@ -9,7 +9,7 @@ mod overrides;
 mod schema;
 mod validate;
 
-pub use crate::geometry::Obstacle;
+pub use crate::geometry::{Motion, Obstacle, Trajectory};
 pub use dotted::{check_dotted_key, DottedProblem};
 pub use error::{WorldError, WorldErrors};
 pub use file::{read_regular_file, read_world_text, MAX_WORLD_BYTES};
@@ -120,6 +120,8 @@ pub struct World {
     pub formation: Formation,
     pub agents: Vec<Agent>,
     pub obstacles: Vec<Obstacle>,
+    /// How each obstacle moves, in `obstacles`' order (fixed: [`Motion::is_fixed`]).
+    pub motions: Vec<Motion>,
     pub disturbance: Option<Disturbance>,
     /// Sensor noise on the state the controller reads.
     pub noise: Option<Noise>,
@@ -271,7 +273,11 @@ impl World {
             return Err(WorldErrors(missing));
         }
         let mut agents = agents;
-        let mut obstacles = raw.obstacles;
+        let (mut obstacles, mut motions): (Vec<Obstacle>, Vec<Motion>) = raw
+            .obstacles
+            .into_iter()
+            .map(|e| (e.shape, e.motion))
+            .unzip();
         let mut formation = raw.formation;
         let mut generators = Generators::default();
         let mut problems = generate::Problems::new();
@@ -337,6 +343,7 @@ impl World {
             if resolved.shape == FieldShape::Rectangle {
                 resolved.angle = Some(resolved.angle.unwrap_or(0.0));
             }
+            motions.resize(obstacles.len(), Motion::default());
             generators
                 .obstacle_fields
                 .push((resolved, first..obstacles.len()));
@@ -398,6 +405,7 @@ impl World {
             formation,
             agents,
             obstacles,
+            motions,
             disturbance: raw.disturbance,
             noise: raw.noise,
             checks,
@@ -468,7 +476,14 @@ impl World {
                 max_stall: c.max_stall,
                 settle_within: c.settle_within,
             },
-            obstacles: self.obstacles[..explicit_obstacles].to_vec(),
+            obstacles: self.obstacles[..explicit_obstacles]
+                .iter()
+                .zip(&self.motions)
+                .map(|(shape, motion)| ObstacleEntry {
+                    shape: shape.clone(),
+                    motion: motion.clone(),
+                })
+                .collect(),
             obstacle_fields: if compact {
                 g.obstacle_fields.iter().map(|(f, _)| f.clone()).collect()
             } else {
@@ -480,7 +495,7 @@ impl World {
         let text = toml::to_string(&file).expect("a resolved world always serialises");
         let mut out = String::with_capacity(text.len());
         for line in text.lines() {
-            let list = ["points", "waypoints"].into_iter().find_map(|key| {
+            let list = ["points", "waypoints", "path"].into_iter().find_map(|key| {
                 line.strip_prefix(key)
                     .and_then(|l| l.strip_prefix(" = [["))
                     .and_then(|l| l.strip_suffix("]]"))
@@ -501,6 +516,16 @@ impl World {
             }
         }
         out
+    }
+
+    /// Each obstacle's motion resolved (`None`: fixed), in `obstacles`' order.
+    pub fn trajectories(&self) -> Vec<Option<Trajectory>> {
+        self.motions.iter().map(Motion::trajectory).collect()
+    }
+
+    /// Whether any obstacle moves.
+    pub fn has_moving_obstacles(&self) -> bool {
+        self.motions.iter().any(|m| !m.is_fixed())
     }
 
     /// Number of ticks the run takes: `round(duration / dt)`.

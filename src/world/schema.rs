@@ -4,11 +4,13 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::geometry::Obstacle;
+use crate::geometry::{Motion, Obstacle};
 
 /// One world file as written. [`super::World`] is the resolved form a run uses.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+///
+/// Built by the loader (`load.rs`), section by section, and serialised back by
+/// [`super::World::to_toml`]; never deserialised as a whole.
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct WorldFile {
     pub name: String,
     #[serde(default)]
@@ -32,11 +34,19 @@ pub struct WorldFile {
     pub noise: Option<Noise>,
     #[serde(default)]
     pub checks: ChecksSpec,
-    #[serde(default)]
-    pub obstacles: Vec<Obstacle>,
+    pub obstacles: Vec<ObstacleEntry>,
     /// Generated obstacles, after the `[[obstacles]]` entries, in file order.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub obstacle_fields: Vec<ObstacleField>,
+}
+
+/// One `[[obstacles]]` entry: its shape and, for a moving obstacle, its motion keys.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ObstacleEntry {
+    #[serde(flatten)]
+    pub shape: Obstacle,
+    #[serde(flatten)]
+    pub motion: Motion,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

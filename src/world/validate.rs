@@ -1,6 +1,6 @@
 //! Checks a resolved world for values the simulator cannot run, each tied to its key.
 
-use super::{Obstacle, World};
+use super::{Motion, Obstacle, World};
 use crate::geometry::{check_convex_polygon, ObstacleMap};
 
 /// `(key, what is wrong and what was expected)` for every problem found.
@@ -484,9 +484,63 @@ fn obstacles(c: &mut Checker, w: &World) -> Vec<bool> {
                 }
             }
         }
+        motion(c, &w.motions[i], &key);
         valid.push(c.problems.len() == before);
     }
     valid
+}
+
+/// The motion keys of one obstacle: `velocity` or `path` (+ `speed`, `loop`), not both.
+fn motion(c: &mut Checker, m: &Motion, key: &dyn Fn(&str) -> String) {
+    if let Some(v) = &m.velocity {
+        c.finite(&key("velocity"), v);
+    }
+    let Some(path) = &m.path else {
+        for (name, given) in [("speed", m.speed.is_some()), ("loop", m.looped.is_some())] {
+            if given {
+                c.fail(
+                    key(name),
+                    format!(
+                        "is given without `path`; expected `{name}` only with `path = [[x, y], …]`"
+                    ),
+                );
+            }
+        }
+        return;
+    };
+    if m.velocity.is_some() {
+        c.fail(
+            key("path"),
+            "is given with `velocity`; expected one of `velocity = [vx, vy]` or `path = [[x, y], …]` with `speed`",
+        );
+    }
+    match m.speed {
+        Some(speed) => {
+            c.positive(&key("speed"), speed);
+        }
+        None => c.fail(
+            key("speed"),
+            "is missing; a `path` needs `speed = …` (m/s, > 0)",
+        ),
+    }
+    if !c.finite(&key("path"), &path.concat()) {
+        return;
+    }
+    if path.len() < 2 {
+        c.fail(
+            key("path"),
+            format!("has {} point(s), expected at least 2", path.len()),
+        );
+    } else if let Some(k) = (1..path.len()).find(|&k| path[k] == path[k - 1]) {
+        c.fail(
+            key("path"),
+            format!(
+                "repeats point {k} ({:?}) right after point {}; expected consecutive points to differ",
+                path[k],
+                k - 1
+            ),
+        );
+    }
 }
 
 /// Every agent that overlaps another, and every obstacle each agent starts in or
