@@ -16,27 +16,33 @@ const PINNED: &[(&str, f64, &str)] = &[
     (
         "paper-formation",
         3.0,
-        "96d911f417228b8d00b74954594bf26fc4415365a424fddd248fef70b43c0f46",
+        "f96f9f2276151d394e1a65086657743a9147c2987fb44e266f7d2408763fd2ca",
     ),
     (
         "paper-formation-disturbed",
         3.0,
-        "b253849089b8bbca7d4f5624f7d3a83c2d14f4bc2cf1a2f3ff5534427ee36c5e",
+        "32f7c96262fd29e02e8e219e6ee0374b38d3c6a81637e15e046e433f481dafe9",
     ),
     (
         "paper-obstacles",
         3.0,
-        "a5ae14c1ea44ce8830a384b48b93984430bcf3018370cb039e782e7f62357175",
+        "c7b4540b7812054b38a60a1ede674079c8cc5e623ce20e8da20b7f1a1b05335b",
     ),
     (
         "paper-obstacles",
         50.0,
-        "2d509332257d94984f60d72798861026d33802f170606bac9a2c43a796c2f8b6",
+        "4d34793f6738494e03a84023271f0ac132545a4fb4af2d889758d3dea4043d68",
     ),
     (
         "paper-obstacles-uncertain",
         3.0,
-        "84e28aa3db1b427f9b968b1e8c49fb8251d27b891d92246d1fa415b0c6db443f",
+        "6594bddc12cf5de9605b0cd8bf21d292bc1785c5c6ba5dc70aaa0b2ce2625222",
+    ),
+    // Moving obstacles: the first circle crosses the line at about 20 s.
+    (
+        "crossing",
+        22.0,
+        "a3ceeaa6c25fb5d3b13670c17c7b706928c59b4d7ef61fd9f926f569ef841232",
     ),
 ];
 

@@ -402,7 +402,7 @@ fn obstacle_key() {
         "radus = 1.0\n\n[[obstacles]]\nshape = \"polygon\"",
         &[
         "error: w.toml:37:1: `obstacles[0].radius`: is missing; a circle obstacle needs `radius = 1.0`",
-        "error: w.toml:40:1: `obstacles[0].radus`: unknown key `radus` for a circle obstacle, expected `shape`, `at` or `radius`; did you mean `radius`?",
+        "error: w.toml:40:1: `obstacles[0].radus`: unknown key `radus` for a circle obstacle, expected `shape`, `at`, `radius`, `velocity`, `path`, `speed` or `loop`; did you mean `radius`?",
         ],
     );
 }
@@ -785,6 +785,61 @@ fn generated_entities_that_collide_name_their_generator() {
             "error: w.toml:51:8: `agent_groups[0].grid`: generated agent 2: is inside obstacle 0 (circle); expected a start outside every obstacle",
             "error: w.toml:51:8: `agent_groups[0].grid`: generated agent 3: is 0.500 m from obstacle 0, expected at least `checks.min_clearance` = 2 m",
             "error: w.toml:52:8: `agent_groups[0].mass`: is -1, expected a number > 0",
+        ],
+    );
+}
+
+#[test]
+fn moving_obstacle_keys_all_at_once() {
+    assert_errors(
+        "radius = 1.0\n\n[[obstacles]]\nshape = \"polygon\"",
+        "radius = 1.0\nvelocity = [1.0, 0.0]\npath = [[20.0, 0.0]]\nspeed = 0.0\n\n[[obstacles]]\nshape = \"polygon\"",
+        &[
+            "error: w.toml:42:8: `obstacles[0].path`: is given with `velocity`; expected one of `velocity = [vx, vy]` or `path = [[x, y], …]` with `speed`",
+            "error: w.toml:42:8: `obstacles[0].path`: has 1 point(s), expected at least 2",
+            "error: w.toml:43:9: `obstacles[0].speed`: is 0, expected a number > 0",
+        ],
+    );
+}
+
+#[test]
+fn moving_obstacle_path_repeats_a_point() {
+    assert_errors(
+        "points = [[-20.0, 0.0], [-20.0, 10.0]]",
+        "points = [[-20.0, 0.0], [-20.0, 10.0]]\npath = [[0.0, 0.0], [1.0, 0.0], [1.0, 0.0]]\nspeed = -2.0",
+        &[
+            "error: w.toml:49:8: `obstacles[2].path`: repeats point 2 ([1.0, 0.0]) right after point 1; expected consecutive points to differ",
+            "error: w.toml:50:9: `obstacles[2].speed`: is -2, expected a number > 0",
+        ],
+    );
+}
+
+#[test]
+fn moving_obstacle_speed_and_loop_need_a_path() {
+    assert_errors(
+        "radius = 1.0\n\n[[obstacles]]\nshape = \"polygon\"",
+        "radius = 1.0\nspeed = 1.0\nloop = true\n\n[[obstacles]]\nshape = \"polygon\"",
+        &[
+            "error: w.toml:41:9: `obstacles[0].speed`: is given without `path`; expected `speed` only with `path = [[x, y], …]`",
+            "error: w.toml:42:8: `obstacles[0].loop`: is given without `path`; expected `loop` only with `path = [[x, y], …]`",
+        ],
+    );
+    assert_errors(
+        "radius = 1.0\n\n[[obstacles]]\nshape = \"polygon\"",
+        "radius = 1.0\npath = [[20.0, 0.0], [30.0, 0.0]]\n\n[[obstacles]]\nshape = \"polygon\"",
+        &["error: w.toml:41:8: `obstacles[0].path`: has no `speed`; expected `speed = …` (m/s, > 0) with a path"],
+    );
+}
+
+#[test]
+fn moving_obstacle_keys_of_the_wrong_type() {
+    assert_errors(
+        "radius = 1.0\n\n[[obstacles]]\nshape = \"polygon\"",
+        "radius = 1.0\nvelocity = 2.0\nloop = \"yes\"\nspeeed = 1.0\n\n[[obstacles]]\nshape = \"polygon\"",
+        &[
+            "error: w.toml:41:12: `obstacles[0].velocity`: invalid type: floating point `2.0`, expected an array of length 2",
+            "error: w.toml:42:8: `obstacles[0].loop`: invalid type: string \"yes\", expected a boolean",
+            "error: w.toml:43:1: `obstacles[0].speeed`: unknown key `speeed` for a circle obstacle, expected `shape`, `at`, `radius`, `velocity`, `path`, `speed` or `loop`; did you mean `speed`?",
         ],
     );
 }

@@ -519,8 +519,8 @@ fn motion(c: &mut Checker, m: &Motion, key: &dyn Fn(&str) -> String) {
             c.positive(&key("speed"), speed);
         }
         None => c.fail(
-            key("speed"),
-            "is missing; a `path` needs `speed = …` (m/s, > 0)",
+            key("path"),
+            "has no `speed`; expected `speed = …` (m/s, > 0) with a path",
         ),
     }
     if !c.finite(&key("path"), &path.concat()) {
