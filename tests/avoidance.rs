@@ -112,3 +112,70 @@ fn sidestep_gets_an_agent_round_a_circle_it_meets_head_on() {
     );
     assert!(without.summary.agents[0].final_position_error > 10.0);
 }
+
+/// The corner fixture with `max_active = k`.
+fn corner(k: usize) -> World {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/corner.toml");
+    let text = std::fs::read_to_string(path).unwrap();
+    let text = text.replace("max_active = 1", &format!("max_active = {k}"));
+    World::parse(&text, "tests/fixtures/corner.toml").unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Per wall of the corner (the floor y = 0 for x ≤ 0, the wall x = 0 for
+/// y ≥ 0), the smallest clearance of the agent (radius 0.5) over the log, and
+/// which wall the avoidance mission first acted on.
+fn corner_clearances(data: &LogData) -> ([f64; 2], usize) {
+    let mut min = [f64::INFINITY; 2];
+    let mut first = None;
+    for msg in &data.agents {
+        let a = &msg.agents[0];
+        let [x, y] = a.q;
+        let floor = if x <= 0.0 { y.abs() } else { x.hypot(y) };
+        let wall = if y >= 0.0 { x.abs() } else { x.hypot(y) };
+        min[0] = min[0].min(floor - 0.5);
+        min[1] = min[1].min(wall - 0.5);
+        if a.avoiding && first.is_none() {
+            first = a.obstacle;
+        }
+    }
+    (min, first.expect("the mission acts"))
+}
+
+#[test]
+fn corner_one_row_lets_the_second_wall_in_two_rows_hold_both() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, one) = run_and_read(corner(1), None, None, dir.path());
+    let (_, two) = run_and_read(corner(2), None, None, dir.path());
+    let (one_min, one_first) = corner_clearances(&one);
+    let (two_min, two_first) = corner_clearances(&two);
+    println!(
+        "corner: max_active = 1: clearance {one_min:?} (first wall {one_first}); max_active = 2: {two_min:?} (first wall {two_first})"
+    );
+    let second = 1 - one_first;
+    // One row: the agent slides along the first wall into the second one.
+    assert!(one_min[second] < 2.0, "{one_min:?}");
+    assert!(one_min[second] < 0.1, "it reaches the wall: {one_min:?}");
+    // Two rows: both clearances stay above safe_distance = 2 m.
+    assert!(two_min.iter().all(|&c| c >= 2.0), "{two_min:?}");
+}
+
+#[test]
+fn the_corridor_is_passed_with_its_checks() {
+    let dir = tempfile::tempdir().unwrap();
+    let (out, data) = run_and_read(load("corridor"), None, None, dir.path());
+    for c in nsbsim::run::checks::evaluate(&out.world, &out.summary) {
+        assert!(c.pass, "{}: {}", c.name, c.measured);
+    }
+    let clearance = min_clearance(&data);
+    let avoiding = data
+        .agents
+        .iter()
+        .filter(|m| m.agents.iter().any(|a| a.avoiding))
+        .count();
+    println!("corridor: min clearance {clearance:.4} m, avoidance on in {avoiding} logged ticks");
+    // The mission acts at the bends, and every agent comes out at the far end.
+    assert!(avoiding > 0);
+    assert!((1.0..3.0).contains(&clearance), "{clearance}");
+    let last = data.agents.last().unwrap();
+    assert!(last.agents.iter().all(|a| a.q[0] > 150.0), "{:?}", last.agents[0].q);
+}
