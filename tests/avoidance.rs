@@ -177,5 +177,9 @@ fn the_corridor_is_passed_with_its_checks() {
     assert!(avoiding > 0);
     assert!((1.0..3.0).contains(&clearance), "{clearance}");
     let last = data.agents.last().unwrap();
-    assert!(last.agents.iter().all(|a| a.q[0] > 150.0), "{:?}", last.agents[0].q);
+    assert!(
+        last.agents.iter().all(|a| a.q[0] > 150.0),
+        "{:?}",
+        last.agents[0].q
+    );
 }

@@ -61,23 +61,26 @@ fn avoidance_keeps_clear_of_crossing_circles_and_without_it_they_are_hit() {
     for c in evaluate(&on.world, &on.summary) {
         assert!(c.pass, "{}: {}", c.name, c.measured);
     }
-    // Moving circles, seen as such: whenever an agent's nearest obstacle is
-    // obstacle 0 or 1 its logged velocity is the circle's, and never for the still.
+    // Moving circles, seen as such: whenever an agent's nearest obstacle is a
+    // circle its logged velocity is that circle's at that time; the path of
+    // obstacle 0 ends at t = 40 s and from then on it is still (no velocity).
     let mut seen = [0usize; 3];
+    let close = |a: Option<[f64; 2]>, b: [f64; 2]| {
+        a.is_some_and(|a| (a[0] - b[0]).abs() < 1e-12 && (a[1] - b[1]).abs() < 1e-12)
+    };
     for msg in &on_log.agents {
         for a in &msg.agents {
-            let expected = match a.obstacle {
-                Some(0) => [0.0, 3.0],
-                Some(1) => [0.0, -3.0],
-                Some(_) => {
-                    let v = a.obstacle_velocity.expect("the looping circle never stops");
+            let v = a.obstacle_velocity;
+            match a.obstacle.expect("every agent has an obstacle") {
+                0 if msg.t < 40.0 - 1e-6 => assert!(close(v, [0.0, 3.0]), "t = {}: {v:?}", msg.t),
+                0 if msg.t > 40.0 + 1e-6 => assert_eq!(v, None, "t = {}", msg.t),
+                0 => continue,
+                1 => assert_eq!(v, Some([0.0, -1.5]), "t = {}", msg.t),
+                _ => {
+                    let v = v.expect("the looping circle never stops");
                     assert!((v[0].hypot(v[1]) - 2.0).abs() < 1e-12, "{v:?}");
-                    seen[2] += 1;
-                    continue;
                 }
-                None => unreachable!("every agent has an obstacle"),
-            };
-            assert_eq!(a.obstacle_velocity, Some(expected), "t = {}", msg.t);
+            }
             seen[a.obstacle.unwrap()] += 1;
         }
     }
@@ -104,7 +107,7 @@ fn the_scene_draws_moving_circles_where_they_are() {
             .position
             .as_ref()
             .unwrap();
-        // at = [40, −60], velocity = [0, 3].
+        // at = [40, −60], along +y at 3 m/s.
         assert!(
             (p.x - 40.0).abs() < 1e-12 && (p.y - (-60.0 + 3.0 * t)).abs() < 1e-9,
             "t = {t}: ({}, {})",
@@ -121,7 +124,7 @@ fn the_scene_draws_moving_circles_where_they_are() {
 fn moving_obstacles_survive_the_resolved_round_trip() {
     let w = load("crossing");
     let text = w.to_toml();
-    assert!(text.contains("velocity = [0.0, 3.0]\n"), "{text}");
+    assert!(text.contains("velocity = [0.0, -1.5]\n"), "{text}");
     assert!(
         text.contains(
             "path = [\n    [100.0, -20.0],\n    [100.0, 20.0],\n]\nspeed = 2.0\nloop = true\n"

@@ -42,7 +42,7 @@ const PINNED: &[(&str, f64, &str)] = &[
     (
         "crossing",
         22.0,
-        "a3ceeaa6c25fb5d3b13670c17c7b706928c59b4d7ef61fd9f926f569ef841232",
+        "ddd9d7ee3ab12d7898354387fa0f988ac156cffa71edc8dd6b430df4c43e4f8f",
     ),
 ];
 

@@ -153,6 +153,27 @@ fn desired_formation(fig: &mut PlaneFigure, run: &Run, shown: &[usize]) {
     }
 }
 
+/// One obstacle's shape: a dot for a point, a disc, or an outline.
+fn obstacle_shape(fig: &mut PlaneFigure, o: &Obstacle, dot: f64) {
+    match o {
+        Obstacle::Point { at } => fig.circles.push(Circle {
+            center: (at[0], at[1]),
+            radius: dot,
+            style: CircleStyle::Filled,
+            color: Some(FORMATION_COLOR),
+            label: None,
+        }),
+        Obstacle::Circle { at, radius } => fig.circles.push(Circle {
+            center: (at[0], at[1]),
+            radius: *radius,
+            style: CircleStyle::Filled,
+            color: None,
+            label: None,
+        }),
+        _ => fig.polygons.extend(obstacle_outline(o)),
+    }
+}
+
 /// Obstacles in their true shape, with the safety and activation rings.
 fn obstacles_and_rings(fig: &mut PlaneFigure, run: &Run) {
     let world = &run.world;
@@ -166,27 +187,37 @@ fn obstacles_and_rings(fig: &mut PlaneFigure, run: &Run) {
     let (r, _) = ring_radius(run);
     let mut safe = Vec::new();
     let mut activation = Vec::new();
-    for (j, o) in world.obstacles.iter().enumerate() {
+    let mut tracks = Vec::new();
+    let (t_first, t_last) = (run.ticks.t_first.unwrap_or(0.0), run.ticks.t_last);
+    for ((j, written), tr) in world.obstacles.iter().enumerate().zip(world.trajectories()) {
         let label = label_obstacles.then(|| format!("obstacle {j}"));
-        match o {
-            Obstacle::Point { at } => fig.circles.push(Circle {
-                center: (at[0], at[1]),
-                radius: dot,
-                style: CircleStyle::Filled,
-                color: Some(FORMATION_COLOR),
-                label: None,
-            }),
-            Obstacle::Circle { at, radius } => fig.circles.push(Circle {
-                center: (at[0], at[1]),
-                radius: *radius,
-                style: CircleStyle::Filled,
-                color: None,
-                label: None,
-            }),
-            _ => fig.polygons.extend(obstacle_outline(o)),
+        // A moving obstacle: its track over the run, its shape at the four
+        // instants of the desired formation, its rings where the run starts.
+        let (o, shapes) = match &tr {
+            None => (written.clone(), vec![written.clone()]),
+            Some(tr) => {
+                let at = |t: f64| {
+                    let d = tr.offset(t);
+                    written.translated([d.x, d.y])
+                };
+                let steps = 200;
+                if !tracks.is_empty() {
+                    tracks.push((f64::NAN, f64::NAN));
+                }
+                tracks.extend((0..=steps).map(|k| {
+                    let d = tr.offset(t_first + (t_last - t_first) * k as f64 / steps as f64);
+                    let c = PlacedShape::from_obstacle(written).pose.translation + d;
+                    (c.x, c.y)
+                }));
+                let instants = (0..4).map(|k| at(t_first + (t_last - t_first) * k as f64 / 3.0));
+                (at(t_first), instants.collect())
+            }
+        };
+        for o in &shapes {
+            obstacle_shape(fig, o, dot);
         }
-        safe.extend(obstacle_rings(o, av.safe_distance, r));
-        let rings = obstacle_rings(o, av.activation_distance, r);
+        safe.extend(obstacle_rings(&o, av.safe_distance, r));
+        let rings = obstacle_rings(&o, av.activation_distance, r);
         if let (Some(label), Some(top)) = (
             label,
             rings.iter().flatten().max_by(|a, b| a.y.total_cmp(&b.y)),
@@ -201,6 +232,16 @@ fn obstacles_and_rings(fig: &mut PlaneFigure, run: &Run) {
             });
         }
         activation.extend(rings);
+    }
+    if !tracks.is_empty() {
+        fig.series.push(
+            Series::new(
+                "moving obstacles' tracks (shown at the formation's instants)",
+                tracks,
+            )
+            .with_color(FORMATION_COLOR)
+            .dashed(),
+        );
     }
     if !world.obstacles.is_empty() {
         fig.series.push(
@@ -238,7 +279,9 @@ pub(crate) fn zoom_figure(run: &Run, full: &PlaneFigure) -> Option<PlaneFigure> 
         .collect();
     let any = (0..run.world.obstacles.len()).any(avoided);
     for (j, o) in run.world.obstacles.iter().enumerate() {
-        if avoided(j) || !any {
+        // A moving obstacle's rings at t = 0 say nothing of where it was avoided.
+        let moving = run.world.motions.get(j).is_some_and(|m| !m.is_fixed());
+        if !moving && (avoided(j) || !any) {
             active.extend(
                 obstacle_rings(o, av.activation_distance, r)
                     .into_iter()
