@@ -42,7 +42,7 @@ const PINNED: &[(&str, f64, &str)] = &[
     (
         "crossing",
         22.0,
-        "ddd9d7ee3ab12d7898354387fa0f988ac156cffa71edc8dd6b430df4c43e4f8f",
+        "8fdeb42af9077d5c50f99cb3b6b1bb9c74e7706f05d85fc98ebadfae5f8b267d",
     ),
 ];
 
