@@ -122,6 +122,27 @@ fn the_new_keys_are_validated_with_located_errors() {
         "{e}"
     );
     assert!(e.lines().all(|l| l.starts_with("error: w.toml:")), "{e}");
+    // One validation for both avoidance-like missions: separation gets the same
+    // checks, and `max_active` is avoidance's alone.
+    let e = errors_of(
+        "",
+        "[missions.separation]\nrelease_distance = 1.0\nsidestep = -0.1\nmax_active = 2",
+    );
+    assert!(
+        e.contains(
+            "`missions.separation.release_distance`: is 1 m, below `activation_distance` = 2.5 m"
+        ),
+        "{e}"
+    );
+    assert!(
+        e.contains("`missions.separation.sidestep`: is -0.1, expected a fraction in [0, 1]"),
+        "{e}"
+    );
+    assert!(
+        e.contains("`missions.separation.max_active`: is for `[missions.avoidance]` only"),
+        "{e}"
+    );
+    assert_eq!(e.lines().count(), 3, "{e}");
     let e = errors_of("fail_at = -1.0", "");
     assert!(
         e.contains("`agents[0].fail_at`: is -1, expected a number ≥ 0"),

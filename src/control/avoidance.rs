@@ -5,6 +5,7 @@
 
 use crate::geometry::Nearest;
 use crate::math::Vec2;
+use crate::world::{RepulsionDefaults, RepulsionParams};
 
 /// The avoidance mission error `ρ̃_o,i = max(d − c_i, 0) + ‖v_i − v_o,i‖` (section 3.2).
 pub fn avoidance_error(safe_distance: f64, clearance: f64, relative_speed: f64) -> f64 {
@@ -53,6 +54,22 @@ pub(crate) struct Repulsion {
 }
 
 impl Repulsion {
+    /// The rule of a world's `[missions.avoidance]` or `[missions.separation]`;
+    /// braking decelerates at the reference's `accel_limit` (none when it is inf).
+    pub fn from_params<D: RepulsionDefaults>(
+        p: &RepulsionParams<D>,
+        accel_limit: f64,
+    ) -> Repulsion {
+        Repulsion {
+            safe: p.safe_distance,
+            activation: p.activation_distance,
+            release: p.release(),
+            robustness: p.robustness,
+            braking_accel: (p.braking && accel_limit.is_finite()).then_some(accel_limit),
+            sidestep: p.sidestep,
+        }
+    }
+
     /// The braking margin `b_i = max(0, −r̂ᵀ(v − v_o))² / (2·accel_limit)`: the
     /// distance the agent needs to stop its approach.
     pub fn braking_margin(&self, away: Vec2, v_rel: Vec2) -> f64 {

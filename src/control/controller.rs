@@ -72,11 +72,6 @@ fn finite_limit(x: f64) -> Option<f64> {
     x.is_finite().then_some(x)
 }
 
-/// The deceleration the braking margin assumes: the reference's, when braking is on.
-fn braking(on: bool, accel_limit: f64) -> Option<f64> {
-    finite_limit(accel_limit).filter(|_| on)
-}
-
 /// What step 2 perceived, per agent.
 #[derive(Debug, Clone, Copy)]
 pub struct Perceived<'a> {
@@ -118,26 +113,12 @@ impl Controller {
             priority: m.priority.clone(),
             formation_gain: m.formation.gain,
             barycenter_gain: m.barycenter.gain,
-            avoidance: Repulsion {
-                safe: m.avoidance.safe_distance,
-                activation: m.avoidance.activation_distance,
-                release: m.avoidance.release(),
-                robustness: m.avoidance.robustness,
-                braking_accel: braking(m.avoidance.braking, k.accel_limit),
-                sidestep: m.avoidance.sidestep,
-            },
-            max_active: m.avoidance.max_active,
-            separation: m.priority.contains(&MissionKind::Separation).then(|| {
-                let sep = &m.separation;
-                Repulsion {
-                    safe: sep.safe_distance,
-                    activation: sep.activation_distance,
-                    release: sep.release(),
-                    robustness: sep.robustness,
-                    braking_accel: braking(sep.braking, k.accel_limit),
-                    sidestep: sep.sidestep,
-                }
-            }),
+            avoidance: Repulsion::from_params(&m.avoidance, k.accel_limit),
+            max_active: m.avoidance.max_active(),
+            separation: m
+                .priority
+                .contains(&MissionKind::Separation)
+                .then(|| Repulsion::from_params(&m.separation, k.accel_limit)),
             avoid_on: vec![None; world.agents.len()],
             active: vec![Vec::new(); world.agents.len()],
             separate_on: vec![None; world.agents.len()],

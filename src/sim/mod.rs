@@ -142,6 +142,8 @@ pub struct Simulation {
     near_agent: Vec<Option<Nearest>>,
     /// Which agents have not failed.
     live: Vec<bool>,
+    /// Which agents have failed (the mask perception builds its map of failed agents from).
+    failed: Vec<bool>,
     /// The true state; `q`, `v` are what the controller reads (noisy with a sensor).
     q_true: Vec<Vec2>,
     v_true: Vec<Vec2>,
@@ -176,6 +178,7 @@ impl Simulation {
             around: vec![Vec::new(); n],
             near_agent: vec![None; n],
             live: vec![true; n],
+            failed: Vec::with_capacity(n),
             q_true: vec![Vec2::ZERO; n],
             v_true: vec![Vec2::ZERO; n],
             sensor: world

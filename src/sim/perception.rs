@@ -26,7 +26,7 @@ impl Simulation {
 
     /// Fills `near`, `around` and `near_agent` from the positions just read.
     pub(super) fn perceive(&mut self) {
-        let stacked = self.world.missions.avoidance.max_active > 1;
+        let stacked = self.world.missions.avoidance.max_active() > 1;
         let obstacle_speed = self.obstacles.max_speed();
         for (i, a) in self.world.agents.iter().enumerate() {
             self.near[i] = self.obstacles.nearest(self.q_true[i], a.radius);
@@ -59,32 +59,36 @@ impl Simulation {
     /// Failed agents are moving obstacles (circles of their radius) to the
     /// live ones; failed agent `j` is named obstacle `obstacles.len() + j`.
     fn perceive_failed(&mut self) {
-        let failed: Vec<bool> = self.live.iter().map(|&l| !l).collect();
-        let map = AgentMap::new(&self.q_true, &self.radii, Some(&failed));
+        let failed = &mut self.failed;
+        failed.clear();
+        failed.extend(self.live.iter().map(|&l| !l));
+        let map = AgentMap::new(&self.q_true, &self.radii, Some(failed));
         let first_id = self.world.obstacles.len();
         for i in 0..self.q_true.len() {
             if !self.live[i] {
                 continue;
             }
-            let Some(mut n) = map.nearest_as_obstacle(i, Some(&failed), &self.v_true) else {
+            let Some(mut n) = map.nearest_as_obstacle(i, Some(&self.failed), &self.v_true) else {
                 continue;
             };
             n.obstacle += first_id;
             if self.near[i].is_none_or(|o: Nearest| n.clearance < o.clearance) {
                 self.near[i] = Some(n);
             }
-            if self.world.missions.avoidance.max_active > 1 {
+            if self.world.missions.avoidance.max_active() > 1 {
                 let reach = self
                     .controller
                     .reach(self.v_true[i], self.v_true[n.obstacle - first_id].length());
                 if n.clearance < reach {
+                    // `around` is sorted by (clearance, index): insert in place.
                     let around = &mut self.around[i];
-                    around.push(n);
-                    around.sort_by(|a, b| {
+                    let at = around.partition_point(|a| {
                         a.clearance
-                            .total_cmp(&b.clearance)
-                            .then(a.obstacle.cmp(&b.obstacle))
+                            .total_cmp(&n.clearance)
+                            .then(a.obstacle.cmp(&n.obstacle))
+                            .is_lt()
                     });
+                    around.insert(at, n);
                 }
             }
         }

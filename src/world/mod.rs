@@ -82,8 +82,8 @@ impl Agent {
 
 /// Missions with every default filled in (the release distances).
 fn resolve_missions(mut m: Missions) -> Missions {
-    m.avoidance.release_distance = Some(m.avoidance.release());
-    m.separation.release_distance = Some(m.separation.release());
+    m.avoidance = m.avoidance.resolved();
+    m.separation = m.separation.resolved();
     m
 }
 

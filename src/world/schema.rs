@@ -188,9 +188,40 @@ pub struct GainMission {
     pub gain: f64,
 }
 
+/// The defaults that tell `[missions.avoidance]` and `[missions.separation]` apart.
+pub trait RepulsionDefaults {
+    const SAFE_DISTANCE: f64;
+    const ACTIVATION_DISTANCE: f64;
+    /// `Some` for the mission that stacks rows (`max_active`), `None` where the key is not allowed.
+    const MAX_ACTIVE: Option<usize>;
+}
+
+/// The defaults of `[missions.avoidance]`: obstacles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ObstacleDefaults;
+
+impl RepulsionDefaults for ObstacleDefaults {
+    const SAFE_DISTANCE: f64 = 5.0;
+    const ACTIVATION_DISTANCE: f64 = 8.0;
+    const MAX_ACTIVE: Option<usize> = Some(1);
+}
+
+/// The defaults of `[missions.separation]`: other agents, surface to surface.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct AgentDefaults;
+
+impl RepulsionDefaults for AgentDefaults {
+    const SAFE_DISTANCE: f64 = 1.0;
+    const ACTIVATION_DISTANCE: f64 = 2.5;
+    const MAX_ACTIVE: Option<usize> = None;
+}
+
+/// One avoidance-like mission (step 4 and "Missions beyond the paper"):
+/// obstacles (`[missions.avoidance]`) or other agents as moving obstacles
+/// (`[missions.separation]`), told apart only by their defaults `D`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct AvoidanceMission {
+#[serde(default, deny_unknown_fields, bound = "")]
+pub struct RepulsionParams<D: RepulsionDefaults> {
     /// `d_i`, m: the clearance the mission keeps.
     pub safe_distance: f64,
     /// m: the mission turns on when the clearance falls below this.
@@ -206,67 +237,55 @@ pub struct AvoidanceMission {
     /// κ: the smallest tangential share of the motion velocity kept while
     /// the motion velocity points into the obstacle (0 = off).
     pub sidestep: f64,
-    /// Up to this many obstacles at once give the task's rows.
-    pub max_active: usize,
+    /// Avoidance only: up to this many obstacles at once give the task's rows
+    /// (default 1, filled in when the world is resolved).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_active: Option<usize>,
+    #[serde(skip)]
+    defaults: std::marker::PhantomData<D>,
 }
 
-impl Default for AvoidanceMission {
+impl<D: RepulsionDefaults> Default for RepulsionParams<D> {
     fn default() -> Self {
         Self {
-            safe_distance: 5.0,
-            activation_distance: 8.0,
+            safe_distance: D::SAFE_DISTANCE,
+            activation_distance: D::ACTIVATION_DISTANCE,
             release_distance: None,
             robustness: 0.5,
             braking: true,
             sidestep: 0.2,
-            max_active: 1,
+            max_active: None,
+            defaults: std::marker::PhantomData,
         }
     }
 }
 
-impl AvoidanceMission {
+impl<D: RepulsionDefaults> RepulsionParams<D> {
     /// `d_rel`, m.
     pub fn release(&self) -> f64 {
         self.release_distance
             .unwrap_or(self.activation_distance + 1.0)
     }
+
+    /// How many rows at once (1 for separation, which has one nearest agent).
+    pub fn max_active(&self) -> usize {
+        self.max_active.or(D::MAX_ACTIVE).unwrap_or(1)
+    }
+
+    /// Every default filled in: what a resolved world holds.
+    pub fn resolved(mut self) -> Self {
+        self.release_distance = Some(self.release());
+        self.max_active = self.max_active.or(D::MAX_ACTIVE);
+        self
+    }
 }
+
+/// `[missions.avoidance]`.
+pub type AvoidanceMission = RepulsionParams<ObstacleDefaults>;
 
 /// `[missions.separation]`: agents as moving obstacles to each other, with
 /// distances between agents' surfaces.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct SeparationMission {
-    pub safe_distance: f64,
-    pub activation_distance: f64,
-    /// Default `activation_distance + 1`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub release_distance: Option<f64>,
-    pub robustness: f64,
-    pub braking: bool,
-    pub sidestep: f64,
-}
-
-impl Default for SeparationMission {
-    fn default() -> Self {
-        Self {
-            safe_distance: 1.0,
-            activation_distance: 2.5,
-            release_distance: None,
-            robustness: 0.5,
-            braking: true,
-            sidestep: 0.2,
-        }
-    }
-}
-
-impl SeparationMission {
-    /// `d_rel`, m.
-    pub fn release(&self) -> f64 {
-        self.release_distance
-            .unwrap_or(self.activation_distance + 1.0)
-    }
-}
+pub type SeparationMission = RepulsionParams<AgentDefaults>;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

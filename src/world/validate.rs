@@ -1,6 +1,6 @@
 //! Checks a resolved world for values the simulator cannot run, each tied to its key.
 
-use super::{Motion, Obstacle, World};
+use super::{Motion, Obstacle, RepulsionDefaults, RepulsionParams, World};
 use crate::geometry::{check_convex_polygon, ObstacleMap};
 
 /// `(key, what is wrong and what was expected)` for every problem found.
@@ -193,58 +193,8 @@ fn missions(c: &mut Checker, w: &World) {
     }
     c.positive("missions.formation.gain", m.formation.gain);
     c.positive("missions.barycenter.gain", m.barycenter.gain);
-    let a = &m.avoidance;
-    let safe_ok = c.non_negative("missions.avoidance.safe_distance", a.safe_distance);
-    let act_ok = c.non_negative(
-        "missions.avoidance.activation_distance",
-        a.activation_distance,
-    );
-    if safe_ok && act_ok && a.activation_distance < a.safe_distance {
-        c.fail(
-            "missions.avoidance.activation_distance",
-            format!(
-                "is {} m, below `safe_distance` = {} m; expected activation_distance ≥ safe_distance",
-                a.activation_distance, a.safe_distance
-            ),
-        );
-    }
-    c.non_negative("missions.avoidance.robustness", a.robustness);
-    repulsion(
-        c,
-        "missions.avoidance",
-        a.activation_distance,
-        a.release(),
-        a.sidestep,
-    );
-    if a.max_active < 1 {
-        c.fail(
-            "missions.avoidance.max_active",
-            "is 0, expected at least 1 obstacle at once".to_string(),
-        );
-    }
-    let sep = &m.separation;
-    let safe_ok = c.non_negative("missions.separation.safe_distance", sep.safe_distance);
-    let act_ok = c.non_negative(
-        "missions.separation.activation_distance",
-        sep.activation_distance,
-    );
-    if safe_ok && act_ok && sep.activation_distance < sep.safe_distance {
-        c.fail(
-            "missions.separation.activation_distance",
-            format!(
-                "is {} m, below `safe_distance` = {} m; expected activation_distance ≥ safe_distance",
-                sep.activation_distance, sep.safe_distance
-            ),
-        );
-    }
-    c.non_negative("missions.separation.robustness", sep.robustness);
-    repulsion(
-        c,
-        "missions.separation",
-        sep.activation_distance,
-        sep.release(),
-        sep.sidestep,
-    );
+    repulsion(c, "missions.avoidance", &m.avoidance);
+    repulsion(c, "missions.separation", &m.separation);
     let f = &w.formation;
     c.finite("formation.velocity", &f.velocity);
     for (i, p) in f.points.iter().enumerate() {
@@ -375,23 +325,49 @@ fn formation_changes(c: &mut Checker, w: &World) {
 }
 
 /// The hysteresis band and the sidestep of an avoidance-like mission.
-fn repulsion(c: &mut Checker, section: &str, activation: f64, release: f64, sidestep: f64) {
-    if c.non_negative(&format!("{section}.release_distance"), release)
+/// `[missions.avoidance]` or `[missions.separation]` (`section`).
+fn repulsion<D: RepulsionDefaults>(c: &mut Checker, section: &str, p: &RepulsionParams<D>) {
+    let key = |field: &str| format!("{section}.{field}");
+    let safe_ok = c.non_negative(&key("safe_distance"), p.safe_distance);
+    let act_ok = c.non_negative(&key("activation_distance"), p.activation_distance);
+    if safe_ok && act_ok && p.activation_distance < p.safe_distance {
+        c.fail(
+            key("activation_distance"),
+            format!(
+                "is {} m, below `safe_distance` = {} m; expected activation_distance ≥ safe_distance",
+                p.activation_distance, p.safe_distance
+            ),
+        );
+    }
+    c.non_negative(&key("robustness"), p.robustness);
+    let (activation, release) = (p.activation_distance, p.release());
+    if c.non_negative(&key("release_distance"), release)
         && activation.is_finite()
         && release < activation
     {
         c.fail(
-            format!("{section}.release_distance"),
+            key("release_distance"),
             format!(
                 "is {release} m, below `activation_distance` = {activation} m; expected release_distance ≥ activation_distance"
             ),
         );
     }
-    if !(0.0..=1.0).contains(&sidestep) {
+    if !(0.0..=1.0).contains(&p.sidestep) {
         c.fail(
-            format!("{section}.sidestep"),
-            format!("is {sidestep}, expected a fraction in [0, 1]"),
+            key("sidestep"),
+            format!("is {}, expected a fraction in [0, 1]", p.sidestep),
         );
+    }
+    match (p.max_active, D::MAX_ACTIVE) {
+        (Some(0), Some(_)) => c.fail(
+            key("max_active"),
+            "is 0, expected at least 1 obstacle at once",
+        ),
+        (Some(_), None) => c.fail(
+            key("max_active"),
+            "is for `[missions.avoidance]` only (each agent has one nearest other agent); remove it here",
+        ),
+        _ => {}
     }
 }
 
