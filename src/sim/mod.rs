@@ -142,6 +142,8 @@ pub struct Simulation {
     near_agent: Vec<Option<Nearest>>,
     /// Which agents have not failed.
     live: Vec<bool>,
+    /// Which agents have failed (the mask perception builds its map of failed agents from).
+    failed: Vec<bool>,
     /// The true state; `q`, `v` are what the controller reads (noisy with a sensor).
     q_true: Vec<Vec2>,
     v_true: Vec<Vec2>,
@@ -166,7 +168,7 @@ impl Simulation {
         physics.read(&mut q, &mut v);
         let controller = Controller::new(&world, &q, &v);
         Simulation {
-            obstacles: ObstacleMap::new(&world.obstacles),
+            obstacles: ObstacleMap::with_motion(&world.obstacles, &world.trajectories()),
             physics,
             controller,
             k: 0,
@@ -176,6 +178,7 @@ impl Simulation {
             around: vec![Vec::new(); n],
             near_agent: vec![None; n],
             live: vec![true; n],
+            failed: Vec::with_capacity(n),
             q_true: vec![Vec2::ZERO; n],
             v_true: vec![Vec2::ZERO; n],
             sensor: world
@@ -229,8 +232,9 @@ impl Simulation {
             }
         }
         let read = lap.split();
-        // Step 2: perceive.
+        // Step 2: perceive (moving obstacles where they are at t).
         self.failing = self.update_live(t);
+        self.obstacles.move_to(t);
         self.perceive();
         let perceive = lap.split();
         // Steps 3-9.
@@ -255,6 +259,7 @@ impl Simulation {
             let agent = &self.world.agents[i];
             *f = body_force(self.commands[i].force, d, agent, self.v_true[i]);
         }
+        self.physics.move_obstacles(t);
         self.physics.step(&self.forces, &mut self.contacts);
         let physics = lap.split();
         self.controller.advance_references();
