@@ -339,6 +339,42 @@ mod tests {
     }
 
     #[test]
+    fn moving_obstacles_are_followed_and_report_their_velocity() {
+        use crate::geometry::Motion;
+        let obstacles = [
+            Obstacle::Point { at: [10.0, 0.0] },
+            Obstacle::Circle {
+                at: [0.0, -20.0],
+                radius: 1.0,
+            },
+        ];
+        let moving = Motion {
+            velocity: Some([0.0, 2.0]),
+            ..Motion::default()
+        };
+        let mut m = ObstacleMap::with_motion(&obstacles, &[None, moving.trajectory()]);
+        // At t = 0 the fixed point is nearest to the origin; the circle is 19 m away.
+        let near = m.nearest(Vec2::ZERO, 0.0).unwrap();
+        assert_eq!((near.obstacle, near.velocity), (0, Vec2::ZERO));
+        m.move_to(9.0);
+        // The circle's centre is at (0, −2): clearance 1 m, seen with its velocity.
+        let near = m.nearest(Vec2::ZERO, 0.0).unwrap();
+        assert_eq!(near.obstacle, 1);
+        assert!((near.clearance - 1.0).abs() < 1e-12, "{}", near.clearance);
+        assert_eq!(near.velocity, Vec2::new(0.0, 2.0));
+        assert!((near.away - Vec2::Y).length() < 1e-12);
+        assert_eq!(m.max_speed(), 2.0);
+        let mut out = Vec::new();
+        m.within(Vec2::ZERO, 0.0, 20.0, &mut out);
+        let seen: Vec<(usize, Vec2)> = out.iter().map(|n| (n.obstacle, n.velocity)).collect();
+        assert_eq!(seen, vec![(1, Vec2::new(0.0, 2.0)), (0, Vec2::ZERO)]);
+        // The fixed map is untouched: the point is where it always was.
+        let near = m.nearest(Vec2::new(10.0, 1.0), 0.0).unwrap();
+        assert_eq!(near.obstacle, 0);
+        assert!((near.clearance - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
     fn empty_map_sees_nothing() {
         assert!(ObstacleMap::new(&[]).nearest(Vec2::ZERO, 0.5).is_none());
     }
