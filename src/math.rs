@@ -24,6 +24,50 @@ pub fn pow(x: f64, a: f64) -> f64 {
     libm::pow(x, a)
 }
 
+/// Below this many agents, per-agent work stays on the calling thread:
+/// handing it to rayon costs more than it saves.
+pub(crate) const PARALLEL_MIN: usize = 512;
+
+/// Agents per rayon task at least (keeps the hand-offs few).
+const PARALLEL_CHUNK: usize = 128;
+
+/// `f(i, &mut a[i])` for every agent `i`, on rayon's threads when there are
+/// many. Each call writes its own slot and reads only what no call writes, so
+/// the result is the same whatever the thread count or the order of the calls.
+pub(crate) fn each_agent<A: Send>(a: &mut [A], f: impl Fn(usize, &mut A) + Sync + Send) {
+    use rayon::prelude::*;
+    if a.len() < PARALLEL_MIN {
+        a.iter_mut().enumerate().for_each(|(i, x)| f(i, x));
+    } else {
+        a.par_iter_mut()
+            .with_min_len(PARALLEL_CHUNK)
+            .enumerate()
+            .for_each(|(i, x)| f(i, x));
+    }
+}
+
+/// [`each_agent`] over two per-agent slices of the same length.
+pub(crate) fn each_agent_pair<A: Send, B: Send>(
+    a: &mut [A],
+    b: &mut [B],
+    f: impl Fn(usize, &mut A, &mut B) + Sync + Send,
+) {
+    use rayon::prelude::*;
+    assert_eq!(a.len(), b.len(), "one slot per agent in each slice");
+    if a.len() < PARALLEL_MIN {
+        a.iter_mut()
+            .zip(b.iter_mut())
+            .enumerate()
+            .for_each(|(i, (x, y))| f(i, x, y));
+    } else {
+        a.par_iter_mut()
+            .zip(b.par_iter_mut())
+            .with_min_len(PARALLEL_CHUNK)
+            .enumerate()
+            .for_each(|(i, (x, y))| f(i, x, y));
+    }
+}
+
 /// Scales `v` down to length `limit` when it is longer; leaves it alone otherwise.
 pub fn clamp_length(v: Vec2, limit: f64) -> Vec2 {
     let len = v.length();
@@ -56,6 +100,32 @@ pub(crate) fn show_past(value: f64, limit: f64, below: bool, decimals: usize) ->
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn each_agent_writes_every_slot_with_its_own_index_on_any_thread_count() {
+        for n in [3, PARALLEL_MIN, 5 * PARALLEL_MIN + 7] {
+            for threads in [1, 2] {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap();
+                let (mut a, mut b) = (vec![0usize; n], vec![0.0f64; n]);
+                pool.install(|| {
+                    each_agent_pair(&mut a, &mut b, |i, x, y| {
+                        *x = i * i;
+                        *y = sig(i as f64 - 100.0, 0.7);
+                    })
+                });
+                let mut c = vec![0usize; n];
+                pool.install(|| each_agent(&mut c, |i, x| *x = 3 * i + 1));
+                for i in 0..n {
+                    assert_eq!(a[i], i * i);
+                    assert_eq!(b[i], sig(i as f64 - 100.0, 0.7));
+                    assert_eq!(c[i], 3 * i + 1);
+                }
+            }
+        }
+    }
 
     #[test]
     fn sig_is_odd_and_matches_power() {

@@ -38,6 +38,17 @@ const PINNED: &[(&str, f64, &str)] = &[
         3.0,
         "84e28aa3db1b427f9b968b1e8c49fb8251d27b891d92246d1fa415b0c6db443f",
     ),
+    // The swarms run their per-agent work on rayon's threads (≥ 512 agents).
+    (
+        "swarm-1k",
+        1.0,
+        "bdd4cf453a4eea08df45ca1186676f3ed6631cb6eed1754a4f85188e860d5ee4",
+    ),
+    (
+        "swarm-10k",
+        0.2,
+        "00000899753022f409155428971300ebb54209a60bf59433c770cc0960b87b74",
+    ),
 ];
 
 fn log_hash(world: &str, seconds: f64, dir: &Path) -> String {

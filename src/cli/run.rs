@@ -6,9 +6,10 @@ use std::sync::Arc;
 
 use super::paths::{refuse_overwrite, Input};
 use super::signals::{self, StopSignal};
-use super::tables::{checks_table, summary_table};
+use super::tables::{aggregate_table, checks_table, summary_table, worst_table};
 use super::{load_world, CliError, CliResult, Outcome};
 use crate::log::live::{LiveServer, DEFAULT_LIVE_ADDR};
+use crate::report::table::{FULL_TABLE_MAX, WORST_SHOWN};
 use crate::run::checks::{all_pass, evaluate, CheckResult};
 use crate::run::replay;
 use crate::run::{run as run_world, Ending, RunOptions, RunOutcome};
@@ -45,6 +46,12 @@ pub(super) struct RunArgs {
     /// With --live: hold the run at t = 0 until a client subscribes.
     #[arg(long, requires = "live")]
     wait_for_client: bool,
+    /// Threads for the per-agent work (default: every core, or RAYON_NUM_THREADS); the log is the same byte for byte whatever the count.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=1024))]
+    threads: Option<u64>,
+    /// Print the summary's full table, one row per agent, however many agents there are.
+    #[arg(long)]
+    all_agents: bool,
 }
 
 pub(super) fn run(args: RunArgs, command_line: String) -> CliResult {
@@ -83,6 +90,7 @@ pub(super) fn run(args: RunArgs, command_line: String) -> CliResult {
         live: live.clone(),
         wait_for_client: args.wait_for_client,
         realtime,
+        threads: args.threads.map(|n| n as usize),
     };
     if args.wait_for_client {
         eprintln!("waiting for a client to subscribe (Ctrl-C stops)");
@@ -93,7 +101,7 @@ pub(super) fn run(args: RunArgs, command_line: String) -> CliResult {
     }
     let outcome = outcome.map_err(CliError::input)?;
     let results = evaluate(&outcome.world, &outcome.summary);
-    print_outcome(&outcome, &results, args.check)?;
+    print_outcome(&outcome, &results, args.check, args.all_agents)?;
     if let (Some(original), Ending::Completed | Ending::NonFinite(_)) =
         (&args.replay, &outcome.ending)
     {
@@ -166,6 +174,7 @@ fn print_outcome(
     o: &RunOutcome,
     results: &[CheckResult],
     with_checks: bool,
+    all_agents: bool,
 ) -> Result<(), CliError> {
     let s = &o.summary;
     outln!(
@@ -178,7 +187,16 @@ fn print_outcome(
             .as_ref()
             .map_or(String::new(), |r| format!(" — {r}"))
     )?;
-    outln!("{}", summary_table(s))?;
+    if all_agents || s.agents.len() <= FULL_TABLE_MAX {
+        outln!("{}", summary_table(s))?;
+    } else {
+        outln!("{}", aggregate_table(s))?;
+        outln!(
+            "the {WORST_SHOWN} agents with the largest final error (--all-agents: all {}):",
+            s.agents.len()
+        )?;
+        outln!("{}", worst_table(s, WORST_SHOWN))?;
+    }
     if with_checks {
         outln!("{}", checks_table(results))?;
     }

@@ -30,6 +30,20 @@ pub(super) fn summary_table(summary: &RunSummary) -> Table {
     render(&table::summary_table(summary, None))
 }
 
+/// Worst, median and best of each column over all agents.
+pub(super) fn aggregate_table(summary: &RunSummary) -> Table {
+    render(&table::aggregate_table(summary))
+}
+
+/// The rows of the `n` agents with the largest final error, worst first.
+pub(super) fn worst_table(summary: &RunSummary, n: usize) -> Table {
+    let worst = table::worst_agents(summary, n);
+    render(&table::summary_table(
+        &table::summary_subset(summary, &worst),
+        None,
+    ))
+}
+
 /// One row per check: limit, worst value, agent, time, verdict.
 pub(super) fn checks_table(results: &[CheckResult]) -> Table {
     render(&table::checks_table(results))

@@ -7,7 +7,7 @@ use super::missions::{self, TaskOutput};
 use super::reference::Reference;
 use super::sliding::Surface;
 use crate::geometry::Nearest;
-use crate::math::{clamp_length, Vec2};
+use crate::math::{clamp_length, each_agent_pair, Vec2};
 use crate::world::{ControllerKind, MissionKind, World};
 
 /// What the controller keeps between ticks, per agent.
@@ -38,7 +38,23 @@ pub struct AgentCommand {
     pub saturated: bool,
 }
 
-pub struct Controller {
+/// What the controller keeps between ticks for one agent.
+#[derive(Debug, Clone, PartialEq)]
+struct Slot {
+    state: AgentState,
+    /// Whether avoidance was on last tick (`None` before tick 0).
+    avoid_on: Option<bool>,
+    /// With `max_active` ≥ 2: the obstacles whose own state is on.
+    active: Vec<usize>,
+    /// Whether separation was on last tick.
+    separate_on: Option<bool>,
+    max_force: f64,
+}
+
+/// The controller's gains and rules: the same for every agent, read-only
+/// during a tick (so agents can be computed on any thread).
+#[derive(Debug, Clone)]
+struct Rules {
     dt: f64,
     surface: Surface,
     gains: LawGains,
@@ -47,24 +63,21 @@ pub struct Controller {
     speed_limit: Option<f64>,
     accel_limit: Option<f64>,
     priority: Vec<MissionKind>,
-    formation_gain: f64,
-    barycenter_gain: f64,
     avoidance: Repulsion,
     /// `max_active`: up to this many obstacles give rows at once.
     max_active: usize,
     /// The separation mission's rules, when `priority` names it.
     separation: Option<Repulsion>,
-    /// Per agent: whether avoidance was on last tick (`None` before tick 0).
-    avoid_on: Vec<Option<bool>>,
-    /// Per agent, with `max_active` ≥ 2: the obstacles whose own state is on.
-    active: Vec<Vec<usize>>,
-    /// Per agent: whether separation was on last tick.
-    separate_on: Vec<Option<bool>>,
+}
+
+pub struct Controller {
+    rules: Rules,
+    formation_gain: f64,
+    barycenter_gain: f64,
     reference: Reference,
     /// `p_i − mean p`, the formation in the barycenter frame.
     offsets: Vec<Vec2>,
-    max_force: Vec<f64>,
-    agents: Vec<AgentState>,
+    slots: Vec<Slot>,
     vf: Vec<Vec2>,
 }
 
@@ -99,59 +112,63 @@ impl Controller {
         let reference = Reference::new(world);
         let m = &world.missions;
         Controller {
-            dt: world.simulation.dt,
-            surface: Surface::new(k.c1, if terminal { k.c2 } else { 0.0 }, k.r(), k.eps),
-            gains: LawGains {
-                c_sigma: k.c_sigma,
-                c_s: if terminal { k.c_s } else { 0.0 },
-                s: k.s(),
+            rules: Rules {
+                dt: world.simulation.dt,
+                surface: Surface::new(k.c1, if terminal { k.c2 } else { 0.0 }, k.r(), k.eps),
+                gains: LawGains {
+                    c_sigma: k.c_sigma,
+                    c_s: if terminal { k.c_s } else { 0.0 },
+                    s: k.s(),
+                },
+                law: AdaptiveLaw {
+                    gain: k.adapt_gain,
+                    leakage: k.leakage,
+                    min: k.theta_min,
+                    max: k.theta_max,
+                },
+                freeze_on_saturation: k.freeze_on_saturation,
+                speed_limit: finite_limit(k.speed_limit),
+                accel_limit: finite_limit(k.accel_limit),
+                priority: m.priority.clone(),
+                avoidance: Repulsion {
+                    safe: m.avoidance.safe_distance,
+                    activation: m.avoidance.activation_distance,
+                    release: m.avoidance.release(),
+                    robustness: m.avoidance.robustness,
+                    braking_accel: braking(m.avoidance.braking, k.accel_limit),
+                    sidestep: m.avoidance.sidestep,
+                },
+                max_active: m.avoidance.max_active,
+                separation: m.priority.contains(&MissionKind::Separation).then(|| {
+                    let sep = &m.separation;
+                    Repulsion {
+                        safe: sep.safe_distance,
+                        activation: sep.activation_distance,
+                        release: sep.release(),
+                        robustness: sep.robustness,
+                        braking_accel: braking(sep.braking, k.accel_limit),
+                        sidestep: sep.sidestep,
+                    }
+                }),
             },
-            law: AdaptiveLaw {
-                gain: k.adapt_gain,
-                leakage: k.leakage,
-                min: k.theta_min,
-                max: k.theta_max,
-            },
-            freeze_on_saturation: k.freeze_on_saturation,
-            speed_limit: finite_limit(k.speed_limit),
-            accel_limit: finite_limit(k.accel_limit),
-            priority: m.priority.clone(),
             formation_gain: m.formation.gain,
             barycenter_gain: m.barycenter.gain,
-            avoidance: Repulsion {
-                safe: m.avoidance.safe_distance,
-                activation: m.avoidance.activation_distance,
-                release: m.avoidance.release(),
-                robustness: m.avoidance.robustness,
-                braking_accel: braking(m.avoidance.braking, k.accel_limit),
-                sidestep: m.avoidance.sidestep,
-            },
-            max_active: m.avoidance.max_active,
-            separation: m.priority.contains(&MissionKind::Separation).then(|| {
-                let sep = &m.separation;
-                Repulsion {
-                    safe: sep.safe_distance,
-                    activation: sep.activation_distance,
-                    release: sep.release(),
-                    robustness: sep.robustness,
-                    braking_accel: braking(sep.braking, k.accel_limit),
-                    sidestep: sep.sidestep,
-                }
-            }),
-            avoid_on: vec![None; world.agents.len()],
-            active: vec![Vec::new(); world.agents.len()],
-            separate_on: vec![None; world.agents.len()],
             offsets: reference.offsets(),
             reference,
-            max_force: world.agents.iter().map(|a| a.max_force).collect(),
-            agents: world
+            slots: world
                 .agents
                 .iter()
                 .enumerate()
-                .map(|(i, a)| AgentState {
-                    q_r: q0[i],
-                    vr_prev: v0[i],
-                    theta: a.estimate,
+                .map(|(i, a)| Slot {
+                    state: AgentState {
+                        q_r: q0[i],
+                        vr_prev: v0[i],
+                        theta: a.estimate,
+                    },
+                    avoid_on: None,
+                    active: Vec::new(),
+                    separate_on: None,
+                    max_force: a.max_force,
                 })
                 .collect(),
             vf: vec![Vec2::ZERO; world.agents.len()],
@@ -205,14 +222,16 @@ impl Controller {
             bd,
             b,
         );
-        for i in 0..q.len() {
-            if !seen.live[i] {
-                out[i] = self.failed(i, q[i], v[i]);
-                continue;
-            }
-            let vm = missions::motion_velocity(self.vf[i], vb, self.speed_limit);
-            out[i] = self.agent_tick(i, q[i], v[i], vm, seen);
-        }
+        let (rules, vf) = (&self.rules, &self.vf);
+        // Each agent reads its own slot and the tick's shared inputs only.
+        each_agent_pair(out, &mut self.slots, |i, out, slot| {
+            *out = if seen.live[i] {
+                let vm = missions::motion_velocity(vf[i], vb, rules.speed_limit);
+                rules.agent_tick(slot, i, q[i], v[i], vm, seen)
+            } else {
+                slot.failed(q[i], v[i])
+            };
+        });
     }
 
     /// The formation mission (3) over the live agents alone: their offsets
@@ -245,9 +264,26 @@ impl Controller {
         (b, self.reference.desired_barycenter(t) + shift)
     }
 
+    /// How far from an agent moving at `v` an obstacle may still have its
+    /// avoidance on: `max(d_rel, d_act + b)` for the largest braking margin
+    /// `b` at a closing speed of `‖v‖ + max_obstacle_speed`.
+    pub fn reach(&self, v: Vec2, max_obstacle_speed: f64) -> f64 {
+        self.rules.reach(v, max_obstacle_speed)
+    }
+
+    /// Step 10's reference update, after the physics step: `q_r,i ← q_r,i + dt·vr_i`.
+    pub fn advance_references(&mut self) {
+        let dt = self.rules.dt;
+        for st in &mut self.slots {
+            st.state.q_r += dt * st.state.vr_prev;
+        }
+    }
+}
+
+impl Slot {
     /// A failed agent: no force, nothing integrated; its estimate is kept as it was.
-    fn failed(&mut self, i: usize, q: Vec2, v: Vec2) -> AgentCommand {
-        let st = &mut self.agents[i];
+    fn failed(&mut self, q: Vec2, v: Vec2) -> AgentCommand {
+        let st = &mut self.state;
         st.q_r = q;
         st.vr_prev = v;
         AgentCommand {
@@ -262,20 +298,35 @@ impl Controller {
             saturated: false,
         }
     }
+}
+
+impl Rules {
+    /// How far from an agent moving at `v` an obstacle may still have its
+    /// avoidance on: `max(d_rel, d_act + b)` for the largest braking margin
+    /// `b` at a closing speed of `‖v‖ + max_obstacle_speed`.
+    fn reach(&self, v: Vec2, max_obstacle_speed: f64) -> f64 {
+        let a = &self.avoidance;
+        let closing = v.length() + max_obstacle_speed;
+        let b = a
+            .braking_accel
+            .map_or(0.0, |acc| closing * closing / (2.0 * acc));
+        a.release.max(a.activation + b)
+    }
 
     fn agent_tick(
-        &mut self,
+        &self,
+        slot: &mut Slot,
         i: usize,
         q: Vec2,
         v: Vec2,
         vm: Vec2,
         seen: &Perceived,
     ) -> AgentCommand {
-        let state = self.agents[i];
+        let state = slot.state;
         // Step 1.
         let q_tilde = q - state.q_r;
         // Step 4: the avoidance mission and the composition by priority (13).
-        let (vr, avoiding) = self.reference_velocity(i, q_tilde, v, vm, seen);
+        let (vr, avoiding) = self.reference_velocity(slot, i, q_tilde, v, vm, seen);
         // Step 5: reference shaping.
         let vr = match self.accel_limit {
             Some(limit) => state.vr_prev + clamp_length(vr - state.vr_prev, limit * self.dt),
@@ -289,7 +340,7 @@ impl Controller {
             a: s.a_nu,
             v: s.v_nu,
         };
-        let force = control_law(s.sigma, &y, &state.theta, self.gains, self.max_force[i]);
+        let force = control_law(s.sigma, &y, &state.theta, self.gains, slot.max_force);
         // Step 9: the adaptive law (7).
         let mut theta = state.theta;
         self.law.update(
@@ -299,9 +350,8 @@ impl Controller {
             self.dt,
             self.freeze_on_saturation && force.saturated,
         );
-        let st = &mut self.agents[i];
-        st.vr_prev = vr;
-        st.theta = theta;
+        slot.state.vr_prev = vr;
+        slot.state.theta = theta;
         AgentCommand {
             q_r: state.q_r,
             q_tilde,
@@ -315,21 +365,10 @@ impl Controller {
         }
     }
 
-    /// How far from an agent moving at `v` an obstacle may still have its
-    /// avoidance on: `max(d_rel, d_act + b)` for the largest braking margin
-    /// `b` at a closing speed of `‖v‖ + max_obstacle_speed`.
-    pub fn reach(&self, v: Vec2, max_obstacle_speed: f64) -> f64 {
-        let a = &self.avoidance;
-        let closing = v.length() + max_obstacle_speed;
-        let b = a
-            .braking_accel
-            .map_or(0.0, |acc| closing * closing / (2.0 * acc));
-        a.release.max(a.activation + b)
-    }
-
     /// Step 4: `vr_i` from the missions in priority order, and whether avoidance acts.
     fn reference_velocity(
-        &mut self,
+        &self,
+        slot: &mut Slot,
         i: usize,
         q_tilde: Vec2,
         v: Vec2,
@@ -354,12 +393,12 @@ impl Controller {
                     Some(TaskOutput::Full(vm))
                 }
                 MissionKind::Avoidance => {
-                    let task = self.avoidance_task(i, v, seen, &tracking);
+                    let task = self.avoidance_task(slot, i, v, seen, &tracking);
                     // Below motion it lies in the motion task's (empty) null space.
                     avoiding = task.is_some() && !below_motion;
                     task
                 }
-                MissionKind::Separation => self.separation_task(i, v, seen, &tracking),
+                MissionKind::Separation => self.separation_task(slot, i, v, seen, &tracking),
             };
             if let Some(task) = task {
                 tasks[count] = task;
@@ -371,32 +410,33 @@ impl Controller {
 
     /// The avoidance task of agent `i`, switched with hysteresis; `None` when off.
     fn avoidance_task(
-        &mut self,
+        &self,
+        slot: &mut Slot,
         i: usize,
         v: Vec2,
         seen: &Perceived,
         tracking: &impl Fn() -> Tracking,
     ) -> Option<TaskOutput> {
         if self.max_active > 1 {
-            return self.stacked_avoidance_task(i, v, &seen.around[i], tracking);
+            return self.stacked_avoidance_task(slot, v, &seen.around[i], tracking);
         }
         let rule = self.avoidance;
-        let on = single_row(&rule, &mut self.avoid_on[i], seen.nearest[i], v)?;
+        let on = single_row(&rule, &mut slot.avoid_on, seen.nearest[i], v)?;
         Some(along(&rule, &on, v, &tracking()))
     }
 
     /// `max_active` ≥ 2: each obstacle in reach keeps its own state; the up to
     /// `max_active` nearest that are on give the rows.
     fn stacked_avoidance_task(
-        &mut self,
-        i: usize,
+        &self,
+        slot: &mut Slot,
         v: Vec2,
         around: &[Nearest],
         tracking: &impl Fn() -> Tracking,
     ) -> Option<TaskOutput> {
         let rule = self.avoidance;
-        let first = self.avoid_on[i].is_none();
-        let was_on = std::mem::take(&mut self.active[i]);
+        let first = slot.avoid_on.is_none();
+        let was_on = std::mem::take(&mut slot.active);
         let mut on = Vec::new();
         for n in around {
             let previous = (!first).then(|| was_on.contains(&n.obstacle));
@@ -405,8 +445,8 @@ impl Controller {
                 on.push(*n);
             }
         }
-        self.active[i] = on.iter().map(|n| n.obstacle).collect();
-        self.avoid_on[i] = Some(!on.is_empty());
+        slot.active = on.iter().map(|n| n.obstacle).collect();
+        slot.avoid_on = Some(!on.is_empty());
         on.truncate(self.max_active);
         match on.as_slice() {
             [] => None,
@@ -421,22 +461,16 @@ impl Controller {
 
     /// The separation task of agent `i` against its nearest other live agent.
     fn separation_task(
-        &mut self,
+        &self,
+        slot: &mut Slot,
         i: usize,
         v: Vec2,
         seen: &Perceived,
         tracking: &impl Fn() -> Tracking,
     ) -> Option<TaskOutput> {
         let rule = self.separation?;
-        let on = single_row(&rule, &mut self.separate_on[i], seen.nearest_agent[i], v)?;
+        let on = single_row(&rule, &mut slot.separate_on, seen.nearest_agent[i], v)?;
         Some(along(&rule, &on, v, &tracking()))
-    }
-
-    /// Step 10's reference update, after the physics step: `q_r,i ← q_r,i + dt·vr_i`.
-    pub fn advance_references(&mut self) {
-        for st in &mut self.agents {
-            st.q_r += self.dt * st.vr_prev;
-        }
     }
 }
 

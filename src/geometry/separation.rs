@@ -80,9 +80,7 @@ impl<'a> AgentMap<'a> {
 /// agent's index (`None` alone).
 pub(crate) fn nearest_agents(positions: &[Vec2], radii: &[f64], out: &mut [Option<(f64, usize)>]) {
     let map = AgentMap::new(positions, radii, None);
-    for (i, o) in out.iter_mut().enumerate() {
-        *o = map.nearest(i, None);
-    }
+    crate::math::each_agent(out, |i, o| *o = map.nearest(i, None));
 }
 
 #[cfg(test)]

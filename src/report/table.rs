@@ -132,6 +132,118 @@ pub fn summary_table(summary: &RunSummary, world: Option<&World>) -> Table {
     Table { header, rows }
 }
 
+/// Above this many agents the terminal shows [`aggregate_table`] and the
+/// [`WORST_SHOWN`] worst agents instead of one row per agent.
+pub const FULL_TABLE_MAX: usize = 20;
+
+/// How many of the worst agents the terminal lists under the aggregate.
+pub const WORST_SHOWN: usize = 5;
+
+/// The indices (into `summary.agents`) of the `n` agents with the largest
+/// final position error, worst first; ties go to the lower id.
+pub fn worst_agents(summary: &RunSummary, n: usize) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..summary.agents.len()).collect();
+    let a = &summary.agents;
+    order.sort_by(|&i, &j| {
+        a[j].final_position_error
+            .total_cmp(&a[i].final_position_error)
+            .then(a[i].id.cmp(&a[j].id))
+    });
+    order.truncate(n);
+    order
+}
+
+/// `summary` with only the agents at `rows` (indices into its agents), in that order.
+pub fn summary_subset(summary: &RunSummary, rows: &[usize]) -> RunSummary {
+    RunSummary {
+        agents: rows.iter().map(|&i| summary.agents[i].clone()).collect(),
+        ..summary.clone()
+    }
+}
+
+/// One column's values over the agents, ranked from best to worst: `(key,
+/// text, agent id)`, the key ordering best first (`None`: not applicable).
+struct Column {
+    ranked: Vec<(f64, String, usize)>,
+}
+
+impl Column {
+    fn new(
+        summary: &RunSummary,
+        value: impl Fn(&crate::log::AgentSummary) -> Option<(f64, String)>,
+    ) -> Column {
+        let mut ranked: Vec<(f64, String, usize)> = summary
+            .agents
+            .iter()
+            .filter_map(|a| value(a).map(|(k, text)| (k, text, a.id)))
+            .collect();
+        ranked.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.2.cmp(&y.2)));
+        Column { ranked }
+    }
+
+    /// The worst, median and best cells (`—` when no agent has a value).
+    fn cells(&self) -> [Cell; 3] {
+        let n = self.ranked.len();
+        let at = |k: usize, with_agent: bool| match self.ranked.get(k) {
+            Some((_, text, id)) if with_agent => Cell::num(format!("{text} (agent {id})")),
+            Some((_, text, _)) => Cell::num(text.clone()),
+            None => Cell::num("—"),
+        };
+        [at(n.saturating_sub(1), true), at(n / 2, false), at(0, true)]
+    }
+}
+
+/// The worst, median and best over all agents of each column of
+/// [`summary_table`] (Θ̂ excepted), and the agent that has the worst and the best.
+/// Worst is the largest final error, the latest settling (never settled is
+/// worst of all), the smallest clearance and the largest peak force.
+pub fn aggregate_table(summary: &RunSummary) -> Table {
+    let never = |v: Option<f64>| match v {
+        Some(t) => (t, format!("{t:.3}")),
+        None => (f64::INFINITY, "never".to_string()),
+    };
+    let columns = [
+        Column::new(summary, |a| {
+            Some((
+                a.final_position_error,
+                format!("{:.3e}", a.final_position_error),
+            ))
+        }),
+        Column::new(summary, |a| Some(never(a.settled_since))),
+        Column::new(summary, |a| Some(never(a.inner_settled_since))),
+        // Smaller clearance is worse: rank by its negative.
+        Column::new(summary, |a| {
+            a.min_clearance
+                .map(|e| (-e.value, format!("{:.4}", e.value)))
+        }),
+        Column::new(summary, |a| {
+            a.peak_force.map(|e| (e.value, format!("{:.3}", e.value)))
+        }),
+    ];
+    let header = vec![
+        Cell::text(format!("over {} agents", summary.agents.len())),
+        Cell::num("final error [m]"),
+        Cell::num(format!(
+            "settled (< {} m) from [s]",
+            summary.formation_tolerance
+        )),
+        Cell::num(format!("‖q̃‖ < {INNER_TOLERANCE} m from [s]")),
+        Cell::num("min clearance [m]"),
+        Cell::num("peak |τ|∞ [N]"),
+    ];
+    let cells: Vec<[Cell; 3]> = columns.iter().map(Column::cells).collect();
+    let rows = ["worst", "median", "best"]
+        .iter()
+        .enumerate()
+        .map(|(r, label)| {
+            std::iter::once(Cell::text(*label))
+                .chain(cells.iter().map(|c| c[r].clone()))
+                .collect()
+        })
+        .collect();
+    Table { header, rows }
+}
+
 /// One row per check: limit, worst value, agent, time, verdict.
 pub fn checks_table(results: &[CheckResult]) -> Table {
     let header = vec![
@@ -191,4 +303,59 @@ pub(crate) fn compare_table(rows: &[CompareRow]) -> Table {
         })
         .collect();
     Table { header, rows }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::log::{AgentSummary, Extreme};
+
+    fn summary(errors: &[f64]) -> RunSummary {
+        RunSummary {
+            formation_tolerance: 0.05,
+            agents: errors
+                .iter()
+                .enumerate()
+                .map(|(id, &e)| AgentSummary {
+                    id,
+                    final_position_error: e,
+                    settled_since: (e < 0.05).then_some(id as f64),
+                    min_clearance: Some(Extreme {
+                        value: 10.0 - id as f64,
+                        t: 1.0,
+                        other: Some(0),
+                    }),
+                    ..AgentSummary::default()
+                })
+                .collect(),
+            ..RunSummary::default()
+        }
+    }
+
+    #[test]
+    fn the_worst_agents_are_the_largest_final_errors_ties_to_the_lower_id() {
+        let s = summary(&[0.01, 0.3, 0.02, 0.3, 0.5, 0.001]);
+        assert_eq!(worst_agents(&s, 3), vec![4, 1, 3]);
+        assert_eq!(worst_agents(&s, 10).len(), 6);
+        let sub = summary_subset(&s, &[4, 1]);
+        assert_eq!(sub.agents.iter().map(|a| a.id).collect::<Vec<_>>(), [4, 1]);
+    }
+
+    #[test]
+    fn the_aggregate_gives_worst_median_and_best_of_each_column() {
+        let s = summary(&[0.01, 0.3, 0.02, 0.5, 0.001]);
+        let t = aggregate_table(&s);
+        let col = |c: usize| t.rows.iter().map(|r| r[c].text.clone()).collect::<Vec<_>>();
+        assert_eq!(t.rows.len(), 3);
+        assert_eq!(col(0), ["worst", "median", "best"]);
+        assert_eq!(
+            col(1),
+            ["5.000e-1 (agent 3)", "2.000e-2", "1.000e-3 (agent 4)"]
+        );
+        // Never settled is the worst; agent 4 settled latest of those that did.
+        assert_eq!(col(2), ["never (agent 3)", "4.000", "0.000 (agent 0)"]);
+        // The smallest clearance is the worst.
+        assert_eq!(col(4), ["6.0000 (agent 4)", "8.0000", "10.0000 (agent 0)"]);
+        assert_eq!(col(5), ["—", "—", "—"]);
+    }
 }

@@ -48,6 +48,10 @@ pub struct RunOptions {
     pub wait_for_client: bool,
     /// Pace the run to this many simulated seconds per wall second; 0 = as fast as possible.
     pub realtime: f64,
+    /// Threads for the per-agent work (perception, controller, records); `None`
+    /// uses rayon's current pool (all cores, or `RAYON_NUM_THREADS`). The log's
+    /// bytes do not depend on it.
+    pub threads: Option<usize>,
 }
 
 /// Wall time of a run's parts, s (`RunOptions::timing`).
@@ -128,6 +132,23 @@ pub struct RunOutcome {
 /// Runs `world` to its end (or until stopped) and writes its log. The log is
 /// finished whatever happens to the simulation; only a failure to write it is an error.
 pub fn run(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
+    match opts.threads {
+        None => run_here(world, opts),
+        Some(n) => {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(n.max(1))
+                .build()
+                .map_err(|e| LogError::Io {
+                    path: opts.output.clone(),
+                    source: std::io::Error::other(format!("cannot start {n} threads: {e}")),
+                })?;
+            pool.install(|| run_here(world, opts))
+        }
+    }
+}
+
+/// [`run`] on the current rayon pool.
+fn run_here(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
     let started = std::time::Instant::now();
     let meta = RunMeta {
         controller: world.controller.kind.to_string(),

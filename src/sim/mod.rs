@@ -11,6 +11,7 @@ pub use physics::{Body, Contact};
 
 use crate::control::{Controller, Perceived};
 use crate::geometry::{nearest_agents, ObstacleMap};
+use crate::math::each_agent;
 use crate::world::World;
 use physics::Physics;
 
@@ -349,19 +350,25 @@ impl Simulation {
     }
 
     fn record(&mut self, t: f64) -> Metrics {
-        let mut m = Metrics::default();
         let reference = self.controller.reference();
-        for i in 0..self.q.len() {
+        let (q_true, v_true, q, v) = (&self.q_true, &self.v_true, &self.q, &self.v);
+        let (near, live, commands) = (&self.near, &self.live, &self.commands);
+        let noisy = self.sensor.is_some();
+        // Per agent, into its own record (on rayon's threads for many agents).
+        each_agent(&mut self.ticks, |i, a| {
             let desired = reference.desired_point(i, t);
-            let a = &mut self.ticks[i];
-            a.q = self.q_true[i];
-            a.v = self.v_true[i];
-            a.measured = self.sensor.is_some().then(|| (self.q[i], self.v[i]));
+            a.q = q_true[i];
+            a.v = v_true[i];
+            a.measured = noisy.then(|| (q[i], v[i]));
             a.desired = desired;
-            a.position_error = (self.q_true[i] - desired).length();
-            a.near = self.near[i];
-            a.failed = !self.live[i];
-            a.command = self.commands[i];
+            a.position_error = (q_true[i] - desired).length();
+            a.near = near[i];
+            a.failed = !live[i];
+            a.command = commands[i];
+        });
+        // The reductions across agents: on this thread, in agent order.
+        let mut m = Metrics::default();
+        for a in &self.ticks {
             m.max_position_error = m.max_position_error.max(a.position_error);
             m.max_force = m.max_force.max(crate::math::inf_norm(a.command.force));
             m.max_q_tilde = m.max_q_tilde.max(a.command.q_tilde.length());

@@ -5,6 +5,7 @@
 
 use super::Simulation;
 use crate::geometry::{AgentMap, Nearest};
+use crate::math::{each_agent, each_agent_pair};
 use crate::world::MissionKind;
 
 /// Slack on comparing a tick's time with `fail_at` (k·dt carries rounding).
@@ -27,14 +28,16 @@ impl Simulation {
     /// Fills `near`, `around` and `near_agent` from the positions just read.
     pub(super) fn perceive(&mut self) {
         let stacked = self.world.missions.avoidance.max_active > 1;
-        for (i, a) in self.world.agents.iter().enumerate() {
-            self.near[i] = self.obstacles.nearest(self.q_true[i], a.radius);
+        let (obstacles, controller) = (&self.obstacles, &self.controller);
+        let (q, v, radii) = (&self.q_true, &self.v_true, &self.radii);
+        // Per agent, into its own slots (on rayon's threads for many agents).
+        each_agent_pair(&mut self.near, &mut self.around, |i, near, around| {
+            *near = obstacles.nearest(q[i], radii[i]);
             if stacked {
-                let reach = self.controller.reach(self.v_true[i], 0.0);
-                self.obstacles
-                    .within(self.q_true[i], a.radius, reach, &mut self.around[i]);
+                let reach = controller.reach(v[i], 0.0);
+                obstacles.within(q[i], radii[i], reach, around);
             }
-        }
+        });
         if self.live.iter().any(|&l| !l) {
             self.perceive_failed();
         }
@@ -45,13 +48,14 @@ impl Simulation {
             .contains(&MissionKind::Separation)
         {
             let map = AgentMap::new(&self.q_true, &self.radii, Some(&self.live));
-            for i in 0..self.q_true.len() {
-                self.near_agent[i] = if self.live[i] {
-                    map.nearest_as_obstacle(i, Some(&self.live), &self.v_true)
+            let (live, v) = (&self.live, &self.v_true);
+            each_agent(&mut self.near_agent, |i, near_agent| {
+                *near_agent = if live[i] {
+                    map.nearest_as_obstacle(i, Some(live), v)
                 } else {
                     None
                 };
-            }
+            });
         }
     }
 
