@@ -325,8 +325,16 @@ impl Rules {
         let state = slot.state;
         // Step 1.
         let q_tilde = q - state.q_r;
+        // β(q̃) of (5), once: the avoidance rows' tracking terms and step 6 both use it.
+        let beta = self.surface.beta2(q_tilde);
+        let tracking = Tracking {
+            q_tilde_norm: q_tilde.length(),
+            beta_norm: beta.length(),
+            c1: self.surface.c1,
+            c2: self.surface.c2,
+        };
         // Step 4: the avoidance mission and the composition by priority (13).
-        let (vr, avoiding) = self.reference_velocity(slot, i, q_tilde, v, vm, seen);
+        let (vr, avoiding) = self.reference_velocity(slot, i, &tracking, v, vm, seen);
         // Step 5: reference shaping.
         let vr = match self.accel_limit {
             Some(limit) => state.vr_prev + clamp_length(vr - state.vr_prev, limit * self.dt),
@@ -334,7 +342,7 @@ impl Rules {
         };
         let ar = (vr - state.vr_prev) / self.dt;
         // Step 6: the sliding surface (5).
-        let s = self.surface.evaluate(q_tilde, v, vr, ar);
+        let s = self.surface.evaluate_with_beta(q_tilde, beta, v, vr, ar);
         // Steps 7-8: regressor and control law (6), saturated per component.
         let y = Regressor {
             a: s.a_nu,
@@ -370,18 +378,11 @@ impl Rules {
         &self,
         slot: &mut Slot,
         i: usize,
-        q_tilde: Vec2,
+        tracking: &Tracking,
         v: Vec2,
         vm: Vec2,
         seen: &Perceived,
     ) -> (Vec2, bool) {
-        let surface = self.surface;
-        let tracking = || Tracking {
-            q_tilde_norm: q_tilde.length(),
-            beta_norm: surface.beta2(q_tilde).length(),
-            c1: surface.c1,
-            c2: surface.c2,
-        };
         let mut tasks = [TaskOutput::Full(Vec2::ZERO); 3];
         let mut count = 0;
         let mut avoiding = false;
@@ -393,12 +394,12 @@ impl Rules {
                     Some(TaskOutput::Full(vm))
                 }
                 MissionKind::Avoidance => {
-                    let task = self.avoidance_task(slot, i, v, seen, &tracking);
+                    let task = self.avoidance_task(slot, i, v, seen, tracking);
                     // Below motion it lies in the motion task's (empty) null space.
                     avoiding = task.is_some() && !below_motion;
                     task
                 }
-                MissionKind::Separation => self.separation_task(slot, i, v, seen, &tracking),
+                MissionKind::Separation => self.separation_task(slot, i, v, seen, tracking),
             };
             if let Some(task) = task {
                 tasks[count] = task;
@@ -415,14 +416,14 @@ impl Rules {
         i: usize,
         v: Vec2,
         seen: &Perceived,
-        tracking: &impl Fn() -> Tracking,
+        tracking: &Tracking,
     ) -> Option<TaskOutput> {
         if self.max_active > 1 {
             return self.stacked_avoidance_task(slot, v, &seen.around[i], tracking);
         }
         let rule = self.avoidance;
         let on = single_row(&rule, &mut slot.avoid_on, seen.nearest[i], v)?;
-        Some(along(&rule, &on, v, &tracking()))
+        Some(along(&rule, &on, v, tracking))
     }
 
     /// `max_active` ≥ 2: each obstacle in reach keeps its own state; the up to
@@ -432,7 +433,7 @@ impl Rules {
         slot: &mut Slot,
         v: Vec2,
         around: &[Nearest],
-        tracking: &impl Fn() -> Tracking,
+        tracking: &Tracking,
     ) -> Option<TaskOutput> {
         let rule = self.avoidance;
         let first = slot.avoid_on.is_none();
@@ -450,10 +451,10 @@ impl Rules {
         on.truncate(self.max_active);
         match on.as_slice() {
             [] => None,
-            [one] => Some(along(&rule, one, v, &tracking())),
+            [one] => Some(along(&rule, one, v, tracking)),
             many => {
-                let e = tracking();
-                let rows: Vec<(Vec2, f64)> = many.iter().map(|n| rule.row(n, v, &e)).collect();
+                let e = tracking;
+                let rows: Vec<(Vec2, f64)> = many.iter().map(|n| rule.row(n, v, e)).collect();
                 Some(missions::stacked_rows(&rows))
             }
         }
@@ -466,11 +467,11 @@ impl Rules {
         i: usize,
         v: Vec2,
         seen: &Perceived,
-        tracking: &impl Fn() -> Tracking,
+        tracking: &Tracking,
     ) -> Option<TaskOutput> {
         let rule = self.separation?;
         let on = single_row(&rule, &mut slot.separate_on, seen.nearest_agent[i], v)?;
-        Some(along(&rule, &on, v, &tracking()))
+        Some(along(&rule, &on, v, tracking))
     }
 }
 

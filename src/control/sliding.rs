@@ -64,9 +64,21 @@ impl Surface {
     }
 
     /// Step 6: `β`, `q̇_ν`, `q̈_ν` and `σ` from the tracking error and the shaped reference.
+    #[cfg(test)]
     pub fn evaluate(&self, q_tilde: Vec2, v: Vec2, v_r: Vec2, a_r: Vec2) -> SurfaceState {
+        self.evaluate_with_beta(q_tilde, self.beta2(q_tilde), v, v_r, a_r)
+    }
+
+    /// [`Surface::evaluate`] with `β = beta2(q̃)` already computed.
+    pub fn evaluate_with_beta(
+        &self,
+        q_tilde: Vec2,
+        beta: Vec2,
+        v: Vec2,
+        v_r: Vec2,
+        a_r: Vec2,
+    ) -> SurfaceState {
         let q_tilde_dot = v - v_r;
-        let beta = self.beta2(q_tilde);
         let beta_dot = Vec2::new(
             self.beta_dot(q_tilde.x, q_tilde_dot.x),
             self.beta_dot(q_tilde.y, q_tilde_dot.y),

@@ -14,6 +14,9 @@ use super::ticks::Quantity;
 use super::trajectories::{plane_figure, plane_size, zoom_figure};
 use super::{ReportError, ReportFiles, FORMATION_COLOR};
 
+/// The palette's mid grey: the envelope of all agents.
+const ENVELOPE_COLOR: usize = 11;
+
 /// The default output directory of `nsbsim report LOG`: `reports/<log file stem>/`.
 pub fn default_report_dir(log: &Path) -> PathBuf {
     let stem = log
@@ -106,15 +109,38 @@ impl<'a> PerAgent<'a> {
 }
 
 impl PerAgent<'_> {
-    /// One series of `f` per shown agent, coloured by its place in the list.
+    /// One series of `f` per shown agent, coloured by its place in the list;
+    /// when not every agent is shown, then the envelope of all of them (max
+    /// and min dashed, the median solid, in grey).
     fn series(&self, q: Quantity) -> Vec<Series> {
-        self.shown
+        let mut out: Vec<Series> = self
+            .shown
             .iter()
             .enumerate()
             .map(|(k, &i)| {
                 Series::new(format!("agent {i}"), self.run.series_of(i, q)).with_color(k)
             })
-            .collect()
+            .collect();
+        let n = self.run.agent_count();
+        if self.shown.len() < n {
+            if let Some([lo, median, hi]) = self.run.ticks.envelope(q) {
+                out.push(
+                    Series::new(format!("max of all {n} agents"), hi)
+                        .with_color(ENVELOPE_COLOR)
+                        .dashed(),
+                );
+                out.push(
+                    Series::new(format!("median of all {n} agents"), median)
+                        .with_color(ENVELOPE_COLOR),
+                );
+                out.push(
+                    Series::new(format!("min of all {n} agents"), lo)
+                        .with_color(ENVELOPE_COLOR)
+                        .dashed(),
+                );
+            }
+        }
+        out
     }
 
     fn chart(&self, title: &str, y_label: &str, series: Vec<Series>) -> LineChart {

@@ -118,6 +118,9 @@ pub(crate) struct Ticks {
     pub(crate) final_errors: Vec<f64>,
     /// `(t, Σ error², count)` of the ticks of the last [`RMS_WINDOW`] s.
     tail: VecDeque<(f64, f64, usize)>,
+    /// Per quantity: the smallest, median and largest value over all agents
+    /// of each tick (the envelope drawn behind the labelled agents).
+    envelope: Vec<[Decimator; 3]>,
 }
 
 impl Ticks {
@@ -141,6 +144,7 @@ impl Ticks {
             s.path.push((a.q[0], a.q[1]));
         }
         self.add_extremes(msg);
+        self.add_envelope(msg);
         self.add_snapshot(msg);
         self.add_avoidance(msg);
         self.add_tail(msg);
@@ -160,6 +164,41 @@ impl Ticks {
         self.max_q_tilde
             .get_or_insert_with(|| Decimator::new(false))
             .push((msg.t, q));
+    }
+
+    fn add_envelope(&mut self, msg: &AgentsMsg) {
+        if self.envelope.is_empty() {
+            self.envelope = (0..QUANTITIES)
+                .map(|_| std::array::from_fn(|_| Decimator::new(false)))
+                .collect();
+        }
+        let mut values = Vec::with_capacity(msg.agents.len());
+        for (i, env) in self.envelope.iter_mut().enumerate() {
+            values.clear();
+            values.extend(
+                msg.agents
+                    .iter()
+                    .map(|a| Quantity::of(i, a))
+                    .filter(|v| v.is_finite()),
+            );
+            let n = values.len();
+            if n == 0 {
+                continue;
+            }
+            let (_, &mut median, _) = values.select_nth_unstable_by(n / 2, f64::total_cmp);
+            let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+            let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            env[0].push((msg.t, lo));
+            env[1].push((msg.t, median));
+            env[2].push((msg.t, hi));
+        }
+    }
+
+    /// `(t, min)`, `(t, median)` and `(t, max)` of `q` over all agents, per
+    /// logged tick, decimated (the upper median for an even count).
+    pub(crate) fn envelope(&self, q: Quantity) -> Option<[Vec<(f64, f64)>; 3]> {
+        let env = self.envelope.get(q.index())?;
+        Some([env[0].points(), env[1].points(), env[2].points()])
     }
 
     fn add_snapshot(&mut self, msg: &AgentsMsg) {
@@ -266,6 +305,56 @@ impl Ticks {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn agent(id: usize, error: f64, clearance: Option<f64>) -> AgentMsg {
+        AgentMsg {
+            id,
+            q: [0.0; 2],
+            v: [0.0; 2],
+            q_r: [0.0; 2],
+            v_r: [0.0; 2],
+            q_tilde: [0.0; 2],
+            sigma: [0.0; 2],
+            force: [id as f64, 0.0],
+            theta: [1.0; 4],
+            clearance,
+            obstacle: clearance.map(|_| 0),
+            avoiding: false,
+            saturated: false,
+            desired: [0.0; 2],
+            position_error: error,
+            failed: false,
+            measured_q: None,
+            measured_v: None,
+        }
+    }
+
+    #[test]
+    fn the_envelope_is_min_median_max_over_all_agents_per_tick() {
+        let mut ticks = Ticks::default();
+        for k in 0..3 {
+            let t = k as f64 * 0.1;
+            let errors = [3.0, 0.5 + t, 9.0, 1.0, 2.0];
+            let agents = errors
+                .iter()
+                .enumerate()
+                // Agents without a clearance are left out of its envelope.
+                .map(|(i, &e)| agent(i, e, (i % 2 == 0).then_some(10.0 * i as f64)))
+                .collect();
+            ticks.add(&AgentsMsg { t, agents });
+        }
+        let [lo, mid, hi] = ticks.envelope(Quantity::PositionError).unwrap();
+        assert_eq!(lo, [(0.0, 0.5), (0.1, 0.6), (0.2, 0.7)]);
+        assert_eq!(mid, [(0.0, 2.0), (0.1, 2.0), (0.2, 2.0)]);
+        assert_eq!(hi, [(0.0, 9.0), (0.1, 9.0), (0.2, 9.0)]);
+        let [lo, mid, hi] = ticks.envelope(Quantity::Clearance).unwrap();
+        assert_eq!(
+            (lo[0], mid[0], hi[0]),
+            ((0.0, 0.0), (0.0, 20.0), (0.0, 40.0))
+        );
+        let [_, mid, _] = ticks.envelope(Quantity::Force(0)).unwrap();
+        assert_eq!(mid[2], (0.2, 2.0));
+    }
 
     #[test]
     fn a_long_series_stays_short_and_keeps_its_peak() {
