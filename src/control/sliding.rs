@@ -69,7 +69,7 @@ impl Surface {
         self.evaluate_with_beta(q_tilde, self.beta2(q_tilde), v, v_r, a_r)
     }
 
-    /// [`Surface::evaluate`] with `β = beta2(q̃)` already computed.
+    /// Step 6 (`β`, `q̇_ν`, `q̈_ν`, `σ`) with `β = beta2(q̃)` already computed.
     pub fn evaluate_with_beta(
         &self,
         q_tilde: Vec2,
