@@ -44,6 +44,17 @@ const PINNED: &[(&str, f64, &str)] = &[
         22.0,
         "8fdeb42af9077d5c50f99cb3b6b1bb9c74e7706f05d85fc98ebadfae5f8b267d",
     ),
+    // The swarms run their per-agent work on rayon's threads (≥ 512 agents).
+    (
+        "swarm-1k",
+        1.0,
+        "4dbbe35c7fc814b883056263c4765dc69cdf3837b4f89719980a37086bafb321",
+    ),
+    (
+        "swarm-10k",
+        0.2,
+        "a4639383d22f352c528f86b4c21b6eaa18efa4bcf4778c3669d62ce24350d029",
+    ),
 ];
 
 fn log_hash(world: &str, seconds: f64, dir: &Path) -> String {
