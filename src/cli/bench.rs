@@ -1,7 +1,9 @@
-//! `nsbsim bench`: the per-tick cost table (or JSON).
+//! `nsbsim bench`: the per-tick cost table (or JSON), and where the log's bytes go.
 
-use super::{CliResult, Outcome};
-use crate::run::bench::{measure, table, AGENTS, OBSTACLES};
+use std::path::PathBuf;
+
+use super::{load_world, CliResult, Outcome};
+use crate::run::bench::{measure_with, measure_world, size_tables, table, AGENTS, OBSTACLES};
 
 #[derive(clap::Args, Debug)]
 pub(super) struct BenchArgs {
@@ -14,6 +16,13 @@ pub(super) struct BenchArgs {
     /// Obstacle counts, e.g. `4,1000` (default 4,1000,10000).
     #[arg(long, value_delimiter = ',', value_parser = clap::value_parser!(u64).range(0..=10_000_000))]
     obstacles: Vec<u64>,
+    /// Measure this world file's whole run instead of the generated sizes.
+    #[arg(long, conflicts_with_all = ["agents", "obstacles", "ticks"])]
+    world: Option<PathBuf>,
+    /// Also show where the log's bytes go: each channel alone, compressed as
+    /// the writer does, and each `/agents` field's bytes per agent per logged tick.
+    #[arg(long)]
+    log_size: bool,
     /// One JSON object per size (times in s per tick) instead of the table.
     #[arg(long)]
     json: bool,
@@ -27,25 +36,48 @@ pub(super) fn bench(args: &BenchArgs) -> CliResult {
             given.iter().map(|&n| n as usize).collect()
         }
     };
-    let agents = pick(&args.agents, AGENTS);
-    let obstacles = pick(&args.obstacles, OBSTACLES);
-    let mut rows = Vec::new();
-    for &a in &agents {
-        for &o in &obstacles {
-            let row = measure(a, o, args.ticks);
-            if args.json {
-                println!(
-                    "{}",
-                    serde_json::to_string(&row).expect("a row always serialises")
-                );
-            } else {
-                eprintln!("measured {a} agents × {o} obstacles");
+    let mut measured = Vec::new();
+    if let Some(path) = &args.world {
+        let start = std::time::Instant::now();
+        let world = load_world(Some(path))?;
+        measured.push(measure_world(
+            world,
+            start.elapsed().as_secs_f64(),
+            args.log_size,
+        ));
+    } else {
+        for &a in &pick(&args.agents, AGENTS) {
+            for &o in &pick(&args.obstacles, OBSTACLES) {
+                if !args.json {
+                    eprintln!("measuring {a} agents × {o} obstacles");
+                }
+                measured.push(measure_with(a, o, args.ticks, args.log_size));
             }
-            rows.push(row);
         }
     }
-    if !args.json {
-        println!("{}", table(&rows));
+    if args.json {
+        for (row, size) in &measured {
+            let mut v = serde_json::to_value(row).expect("a row always serialises");
+            if let Some(size) = size {
+                v["log_size"] = serde_json::to_value(size).expect("sizes serialise");
+            }
+            outln!("{v}")?;
+        }
+        return Ok(Outcome::Success);
+    }
+    let rows: Vec<_> = measured.iter().map(|(r, _)| r.clone()).collect();
+    outln!("{}", table(&rows))?;
+    for (row, size) in &measured {
+        if let Some(size) = size {
+            let (channels, fields) = size_tables(size);
+            outln!(
+                "\n{} agents × {} obstacles: {} logged ticks, /agents {:.1} B per agent per logged tick after compression\n{channels}\n{fields}",
+                row.agents,
+                row.obstacles,
+                size.logged_ticks,
+                size.bytes_per_agent_tick
+            )?;
+        }
     }
     Ok(Outcome::Success)
 }

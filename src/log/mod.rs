@@ -22,6 +22,7 @@ mod reader;
 mod record;
 pub mod recover;
 pub(crate) mod scene;
+pub mod size;
 mod summary;
 mod time;
 mod writer;

@@ -35,7 +35,7 @@ pub struct RunMeta {
 }
 
 /// Chunks close at least this often in simulated time, so a killed run loses at most this much.
-const CHUNK_SIM_SECONDS: f64 = 1.0;
+pub(crate) const CHUNK_SIM_SECONDS: f64 = 1.0;
 /// …and once they hold this many (uncompressed) bytes. Both triggers depend
 /// only on the run, never on the clock, so one world writes the same bytes
 /// every time; the byte bound also bounds the loss of a world so large that a
@@ -83,6 +83,15 @@ fn every(rate: Option<f64>, dt: f64) -> u64 {
     ((1.0 / (r * dt)).round() as u64).max(1)
 }
 
+/// nsbsim's chunking and compression: what every log is written with.
+pub(crate) fn write_options(profile: String, library: String) -> WriteOptions {
+    WriteOptions::new()
+        .compression(Some(Compression::Zstd))
+        .chunk_size(Some(CHUNK_BYTES))
+        .profile(profile)
+        .library(library)
+}
+
 /// Creates `path` (and its folder) as an MCAP file with nsbsim's chunking and
 /// compression: the one writer setup of the run's log and of `recover`.
 pub(crate) fn mcap_writer(
@@ -98,11 +107,7 @@ pub(crate) fn mcap_writer(
         std::fs::create_dir_all(dir).map_err(io)?;
     }
     let file = File::create(path).map_err(io)?;
-    WriteOptions::new()
-        .compression(Some(Compression::Zstd))
-        .chunk_size(Some(CHUNK_BYTES))
-        .profile(profile)
-        .library(library)
+    write_options(profile, library)
         .create(BufWriter::new(file))
         .map_err(|source| LogError::Mcap {
             path: path.to_path_buf(),

@@ -16,6 +16,9 @@ use serde::Serialize;
 
 use super::{run, RunOptions};
 use crate::geometry::ObstacleMap;
+use crate::log::raw::read_raw;
+use crate::log::size::{agent_field_sizes, channel_sizes, ChannelSize, FieldSize};
+use crate::log::AGENTS_TOPIC;
 use crate::math::Vec2;
 use crate::world::World;
 
@@ -104,12 +107,40 @@ fn floor(world: &World, ticks: u64) -> (f64, f64) {
     (bare, start.elapsed().as_secs_f64() / ticks as f64)
 }
 
+/// Where the bytes of a measured run's log go (`nsbsim bench --log-size`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LogSize {
+    pub agents: usize,
+    /// `/agents` messages in the log.
+    pub logged_ticks: usize,
+    /// `/agents` alone, compressed as the writer does, B per agent per logged tick.
+    pub bytes_per_agent_tick: f64,
+    pub channels: Vec<ChannelSize>,
+    /// Each `/agents` field's bytes per agent per logged tick (first: `all`).
+    pub fields: Vec<FieldSize>,
+}
+
 /// Measures one size for `ticks` ticks, logging into a temporary file.
 pub fn measure(agents: usize, obstacles: usize, ticks: u64) -> BenchRow {
+    measure_with(agents, obstacles, ticks, false).0
+}
+
+/// [`measure`], and with `log_size` where the log's bytes went.
+pub fn measure_with(
+    agents: usize,
+    obstacles: usize,
+    ticks: u64,
+    log_size: bool,
+) -> (BenchRow, Option<LogSize>) {
     let text = world_text(agents, obstacles, ticks);
     let start = Instant::now();
     let world = World::parse(&text, "bench.toml").expect("the generated world is valid");
     let parse = start.elapsed().as_secs_f64();
+    measure_world(world, parse, log_size)
+}
+
+/// Measures a whole run of `world` (parsed in `parse` s), logging into a temporary file.
+pub fn measure_world(world: World, parse: f64, log_size: bool) -> (BenchRow, Option<LogSize>) {
     let dir = std::env::temp_dir().join(format!("nsbsim-bench-{}", std::process::id()));
     let output: PathBuf = dir.join(format!("{}.mcap", world.name));
     let opts = RunOptions {
@@ -119,12 +150,27 @@ pub fn measure(agents: usize, obstacles: usize, ticks: u64) -> BenchRow {
     };
     let outcome = run(world.clone(), &opts).expect("the temporary folder is writable");
     let log_bytes = std::fs::metadata(&output).map_or(0, |m| m.len());
+    let size = log_size.then(|| {
+        let raw = read_raw(&output).expect("the log just written reads");
+        let fields = agent_field_sizes(&raw, world.agents.len());
+        LogSize {
+            agents: world.agents.len(),
+            logged_ticks: raw
+                .messages
+                .iter()
+                .filter(|(h, _)| raw.topic(h.channel_id) == AGENTS_TOPIC)
+                .count(),
+            bytes_per_agent_tick: fields.first().map_or(0.0, |f| f.compressed),
+            channels: channel_sizes(&raw),
+            fields,
+        }
+    });
     let _ = std::fs::remove_dir_all(&dir);
     let timing = outcome.timing.expect("timing was asked for");
     let n = outcome.summary.ticks.max(1) as f64;
-    let (bare_step, queries) = floor(&world, ticks);
+    let (bare_step, queries) = floor(&world, outcome.summary.ticks.max(1));
     let full = timing.ticks / n;
-    BenchRow {
+    let row = BenchRow {
         agents: world.agents.len(),
         obstacles: world.obstacles.len(),
         ticks: outcome.summary.ticks,
@@ -140,7 +186,8 @@ pub fn measure(agents: usize, obstacles: usize, ticks: u64) -> BenchRow {
         agent_ticks_per_second: world.agents.len() as f64 / full,
         ratio: full / (bare_step + queries),
         log_bytes,
-    }
+    };
+    (row, size)
 }
 
 /// The sizes of the issue: agents × obstacles.
@@ -191,6 +238,36 @@ pub fn table(rows: &[BenchRow]) -> comfy_table::Table {
     t
 }
 
+/// The channels and `/agents` fields of `size` as two tables.
+pub fn size_tables(size: &LogSize) -> (comfy_table::Table, comfy_table::Table) {
+    let mut c = comfy_table::Table::new();
+    c.load_preset(comfy_table::presets::UTF8_FULL_CONDENSED);
+    c.set_header(vec!["channel", "messages", "raw [B]", "compressed [B]"]);
+    for ch in &size.channels {
+        c.add_row(vec![
+            ch.topic.clone(),
+            ch.messages.to_string(),
+            ch.raw.to_string(),
+            ch.compressed.to_string(),
+        ]);
+    }
+    let mut f = comfy_table::Table::new();
+    f.load_preset(comfy_table::presets::UTF8_FULL_CONDENSED);
+    f.set_header(vec![
+        "/agents field",
+        "raw [B/agent/tick]",
+        "compressed [B/agent/tick]",
+    ]);
+    for field in &size.fields {
+        f.add_row(vec![
+            field.field.clone(),
+            format!("{:.2}", field.raw),
+            format!("{:.2}", field.compressed),
+        ]);
+    }
+    (c, f)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -207,5 +284,27 @@ mod tests {
         assert!(row.full > 0.0 && row.bare_step > 0.0 && row.ratio > 0.0);
         let json = serde_json::to_value(&row).unwrap();
         assert_eq!(json["agents"], 3);
+        let (row, size) = measure_with(4, 1, 40, true);
+        let size = size.unwrap();
+        // 40 ticks at 10 Hz (every 20th) and the last: 3 logged ticks of 4 agents.
+        assert_eq!((size.agents, size.logged_ticks), (4, 3));
+        assert_eq!(size.channels.len(), 5);
+        let all = &size.fields[0];
+        assert_eq!(all.field, "all");
+        let agents = size.channels.iter().find(|c| c.topic == "/agents").unwrap();
+        assert_eq!(all.raw, agents.raw as f64 / 12.0);
+        assert_eq!(size.bytes_per_agent_tick, agents.compressed as f64 / 12.0);
+        // Every field costs raw bytes except those never set here (no noise, nobody fails).
+        for f in &size.fields[1..] {
+            let unset = [
+                "failed",
+                "measured_q",
+                "measured_v",
+                "avoiding",
+                "saturated",
+            ];
+            assert_eq!(f.raw == 0.0, unset.contains(&f.field.as_str()), "{f:?}");
+        }
+        assert!(row.log_bytes > agents.compressed);
     }
 }
