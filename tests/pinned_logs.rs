@@ -16,27 +16,27 @@ const PINNED: &[(&str, f64, &str)] = &[
     (
         "paper-formation",
         3.0,
-        "96d911f417228b8d00b74954594bf26fc4415365a424fddd248fef70b43c0f46",
+        "0b7c43280eeb2968ae748f13c3a3ba8f884f41d707591ad9927cf724aa181a8d",
     ),
     (
         "paper-formation-disturbed",
         3.0,
-        "b253849089b8bbca7d4f5624f7d3a83c2d14f4bc2cf1a2f3ff5534427ee36c5e",
+        "4da7b7dceb82094deb8ee5b3c923e1028d4d738e744dab0cc38916d0a272e7df",
     ),
     (
         "paper-obstacles",
         3.0,
-        "a5ae14c1ea44ce8830a384b48b93984430bcf3018370cb039e782e7f62357175",
+        "e5a4b384442c14ffa6f9d045b30a0f42062ff704477bdd8d55c3dc83b8375668",
     ),
     (
         "paper-obstacles",
         50.0,
-        "2d509332257d94984f60d72798861026d33802f170606bac9a2c43a796c2f8b6",
+        "21db73ca7518069e68a397110e0e078b28e1ed4cc8e7e614cec713a7e94a7014",
     ),
     (
         "paper-obstacles-uncertain",
         3.0,
-        "84e28aa3db1b427f9b968b1e8c49fb8251d27b891d92246d1fa415b0c6db443f",
+        "0fd0bad6af8d82ee4176616616d4917bf85cb8d7d7193df5f3ae0b3a9180e2c6",
     ),
 ];
 

@@ -28,18 +28,33 @@ pub const PACKAGE: &str = "nsbsim";
 /// The file name inside the descriptor set.
 pub const FILE_NAME: &str = "nsbsim.proto";
 
-/// A vector, m or m/s or N: `foxglove.Vector2`'s shape.
+/// A vector of one agent-tick, m or m/s or N: `foxglove.Vector2`'s shape, in
+/// `float` (f32: the log's per-agent values are for viewing and plotting; the
+/// run computes in f64, and the checks and `/summary` keep f64).
 #[derive(Clone, Copy, PartialEq, Message)]
 pub struct Vec2 {
-    #[prost(double, tag = "1")]
-    pub x: f64,
-    #[prost(double, tag = "2")]
-    pub y: f64,
+    #[prost(float, tag = "1")]
+    pub x: f32,
+    #[prost(float, tag = "2")]
+    pub y: f32,
 }
 
-/// The parameter estimate `Θ̂ = [m, d, g_x, g_y]`.
+/// The parameter estimate `Θ̂ = [m, d, g_x, g_y]` of one agent-tick, f32.
 #[derive(Clone, Copy, PartialEq, Message)]
 pub struct Theta {
+    #[prost(float, tag = "1")]
+    pub mass: f32,
+    #[prost(float, tag = "2")]
+    pub damping: f32,
+    #[prost(float, tag = "3")]
+    pub g_x: f32,
+    #[prost(float, tag = "4")]
+    pub g_y: f32,
+}
+
+/// `Θ̂` in f64: `/summary`'s final estimate.
+#[derive(Clone, Copy, PartialEq, Message)]
+pub struct Theta64 {
     #[prost(double, tag = "1")]
     pub mass: f64,
     #[prost(double, tag = "2")]
@@ -50,10 +65,10 @@ pub struct Theta {
     pub g_y: f64,
 }
 
+/// One agent in one logged tick. `agents[i]` is agent `i` (the world's order),
+/// so there is no id on the wire (tag 1 was `id` before f32, never reuse it).
 #[derive(Clone, PartialEq, Message)]
 pub struct Agent {
-    #[prost(uint32, tag = "1")]
-    pub id: u32,
     #[prost(message, optional, tag = "2")]
     pub q: Option<Vec2>,
     #[prost(message, optional, tag = "3")]
@@ -70,8 +85,8 @@ pub struct Agent {
     pub force: Option<Vec2>,
     #[prost(message, optional, tag = "9")]
     pub theta: Option<Theta>,
-    #[prost(double, optional, tag = "10")]
-    pub clearance: Option<f64>,
+    #[prost(float, optional, tag = "10")]
+    pub clearance: Option<f32>,
     #[prost(uint32, optional, tag = "11")]
     pub obstacle: Option<u32>,
     #[prost(bool, tag = "12")]
@@ -80,8 +95,8 @@ pub struct Agent {
     pub saturated: bool,
     #[prost(message, optional, tag = "14")]
     pub desired: Option<Vec2>,
-    #[prost(double, tag = "15")]
-    pub position_error: f64,
+    #[prost(float, tag = "15")]
+    pub position_error: f32,
     #[prost(bool, tag = "16")]
     pub failed: bool,
     #[prost(message, optional, tag = "17")]
@@ -145,7 +160,7 @@ pub struct AgentSummaryMsg {
     #[prost(message, optional, tag = "7")]
     pub peak_force: Option<ExtremeMsg>,
     #[prost(message, optional, tag = "8")]
-    pub final_theta: Option<Theta>,
+    pub final_theta: Option<Theta64>,
     #[prost(uint64, tag = "9")]
     pub ticks_avoiding: u64,
     #[prost(uint64, tag = "10")]
@@ -213,6 +228,7 @@ pub struct PhaseMsg {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Ty {
     Double,
+    Float,
     Uint32,
     Uint64,
     Bool,
@@ -229,16 +245,25 @@ pub enum Rule {
 }
 
 use Rule::{Optional as Opt, Plain, Repeated as Rep};
-use Ty::{Bool, Double, Msg, Uint32, Uint64};
+use Ty::{Bool, Double, Float, Msg, Uint32, Uint64};
 
 /// Every message of the package: name, then its fields (name, tag, type, rule).
 /// Message-typed fields are always optional in proto3 (absent = not set).
 pub type MessageSchema = (&'static str, &'static [(&'static str, u32, Ty, Rule)]);
 
 pub const SCHEMA: &[MessageSchema] = &[
-    ("Vec2", &[("x", 1, Double, Plain), ("y", 2, Double, Plain)]),
+    ("Vec2", &[("x", 1, Float, Plain), ("y", 2, Float, Plain)]),
     (
         "Theta",
+        &[
+            ("mass", 1, Float, Plain),
+            ("damping", 2, Float, Plain),
+            ("g_x", 3, Float, Plain),
+            ("g_y", 4, Float, Plain),
+        ],
+    ),
+    (
+        "Theta64",
         &[
             ("mass", 1, Double, Plain),
             ("damping", 2, Double, Plain),
@@ -249,7 +274,6 @@ pub const SCHEMA: &[MessageSchema] = &[
     (
         "Agent",
         &[
-            ("id", 1, Uint32, Plain),
             ("q", 2, Msg("Vec2"), Plain),
             ("v", 3, Msg("Vec2"), Plain),
             ("q_r", 4, Msg("Vec2"), Plain),
@@ -258,12 +282,12 @@ pub const SCHEMA: &[MessageSchema] = &[
             ("sigma", 7, Msg("Vec2"), Plain),
             ("force", 8, Msg("Vec2"), Plain),
             ("theta", 9, Msg("Theta"), Plain),
-            ("clearance", 10, Double, Opt),
+            ("clearance", 10, Float, Opt),
             ("obstacle", 11, Uint32, Opt),
             ("avoiding", 12, Bool, Plain),
             ("saturated", 13, Bool, Plain),
             ("desired", 14, Msg("Vec2"), Plain),
-            ("position_error", 15, Double, Plain),
+            ("position_error", 15, Float, Plain),
             ("failed", 16, Bool, Plain),
             ("measured_q", 17, Msg("Vec2"), Plain),
             ("measured_v", 18, Msg("Vec2"), Plain),
@@ -304,7 +328,7 @@ pub const SCHEMA: &[MessageSchema] = &[
             ("min_clearance", 5, Msg("Extreme"), Plain),
             ("min_separation", 6, Msg("Extreme"), Plain),
             ("peak_force", 7, Msg("Extreme"), Plain),
-            ("final_theta", 8, Msg("Theta"), Plain),
+            ("final_theta", 8, Msg("Theta64"), Plain),
             ("ticks_avoiding", 9, Uint64, Plain),
             ("ticks_saturated", 10, Uint64, Plain),
             ("stall", 11, Msg("Extreme"), Plain),
@@ -350,6 +374,7 @@ pub const SCHEMA: &[MessageSchema] = &[
 fn field(name: &str, tag: u32, ty: Ty, rule: Rule, oneof: Option<i32>) -> FieldDescriptorProto {
     let (t, type_name) = match ty {
         Ty::Double => (Type::Double, None),
+        Ty::Float => (Type::Float, None),
         Ty::Uint32 => (Type::Uint32, None),
         Ty::Uint64 => (Type::Uint64, None),
         Ty::Bool => (Type::Bool, None),
@@ -429,6 +454,7 @@ pub fn proto_text() -> String {
         for &(f, tag, ty, rule) in fields {
             let ty = match ty {
                 Ty::Double => "double",
+                Ty::Float => "float",
                 Ty::Uint32 => "uint32",
                 Ty::Uint64 => "uint64",
                 Ty::Bool => "bool",
@@ -449,16 +475,35 @@ pub fn proto_text() -> String {
 
 // ---- conversions ----------------------------------------------------------------------
 
+// The log's per-agent values are f32: rounding to nearest is the one loss.
 fn v2(v: [f64; 2]) -> Option<Vec2> {
-    Some(Vec2 { x: v[0], y: v[1] })
+    Some(Vec2 {
+        x: v[0] as f32,
+        y: v[1] as f32,
+    })
 }
 
 fn arr(v: Option<Vec2>) -> [f64; 2] {
-    v.map_or([0.0; 2], |v| [v.x, v.y])
+    v.map_or([0.0; 2], |v| [v.x.into(), v.y.into()])
 }
 
 fn theta(t: [f64; 4]) -> Option<Theta> {
     Some(Theta {
+        mass: t[0] as f32,
+        damping: t[1] as f32,
+        g_x: t[2] as f32,
+        g_y: t[3] as f32,
+    })
+}
+
+fn theta_arr(t: Option<Theta>) -> [f64; 4] {
+    t.map_or([0.0; 4], |t| {
+        [t.mass.into(), t.damping.into(), t.g_x.into(), t.g_y.into()]
+    })
+}
+
+fn theta64(t: [f64; 4]) -> Option<Theta64> {
+    Some(Theta64 {
         mass: t[0],
         damping: t[1],
         g_x: t[2],
@@ -466,14 +511,13 @@ fn theta(t: [f64; 4]) -> Option<Theta> {
     })
 }
 
-fn theta_arr(t: Option<Theta>) -> [f64; 4] {
+fn theta64_arr(t: Option<Theta64>) -> [f64; 4] {
     t.map_or([0.0; 4], |t| [t.mass, t.damping, t.g_x, t.g_y])
 }
 
 impl From<&AgentMsg> for Agent {
     fn from(a: &AgentMsg) -> Agent {
         Agent {
-            id: a.id as u32,
             q: v2(a.q),
             v: v2(a.v),
             q_r: v2(a.q_r),
@@ -482,40 +526,41 @@ impl From<&AgentMsg> for Agent {
             sigma: v2(a.sigma),
             force: v2(a.force),
             theta: theta(a.theta),
-            clearance: a.clearance,
+            clearance: a.clearance.map(|c| c as f32),
             obstacle: a.obstacle.map(|o| o as u32),
             avoiding: a.avoiding,
             saturated: a.saturated,
             desired: v2(a.desired),
-            position_error: a.position_error,
+            position_error: a.position_error as f32,
             failed: a.failed,
-            measured_q: a.measured_q.map(|m| Vec2 { x: m[0], y: m[1] }),
-            measured_v: a.measured_v.map(|m| Vec2 { x: m[0], y: m[1] }),
+            measured_q: a.measured_q.and_then(v2),
+            measured_v: a.measured_v.and_then(v2),
         }
     }
 }
 
-impl From<Agent> for AgentMsg {
-    fn from(a: Agent) -> AgentMsg {
+impl Agent {
+    /// Agent `id` (its index in `agents`) back in memory, in f64.
+    fn into_msg(self, id: usize) -> AgentMsg {
         AgentMsg {
-            id: a.id as usize,
-            q: arr(a.q),
-            v: arr(a.v),
-            q_r: arr(a.q_r),
-            v_r: arr(a.v_r),
-            q_tilde: arr(a.q_tilde),
-            sigma: arr(a.sigma),
-            force: arr(a.force),
-            theta: theta_arr(a.theta),
-            clearance: a.clearance,
-            obstacle: a.obstacle.map(|o| o as usize),
-            avoiding: a.avoiding,
-            saturated: a.saturated,
-            desired: arr(a.desired),
-            position_error: a.position_error,
-            failed: a.failed,
-            measured_q: a.measured_q.map(|m| [m.x, m.y]),
-            measured_v: a.measured_v.map(|m| [m.x, m.y]),
+            id,
+            q: arr(self.q),
+            v: arr(self.v),
+            q_r: arr(self.q_r),
+            v_r: arr(self.v_r),
+            q_tilde: arr(self.q_tilde),
+            sigma: arr(self.sigma),
+            force: arr(self.force),
+            theta: theta_arr(self.theta),
+            clearance: self.clearance.map(f64::from),
+            obstacle: self.obstacle.map(|o| o as usize),
+            avoiding: self.avoiding,
+            saturated: self.saturated,
+            desired: arr(self.desired),
+            position_error: self.position_error.into(),
+            failed: self.failed,
+            measured_q: self.measured_q.map(|m| arr(Some(m))),
+            measured_v: self.measured_v.map(|m| arr(Some(m))),
         }
     }
 }
@@ -524,7 +569,137 @@ impl From<Agents> for AgentsMsg {
     fn from(m: Agents) -> AgentsMsg {
         AgentsMsg {
             t: m.t,
-            agents: m.agents.into_iter().map(AgentMsg::from).collect(),
+            agents: m
+                .agents
+                .into_iter()
+                .enumerate()
+                .map(|(i, a)| a.into_msg(i))
+                .collect(),
+        }
+    }
+}
+
+/// An `/agents` payload: this version's f32 `nsbsim.Agents`, or the f64 one
+/// that nsbsim wrote before (its doubles do not decode as floats, and the
+/// reverse, so a payload is never taken for the other version).
+pub fn decode_agents(payload: &[u8]) -> Result<AgentsMsg, prost::DecodeError> {
+    match Agents::decode(payload) {
+        Ok(m) => Ok(m.into()),
+        Err(e) => legacy::Agents::decode(payload)
+            .map(Into::into)
+            .map_err(|_| e),
+    }
+}
+
+/// `/agents` as nsbsim wrote it before f32 (every value f64, with `id`): read only.
+mod legacy {
+    use prost::Message;
+
+    use super::super::{AgentMsg, AgentsMsg};
+
+    #[derive(Clone, Copy, PartialEq, Message)]
+    pub struct Vec2 {
+        #[prost(double, tag = "1")]
+        pub x: f64,
+        #[prost(double, tag = "2")]
+        pub y: f64,
+    }
+
+    #[derive(Clone, Copy, PartialEq, Message)]
+    pub struct Theta {
+        #[prost(double, tag = "1")]
+        pub mass: f64,
+        #[prost(double, tag = "2")]
+        pub damping: f64,
+        #[prost(double, tag = "3")]
+        pub g_x: f64,
+        #[prost(double, tag = "4")]
+        pub g_y: f64,
+    }
+
+    #[derive(Clone, PartialEq, Message)]
+    pub struct Agent {
+        #[prost(uint32, tag = "1")]
+        pub id: u32,
+        #[prost(message, optional, tag = "2")]
+        pub q: Option<Vec2>,
+        #[prost(message, optional, tag = "3")]
+        pub v: Option<Vec2>,
+        #[prost(message, optional, tag = "4")]
+        pub q_r: Option<Vec2>,
+        #[prost(message, optional, tag = "5")]
+        pub v_r: Option<Vec2>,
+        #[prost(message, optional, tag = "6")]
+        pub q_tilde: Option<Vec2>,
+        #[prost(message, optional, tag = "7")]
+        pub sigma: Option<Vec2>,
+        #[prost(message, optional, tag = "8")]
+        pub force: Option<Vec2>,
+        #[prost(message, optional, tag = "9")]
+        pub theta: Option<Theta>,
+        #[prost(double, optional, tag = "10")]
+        pub clearance: Option<f64>,
+        #[prost(uint32, optional, tag = "11")]
+        pub obstacle: Option<u32>,
+        #[prost(bool, tag = "12")]
+        pub avoiding: bool,
+        #[prost(bool, tag = "13")]
+        pub saturated: bool,
+        #[prost(message, optional, tag = "14")]
+        pub desired: Option<Vec2>,
+        #[prost(double, tag = "15")]
+        pub position_error: f64,
+        #[prost(bool, tag = "16")]
+        pub failed: bool,
+        #[prost(message, optional, tag = "17")]
+        pub measured_q: Option<Vec2>,
+        #[prost(message, optional, tag = "18")]
+        pub measured_v: Option<Vec2>,
+    }
+
+    #[derive(Clone, PartialEq, Message)]
+    pub struct Agents {
+        #[prost(double, tag = "1")]
+        pub t: f64,
+        #[prost(message, repeated, tag = "2")]
+        pub agents: Vec<Agent>,
+    }
+
+    fn arr(v: Option<Vec2>) -> [f64; 2] {
+        v.map_or([0.0; 2], |v| [v.x, v.y])
+    }
+
+    impl From<Agents> for AgentsMsg {
+        fn from(m: Agents) -> AgentsMsg {
+            AgentsMsg {
+                t: m.t,
+                agents: m
+                    .agents
+                    .into_iter()
+                    .map(|a| AgentMsg {
+                        id: a.id as usize,
+                        q: arr(a.q),
+                        v: arr(a.v),
+                        q_r: arr(a.q_r),
+                        v_r: arr(a.v_r),
+                        q_tilde: arr(a.q_tilde),
+                        sigma: arr(a.sigma),
+                        force: arr(a.force),
+                        theta: a
+                            .theta
+                            .map_or([0.0; 4], |t| [t.mass, t.damping, t.g_x, t.g_y]),
+                        clearance: a.clearance,
+                        obstacle: a.obstacle.map(|o| o as usize),
+                        avoiding: a.avoiding,
+                        saturated: a.saturated,
+                        desired: arr(a.desired),
+                        position_error: a.position_error,
+                        failed: a.failed,
+                        measured_q: a.measured_q.map(|m| [m.x, m.y]),
+                        measured_v: a.measured_v.map(|m| [m.x, m.y]),
+                    })
+                    .collect(),
+            }
         }
     }
 }
@@ -597,7 +772,7 @@ impl From<&RunSummary> for Summary {
                     min_clearance: extreme(a.min_clearance),
                     min_separation: extreme(a.min_separation),
                     peak_force: extreme(a.peak_force),
-                    final_theta: theta(a.final_theta),
+                    final_theta: theta64(a.final_theta),
                     ticks_avoiding: a.ticks_avoiding,
                     ticks_saturated: a.ticks_saturated,
                     stall: extreme(a.stall),
@@ -650,7 +825,7 @@ impl From<Summary> for RunSummary {
                     min_clearance: extreme_back(a.min_clearance),
                     min_separation: extreme_back(a.min_separation),
                     peak_force: extreme_back(a.peak_force),
-                    final_theta: theta_arr(a.final_theta),
+                    final_theta: theta64_arr(a.final_theta),
                     ticks_avoiding: a.ticks_avoiding,
                     ticks_saturated: a.ticks_saturated,
                     stall: extreme_back(a.stall),
@@ -716,7 +891,6 @@ mod tests {
         };
         let v = v2([1.0, 2.0]);
         let agent = Agent {
-            id: 1,
             q: v,
             v,
             q_r: v,
@@ -762,7 +936,7 @@ mod tests {
             min_clearance: e,
             min_separation: e,
             peak_force: e,
-            final_theta: theta([1.0; 4]),
+            final_theta: theta64([1.0; 4]),
             ticks_avoiding: 1,
             ticks_saturated: 1,
             stall: e,
@@ -804,7 +978,116 @@ mod tests {
             tags(&theta([1.0; 4]).unwrap().encode_to_vec()),
             schema("Theta")
         );
+        assert_eq!(
+            tags(&theta64([1.0; 4]).unwrap().encode_to_vec()),
+            schema("Theta64")
+        );
         assert_eq!(tags(&v.unwrap().encode_to_vec()), schema("Vec2"));
+    }
+
+    fn agent_msg(id: usize, x: f64) -> AgentMsg {
+        AgentMsg {
+            id,
+            q: [x, -x],
+            v: [0.1, 0.2],
+            q_r: [x, 0.0],
+            v_r: [1.0 / 3.0, 0.0],
+            q_tilde: [0.0, -x],
+            sigma: [1e-7, 0.0],
+            force: [20.0, -20.0],
+            theta: [1.0, 0.01, 0.0, -9.81],
+            clearance: Some(x / 7.0),
+            obstacle: Some(3),
+            avoiding: true,
+            saturated: false,
+            desired: [x + 0.5, 1.0],
+            position_error: x.abs() / 3.0,
+            failed: false,
+            measured_q: Some([x, 2.0]),
+            measured_v: None,
+        }
+    }
+
+    #[test]
+    fn agents_read_back_as_the_nearest_f32_with_their_index_as_id() {
+        let msg = AgentsMsg {
+            t: 1.25,
+            agents: (0..3)
+                .map(|i| agent_msg(i, 12.345_678_9 * i as f64))
+                .collect(),
+        };
+        let wire = Agents {
+            t: msg.t,
+            agents: msg.agents.iter().map(Agent::from).collect(),
+        };
+        let back = decode_agents(&wire.encode_to_vec()).unwrap();
+        assert_eq!(back.t, 1.25);
+        assert_eq!(back.agents.len(), 3);
+        let f = |x: f64| f64::from(x as f32);
+        for (a, b) in msg.agents.iter().zip(&back.agents) {
+            assert_eq!(b.id, a.id);
+            assert_eq!(b.q, a.q.map(f));
+            assert_eq!(b.v_r, a.v_r.map(f));
+            assert_eq!(b.theta, a.theta.map(f));
+            assert_eq!(b.clearance, a.clearance.map(f));
+            assert_eq!(b.position_error, f(a.position_error));
+            assert_eq!(b.measured_q, a.measured_q.map(|m| m.map(f)));
+            assert_eq!(b.measured_v, None);
+            assert_eq!((b.obstacle, b.avoiding, b.failed), (Some(3), true, false));
+            // f32 keeps 24 bits: the relative error is at most 2^-24.
+            for (x, y) in a.q.iter().zip(&b.q) {
+                assert!((x - y).abs() <= x.abs() * 2f64.powi(-24), "{x} {y}");
+            }
+        }
+        assert_ne!(
+            back.agents[1].q, msg.agents[1].q,
+            "12.3456789 is not an f32"
+        );
+    }
+
+    #[test]
+    fn logs_of_the_f64_encoding_still_read_and_are_never_taken_for_f32() {
+        let m = agent_msg(4, 2.0_f64.sqrt());
+        let v = |p: [f64; 2]| Some(legacy::Vec2 { x: p[0], y: p[1] });
+        let old = legacy::Agents {
+            t: 0.5,
+            agents: vec![legacy::Agent {
+                id: 4,
+                q: v(m.q),
+                v: v(m.v),
+                q_r: v(m.q_r),
+                v_r: v(m.v_r),
+                q_tilde: v(m.q_tilde),
+                sigma: v(m.sigma),
+                force: v(m.force),
+                theta: Some(legacy::Theta {
+                    mass: m.theta[0],
+                    damping: m.theta[1],
+                    g_x: m.theta[2],
+                    g_y: m.theta[3],
+                }),
+                clearance: m.clearance,
+                obstacle: Some(3),
+                avoiding: true,
+                saturated: false,
+                desired: v(m.desired),
+                position_error: m.position_error,
+                failed: false,
+                measured_q: m.measured_q.and_then(v),
+                measured_v: None,
+            }],
+        };
+        let bytes = old.encode_to_vec();
+        assert!(Agents::decode(&*bytes).is_err());
+        let back = decode_agents(&bytes).unwrap();
+        assert_eq!(back.agents, vec![m.clone()], "exact: f64 in, f64 out");
+        let new = Agents {
+            t: 0.5,
+            agents: vec![Agent::from(&m)],
+        }
+        .encode_to_vec();
+        assert!(legacy::Agents::decode(&*new).is_err());
+        assert!(decode_agents(&bytes[..bytes.len() - 3]).is_err());
     }
 
     #[test]

@@ -153,9 +153,12 @@ pub(crate) fn visit_log(
                     ))
                 };
                 match topic {
-                    AGENTS_TOPIC => on_agents(
-                        decode::<proto::Agents, AgentsMsg>(encoding, &payload).map_err(bad)?,
-                    ),
+                    AGENTS_TOPIC if encoding == "json" => {
+                        on_agents(serde_json::from_slice(&payload).map_err(|e| bad(e.to_string()))?)
+                    }
+                    AGENTS_TOPIC => {
+                        on_agents(proto::decode_agents(&payload).map_err(|e| bad(e.to_string()))?)
+                    }
                     METRICS_TOPIC => data.metrics.push(
                         decode::<proto::Metrics, MetricsMsg>(encoding, &payload).map_err(bad)?,
                     ),

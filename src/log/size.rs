@@ -183,7 +183,6 @@ mod tests {
     fn dropping_a_field_removes_exactly_its_bytes() {
         let v = Some(proto::Vec2 { x: 1.5, y: -2.0 });
         let agent = proto::Agent {
-            id: 3,
             q: v,
             v,
             clearance: Some(0.25),
@@ -201,8 +200,8 @@ mod tests {
         };
         assert_eq!(back.agents, vec![want.clone(), want]);
         assert_eq!(back.t, 1.0);
-        // Each agent loses one key byte and 8 value bytes (so does its length prefix: 0).
-        assert_eq!(msg.encode_to_vec().len() - stripped.len(), 2 * 9);
+        // Each agent loses one key byte and 4 value bytes (its length prefix stays 1 byte).
+        assert_eq!(msg.encode_to_vec().len() - stripped.len(), 2 * 5);
     }
 
     #[test]

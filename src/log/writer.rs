@@ -41,6 +41,8 @@ pub(crate) const CHUNK_SIM_SECONDS: f64 = 1.0;
 /// every time; the byte bound also bounds the loss of a world so large that a
 /// simulated second takes long to compute (its messages are large too).
 pub const CHUNK_BYTES: u64 = 256 * 1024;
+/// The zstd level of every chunk (see [`write_options`]).
+pub(crate) const ZSTD_LEVEL: u32 = 3;
 
 struct Channels {
     agents: u16,
@@ -83,10 +85,17 @@ fn every(rate: Option<f64>, dt: f64) -> u64 {
     ((1.0 / (r * dt)).round() as u64).max(1)
 }
 
-/// nsbsim's chunking and compression: what every log is written with.
+/// nsbsim's chunking and compression: what every log is written with. zstd at
+/// its default level (3) in the calling thread: mcap's default hands each
+/// chunk to a worker pool of one thread per physical core and waits for it,
+/// which costs the hand-over and makes the bytes depend on zstd's threaded
+/// mode; level 3 is what brings 10,000 agents under 64 B per agent-tick
+/// (README, "Log size").
 pub(crate) fn write_options(profile: String, library: String) -> WriteOptions {
     WriteOptions::new()
         .compression(Some(Compression::Zstd))
+        .compression_level(ZSTD_LEVEL)
+        .compression_threads(0)
         .chunk_size(Some(CHUNK_BYTES))
         .profile(profile)
         .library(library)
