@@ -14,6 +14,7 @@
 //! Attachments `world.toml` (the file as written) and `resolved.toml` (every
 //! default and command-line override filled in); metadata `nsbsim`.
 
+mod background;
 mod events;
 pub mod live;
 pub mod proto;
@@ -27,6 +28,7 @@ mod summary;
 mod time;
 mod writer;
 
+pub use background::BackgroundLog;
 pub use events::Event;
 pub(crate) use reader::visit_log;
 pub use reader::{parse_log, read_log, LogData, LogReadError, RawMessage};

@@ -228,7 +228,26 @@ pub(crate) struct SceneBuilder {
     /// Finished segments not yet sent.
     finished: Vec<SceneEntity>,
     segments: Vec<usize>,
-    next_trail_t: f64,
+    trail_clock: TrailClock,
+}
+
+/// When the trails take their next point: every `TRAIL_SPACING` s of
+/// simulated time. A value type, so whoever needs to know which ticks the
+/// scene reads (the background log) can run a copy.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct TrailClock {
+    next: f64,
+}
+
+impl TrailClock {
+    /// Whether the tick at `t` takes a trail point (and if so, schedules the next).
+    pub(crate) fn due(&mut self, t: f64) -> bool {
+        if t + 1e-9 < self.next {
+            return false;
+        }
+        self.next = t + TRAIL_SPACING;
+        true
+    }
 }
 
 impl SceneBuilder {
@@ -246,17 +265,16 @@ impl SceneBuilder {
             trails: vec![Vec::new(); n],
             finished: Vec::new(),
             segments: vec![0; n],
-            next_trail_t: 0.0,
+            trail_clock: TrailClock::default(),
         }
     }
 
     /// Called every tick: extends the trails at their spacing.
     pub(crate) fn observe(&mut self, tick: &impl TickRecord) {
         let t = tick.t();
-        if t + 1e-9 < self.next_trail_t {
+        if !self.trail_clock.due(t) {
             return;
         }
-        self.next_trail_t = t + TRAIL_SPACING;
         for i in 0..tick.agent_count() {
             let a = tick.agent(i);
             let trail = &mut self.trails[i];

@@ -336,6 +336,16 @@ impl LogWriter {
         self.close_chunk_if_due(t)
     }
 
+    /// Which ticks [`LogWriter::tick`] reads the agents of, for a copy that
+    /// runs ahead of it (the background log).
+    pub(crate) fn schedule(&self) -> Schedule {
+        Schedule {
+            log_every: self.log_every,
+            scene_every: self.scene_every,
+            trail: super::scene::TrailClock::default(),
+        }
+    }
+
     fn close_chunk_if_due(&mut self, t: f64) -> Result<(), LogError> {
         if t - self.last_chunk_t >= CHUNK_SIM_SECONDS
             || self
@@ -361,6 +371,24 @@ impl LogWriter {
         self.write_prost(self.channels.summary, summary.t_end, &msg)?;
         self.mcap.finish().map_err(|e| self.err(e))?;
         Ok(())
+    }
+}
+
+/// The ticks whose agents the writer reads: logged ones, scene updates and
+/// trail points. Fed every tick in order, it decides as the writer will.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Schedule {
+    log_every: u64,
+    scene_every: u64,
+    trail: super::scene::TrailClock,
+}
+
+impl Schedule {
+    /// Whether the writer reads the agents of tick `k` at `t` (call once per tick).
+    pub(crate) fn reads_agents(&mut self, k: u64, t: f64, last: bool) -> bool {
+        // The trail clock must see every tick, as the scene's own does.
+        let trail = self.trail.due(t);
+        trail || last || k.is_multiple_of(self.log_every) || k.is_multiple_of(self.scene_every)
     }
 }
 

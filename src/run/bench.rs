@@ -38,8 +38,10 @@ pub struct BenchRow {
     pub perception: f64,
     /// s per tick: rapier's step inside the full tick.
     pub physics: f64,
-    /// s per tick: summary, events and the MCAP writer inside the full tick.
+    /// s per tick: summary, events and handing the tick to the log, inside the full tick.
     pub logging: f64,
+    /// s per tick: the log writer's own thread (encode, compress, write), beside the full tick.
+    pub log_thread: f64,
     /// s per tick: a bare rapier step of the same world.
     pub bare_step: f64,
     /// s per tick: the obstacle queries alone.
@@ -180,6 +182,7 @@ pub fn measure_world(world: World, parse: f64, log_size: bool) -> (BenchRow, Opt
         perception: timing.step.perceive / n,
         physics: timing.step.physics / n,
         logging: timing.logging / n,
+        log_thread: timing.log_thread / n,
         bare_step,
         queries,
         ticks_per_second: 1.0 / full,
@@ -211,6 +214,7 @@ pub fn table(rows: &[BenchRow]) -> comfy_table::Table {
         "perception [ms]",
         "physics [ms]",
         "logging [ms]",
+        "log thread [ms]",
         "bare step [ms]",
         "queries [ms]",
         "ticks/s",
@@ -228,6 +232,7 @@ pub fn table(rows: &[BenchRow]) -> comfy_table::Table {
             ms(r.perception),
             ms(r.physics),
             ms(r.logging),
+            ms(r.log_thread),
             ms(r.bare_step),
             ms(r.queries),
             format!("{:.1}", r.ticks_per_second),

@@ -19,7 +19,7 @@ use std::sync::Arc;
 use foxglove::messages::log::Level;
 
 use crate::log::recover::{RecoverError, Recovered};
-use crate::log::{Event, LogError, LogWriter, RunMeta, RunSummary};
+use crate::log::{BackgroundLog, Event, LogError, LogWriter, RunMeta, RunSummary};
 use crate::sim::{NonFinite, Simulation};
 use crate::world::World;
 use events::EventTracker;
@@ -57,8 +57,12 @@ pub struct RunTiming {
     pub startup: f64,
     /// Every tick, everything included.
     pub ticks: f64,
-    /// The summary, events and log writer within `ticks`.
+    /// The summary, events and handing each tick to the log within `ticks`
+    /// (the run's own thread).
     pub logging: f64,
+    /// The log writer's thread: encoding, compressing and writing, busy s
+    /// (alongside `ticks`, on the second core).
+    pub log_thread: f64,
     /// The simulation's own parts within `ticks`.
     pub step: crate::sim::StepTimes,
 }
@@ -141,6 +145,8 @@ pub fn run(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
             live.wait_for_subscriber(&|| opts.stop_requested().is_some());
         }
     }
+    // Encoding and compression run beside the simulation; the bytes are the same.
+    let mut log = BackgroundLog::spawn(log);
     let mut summary = RunSummary::new(&world, &meta.controller);
     let mut tracker = EventTracker::new(&world.checks, world.agents.len());
     let total = world.ticks();
@@ -195,7 +201,6 @@ pub fn run(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
         progress.tick(tick.k, tick.t);
         pacer.wait_until(tick.t + tick_dt);
     };
-    let ticks = ticking.elapsed().as_secs_f64();
     progress.finish();
     // The run's end: the simulated time reached (ticks run × dt, 90.000 s for a
     // completed 90 s run). The final event, `/summary`'s `t_end` and its log
@@ -206,7 +211,9 @@ pub fn run(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
     summary.t_end = t;
     summary.completed = ending == Ending::Completed;
     summary.stop_reason = ending.reason(t);
-    log.finish(&summary)?;
+    let log_thread = log.finish(&summary)?;
+    // Up to the file closed: the writer may still have had ticks to write.
+    let ticks = ticking.elapsed().as_secs_f64();
     Ok(RunOutcome {
         world,
         summary,
@@ -216,6 +223,7 @@ pub fn run(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
             startup,
             ticks,
             logging,
+            log_thread,
             step: sim.step_times().unwrap_or_default(),
         }),
     })
