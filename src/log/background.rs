@@ -148,3 +148,98 @@ impl BackgroundLog {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use std::cell::Cell;
+
+    use super::*;
+    use crate::log::RunMeta;
+    use crate::world::World;
+
+    /// A tick that notes whether the writer read its agents.
+    struct Watched {
+        k: u64,
+        n: usize,
+        read: Cell<bool>,
+    }
+
+    impl TickRecord for Watched {
+        fn k(&self) -> u64 {
+            self.k
+        }
+        fn t(&self) -> f64 {
+            self.k as f64 * 0.005
+        }
+        fn agent_count(&self) -> usize {
+            self.n
+        }
+        fn agent(&self, id: usize) -> AgentMsg {
+            self.read.set(true);
+            AgentMsg {
+                id,
+                q: [self.k as f64, id as f64],
+                v: [0.0; 2],
+                q_r: [0.0; 2],
+                v_r: [0.0; 2],
+                q_tilde: [0.0; 2],
+                sigma: [0.0; 2],
+                force: [0.0; 2],
+                theta: [1.0, 0.0, 0.0, 0.0],
+                clearance: None,
+                obstacle: None,
+                avoiding: false,
+                saturated: false,
+                desired: [0.0; 2],
+                position_error: 0.0,
+                failed: false,
+                measured_q: None,
+                measured_v: None,
+            }
+        }
+        fn metrics(&self) -> MetricsMsg {
+            MetricsMsg {
+                t: self.t(),
+                max_position_error: 0.0,
+                min_clearance: None,
+                max_force: 0.0,
+                barycenter_error: 0.0,
+                max_q_tilde: 0.0,
+                window_min_clearance: None,
+                window_max_force: 0.0,
+            }
+        }
+    }
+
+    #[test]
+    fn the_schedule_copies_the_agents_of_every_tick_the_writer_reads_and_no_others() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut world = World::default_world();
+        world.simulation.log_rate = Some(10.0);
+        world.simulation.scene_rate = 4.0;
+        let meta = RunMeta {
+            controller: "nftsm".into(),
+            command_line: String::new(),
+        };
+        let mut log = LogWriter::create(&dir.path().join("s.mcap"), &world, &meta).unwrap();
+        let mut schedule = log.schedule();
+        let n = world.agents.len();
+        let total = 1000;
+        let mut reads = 0;
+        for k in 0..total {
+            let last = k + 1 == total;
+            let tick = Watched {
+                k,
+                n,
+                read: Cell::new(false),
+            };
+            let copies = schedule.reads_agents(k, tick.t(), last);
+            log.tick(&tick, last).unwrap();
+            assert_eq!(tick.read.get(), copies, "tick {k}");
+            reads += copies as u64;
+        }
+        // 10 Hz, 4 Hz scene and 4 Hz trail points over 5 s at dt = 5 ms: a
+        // fraction of the ticks (k = 0 and the last one always).
+        assert!(reads > 50 && reads < 200, "{reads} of {total}");
+    }
+}

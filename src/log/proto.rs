@@ -7,6 +7,11 @@
 //! README documents. A test decodes the structs' bytes with that descriptor,
 //! so the two cannot drift apart.
 //!
+//! Why twice: `prost-build` with `protox` would generate the structs from one
+//! `.proto`, but needs a build script and a dozen crates this project does not
+//! otherwise build (none are in its lock file), and a generated file cannot
+//! carry the doc comments; the test keeps the two copies equal instead.
+//!
 //! The in-memory types ([`AgentsMsg`], [`MetricsMsg`], [`RunSummary`]) stay
 //! what the rest of the crate reads; this module only converts.
 
