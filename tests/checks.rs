@@ -211,9 +211,27 @@ fn min_separation_is_checked_between_agents() {
         })
         .min_by(|a, b| a.2.total_cmp(&b.2))
         .unwrap();
-    assert_eq!(r["measured_text"], format!("{d:.4} m"));
-    assert!((r["measured"].as_f64().unwrap() - d).abs() < 1e-9);
-    assert!((r["t"].as_f64().unwrap() - t).abs() < 1e-9);
+    // /agents logs positions as f32 (≤ 2 µm off at 30 m): the check, computed
+    // in f64 during the run, agrees to that, and at its time the logged
+    // separation is the minimum (the argmin tick itself may differ where the
+    // separation is flat to f32 precision).
+    let measured = r["measured"].as_f64().unwrap();
+    assert!((measured - d).abs() < 1e-5, "{measured} vs {d}");
+    assert_eq!(r["measured_text"], format!("{measured:.4} m"));
+    let at = r["t"].as_f64().unwrap();
+    let m = data
+        .agents
+        .iter()
+        .find(|m| (m.t - at).abs() < 1e-9)
+        .expect("the check's time is a logged tick");
+    let a = &m.agents;
+    let at_min = (0..a.len())
+        .flat_map(|i| (0..a.len()).filter(move |&j| j != i).map(move |j| (i, j)))
+        .map(|(i, j)| {
+            ((a[i].q[0] - a[j].q[0]).powi(2) + (a[i].q[1] - a[j].q[1]).powi(2)).sqrt() - 1.0
+        })
+        .fold(f64::INFINITY, f64::min);
+    assert!((at_min - d).abs() < 1e-5, "{at_min} at {at} vs {d} at {t}");
     let named = r["agent"].as_u64().unwrap() as usize;
     let partner = data.summary.as_ref().unwrap().agents[named]
         .min_separation
