@@ -194,23 +194,33 @@ fn under_damping_the_read_velocity_is_the_displacement_over_the_tick() {
     let dt = world.simulation.dt;
     let ticks = world.ticks() as usize;
     let reference = Independent::run(&world, ticks);
+    // The plant in f64, tick by tick (the log keeps f32: Δq over one tick at
+    // 50 m is below its resolution).
+    let mut sim = nsbsim::sim::Simulation::new(world.clone());
+    let mut path = Vec::new();
+    while !sim.finished() {
+        let tick = sim.step().unwrap();
+        let a = &tick.agents[0];
+        path.push((tick.t, a.q.x, a.v.x));
+    }
     let logged = run_logged(world);
+    assert_eq!(path.len(), logged.len());
     // Steady cruise over the last 5 s: v read at step 1 = (q_{k+1} − q_k)/dt.
-    let steady = &logged[logged.len() - 1000..];
-    for w in steady.windows(2) {
-        let (a, b) = (&w[0].agents[0], &w[1].agents[0]);
-        let moved = (b.q[0] - a.q[0]) / dt;
+    for w in path[path.len() - 1000..].windows(2) {
+        let ((t, qa, va), (_, qb, _)) = (w[0], w[1]);
+        let moved = (qb - qa) / dt;
         assert!(
-            (a.v[0] - moved).abs() <= 1e-6 * moved.abs(),
-            "t = {}: v = {} but moved at {moved}",
-            w[0].t,
-            a.v[0]
+            (va - moved).abs() <= 1e-6 * moved.abs(),
+            "t = {t}: v = {va} but moved at {moved}"
         );
     }
     let last = &logged.last().unwrap().agents[0];
     let q_tilde = last.q_tilde[0].hypot(last.q_tilde[1]);
     let (q, _, _, _) = reference[ticks - 1];
-    assert!((last.q[0] - q[0]).abs() < 1e-6, "q = {:?} vs {q:?}", last.q);
+    let q_end = path.last().unwrap().1;
+    assert!((q_end - q[0]).abs() < 1e-6, "q = {q_end} vs {q:?}");
+    // The log holds it as the nearest f32.
+    assert_eq!(last.q[0], f64::from(q_end as f32));
     assert!(q_tilde < 2e-3, "steady q̃ = {q_tilde} m");
     println!(
         "damping 5 at 2 m/s: v = {:.6} m/s, steady |q̃| = {:.2e} m",
