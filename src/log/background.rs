@@ -149,6 +149,18 @@ impl BackgroundLog {
     }
 }
 
+impl Drop for BackgroundLog {
+    /// A run that ends early (an error before `finish`) still waits for its
+    /// writer, so the file is as complete as in-line writing left it when
+    /// `run` returns.
+    fn drop(&mut self) {
+        self.jobs = None;
+        if let Some(writer) = self.writer.take() {
+            let _ = writer.join();
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use std::cell::Cell;
