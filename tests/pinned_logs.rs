@@ -16,44 +16,44 @@ const PINNED: &[(&str, f64, &str)] = &[
     (
         "paper-formation",
         3.0,
-        "f96f9f2276151d394e1a65086657743a9147c2987fb44e266f7d2408763fd2ca",
+        "a56759080f82231a35f8549c7666d91d622bba998c8b1d7194d48ba2a0363a38",
     ),
     (
         "paper-formation-disturbed",
         3.0,
-        "32f7c96262fd29e02e8e219e6ee0374b38d3c6a81637e15e046e433f481dafe9",
+        "0a8b4645862dc6bcfec11ec16aac6a03064b1963287b5a1963be58beaa06e5fd",
     ),
     (
         "paper-obstacles",
         3.0,
-        "c7b4540b7812054b38a60a1ede674079c8cc5e623ce20e8da20b7f1a1b05335b",
+        "53f7760b7b2425a128646a8079a68d63bc954659c799eb90faafb2c1ad1c8f5b",
     ),
     (
         "paper-obstacles",
         50.0,
-        "4d34793f6738494e03a84023271f0ac132545a4fb4af2d889758d3dea4043d68",
+        "df22ed87e6aaa9c188d831f8bce11d8e3328192ce20d5e0e5ce4b66d47ca0d89",
     ),
     (
         "paper-obstacles-uncertain",
         3.0,
-        "6594bddc12cf5de9605b0cd8bf21d292bc1785c5c6ba5dc70aaa0b2ce2625222",
+        "ecc680d4ed2591993e86cd175c7eaa0ad781cfa7e1df69eadd8af7c2334663a3",
     ),
     // Moving obstacles: the first circle crosses the line at about 20 s.
     (
         "crossing",
         22.0,
-        "8fdeb42af9077d5c50f99cb3b6b1bb9c74e7706f05d85fc98ebadfae5f8b267d",
+        "8c790a0ed90f374f037804aa2132260162e2a6bc2ff8d7678106f7da8bf5ac31",
     ),
     // The swarms run their per-agent work on rayon's threads (≥ 512 agents).
     (
         "swarm-1k",
         1.0,
-        "4dbbe35c7fc814b883056263c4765dc69cdf3837b4f89719980a37086bafb321",
+        "5794a93371f9379f91e0dcd9e1de19ccf2bb51f7a06637368349dcf3a11db10b",
     ),
     (
         "swarm-10k",
         0.2,
-        "a4639383d22f352c528f86b4c21b6eaa18efa4bcf4778c3669d62ce24350d029",
+        "6267b3fac4ba884db7f417d33e3c9477c13ef8e3944d9cc5d58a467d0a5d5b07",
     ),
 ];
 

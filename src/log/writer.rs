@@ -35,12 +35,14 @@ pub struct RunMeta {
 }
 
 /// Chunks close at least this often in simulated time, so a killed run loses at most this much.
-const CHUNK_SIM_SECONDS: f64 = 1.0;
+pub(crate) const CHUNK_SIM_SECONDS: f64 = 1.0;
 /// …and once they hold this many (uncompressed) bytes. Both triggers depend
 /// only on the run, never on the clock, so one world writes the same bytes
 /// every time; the byte bound also bounds the loss of a world so large that a
 /// simulated second takes long to compute (its messages are large too).
 pub const CHUNK_BYTES: u64 = 256 * 1024;
+/// The zstd level of every chunk (see [`write_options`]).
+pub(crate) const ZSTD_LEVEL: u32 = 3;
 
 struct Channels {
     agents: u16,
@@ -83,6 +85,22 @@ fn every(rate: Option<f64>, dt: f64) -> u64 {
     ((1.0 / (r * dt)).round() as u64).max(1)
 }
 
+/// nsbsim's chunking and compression: what every log is written with. zstd at
+/// its default level (3) in the calling thread: mcap's default hands each
+/// chunk to a worker pool of one thread per physical core and waits for it,
+/// which costs the hand-over and makes the bytes depend on zstd's threaded
+/// mode; level 3 is what brings 10,000 agents under 64 B per agent-tick
+/// (README, "Log size").
+pub(crate) fn write_options(profile: String, library: String) -> WriteOptions {
+    WriteOptions::new()
+        .compression(Some(Compression::Zstd))
+        .compression_level(ZSTD_LEVEL)
+        .compression_threads(0)
+        .chunk_size(Some(CHUNK_BYTES))
+        .profile(profile)
+        .library(library)
+}
+
 /// Creates `path` (and its folder) as an MCAP file with nsbsim's chunking and
 /// compression: the one writer setup of the run's log and of `recover`.
 pub(crate) fn mcap_writer(
@@ -98,11 +116,7 @@ pub(crate) fn mcap_writer(
         std::fs::create_dir_all(dir).map_err(io)?;
     }
     let file = File::create(path).map_err(io)?;
-    WriteOptions::new()
-        .compression(Some(Compression::Zstd))
-        .chunk_size(Some(CHUNK_BYTES))
-        .profile(profile)
-        .library(library)
+    write_options(profile, library)
         .create(BufWriter::new(file))
         .map_err(|source| LogError::Mcap {
             path: path.to_path_buf(),
@@ -322,6 +336,16 @@ impl LogWriter {
         self.close_chunk_if_due(t)
     }
 
+    /// Which ticks [`LogWriter::tick`] reads the agents of, for a copy that
+    /// runs ahead of it (the background log).
+    pub(crate) fn schedule(&self) -> Schedule {
+        Schedule {
+            log_every: self.log_every,
+            scene_every: self.scene_every,
+            trail: super::scene::TrailClock::default(),
+        }
+    }
+
     fn close_chunk_if_due(&mut self, t: f64) -> Result<(), LogError> {
         if t - self.last_chunk_t >= CHUNK_SIM_SECONDS
             || self
@@ -347,6 +371,24 @@ impl LogWriter {
         self.write_prost(self.channels.summary, summary.t_end, &msg)?;
         self.mcap.finish().map_err(|e| self.err(e))?;
         Ok(())
+    }
+}
+
+/// The ticks whose agents the writer reads: logged ones, scene updates and
+/// trail points. Fed every tick in order, it decides as the writer will.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Schedule {
+    log_every: u64,
+    scene_every: u64,
+    trail: super::scene::TrailClock,
+}
+
+impl Schedule {
+    /// Whether the writer reads the agents of tick `k` at `t` (call once per tick).
+    pub(crate) fn reads_agents(&mut self, k: u64, t: f64, last: bool) -> bool {
+        // The trail clock must see every tick, as the scene's own does.
+        let trail = self.trail.due(t);
+        trail || last || k.is_multiple_of(self.log_every) || k.is_multiple_of(self.scene_every)
     }
 }
 
