@@ -1060,7 +1060,11 @@ mod tests {
 
     #[test]
     fn logs_of_the_f64_encoding_still_read_and_are_never_taken_for_f32() {
-        let m = agent_msg(4, 2.0_f64.sqrt());
+        // The f64 encoding predates obstacle velocities.
+        let m = AgentMsg {
+            obstacle_velocity: None,
+            ..agent_msg(4, 2.0_f64.sqrt())
+        };
         let v = |p: [f64; 2]| Some(legacy::Vec2 { x: p[0], y: p[1] });
         let old = legacy::Agents {
             t: 0.5,

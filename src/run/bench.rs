@@ -299,7 +299,8 @@ mod tests {
         let agents = size.channels.iter().find(|c| c.topic == "/agents").unwrap();
         assert_eq!(all.raw, agents.raw as f64 / 12.0);
         assert_eq!(size.bytes_per_agent_tick, agents.compressed as f64 / 12.0);
-        // Every field costs raw bytes except those never set here (no noise, nobody fails).
+        // Every field costs raw bytes except those never set here (no noise,
+        // nobody fails, no obstacle moves).
         for f in &size.fields[1..] {
             let unset = [
                 "failed",
@@ -307,6 +308,7 @@ mod tests {
                 "measured_v",
                 "avoiding",
                 "saturated",
+                "obstacle_velocity",
             ];
             assert_eq!(f.raw == 0.0, unset.contains(&f.field.as_str()), "{f:?}");
         }
