@@ -275,7 +275,7 @@ fn a_corrupted_chunk_is_an_error_not_a_panic() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(
-        err.starts_with("error: ") && err.contains("corrupt"),
+        err.starts_with("error: ") && err.contains(": chunk ") && err.contains(") is damaged: "),
         "{err}"
     );
     assert!(!err.contains("panicked"));

@@ -181,3 +181,189 @@ fn mutation_strategy_reaches_the_runner() {
         "only {ran} of {cases} mutated worlds ran"
     );
 }
+
+/// Where each chunk's compressed records lie in an MCAP file: walks the
+/// top-level records by their framing (the file is known to be whole).
+fn chunk_records_ranges(bytes: &[u8]) -> Vec<std::ops::Range<usize>> {
+    let u64_at = |i: usize| u64::from_le_bytes(bytes[i..i + 8].try_into().unwrap()) as usize;
+    let u32_at = |i: usize| u32::from_le_bytes(bytes[i..i + 4].try_into().unwrap()) as usize;
+    let (mut at, mut out) = (8, Vec::new());
+    while at + 9 <= bytes.len() {
+        let (opcode, len) = (bytes[at], u64_at(at + 1));
+        if opcode == 0x06 {
+            // start, end, uncompressed size (8 each), CRC (4), compression, compressed size.
+            let body = at + 9;
+            let compression = u32_at(body + 28);
+            let size_at = body + 32 + compression;
+            let start = size_at + 8;
+            out.push(start..start + u64_at(size_at));
+        }
+        if opcode == 0x02 {
+            break; // the footer
+        }
+        at += 9 + len;
+    }
+    out
+}
+
+/// splitmix64: the flips are the same on every machine.
+struct Flips(u64);
+
+impl Flips {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n as u64) as usize
+    }
+}
+
+/// One flipped bit through every reader of the library: `check` (read, world,
+/// summary, checks), `--replay`'s comparison, and `recover`. None may panic
+/// or abort; damage inside a chunk is always an error (or, for `recover`, a
+/// skipped part), and whatever `recover` writes reads back whole.
+fn every_reader_survives(
+    original: &nsbsim::log::raw::RawLog,
+    bytes: &[u8],
+    in_chunk: bool,
+    dir: &Path,
+    what: &str,
+) {
+    use nsbsim::log::{parse_log, LogReadError};
+    let path = dir.join("flipped.mcap");
+    match parse_log(bytes, &path) {
+        Ok(data) => {
+            assert!(
+                !in_chunk,
+                "{what}: a flip inside a chunk read as a good log"
+            );
+            if let Ok((world, _)) = nsbsim::log::world_of(&data, &path) {
+                if data.agents.first().map(|m| m.agents.len()) == Some(world.agents.len()) {
+                    let summary = nsbsim::run::summary_of(&data, &world);
+                    let _ = nsbsim::run::checks::evaluate(&world, &summary);
+                }
+            }
+        }
+        Err(LogReadError::Damaged { message, .. }) => {
+            assert!(!message.is_empty(), "{what}");
+        }
+        Err(e) => assert!(!in_chunk, "{what}: not reported as damage: {e}"),
+    }
+    match nsbsim::log::raw::parse_raw(bytes, &path) {
+        Ok(raw) => {
+            assert!(
+                !in_chunk,
+                "{what}: a flip inside a chunk read as good records"
+            );
+            let _ = nsbsim::log::raw::first_difference(original, &raw);
+        }
+        Err(e) => {
+            if in_chunk {
+                assert!(matches!(e, LogReadError::Damaged { .. }), "{what}: {e}");
+            }
+        }
+    }
+    std::fs::write(&path, bytes).unwrap();
+    let out = dir.join("recovered.mcap");
+    let _ = std::fs::remove_file(&out);
+    if let Ok(r) = nsbsim::run::recover(&path, &out) {
+        assert!(
+            !(in_chunk && r.was_complete()),
+            "{what}: recover called a damaged log complete"
+        );
+        if in_chunk {
+            assert!(
+                !r.damaged.is_empty(),
+                "{what}: recover did not say what it skipped"
+            );
+        }
+        let again = read_log(&out).unwrap_or_else(|e| panic!("{what}: recovered log: {e}"));
+        assert!(again.truncated.is_none(), "{what}: {:?}", again.truncated);
+    }
+}
+
+#[test]
+fn seeded_bit_flips_never_panic_and_damaged_chunks_are_always_reported() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("small.mcap");
+    let world = World::parse(BASE, "base.toml")
+        .unwrap()
+        .with_overrides(&Overrides {
+            duration: Some(2.5),
+            ..Overrides::default()
+        })
+        .unwrap();
+    run(
+        world,
+        &RunOptions {
+            output: log.clone(),
+            command_line: "fuzz".into(),
+            ..RunOptions::default()
+        },
+    )
+    .unwrap();
+    let good = std::fs::read(&log).unwrap();
+    let chunks = chunk_records_ranges(&good);
+    assert!(chunks.len() >= 3, "a log of several chunks: {chunks:?}");
+    let original = nsbsim::log::raw::parse_raw(&good, &log).unwrap();
+    let in_chunk = |at: usize| chunks.iter().any(|c| c.contains(&at));
+    let mut flips = Flips(15);
+    let (mut chunk_flips, mut cases) = (0, 0);
+    let mut binary_cases = Vec::new();
+    for case in 0..3000 {
+        // Two flips in three inside a chunk's records, the rest anywhere.
+        let at = if case % 3 < 2 {
+            let c = &chunks[flips.below(chunks.len())];
+            c.start + flips.below(c.len())
+        } else {
+            flips.below(good.len())
+        };
+        let bit = flips.below(8);
+        let mut bytes = good.clone();
+        bytes[at] ^= 1 << bit;
+        let what = format!("byte {at} bit {bit}");
+        every_reader_survives(&original, &bytes, in_chunk(at), dir.path(), &what);
+        chunk_flips += in_chunk(at) as usize;
+        cases += 1;
+        if case % 100 == 0 {
+            binary_cases.push((bytes, what));
+        }
+    }
+    assert!(
+        chunk_flips >= 2000,
+        "{chunk_flips} of {cases} flips in chunks"
+    );
+    // A few through the binary: exit 0, 1 or 2, never a signal or a panic.
+    let bin = env!("CARGO_BIN_EXE_nsbsim");
+    let flipped = dir.path().join("bin.mcap");
+    for (k, (bytes, what)) in binary_cases.iter().enumerate() {
+        std::fs::write(&flipped, bytes).unwrap();
+        let out_log = dir.path().join(format!("bin-recovered-{k}.mcap"));
+        let report_dir = dir.path().join(format!("report-{k}"));
+        let f = flipped.to_str().unwrap();
+        let mut commands = vec![
+            vec!["check", f],
+            vec!["recover", f, out_log.to_str().unwrap()],
+        ];
+        if k < 3 {
+            commands.push(vec!["report", f, "-o", report_dir.to_str().unwrap()]);
+        }
+        for args in commands {
+            let out = std::process::Command::new(bin)
+                .args(&args)
+                .output()
+                .unwrap();
+            let code = out.status.code();
+            let stderr = String::from_utf8_lossy(&out.stderr);
+            assert!(
+                matches!(code, Some(0..=2)) && !stderr.contains("panicked"),
+                "{what}: nsbsim {args:?} ended with {:?}: {stderr}",
+                out.status
+            );
+        }
+    }
+}

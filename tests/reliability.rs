@@ -281,3 +281,75 @@ fn sigkill_leaves_a_log_that_recovers() {
     assert!(!stderr.contains("truncated"), "{stderr}");
     assert!(String::from_utf8_lossy(&out.stdout).contains("completed"));
 }
+
+/// Where each chunk record starts and ends in a whole MCAP file, and its
+/// compressed records' range.
+fn chunks_of(bytes: &[u8]) -> Vec<(usize, std::ops::Range<usize>)> {
+    let u64_at = |i: usize| u64::from_le_bytes(bytes[i..i + 8].try_into().unwrap()) as usize;
+    let (mut at, mut out) = (8, Vec::new());
+    while at + 9 <= bytes.len() && bytes[at] != 0x02 {
+        let len = u64_at(at + 1);
+        if bytes[at] == 0x06 {
+            let compression = u32::from_le_bytes(bytes[at + 37..at + 41].try_into().unwrap());
+            let size_at = at + 41 + compression as usize;
+            out.push((at, size_at + 8..size_at + 8 + u64_at(size_at)));
+        }
+        at += 9 + len;
+    }
+    out
+}
+
+#[test]
+fn a_damaged_chunk_is_named_by_check_and_skipped_by_recover() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("a.mcap");
+    run_to(World::default_world(), &log, 4.0);
+    let mut bytes = std::fs::read(&log).unwrap();
+    let chunks = chunks_of(&bytes);
+    assert!(chunks.len() >= 4, "{chunks:?}");
+    // One bit in a middle chunk's compressed records.
+    let k = chunks.len() / 2;
+    let (chunk_at, records) = chunks[k].clone();
+    let ns = |i: usize| u64::from_le_bytes(bytes[i..i + 8].try_into().unwrap()) as f64 * 1e-9;
+    let (start, end) = (ns(chunk_at + 9), ns(chunk_at + 17));
+    let name = format!(
+        "chunk {} (log time {start:.3}–{end:.3} s, at byte {chunk_at})",
+        k + 1
+    );
+    assert!(start > 0.5 && end < 3.5, "{name}");
+    bytes[records.start + records.len() / 2] ^= 0x10;
+    let bad = dir.path().join("bad.mcap");
+    std::fs::write(&bad, &bytes).unwrap();
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+
+    let out = nsbsim(&["check", &s(&bad)]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains(&format!("{name} is damaged: its CRC does not match")),
+        "{err}"
+    );
+
+    let fixed = dir.path().join("fixed.mcap");
+    let out = nsbsim(&["recover", &s(&bad), &s(&fixed)]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(!stdout.contains("already complete"), "{stdout}");
+    assert!(stdout.contains("1 damaged part skipped"), "{stdout}");
+    assert!(stderr.contains(&format!("skipped {name}")), "{stderr}");
+    // The rest is kept: ticks before and after the damaged second, and the summary.
+    let data = read_log(&fixed).expect("the recovered log reads");
+    let times: Vec<f64> = data.agents.iter().map(|a| a.t).collect();
+    assert!(times.iter().any(|&t| t < start) && times.iter().any(|&t| t > end));
+    assert!(
+        !times.iter().any(|&t| t > start + 1e-9 && t < end - 1e-9),
+        "the damaged chunk's ticks are gone: {name} {times:?}"
+    );
+    assert!(data.summary.is_some());
+    let events = events_text(&data.events).join("\n");
+    assert!(
+        events.contains(&format!("skipped as damaged: {name}")),
+        "{events}"
+    );
+}

@@ -12,15 +12,27 @@ pub(super) fn recover(input: &Path, output: &Path) -> CliResult {
     }];
     refuse_overwrite("", output, &inputs)?;
     let r = crate::run::recover(input, output).map_err(CliError::input)?;
-    match &r.truncated {
-        Some(why) => outln!(
-            "recovered {} messages up to t = {:.3} s into {} ({}: {why})",
+    for d in &r.damaged {
+        eprintln!("warning: {}: skipped {d}", input.display());
+    }
+    let mut why: Vec<String> = r.truncated.iter().cloned().collect();
+    if !r.damaged.is_empty() {
+        why.push(format!(
+            "{} damaged part{} skipped",
+            r.damaged.len(),
+            if r.damaged.len() == 1 { "" } else { "s" }
+        ));
+    }
+    match r.was_complete() {
+        false => outln!(
+            "recovered {} messages up to t = {:.3} s into {} ({}: {})",
             r.messages,
             r.t,
             output.display(),
-            input.display()
+            input.display(),
+            why.join("; ")
         )?,
-        None => outln!(
+        true => outln!(
             "{} was already complete; copied {} messages into {}",
             input.display(),
             r.messages,

@@ -24,15 +24,18 @@ pub mod recover;
 pub(crate) mod scene;
 mod summary;
 mod time;
+mod walk;
 mod writer;
 
 pub use events::Event;
-pub(crate) use reader::visit_log;
 pub use reader::{parse_log, read_log, LogData, LogReadError, RawMessage};
+pub(crate) use reader::{parse_log_with, visit_log};
 pub(crate) use record::TickRecord;
 pub use summary::{AgentSummary, Collision, Extreme, PhaseSummary, RunSummary, INNER_TOLERANCE};
 pub use time::nanos;
 pub(crate) use time::timestamp;
+pub(crate) use walk::OnDamage;
+pub use walk::MAX_CHUNK_BYTES;
 pub use writer::{LogError, LogWriter, RunMeta, CHUNK_BYTES};
 
 use serde::{Deserialize, Serialize};

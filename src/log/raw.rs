@@ -6,7 +6,7 @@ use std::path::Path;
 
 use mcap::records::{Channel, MessageHeader, Metadata, Record};
 
-use super::reader::walk_records;
+use super::walk::{walk_records, OnDamage};
 use super::LogReadError;
 
 #[derive(Debug, Clone)]
@@ -38,6 +38,8 @@ pub struct RawLog {
     pub messages: Vec<(MessageHeader, Vec<u8>)>,
     /// Set when the file ends early (it was cut off): what went wrong where.
     pub truncated: Option<String>,
+    /// With [`OnDamage::Skip`]: the damaged chunks and records left out.
+    pub damaged: Vec<String>,
 }
 
 impl RawLog {
@@ -58,7 +60,7 @@ impl RawLog {
     }
 }
 
-/// Reads every record up to the first one that is cut off or damaged.
+/// Reads every record up to the first one that is cut off; damage is an error.
 pub fn read_raw(path: &Path) -> Result<RawLog, LogReadError> {
     let bytes = crate::world::read_regular_file(path, None).map_err(|source| LogReadError::Io {
         path: path.into(),
@@ -67,9 +69,18 @@ pub fn read_raw(path: &Path) -> Result<RawLog, LogReadError> {
     parse_raw(&bytes, path)
 }
 
+/// The records of a log in memory; damage is an error.
 pub fn parse_raw(bytes: &[u8], path: &Path) -> Result<RawLog, LogReadError> {
+    parse_raw_with(bytes, path, OnDamage::Fail)
+}
+
+pub(crate) fn parse_raw_with(
+    bytes: &[u8],
+    path: &Path,
+    on_damage: OnDamage,
+) -> Result<RawLog, LogReadError> {
     let mut log = RawLog::default();
-    log.truncated = walk_records(bytes, path, |record| {
+    let walk = walk_records(bytes, path, on_damage, |record| {
         match record {
             Record::Header(h) => {
                 log.library = h.library;
@@ -99,6 +110,8 @@ pub fn parse_raw(bytes: &[u8], path: &Path) -> Result<RawLog, LogReadError> {
         }
         Ok(())
     })?;
+    log.truncated = walk.truncated;
+    log.damaged = walk.damaged;
     Ok(log)
 }
 

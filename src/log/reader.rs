@@ -3,10 +3,9 @@
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 
-use enumset::EnumSet;
-use mcap::read::{ChunkFlattener, Options};
 use mcap::records::Record;
 
+use super::walk::{walk_records, OnDamage};
 use super::*;
 
 #[derive(Debug, thiserror::Error)]
@@ -20,6 +19,9 @@ pub enum LogReadError {
     NotMcap { path: PathBuf },
     #[error("{path} is corrupt: {message}")]
     Corrupt { path: PathBuf, message: String },
+    /// A chunk or record whose CRC, size or framing does not check out.
+    #[error("{path}: {message}; `nsbsim recover` keeps the rest")]
+    Damaged { path: PathBuf, message: String },
 }
 
 /// A message of a channel we do not decode (the scene, events), kept raw.
@@ -44,6 +46,9 @@ pub struct LogData {
     pub events: Vec<RawMessage>,
     /// Set when the file ends early: what went wrong where.
     pub truncated: Option<String>,
+    /// What was damaged and skipped (only when read to recover it; every
+    /// other reader fails on damage).
+    pub damaged: Vec<String>,
 }
 
 impl LogData {
@@ -64,39 +69,6 @@ pub fn read_log(path: &Path) -> Result<LogData, LogReadError> {
     parse_log(&bytes, path)
 }
 
-/// Walks every record of an MCAP file in order (chunks decompressed), calling
-/// `visit` on each, and returns why the file is incomplete, if it is: cut off
-/// mid-record, or without a footer. Damage in a file that is whole is an error.
-pub(crate) fn walk_records(
-    bytes: &[u8],
-    path: &Path,
-    mut visit: impl FnMut(Record) -> Result<(), LogReadError>,
-) -> Result<Option<String>, LogReadError> {
-    if !bytes.starts_with(mcap::MAGIC) {
-        return Err(LogReadError::NotMcap { path: path.into() });
-    }
-    let corrupt = |message: String| LogReadError::Corrupt {
-        path: path.into(),
-        message,
-    };
-    let complete = bytes.len() >= 2 * mcap::MAGIC.len() && bytes.ends_with(mcap::MAGIC);
-    let records = ChunkFlattener::new_with_options(bytes, EnumSet::only(Options::IgnoreEndMagic))
-        .map_err(|e| corrupt(e.to_string()))?;
-    let mut saw_footer = false;
-    for record in records {
-        match record {
-            Ok(r) => {
-                saw_footer |= matches!(r, Record::Footer(_));
-                visit(r)?;
-            }
-            Err(e) if !complete => return Ok(Some(format!("the file ends early ({e})"))),
-            Err(e) => return Err(corrupt(e.to_string())),
-        }
-    }
-    Ok((!(complete && saw_footer))
-        .then(|| "the file has no footer: the run that wrote it did not finish".into()))
-}
-
 /// One nsbsim message: protobuf `P`, or JSON (logs written before protobuf).
 fn decode<P, T>(encoding: &str, payload: &[u8]) -> Result<T, String>
 where
@@ -113,8 +85,18 @@ where
 }
 
 pub fn parse_log(bytes: &[u8], path: &Path) -> Result<LogData, LogReadError> {
+    parse_log_with(bytes, path, OnDamage::Fail)
+}
+
+/// [`parse_log`], skipping damaged chunks instead of failing on them (what
+/// `recover` reads).
+pub(crate) fn parse_log_with(
+    bytes: &[u8],
+    path: &Path,
+    on_damage: OnDamage,
+) -> Result<LogData, LogReadError> {
     let mut agents = Vec::new();
-    let mut data = visit_log(bytes, path, |msg| agents.push(msg))?;
+    let mut data = visit_log_with(bytes, path, on_damage, |msg| agents.push(msg))?;
     data.agents = agents;
     Ok(data)
 }
@@ -125,6 +107,15 @@ pub fn parse_log(bytes: &[u8], path: &Path) -> Result<LogData, LogReadError> {
 pub(crate) fn visit_log(
     bytes: &[u8],
     path: &Path,
+    on_agents: impl FnMut(AgentsMsg),
+) -> Result<LogData, LogReadError> {
+    visit_log_with(bytes, path, OnDamage::Fail, on_agents)
+}
+
+fn visit_log_with(
+    bytes: &[u8],
+    path: &Path,
+    on_damage: OnDamage,
     mut on_agents: impl FnMut(AgentsMsg),
 ) -> Result<LogData, LogReadError> {
     let corrupt = |message: String| LogReadError::Corrupt {
@@ -134,7 +125,7 @@ pub(crate) fn visit_log(
     let mut data = LogData::default();
     // Channel id → (topic, message encoding).
     let mut topics: HashMap<u16, (String, String)> = HashMap::new();
-    data.truncated = walk_records(bytes, path, |record| {
+    let walk = walk_records(bytes, path, on_damage, |record| {
         match record {
             Record::Channel(c) => {
                 topics.insert(c.id, (c.topic, c.message_encoding));
@@ -193,5 +184,7 @@ pub(crate) fn visit_log(
         }
         Ok(())
     })?;
+    data.truncated = walk.truncated;
+    data.damaged = walk.damaged;
     Ok(data)
 }

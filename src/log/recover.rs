@@ -8,9 +8,11 @@ use foxglove::Encode;
 use mcap::records::MessageHeader;
 use mcap::{Attachment, Writer};
 
-use super::raw::{parse_raw, RawLog};
+use super::raw::{parse_raw_with, RawLog};
 use super::writer::mcap_writer;
-use super::{Event, LogData, LogError, LogReadError, RunSummary, EVENTS_TOPIC, SUMMARY_TOPIC};
+use super::{
+    Event, LogData, LogError, LogReadError, OnDamage, RunSummary, EVENTS_TOPIC, SUMMARY_TOPIC,
+};
 use crate::world::World;
 
 /// What `recover` wrote.
@@ -21,6 +23,15 @@ pub struct Recovered {
     pub t: f64,
     /// Why the input was incomplete, or `None` when it was a finished log.
     pub truncated: Option<String>,
+    /// The damaged chunks and records left out, one line each.
+    pub damaged: Vec<String>,
+}
+
+impl Recovered {
+    /// The input was a finished, undamaged log (copied as it was).
+    pub fn was_complete(&self) -> bool {
+        self.truncated.is_none() && self.damaged.is_empty()
+    }
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -55,9 +66,9 @@ pub fn recover(
             path: input.into(),
             source,
         })?;
-    let log = parse_raw(&bytes, input)?;
+    let log = parse_raw_with(&bytes, input, OnDamage::Skip)?;
     // Read before the output is created, so nothing read depends on it.
-    let data = super::parse_log(&bytes, input).ok();
+    let data = super::parse_log_with(&bytes, input, OnDamage::Skip).ok();
     let m = |source| LogError::Mcap {
         path: output.to_path_buf(),
         source,
@@ -70,7 +81,12 @@ pub fn recover(
         .messages
         .iter()
         .any(|(h, _)| log.topic(h.channel_id) == SUMMARY_TOPIC);
-    if let Some(why) = &log.truncated {
+    let mut why: Vec<String> = log.truncated.iter().cloned().collect();
+    if !log.damaged.is_empty() {
+        why.push(format!("skipped as damaged: {}", log.damaged.join("; ")));
+    }
+    if !why.is_empty() {
+        let why = why.join("; ");
         let note = format!(
             "log recovered by `nsbsim recover` from {}: {why}; it holds the run up to t = {t:.3} s{}",
             input.display(),
@@ -95,6 +111,7 @@ pub fn recover(
         messages: log.messages.len(),
         t,
         truncated: log.truncated,
+        damaged: log.damaged,
     })
 }
 
