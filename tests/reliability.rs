@@ -151,7 +151,14 @@ fn blow_up_world_stops_with_an_error_event_and_a_finished_log() {
     assert!(data.agents.iter().all(|a| a.t < 0.105));
 }
 
-/// Starts a long run and waits until its log has grown past `bytes`.
+/// Where a run writes `log` until it is finished.
+fn partial(log: &Path) -> PathBuf {
+    let mut name = log.as_os_str().to_owned();
+    name.push(".partial");
+    name.into()
+}
+
+/// Starts a long run and waits until its log (still `NAME.partial`) has grown past `bytes`.
 fn start_long_run(log: &Path, bytes: u64) -> std::process::Child {
     let child = Command::new(BIN)
         .args([
@@ -167,7 +174,7 @@ fn start_long_run(log: &Path, bytes: u64) -> std::process::Child {
         .spawn()
         .unwrap();
     let start = Instant::now();
-    while std::fs::metadata(log).map_or(0, |m| m.len()) < bytes {
+    while std::fs::metadata(partial(log)).map_or(0, |m| m.len()) < bytes {
         assert!(
             start.elapsed() < Duration::from_secs(120),
             "the log never grew"
@@ -225,6 +232,9 @@ fn sigkill_leaves_a_log_that_recovers() {
     let mut child = start_long_run(&log, 600_000);
     child.kill().unwrap(); // SIGKILL
     child.wait().unwrap();
+    // The unfinished log stays NAME.partial: NAME is only ever a finished log.
+    assert!(!log.exists());
+    let log = partial(&log);
 
     let data = read_log(&log).expect("what was written reads back");
     assert!(data.truncated.is_some(), "a killed run has no footer");
@@ -352,4 +362,61 @@ fn a_damaged_chunk_is_named_by_check_and_skipped_by_recover() {
         events.contains(&format!("skipped as damaged: {name}")),
         "{events}"
     );
+}
+
+#[test]
+fn two_concurrent_runs_to_one_output_leave_a_complete_log_of_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("same.mcap");
+    let start = |duration: &str| {
+        Command::new(BIN)
+            .args(["run", paper_obstacles().to_str().unwrap(), "--duration"])
+            .arg(duration)
+            .arg("-o")
+            .arg(&log)
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    let (a, b) = (start("20"), start("30"));
+    // Both write at once, each its own `.partial`.
+    let t0 = Instant::now();
+    while !(partial(&log).exists()
+        && dir.path().join("same.mcap.partial-2").exists()
+        && t0.elapsed() < Duration::from_secs(60))
+    {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    assert!(
+        partial(&log).exists() && dir.path().join("same.mcap.partial-2").exists(),
+        "the two runs overlapped"
+    );
+    for child in [a, b] {
+        let out = child.wait_with_output().unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let data = read_log(&log).expect("the finished file reads");
+    assert!(data.truncated.is_none(), "{:?}", data.truncated);
+    let summary = data.summary.as_ref().expect("a summary");
+    assert!(summary.completed);
+    assert!(
+        [20.0, 30.0].contains(&summary.t_end),
+        "the summary of one run: {}",
+        summary.t_end
+    );
+    // Every tick of that run, none of the other's.
+    let ticks = (summary.t_end / World::load(&paper_obstacles()).unwrap().simulation.dt).round();
+    assert_eq!(data.agents.len() as f64, ticks, "one run's ticks");
+    assert!((data.last_time() - summary.t_end).abs() < 0.01);
+    // Nothing half-written is left.
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(left, vec![std::ffi::OsString::from("same.mcap")]);
 }

@@ -9,7 +9,7 @@ use mcap::records::MessageHeader;
 use mcap::{Attachment, Writer};
 
 use super::raw::{parse_raw_with, RawLog};
-use super::writer::mcap_writer;
+use super::writer::{finish_file, mcap_writer};
 use super::{
     Event, LogData, LogError, LogReadError, OnDamage, RunSummary, EVENTS_TOPIC, SUMMARY_TOPIC,
 };
@@ -69,12 +69,39 @@ pub fn recover(
     let log = parse_raw_with(&bytes, input, OnDamage::Skip)?;
     // Read before the output is created, so nothing read depends on it.
     let data = super::parse_log_with(&bytes, input, OnDamage::Skip).ok();
-    let m = |source| LogError::Mcap {
-        path: output.to_path_buf(),
-        source,
+    let mut file = mcap_writer(output, log.profile.clone(), log.library.clone())?;
+    let partial = file.partial.clone();
+    // Nothing half-written is left behind: a failed recover removes its file.
+    let written = write_recovered(&mut file.mcap, &log, data, input, rebuild)
+        .map_err(|source| LogError::Mcap {
+            path: partial.clone(),
+            source,
+        })
+        .and_then(|t| finish_file(file).map(|()| t));
+    let t = match written {
+        Ok(t) => t,
+        Err(e) => {
+            let _ = std::fs::remove_file(&partial);
+            return Err(e.into());
+        }
     };
-    let mut w = mcap_writer(output, log.profile.clone(), log.library.clone())?;
-    let sequence = copy_records(&mut w, &log).map_err(m)?;
+    Ok(Recovered {
+        messages: log.messages.len(),
+        t,
+        truncated: log.truncated,
+        damaged: log.damaged,
+    })
+}
+
+/// Everything `recover` writes; returns the time of the last message kept, s.
+fn write_recovered(
+    w: &mut Out,
+    log: &RawLog,
+    data: Option<LogData>,
+    input: &Path,
+    rebuild: impl Fn(&LogData, &World) -> RunSummary,
+) -> Result<f64, mcap::McapError> {
+    let sequence = copy_records(w, log)?;
     let last = log.last_log_time();
     let t = last as f64 * 1e-9;
     let has_summary = log
@@ -92,7 +119,7 @@ pub fn recover(
             input.display(),
             if has_summary { "" } else { " and has no summary" }
         );
-        write_recovered_event(&mut w, &log, sequence, last, note).map_err(m)?;
+        write_recovered_event(w, log, sequence, last, note)?;
         if !has_summary {
             // A summary rebuilt from the logged ticks (marked incomplete), so the
             // tools that read `/summary` work on the recovered file too.
@@ -102,17 +129,11 @@ pub fn recover(
                 .map(|(w, _)| w);
             if let (Some(data), Some(world)) = (data, world) {
                 let summary = rebuild(&data, &world);
-                write_summary(&mut w, &log, sequence + 1, last, &summary).map_err(m)?;
+                write_summary(w, log, sequence + 1, last, &summary)?;
             }
         }
     }
-    w.finish().map_err(m)?;
-    Ok(Recovered {
-        messages: log.messages.len(),
-        t,
-        truncated: log.truncated,
-        damaged: log.damaged,
-    })
+    Ok(t)
 }
 
 /// Schemas, channels, attachments, metadata and messages, with their ids;

@@ -52,6 +52,8 @@ struct Channels {
 
 pub struct LogWriter {
     path: PathBuf,
+    /// Where the log is written until [`LogWriter::finish`] renames it to `path`.
+    partial: PathBuf,
     mcap: Writer<BufWriter<File>>,
     channels: Channels,
     sequence: u32,
@@ -83,38 +85,103 @@ fn every(rate: Option<f64>, dt: f64) -> u64 {
     ((1.0 / (r * dt)).round() as u64).max(1)
 }
 
-/// Creates `path` (and its folder) as an MCAP file with nsbsim's chunking and
-/// compression: the one writer setup of the run's log and of `recover`.
-pub(crate) fn mcap_writer(
-    path: &Path,
-    profile: String,
-    library: String,
-) -> Result<Writer<BufWriter<File>>, LogError> {
-    let io = |source| LogError::Io {
+/// Where a log is written until it is finished: `NAME.partial` beside `NAME`
+/// (`NAME.partial-2`, `-3`, … when that is taken, by another run writing the
+/// same output or one that was killed), created exclusively so no two
+/// writers share it. [`finish_file`] renames it into place.
+fn create_partial(path: &Path) -> Result<(File, PathBuf), LogError> {
+    let io = |path: &Path, source| LogError::Io {
         path: path.to_path_buf(),
         source,
     };
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(io)?;
+        std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
     }
-    let file = File::create(path).map_err(io)?;
-    WriteOptions::new()
+    for k in 1..=1000 {
+        let mut name = path.as_os_str().to_owned();
+        name.push(if k == 1 {
+            ".partial".to_string()
+        } else {
+            format!(".partial-{k}")
+        });
+        let partial = PathBuf::from(name);
+        match File::options().write(true).create_new(true).open(&partial) {
+            Ok(file) => return Ok((file, partial)),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+            Err(e) => return Err(io(&partial, e)),
+        }
+    }
+    Err(io(
+        path,
+        std::io::Error::other("1000 .partial files beside it are taken"),
+    ))
+}
+
+/// An MCAP file being written: the writer, the `.partial` it writes and
+/// where the finished file goes.
+pub(crate) struct McapFile {
+    pub(crate) mcap: Writer<BufWriter<File>>,
+    pub(crate) partial: PathBuf,
+    pub(crate) path: PathBuf,
+}
+
+/// Creates the `.partial` of `path` (and its folder) as an MCAP file with
+/// nsbsim's chunking and compression: the one writer setup of the run's log
+/// and of `recover`.
+pub(crate) fn mcap_writer(
+    path: &Path,
+    profile: String,
+    library: String,
+) -> Result<McapFile, LogError> {
+    let (file, partial) = create_partial(path)?;
+    let mcap = WriteOptions::new()
         .compression(Some(Compression::Zstd))
         .chunk_size(Some(CHUNK_BYTES))
         .profile(profile)
         .library(library)
         .create(BufWriter::new(file))
         .map_err(|source| LogError::Mcap {
-            path: path.to_path_buf(),
+            path: partial.clone(),
             source,
-        })
+        })?;
+    Ok(McapFile {
+        mcap,
+        partial,
+        path: path.to_path_buf(),
+    })
+}
+
+/// Writes the MCAP summary section, flushes and syncs the `.partial`, and
+/// renames it into place: the finished file appears whole or not at all.
+pub(crate) fn finish_file(file: McapFile) -> Result<(), LogError> {
+    let McapFile {
+        mut mcap,
+        partial,
+        path,
+    } = file;
+    let io = |source| LogError::Io {
+        path: partial.clone(),
+        source,
+    };
+    mcap.finish().map_err(|source| LogError::Mcap {
+        path: partial.clone(),
+        source,
+    })?;
+    let file = mcap
+        .into_inner()
+        .into_inner()
+        .map_err(|e| io(e.into_error()))?;
+    file.sync_all().map_err(io)?;
+    std::fs::rename(&partial, &path).map_err(io)
 }
 
 impl LogWriter {
     /// Creates the file (and its folder) before anything runs, so an unwritable
     /// path is reported at once; writes the world and run metadata.
     pub fn create(path: &Path, world: &World, meta: &RunMeta) -> Result<LogWriter, LogError> {
-        let mut mcap = mcap_writer(
+        let McapFile {
+            mut mcap, partial, ..
+        } = mcap_writer(
             path,
             String::new(),
             format!("nsbsim {}", env!("CARGO_PKG_VERSION")),
@@ -201,6 +268,7 @@ impl LogWriter {
         let dt = world.simulation.dt;
         Ok(LogWriter {
             path: path.to_path_buf(),
+            partial,
             mcap,
             channels,
             sequence: 0,
@@ -342,11 +410,20 @@ impl LogWriter {
 
     /// Writes the summary record, stamped at the run's end (`summary.t_end`:
     /// the last message in log time), then the MCAP summary section, and closes the file.
+    /// The file is written as `NAME.partial` until then (what a killed run leaves).
     pub fn finish(mut self, summary: &RunSummary) -> Result<(), LogError> {
         let msg = super::proto::Summary::from(summary);
         self.write_prost(self.channels.summary, summary.t_end, &msg)?;
-        self.mcap.finish().map_err(|e| self.err(e))?;
-        Ok(())
+        finish_file(McapFile {
+            mcap: self.mcap,
+            partial: self.partial,
+            path: self.path,
+        })
+    }
+
+    /// Where the log is being written until it is finished.
+    pub fn partial_path(&self) -> &Path {
+        &self.partial
     }
 }
 
