@@ -420,3 +420,135 @@ fn two_concurrent_runs_to_one_output_leave_a_complete_log_of_one() {
         .collect();
     assert_eq!(left, vec![std::ffi::OsString::from("same.mcap")]);
 }
+
+/// A generated world of 90,000 agents: seconds to load and build, over a
+/// second a tick.
+fn big_world(dir: &Path) -> PathBuf {
+    let world = dir.join("big.toml");
+    std::fs::write(
+        &world,
+        "name = \"big\"\n[simulation]\nduration = 100.0\nlog_rate = 10.0\nscene_rate = 2.0\n\
+         [checks]\nmin_clearance = 0.0\n\
+         [formation]\nvelocity = [2.0, 0.0]\nshape = {kind = \"grid\", spacing = 6.0}\n\
+         [[agent_groups]]\ngrid = {rows = 300, cols = 300, spacing = 3.0, origin = [-900.0, 0.0]}\n",
+    )
+    .unwrap();
+    world
+}
+
+fn spawn_run(world: &Path, log: &Path) -> std::process::Child {
+    Command::new(BIN)
+        .arg("run")
+        .arg(world)
+        .arg("-o")
+        .arg(log)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+#[test]
+fn sigterm_during_start_up_ends_the_run_at_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let world = big_world(dir.path());
+    let log = dir.path().join("big.mcap");
+    let child = spawn_run(&world, &log);
+    // Still loading, validating or building 90,000 agents.
+    std::thread::sleep(Duration::from_millis(50));
+    signal(&child, libc::SIGTERM);
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(143), "{stderr}");
+    assert!(
+        stderr.contains("SIGTERM received during start-up: stopped before the run began"),
+        "{stderr}"
+    );
+    assert!(!log.exists(), "no run, no finished log");
+}
+
+#[test]
+fn a_second_signal_exits_at_once_leaving_a_recoverable_log() {
+    let dir = tempfile::tempdir().unwrap();
+    let world = big_world(dir.path());
+    let log = dir.path().join("big.mcap");
+    let child = spawn_run(&world, &log);
+    // The first ticks are logged (each over a second of work).
+    let t0 = Instant::now();
+    while std::fs::metadata(partial(&log)).map_or(0, |m| m.len()) < 2_000_000 {
+        assert!(
+            t0.elapsed() < Duration::from_secs(300),
+            "the run never logged"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    signal(&child, libc::SIGTERM);
+    std::thread::sleep(Duration::from_millis(100));
+    signal(&child, libc::SIGINT);
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{stderr}");
+    assert!(
+        stderr.contains("second SIGINT received: exiting at once"),
+        "{stderr}"
+    );
+    assert!(!log.exists());
+    // As after SIGKILL: what was written reads, and recovers.
+    let data = read_log(&partial(&log)).expect("the .partial reads");
+    assert!(data.truncated.is_some());
+    assert!(!data.agents.is_empty());
+    let fixed = dir.path().join("fixed.mcap");
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    let out = nsbsim(&["recover", &s(&partial(&log)), &s(&fixed)]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(read_log(&fixed).unwrap().truncated.is_none());
+}
+
+#[test]
+fn a_fifo_is_refused_as_world_and_as_output_without_blocking() {
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("fifo");
+    let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+    // SAFETY: a plain mkfifo on a path in our temporary folder.
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+    let world = dir.path().join("w.toml");
+    std::fs::write(&world, BASE).unwrap();
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    // No reader and no writer on the FIFO: opening it would block.
+    let out = nsbsim(&["run", &s(&world), "-o", &s(&fifo)]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains(&format!(
+            "cannot write the log {}: it is a FIFO, not a regular file",
+            fifo.display()
+        )),
+        "{stderr}"
+    );
+    let is_fifo = |p: &Path| {
+        use std::os::unix::fs::FileTypeExt;
+        std::fs::metadata(p).unwrap().file_type().is_fifo()
+    };
+    assert!(is_fifo(&fifo), "the FIFO is still there, not renamed over");
+    for args in [
+        vec!["run", s(&fifo).leak()],
+        vec!["validate", s(&fifo).leak()],
+    ] {
+        let out = nsbsim(&args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(
+            stderr.contains("it is a FIFO, not a regular file"),
+            "{stderr}"
+        );
+    }
+    let out = nsbsim(&["recover", &s(&fifo), &s(&dir.path().join("x.mcap"))]);
+    assert_eq!(out.status.code(), Some(2));
+    let out = nsbsim(&["recover", &s(&dir.path().join("missing.mcap")), &s(&fifo)]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(is_fifo(&fifo));
+}

@@ -48,6 +48,8 @@ pub(super) struct RunArgs {
 }
 
 pub(super) fn run(args: RunArgs, command_line: String) -> CliResult {
+    // First, so a signal during start-up (a huge world loads for a while) acts at once.
+    let stop = signals::install();
     let world = world_to_run(&args)?;
     let chunk_wall = chunk_wall(args.chunk_wall)?;
     let output = args.output.clone().unwrap_or_else(|| match &args.replay {
@@ -71,11 +73,11 @@ pub(super) fn run(args: RunArgs, command_line: String) -> CliResult {
     refuse_overwrite(flag, &output, &inputs)?;
     let realtime = realtime(args.realtime, args.live.is_some())?;
     let live = args.live.map(start_live).transpose()?;
-    let stop = signals::install();
     let opts = RunOptions {
         output,
         command_line,
         stop: Some(stop.flag.clone()),
+        started: Some(stop.started.clone()),
         stop_reason: Some(stop.reason.clone()),
         progress: true,
         chunk_wall,

@@ -218,6 +218,9 @@ fn run(sweep: &Path, output: &Path, jobs: Option<u64>, shard: Shard) -> CliResul
         |j| j as usize,
     );
     let stop = signals::install();
+    // The plan is loaded: a first signal stops the sweep between runs.
+    stop.started
+        .store(true, std::sync::atomic::Ordering::SeqCst);
     let config = RunConfig {
         jobs,
         shard,

@@ -94,6 +94,20 @@ fn create_partial(path: &Path) -> Result<(File, PathBuf), LogError> {
         path: path.to_path_buf(),
         source,
     };
+    // Never open a FIFO or a device (opening a FIFO blocks until a reader
+    // comes), nor rename over one: a log is a regular file.
+    if let Some(kind) = std::fs::metadata(path)
+        .ok()
+        .and_then(|m| crate::world::not_regular(&m))
+    {
+        return Err(io(
+            path,
+            std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                format!("it is {kind}, not a regular file (a log is written to a regular file)"),
+            ),
+        ));
+    }
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
     }

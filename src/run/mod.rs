@@ -33,6 +33,9 @@ pub struct RunOptions {
     pub command_line: String,
     /// Set (e.g. by a signal handler) to stop at the end of the current tick.
     pub stop: Option<Arc<AtomicBool>>,
+    /// Set to true by the run once its start-up (log created, simulation
+    /// built) is over; a signal handler ends the process at once before that.
+    pub started: Option<Arc<AtomicBool>>,
     /// Why `stop` was set, for the log ("SIGINT", …); read when it fires.
     pub stop_reason: Option<Arc<std::sync::Mutex<String>>>,
     /// Show a progress bar when stderr is a terminal.
@@ -135,6 +138,13 @@ pub fn run(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
     };
     let mut log = LogWriter::create(&opts.output, &world, &meta)?;
     log.set_chunk_wall(opts.chunk_wall);
+    let mut sim = Simulation::new(world.clone());
+    if opts.timing {
+        sim.time_steps();
+    }
+    if let Some(started) = &opts.started {
+        started.store(true, Ordering::SeqCst);
+    }
     if let Some(live) = &opts.live {
         log.set_live(live);
         if opts.wait_for_client {
@@ -146,10 +156,6 @@ pub fn run(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
     let total = world.ticks();
     let progress = Progress::new(&world, opts.progress);
     let tick_dt = world.simulation.dt;
-    let mut sim = Simulation::new(world.clone());
-    if opts.timing {
-        sim.time_steps();
-    }
     let mut events = Vec::new();
     let mut collisions = Vec::new();
     let startup = started.elapsed().as_secs_f64();
@@ -193,7 +199,7 @@ pub fn run(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
             logging += logged.elapsed().as_secs_f64();
         }
         progress.tick(tick.k, tick.t);
-        pacer.wait_until(tick.t + tick_dt);
+        pacer.wait_until(tick.t + tick_dt, &|| opts.stop_requested().is_some());
     };
     let ticks = ticking.elapsed().as_secs_f64();
     progress.finish();

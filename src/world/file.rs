@@ -7,27 +7,34 @@ use std::path::Path;
 /// The largest world (or sweep) file read, bytes: 64 MiB.
 pub const MAX_WORLD_BYTES: u64 = 64 << 20;
 
+/// What a file that is not a regular file is ("a FIFO", "a folder", …), or
+/// `None` for a regular file.
+pub(crate) fn not_regular(meta: &std::fs::Metadata) -> Option<&'static str> {
+    use std::os::unix::fs::FileTypeExt;
+    let t = meta.file_type();
+    Some(if t.is_file() {
+        return None;
+    } else if t.is_dir() {
+        "a folder"
+    } else if t.is_fifo() {
+        "a FIFO"
+    } else if t.is_char_device() {
+        "a character device"
+    } else if t.is_block_device() {
+        "a block device"
+    } else if t.is_socket() {
+        "a socket"
+    } else {
+        "not a file"
+    })
+}
+
 /// The bytes of the regular file at `path` (symlinks followed), or an error
 /// saying what it is instead; larger than `max_bytes` is an error too.
 pub fn read_regular_file(path: &Path, max_bytes: Option<u64>) -> Result<Vec<u8>, Error> {
     // stat before open: opening a FIFO for reading blocks until a writer comes.
     let meta = std::fs::metadata(path)?;
-    if !meta.is_file() {
-        use std::os::unix::fs::FileTypeExt;
-        let t = meta.file_type();
-        let kind = if t.is_dir() {
-            "a folder"
-        } else if t.is_fifo() {
-            "a FIFO"
-        } else if t.is_char_device() {
-            "a character device"
-        } else if t.is_block_device() {
-            "a block device"
-        } else if t.is_socket() {
-            "a socket"
-        } else {
-            "not a file"
-        };
+    if let Some(kind) = not_regular(&meta) {
         return Err(Error::new(
             ErrorKind::InvalidInput,
             format!("it is {kind}, not a regular file"),

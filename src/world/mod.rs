@@ -12,6 +12,7 @@ mod validate;
 pub use crate::geometry::Obstacle;
 pub use dotted::{check_dotted_key, DottedProblem};
 pub use error::{WorldError, WorldErrors};
+pub(crate) use file::not_regular;
 pub use file::{read_regular_file, read_world_text, MAX_WORLD_BYTES};
 pub use generate::{MAX_GENERATED, RANDOM_PACKING};
 pub use overrides::{OverrideError, Overrides};
