@@ -552,3 +552,71 @@ fn a_fifo_is_refused_as_world_and_as_output_without_blocking() {
     assert_eq!(out.status.code(), Some(2));
     assert!(is_fifo(&fifo));
 }
+
+#[test]
+fn values_outside_the_simulated_ranges_are_located_errors() {
+    for (find, replace, key) in [
+        ("mass = 1.0", "mass = 1e-156", "agents[0].mass"),
+        ("at = [20.0, 0.0]", "at = [0.0, 1e155]", "obstacles[0].at"),
+        (
+            "max_force = 20.0",
+            "max_force = 1e300",
+            "agents[0].max_force",
+        ),
+        ("c_sigma = 4.0", "c_sigma = 1e-30", "controller.c_sigma"),
+        ("radius = 0.5", "radius = 1e9", "agents[0].radius"),
+        (
+            "start = [3.0, 0.0]",
+            "start = [3e8, 0.0]",
+            "agents[1].start",
+        ),
+        ("dt = 0.01", "dt = 1e-7", "simulation.dt"),
+    ] {
+        let text = BASE.replacen(find, replace, 1);
+        assert_ne!(text, BASE, "{find}");
+        let e = World::parse(&text, "w.toml")
+            .expect_err(replace)
+            .to_string();
+        assert!(
+            e.starts_with("error: w.toml:")
+                && e.contains(&format!("`{key}`: "))
+                && e.contains("outside the range nsbsim simulates"),
+            "{replace}: {e}"
+        );
+    }
+    // The binary says the same, exit 2.
+    let dir = tempfile::tempdir().unwrap();
+    let w = dir.path().join("w.toml");
+    std::fs::write(&w, BASE.replacen("mass = 1.0", "mass = 1e-156", 1)).unwrap();
+    let out = nsbsim(&["validate", w.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("expected |value| in [1e-6, 1e9] kg"));
+}
+
+#[test]
+fn every_failed_check_says_why_even_with_nothing_measured() {
+    use nsbsim::log::RunSummary;
+    let world = World::parse(BASE, "w.toml").unwrap();
+    // A run that stopped before its first tick: nothing was measured.
+    let mut summary = RunSummary::new(&world, "nftsm");
+    summary.stop_reason = Some("agent 0: force is not finite at tick 0 (t = 0.000 s)".into());
+    let results = nsbsim::run::checks::evaluate(&world, &summary);
+    let failed: Vec<_> = results.iter().filter(|r| !r.pass).collect();
+    assert!(failed.len() >= 3, "{results:?}");
+    for r in &failed {
+        let why = r.detail.as_deref().unwrap_or("");
+        assert!(!why.is_empty(), "{} fails without a reason", r.name);
+    }
+    let detail = |name: &str| {
+        results
+            .iter()
+            .find(|r| r.name == name)
+            .and_then(|r| r.detail.clone())
+            .unwrap()
+    };
+    assert!(detail("min_clearance").starts_with("no min_clearance was measured in any tick"));
+    assert_eq!(
+        detail("formation_settled"),
+        "no tick ran: agent 0: force is not finite at tick 0 (t = 0.000 s)"
+    );
+}

@@ -109,7 +109,7 @@ fn create_partial(path: &Path) -> Result<(File, PathBuf), LogError> {
         ));
     }
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
+        std::fs::create_dir_all(dir).map_err(|e| io(path, e))?;
     }
     for k in 1..=1000 {
         let mut name = path.as_os_str().to_owned();

@@ -120,13 +120,16 @@ pub fn evaluate(world: &World, summary: &RunSummary) -> Vec<CheckResult> {
         agent: peak.map(|(i, _)| i),
         t: peak.map(|(_, e)| tick_time(e.t, dt)),
         pass: peak.is_some_and(|(_, e)| e.value <= bound),
-        detail: peak.filter(|(_, e)| e.value > bound).map(|(i, e)| {
-            format!(
-                "agent {i} needed {} N at t = {:.3} s",
-                show_past(e.value, bound, false, 4),
-                tick_time(e.t, dt)
-            )
-        }),
+        detail: match peak {
+            None => Some("no force was measured: no tick ran".into()),
+            Some((i, e)) => (e.value > bound).then(|| {
+                format!(
+                    "agent {i} needed {} N at t = {:.3} s",
+                    show_past(e.value, bound, false, 4),
+                    tick_time(e.t, dt)
+                )
+            }),
+        },
     });
     out.push(settled_check(world, summary));
     if let Some(limit) = c.settle_within {
@@ -223,16 +226,23 @@ fn minimum_check(
         agent: w.map(|(i, _)| i),
         t: w.map(|(_, e)| tick_time(e.t, dt)),
         pass: w.is_some() && fails.is_none(),
-        detail: fails.map(|(i, e)| {
-            let to = e
-                .other
-                .map_or(String::new(), |o| format!(" to {other} {o}"));
-            format!(
-                "agent {i} came within {} m{to} at t = {:.3} s",
-                show_past(e.value, limit, true, 4),
-                tick_time(e.t, dt)
-            )
-        }),
+        detail: match (w, fails) {
+            // Every check that fails says why, also with nothing measured.
+            (None, _) => Some(format!(
+                "no {name} was measured in any tick (every value was null: no {other} within reach of any agent, or no tick ran)"
+            )),
+            (_, Some((i, e))) => {
+                let to = e
+                    .other
+                    .map_or(String::new(), |o| format!(" to {other} {o}"));
+                Some(format!(
+                    "agent {i} came within {} m{to} at t = {:.3} s",
+                    show_past(e.value, limit, true, 4),
+                    tick_time(e.t, dt)
+                ))
+            }
+            _ => None,
+        },
     }
 }
 
@@ -277,6 +287,13 @@ fn settled_check(world: &World, summary: &RunSummary) -> CheckResult {
         t: latest.map(|(_, t, _)| t).filter(|t| t.is_finite()),
         pass,
         detail: (!pass).then(|| match latest {
+            _ if summary.ticks == 0 => format!(
+                "no tick ran: {}",
+                summary
+                    .stop_reason
+                    .as_deref()
+                    .unwrap_or("the run stopped before its first tick")
+            ),
             _ if ends_early => format!(
                 "the run ends at t = {:.3} s, before settle_by = {by} s",
                 summary.t_end

@@ -48,6 +48,37 @@ impl Checker {
         }
     }
 
+    /// A finite `value` that passed its sign check must also lie in
+    /// `[lo, hi]` (`unit` names it): outside, the integrator or the queries
+    /// lose it (a mass of 1e-156 kg never moves, a point at 1e155 m has no
+    /// finite clearance). Zero passes when `lo` is 0 or the key allows it.
+    fn within(&mut self, key: &str, value: f64, (lo, hi): (f64, f64), unit: &str) {
+        let magnitude = value.abs();
+        if value.is_finite() && magnitude != 0.0 && !(lo..=hi).contains(&magnitude) {
+            self.fail(
+                key,
+                format!(
+                    "is {value}, outside the range nsbsim simulates: expected |value| in [{lo:e}, {hi:e}] {unit}"
+                ),
+            );
+        }
+    }
+
+    /// Coordinates of finite numbers with |x| ≤ [`MAX_COORDINATE`].
+    fn coordinates(&mut self, key: &str, values: &[f64]) {
+        if let Some(v) = values
+            .iter()
+            .find(|v| v.is_finite() && v.abs() > MAX_COORDINATE)
+        {
+            self.fail(
+                key,
+                format!(
+                    "holds {v}, outside the range nsbsim simulates: expected coordinates within ±{MAX_COORDINATE:e} m"
+                ),
+            );
+        }
+    }
+
     /// A limit that may be `inf` (off) but otherwise must be positive.
     fn limit(&mut self, key: &str, value: f64) {
         if value.is_nan() || value <= 0.0 {
@@ -77,6 +108,23 @@ impl Checker {
 
 /// The most ticks one run may take: beyond this a typo in `dt` would run for days.
 pub const MAX_TICKS: f64 = 1e9;
+
+// What the integrator (rapier, f64) and the obstacle queries handle; beyond
+// these a world validates but runs wrong (README "Value ranges").
+/// Any coordinate (starts, obstacles, formation points, waypoints), m.
+pub const MAX_COORDINATE: f64 = 1e7;
+/// Radii, sizes and distances, m (0 allowed where it means "none").
+pub const LENGTH_RANGE: (f64, f64) = (1e-6, 1e6);
+/// An agent's mass, kg.
+pub const MASS_RANGE: (f64, f64) = (1e-6, 1e9);
+/// Forces (max_force, bias), N, and damping, N·s/m.
+pub const FORCE_RANGE: (f64, f64) = (1e-9, 1e9);
+/// Controller and mission gains (`c1`, `c2`, `eps`, `c_sigma`, `c_s`, mission gains).
+pub const GAIN_RANGE: (f64, f64) = (1e-9, 1e9);
+/// The time step, s.
+pub const DT_RANGE: (f64, f64) = (1e-6, 10.0);
+/// Speeds (formation velocity and speed), m/s.
+pub const SPEED_RANGE: (f64, f64) = (1e-9, 1e6);
 
 /// The name becomes the default log file `logs/<name>.mcap`, so it must be a file name.
 fn name(c: &mut Checker, w: &World) {
@@ -131,6 +179,8 @@ fn simulation(c: &mut Checker, w: &World) {
                 s.duration
             ),
         );
+    } else {
+        c.within("simulation.dt", s.dt, DT_RANGE, "s");
     }
     if let Some(rate) = s.log_rate {
         c.positive("simulation.log_rate", rate);
@@ -141,11 +191,16 @@ fn simulation(c: &mut Checker, w: &World) {
 fn controller(c: &mut Checker, w: &World) {
     let k = &w.controller;
     c.positive("controller.c1", k.c1);
+    c.within("controller.c1", k.c1, GAIN_RANGE, "");
     c.positive("controller.c2", k.c2);
+    c.within("controller.c2", k.c2, GAIN_RANGE, "");
     c.odd_ratio("controller.r", k.r, 0.5, 1.0, "1/2 < r < 1");
     c.positive("controller.eps", k.eps);
+    c.within("controller.eps", k.eps, GAIN_RANGE, "");
     c.positive("controller.c_sigma", k.c_sigma);
+    c.within("controller.c_sigma", k.c_sigma, GAIN_RANGE, "");
     c.positive("controller.c_s", k.c_s);
+    c.within("controller.c_s", k.c_s, GAIN_RANGE, "");
     c.odd_ratio("controller.s", k.s, 0.0, 1.0, "0 < s < 1");
     c.non_negative("controller.adapt_gain", k.adapt_gain);
     c.non_negative("controller.leakage", k.leakage);
@@ -193,8 +248,24 @@ fn missions(c: &mut Checker, w: &World) {
     }
     c.positive("missions.formation.gain", m.formation.gain);
     c.positive("missions.barycenter.gain", m.barycenter.gain);
+    c.within("missions.formation.gain", m.formation.gain, GAIN_RANGE, "");
+    c.within(
+        "missions.barycenter.gain",
+        m.barycenter.gain,
+        GAIN_RANGE,
+        "",
+    );
     let a = &m.avoidance;
     let safe_ok = c.non_negative("missions.avoidance.safe_distance", a.safe_distance);
+    for (key, d) in [
+        ("missions.avoidance.safe_distance", a.safe_distance),
+        (
+            "missions.avoidance.activation_distance",
+            a.activation_distance,
+        ),
+    ] {
+        c.within(key, d, (0.0, LENGTH_RANGE.1), "m");
+    }
     let act_ok = c.non_negative(
         "missions.avoidance.activation_distance",
         a.activation_distance,
@@ -247,8 +318,12 @@ fn missions(c: &mut Checker, w: &World) {
     );
     let f = &w.formation;
     c.finite("formation.velocity", &f.velocity);
+    for v in f.velocity {
+        c.within("formation.velocity", v, SPEED_RANGE, "m/s");
+    }
     for (i, p) in f.points.iter().enumerate() {
         c.finite(&format!("formation.points[{i}]"), p);
+        c.coordinates(&format!("formation.points[{i}]"), p);
     }
     if f.points.len() != w.agents.len() {
         c.fail(
@@ -352,6 +427,7 @@ fn formation_changes(c: &mut Checker, w: &World) {
             "has no `speed`; expected `speed = …` (m/s) in [formation]",
         ),
     }
+    c.coordinates("formation.waypoints", &waypoints.concat());
     if !c.finite("formation.waypoints", &waypoints.concat()) {
         return;
     }
@@ -406,11 +482,20 @@ fn agents(c: &mut Checker, w: &World) -> Vec<bool> {
         let key = |field: &str| format!("agents[{i}].{field}");
         let start_ok = c.finite(&key("start"), &a.start);
         let radius_ok = c.non_negative(&key("radius"), a.radius);
-        placeable.push(start_ok && radius_ok);
+        let before = c.problems.len();
+        c.coordinates(&key("start"), &a.start);
+        c.within(&key("radius"), a.radius, LENGTH_RANGE, "m");
+        placeable.push(start_ok && radius_ok && c.problems.len() == before);
         c.positive(&key("mass"), a.mass);
+        c.within(&key("mass"), a.mass, MASS_RANGE, "kg");
         c.non_negative(&key("damping"), a.damping);
+        c.within(&key("damping"), a.damping, FORCE_RANGE, "N·s/m");
         c.finite(&key("bias"), &a.bias);
+        for b in a.bias {
+            c.within(&key("bias"), b, FORCE_RANGE, "N");
+        }
         c.positive(&key("max_force"), a.max_force);
+        c.within(&key("max_force"), a.max_force, FORCE_RANGE, "N");
         let bounds_ok = k
             .theta_min
             .iter()
@@ -453,14 +538,22 @@ fn obstacles(c: &mut Checker, w: &World) -> Vec<bool> {
         match o {
             Obstacle::Point { at } => {
                 c.finite(&key("at"), at);
+                c.coordinates(&key("at"), at);
             }
             Obstacle::Circle { at, radius } => {
                 c.finite(&key("at"), at);
+                c.coordinates(&key("at"), at);
                 c.positive(&key("radius"), *radius);
+                c.within(&key("radius"), *radius, LENGTH_RANGE, "m");
             }
             Obstacle::Rectangle { at, size, angle } => {
                 c.finite(&key("at"), at);
+                c.coordinates(&key("at"), at);
                 c.finite(&key("angle"), &[*angle]);
+                c.within(&key("angle"), *angle, (0.0, 1e6), "rad");
+                for v in size {
+                    c.within(&key("size"), *v, LENGTH_RANGE, "m");
+                }
                 if c.finite(&key("size"), size) && (size[0] <= 0.0 || size[1] <= 0.0) {
                     c.fail(
                         key("size"),
@@ -469,6 +562,7 @@ fn obstacles(c: &mut Checker, w: &World) -> Vec<bool> {
                 }
             }
             Obstacle::Polygon { points } => {
+                c.coordinates(&key("points"), &points.concat());
                 if c.finite(&key("points"), &points.concat()) {
                     if let Err(why) = check_convex_polygon(points) {
                         c.fail(key("points"), why);
@@ -476,6 +570,7 @@ fn obstacles(c: &mut Checker, w: &World) -> Vec<bool> {
                 }
             }
             Obstacle::Polyline { points } => {
+                c.coordinates(&key("points"), &points.concat());
                 if c.finite(&key("points"), &points.concat()) && points.len() < 2 {
                     c.fail(
                         key("points"),
