@@ -39,6 +39,18 @@ pub fn inf_norm(v: Vec2) -> f64 {
     v.x.abs().max(v.y.abs())
 }
 
+/// A number as a message shows it: plain when it reads well (`0.01`,
+/// `1000`), in exponent form when plain would print a run of zeros
+/// (`1e-300`, `1e155`) — the same value, never 300 digits.
+pub(crate) fn show(v: f64) -> String {
+    let a = v.abs();
+    if a != 0.0 && a.is_finite() && !(1e-5..1e15).contains(&a) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 /// `value` with at least `decimals` decimals, and more where needed to show
 /// that it is on the wrong side of `limit` (`below`: value < limit, else
 /// value > limit): 0.49996 against 0.5 prints 0.49996, not 0.500.
@@ -56,6 +68,16 @@ pub(crate) fn show_past(value: f64, limit: f64, below: bool, decimals: usize) ->
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn numbers_show_without_runs_of_zeros() {
+        assert_eq!(show(1e-300), "1e-300");
+        assert_eq!(show(1e155), "1e155");
+        assert_eq!(show(0.01), "0.01");
+        assert_eq!(show(-2.5), "-2.5");
+        assert_eq!(show(0.0), "0");
+        assert_eq!(show(f64::INFINITY), "inf");
+    }
 
     #[test]
     fn sig_is_odd_and_matches_power() {

@@ -620,3 +620,78 @@ fn every_failed_check_says_why_even_with_nothing_measured() {
         "no tick ran: agent 0: force is not finite at tick 0 (t = 0.000 s)"
     );
 }
+
+#[test]
+fn messages_say_what_happened() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    let world = dir.path().join("w.toml");
+    std::fs::write(&world, BASE).unwrap();
+    // A parent that is a file.
+    let afile = dir.path().join("afile");
+    std::fs::write(&afile, "x").unwrap();
+    let out = nsbsim(&["run", &s(&world), "-o", &s(&afile.join("x.mcap"))]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains(&format!("{} is a file, not a folder", afile.display())),
+        "{stderr}"
+    );
+    let log = dir.path().join("a.mcap");
+    assert!(nsbsim(&["run", &s(&world), "-o", &s(&log)])
+        .status
+        .success());
+    let out = nsbsim(&["recover", &s(&log), &s(&afile.join("y.mcap"))]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        std::fs::read_dir(dir.path()).unwrap().count() == 3,
+        "nothing left behind"
+    );
+    // A log cut before resolved.toml does not claim world.toml's duration.
+    let short = dir.path().join("short.mcap");
+    assert!(
+        nsbsim(&["run", &s(&world), "--duration", "0.5", "-o", &s(&short)])
+            .status
+            .success()
+    );
+    let bytes = std::fs::read(&short).unwrap();
+    let name = bytes
+        .windows(13)
+        .position(|w| w == b"resolved.toml")
+        .unwrap();
+    // opcode, length, log time, create time, name length: 29 bytes before the name.
+    let cut = dir.path().join("cut.mcap");
+    std::fs::write(&cut, &bytes[..name - 29]).unwrap();
+    let out = nsbsim(&["check", &s(&cut)]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("of a duration the log does not record (it was cut before resolved.toml; world.toml says 1 s)"),
+        "{stderr}"
+    );
+    std::fs::remove_file(&cut).unwrap();
+    std::fs::remove_file(&short).unwrap();
+    // A tiny --duration is shown as a number, not 300 digits.
+    let out = nsbsim(&["run", &s(&world), "--duration", "1e-300", "-o", &s(&log)]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr.starts_with("error: --duration 1e-300: "), "{stderr}");
+    assert!(stderr.len() < 400, "{stderr}");
+    // validate rejects the name run would reject.
+    let long = dir.path().join("long.toml");
+    std::fs::write(
+        &long,
+        BASE.replacen(
+            "name = \"base\"",
+            &format!("name = \"{}\"", "n".repeat(300)),
+            1,
+        ),
+    )
+    .unwrap();
+    let out = nsbsim(&["validate", &s(&long)]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("`name`: is 300 bytes long, expected at most 200"),
+        "{stderr}"
+    );
+}

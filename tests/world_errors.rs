@@ -641,7 +641,7 @@ fn dt_too_small_for_the_duration() {
     assert_errors(
         "dt = 0.01",
         "dt = 1e-12",
-        &["error: w.toml:5:6: `simulation.dt`: is 0.000000000001 s, which makes 1.000e12 ticks of `simulation.duration` = 1 s; expected at most 1e9 ticks (a larger dt or a shorter duration)"],
+        &["error: w.toml:5:6: `simulation.dt`: is 1e-12 s, which makes 1.000e12 ticks of `simulation.duration` = 1 s; expected at most 1e9 ticks (a larger dt or a shorter duration)"],
     );
 }
 

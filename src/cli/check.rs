@@ -46,11 +46,23 @@ pub(super) fn check(args: &CheckArgs) -> CliResult {
     same_agents(&data, &world, &args.log)?;
     let results = evaluate(&world, &summary_of(&data, &world));
     if let Some(why) = &data.truncated {
+        // Cut before `resolved.toml` and the metadata: the duration the run
+        // was given (`--duration`) is not in the file, only world.toml's.
+        let of = if data.resolved_text.is_some()
+            || data.metadata.contains_key("duration")
+            || args.world.is_some()
+        {
+            format!("{} s", world.simulation.duration)
+        } else {
+            format!(
+                "a duration the log does not record (it was cut before resolved.toml; world.toml says {} s)",
+                world.simulation.duration
+            )
+        };
         eprintln!(
-            "warning: {} is truncated: {why}; it reaches t = {:.3} s of {} s ({} logged ticks readable); `nsbsim recover` rewrites it as a finished file",
+            "warning: {} is truncated: {why}; it reaches t = {:.3} s of {of} ({} logged ticks readable); `nsbsim recover` rewrites it as a finished file",
             args.log.display(),
             data.last_time(),
-            world.simulation.duration,
             data.agents.len()
         );
     }

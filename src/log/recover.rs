@@ -73,10 +73,7 @@ pub fn recover(
     let partial = file.partial.clone();
     // Nothing half-written is left behind: a failed recover removes its file.
     let written = write_recovered(&mut file.mcap, &log, data, input, rebuild)
-        .map_err(|source| LogError::Mcap {
-            path: partial.clone(),
-            source,
-        })
+        .map_err(|source| LogError::mcap(&partial, source))
         .and_then(|t| finish_file(file).map(|()| t));
     let t = match written {
         Ok(t) => t,

@@ -27,6 +27,24 @@ pub enum LogError {
     },
 }
 
+impl LogError {
+    /// An MCAP writer's error; an I/O error (a full disk) is shown as the
+    /// system says it (`No space left on device`), not as mcap's generic
+    /// "I/O error from writing, or reading a compression stream".
+    pub(crate) fn mcap(path: &Path, source: mcap::McapError) -> LogError {
+        match source {
+            mcap::McapError::Io(source) => LogError::Io {
+                path: path.to_path_buf(),
+                source,
+            },
+            source => LogError::Mcap {
+                path: path.to_path_buf(),
+                source,
+            },
+        }
+    }
+}
+
 /// What the `nsbsim` metadata record says about a run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunMeta {
@@ -109,6 +127,16 @@ fn create_partial(path: &Path) -> Result<(File, PathBuf), LogError> {
         ));
     }
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        // A folder on the way that is a file: say so (create_dir_all says "File exists").
+        if let Some(file) = dir
+            .ancestors()
+            .find(|a| std::fs::metadata(a).is_ok_and(|m| !m.is_dir()))
+        {
+            return Err(io(
+                path,
+                std::io::Error::other(format!("{} is a file, not a folder", file.display())),
+            ));
+        }
         std::fs::create_dir_all(dir).map_err(|e| io(path, e))?;
     }
     for k in 1..=1000 {
@@ -154,10 +182,7 @@ pub(crate) fn mcap_writer(
         .profile(profile)
         .library(library)
         .create(BufWriter::new(file))
-        .map_err(|source| LogError::Mcap {
-            path: partial.clone(),
-            source,
-        })?;
+        .map_err(|source| LogError::mcap(&partial, source))?;
     Ok(McapFile {
         mcap,
         partial,
@@ -177,10 +202,8 @@ pub(crate) fn finish_file(file: McapFile) -> Result<(), LogError> {
         path: partial.clone(),
         source,
     };
-    mcap.finish().map_err(|source| LogError::Mcap {
-        path: partial.clone(),
-        source,
-    })?;
+    mcap.finish()
+        .map_err(|source| LogError::mcap(&partial, source))?;
     let file = mcap
         .into_inner()
         .into_inner()
@@ -200,10 +223,7 @@ impl LogWriter {
             String::new(),
             format!("nsbsim {}", env!("CARGO_PKG_VERSION")),
         )?;
-        let m = |source| LogError::Mcap {
-            path: path.to_path_buf(),
-            source,
-        };
+        let m = |source| LogError::mcap(&partial, source);
         let no_meta = BTreeMap::new();
         let descriptors = super::proto::descriptor_set();
         let agents_schema = mcap
@@ -334,10 +354,7 @@ impl LogWriter {
     }
 
     fn err(&self, source: mcap::McapError) -> LogError {
-        LogError::Mcap {
-            path: self.path.clone(),
-            source,
-        }
+        LogError::mcap(&self.partial, source)
     }
 
     fn write(&mut self, channel: u16, t: f64) -> Result<(), LogError> {
@@ -444,6 +461,16 @@ impl LogWriter {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_full_disk_is_named_as_such_with_the_path() {
+        let full = std::io::Error::from_raw_os_error(libc::ENOSPC);
+        let e = LogError::mcap(Path::new("logs/a.mcap.partial"), mcap::McapError::Io(full));
+        assert_eq!(
+            e.to_string(),
+            "cannot write the log logs/a.mcap.partial: No space left on device (os error 28)"
+        );
+    }
 
     #[test]
     fn the_default_log_rate_logs_every_paper_tick_and_thins_small_steps() {

@@ -52,7 +52,9 @@ impl World {
             return Ok(self);
         }
         Err(OverrideError {
-            flag: overrides.duration.map(|d| format!("--duration {d}")),
+            flag: overrides
+                .duration
+                .map(|d| format!("--duration {}", crate::math::show(d))),
             problems,
         })
     }

@@ -2,6 +2,7 @@
 
 use super::{Obstacle, World};
 use crate::geometry::{check_convex_polygon, ObstacleMap};
+use crate::math::show;
 
 /// `(key, what is wrong and what was expected)` for every problem found.
 pub(crate) type Problems = Vec<(String, String)>;
@@ -17,14 +18,15 @@ impl Checker {
 
     /// A finite number satisfying `ok`, described by `expected` ("> 0", "≥ 0", …).
     fn number(&mut self, key: &str, value: f64, ok: impl Fn(f64) -> bool, expected: &str) -> bool {
+        let shown = show(value);
         if !value.is_finite() {
             self.fail(
                 key,
-                format!("is {value}, expected a finite number {expected}"),
+                format!("is {shown}, expected a finite number {expected}"),
             );
             false
         } else if !ok(value) {
-            self.fail(key, format!("is {value}, expected a number {expected}"));
+            self.fail(key, format!("is {shown}, expected a number {expected}"));
             false
         } else {
             true
@@ -58,7 +60,8 @@ impl Checker {
             self.fail(
                 key,
                 format!(
-                    "is {value}, outside the range nsbsim simulates: expected |value| in [{lo:e}, {hi:e}] {unit}"
+                    "is {}, outside the range nsbsim simulates: expected |value| in [{lo:e}, {hi:e}] {unit}",
+                    show(value)
                 ),
             );
         }
@@ -73,7 +76,8 @@ impl Checker {
             self.fail(
                 key,
                 format!(
-                    "holds {v}, outside the range nsbsim simulates: expected coordinates within ±{MAX_COORDINATE:e} m"
+                    "holds {}, outside the range nsbsim simulates: expected coordinates within ±{MAX_COORDINATE:e} m",
+                    show(*v)
                 ),
             );
         }
@@ -106,6 +110,9 @@ impl Checker {
     }
 }
 
+/// The longest world name, bytes: `NAME.mcap.partial-N` must fit a file name (255 bytes).
+pub const MAX_NAME_BYTES: usize = 200;
+
 /// The most ticks one run may take: beyond this a typo in `dt` would run for days.
 pub const MAX_TICKS: f64 = 1e9;
 
@@ -136,6 +143,16 @@ fn name(c: &mut Checker, w: &World) {
             .any(|ch| ch == '/' || ch == '\\' || ch.is_control());
     if bad {
         c.fail("name", format!("is {n:?}, expected a non-empty name usable as a file name (no '/', '\\' or control characters)"));
+    } else if n.len() > MAX_NAME_BYTES {
+        // The default log is logs/NAME.mcap (and NAME.mcap.partial while it is
+        // written): a file name holds at most 255 bytes.
+        c.fail(
+            "name",
+            format!(
+                "is {} bytes long, expected at most {MAX_NAME_BYTES} (it names the log file)",
+                n.len()
+            ),
+        );
     }
 }
 
@@ -166,7 +183,8 @@ fn simulation(c: &mut Checker, w: &World) {
             "simulation.dt",
             format!(
                 "is {} s, longer than `simulation.duration` = {} s; expected dt ≤ duration",
-                s.dt, s.duration
+                show(s.dt),
+                show(s.duration)
             ),
         );
     } else if dt_ok && duration_ok && s.duration / s.dt > MAX_TICKS {
@@ -174,9 +192,9 @@ fn simulation(c: &mut Checker, w: &World) {
             "simulation.dt",
             format!(
                 "is {} s, which makes {:.3e} ticks of `simulation.duration` = {} s; expected at most {MAX_TICKS:.0e} ticks (a larger dt or a shorter duration)",
-                s.dt,
+                show(s.dt),
                 s.duration / s.dt,
-                s.duration
+                show(s.duration)
             ),
         );
     } else {
