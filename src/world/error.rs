@@ -51,6 +51,9 @@ pub(crate) struct SourceMap<'a> {
     pub file: &'a str,
     pub text: &'a str,
     pub doc: Option<Spanned<DeTable<'a>>>,
+    /// Byte offset of each line's start, built on the first lookup, so
+    /// locating n errors costs O(n log lines), not O(n · file size).
+    line_starts: std::cell::OnceCell<Vec<usize>>,
 }
 
 /// One step of a key path.
@@ -114,15 +117,21 @@ impl<'a> SourceMap<'a> {
             text,
             // A document with syntax errors still maps the keys before and around them.
             doc: Some(DeTable::parse_recoverable(text).0),
+            line_starts: std::cell::OnceCell::new(),
         }
     }
 
     /// 1-based line and column (in characters) of a byte offset.
     pub(crate) fn line_col(&self, offset: usize) -> (usize, usize) {
-        let offset = offset.min(self.text.len());
-        let before = &self.text[..floor_char_boundary(self.text, offset)];
-        let line = before.matches('\n').count() + 1;
-        let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+        let offset = floor_char_boundary(self.text, offset.min(self.text.len()));
+        let starts = self.line_starts.get_or_init(|| {
+            std::iter::once(0)
+                .chain(self.text.match_indices('\n').map(|(i, _)| i + 1))
+                .collect()
+        });
+        // The last line start at or before the offset.
+        let line = starts.partition_point(|&s| s <= offset);
+        let col = self.text[starts[line - 1]..offset].chars().count() + 1;
         (line, col)
     }
 
