@@ -38,7 +38,7 @@ pub struct RawLog {
     pub messages: Vec<(MessageHeader, Vec<u8>)>,
     /// Set when the file ends early (it was cut off): what went wrong where.
     pub truncated: Option<String>,
-    /// With [`OnDamage::Skip`]: the damaged chunks and records left out.
+    /// When read to recover it: the damaged chunks and records left out.
     pub damaged: Vec<String>,
 }
 
