@@ -11,6 +11,17 @@ use proptest::strategy::ValueTree;
 
 const BASE: &str = include_str!("fixtures/base.toml");
 
+/// World errors as the CLI prints them: `error: ` before each line (the
+/// library's `WorldErrors` carries no prefix).
+fn shown(errors: &impl ToString) -> String {
+    errors
+        .to_string()
+        .lines()
+        .map(|l| format!("error: {l}"))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
 /// Every leaf of a TOML value, as a path of keys and indices.
 fn leaves(v: &toml::Value, path: &mut Vec<Step>, out: &mut Vec<Vec<Step>>) {
     match v {
@@ -149,7 +160,7 @@ fn mutate_and_try(
             Ok(true)
         }
         Err(errors) => {
-            let message = errors.to_string();
+            let message = shown(&errors);
             prop_assert!(message.starts_with("error: fuzz.toml:"), "{}", message);
             prop_assert!(!message.contains("NaN ticks"), "{}", message);
             Ok(false)

@@ -12,6 +12,17 @@ use nsbsim::world::{Overrides, World};
 const BIN: &str = env!("CARGO_BIN_EXE_nsbsim");
 const BASE: &str = include_str!("fixtures/base.toml");
 
+/// World errors as the CLI prints them: `error: ` before each line (the
+/// library's `WorldErrors` carries no prefix).
+fn shown(errors: &impl ToString) -> String {
+    errors
+        .to_string()
+        .lines()
+        .map(|l| format!("error: {l}"))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
 fn fixture(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/fixtures")
@@ -574,9 +585,7 @@ fn values_outside_the_simulated_ranges_are_located_errors() {
     ] {
         let text = BASE.replacen(find, replace, 1);
         assert_ne!(text, BASE, "{find}");
-        let e = World::parse(&text, "w.toml")
-            .expect_err(replace)
-            .to_string();
+        let e = shown(&World::parse(&text, "w.toml").expect_err(replace));
         assert!(
             e.starts_with("error: w.toml:")
                 && e.contains(&format!("`{key}`: "))
@@ -711,7 +720,7 @@ fn fifty_thousand_bad_agents_are_each_located() {
             3 * i
         ));
     }
-    let errors = World::parse(&text, "bad.toml").unwrap_err().to_string();
+    let errors = shown(&World::parse(&text, "bad.toml").unwrap_err());
     let lines: Vec<&str> = errors.lines().collect();
     assert_eq!(lines.len(), n);
     for (i, line) in lines.iter().enumerate().step_by(4999) {

@@ -6,6 +6,17 @@ mod common;
 use common::*;
 use nsbsim::world::World;
 
+/// World errors as the CLI prints them: `error: ` before each line (the
+/// library's `WorldErrors` carries no prefix).
+fn shown(errors: &impl ToString) -> String {
+    errors
+        .to_string()
+        .lines()
+        .map(|l| format!("error: {l}"))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
 fn without_separation(world: &str) -> World {
     let text = std::fs::read_to_string(world_path(world)).unwrap();
     let text = text.replace(
@@ -98,7 +109,7 @@ fn errors_of(extra: &str, section: &str) -> String {
     let text = format!(
         "name = \"w\"\n[simulation]\nduration = 1.0\n{section}\n[formation]\npoints = [[0.0, 0.0]]\n[[agents]]\nstart = [0.0, 0.0]\n{extra}\n"
     );
-    World::parse(&text, "w.toml").unwrap_err().to_string()
+    shown(&World::parse(&text, "w.toml").unwrap_err())
 }
 
 #[test]

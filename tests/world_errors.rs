@@ -10,6 +10,17 @@ use nsbsim::world::World;
 
 const BASE: &str = include_str!("fixtures/base.toml");
 
+/// World errors as the CLI prints them: `error: ` before each line (the
+/// library's `WorldErrors` carries no prefix).
+fn shown(errors: &impl ToString) -> String {
+    errors
+        .to_string()
+        .lines()
+        .map(|l| format!("error: {l}"))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
 fn mutate(find: &str, replace: &str) -> String {
     assert_eq!(
         BASE.matches(find).count(),
@@ -23,7 +34,7 @@ fn mutate(find: &str, replace: &str) -> String {
 fn assert_errors(find: &str, replace: &str, expected: &[&str]) {
     let text = mutate(find, replace);
     let errors = World::parse(&text, "w.toml").expect_err("the mutated world must be rejected");
-    assert_eq!(errors.to_string(), expected.join("\n"));
+    assert_eq!(shown(&errors), expected.join("\n"));
 }
 
 #[test]
@@ -486,7 +497,7 @@ fn a_bad_polygon_does_not_hide_where_the_agents_start() {
     );
     let errors = World::parse(&text, "w.toml").expect_err("rejected");
     assert_eq!(
-        errors.to_string(),
+        shown(&errors),
         [
             "error: w.toml:27:9: `agents[0].start`: is 1.700 m from obstacle 0, expected at least `checks.min_clearance` = 2 m",
             "error: w.toml:35:9: `agents[1].start`: is inside obstacle 0 (circle); expected a start outside every obstacle",
@@ -505,7 +516,7 @@ fn every_obstacle_too_near_an_agent_is_named() {
     );
     let errors = World::parse(&text, "w.toml").expect_err("rejected");
     assert_eq!(
-        errors.to_string(),
+        shown(&errors),
         [
             "error: w.toml:35:9: `agents[1].start`: is 1.000 m from obstacle 0, expected at least `checks.min_clearance` = 2 m",
             "error: w.toml:35:9: `agents[1].start`: is 1.500 m from obstacle 2, expected at least `checks.min_clearance` = 2 m",
@@ -622,7 +633,7 @@ fn several_schema_errors_in_different_sections() {
         .replacen("eps = 0.01", "epss = 0.01", 1)
         .replacen("mass = 1.0", "mass = \"heavy\"", 1)
         .replacen("radius = 1.0", "radius = [1.0]", 1);
-    let errors = World::parse(&text, "w.toml").unwrap_err().to_string();
+    let errors = shown(&World::parse(&text, "w.toml").unwrap_err());
     let lines: Vec<&str> = errors.lines().collect();
     assert_eq!(
         lines,

@@ -55,8 +55,8 @@ pub(crate) enum Outcome {
 /// output. Exit 2, with the message on stderr.
 #[derive(Debug, thiserror::Error)]
 pub(crate) enum CliError {
-    /// Already one `error: FILE:LINE:COL: …` line per problem.
-    #[error("{0}")]
+    /// One `FILE:LINE:COL: …` line per problem; each is printed as `error: …`.
+    #[error("{}", prefixed(&.0.to_string()))]
     World(#[from] WorldErrors),
     /// One problem per line; each is printed as `error: …`.
     #[error("{}", prefixed(.0))]

@@ -938,7 +938,7 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(
-            e.starts_with("error: s.toml:4:30: `controller.c_sigma`: = -1: "),
+            e.starts_with("s.toml:4:30: `controller.c_sigma`: = -1: "),
             "{e}"
         );
         let e = sweep("name = \"g\"\nbase = \"../worlds/paper-formation.toml\"\n[grid]\n\"controller.c_sigmaa\" = [2.0]\n")
@@ -957,15 +957,15 @@ mod tests {
         let lines: Vec<&str> = e.lines().collect();
         assert_eq!(lines.len(), 6, "{e}");
         assert!(
-            lines[0].starts_with("error: s.toml:3:1: `extra`: unknown key"),
+            lines[0].starts_with("s.toml:3:1: `extra`: unknown key"),
             "{e}"
         );
         assert!(
-            lines[1].starts_with("error: s.toml:5:1: `grid.\"a..b\"`"),
+            lines[1].starts_with("s.toml:5:1: `grid.\"a..b\"`"),
             "{e}"
         );
         assert!(
-            lines[2].starts_with("error: s.toml:6:1: `random.samples`: is missing"),
+            lines[2].starts_with("s.toml:6:1: `random.samples`: is missing"),
             "{e}"
         );
         assert!(lines[3].contains("unknown distribution `triangle`"), "{e}");
