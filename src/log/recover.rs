@@ -8,9 +8,11 @@ use foxglove::Encode;
 use mcap::records::MessageHeader;
 use mcap::{Attachment, Writer};
 
-use super::raw::{parse_raw, RawLog};
-use super::writer::mcap_writer;
-use super::{Event, LogData, LogError, LogReadError, RunSummary, EVENTS_TOPIC, SUMMARY_TOPIC};
+use super::raw::{parse_raw_with, RawLog};
+use super::writer::{finish_file, mcap_writer};
+use super::{
+    Event, LogData, LogError, LogReadError, OnDamage, RunSummary, EVENTS_TOPIC, SUMMARY_TOPIC,
+};
 use crate::world::World;
 
 /// What `recover` wrote.
@@ -21,6 +23,15 @@ pub struct Recovered {
     pub t: f64,
     /// Why the input was incomplete, or `None` when it was a finished log.
     pub truncated: Option<String>,
+    /// The damaged chunks and records left out, one line each.
+    pub damaged: Vec<String>,
+}
+
+impl Recovered {
+    /// The input was a finished, undamaged log (copied as it was).
+    pub fn was_complete(&self) -> bool {
+        self.truncated.is_none() && self.damaged.is_empty()
+    }
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -55,28 +66,57 @@ pub fn recover(
             path: input.into(),
             source,
         })?;
-    let log = parse_raw(&bytes, input)?;
+    let log = parse_raw_with(&bytes, input, OnDamage::Skip)?;
     // Read before the output is created, so nothing read depends on it.
-    let data = super::parse_log(&bytes, input).ok();
-    let m = |source| LogError::Mcap {
-        path: output.to_path_buf(),
-        source,
+    let data = super::parse_log_with(&bytes, input, OnDamage::Skip).ok();
+    let mut file = mcap_writer(output, log.profile.clone(), log.library.clone())?;
+    let partial = file.partial.clone();
+    // Nothing half-written is left behind: a failed recover removes its file.
+    let written = write_recovered(&mut file.mcap, &log, data, input, rebuild)
+        .map_err(|source| LogError::mcap(&partial, source))
+        .and_then(|t| finish_file(file).map(|()| t));
+    let t = match written {
+        Ok(t) => t,
+        Err(e) => {
+            let _ = std::fs::remove_file(&partial);
+            return Err(e.into());
+        }
     };
-    let mut w = mcap_writer(output, log.profile.clone(), log.library.clone())?;
-    let sequence = copy_records(&mut w, &log).map_err(m)?;
+    Ok(Recovered {
+        messages: log.messages.len(),
+        t,
+        truncated: log.truncated,
+        damaged: log.damaged,
+    })
+}
+
+/// Everything `recover` writes; returns the time of the last message kept, s.
+fn write_recovered(
+    w: &mut Out,
+    log: &RawLog,
+    data: Option<LogData>,
+    input: &Path,
+    rebuild: impl Fn(&LogData, &World) -> RunSummary,
+) -> Result<f64, mcap::McapError> {
+    let sequence = copy_records(w, log)?;
     let last = log.last_log_time();
     let t = last as f64 * 1e-9;
     let has_summary = log
         .messages
         .iter()
         .any(|(h, _)| log.topic(h.channel_id) == SUMMARY_TOPIC);
-    if let Some(why) = &log.truncated {
+    let mut why: Vec<String> = log.truncated.iter().cloned().collect();
+    if !log.damaged.is_empty() {
+        why.push(format!("skipped as damaged: {}", log.damaged.join("; ")));
+    }
+    if !why.is_empty() {
+        let why = why.join("; ");
         let note = format!(
             "log recovered by `nsbsim recover` from {}: {why}; it holds the run up to t = {t:.3} s{}",
             input.display(),
             if has_summary { "" } else { " and has no summary" }
         );
-        write_recovered_event(&mut w, &log, sequence, last, note).map_err(m)?;
+        write_recovered_event(w, log, sequence, last, note)?;
         if !has_summary {
             // A summary rebuilt from the logged ticks (marked incomplete), so the
             // tools that read `/summary` work on the recovered file too.
@@ -86,16 +126,11 @@ pub fn recover(
                 .map(|(w, _)| w);
             if let (Some(data), Some(world)) = (data, world) {
                 let summary = rebuild(&data, &world);
-                write_summary(&mut w, &log, sequence + 1, last, &summary).map_err(m)?;
+                write_summary(w, log, sequence + 1, last, &summary)?;
             }
         }
     }
-    w.finish().map_err(m)?;
-    Ok(Recovered {
-        messages: log.messages.len(),
-        t,
-        truncated: log.truncated,
-    })
+    Ok(t)
 }
 
 /// Schemas, channels, attachments, metadata and messages, with their ids;

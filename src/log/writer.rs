@@ -27,6 +27,24 @@ pub enum LogError {
     },
 }
 
+impl LogError {
+    /// An MCAP writer's error; an I/O error (a full disk) is shown as the
+    /// system says it (`No space left on device`), not as mcap's generic
+    /// "I/O error from writing, or reading a compression stream".
+    pub(crate) fn mcap(path: &Path, source: mcap::McapError) -> LogError {
+        match source {
+            mcap::McapError::Io(source) => LogError::Io {
+                path: path.to_path_buf(),
+                source,
+            },
+            source => LogError::Mcap {
+                path: path.to_path_buf(),
+                source,
+            },
+        }
+    }
+}
+
 /// What the `nsbsim` metadata record says about a run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunMeta {
@@ -54,6 +72,8 @@ struct Channels {
 
 pub struct LogWriter {
     path: PathBuf,
+    /// Where the log is written until [`LogWriter::finish`] renames it to `path`.
+    partial: PathBuf,
     mcap: Writer<BufWriter<File>>,
     channels: Channels,
     sequence: u32,
@@ -101,42 +121,123 @@ pub(crate) fn write_options(profile: String, library: String) -> WriteOptions {
         .library(library)
 }
 
-/// Creates `path` (and its folder) as an MCAP file with nsbsim's chunking and
-/// compression: the one writer setup of the run's log and of `recover`.
+/// Where a log is written until it is finished: `NAME.partial` beside `NAME`
+/// (`NAME.partial-2`, `-3`, … when that is taken, by another run writing the
+/// same output or one that was killed), created exclusively so no two
+/// writers share it. [`finish_file`] renames it into place.
+fn create_partial(path: &Path) -> Result<(File, PathBuf), LogError> {
+    let io = |path: &Path, source| LogError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    // Never open a FIFO or a device (opening a FIFO blocks until a reader
+    // comes), nor rename over one: a log is a regular file.
+    if let Some(kind) = std::fs::metadata(path)
+        .ok()
+        .and_then(|m| crate::world::not_regular(&m))
+    {
+        return Err(io(
+            path,
+            std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                format!("it is {kind}, not a regular file (a log is written to a regular file)"),
+            ),
+        ));
+    }
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        // A folder on the way that is a file: say so (create_dir_all says "File exists").
+        if let Some(file) = dir
+            .ancestors()
+            .find(|a| std::fs::metadata(a).is_ok_and(|m| !m.is_dir()))
+        {
+            return Err(io(
+                path,
+                std::io::Error::other(format!("{} is a file, not a folder", file.display())),
+            ));
+        }
+        std::fs::create_dir_all(dir).map_err(|e| io(path, e))?;
+    }
+    for k in 1..=1000 {
+        let mut name = path.as_os_str().to_owned();
+        name.push(if k == 1 {
+            ".partial".to_string()
+        } else {
+            format!(".partial-{k}")
+        });
+        let partial = PathBuf::from(name);
+        match File::options().write(true).create_new(true).open(&partial) {
+            Ok(file) => return Ok((file, partial)),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+            Err(e) => return Err(io(&partial, e)),
+        }
+    }
+    Err(io(
+        path,
+        std::io::Error::other("1000 .partial files beside it are taken"),
+    ))
+}
+
+/// An MCAP file being written: the writer, the `.partial` it writes and
+/// where the finished file goes.
+pub(crate) struct McapFile {
+    pub(crate) mcap: Writer<BufWriter<File>>,
+    pub(crate) partial: PathBuf,
+    pub(crate) path: PathBuf,
+}
+
+/// Creates the `.partial` of `path` (and its folder) as an MCAP file with
+/// nsbsim's chunking and compression: the one writer setup of the run's log
+/// and of `recover`.
 pub(crate) fn mcap_writer(
     path: &Path,
     profile: String,
     library: String,
-) -> Result<Writer<BufWriter<File>>, LogError> {
-    let io = |source| LogError::Io {
+) -> Result<McapFile, LogError> {
+    let (file, partial) = create_partial(path)?;
+    let mcap = write_options(profile, library)
+        .create(BufWriter::new(file))
+        .map_err(|source| LogError::mcap(&partial, source))?;
+    Ok(McapFile {
+        mcap,
+        partial,
         path: path.to_path_buf(),
+    })
+}
+
+/// Writes the MCAP summary section, flushes and syncs the `.partial`, and
+/// renames it into place: the finished file appears whole or not at all.
+pub(crate) fn finish_file(file: McapFile) -> Result<(), LogError> {
+    let McapFile {
+        mut mcap,
+        partial,
+        path,
+    } = file;
+    let io = |source| LogError::Io {
+        path: partial.clone(),
         source,
     };
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(io)?;
-    }
-    let file = File::create(path).map_err(io)?;
-    write_options(profile, library)
-        .create(BufWriter::new(file))
-        .map_err(|source| LogError::Mcap {
-            path: path.to_path_buf(),
-            source,
-        })
+    mcap.finish()
+        .map_err(|source| LogError::mcap(&partial, source))?;
+    let file = mcap
+        .into_inner()
+        .into_inner()
+        .map_err(|e| io(e.into_error()))?;
+    file.sync_all().map_err(io)?;
+    std::fs::rename(&partial, &path).map_err(io)
 }
 
 impl LogWriter {
     /// Creates the file (and its folder) before anything runs, so an unwritable
     /// path is reported at once; writes the world and run metadata.
     pub fn create(path: &Path, world: &World, meta: &RunMeta) -> Result<LogWriter, LogError> {
-        let mut mcap = mcap_writer(
+        let McapFile {
+            mut mcap, partial, ..
+        } = mcap_writer(
             path,
             String::new(),
             format!("nsbsim {}", env!("CARGO_PKG_VERSION")),
         )?;
-        let m = |source| LogError::Mcap {
-            path: path.to_path_buf(),
-            source,
-        };
+        let m = |source| LogError::mcap(&partial, source);
         let no_meta = BTreeMap::new();
         let descriptors = super::proto::descriptor_set();
         let agents_schema = mcap
@@ -215,6 +316,7 @@ impl LogWriter {
         let dt = world.simulation.dt;
         Ok(LogWriter {
             path: path.to_path_buf(),
+            partial,
             mcap,
             channels,
             sequence: 0,
@@ -266,10 +368,7 @@ impl LogWriter {
     }
 
     fn err(&self, source: mcap::McapError) -> LogError {
-        LogError::Mcap {
-            path: self.path.clone(),
-            source,
-        }
+        LogError::mcap(&self.partial, source)
     }
 
     fn write(&mut self, channel: u16, t: f64) -> Result<(), LogError> {
@@ -366,11 +465,20 @@ impl LogWriter {
 
     /// Writes the summary record, stamped at the run's end (`summary.t_end`:
     /// the last message in log time), then the MCAP summary section, and closes the file.
+    /// The file is written as `NAME.partial` until then (what a killed run leaves).
     pub fn finish(mut self, summary: &RunSummary) -> Result<(), LogError> {
         let msg = super::proto::Summary::from(summary);
         self.write_prost(self.channels.summary, summary.t_end, &msg)?;
-        self.mcap.finish().map_err(|e| self.err(e))?;
-        Ok(())
+        finish_file(McapFile {
+            mcap: self.mcap,
+            partial: self.partial,
+            path: self.path,
+        })
+    }
+
+    /// Where the log is being written until it is finished.
+    pub fn partial_path(&self) -> &Path {
+        &self.partial
     }
 }
 
@@ -395,6 +503,16 @@ impl Schedule {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_full_disk_is_named_as_such_with_the_path() {
+        let full = std::io::Error::from_raw_os_error(libc::ENOSPC);
+        let e = LogError::mcap(Path::new("logs/a.mcap.partial"), mcap::McapError::Io(full));
+        assert_eq!(
+            e.to_string(),
+            "cannot write the log logs/a.mcap.partial: No space left on device (os error 28)"
+        );
+    }
 
     #[test]
     fn the_default_log_rate_logs_every_paper_tick_and_thins_small_steps() {

@@ -2,6 +2,7 @@
 
 use super::{Motion, Obstacle, RepulsionDefaults, RepulsionParams, World};
 use crate::geometry::{check_convex_polygon, ObstacleMap};
+use crate::math::show;
 
 /// `(key, what is wrong and what was expected)` for every problem found.
 pub(crate) type Problems = Vec<(String, String)>;
@@ -17,14 +18,15 @@ impl Checker {
 
     /// A finite number satisfying `ok`, described by `expected` ("> 0", "≥ 0", …).
     fn number(&mut self, key: &str, value: f64, ok: impl Fn(f64) -> bool, expected: &str) -> bool {
+        let shown = show(value);
         if !value.is_finite() {
             self.fail(
                 key,
-                format!("is {value}, expected a finite number {expected}"),
+                format!("is {shown}, expected a finite number {expected}"),
             );
             false
         } else if !ok(value) {
-            self.fail(key, format!("is {value}, expected a number {expected}"));
+            self.fail(key, format!("is {shown}, expected a number {expected}"));
             false
         } else {
             true
@@ -45,6 +47,39 @@ impl Checker {
             false
         } else {
             true
+        }
+    }
+
+    /// A finite `value` that passed its sign check must also lie in
+    /// `[lo, hi]` (`unit` names it): outside, the integrator or the queries
+    /// lose it (a mass of 1e-156 kg never moves, a point at 1e155 m has no
+    /// finite clearance). Zero passes when `lo` is 0 or the key allows it.
+    fn within(&mut self, key: &str, value: f64, (lo, hi): (f64, f64), unit: &str) {
+        let magnitude = value.abs();
+        if value.is_finite() && magnitude != 0.0 && !(lo..=hi).contains(&magnitude) {
+            self.fail(
+                key,
+                format!(
+                    "is {}, outside the range nsbsim simulates: expected |value| in [{lo:e}, {hi:e}] {unit}",
+                    show(value)
+                ),
+            );
+        }
+    }
+
+    /// Coordinates of finite numbers with |x| ≤ [`MAX_COORDINATE`].
+    fn coordinates(&mut self, key: &str, values: &[f64]) {
+        if let Some(v) = values
+            .iter()
+            .find(|v| v.is_finite() && v.abs() > MAX_COORDINATE)
+        {
+            self.fail(
+                key,
+                format!(
+                    "holds {}, outside the range nsbsim simulates: expected coordinates within ±{MAX_COORDINATE:e} m",
+                    show(*v)
+                ),
+            );
         }
     }
 
@@ -75,8 +110,28 @@ impl Checker {
     }
 }
 
+/// The longest world name, bytes: `NAME.mcap.partial-N` must fit a file name (255 bytes).
+pub const MAX_NAME_BYTES: usize = 200;
+
 /// The most ticks one run may take: beyond this a typo in `dt` would run for days.
 pub const MAX_TICKS: f64 = 1e9;
+
+// What the integrator (rapier, f64) and the obstacle queries handle; beyond
+// these a world validates but runs wrong (README "Value ranges").
+/// Any coordinate (starts, obstacles, formation points, waypoints), m.
+pub const MAX_COORDINATE: f64 = 1e7;
+/// Radii, sizes and distances, m (0 allowed where it means "none").
+pub const LENGTH_RANGE: (f64, f64) = (1e-6, 1e6);
+/// An agent's mass, kg.
+pub const MASS_RANGE: (f64, f64) = (1e-6, 1e9);
+/// Forces (max_force, bias), N, and damping, N·s/m.
+pub const FORCE_RANGE: (f64, f64) = (1e-9, 1e9);
+/// Controller and mission gains (`c1`, `c2`, `eps`, `c_sigma`, `c_s`, mission gains).
+pub const GAIN_RANGE: (f64, f64) = (1e-9, 1e9);
+/// The time step, s.
+pub const DT_RANGE: (f64, f64) = (1e-6, 10.0);
+/// Speeds (formation velocity and speed), m/s.
+pub const SPEED_RANGE: (f64, f64) = (1e-9, 1e6);
 
 /// The name becomes the default log file `logs/<name>.mcap`, so it must be a file name.
 fn name(c: &mut Checker, w: &World) {
@@ -88,6 +143,16 @@ fn name(c: &mut Checker, w: &World) {
             .any(|ch| ch == '/' || ch == '\\' || ch.is_control());
     if bad {
         c.fail("name", format!("is {n:?}, expected a non-empty name usable as a file name (no '/', '\\' or control characters)"));
+    } else if n.len() > MAX_NAME_BYTES {
+        // The default log is logs/NAME.mcap (and NAME.mcap.partial while it is
+        // written): a file name holds at most 255 bytes.
+        c.fail(
+            "name",
+            format!(
+                "is {} bytes long, expected at most {MAX_NAME_BYTES} (it names the log file)",
+                n.len()
+            ),
+        );
     }
 }
 
@@ -118,7 +183,8 @@ fn simulation(c: &mut Checker, w: &World) {
             "simulation.dt",
             format!(
                 "is {} s, longer than `simulation.duration` = {} s; expected dt ≤ duration",
-                s.dt, s.duration
+                show(s.dt),
+                show(s.duration)
             ),
         );
     } else if dt_ok && duration_ok && s.duration / s.dt > MAX_TICKS {
@@ -126,11 +192,13 @@ fn simulation(c: &mut Checker, w: &World) {
             "simulation.dt",
             format!(
                 "is {} s, which makes {:.3e} ticks of `simulation.duration` = {} s; expected at most {MAX_TICKS:.0e} ticks (a larger dt or a shorter duration)",
-                s.dt,
+                show(s.dt),
                 s.duration / s.dt,
-                s.duration
+                show(s.duration)
             ),
         );
+    } else {
+        c.within("simulation.dt", s.dt, DT_RANGE, "s");
     }
     if let Some(rate) = s.log_rate {
         c.positive("simulation.log_rate", rate);
@@ -141,11 +209,16 @@ fn simulation(c: &mut Checker, w: &World) {
 fn controller(c: &mut Checker, w: &World) {
     let k = &w.controller;
     c.positive("controller.c1", k.c1);
+    c.within("controller.c1", k.c1, GAIN_RANGE, "");
     c.positive("controller.c2", k.c2);
+    c.within("controller.c2", k.c2, GAIN_RANGE, "");
     c.odd_ratio("controller.r", k.r, 0.5, 1.0, "1/2 < r < 1");
     c.positive("controller.eps", k.eps);
+    c.within("controller.eps", k.eps, GAIN_RANGE, "");
     c.positive("controller.c_sigma", k.c_sigma);
+    c.within("controller.c_sigma", k.c_sigma, GAIN_RANGE, "");
     c.positive("controller.c_s", k.c_s);
+    c.within("controller.c_s", k.c_s, GAIN_RANGE, "");
     c.odd_ratio("controller.s", k.s, 0.0, 1.0, "0 < s < 1");
     c.non_negative("controller.adapt_gain", k.adapt_gain);
     c.non_negative("controller.leakage", k.leakage);
@@ -193,12 +266,23 @@ fn missions(c: &mut Checker, w: &World) {
     }
     c.positive("missions.formation.gain", m.formation.gain);
     c.positive("missions.barycenter.gain", m.barycenter.gain);
+    c.within("missions.formation.gain", m.formation.gain, GAIN_RANGE, "");
+    c.within(
+        "missions.barycenter.gain",
+        m.barycenter.gain,
+        GAIN_RANGE,
+        "",
+    );
     repulsion(c, "missions.avoidance", &m.avoidance);
     repulsion(c, "missions.separation", &m.separation);
     let f = &w.formation;
     c.finite("formation.velocity", &f.velocity);
+    for v in f.velocity {
+        c.within("formation.velocity", v, SPEED_RANGE, "m/s");
+    }
     for (i, p) in f.points.iter().enumerate() {
         c.finite(&format!("formation.points[{i}]"), p);
+        c.coordinates(&format!("formation.points[{i}]"), p);
     }
     if f.points.len() != w.agents.len() {
         c.fail(
@@ -302,6 +386,7 @@ fn formation_changes(c: &mut Checker, w: &World) {
             "has no `speed`; expected `speed = …` (m/s) in [formation]",
         ),
     }
+    c.coordinates("formation.waypoints", &waypoints.concat());
     if !c.finite("formation.waypoints", &waypoints.concat()) {
         return;
     }
@@ -330,6 +415,12 @@ fn repulsion<D: RepulsionDefaults>(c: &mut Checker, section: &str, p: &Repulsion
     let key = |field: &str| format!("{section}.{field}");
     let safe_ok = c.non_negative(&key("safe_distance"), p.safe_distance);
     let act_ok = c.non_negative(&key("activation_distance"), p.activation_distance);
+    for (field, d) in [
+        ("safe_distance", p.safe_distance),
+        ("activation_distance", p.activation_distance),
+    ] {
+        c.within(&key(field), d, (0.0, LENGTH_RANGE.1), "m");
+    }
     if safe_ok && act_ok && p.activation_distance < p.safe_distance {
         c.fail(
             key("activation_distance"),
@@ -382,11 +473,20 @@ fn agents(c: &mut Checker, w: &World) -> Vec<bool> {
         let key = |field: &str| format!("agents[{i}].{field}");
         let start_ok = c.finite(&key("start"), &a.start);
         let radius_ok = c.non_negative(&key("radius"), a.radius);
-        placeable.push(start_ok && radius_ok);
+        let before = c.problems.len();
+        c.coordinates(&key("start"), &a.start);
+        c.within(&key("radius"), a.radius, LENGTH_RANGE, "m");
+        placeable.push(start_ok && radius_ok && c.problems.len() == before);
         c.positive(&key("mass"), a.mass);
+        c.within(&key("mass"), a.mass, MASS_RANGE, "kg");
         c.non_negative(&key("damping"), a.damping);
+        c.within(&key("damping"), a.damping, FORCE_RANGE, "N·s/m");
         c.finite(&key("bias"), &a.bias);
+        for b in a.bias {
+            c.within(&key("bias"), b, FORCE_RANGE, "N");
+        }
         c.positive(&key("max_force"), a.max_force);
+        c.within(&key("max_force"), a.max_force, FORCE_RANGE, "N");
         let bounds_ok = k
             .theta_min
             .iter()
@@ -429,14 +529,22 @@ fn obstacles(c: &mut Checker, w: &World) -> Vec<bool> {
         match o {
             Obstacle::Point { at } => {
                 c.finite(&key("at"), at);
+                c.coordinates(&key("at"), at);
             }
             Obstacle::Circle { at, radius } => {
                 c.finite(&key("at"), at);
+                c.coordinates(&key("at"), at);
                 c.positive(&key("radius"), *radius);
+                c.within(&key("radius"), *radius, LENGTH_RANGE, "m");
             }
             Obstacle::Rectangle { at, size, angle } => {
                 c.finite(&key("at"), at);
+                c.coordinates(&key("at"), at);
                 c.finite(&key("angle"), &[*angle]);
+                c.within(&key("angle"), *angle, (0.0, 1e6), "rad");
+                for v in size {
+                    c.within(&key("size"), *v, LENGTH_RANGE, "m");
+                }
                 if c.finite(&key("size"), size) && (size[0] <= 0.0 || size[1] <= 0.0) {
                     c.fail(
                         key("size"),
@@ -445,6 +553,7 @@ fn obstacles(c: &mut Checker, w: &World) -> Vec<bool> {
                 }
             }
             Obstacle::Polygon { points } => {
+                c.coordinates(&key("points"), &points.concat());
                 if c.finite(&key("points"), &points.concat()) {
                     if let Err(why) = check_convex_polygon(points) {
                         c.fail(key("points"), why);
@@ -452,6 +561,7 @@ fn obstacles(c: &mut Checker, w: &World) -> Vec<bool> {
                 }
             }
             Obstacle::Polyline { points } => {
+                c.coordinates(&key("points"), &points.concat());
                 if c.finite(&key("points"), &points.concat()) && points.len() < 2 {
                     c.fail(
                         key("points"),
