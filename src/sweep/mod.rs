@@ -1,8 +1,8 @@
 //! Sweeps: parameter studies and Monte Carlo runs of one base world, planned
 //! from a sweep file, run in shards (locally on all cores or as a Slurm job
 //! array), resumed after a failure, and collected into one table and its
-//! figures. One stage per file: [`read`] (the sweep file, located errors),
-//! [`file`] and [`metric`] (what it holds), [`plan`] (its runs),
+//! figures. One stage per file: `read` (the sweep file, located errors),
+//! [`mod@file`] and [`metric`] (what it holds), [`plan`] (its runs),
 //! [`ids`] (stable run ids), [`shard`], [`run`], [`collect`] (+ `figures`),
 //! [`slurm`].
 
