@@ -6,7 +6,8 @@
 //! scene at 2 Hz), split into the controller (steps 3-9), the obstacle queries
 //! as the run makes them (step 2) and the logging (summary, events, MCAP);
 //! then, on the same world, a bare rapier step (the same bodies and colliders,
-//! forces set, nothing else) and the obstacle queries alone (one BVH
+//! moving at the formation's velocity as the run's do, forces set, nothing
+//! else) and the obstacle queries alone (one BVH
 //! nearest-obstacle query per agent). The floor is bare step + queries.
 
 use std::path::PathBuf;
@@ -97,8 +98,8 @@ fn floor(world: &World, ticks: u64) -> (f64, f64) {
     let start = Instant::now();
     let mut sink = 0.0;
     for k in 0..ticks {
-        // The agents as if moving at the formation's speed, so queries differ tick to tick.
-        let shift = Vec2::new(2.0 * dt * k as f64, 0.0);
+        // The agents as if moving at the formation's velocity, so queries differ tick to tick.
+        let shift = Vec2::from(world.formation.velocity) * (dt * k as f64);
         for a in &world.agents {
             if let Some(n) = map.nearest(Vec2::from(a.start) + shift, a.radius) {
                 sink += n.clearance;

@@ -93,10 +93,14 @@ impl Lap {
 }
 
 /// A bare rapier step of `world` for `ticks` ticks (the same bodies and
-/// colliders, a constant force set on every agent each tick, nothing else): s.
+/// colliders, every agent coasting at the formation's velocity, a zero force
+/// set on each every tick, nothing else): s.
 pub fn bare_step_seconds(world: &World, ticks: u64) -> f64 {
     let mut physics = Physics::new(world);
-    let forces = vec![Vec2::new(1.0, 0.0); world.agents.len()];
+    // The bodies move as the run's do (at the formation's velocity), so the
+    // broad phase refits and reinserts their AABBs as in a run; no force.
+    physics.launch(Vec2::from(world.formation.velocity));
+    let forces = vec![Vec2::ZERO; world.agents.len()];
     let mut contacts = Vec::new();
     let start = std::time::Instant::now();
     for _ in 0..ticks {
