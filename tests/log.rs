@@ -94,16 +94,30 @@ fn scene_messages_decode_as_foxglove_scene_updates_matching_the_agents() {
         .map(|m| ((m.t * 1e9).round() as u64, m))
         .collect();
     let mut obstacles_seen = std::collections::BTreeSet::new();
+    // One update is one message per entity type, all at one log time.
+    let mut updates: BTreeMap<u64, Vec<foxglove::messages::SceneEntity>> = BTreeMap::new();
     for raw in &data.scene {
         let update = SceneUpdate::decode(raw.data.as_slice()).expect("a foxglove.SceneUpdate");
-        let agents = by_time[&raw.log_time];
-        for e in &update.entities {
+        updates
+            .entry(raw.log_time)
+            .or_default()
+            .extend(update.entities);
+    }
+    assert_eq!(updates.len(), 61, "3 s at 20 Hz");
+    for (log_time, entities) in &updates {
+        let agents = by_time[log_time];
+        for e in entities {
             assert_eq!(e.frame_id, "world");
             if let Some(rest) = e.id.strip_prefix("obstacle/") {
-                obstacles_seen.insert(rest.parse::<usize>().unwrap());
                 assert!(e.lifetime.is_none(), "static entities never expire");
-                // Two rings per point obstacle: safe_distance and activation_distance.
-                assert_eq!(e.lines.len(), 2);
+                if let Some(j) = rest.strip_suffix("/rings") {
+                    // Two rings per point obstacle: safe_distance and activation_distance.
+                    assert_eq!(e.lines.len(), 2);
+                    assert!(obstacles_seen.contains(&j.parse::<usize>().unwrap()));
+                } else {
+                    obstacles_seen.insert(rest.parse::<usize>().unwrap());
+                    assert!(e.lines.is_empty(), "the rings are an entity of their own");
+                }
             }
             if let Some(i) =
                 e.id.strip_prefix("agent/")
@@ -125,22 +139,29 @@ fn scene_messages_decode_as_foxglove_scene_updates_matching_the_agents() {
                 );
             }
         }
-        let agent_entities = update
-            .entities
+        let agent_entities = entities
             .iter()
             .filter(|e| e.id.starts_with("agent/") && !e.id.contains("trail"))
             .count();
         assert_eq!(agent_entities, 5);
     }
     assert_eq!(obstacles_seen.len(), n_obstacles, "every obstacle sent");
-    // Statics go out once.
-    let first = SceneUpdate::decode(data.scene[0].data.as_slice()).unwrap();
-    let second = SceneUpdate::decode(data.scene[1].data.as_slice()).unwrap();
-    assert!(first.entities.iter().any(|e| e.id.starts_with("obstacle/")));
-    assert!(!second
-        .entities
+    // Statics go out once, one message per entity type: obstacles, rings,
+    // agents, trails, ghosts.
+    let mut all = updates.values();
+    let (first, second) = (all.next().unwrap(), all.next().unwrap());
+    assert!(first.iter().any(|e| e.id.starts_with("obstacle/")));
+    assert!(!second.iter().any(|e| e.id.starts_with("obstacle/")));
+    let at_first = data
+        .scene
         .iter()
-        .any(|e| e.id.starts_with("obstacle/")));
+        .filter(|m| m.log_time == data.scene[0].log_time);
+    assert_eq!(at_first.count(), 5);
+    assert_eq!(
+        data.scene.len(),
+        5 + 3 * (updates.len() - 1),
+        "agents, trails, ghosts after the first"
+    );
 }
 
 #[test]

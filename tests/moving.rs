@@ -92,14 +92,15 @@ fn the_scene_draws_moving_circles_where_they_are() {
     let dir = tempfile::tempdir().unwrap();
     let (_, data) = run_and_read(load("crossing"), None, Some(4.0), dir.path());
     let mut centres = Vec::new();
+    let mut times = std::collections::BTreeSet::new();
     for raw in &data.scene {
         let t = raw.log_time as f64 * 1e-9;
+        times.insert(raw.log_time);
         let update = SceneUpdate::decode(raw.data.as_slice()).unwrap();
-        let circle = update
-            .entities
-            .iter()
-            .find(|e| e.id == "obstacle/0")
-            .expect("a moving obstacle is in every update");
+        // One message per entity type: the moving obstacles' is one of each update's.
+        let Some(circle) = update.entities.iter().find(|e| e.id == "obstacle/0") else {
+            continue;
+        };
         let p = circle.cylinders[0]
             .pose
             .as_ref()
@@ -116,6 +117,11 @@ fn the_scene_draws_moving_circles_where_they_are() {
         );
         centres.push(p.y);
     }
+    assert_eq!(
+        centres.len(),
+        times.len(),
+        "a moving obstacle is in every update"
+    );
     assert!(centres.len() >= 40, "{} updates", centres.len());
     assert!(centres.windows(2).all(|w| w[1] > w[0]));
 }

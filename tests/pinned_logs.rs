@@ -16,44 +16,44 @@ const PINNED: &[(&str, f64, &str)] = &[
     (
         "paper-formation",
         3.0,
-        "a56759080f82231a35f8549c7666d91d622bba998c8b1d7194d48ba2a0363a38",
+        "f679ec98c66420c1026976712aa808637574d9da7bfdf4e25e1517dc6ffada7a",
     ),
     (
         "paper-formation-disturbed",
         3.0,
-        "0a8b4645862dc6bcfec11ec16aac6a03064b1963287b5a1963be58beaa06e5fd",
+        "425da17efe7099defc138fe536a85eb36fbbc1e41696244340f56da90c29fdfc",
     ),
     (
         "paper-obstacles",
         3.0,
-        "53f7760b7b2425a128646a8079a68d63bc954659c799eb90faafb2c1ad1c8f5b",
+        "30c84d29e1ee94a23a26cd6f759c55e4ff7ce47a832516ed2a4b1be046ab58ec",
     ),
     (
         "paper-obstacles",
         50.0,
-        "df22ed87e6aaa9c188d831f8bce11d8e3328192ce20d5e0e5ce4b66d47ca0d89",
+        "351e0728c2af7bff855d5d02a07575af4bd4248c0cbdbbacfcb877de74ce9164",
     ),
     (
         "paper-obstacles-uncertain",
         3.0,
-        "ecc680d4ed2591993e86cd175c7eaa0ad781cfa7e1df69eadd8af7c2334663a3",
+        "de71f60165dae05aad9b2a7cfdc133ef2f50cb46f36850f99cd9e8b74dee7ac7",
     ),
     // Moving obstacles: the first circle crosses the line at about 20 s.
     (
         "crossing",
         22.0,
-        "8c790a0ed90f374f037804aa2132260162e2a6bc2ff8d7678106f7da8bf5ac31",
+        "705de6f526402360dab3038312c27843c9f28a63cf71e03552e4496803022759",
     ),
     // The swarms run their per-agent work on rayon's threads (≥ 512 agents).
     (
         "swarm-1k",
         1.0,
-        "5794a93371f9379f91e0dcd9e1de19ccf2bb51f7a06637368349dcf3a11db10b",
+        "9ec132e1cfb10a5ebaee19db53971807897e93cf6937f3426281522f94f1e774",
     ),
     (
         "swarm-10k",
         0.2,
-        "6267b3fac4ba884db7f417d33e3c9477c13ef8e3944d9cc5d58a467d0a5d5b07",
+        "57b5c3f0f3fd0079b305eea4fdfcb07588e1338bd0bbb74468c70d9601d659bd",
     ),
 ];
 

@@ -1,9 +1,14 @@
 //! The `/scene` channel: the run as a Foxglove 3D scene in frame `world`.
 //!
-//! Fixed obstacles and their `safe_distance` / `activation_distance` rings are
-//! sent in the first update and never expire; moving ones are sent in every
-//! update where they are then; agents, their trails and the desired
-//! formation points are replaced under stable ids on every update.
+//! Each update is one message per entity type, in this order: fixed
+//! obstacles and their `safe_distance` / `activation_distance` rings (first
+//! update only, never expiring), moving obstacles (where they are then,
+//! rings included), agents, trails (finished segments once, then static; the
+//! live segment replaced), desired formation points. A type whose entities
+//! exceed [`SPLIT_BYTES`] goes out in several messages; one entity over
+//! [`MAX_MESSAGE_BYTES`] is an error before anything is written. Polylines
+//! with more than [`POLYLINE_BUDGET`] vertices are decimated for display
+//! only (the entity's metadata says by how much); the simulation keeps them whole.
 
 use foxglove::messages::{
     line_primitive, Color, CylinderPrimitive, LinePrimitive, Point3, Pose, Quaternion, SceneEntity,
@@ -18,8 +23,16 @@ use crate::world::{Obstacle, Trajectory, World};
 pub(crate) const FRAME: &str = "world";
 /// A trail point is kept every this many simulated seconds.
 const TRAIL_SPACING: f64 = 0.25;
-/// Trail points per finished (static) trail segment entity.
-const TRAIL_SEGMENT: usize = 40;
+/// Trail points per finished (static) trail segment entity: short, since the
+/// live segment is resent at every update.
+const TRAIL_SEGMENT: usize = 8;
+/// Messages of one entity type are split at about this many bytes.
+pub(crate) const SPLIT_BYTES: usize = 16 << 20;
+/// No `/scene` message is larger (protobuf's limit is 2 GiB, the reader's
+/// chunk cap 1 GiB); an entity that would be is an error.
+pub(crate) const MAX_MESSAGE_BYTES: usize = 256 << 20;
+/// Vertices drawn of a polyline obstacle (the simulation uses all of them).
+pub(crate) const POLYLINE_BUDGET: usize = 1000;
 
 /// Agent colours by what the agent is doing.
 pub(crate) const MOTION_COLOR: Color = Color {
@@ -86,6 +99,9 @@ pub(crate) fn obstacle_id(j: usize) -> String {
 }
 pub(crate) fn ghost_id(i: usize) -> String {
     format!("formation/{i}")
+}
+fn rings_id(j: usize) -> String {
+    format!("obstacle/{j}/rings")
 }
 fn trail_id(i: usize, segment: usize) -> String {
     format!("agent/{i}/trail/{segment}")
@@ -154,9 +170,68 @@ fn text(at: Vec2, label: String) -> TextPrimitive {
     }
 }
 
-fn obstacle_entity(j: usize, o: &Obstacle, safe: f64, activation: f64, t: f64) -> SceneEntity {
+/// Draws at most `POLYLINE_BUDGET` vertices of a polyline: every k-th, the
+/// last kept; returns them and the largest distance of a skipped vertex from
+/// the drawn segment it falls on (0 when nothing is skipped).
+pub(crate) fn display_polyline(points: &[[f64; 2]]) -> (Vec<[f64; 2]>, f64) {
+    let n = points.len();
+    if n <= POLYLINE_BUDGET {
+        return (points.to_vec(), 0.0);
+    }
+    let k = (n - 1).div_ceil(POLYLINE_BUDGET - 1);
+    let mut kept: Vec<usize> = (0..n).step_by(k).collect();
+    if kept.last() != Some(&(n - 1)) {
+        kept.push(n - 1);
+    }
+    let mut deviation: f64 = 0.0;
+    for w in kept.windows(2) {
+        let (a, b) = (Vec2::from(points[w[0]]), Vec2::from(points[w[1]]));
+        let ab = b - a;
+        let len2 = ab.dot(ab);
+        for p in &points[w[0] + 1..w[1]] {
+            let p = Vec2::from(*p);
+            let s = if len2 > 0.0 {
+                ((p - a).dot(ab) / len2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            deviation = deviation.max((p - (a + s * ab)).length());
+        }
+    }
+    (kept.into_iter().map(|i| points[i]).collect(), deviation)
+}
+
+fn decimated(e: &mut SceneEntity, drawn: usize, of: usize, deviation: f64) {
+    if drawn < of {
+        e.metadata.push(foxglove::messages::KeyValuePair {
+            key: "display".to_string(),
+            value: format!(
+                "decimated for display: {drawn} of {of} vertices, within {deviation:.3e} m"
+            ),
+        });
+    }
+}
+
+/// An obstacle as two entities: its shape (`obstacle/J`) and its rings (`obstacle/J/rings`).
+fn obstacle_entities(
+    j: usize,
+    o: &Obstacle,
+    safe: f64,
+    activation: f64,
+    t: f64,
+) -> (SceneEntity, SceneEntity) {
     let s = PlacedShape::from_obstacle(o);
     let mut e = entity(obstacle_id(j), t);
+    let mut r = entity(rings_id(j), t);
+    let drawn = match o {
+        Obstacle::Polyline { points } => {
+            let (drawn, deviation) = display_polyline(points);
+            decimated(&mut e, drawn.len(), points.len(), deviation);
+            decimated(&mut r, drawn.len(), points.len(), deviation);
+            drawn
+        }
+        _ => Vec::new(),
+    };
     let centre = s.pose.translation;
     match o {
         Obstacle::Point { .. } => e.spheres.push(SpherePrimitive {
@@ -195,8 +270,8 @@ fn obstacle_entity(j: usize, o: &Obstacle, safe: f64, activation: f64, t: f64) -
             }
             e.triangles.push(tri);
         }
-        Obstacle::Polyline { points } => {
-            let pts = points.iter().map(|p| point(Vec2::from(*p), 0.0)).collect();
+        Obstacle::Polyline { .. } => {
+            let pts = drawn.iter().map(|p| point(Vec2::from(*p), 0.0)).collect();
             e.lines.push(line(
                 line_primitive::Type::LineStrip,
                 pts,
@@ -207,22 +282,47 @@ fn obstacle_entity(j: usize, o: &Obstacle, safe: f64, activation: f64, t: f64) -
     }
     for (distance, color) in [(safe, SAFE_COLOR), (activation, ACTIVATION_COLOR)] {
         let rings = match o {
-            Obstacle::Polyline { points } => segment_rings(points, distance),
+            Obstacle::Polyline { .. } => segment_rings(&drawn, distance),
             _ => vec![offset_ring(&s, distance)],
         };
         for ring in rings {
             let pts = ring.into_iter().map(|p| point(p, 0.05)).collect();
-            e.lines
+            r.lines
                 .push(line(line_primitive::Type::LineLoop, pts, color, 1.5));
         }
     }
     e.texts.push(text(centre, format!("obstacle {j}")));
-    e
+    (e, r)
+}
+
+/// One entity type's entities as `/scene` messages of about `SPLIT_BYTES` at most.
+fn pack(entities: Vec<SceneEntity>, out: &mut Vec<SceneUpdate>) {
+    let mut bytes = 0;
+    let mut current = Vec::new();
+    for e in entities {
+        let len = prost::Message::encoded_len(&e) + 8;
+        if !current.is_empty() && bytes + len > SPLIT_BYTES {
+            out.push(SceneUpdate {
+                deletions: Vec::new(),
+                entities: std::mem::take(&mut current),
+            });
+            bytes = 0;
+        }
+        bytes += len;
+        current.push(e);
+    }
+    if !current.is_empty() {
+        out.push(SceneUpdate {
+            deletions: Vec::new(),
+            entities: current,
+        });
+    }
 }
 
 /// Builds `/scene` updates for one run.
 pub(crate) struct SceneBuilder {
-    statics: Vec<SceneEntity>,
+    /// Fixed obstacles' shapes and rings, until the first update.
+    statics: Option<(Vec<SceneEntity>, Vec<SceneEntity>)>,
     /// Moving obstacles: index, shape as written, motion.
     moving: Vec<(usize, Obstacle, Trajectory)>,
     /// `safe_distance`, `activation_distance`: the rings drawn round obstacles.
@@ -261,21 +361,20 @@ impl SceneBuilder {
         let n = world.agents.len();
         let trajectories = world.trajectories();
         let mut moving = Vec::new();
-        let mut statics = Vec::new();
+        let (mut shapes, mut rings) = (Vec::new(), Vec::new());
         for ((j, o), tr) in world.obstacles.iter().enumerate().zip(trajectories) {
             match tr {
                 Some(tr) => moving.push((j, o.clone(), tr)),
-                None => statics.push(obstacle_entity(
-                    j,
-                    o,
-                    a.safe_distance,
-                    a.activation_distance,
-                    0.0,
-                )),
+                None => {
+                    let (e, r) =
+                        obstacle_entities(j, o, a.safe_distance, a.activation_distance, 0.0);
+                    shapes.push(e);
+                    rings.push(r);
+                }
             }
         }
         SceneBuilder {
-            statics,
+            statics: Some((shapes, rings)),
             moving,
             rings: (a.safe_distance, a.activation_distance),
             radii: world.agents.iter().map(|a| a.radius).collect(),
@@ -314,18 +413,29 @@ impl SceneBuilder {
         }
     }
 
-    /// One scene update: the statics the first time, then every moving entity.
-    pub(crate) fn update(&mut self, tick: &impl TickRecord) -> SceneUpdate {
+    /// One scene update as messages, one (or more, past `SPLIT_BYTES`) per
+    /// entity type: the statics the first time, then every moving entity.
+    pub(crate) fn update(&mut self, tick: &impl TickRecord) -> Vec<SceneUpdate> {
         let t = tick.t();
-        let mut entities = std::mem::take(&mut self.statics);
-        entities.append(&mut self.finished);
+        let mut out = Vec::new();
+        if let Some((shapes, rings)) = self.statics.take() {
+            pack(shapes, &mut out);
+            pack(rings, &mut out);
+        }
         let (safe, activation) = self.rings;
+        let mut moving = Vec::new();
         for (j, o, tr) in &self.moving {
             let d = tr.offset(t);
             let here = o.translated([d.x, d.y]);
-            entities.push(obstacle_entity(*j, &here, safe, activation, t));
+            let (mut e, r) = obstacle_entities(*j, &here, safe, activation, t);
+            e.lines.extend(r.lines);
+            moving.push(e);
         }
-        for i in 0..tick.agent_count() {
+        pack(moving, &mut out);
+        let n = tick.agent_count();
+        let (mut agents, mut ghosts) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        let mut trails = std::mem::take(&mut self.finished);
+        for i in 0..n {
             let a = tick.agent(i);
             let (q, desired) = (Vec2::from(a.q), Vec2::from(a.desired));
             let color = if a.failed {
@@ -352,14 +462,14 @@ impl SceneBuilder {
             });
             e.texts
                 .push(text(q + Vec2::new(0.0, r + 0.8), format!("agent {i}")));
-            entities.push(e);
+            agents.push(e);
             let mut trail = entity(trail_id(i, self.segments[i]), t);
             let mut pts = self.trails[i].clone();
             pts.push(point(q, 0.02));
             trail
                 .lines
                 .push(line(line_primitive::Type::LineStrip, pts, TRAIL_COLOR, 2.0));
-            entities.push(trail);
+            trails.push(trail);
             let mut ghost = entity(ghost_id(i), t);
             ghost.spheres.push(SpherePrimitive {
                 pose: Some(pose(desired, 0.0, 0.0)),
@@ -370,11 +480,11 @@ impl SceneBuilder {
                 }),
                 color: Some(GHOST_COLOR),
             });
-            entities.push(ghost);
+            ghosts.push(ghost);
         }
-        SceneUpdate {
-            deletions: Vec::new(),
-            entities,
-        }
+        pack(agents, &mut out);
+        pack(trails, &mut out);
+        pack(ghosts, &mut out);
+        out
     }
 }

@@ -20,6 +20,15 @@ pub enum LogError {
         path: PathBuf,
         source: std::io::Error,
     },
+    #[error(
+        "cannot write the log {path}: a /scene message at t = {t} s would be {bytes} bytes, over the cap of {cap} bytes per message (log::scene::MAX_MESSAGE_BYTES); the message was not written"
+    )]
+    SceneTooLarge {
+        path: PathBuf,
+        t: f64,
+        bytes: usize,
+        cap: usize,
+    },
     #[error("cannot write the log {path}: {source}")]
     Mcap {
         path: PathBuf,
@@ -429,8 +438,18 @@ impl LogWriter {
         }
         self.scene.observe(tick);
         if k.is_multiple_of(self.scene_every) || last {
-            let update = self.scene.update(tick);
-            self.write_proto(self.channels.scene, t, &update)?;
+            for update in self.scene.update(tick) {
+                let bytes = prost::Message::encoded_len(&update);
+                if bytes > super::scene::MAX_MESSAGE_BYTES {
+                    return Err(LogError::SceneTooLarge {
+                        path: self.partial.clone(),
+                        t,
+                        bytes,
+                        cap: super::scene::MAX_MESSAGE_BYTES,
+                    });
+                }
+                self.write_proto(self.channels.scene, t, &update)?;
+            }
         }
         self.close_chunk_if_due(t)
     }
