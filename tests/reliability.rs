@@ -736,3 +736,69 @@ fn fifty_thousand_bad_agents_are_each_located() {
         );
     }
 }
+
+/// Issue 15 item 6: a 1e6-vertex polyline (was 65 s, 11 GB and a 5.8 GB first
+/// `/scene` message for two ticks; now about 6 s and 1.0 GB on the 2-core
+/// machine, measured with `/usr/bin/time`). The scene draws it decimated to
+/// `POLYLINE_BUDGET` vertices, one message per entity type, each far under the cap.
+#[test]
+fn a_million_vertex_polyline_runs_two_ticks_with_small_scene_messages() {
+    use foxglove::Decode;
+    let dir = tempfile::tempdir().unwrap();
+    let n = 1_000_000;
+    let points: Vec<String> = (0..n)
+        .map(|i| {
+            format!(
+                "[{:.3}, {:.1}]",
+                200.0 + i as f64 * 0.001,
+                (i % 2) as f64 * 0.5
+            )
+        })
+        .collect();
+    let base = std::fs::read_to_string(paper_obstacles()).unwrap();
+    let world = dir.path().join("huge.toml");
+    std::fs::write(
+        &world,
+        format!(
+            "{base}\n[[obstacles]]\nshape = \"polyline\"\npoints = [{}]\n",
+            points.join(",")
+        ),
+    )
+    .unwrap();
+    let log = dir.path().join("huge.mcap");
+    let out = nsbsim(&[
+        "run",
+        world.to_str().unwrap(),
+        "--duration",
+        "0.01",
+        "-o",
+        log.to_str().unwrap(),
+    ]);
+    // The world's own checks may fail (exit 1); the run and its log must not.
+    assert!(
+        matches!(out.status.code(), Some(0 | 1)),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let data = read_log(&log).expect("the log opens");
+    assert_eq!(data.agents.len(), 2, "two ticks");
+    let mut largest = 0;
+    let mut drawn = None;
+    for raw in &data.scene {
+        largest = largest.max(raw.data.len());
+        let update = foxglove::messages::SceneUpdate::decode(raw.data.as_slice()).unwrap();
+        if let Some(e) = update.entities.iter().find(|e| e.id == "obstacle/4") {
+            drawn = Some(e.lines[0].points.len());
+            assert!(e.metadata[0]
+                .value
+                .contains(&format!("1000 of {n} vertices")));
+        }
+    }
+    assert_eq!(drawn, Some(1000), "decimated to the display budget");
+    // Rings: two stadiums of 98 points round each of 999 drawn segments, ~5 MB.
+    assert!(largest < 16 << 20, "largest /scene message {largest} B");
+    assert!(
+        largest > 1 << 20,
+        "the rings message is the largest: {largest} B"
+    );
+}

@@ -488,3 +488,40 @@ impl SceneBuilder {
         out
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_long_polyline_is_drawn_within_the_budget_and_its_deviation_is_measured() {
+        let short: Vec<[f64; 2]> = (0..POLYLINE_BUDGET).map(|i| [i as f64, 0.0]).collect();
+        assert_eq!(display_polyline(&short), (short.clone(), 0.0));
+        // A zigzag of amplitude 0.5 on even/odd vertices: every third kept.
+        let zig: Vec<[f64; 2]> = (0..2998)
+            .map(|i| [i as f64, (i % 2) as f64 * 0.5])
+            .collect();
+        let (drawn, deviation) = display_polyline(&zig);
+        assert!(drawn.len() <= POLYLINE_BUDGET, "{}", drawn.len());
+        assert_eq!(drawn.first(), zig.first());
+        assert_eq!(drawn.last(), zig.last());
+        assert!(deviation > 0.2 && deviation <= 0.5, "{deviation}");
+    }
+
+    #[test]
+    fn an_entity_type_is_split_into_messages_near_split_bytes() {
+        let big = |k: usize| {
+            let mut e = entity(format!("e/{k}"), 0.0);
+            let pts = vec![point(Vec2::new(1.0, 1.0), 0.5); 100_000];
+            e.lines
+                .push(line(line_primitive::Type::LineStrip, pts, TRAIL_COLOR, 1.0));
+            e
+        };
+        let mut out = Vec::new();
+        pack((0..10).map(big).collect(), &mut out);
+        let sizes: Vec<usize> = out.iter().map(prost::Message::encoded_len).collect();
+        assert!(sizes.len() > 1, "{sizes:?}");
+        assert!(sizes.iter().all(|&s| s <= SPLIT_BYTES), "{sizes:?}");
+        assert_eq!(out.iter().map(|u| u.entities.len()).sum::<usize>(), 10);
+    }
+}
