@@ -1,6 +1,9 @@
 //! Arbitrary text and arbitrary values through the loader and a short run:
 //! nothing panics or hangs, and every run that starts writes a log that reads back.
 
+mod common;
+use common::shown;
+
 use std::path::Path;
 
 use nsbsim::log::read_log;
@@ -10,17 +13,6 @@ use proptest::prelude::*;
 use proptest::strategy::ValueTree;
 
 const BASE: &str = include_str!("fixtures/base.toml");
-
-/// World errors as the CLI prints them: `error: ` before each line (the
-/// library's `WorldErrors` carries no prefix).
-fn shown(errors: &impl ToString) -> String {
-    errors
-        .to_string()
-        .lines()
-        .map(|l| format!("error: {l}"))
-        .collect::<Vec<_>>()
-        .join("\n")
-}
 
 /// Every leaf of a TOML value, as a path of keys and indices.
 fn leaves(v: &toml::Value, path: &mut Vec<Step>, out: &mut Vec<Vec<Step>>) {

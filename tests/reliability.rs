@@ -1,5 +1,8 @@
 //! No run loses its log, and the same world writes the same bytes.
 
+mod common;
+use common::shown;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -11,17 +14,6 @@ use nsbsim::world::{Overrides, World};
 
 const BIN: &str = env!("CARGO_BIN_EXE_nsbsim");
 const BASE: &str = include_str!("fixtures/base.toml");
-
-/// World errors as the CLI prints them: `error: ` before each line (the
-/// library's `WorldErrors` carries no prefix).
-fn shown(errors: &impl ToString) -> String {
-    errors
-        .to_string()
-        .lines()
-        .map(|l| format!("error: {l}"))
-        .collect::<Vec<_>>()
-        .join("\n")
-}
 
 fn fixture(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -6,17 +6,6 @@ mod common;
 use common::*;
 use nsbsim::world::World;
 
-/// World errors as the CLI prints them: `error: ` before each line (the
-/// library's `WorldErrors` carries no prefix).
-fn shown(errors: &impl ToString) -> String {
-    errors
-        .to_string()
-        .lines()
-        .map(|l| format!("error: {l}"))
-        .collect::<Vec<_>>()
-        .join("\n")
-}
-
 fn without_separation(world: &str) -> World {
     let text = std::fs::read_to_string(world_path(world)).unwrap();
     let text = text.replace(

@@ -4,22 +4,14 @@
 //! Each test takes `tests/fixtures/base.toml` (valid), replaces one snippet,
 //! and compares the whole error text `World::parse` returns.
 
+mod common;
+use common::shown;
+
 use std::process::Command;
 
 use nsbsim::world::World;
 
 const BASE: &str = include_str!("fixtures/base.toml");
-
-/// World errors as the CLI prints them: `error: ` before each line (the
-/// library's `WorldErrors` carries no prefix).
-fn shown(errors: &impl ToString) -> String {
-    errors
-        .to_string()
-        .lines()
-        .map(|l| format!("error: {l}"))
-        .collect::<Vec<_>>()
-        .join("\n")
-}
 
 fn mutate(find: &str, replace: &str) -> String {
     assert_eq!(

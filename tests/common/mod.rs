@@ -94,3 +94,14 @@ pub fn rms_position_error_since(data: &LogData, from: f64) -> f64 {
     }
     (sum / count as f64).sqrt()
 }
+
+/// World errors as the CLI prints them: `error: ` before each line (the
+/// library's `WorldErrors` carries no prefix).
+pub fn shown(errors: &impl ToString) -> String {
+    errors
+        .to_string()
+        .lines()
+        .map(|l| format!("error: {l}"))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
