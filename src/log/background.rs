@@ -11,18 +11,26 @@ use std::time::Instant;
 use super::writer::Schedule;
 use super::{AgentMsg, Event, LogError, LogWriter, MetricsMsg, RunSummary, TickRecord};
 
-/// Ticks the run may be ahead of the writer before it waits.
-const QUEUE: usize = 256;
+/// A batch is handed over once it holds this many ticks and events: one
+/// hand-over (a wake-up of the writer) per tick cost a small run more than
+/// encoding it.
+const BATCH_JOBS: usize = 64;
+/// …or this many copied agents, so a batch of a large world stays a few MB.
+const BATCH_AGENTS: usize = 16_384;
+/// Batches the run may be ahead of the writer before it waits: with the one
+/// being filled and the one being written, the copies held stay below
+/// (`QUEUE` + 2) · max(`BATCH_AGENTS`, one tick's agents) agent messages.
+const QUEUE: usize = 4;
 
-/// One tick as the writer reads it; `agents` is empty on ticks it does not read them.
-struct Snapshot {
+/// One tick as the writer reads it: its agents are `agents[start..end]` of its batch.
+struct Snapshot<'a> {
     k: u64,
     t: f64,
-    agents: Vec<AgentMsg>,
-    metrics: MetricsMsg,
+    agents: &'a [AgentMsg],
+    metrics: &'a MetricsMsg,
 }
 
-impl TickRecord for Snapshot {
+impl TickRecord for Snapshot<'_> {
     fn k(&self) -> u64 {
         self.k
     }
@@ -45,41 +53,98 @@ impl TickRecord for Snapshot {
 }
 
 enum Job {
-    Tick(Snapshot, bool),
+    /// A tick whose agents are `Batch::agents[start..end]` (empty on ticks
+    /// the writer does not read them).
+    Tick {
+        k: u64,
+        t: f64,
+        start: usize,
+        end: usize,
+        metrics: MetricsMsg,
+        last: bool,
+    },
     Event(Event),
-    Finish(Box<RunSummary>),
 }
 
-/// [`LogWriter`]'s `tick`/`event`/`finish` from the run's thread, done on another.
+/// Ticks and events in the run's order, with the agents of those ticks.
+#[derive(Default)]
+struct Batch {
+    jobs: Vec<Job>,
+    agents: Vec<AgentMsg>,
+}
+
+impl Batch {
+    fn is_full(&self) -> bool {
+        self.jobs.len() >= BATCH_JOBS || self.agents.len() >= BATCH_AGENTS
+    }
+
+    fn write(&self, log: &mut LogWriter) -> Result<(), LogError> {
+        for job in &self.jobs {
+            match job {
+                Job::Tick {
+                    k,
+                    t,
+                    start,
+                    end,
+                    metrics,
+                    last,
+                } => {
+                    let tick = Snapshot {
+                        k: *k,
+                        t: *t,
+                        agents: &self.agents[*start..*end],
+                        metrics,
+                    };
+                    log.tick(&tick, *last)?;
+                }
+                Job::Event(e) => log.event(e)?,
+            }
+        }
+        Ok(())
+    }
+}
+
+enum Message {
+    Batch(Batch),
+    Finish(Batch, Box<RunSummary>),
+}
+
+/// [`LogWriter`]'s `tick`/`event`/`finish` from the run's thread, done on
+/// another, handed over in batches.
 pub struct BackgroundLog {
-    jobs: Option<SyncSender<Job>>,
-    /// Emptied agent lists coming back, so a long run allocates none per tick.
-    spare: Receiver<Vec<AgentMsg>>,
+    jobs: Option<SyncSender<Message>>,
+    /// Emptied batches coming back, so a long run allocates none per batch.
+    spare: Receiver<Batch>,
     writer: Option<JoinHandle<Result<f64, LogError>>>,
     schedule: Schedule,
+    batch: Batch,
+    /// Hand every tick over at once (a live view must not lag by a batch).
+    unbatched: bool,
 }
 
 impl BackgroundLog {
     /// Moves `log` to a new thread.
     pub fn spawn(log: LogWriter) -> BackgroundLog {
-        let (jobs, inbox) = sync_channel::<Job>(QUEUE);
-        let (give_back, spare) = sync_channel::<Vec<AgentMsg>>(QUEUE);
+        let (jobs, inbox) = sync_channel::<Message>(QUEUE);
+        let (give_back, spare) = sync_channel::<Batch>(QUEUE + 2);
         let schedule = log.schedule();
+        let unbatched = log.is_live();
         let writer = std::thread::Builder::new()
             .name("nsbsim-log".into())
             .spawn(move || {
                 let mut log = log;
                 let mut busy = 0.0;
-                for job in inbox {
+                for message in inbox {
                     let start = Instant::now();
-                    match job {
-                        Job::Tick(mut tick, last) => {
-                            log.tick(&tick, last)?;
-                            tick.agents.clear();
-                            let _ = give_back.try_send(tick.agents);
+                    match message {
+                        Message::Batch(mut batch) => {
+                            batch.write(&mut log)?;
+                            batch.jobs.clear();
+                            batch.agents.clear();
+                            let _ = give_back.try_send(batch);
                         }
-                        Job::Event(e) => log.event(&e)?,
-                        Job::Finish(summary) => {
+                        Message::Finish(batch, summary) => {
+                            batch.write(&mut log)?;
                             log.finish(&summary)?;
                             return Ok(busy + start.elapsed().as_secs_f64());
                         }
@@ -94,6 +159,8 @@ impl BackgroundLog {
             spare,
             writer: Some(writer),
             schedule,
+            batch: Batch::default(),
+            unbatched,
         }
     }
 
@@ -107,8 +174,8 @@ impl BackgroundLog {
         }
     }
 
-    fn send(&mut self, job: Job) -> Result<(), LogError> {
-        let sent = self.jobs.as_ref().map(|j| j.send(job).is_ok());
+    fn send(&mut self, message: Message) -> Result<(), LogError> {
+        let sent = self.jobs.as_ref().map(|j| j.send(message).is_ok());
         if sent == Some(true) {
             Ok(())
         } else {
@@ -116,30 +183,45 @@ impl BackgroundLog {
         }
     }
 
+    /// Hands the batch over once it is full (at once when unbatched).
+    fn push(&mut self, job: Job) -> Result<(), LogError> {
+        self.batch.jobs.push(job);
+        if self.unbatched || self.batch.is_full() {
+            let next = self.spare.try_recv().unwrap_or_default();
+            let full = std::mem::replace(&mut self.batch, next);
+            self.send(Message::Batch(full))?;
+        }
+        Ok(())
+    }
+
     /// [`LogWriter::tick`]: copies what the writer reads of `tick` and queues it.
     pub(crate) fn tick(&mut self, tick: &impl TickRecord, last: bool) -> Result<(), LogError> {
-        let mut agents = self.spare.try_recv().unwrap_or_default();
+        let start = self.batch.agents.len();
         if self.schedule.reads_agents(tick.k(), tick.t(), last) {
-            agents.extend((0..tick.agent_count()).map(|i| tick.agent(i)));
+            let agents = (0..tick.agent_count()).map(|i| tick.agent(i));
+            self.batch.agents.extend(agents);
         }
-        let snapshot = Snapshot {
+        let job = Job::Tick {
             k: tick.k(),
             t: tick.t(),
-            agents,
+            start,
+            end: self.batch.agents.len(),
             metrics: tick.metrics(),
+            last,
         };
-        self.send(Job::Tick(snapshot, last))
+        self.push(job)
     }
 
     /// [`LogWriter::event`], queued.
     pub fn event(&mut self, event: &Event) -> Result<(), LogError> {
-        self.send(Job::Event(event.clone()))
+        self.push(Job::Event(event.clone()))
     }
 
     /// [`LogWriter::finish`]: waits until everything is written and the file
     /// closed; returns the writer thread's busy time, s.
     pub fn finish(mut self, summary: &RunSummary) -> Result<f64, LogError> {
-        self.send(Job::Finish(Box::new(summary.clone())))?;
+        let batch = std::mem::take(&mut self.batch);
+        self.send(Message::Finish(batch, Box::new(summary.clone())))?;
         self.jobs = None;
         match self.writer.take().map(JoinHandle::join) {
             Some(Ok(r)) => r,
@@ -154,6 +236,10 @@ impl Drop for BackgroundLog {
     /// writer, so the file is as complete as in-line writing left it when
     /// `run` returns.
     fn drop(&mut self) {
+        if !self.batch.jobs.is_empty() {
+            let batch = std::mem::take(&mut self.batch);
+            let _ = self.jobs.as_ref().map(|j| j.send(Message::Batch(batch)));
+        }
         self.jobs = None;
         if let Some(writer) = self.writer.take() {
             let _ = writer.join();
@@ -254,5 +340,52 @@ mod tests {
         // 10 Hz, 4 Hz scene and 4 Hz trail points over 5 s at dt = 5 ms: a
         // fraction of the ticks (k = 0 and the last one always).
         assert!(reads > 50 && reads < 200, "{reads} of {total}");
+    }
+
+    /// Ticks and events written in line and through the thread, in batches
+    /// that close on both bounds (jobs and agents) and at `finish`.
+    #[test]
+    fn batches_write_the_bytes_of_the_writer_in_line() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut world = World::default_world();
+        // 300 agents a tick: a batch reaches BATCH_AGENTS before BATCH_JOBS.
+        world.agents = vec![world.agents[0].clone(); 300];
+        let meta = RunMeta {
+            controller: "nftsm".into(),
+            command_line: String::new(),
+        };
+        let summary = crate::log::RunSummary::new(&world, "nftsm");
+        let total = 1000;
+        let n = world.agents.len();
+        let event = |k: u64| {
+            crate::log::Event::new(
+                k as f64 * 0.005,
+                foxglove::messages::log::Level::Info,
+                "run",
+                format!("{k}"),
+            )
+        };
+        let tick = |k| Watched {
+            k,
+            n,
+            read: Cell::new(false),
+        };
+        let path = |name: &str| dir.path().join(name);
+        let mut inline = LogWriter::create(&path("inline.mcap"), &world, &meta).unwrap();
+        let mut threaded =
+            BackgroundLog::spawn(LogWriter::create(&path("thread.mcap"), &world, &meta).unwrap());
+        for k in 0..total {
+            let last = k + 1 == total;
+            if k % 7 == 0 {
+                inline.event(&event(k)).unwrap();
+                threaded.event(&event(k)).unwrap();
+            }
+            inline.tick(&tick(k), last).unwrap();
+            threaded.tick(&tick(k), last).unwrap();
+        }
+        inline.finish(&summary).unwrap();
+        threaded.finish(&summary).unwrap();
+        let read = |name| std::fs::read(path(name)).unwrap();
+        assert!(read("inline.mcap") == read("thread.mcap"));
     }
 }

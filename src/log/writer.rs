@@ -349,6 +349,11 @@ impl LogWriter {
         self.chunk_wall = every;
     }
 
+    /// Whether messages also go to a live view ([`LogWriter::set_live`]).
+    pub(crate) fn is_live(&self) -> bool {
+        self.live.is_some()
+    }
+
     /// Publishes every message from now on to `server` too: the same topics,
     /// schemas, bytes and log times as the file (the file's bytes do not change).
     pub fn set_live(&mut self, server: &super::live::LiveServer) {
