@@ -44,16 +44,16 @@ const PINNED: &[(&str, f64, &str)] = &[
         22.0,
         "705de6f526402360dab3038312c27843c9f28a63cf71e03552e4496803022759",
     ),
-    // The swarms run their per-agent work on rayon's threads (≥ 512 agents).
+    // The swarms run their per-agent work on rayon's threads (≥ 512 agents), with separation.
     (
         "swarm-1k",
         1.0,
-        "9ec132e1cfb10a5ebaee19db53971807897e93cf6937f3426281522f94f1e774",
+        "43bcba52a35849d22512eb0779ec3a204d1ba90d60cba5e83004f5c04547be07",
     ),
     (
         "swarm-10k",
         0.2,
-        "57b5c3f0f3fd0079b305eea4fdfcb07588e1338bd0bbb74468c70d9601d659bd",
+        "93c3b4d078e4f762d68aae53afbf47971dd7afc7a9b3c54e08384f25b2e969e1",
     ),
 ];
 
