@@ -150,11 +150,15 @@ fn every_message_of_every_channel_decodes_with_the_files_own_descriptors() {
         let bytes = run_world(world, seconds, dir.path());
         let d = decode_as_a_viewer(&bytes);
         let topics: Vec<&str> = d.channels.keys().map(String::as_str).collect();
-        assert_eq!(
-            topics,
-            ["/agents", "/events", "/metrics", "/scene", "/summary"],
-            "{world}"
-        );
+        // Sorted; fixed obstacles and their rings only where there are any,
+        // and no moving obstacle in either world.
+        let mut expected = vec!["/agents", "/events", "/metrics", "/scene/agents"];
+        expected.push("/scene/formation");
+        if world == "paper-obstacles" {
+            expected.extend(["/scene/obstacles", "/scene/rings"]);
+        }
+        expected.extend(["/scene/trails", "/summary"]);
+        assert_eq!(topics, expected, "{world}");
         for (topic, (schema, messages)) in &d.channels {
             assert!(!messages.is_empty(), "{world}: {topic}");
             let Some(name) = schema.strip_prefix("nsbsim.") else {
@@ -288,6 +292,17 @@ fn every_path_of_the_shipped_layout_exists_in_the_logs_schema() {
         .unwrap(),
     )
     .unwrap();
+    // The 3D panel shows every scene topic (it draws only the topics it lists as visible).
+    let three_d = layout["configById"]
+        .as_object()
+        .unwrap()
+        .iter()
+        .find(|(id, _)| id.starts_with("3D!"))
+        .map(|(_, config)| config)
+        .expect("the layout has a 3D panel");
+    for topic in nsbsim::log::SCENE_TOPICS {
+        assert_eq!(three_d["topics"][topic]["visible"], true, "{topic}");
+    }
     let mut paths = Vec::new();
     layout_paths(&layout, &mut paths);
     assert!(paths.len() > 20, "{} paths", paths.len());
@@ -331,4 +346,71 @@ fn the_log_ends_once_with_the_summary_last() {
     assert_eq!(*t_event, end);
     let message = last_event.get_field_by_name("message").unwrap();
     assert_eq!(message.as_str().unwrap(), "run completed at t = 4.000 s");
+}
+
+/// What the 3D panel shows after a seek to `t`: Foxglove (and Lichtblick)
+/// clear the scene and backfill the last message of each topic at or before
+/// `t` (the last one written when several share a log time). The entity ids
+/// of those messages, scene topics only.
+fn shown_after_seek(data: &nsbsim::log::LogData, t: u64) -> std::collections::BTreeSet<String> {
+    let mut last: BTreeMap<&str, &nsbsim::log::RawMessage> = BTreeMap::new();
+    for m in data.scene.iter().filter(|m| m.log_time <= t) {
+        last.insert(&m.topic, m);
+    }
+    last.values()
+        .flat_map(|m| {
+            let u: foxglove::messages::SceneUpdate = prost::Message::decode(&*m.data).unwrap();
+            u.entities.into_iter().map(|e| e.id)
+        })
+        .collect()
+}
+
+#[test]
+fn a_seek_shows_the_whole_scene() {
+    let dir = tempfile::tempdir().unwrap();
+    // Fixed and moving obstacles (the circles cross at about 20 s).
+    let world = load("crossing");
+    let fixed: Vec<bool> = world.trajectories().iter().map(Option::is_none).collect();
+    let (n, o) = (world.agents.len(), world.obstacles.len());
+    let (_, data) = run_and_read(world, None, Some(22.0), dir.path());
+    let mut expected: std::collections::BTreeSet<String> = (0..n)
+        .flat_map(|i| [format!("agent/{i}"), format!("formation/{i}")])
+        .chain((0..o).map(|j| format!("obstacle/{j}")))
+        .chain(
+            (0..o)
+                .filter(|&j| fixed[j])
+                .map(|j| format!("obstacle/{j}/rings")),
+        )
+        .collect();
+    assert!(fixed.iter().any(|&f| !f), "crossing has moving obstacles");
+    let first = data.scene[0].log_time;
+    for seconds in [0.0, 7.3, 19.95, 21.9] {
+        let t = first + nsbsim::log::nanos(seconds);
+        let shown = shown_after_seek(&data, t);
+        let missing: Vec<&String> = expected.difference(&shown).collect();
+        assert!(
+            missing.is_empty(),
+            "after a seek to {seconds} s: {missing:?} missing"
+        );
+        // Each agent's live trail segment is there too.
+        for i in 0..n {
+            let prefix = format!("agent/{i}/trail/");
+            assert!(
+                shown.iter().any(|id| id.starts_with(&prefix)),
+                "{prefix} at {seconds} s"
+            );
+        }
+    }
+    // On the one topic of before, a seek showed only the last message's type.
+    let mut one_topic = data.clone();
+    for m in &mut one_topic.scene {
+        m.topic = "/scene".to_string();
+    }
+    let shown = shown_after_seek(&one_topic, first + nsbsim::log::nanos(7.3));
+    assert!(
+        shown.iter().all(|id| id.starts_with("formation/")),
+        "{shown:?}"
+    );
+    expected.retain(|id| !id.starts_with("formation/"));
+    assert!(expected.is_disjoint(&shown));
 }

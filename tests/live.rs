@@ -41,10 +41,15 @@ impl Drop for Run {
 
 /// Starts `nsbsim run --live 127.0.0.1:0 …` and returns it with the address it serves.
 fn start(log: &Path, extra: &[&str]) -> (Run, String) {
+    start_world(&world(), log, extra)
+}
+
+/// [`start`] on another world.
+fn start_world(world: &Path, log: &Path, extra: &[&str]) -> (Run, String) {
     let mut child = Command::new(BIN)
         .args([
             "run",
-            world().to_str().unwrap(),
+            world.to_str().unwrap(),
             "--live",
             "127.0.0.1:0",
             "-o",
@@ -265,12 +270,17 @@ fn a_client_gets_the_logs_messages_with_the_advertised_schemas() {
         &["--duration", "1", "--realtime", "2", "--wait-for-client"],
     );
     let mut client = LiveClient::connect(&url);
-    let info = client.handshake(&["/agents", "/scene", "/metrics", "/events", "/summary"]);
+    let scene_topics = nsbsim::log::SCENE_TOPICS;
+    let mut topics = vec!["/agents", "/metrics", "/events", "/summary"];
+    topics.extend(scene_topics);
+    let info = client.handshake(&topics);
     assert!(
         info["name"].as_str().unwrap().starts_with("nsbsim"),
         "{info}"
     );
-    client.subscribe(&["/agents", "/scene"]);
+    let mut subscribed = vec!["/agents"];
+    subscribed.extend(scene_topics);
+    client.subscribe(&subscribed);
     let mut received = Vec::new();
     while let Some(m) = client.next_data() {
         received.push(m);
@@ -280,7 +290,7 @@ fn a_client_gets_the_logs_messages_with_the_advertised_schemas() {
 
     // The advertised schemas are the log's.
     let raw = read_raw(&log).unwrap();
-    for topic in ["/agents", "/scene"] {
+    for topic in subscribed.iter().copied() {
         let c = client.schema_of(topic);
         let channel = raw.channels.iter().find(|ch| ch.topic == topic).unwrap();
         let schema = raw
@@ -294,7 +304,12 @@ fn a_client_gets_the_logs_messages_with_the_advertised_schemas() {
 
     // Every message (from t = 0: the run waited) equals the log's at its log time.
     let agents = same_as_log(&received, &log, "/agents");
-    let scene = same_as_log(&received, &log, "/scene");
+    // (No moving obstacle in this world: nothing on that topic, in the log or live.)
+    let scene: usize = scene_topics
+        .iter()
+        .filter(|topic| !logged(&log, topic).is_empty())
+        .map(|topic| same_as_log(&received, &log, topic))
+        .sum();
     let data = read_log(&log).unwrap();
     assert!(
         agents * 10 >= data.agents.len() * 9,
@@ -323,10 +338,13 @@ fn a_client_gets_the_logs_messages_with_the_advertised_schemas() {
         let agents = msg.get_field_by_name("agents").unwrap();
         assert_eq!(agents.as_list().unwrap().len(), logged.agents.len());
     }
-    let c = client.schema_of("/scene");
+    let c = client.schema_of("/scene/agents");
     let pool = DescriptorPool::decode(c.schema.as_slice()).unwrap();
     let desc = pool.get_message_by_name(&c.schema_name).unwrap();
-    let (_, _, first) = received.iter().find(|(t, ..)| t == "/scene").unwrap();
+    let (_, _, first) = received
+        .iter()
+        .find(|(t, ..)| t == "/scene/agents")
+        .unwrap();
     let scene = DynamicMessage::decode(desc, first.as_slice()).unwrap();
     assert!(!scene
         .get_field_by_name("entities")
@@ -423,4 +441,34 @@ fn a_log_written_while_live_has_the_same_messages_as_a_plain_run() {
     assert_eq!(child.0.wait().unwrap().code(), Some(0));
     let (a, b) = (read_raw(&plain).unwrap(), read_raw(&live).unwrap());
     assert_eq!(a.messages, b.messages);
+}
+
+#[test]
+fn a_client_that_connects_late_still_gets_the_fixed_obstacles() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("late.mcap");
+    let obstacles = Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/paper-obstacles.toml");
+    let (mut child, url) = start_world(&obstacles, &log, &["--duration", "4", "--realtime", "1"]);
+    // Connect after the first scene update (t = 0) has gone out.
+    std::thread::sleep(Duration::from_millis(1500));
+    let mut client = LiveClient::connect(&url);
+    client.handshake(&["/scene/obstacles", "/scene/rings", "/scene/agents"]);
+    client.subscribe(&["/scene/obstacles", "/scene/rings"]);
+    let mut got = Vec::new();
+    while let Some(m) = client.next_data() {
+        got.push(m);
+    }
+    assert_eq!(child.0.wait().unwrap().code(), Some(0));
+    // The file has them once, at t = 0; the late client got the same bytes
+    // again, at a later log time.
+    for topic in ["/scene/obstacles", "/scene/rings"] {
+        let logged = logged(&log, topic);
+        assert_eq!(logged.len(), 1, "{topic} in the file");
+        let resent: Vec<_> = got.iter().filter(|(t, ..)| t == topic).collect();
+        assert!(!resent.is_empty(), "{topic}: nothing for a late client");
+        for (_, log_time, bytes) in resent {
+            assert!(*log_time > 0, "{topic}: {log_time}");
+            assert!(*bytes == logged[0].1, "{topic}: not the file's message");
+        }
+    }
 }

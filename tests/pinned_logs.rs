@@ -16,44 +16,44 @@ const PINNED: &[(&str, f64, &str)] = &[
     (
         "paper-formation",
         3.0,
-        "f679ec98c66420c1026976712aa808637574d9da7bfdf4e25e1517dc6ffada7a",
+        "a11ab5371ecd526dda612a3be9e48c1fd46e0a1009791f50cc949e8504ec67f9",
     ),
     (
         "paper-formation-disturbed",
         3.0,
-        "425da17efe7099defc138fe536a85eb36fbbc1e41696244340f56da90c29fdfc",
+        "5c1de47f2667d8d9aad740cdf26972b06082d36dde015cda79cc1d512e01b09d",
     ),
     (
         "paper-obstacles",
         3.0,
-        "30c84d29e1ee94a23a26cd6f759c55e4ff7ce47a832516ed2a4b1be046ab58ec",
+        "a8a64bab25ffddd5ca950aaf8127c607073e8654245485408ddd231f62b22e50",
     ),
     (
         "paper-obstacles",
         50.0,
-        "351e0728c2af7bff855d5d02a07575af4bd4248c0cbdbbacfcb877de74ce9164",
+        "a320dc5f0b702102fcb9ea69f4f4b5a710abdb5fe9e2f4ec11f053ae325121eb",
     ),
     (
         "paper-obstacles-uncertain",
         3.0,
-        "de71f60165dae05aad9b2a7cfdc133ef2f50cb46f36850f99cd9e8b74dee7ac7",
+        "8844e5b510c296164435836217fa983bfd572df2b6791908abb9d523e1c7f782",
     ),
     // Moving obstacles: the first circle crosses the line at about 20 s.
     (
         "crossing",
         22.0,
-        "705de6f526402360dab3038312c27843c9f28a63cf71e03552e4496803022759",
+        "947f4e8df0db7acc1f663570cb8f911262076503d790764e434b376d82f9f0ed",
     ),
     // The swarms run their per-agent work on rayon's threads (≥ 512 agents), with separation.
     (
         "swarm-1k",
         1.0,
-        "43bcba52a35849d22512eb0779ec3a204d1ba90d60cba5e83004f5c04547be07",
+        "e9849d12883f55981bf53a90900117d0e63444b4b6d45215f1ed8fa714f9e517",
     ),
     (
         "swarm-10k",
         0.2,
-        "93c3b4d078e4f762d68aae53afbf47971dd7afc7a9b3c54e08384f25b2e969e1",
+        "3b37806b3c774904bb36810101b39e774f90c4240713d574871ce4526d425289",
     ),
 ];
 

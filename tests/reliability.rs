@@ -478,9 +478,10 @@ fn a_second_signal_exits_at_once_leaving_a_recoverable_log() {
     let world = big_world(dir.path());
     let log = dir.path().join("big.mcap");
     let child = spawn_run(&world, &log);
-    // The first ticks are logged (each over a second of work).
+    // The first logged tick is on disk (its chunk of several MB complete:
+    // the file's size alone says nothing, a chunk is streamed in).
     let t0 = Instant::now();
-    while std::fs::metadata(partial(&log)).map_or(0, |m| m.len()) < 2_000_000 {
+    while read_log(&partial(&log)).map_or(true, |d| d.agents.is_empty()) {
         assert!(
             t0.elapsed() < Duration::from_secs(300),
             "the run never logged"

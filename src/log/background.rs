@@ -6,7 +6,7 @@
 
 use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
 use std::thread::JoinHandle;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use super::writer::Schedule;
 use super::{AgentMsg, Event, LogError, LogWriter, MetricsMsg, RunSummary, TickRecord};
@@ -17,6 +17,10 @@ use super::{AgentMsg, Event, LogError, LogWriter, MetricsMsg, RunSummary, TickRe
 const BATCH_JOBS: usize = 64;
 /// …or this many copied agents, so a batch of a large world stays a few MB.
 const BATCH_AGENTS: usize = 16_384;
+/// …or once this long has passed since the last hand-over, so the writer of
+/// a world whose ticks take long is never many ticks behind (what is
+/// written does not depend on when it is handed over: the bytes stay the same).
+const BATCH_WAIT: Duration = Duration::from_millis(50);
 /// Batches the run may be ahead of the writer before it waits: with the one
 /// being filled and the one being written, the copies held stay below
 /// (`QUEUE` + 2) · max(`BATCH_AGENTS`, one tick's agents) agent messages.
@@ -120,6 +124,7 @@ pub struct BackgroundLog {
     batch: Batch,
     /// Hand every tick over at once (a live view must not lag by a batch).
     unbatched: bool,
+    last_handover: Instant,
 }
 
 impl BackgroundLog {
@@ -161,6 +166,7 @@ impl BackgroundLog {
             schedule,
             batch: Batch::default(),
             unbatched,
+            last_handover: Instant::now(),
         }
     }
 
@@ -186,7 +192,9 @@ impl BackgroundLog {
     /// Hands the batch over once it is full (at once when unbatched).
     fn push(&mut self, job: Job) -> Result<(), LogError> {
         self.batch.jobs.push(job);
-        if self.unbatched || self.batch.is_full() {
+        let due = self.last_handover.elapsed() >= BATCH_WAIT;
+        if self.unbatched || self.batch.is_full() || due {
+            self.last_handover = Instant::now();
             let next = self.spare.try_recv().unwrap_or_default();
             let full = std::mem::replace(&mut self.batch, next);
             self.send(Message::Batch(full))?;

@@ -3,7 +3,8 @@
 //! Channels (log time = simulated time in ns):
 //! - `/agents`  `nsbsim.Agents` (protobuf, [`AgentsMsg`] in memory), one per logged tick;
 //! - `/metrics` `nsbsim.Metrics` (protobuf, [`MetricsMsg`]), one per logged tick;
-//! - `/scene`   `foxglove.SceneUpdate` (protobuf);
+//! - `/scene/…` `foxglove.SceneUpdate` (protobuf), one topic per entity type
+//!   ([`SCENE_TOPICS`]: a seek in Foxglove shows the last message of each topic);
 //! - `/events`  `foxglove.Log` (protobuf);
 //! - `/summary` `nsbsim.Summary` (protobuf, [`RunSummary`]), once, last, at the run's end.
 //!
@@ -45,7 +46,20 @@ use serde::{Deserialize, Serialize};
 
 pub const AGENTS_TOPIC: &str = "/agents";
 pub const METRICS_TOPIC: &str = "/metrics";
-pub const SCENE_TOPIC: &str = "/scene";
+/// The scene's topics, one per entity type, in the order each update writes
+/// them (see [`scene::SceneLayer`]). On a seek Foxglove clears the 3D scene
+/// and backfills the last message of each topic only, so each type needs its
+/// own topic to be drawn whole after a seek.
+pub const SCENE_TOPICS: [&str; 6] = [
+    "/scene/obstacles",
+    "/scene/rings",
+    "/scene/moving_obstacles",
+    "/scene/agents",
+    "/scene/trails",
+    "/scene/formation",
+];
+/// The one scene topic of logs written before [`SCENE_TOPICS`]; still read.
+pub const LEGACY_SCENE_TOPIC: &str = "/scene";
 pub const EVENTS_TOPIC: &str = "/events";
 pub const SUMMARY_TOPIC: &str = "/summary";
 pub const WORLD_ATTACHMENT: &str = "world.toml";

@@ -27,6 +27,8 @@ pub enum LogReadError {
 /// A message of a channel we do not decode (the scene, events), kept raw.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RawMessage {
+    /// Its channel's topic (one of the scene's topics, or `/events`).
+    pub topic: String,
     pub log_time: u64,
     pub data: Vec<u8>,
 }
@@ -159,11 +161,15 @@ fn visit_log_with(
                                 .map_err(bad)?,
                         )
                     }
-                    SCENE_TOPIC => data.scene.push(RawMessage {
-                        log_time: header.log_time,
-                        data: payload.into_owned(),
-                    }),
+                    t if SCENE_TOPICS.contains(&t) || t == LEGACY_SCENE_TOPIC => {
+                        data.scene.push(RawMessage {
+                            topic: t.to_string(),
+                            log_time: header.log_time,
+                            data: payload.into_owned(),
+                        })
+                    }
                     EVENTS_TOPIC => data.events.push(RawMessage {
+                        topic: EVENTS_TOPIC.to_string(),
                         log_time: header.log_time,
                         data: payload.into_owned(),
                     }),

@@ -1,10 +1,16 @@
-//! The `/scene` channel: the run as a Foxglove 3D scene in frame `world`.
+//! The `/scene/…` channels: the run as a Foxglove 3D scene in frame `world`,
+//! one topic per entity type ([`SceneLayer`]).
 //!
 //! Each update is one message per entity type, in this order: fixed
 //! obstacles and their `safe_distance` / `activation_distance` rings (first
 //! update only, never expiring), moving obstacles (where they are then,
 //! rings included), agents, trails (finished segments once, then static; the
-//! live segment replaced), desired formation points. A type whose entities
+//! live segment replaced), desired formation points. One topic per type,
+//! because a seek in Foxglove clears the scene and backfills the last
+//! message of each topic only: with every type on its own topic, that is the
+//! fixed obstacles and rings of t = 0 and the latest moving obstacles,
+//! agents and formation points, the whole scene. (Trails come back from
+//! the seek time on: their finished segments are sent once.) A type whose entities
 //! exceed [`SPLIT_BYTES`] goes out in several messages; one entity over
 //! [`MAX_MESSAGE_BYTES`] is an error before anything is written. Polylines
 //! with more than [`POLYLINE_BUDGET`] vertices are decimated for display
@@ -33,6 +39,17 @@ pub(crate) const SPLIT_BYTES: usize = 16 << 20;
 pub(crate) const MAX_MESSAGE_BYTES: usize = 256 << 20;
 /// Vertices drawn of a polyline obstacle (the simulation uses all of them).
 pub(crate) const POLYLINE_BUDGET: usize = 1000;
+
+/// The scene's entity types, each on its own topic ([`super::SCENE_TOPICS`], same order).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum SceneLayer {
+    Obstacles,
+    Rings,
+    MovingObstacles,
+    Agents,
+    Trails,
+    Formation,
+}
 
 /// Agent colours by what the agent is doing.
 pub(crate) const MOTION_COLOR: Color = Color {
@@ -295,27 +312,25 @@ fn obstacle_entities(
     (e, r)
 }
 
-/// One entity type's entities as `/scene` messages of about `SPLIT_BYTES` at most.
-fn pack(entities: Vec<SceneEntity>, out: &mut Vec<SceneUpdate>) {
+/// One entity type's entities as messages of about `SPLIT_BYTES` at most on its topic.
+fn pack(layer: SceneLayer, entities: Vec<SceneEntity>, out: &mut Vec<(SceneLayer, SceneUpdate)>) {
     let mut bytes = 0;
     let mut current = Vec::new();
+    let update = |entities| SceneUpdate {
+        deletions: Vec::new(),
+        entities,
+    };
     for e in entities {
         let len = prost::Message::encoded_len(&e) + 8;
         if !current.is_empty() && bytes + len > SPLIT_BYTES {
-            out.push(SceneUpdate {
-                deletions: Vec::new(),
-                entities: std::mem::take(&mut current),
-            });
+            out.push((layer, update(std::mem::take(&mut current))));
             bytes = 0;
         }
         bytes += len;
         current.push(e);
     }
     if !current.is_empty() {
-        out.push(SceneUpdate {
-            deletions: Vec::new(),
-            entities: current,
-        });
+        out.push((layer, update(current)));
     }
 }
 
@@ -414,13 +429,14 @@ impl SceneBuilder {
     }
 
     /// One scene update as messages, one (or more, past `SPLIT_BYTES`) per
-    /// entity type: the statics the first time, then every moving entity.
-    pub(crate) fn update(&mut self, tick: &impl TickRecord) -> Vec<SceneUpdate> {
+    /// entity type, each with its type: the statics the first time, then
+    /// every moving entity.
+    pub(crate) fn update(&mut self, tick: &impl TickRecord) -> Vec<(SceneLayer, SceneUpdate)> {
         let t = tick.t();
         let mut out = Vec::new();
         if let Some((shapes, rings)) = self.statics.take() {
-            pack(shapes, &mut out);
-            pack(rings, &mut out);
+            pack(SceneLayer::Obstacles, shapes, &mut out);
+            pack(SceneLayer::Rings, rings, &mut out);
         }
         let (safe, activation) = self.rings;
         let mut moving = Vec::new();
@@ -431,7 +447,7 @@ impl SceneBuilder {
             e.lines.extend(r.lines);
             moving.push(e);
         }
-        pack(moving, &mut out);
+        pack(SceneLayer::MovingObstacles, moving, &mut out);
         let n = tick.agent_count();
         let (mut agents, mut ghosts) = (Vec::with_capacity(n), Vec::with_capacity(n));
         let mut trails = std::mem::take(&mut self.finished);
@@ -482,9 +498,9 @@ impl SceneBuilder {
             });
             ghosts.push(ghost);
         }
-        pack(agents, &mut out);
-        pack(trails, &mut out);
-        pack(ghosts, &mut out);
+        pack(SceneLayer::Agents, agents, &mut out);
+        pack(SceneLayer::Trails, trails, &mut out);
+        pack(SceneLayer::Formation, ghosts, &mut out);
         out
     }
 }
@@ -518,10 +534,14 @@ mod tests {
             e
         };
         let mut out = Vec::new();
-        pack((0..10).map(big).collect(), &mut out);
-        let sizes: Vec<usize> = out.iter().map(prost::Message::encoded_len).collect();
+        pack(SceneLayer::Trails, (0..10).map(big).collect(), &mut out);
+        let sizes: Vec<usize> = out
+            .iter()
+            .map(|(_, u)| prost::Message::encoded_len(u))
+            .collect();
         assert!(sizes.len() > 1, "{sizes:?}");
         assert!(sizes.iter().all(|&s| s <= SPLIT_BYTES), "{sizes:?}");
-        assert_eq!(out.iter().map(|u| u.entities.len()).sum::<usize>(), 10);
+        assert!(out.iter().all(|(layer, _)| *layer == SceneLayer::Trails));
+        assert_eq!(out.iter().map(|(_, u)| u.entities.len()).sum::<usize>(), 10);
     }
 }

@@ -10,6 +10,7 @@ use foxglove::Encode;
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Attachment, Compression, WriteOptions, Writer};
 
+use super::scene::SceneLayer;
 use super::*;
 use crate::world::World;
 
@@ -21,7 +22,7 @@ pub enum LogError {
         source: std::io::Error,
     },
     #[error(
-        "cannot write the log {path}: a /scene message at t = {t} s would be {bytes} bytes, over the cap of {cap} bytes per message (log::scene::MAX_MESSAGE_BYTES); the message was not written"
+        "cannot write the log {path}: a /scene/… message at t = {t} s would be {bytes} bytes, over the cap of {cap} bytes per message (log::scene::MAX_MESSAGE_BYTES); the message was not written"
     )]
     SceneTooLarge {
         path: PathBuf,
@@ -74,7 +75,8 @@ pub(crate) const ZSTD_LEVEL: u32 = 3;
 struct Channels {
     agents: u16,
     metrics: u16,
-    scene: u16,
+    /// By [`super::scene::SceneLayer`].
+    scene: [u16; 6],
     events: u16,
     summary: u16,
 }
@@ -100,7 +102,15 @@ pub struct LogWriter {
     agents_msg: super::proto::Agents,
     /// The live view's channels: every message written goes there too.
     live: Option<super::live::LiveChannels>,
+    /// With a live view: the fixed obstacles' and rings' messages (channel,
+    /// bytes), sent to the file once and to the live view again every
+    /// [`LIVE_STATIC_PERIOD`], so a client that connects later sees them.
+    live_statics: Vec<(u16, Vec<u8>)>,
+    live_statics_sent: f64,
 }
+
+/// How often, in simulated seconds, the live view gets the fixed obstacles again.
+const LIVE_STATIC_PERIOD: f64 = 1.0;
 
 /// `/agents` and `/metrics` without a `log_rate`: at most this often, Hz. At
 /// the paper's dt = 5 ms that is every tick (its figures stay exact); at
@@ -278,9 +288,15 @@ impl LogWriter {
             metrics: mcap
                 .add_channel(metrics_schema, METRICS_TOPIC, "protobuf", &no_meta)
                 .map_err(m)?,
-            scene: mcap
-                .add_channel(scene_schema, SCENE_TOPIC, "protobuf", &no_meta)
-                .map_err(m)?,
+            scene: {
+                let mut ids = [0; 6];
+                for (id, topic) in ids.iter_mut().zip(SCENE_TOPICS) {
+                    *id = mcap
+                        .add_channel(scene_schema, topic, "protobuf", &no_meta)
+                        .map_err(m)?;
+                }
+                ids
+            },
             events: mcap
                 .add_channel(log_schema, EVENTS_TOPIC, "protobuf", &no_meta)
                 .map_err(m)?,
@@ -340,6 +356,8 @@ impl LogWriter {
             buf: Vec::new(),
             agents_msg: super::proto::Agents::default(),
             live: None,
+            live_statics: Vec::new(),
+            live_statics_sent: 0.0,
         })
     }
 
@@ -361,24 +379,40 @@ impl LogWriter {
         let nsbsim = |name: &str| foxglove::Schema::new(name, "protobuf", descriptors);
         let foxglove_schema = |s: Option<foxglove::Schema>| s.expect("foxglove schemas exist");
         let c = &self.channels;
+        let scene = c.scene.into_iter().zip(SCENE_TOPICS).map(|(id, topic)| {
+            let schema = foxglove_schema(foxglove::messages::SceneUpdate::get_schema());
+            (id, topic, schema)
+        });
         self.live = Some(super::live::LiveChannels::new(
             server,
             [
                 (c.agents, AGENTS_TOPIC, nsbsim(AGENTS_SCHEMA)),
                 (c.metrics, METRICS_TOPIC, nsbsim(METRICS_SCHEMA)),
                 (
-                    c.scene,
-                    SCENE_TOPIC,
-                    foxglove_schema(foxglove::messages::SceneUpdate::get_schema()),
-                ),
-                (
                     c.events,
                     EVENTS_TOPIC,
                     foxglove_schema(foxglove::messages::Log::get_schema()),
                 ),
                 (c.summary, SUMMARY_TOPIC, nsbsim(SUMMARY_SCHEMA)),
-            ],
+            ]
+            .into_iter()
+            .chain(scene),
         ));
+    }
+
+    /// The live view only (the file has them once): the fixed obstacles and
+    /// rings again, once per [`LIVE_STATIC_PERIOD`] of simulated time.
+    fn resend_statics_live(&mut self, t: f64) {
+        let Some(live) = &self.live else {
+            return;
+        };
+        if t - self.live_statics_sent < LIVE_STATIC_PERIOD {
+            return;
+        }
+        self.live_statics_sent = t;
+        for (channel, bytes) in &self.live_statics {
+            live.publish(*channel, nanos(t), bytes);
+        }
     }
 
     fn err(&self, source: mcap::McapError) -> LogError {
@@ -443,7 +477,7 @@ impl LogWriter {
         }
         self.scene.observe(tick);
         if k.is_multiple_of(self.scene_every) || last {
-            for update in self.scene.update(tick) {
+            for (layer, update) in self.scene.update(tick) {
                 let bytes = prost::Message::encoded_len(&update);
                 if bytes > super::scene::MAX_MESSAGE_BYTES {
                     return Err(LogError::SceneTooLarge {
@@ -453,8 +487,15 @@ impl LogWriter {
                         cap: super::scene::MAX_MESSAGE_BYTES,
                     });
                 }
-                self.write_proto(self.channels.scene, t, &update)?;
+                let channel = self.channels.scene[layer as usize];
+                self.write_proto(channel, t, &update)?;
+                let fixed = matches!(layer, SceneLayer::Obstacles | SceneLayer::Rings);
+                if fixed && self.live.is_some() {
+                    self.live_statics.push((channel, self.buf.clone()));
+                    self.live_statics_sent = t;
+                }
             }
+            self.resend_statics_live(t);
         }
         self.close_chunk_if_due(t)
     }
