@@ -7,7 +7,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use super::axes::{linear_axis, log_axis, padded, usable};
 use super::data::{Extent, Line};
 use super::draw::{draw_line, no_data_text};
-use super::legend::{legend_beside, legend_entries};
+use super::legend::{legend_beside, legend_entries, legend_width};
 use super::render::{err, Figure};
 use super::style::{draw_mesh, frame, Layout, Styles};
 use super::{LineChart, LINE_WIDTH, NEUTRAL};
@@ -163,7 +163,7 @@ impl Figure for PreparedLine {
             linear_axis(self.y.0, self.y.1, y_ticks)
         };
         let legend = legend_entries(&self.lines, &[]);
-        let layout = Layout::new(&area, &ya, &legend, &st)?;
+        let layout = Layout::new(&area, &ya, legend_width(&area, &legend, &st)?, &st)?;
         let mut chart = layout
             .builder(&area)
             .build_cartesian_2d(xa.coord(), ya.coord())

@@ -11,8 +11,7 @@ use super::axes::Axis;
 use super::axes::{linear_axis, usable};
 use super::data::{Extent, Line};
 use super::draw::{draw_line, draw_marker, no_data_text};
-use super::legend::LegendEntry;
-use super::legend::{legend_beside, legend_entries};
+use super::legend::{legend_beside, legend_entries, legend_width, LegendEntry};
 use super::render::{err, Figure};
 use super::style::{draw_mesh, frame, Coord2, Layout, Styles};
 use super::{palette_color, CircleStyle, MarkerKind, PlaneFigure, LINE_WIDTH, NEUTRAL};
@@ -208,7 +207,8 @@ impl PreparedPlane {
         legend: &[LegendEntry],
         st: &Styles,
     ) -> Result<(Layout, Axis, Axis), String> {
-        let mut layout = Layout::new(area, &linear_axis(-100.0, 100.0, 4), legend, st)?;
+        let legend_px = legend_width(area, legend, st)?;
+        let mut layout = Layout::new(area, &linear_axis(-100.0, 100.0, 4), legend_px, st)?;
         let mut ranges;
         let mut plot_px;
         let mut tries = 0;
@@ -220,7 +220,7 @@ impl PreparedPlane {
             plot_px = probe.plotting_area().dim_in_pixel();
             ranges = self.equal_aspect_ranges(plot_px.0, plot_px.1);
             let ya = linear_axis(ranges.1.start, ranges.1.end, (plot_px.1 / 70).clamp(2, 12));
-            let needed = Layout::new(area, &ya, legend, st)?;
+            let needed = Layout::new(area, &ya, legend_px, st)?;
             tries += 1;
             if needed.y_area <= layout.y_area || tries >= 3 {
                 break;

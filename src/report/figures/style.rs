@@ -6,7 +6,6 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::FontStyle;
 
 use super::axes::Axis;
-use super::legend::{legend_width, LegendEntry};
 use super::render::err;
 use super::FONT_FAMILY;
 
@@ -107,12 +106,13 @@ pub(super) struct Layout {
 }
 
 impl Layout {
-    /// `legend` lists the legend entries; a legend is placed right of the
-    /// plot (outside it, so it never hides data or bound labels).
+    /// `legend_width` is the legend's width in pixels (0: no legend, see
+    /// `legend::legend_width`); a legend is placed right of the plot (outside
+    /// it, so it never hides data or bound labels).
     pub(super) fn new<DB: DrawingBackend>(
         area: &DrawingArea<DB, Shift>,
         y_axis: &Axis,
-        legend: &[LegendEntry],
+        legend_width: u32,
         st: &Styles,
     ) -> Result<Self, String> {
         let tick = st.tick();
@@ -126,10 +126,10 @@ impl Layout {
                 .map_err(err)?;
             widest = widest.max(w);
         }
-        let margin_right = if legend.is_empty() {
+        let margin_right = if legend_width == 0 {
             st.px(24.0)
         } else {
-            legend_width(area, legend, st)? + st.legend_gap() + st.px(10.0)
+            legend_width + st.legend_gap() + st.px(10.0)
         };
         Ok(Self {
             margin: st.px(10.0),
