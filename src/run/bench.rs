@@ -5,13 +5,16 @@
 //! Per size, in one process: the full tick of `nsbsim run` (logging at 10 Hz,
 //! scene at 2 Hz), split into the controller (steps 3-9), the obstacle queries
 //! as the run makes them (step 2) and the logging (summary, events, MCAP);
-//! then, on the same world, a bare rapier step (the same bodies and colliders,
-//! moving at the formation's velocity as the run's do, forces set, nothing
-//! else) and the obstacle queries alone (one BVH
-//! nearest-obstacle query per agent). The floor is bare step + queries.
+//! then, on the same world, the physics floor: the run's simulation again
+//! (untimed, no log) recording every tick's body forces, a bare rapier step
+//! (a fresh build of the same bodies and colliders stepped with exactly those
+//! forces, moving obstacles moved as in the run, nothing else: the run's own
+//! motion, bit for bit) and the obstacle queries alone (one BVH
+//! nearest-obstacle query per agent at the replayed positions of each tick).
+//! The floor is bare step + queries.
 
 use std::path::PathBuf;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use serde::Serialize;
 
@@ -21,6 +24,7 @@ use crate::log::raw::read_raw;
 use crate::log::size::{agent_field_sizes, channel_sizes, ChannelSize, FieldSize};
 use crate::log::AGENTS_TOPIC;
 use crate::math::Vec2;
+use crate::sim::{Replay, Simulation};
 use crate::world::World;
 
 /// One measured size; times are seconds per tick.
@@ -43,15 +47,19 @@ pub struct BenchRow {
     pub logging: f64,
     /// s per tick: the log writer's own thread (encode, compress, write), beside the full tick.
     pub log_thread: f64,
-    /// s per tick: a bare rapier step of the same world.
+    /// s per tick: rapier alone on the run's forces (a fresh build of the
+    /// world stepped with the body forces the run applied, tick by tick).
     pub bare_step: f64,
-    /// s per tick: the obstacle queries alone.
+    /// s per tick: one nearest-obstacle query per agent at the replayed
+    /// positions (what the run's perception had to answer), nothing else.
     pub queries: f64,
     pub ticks_per_second: f64,
     pub agent_ticks_per_second: f64,
     /// full / (bare_step + queries).
     pub ratio: f64,
     pub log_bytes: u64,
+    /// B: the recorded forces the floor replays (ticks × agents × 16 B).
+    pub replay_bytes: u64,
 }
 
 /// The largest divisor of `n` at most √n: the rows of an n-agent block.
@@ -90,24 +98,53 @@ pub fn world_text(agents: usize, obstacles: usize, ticks: u64) -> String {
     text
 }
 
-/// A bare rapier step and the obstacle queries alone on `world`, s per tick.
-fn floor(world: &World, ticks: u64) -> (f64, f64) {
-    let bare = crate::sim::bare_step_seconds(world, ticks) / ticks as f64;
-    let map = ObstacleMap::new(&world.obstacles);
+/// Every tick's body forces of `world`'s simulation (no log, untimed), flat:
+/// tick `k`'s force on agent `i` at `k·n + i`. Stops where a run would stop
+/// (a non-finite state), after the last tick rapier stepped.
+fn record_forces(world: &World) -> Vec<Vec2> {
+    let mut sim = Simulation::new(world.clone());
+    let n = world.agents.len();
+    let mut forces = Vec::with_capacity(n * world.ticks() as usize);
+    while !sim.finished() {
+        if sim.step().is_err() {
+            break;
+        }
+        forces.extend_from_slice(sim.forces());
+    }
+    forces
+}
+
+/// The floor on `world` replaying `forces` (from [`record_forces`]): a bare
+/// rapier step and the obstacle queries alone, s per tick. Each tick, the
+/// queries (moving obstacles placed at `k·dt`, one cold nearest query per
+/// agent, on this thread) run at the positions the replay has reached, then
+/// rapier steps; reading the positions is not timed.
+fn floor(world: &World, forces: &[Vec2]) -> (f64, f64) {
+    let n = world.agents.len().max(1);
+    let ticks = (forces.len() / n).max(1) as f64;
     let dt = world.simulation.dt;
-    let start = Instant::now();
+    let radii: Vec<f64> = world.agents.iter().map(|a| a.radius).collect();
+    let mut map = ObstacleMap::with_motion(&world.obstacles, &world.trajectories());
+    let mut replay = Replay::new(world);
+    let (mut q, mut v) = (vec![Vec2::ZERO; n], vec![Vec2::ZERO; n]);
+    let (mut step, mut queries) = (Duration::ZERO, Duration::ZERO);
     let mut sink = 0.0;
-    for k in 0..ticks {
-        // The agents as if moving at the formation's velocity, so queries differ tick to tick.
-        let shift = Vec2::from(world.formation.velocity) * (dt * k as f64);
-        for a in &world.agents {
-            if let Some(n) = map.nearest(Vec2::from(a.start) + shift, a.radius) {
-                sink += n.clearance;
+    for (k, f) in forces.chunks_exact(n).enumerate() {
+        replay.read(&mut q, &mut v);
+        let start = Instant::now();
+        map.move_to(k as f64 * dt);
+        for (p, r) in q.iter().zip(&radii) {
+            if let Some(near) = map.nearest(*p, *r) {
+                sink += near.clearance;
             }
         }
+        let queried = Instant::now();
+        replay.step(f);
+        step += queried.elapsed();
+        queries += queried - start;
     }
     std::hint::black_box(sink);
-    (bare, start.elapsed().as_secs_f64() / ticks as f64)
+    (step.as_secs_f64() / ticks, queries.as_secs_f64() / ticks)
 }
 
 /// Where the bytes of a measured run's log go (`nsbsim bench --log-size`).
@@ -171,7 +208,10 @@ pub fn measure_world(world: World, parse: f64, log_size: bool) -> (BenchRow, Opt
     let _ = std::fs::remove_dir_all(&dir);
     let timing = outcome.timing.expect("timing was asked for");
     let n = outcome.summary.ticks.max(1) as f64;
-    let (bare_step, queries) = floor(&world, outcome.summary.ticks.max(1));
+    let forces = record_forces(&world);
+    let replay_bytes = std::mem::size_of_val(forces.as_slice()) as u64;
+    let (bare_step, queries) = floor(&world, &forces);
+    drop(forces);
     let full = timing.ticks / n;
     let row = BenchRow {
         agents: world.agents.len(),
@@ -190,6 +230,7 @@ pub fn measure_world(world: World, parse: f64, log_size: bool) -> (BenchRow, Opt
         agent_ticks_per_second: world.agents.len() as f64 / full,
         ratio: full / (bare_step + queries),
         log_bytes,
+        replay_bytes,
     };
     (row, size)
 }
@@ -288,6 +329,8 @@ mod tests {
         assert_eq!((row.agents, row.obstacles, row.ticks), (3, 2, 20));
         assert!(row.log_bytes > 0);
         assert!(row.full > 0.0 && row.bare_step > 0.0 && row.ratio > 0.0);
+        // The floor replayed the run's 20 ticks of 3 agents' forces (16 B each).
+        assert_eq!(row.replay_bytes, 20 * 3 * 16);
         let json = serde_json::to_value(&row).unwrap();
         assert_eq!(json["agents"], 3);
         let (row, size) = measure_with(4, 1, 40, true);

@@ -92,21 +92,42 @@ impl Lap {
     }
 }
 
-/// A bare rapier step of `world` for `ticks` ticks (the same bodies and
-/// colliders, every agent coasting at the formation's velocity, a zero force
-/// set on each every tick, nothing else): s.
-pub fn bare_step_seconds(world: &World, ticks: u64) -> f64 {
-    let mut physics = Physics::new(world);
-    // The bodies move as the run's do (at the formation's velocity), so the
-    // broad phase refits and reinserts their AABBs as in a run; no force.
-    physics.launch(Vec2::from(world.formation.velocity));
-    let forces = vec![Vec2::ZERO; world.agents.len()];
-    let mut contacts = Vec::new();
-    let start = std::time::Instant::now();
-    for _ in 0..ticks {
-        physics.step(&forces, &mut contacts);
+/// Rapier alone on a run's own forces (the physics floor of `nsbsim bench`):
+/// a fresh [`Physics`] of the same world, stepped tick by tick with the body
+/// forces a [`Simulation`] applied ([`Simulation::forces`]) and its moving
+/// obstacles placed as the run places them, nothing else. It replays the
+/// run's motion bit for bit (failed agents need nothing of their own: they
+/// stay dynamic bodies, only their force changes, and that is recorded).
+pub(crate) struct Replay {
+    physics: Physics,
+    dt: f64,
+    k: u64,
+    contacts: Vec<Contact>,
+}
+
+impl Replay {
+    /// The world's bodies and colliders at t = 0, as [`Simulation::new`] builds them.
+    pub(crate) fn new(world: &World) -> Replay {
+        Replay {
+            physics: Physics::new(world),
+            dt: world.simulation.dt,
+            k: 0,
+            contacts: Vec::new(),
+        }
     }
-    start.elapsed().as_secs_f64()
+
+    /// The physics of step 10 at tick `k` (counted from 0): moving obstacles
+    /// where they are at `k·dt`, `forces` on the agents, one rapier step.
+    pub(crate) fn step(&mut self, forces: &[Vec2]) {
+        self.physics.move_obstacles(self.k as f64 * self.dt);
+        self.physics.step(forces, &mut self.contacts);
+        self.k += 1;
+    }
+
+    /// Every agent's position and velocity now, in agent order.
+    pub(crate) fn read(&self, q: &mut [Vec2], v: &mut [Vec2]) {
+        self.physics.read(q, v);
+    }
 }
 
 /// A quantity that stopped being a finite number: the run cannot go on.
@@ -220,6 +241,11 @@ impl Simulation {
     /// What [`Simulation::time_steps`] has summed so far.
     pub fn step_times(&self) -> Option<StepTimes> {
         self.times
+    }
+
+    /// The body forces of the last tick's step 10 (`τ + w + bias − d·v`), in agent order.
+    pub(crate) fn forces(&self) -> &[Vec2] {
+        &self.forces
     }
 
     /// One tick of the spec (steps 1-10); the returned record is step 11's input.
@@ -464,5 +490,83 @@ mod tests {
         let (d, j) = tick.agents[0].nearest_agent.unwrap();
         assert_eq!(j, 1);
         assert!((d - 3.0).abs() < 1e-9, "{d}");
+    }
+
+    /// A world whose run has everything rapier sees: a fixed obstacle, two
+    /// agents that swap places head-on (no separation mission, so they
+    /// touch), one that fails at 0.5 s and coasts, and a moving obstacle that
+    /// catches up with it and pushes it (from 4.62 s on).
+    fn busy_world() -> World {
+        let text = "name = \"busy\"\n[simulation]\ndt = 0.01\nduration = 5.0\n\
+             [formation]\npoints = [[0.0, 0.0], [4.0, 0.0], [0.0, 30.0]]\nvelocity = [1.0, 0.0]\n\
+             [[agents]]\nstart = [4.0, 0.0]\n\
+             [[agents]]\nstart = [0.0, 0.0]\n\
+             [[agents]]\nstart = [0.0, 30.0]\nfail_at = 0.5\ndamping = 0.5\n\
+             [[obstacles]]\nshape = \"circle\"\nat = [20.0, -10.0]\nradius = 1.0\n\
+             [[obstacles]]\nshape = \"circle\"\nat = [-10.0, 30.0]\nradius = 1.0\nvelocity = [4.0, 0.0]\n\
+             [checks]\nmin_clearance = 0.0\n";
+        World::parse(text, "busy.toml").unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    fn bits(p: Vec2) -> (u64, u64) {
+        (p.x.to_bits(), p.y.to_bits())
+    }
+
+    #[test]
+    fn a_replay_of_the_recorded_forces_is_the_runs_motion_bit_for_bit() {
+        let w = busy_world();
+        assert!(w.trajectories()[1].is_some(), "obstacle 1 moves");
+        let n = w.agents.len();
+        let mut sim = Simulation::new(w.clone());
+        // Every tick's body forces first, as the bench records them; the
+        // run's true state at the start of each tick beside them.
+        let (mut forces, mut states) = (Vec::new(), Vec::new());
+        let (mut agent_contacts, mut obstacle_contacts, mut failed) = (0, 0, Vec::new());
+        while !sim.finished() {
+            let tick = sim.step().unwrap();
+            states.extend(tick.agents.iter().map(|a| (bits(a.q), bits(a.v))));
+            for c in tick.contacts.iter().filter(|c| c.started) {
+                match (c.first, c.second) {
+                    (Body::Agent(_), Body::Agent(_)) => agent_contacts += 1,
+                    (Body::Agent(2), Body::Obstacle(1)) => obstacle_contacts += 1,
+                    _ => {}
+                }
+            }
+            failed.extend_from_slice(tick.failing);
+            forces.extend_from_slice(sim.forces());
+        }
+        assert_eq!(forces.len(), 500 * n);
+        assert!(agent_contacts >= 1, "the swapping agents touch");
+        assert!(
+            obstacle_contacts >= 1,
+            "the moving obstacle hits the failed agent"
+        );
+        assert_eq!(failed, vec![2]);
+        let mut replay = Replay::new(&w);
+        let (mut q, mut v) = (vec![Vec2::ZERO; n], vec![Vec2::ZERO; n]);
+        for (k, f) in forces.chunks_exact(n).enumerate() {
+            replay.read(&mut q, &mut v);
+            for i in 0..n {
+                assert_eq!(
+                    (bits(q[i]), bits(v[i])),
+                    states[k * n + i],
+                    "tick {k}, agent {i}: replayed q = {:?}, v = {:?}",
+                    q[i],
+                    v[i]
+                );
+            }
+            replay.step(f);
+        }
+        // And after the last step: the run's bodies after its 500 ticks.
+        replay.read(&mut q, &mut v);
+        let mut again = Simulation::new(w);
+        for _ in 0..500 {
+            again.step().unwrap();
+        }
+        let (mut q_run, mut v_run) = (vec![Vec2::ZERO; n], vec![Vec2::ZERO; n]);
+        again.physics.read(&mut q_run, &mut v_run);
+        for i in 0..n {
+            assert_eq!((bits(q[i]), bits(v[i])), (bits(q_run[i]), bits(v_run[i])));
+        }
     }
 }

@@ -120,14 +120,6 @@ impl Physics {
         }
     }
 
-    /// Gives every agent the velocity `v` (the bench's floor: bodies moving as
-    /// the run's do, so rapier's broad phase refits and reinserts as in a run).
-    pub(crate) fn launch(&mut self, v: Vec2) {
-        for h in &self.agents {
-            self.world.bodies[*h].set_linvel(v, true);
-        }
-    }
-
     /// Places each moving obstacle where its trajectory has it at time `t`
     /// and gives it that instant's velocity for the coming step.
     pub(crate) fn move_obstacles(&mut self, t: f64) {
@@ -215,25 +207,6 @@ start = [0.0, 0.0]
             (q[0].x - 0.5 * (1.0 + 1.0 / 400.0)).abs() < 1e-9,
             "x = {}",
             q[0].x
-        );
-    }
-
-    #[test]
-    fn launched_agents_coast_at_the_given_velocity() {
-        let w = world("mass = 2.0");
-        let mut p = Physics::new(&w);
-        p.launch(Vec2::new(2.0, -1.0));
-        let mut contacts = Vec::new();
-        for _ in 0..50 {
-            p.step(&[Vec2::ZERO], &mut contacts);
-        }
-        let (mut q, mut v) = ([Vec2::ZERO], [Vec2::ZERO]);
-        p.read(&mut q, &mut v);
-        assert_eq!(v[0], Vec2::new(2.0, -1.0));
-        assert!(
-            (q[0] - Vec2::new(1.0, -0.5)).length() < 1e-12,
-            "q = {:?}",
-            q[0]
         );
     }
 
