@@ -47,6 +47,9 @@ pub struct BenchRow {
     pub logging: f64,
     /// s per tick: the log writer's own thread (encode, compress, write), beside the full tick.
     pub log_thread: f64,
+    /// s per tick: rapier's step inside the tick of the same run without a
+    /// log (the run the floor's forces are recorded from).
+    pub physics_unlogged: f64,
     /// s per tick: rapier alone on the run's forces (a fresh build of the
     /// world stepped with the body forces the run applied, tick by tick).
     pub bare_step: f64,
@@ -98,11 +101,14 @@ pub fn world_text(agents: usize, obstacles: usize, ticks: u64) -> String {
     text
 }
 
-/// Every tick's body forces of `world`'s simulation (no log, untimed), flat:
-/// tick `k`'s force on agent `i` at `k·n + i`. Stops where a run would stop
-/// (a non-finite state), after the last tick rapier stepped.
-fn record_forces(world: &World) -> Vec<Vec2> {
+/// Every tick's body forces of `world`'s simulation (no log), flat: tick
+/// `k`'s force on agent `i` at `k·n + i`. Stops where a run would stop (a
+/// non-finite state), after the last tick rapier stepped. Also the physics
+/// part of this run's ticks (step 10, as [`crate::sim::StepTimes::physics`]), s summed:
+/// the in-tick step without a log writer's thread beside it.
+fn record_forces(world: &World) -> (Vec<Vec2>, f64) {
     let mut sim = Simulation::new(world.clone());
+    sim.time_steps();
     let n = world.agents.len();
     let mut forces = Vec::with_capacity(n * world.ticks() as usize);
     while !sim.finished() {
@@ -111,7 +117,8 @@ fn record_forces(world: &World) -> Vec<Vec2> {
         }
         forces.extend_from_slice(sim.forces());
     }
-    forces
+    let physics = sim.step_times().map_or(0.0, |t| t.physics);
+    (forces, physics)
 }
 
 /// The floor on `world` replaying `forces` (from [`record_forces`]): a bare
@@ -208,7 +215,9 @@ pub fn measure_world(world: World, parse: f64, log_size: bool) -> (BenchRow, Opt
     let _ = std::fs::remove_dir_all(&dir);
     let timing = outcome.timing.expect("timing was asked for");
     let n = outcome.summary.ticks.max(1) as f64;
-    let forces = record_forces(&world);
+    let (forces, physics_unlogged) = record_forces(&world);
+    let physics_unlogged =
+        physics_unlogged / (forces.len() / world.agents.len().max(1)).max(1) as f64;
     let replay_bytes = std::mem::size_of_val(forces.as_slice()) as u64;
     let (bare_step, queries) = floor(&world, &forces);
     drop(forces);
@@ -222,6 +231,7 @@ pub fn measure_world(world: World, parse: f64, log_size: bool) -> (BenchRow, Opt
         controller: timing.step.control / n,
         perception: timing.step.perceive / n,
         physics: timing.step.physics / n,
+        physics_unlogged,
         logging: timing.logging / n,
         log_thread: timing.log_thread / n,
         bare_step,
@@ -331,6 +341,7 @@ mod tests {
         assert!(row.full > 0.0 && row.bare_step > 0.0 && row.ratio > 0.0);
         // The floor replayed the run's 20 ticks of 3 agents' forces (16 B each).
         assert_eq!(row.replay_bytes, 20 * 3 * 16);
+        assert!(row.physics_unlogged > 0.0);
         let json = serde_json::to_value(&row).unwrap();
         assert_eq!(json["agents"], 3);
         let (row, size) = measure_with(4, 1, 40, true);
