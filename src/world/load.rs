@@ -133,6 +133,28 @@ impl Loader<'_, '_> {
         }
     }
 
+    /// The `[[key]]` entries, each read as a `T` (every bad one reported),
+    /// and whether all of them were good; `None` when `key` is absent.
+    fn tables<T: DeserializeOwned>(
+        &mut self,
+        t: &DeTable<'_>,
+        key: &str,
+    ) -> Option<(Vec<T>, bool)> {
+        get(t, key)?;
+        let Some(items) = self.array(t, key, &format!("an array of [[{key}]] tables")) else {
+            return Some((Vec::new(), false));
+        };
+        let mut ok = true;
+        let mut out = Vec::with_capacity(items.len());
+        for (i, item) in items.iter().enumerate() {
+            match self.value::<T>(item, &format!("{key}[{i}]")) {
+                Some(x) => out.push(x),
+                None => ok = false,
+            }
+        }
+        Some((out, ok))
+    }
+
     fn array<'t, 'i>(
         &mut self,
         t: &'t DeTable<'i>,
@@ -318,18 +340,9 @@ pub(super) fn world_file(map: &SourceMap) -> Result<WorldFile, WorldErrors> {
         "a [formation] table with `points = [[x, y], …]`, one per agent",
     );
     let agent_defaults: Option<AgentSpec> = l.optional(t, "agent_defaults");
-    let mut agents = Vec::new();
-    let mut agents_ok = true;
-    match l.array(t, "agents", "an array of [[agents]] tables") {
-        Some(items) => {
-            for (i, item) in items.iter().enumerate() {
-                match l.value::<AgentSpec>(item, &format!("agents[{i}]")) {
-                    Some(a) => agents.push(a),
-                    None => agents_ok = false,
-                }
-            }
-        }
-        None if get(t, "agents").is_some() => agents_ok = false,
+    let (mut agents, mut agents_ok) = (Vec::new(), true);
+    match l.tables::<AgentSpec>(t, "agents") {
+        Some((items, ok)) => (agents, agents_ok) = (items, ok),
         None if get(t, "agent_groups").is_some() => {}
         None => {
             l.fail(
@@ -340,19 +353,10 @@ pub(super) fn world_file(map: &SourceMap) -> Result<WorldFile, WorldErrors> {
             agents_ok = false;
         }
     }
-    let mut agent_groups = Vec::new();
-    match l.array(t, "agent_groups", "an array of [[agent_groups]] tables") {
-        Some(items) => {
-            for (i, item) in items.iter().enumerate() {
-                match l.value::<AgentGroup>(item, &format!("agent_groups[{i}]")) {
-                    Some(g) => agent_groups.push(g),
-                    None => agents_ok = false,
-                }
-            }
-        }
-        None if get(t, "agent_groups").is_some() => agents_ok = false,
-        None => {}
-    }
+    let (agent_groups, groups_ok) = l
+        .tables::<AgentGroup>(t, "agent_groups")
+        .unwrap_or((Vec::new(), true));
+    agents_ok &= groups_ok;
     let disturbance: Option<Option<Disturbance>> = match get(t, "disturbance") {
         Some(v) => l.value(v, "disturbance").map(Some),
         None => Some(None),
@@ -379,24 +383,9 @@ pub(super) fn world_file(map: &SourceMap) -> Result<WorldFile, WorldErrors> {
         }
         None => obstacles_ok = get(t, "obstacles").is_none(),
     }
-    let mut fields_ok = true;
-    let mut obstacle_fields = Vec::new();
-    match l.array(
-        t,
-        "obstacle_fields",
-        "an array of [[obstacle_fields]] tables",
-    ) {
-        Some(items) => {
-            for (i, item) in items.iter().enumerate() {
-                match l.value::<ObstacleField>(item, &format!("obstacle_fields[{i}]")) {
-                    Some(f) => obstacle_fields.push(f),
-                    None => fields_ok = false,
-                }
-            }
-        }
-        None if get(t, "obstacle_fields").is_some() => fields_ok = false,
-        None => {}
-    }
+    let (obstacle_fields, fields_ok) = l
+        .tables::<ObstacleField>(t, "obstacle_fields")
+        .unwrap_or((Vec::new(), true));
     if !l.errors.is_empty() {
         let mut errors = l.errors;
         errors.sort_by_key(|e| (e.line, e.column));
