@@ -81,11 +81,10 @@ fn theta(th: [f64; 4]) -> String {
     format!("[{:.3}, {:.3}, {:.3}, {:.3}]", th[0], th[1], th[2], th[3])
 }
 
-/// One row per agent: the numbers a user looks at first; with the world, its
-/// true parameters beside the estimates.
-pub fn summary_table(summary: &RunSummary, world: Option<&World>) -> Table {
-    let mut header = vec![
-        Cell::num("agent"),
+/// The per-agent columns both summaries share, after `first`.
+fn agent_columns(summary: &RunSummary, first: Cell) -> Vec<Cell> {
+    vec![
+        first,
         Cell::num("final error [m]"),
         Cell::num(format!(
             "settled (< {} m) from [s]",
@@ -94,8 +93,14 @@ pub fn summary_table(summary: &RunSummary, world: Option<&World>) -> Table {
         Cell::num(format!("‖q̃‖ < {INNER_TOLERANCE} m from [s]")),
         Cell::num("min clearance [m]"),
         Cell::num("peak |τ|∞ [N]"),
-        Cell::text("Θ̂ = [m, d, gx, gy]"),
-    ];
+    ]
+}
+
+/// One row per agent: the numbers a user looks at first; with the world, its
+/// true parameters beside the estimates.
+pub fn summary_table(summary: &RunSummary, world: Option<&World>) -> Table {
+    let mut header = agent_columns(summary, Cell::num("agent"));
+    header.push(Cell::text("Θ̂ = [m, d, gx, gy]"));
     if world.is_some() {
         header.push(Cell::text("true Θ"));
     }
@@ -219,17 +224,8 @@ pub fn aggregate_table(summary: &RunSummary) -> Table {
             a.peak_force.map(|e| (e.value, format!("{:.3}", e.value)))
         }),
     ];
-    let header = vec![
-        Cell::text(format!("over {} agents", summary.agents.len())),
-        Cell::num("final error [m]"),
-        Cell::num(format!(
-            "settled (< {} m) from [s]",
-            summary.formation_tolerance
-        )),
-        Cell::num(format!("‖q̃‖ < {INNER_TOLERANCE} m from [s]")),
-        Cell::num("min clearance [m]"),
-        Cell::num("peak |τ|∞ [N]"),
-    ];
+    let over = Cell::text(format!("over {} agents", summary.agents.len()));
+    let header = agent_columns(summary, over);
     let cells: Vec<[Cell; 3]> = columns.iter().map(Column::cells).collect();
     let rows = ["worst", "median", "best"]
         .iter()
