@@ -234,3 +234,36 @@ fn decimated_logging_keeps_every_ticks_extremes() {
         .fold(0.0, f64::max);
     assert_eq!(peak, every_tick_force);
 }
+
+/// Agents and obstacles are labelled in small worlds only (`scene::LABEL_LIMIT` = 100).
+#[test]
+fn labels_are_drawn_up_to_a_hundred_agents() {
+    let dir = tempfile::tempdir().unwrap();
+    let texts = |rows: usize, dir: &std::path::Path| {
+        let text = format!(
+            "name = \"labels\"\n[simulation]\nduration = 0.05\n\
+             [formation]\nvelocity = [1.0, 0.0]\nshape = {{kind = \"grid\", spacing = 3.0}}\n\
+             [[agent_groups]]\ngrid = {{rows = {rows}, cols = 10, spacing = 3.0, origin = [0.0, 0.0]}}\n\
+             [[obstacles]]\nshape = \"point\"\nat = [100.0, 100.0]\n"
+        );
+        let world =
+            nsbsim::world::World::parse(&text, "labels.toml").unwrap_or_else(|e| panic!("{e}"));
+        let (_, data) = run_and_read(world, None, None, dir);
+        let mut labels = Vec::new();
+        for m in &data.scene {
+            let u = SceneUpdate::decode(&*m.data).unwrap();
+            labels.extend(
+                u.entities
+                    .iter()
+                    .flat_map(|e| e.texts.iter().map(|t| t.text.clone())),
+            );
+        }
+        labels
+    };
+    let small = texts(10, dir.path());
+    assert!(small.contains(&"agent 99".to_string()), "{small:?}");
+    assert!(small.contains(&"obstacle 0".to_string()));
+    let large = texts(11, dir.path());
+    assert!(large.iter().all(|l| l.starts_with("obstacle")), "{large:?}");
+    assert!(large.contains(&"obstacle 0".to_string()));
+}

@@ -37,6 +37,10 @@ pub(crate) const SPLIT_BYTES: usize = 16 << 20;
 /// No `/scene` message is larger (protobuf's limit is 2 GiB, the reader's
 /// chunk cap 1 GiB); an entity that would be is an error.
 pub(crate) const MAX_MESSAGE_BYTES: usize = 256 << 20;
+/// Agents and obstacles carry a text label ("agent 3") in worlds of at most
+/// this many of them; above, thousands of labels would hide the scene (and
+/// cost most of its bytes), and the entity id (`agent/3`) still names each.
+pub(crate) const LABEL_LIMIT: usize = 100;
 /// Vertices drawn of a polyline obstacle (the simulation uses all of them).
 pub(crate) const POLYLINE_BUDGET: usize = 1000;
 
@@ -229,12 +233,13 @@ fn decimated(e: &mut SceneEntity, drawn: usize, of: usize, deviation: f64) {
     }
 }
 
-/// An obstacle as two entities: its shape (`obstacle/J`) and its rings (`obstacle/J/rings`).
+/// An obstacle as two entities: its shape (`obstacle/J`, with a label when
+/// `labelled`) and its rings (`obstacle/J/rings`).
 fn obstacle_entities(
     j: usize,
     o: &Obstacle,
-    safe: f64,
-    activation: f64,
+    (safe, activation): (f64, f64),
+    labelled: bool,
     t: f64,
 ) -> (SceneEntity, SceneEntity) {
     let s = PlacedShape::from_obstacle(o);
@@ -308,7 +313,9 @@ fn obstacle_entities(
                 .push(line(line_primitive::Type::LineLoop, pts, color, 1.5));
         }
     }
-    e.texts.push(text(centre, format!("obstacle {j}")));
+    if labelled {
+        e.texts.push(text(centre, format!("obstacle {j}")));
+    }
     (e, r)
 }
 
@@ -342,6 +349,9 @@ pub(crate) struct SceneBuilder {
     moving: Vec<(usize, Obstacle, Trajectory)>,
     /// `safe_distance`, `activation_distance`: the rings drawn round obstacles.
     rings: (f64, f64),
+    /// Whether agents and obstacles get text labels ([`LABEL_LIMIT`]).
+    label_agents: bool,
+    label_obstacles: bool,
     radii: Vec<f64>,
     /// Trail points of the current (unfinished) segment, per agent.
     trails: Vec<Vec<Point3>>,
@@ -377,12 +387,13 @@ impl SceneBuilder {
         let trajectories = world.trajectories();
         let mut moving = Vec::new();
         let (mut shapes, mut rings) = (Vec::new(), Vec::new());
+        let distances = (a.safe_distance, a.activation_distance);
+        let label_obstacles = world.obstacles.len() <= LABEL_LIMIT;
         for ((j, o), tr) in world.obstacles.iter().enumerate().zip(trajectories) {
             match tr {
                 Some(tr) => moving.push((j, o.clone(), tr)),
                 None => {
-                    let (e, r) =
-                        obstacle_entities(j, o, a.safe_distance, a.activation_distance, 0.0);
+                    let (e, r) = obstacle_entities(j, o, distances, label_obstacles, 0.0);
                     shapes.push(e);
                     rings.push(r);
                 }
@@ -391,7 +402,9 @@ impl SceneBuilder {
         SceneBuilder {
             statics: Some((shapes, rings)),
             moving,
-            rings: (a.safe_distance, a.activation_distance),
+            rings: distances,
+            label_agents: n <= LABEL_LIMIT,
+            label_obstacles,
             radii: world.agents.iter().map(|a| a.radius).collect(),
             trails: vec![Vec::new(); n],
             finished: Vec::new(),
@@ -438,12 +451,11 @@ impl SceneBuilder {
             pack(SceneLayer::Obstacles, shapes, &mut out);
             pack(SceneLayer::Rings, rings, &mut out);
         }
-        let (safe, activation) = self.rings;
         let mut moving = Vec::new();
         for (j, o, tr) in &self.moving {
             let d = tr.offset(t);
             let here = o.translated([d.x, d.y]);
-            let (mut e, r) = obstacle_entities(*j, &here, safe, activation, t);
+            let (mut e, r) = obstacle_entities(*j, &here, self.rings, self.label_obstacles, t);
             e.lines.extend(r.lines);
             moving.push(e);
         }
@@ -476,8 +488,10 @@ impl SceneBuilder {
                 top_scale: 1.0,
                 color: Some(color),
             });
-            e.texts
-                .push(text(q + Vec2::new(0.0, r + 0.8), format!("agent {i}")));
+            if self.label_agents {
+                e.texts
+                    .push(text(q + Vec2::new(0.0, r + 0.8), format!("agent {i}")));
+            }
             agents.push(e);
             let mut trail = entity(trail_id(i, self.segments[i]), t);
             let mut pts = self.trails[i].clone();
