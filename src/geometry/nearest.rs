@@ -2,7 +2,11 @@
 //! parry, on a BVH that holds only the obstacles (so adding agents never slows
 //! the query). Fixed obstacles are in one BVH built once; moving ones
 //! (`velocity` or `path`) in a second, small BVH rebuilt by
-//! [`ObstacleMap::move_to`] each tick.
+//! [`ObstacleMap::move_to`] each tick. [`ObstacleMap::nearest_from`] starts
+//! the fixed BVH's search from the obstacle an agent saw last tick and returns
+//! exactly what the cold search would (the argument is at `warm_fixed`).
+
+use std::cell::Cell;
 
 use rapier2d_f64::math::Pose;
 use rapier2d_f64::parry::bounding_volume::Aabb;
@@ -36,7 +40,15 @@ pub struct ObstacleMap {
     moving: Vec<Moving>,
     /// Over `moving`, in its order.
     moving_bvh: Bvh,
+    /// The largest coordinate magnitude of any fixed leaf's box: the scale of
+    /// the rounding errors in its box and in its obstacle's projection.
+    scale: f64,
 }
+
+/// The near-miss band of a warm search, relative to the coordinates' scale:
+/// about 4.5·10⁶ ulps, far above the few ulps by which a rounded box distance
+/// can exceed the rounded distance to the obstacle inside it.
+const WARM_SLACK: f64 = 1e-9;
 
 /// A moving obstacle: its index, its pose as written, its motion and velocity now.
 struct Moving {
@@ -88,8 +100,13 @@ impl ObstacleMap {
                 })
             })
             .collect();
+        let scale = leaves
+            .iter()
+            .map(|b| b.mins.abs().max(b.maxs.abs()).max_element())
+            .fold(0.0, f64::max);
         let mut map = ObstacleMap {
             bvh: Bvh::from_leaves(BvhBuildStrategy::Binned, &leaves),
+            scale,
             fixed,
             shapes,
             moving,
@@ -131,19 +148,24 @@ impl ObstacleMap {
 
     /// The obstacle nearest to a disc of `radius` centred at `centre`, by clearance.
     pub fn nearest(&self, centre: Vec2, radius: f64) -> Option<Nearest> {
-        let best_in = |bvh: &Bvh, index: &dyn Fn(u32) -> usize| {
-            let (leaf, c) = bvh.find_best(
-                f64::MAX,
-                |node, _| signed_box_distance(&node.aabb(), centre),
-                |leaf, _| self.measure(index(leaf), centre),
-            )?;
-            Some((index(leaf), c))
-        };
-        let fixed = best_in(&self.bvh, &|leaf| self.fixed[leaf as usize]);
+        self.nearest_from(centre, radius, None)
+    }
+
+    /// [`ObstacleMap::nearest`], searched from `hint` (the obstacle this disc
+    /// saw last tick, if any): the same answer, bit for bit, whatever the hint
+    /// (an index that is not a fixed obstacle is ignored), usually faster.
+    pub fn nearest_from(&self, centre: Vec2, radius: f64, hint: Option<usize>) -> Option<Nearest> {
+        let fixed = hint
+            .and_then(|h| self.warm_fixed(centre, h))
+            .or_else(|| self.cold(&self.bvh, &|leaf| self.fixed[leaf as usize], centre));
         let moving = if self.moving.is_empty() {
             None
         } else {
-            best_in(&self.moving_bvh, &|leaf| self.moving[leaf as usize].index)
+            self.cold(
+                &self.moving_bvh,
+                &|leaf| self.moving[leaf as usize].index,
+                centre,
+            )
         };
         let (index, best) = match (fixed, moving) {
             (Some(f), Some(m)) => {
@@ -157,6 +179,73 @@ impl ObstacleMap {
             (f, m) => f.or(m)?,
         };
         Some(self.seen(&best, index, centre, radius))
+    }
+
+    /// The cold search: the leaf of least signed distance in `bvh` (ties to
+    /// the first in parry's traversal order), as its obstacle's index.
+    fn cold(
+        &self,
+        bvh: &Bvh,
+        index: &dyn Fn(u32) -> usize,
+        centre: Vec2,
+    ) -> Option<(usize, Candidate)> {
+        let (leaf, c) = bvh.find_best(
+            f64::MAX,
+            |node, _| signed_box_distance(&node.aabb(), centre),
+            |leaf, _| self.measure(index(leaf), centre),
+        )?;
+        Some((index(leaf), c))
+    }
+
+    /// The cold search of the fixed BVH bounded by fixed obstacle `hint`'s
+    /// cost: `Some(answer)` only when it is the cold search's answer; `None`
+    /// when the hint is not a fixed obstacle or the bounded search cannot
+    /// vouch for its answer (the caller then searches cold).
+    ///
+    /// Why equal: parry's `find_best` visits nodes in an order fixed by the
+    /// node costs alone (the bound only prunes), accepts a leaf only when its
+    /// cost is strictly below the best so far and never re-checks a popped
+    /// node's own cost. A child's box lies inside its parent's, so its
+    /// (rounded) [`signed_box_distance`] is never smaller. With the bound
+    /// B = d0⁺ (d0 the hint's cost, ⁺ the next float), let l* be the first leaf
+    /// the cold search accepts below B (it exists: the hint is one candidate).
+    /// Until then the bounded search has accepted nothing and holds best = B;
+    /// if it reaches l* it accepts it and from there both searches hold the
+    /// same best and visit the same nodes (whatever the bounded one pruned
+    /// has box costs ≥ B > best, as do all its descendants). It misses l* only
+    /// if a box above l* costs ≥ B, while l*'s own box costs at most
+    /// cost(l*) + rounding < B + slack: a box cost in [B, B + slack), which is
+    /// flagged, and then the answer is not trusted. Mathematically the box
+    /// cost is a lower bound (outside: the distance to the box is at most the
+    /// distance to anything in it; inside: the depth in the box is at least
+    /// the depth in a shape inside it; polylines are never "inside" here, as
+    /// parry only says so for oriented ones), so the slack needs to cover
+    /// rounding only.
+    fn warm_fixed(&self, centre: Vec2, hint: usize) -> Option<(usize, Candidate)> {
+        if hint >= self.shapes.len()
+            || (!self.moving.is_empty()
+                && self.moving.binary_search_by_key(&hint, |m| m.index).is_ok())
+        {
+            return None;
+        }
+        let bound = self.measure(hint, centre)?.signed_distance.next_up();
+        let slack = WARM_SLACK * (1.0 + self.scale + centre.abs().max_element() + bound.abs());
+        let near_miss = Cell::new(false);
+        let found = self.bvh.find_best(
+            bound,
+            |node, _| {
+                let cost = signed_box_distance(&node.aabb(), centre);
+                if cost >= bound && cost < bound + slack {
+                    near_miss.set(true);
+                }
+                cost
+            },
+            |leaf, _| self.measure(self.fixed[leaf as usize], centre),
+        );
+        match found {
+            Some((leaf, c)) if !near_miss.get() => Some((self.fixed[leaf as usize], c)),
+            _ => None,
+        }
     }
 
     /// Every obstacle whose clearance to the disc is below `reach`, nearest
@@ -372,6 +461,188 @@ mod tests {
         let near = m.nearest(Vec2::new(10.0, 1.0), 0.0).unwrap();
         assert_eq!(near.obstacle, 0);
         assert!((near.clearance - 1.0).abs() < 1e-12);
+    }
+
+    /// A reproducible stream of numbers in [0, 1) (splitmix64).
+    struct Stream(u64);
+
+    impl Stream {
+        fn next(&mut self) -> f64 {
+            self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+        }
+        fn range(&mut self, lo: f64, hi: f64) -> f64 {
+            lo + (hi - lo) * self.next()
+        }
+        fn index(&mut self, n: usize) -> usize {
+            ((self.next() * n as f64) as usize).min(n - 1)
+        }
+    }
+
+    /// A grid of points and one of equal circles (exact ties between
+    /// neighbours), then random circles, rotated rectangles, convex polygons
+    /// and polylines over the same area.
+    fn field(s: &mut Stream) -> Vec<Obstacle> {
+        let mut out = Vec::new();
+        for i in 0..12 {
+            for j in 0..12 {
+                out.push(Obstacle::Point {
+                    at: [2.0 * i as f64, 2.0 * j as f64],
+                });
+                out.push(Obstacle::Circle {
+                    at: [30.0 + 3.0 * i as f64, 3.0 * j as f64],
+                    radius: 0.5,
+                });
+            }
+        }
+        for _ in 0..150 {
+            let at = [s.range(-10.0, 70.0), s.range(-10.0, 45.0)];
+            out.push(match s.index(4) {
+                0 => Obstacle::Circle {
+                    at,
+                    radius: s.range(0.0, 2.0),
+                },
+                1 => Obstacle::Rectangle {
+                    at,
+                    size: [s.range(0.1, 4.0), s.range(0.1, 4.0)],
+                    angle: s.range(-3.2, 3.2),
+                },
+                2 => {
+                    let (r, a0, count) = (s.range(0.3, 2.0), s.range(0.0, 6.0), 3 + s.index(4));
+                    let points = (0..count)
+                        .map(|k| {
+                            let a = a0 + k as f64 * std::f64::consts::TAU / count as f64;
+                            [at[0] + r * libm::cos(a), at[1] + r * libm::sin(a)]
+                        })
+                        .collect::<Vec<_>>();
+                    Obstacle::Polygon { points }
+                }
+                _ => Obstacle::Polyline {
+                    points: (0..2 + s.index(4))
+                        .map(|k| {
+                            [
+                                at[0] + k as f64 * s.range(0.2, 2.0),
+                                at[1] + s.range(-1.5, 1.5),
+                            ]
+                        })
+                        .collect(),
+                },
+            });
+        }
+        out
+    }
+
+    /// Where agents stand: on the grids' ties (cell centres, edge midpoints,
+    /// on the points themselves, circle centres), inside and near shapes, anywhere.
+    fn positions(s: &mut Stream, obstacles: &[Obstacle]) -> Vec<Vec2> {
+        let mut out = Vec::new();
+        for i in 0..11 {
+            for j in 0..11 {
+                let (x, y) = (2.0 * i as f64, 2.0 * j as f64);
+                out.extend([
+                    Vec2::new(x + 1.0, y + 1.0),
+                    Vec2::new(x + 1.0, y),
+                    Vec2::new(x, y),
+                    Vec2::new(30.0 + 1.5 * i as f64 * 2.0 + 1.5, 3.0 * j as f64 + 1.5),
+                    Vec2::new(30.0 + 3.0 * i as f64, 3.0 * j as f64),
+                ]);
+            }
+        }
+        for o in obstacles {
+            let c = match o {
+                Obstacle::Point { at }
+                | Obstacle::Circle { at, .. }
+                | Obstacle::Rectangle { at, .. } => Vec2::from(*at),
+                Obstacle::Polygon { points } | Obstacle::Polyline { points } => {
+                    Vec2::from(points[0])
+                }
+            };
+            out.push(c);
+            out.push(c + Vec2::new(s.range(-2.0, 2.0), s.range(-2.0, 2.0)));
+        }
+        for _ in 0..2000 {
+            out.push(Vec2::new(s.range(-30.0, 90.0), s.range(-30.0, 65.0)));
+        }
+        out
+    }
+
+    fn bits(n: Option<Nearest>) -> Option<(usize, u64, [u64; 2], [u64; 2])> {
+        n.map(|n| {
+            (
+                n.obstacle,
+                n.clearance.to_bits(),
+                [n.away.x.to_bits(), n.away.y.to_bits()],
+                [n.velocity.x.to_bits(), n.velocity.y.to_bits()],
+            )
+        })
+    }
+
+    #[test]
+    fn a_warm_search_returns_the_cold_searchs_answer_bit_for_bit() {
+        use crate::geometry::Motion;
+        let mut s = Stream(12);
+        let obstacles = field(&mut s);
+        let n = obstacles.len();
+        let mut trajectories = vec![None; n];
+        // One moving obstacle: a hint naming it is ignored by the fixed search.
+        trajectories[7] = Motion {
+            velocity: Some([0.5, 0.25]),
+            ..Motion::default()
+        }
+        .trajectory();
+        let mut moving_map = ObstacleMap::with_motion(&obstacles, &trajectories);
+        moving_map.move_to(3.0);
+        let (mut warm, mut ties, mut compared) = (0, 0, 0);
+        for m in [ObstacleMap::new(&obstacles), moving_map] {
+            for q in positions(&mut s, &obstacles) {
+                let radius = [0.0, 0.25, 0.5][s.index(3)];
+                let cold = m.nearest(q, radius);
+                let far = q + Vec2::new(s.range(-40.0, 40.0), s.range(-40.0, 40.0));
+                let stale = m.nearest(far, radius).map(|f| f.obstacle);
+                let right = cold.map(|c| c.obstacle);
+                // Every obstacle tied with the answer (same clearance, another index).
+                let tied = (0..n).filter(|&j| {
+                    Some(j) != right
+                        && m.measure(j, q).map(|c| c.signed_distance - radius)
+                            == cold.map(|c| c.clearance)
+                });
+                let hints: Vec<Option<usize>> =
+                    [right, stale, Some(s.index(n + 10)), Some(n + 3), None]
+                        .into_iter()
+                        .chain(tied.map(Some))
+                        .collect();
+                for (k, &hint) in hints.iter().enumerate() {
+                    assert_eq!(
+                        bits(m.nearest_from(q, radius, hint)),
+                        bits(cold),
+                        "at {q:?}, hint {hint:?}"
+                    );
+                    compared += 1;
+                    ties += usize::from(k >= 5);
+                }
+                // The warm path itself answers (not only the cold fallback).
+                if let (Some(h), Some(c)) = (right, cold) {
+                    if let Some((j, w)) = m.warm_fixed(q, h) {
+                        assert_eq!(j, c.obstacle);
+                        assert_eq!(
+                            (w.signed_distance - radius).to_bits(),
+                            c.clearance.to_bits()
+                        );
+                        warm += 1;
+                    }
+                }
+            }
+        }
+        let queries = 2 * (5 * 121 + 2 * n + 2000);
+        assert!(compared > 5 * queries, "{compared}");
+        assert!(ties > 500, "only {ties} hints tied with the answer");
+        assert!(
+            warm * 10 > queries * 9,
+            "the warm search answered {warm} of {queries}"
+        );
     }
 
     #[test]

@@ -33,7 +33,9 @@ impl Simulation {
         let (q, v, radii) = (&self.q_true, &self.v_true, &self.radii);
         // Per agent, into its own slots (on rayon's threads for many agents).
         each_agent_pair(&mut self.near, &mut self.around, |i, near, around| {
-            *near = obstacles.nearest(q[i], radii[i]);
+            // Last tick's obstacle (still in the slot) starts the search.
+            let hint = near.map(|n| n.obstacle);
+            *near = obstacles.nearest_from(q[i], radii[i], hint);
             if stacked {
                 let reach = controller.reach(v[i], obstacle_speed);
                 obstacles.within(q[i], radii[i], reach, around);
