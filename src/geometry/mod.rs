@@ -16,7 +16,7 @@ mod shape;
 
 pub(crate) use convex::check_convex_polygon;
 pub use motion::{Motion, Trajectory};
-pub use nearest::{Nearest, ObstacleMap};
+pub use nearest::{Nearest, ObstacleMap, WarmStart};
 pub(crate) use placed::PlacedShape;
 pub(crate) use rings::{offset_curves, offset_ring, segment_rings};
 pub(crate) use separation::{nearest_agents, AgentMap};

@@ -36,6 +36,8 @@ pub struct ObstacleMap {
     shapes: Vec<PlacedShape>,
     /// The world-file index of each leaf of `bvh`.
     fixed: Vec<usize>,
+    /// The box of each leaf of `bvh`.
+    leaves: Vec<Aabb>,
     bvh: Bvh,
     moving: Vec<Moving>,
     /// Over `moving`, in its order.
@@ -56,6 +58,36 @@ struct Moving {
     written: Pose,
     trajectory: Trajectory,
     velocity: Vec2,
+}
+
+/// What an agent's last search of the fixed obstacles leaves for its next
+/// one ([`ObstacleMap::nearest_warm`]): the obstacle found, where, and the
+/// least box cost of every other fixed obstacle from there.
+#[derive(Debug, Clone, Copy)]
+pub struct WarmStart {
+    /// The fixed obstacle found (`usize::MAX`: none yet).
+    obstacle: usize,
+    at: Vec2,
+    others: f64,
+}
+
+impl Default for WarmStart {
+    fn default() -> WarmStart {
+        WarmStart {
+            obstacle: usize::MAX,
+            at: Vec2::ZERO,
+            others: f64::NEG_INFINITY,
+        }
+    }
+}
+
+/// A leaf's box cost, as a leaf cost of a search over boxes.
+struct BoxCost(f64);
+
+impl BvhLeafCost for BoxCost {
+    fn cost(&self) -> f64 {
+        self.0
+    }
 }
 
 /// A candidate during the best-first search: its signed centre distance.
@@ -106,6 +138,7 @@ impl ObstacleMap {
             .fold(0.0, f64::max);
         let mut map = ObstacleMap {
             bvh: Bvh::from_leaves(BvhBuildStrategy::Binned, &leaves),
+            leaves,
             scale,
             fixed,
             shapes,
@@ -155,9 +188,88 @@ impl ObstacleMap {
     /// saw last tick, if any): the same answer, bit for bit, whatever the hint
     /// (an index that is not a fixed obstacle is ignored), usually faster.
     pub fn nearest_from(&self, centre: Vec2, radius: f64, hint: Option<usize>) -> Option<Nearest> {
-        let fixed = hint
-            .and_then(|h| self.warm_fixed(centre, h))
-            .or_else(|| self.cold(&self.bvh, &|leaf| self.fixed[leaf as usize], centre));
+        let fixed = self.fixed_from(centre, hint);
+        self.with_moving(fixed, centre, radius)
+    }
+
+    /// [`ObstacleMap::nearest`], bit for bit, skipping the search of the fixed
+    /// obstacles while `warm` proves its obstacle is still the only nearest
+    /// one, and refreshing `warm` otherwise. One `warm` per agent, kept from
+    /// tick to tick (what it holds changes the speed, never the answer).
+    ///
+    /// The proof: a box's signed distance is 1-Lipschitz in the point and a
+    /// lower bound of the signed distance to the obstacle inside it, so from
+    /// `centre` every other fixed obstacle is at least `others − |centre − at|`
+    /// away. When `warm`'s obstacle is nearer than that by more than the
+    /// rounding slack, it is the unique least cost, nothing else comes within
+    /// rounding of it, and the cold search (which prunes a box only at a cost
+    /// at or above a cost it has found) reaches and returns it.
+    pub fn nearest_warm(&self, centre: Vec2, radius: f64, warm: &mut WarmStart) -> Option<Nearest> {
+        let fixed = self.fixed_warm(centre, warm);
+        self.with_moving(fixed, centre, radius)
+    }
+
+    /// The fixed search of [`ObstacleMap::nearest_warm`].
+    fn fixed_warm(&self, centre: Vec2, warm: &mut WarmStart) -> Option<(usize, Candidate)> {
+        if warm.obstacle < self.shapes.len() {
+            if let Some(c) = self.measure(warm.obstacle, centre) {
+                let moved = (centre - warm.at).length();
+                let finite = |x: f64| if x.is_finite() { x.abs() } else { 0.0 };
+                let slack = WARM_SLACK
+                    * (1.0
+                        + self.scale
+                        + centre.abs().max_element()
+                        + warm.at.abs().max_element()
+                        + finite(c.signed_distance)
+                        + finite(warm.others));
+                if c.signed_distance + 8.0 * slack < warm.others - moved {
+                    return Some((warm.obstacle, c));
+                }
+            }
+        }
+        let hint = (warm.obstacle < self.shapes.len()).then_some(warm.obstacle);
+        let found = self.fixed_from(centre, hint);
+        *warm = match &found {
+            Some((j, _)) => WarmStart {
+                obstacle: *j,
+                at: centre,
+                others: self.others_from(centre, *j),
+            },
+            None => WarmStart::default(),
+        };
+        found
+    }
+
+    /// The least box cost from `centre` of the fixed obstacles other than
+    /// `except` (+∞ when there are none): exact, as a child's box never costs
+    /// less than its parent's.
+    fn others_from(&self, centre: Vec2, except: usize) -> f64 {
+        self.bvh
+            .find_best(
+                f64::MAX,
+                |node, _| signed_box_distance(&node.aabb(), centre),
+                |leaf, _| {
+                    (self.fixed[leaf as usize] != except)
+                        .then(|| BoxCost(signed_box_distance(&self.leaves[leaf as usize], centre)))
+                },
+            )
+            .map_or(f64::INFINITY, |(_, b)| b.0)
+    }
+
+    /// The fixed obstacle nearest to `centre`: the cold search's, warm from `hint` when it can.
+    fn fixed_from(&self, centre: Vec2, hint: Option<usize>) -> Option<(usize, Candidate)> {
+        hint.and_then(|h| self.warm_fixed(centre, h))
+            .or_else(|| self.cold(&self.bvh, &|leaf| self.fixed[leaf as usize], centre))
+    }
+
+    /// The nearest of `fixed` and the moving obstacles (ties to the lower
+    /// index), as the disc of `radius` at `centre` perceives it.
+    fn with_moving(
+        &self,
+        fixed: Option<(usize, Candidate)>,
+        centre: Vec2,
+        radius: f64,
+    ) -> Option<Nearest> {
         let moving = if self.moving.is_empty() {
             None
         } else {
@@ -643,6 +755,74 @@ mod tests {
             warm * 10 > queries * 9,
             "the warm search answered {warm} of {queries}"
         );
+    }
+
+    #[test]
+    fn a_kept_warm_start_follows_moving_agents_with_the_cold_answers() {
+        use crate::geometry::Motion;
+        let mut s = Stream(5);
+        let obstacles = field(&mut s);
+        let mut trajectories = vec![None; obstacles.len()];
+        trajectories[3] = Motion {
+            velocity: Some([-0.5, 0.0]),
+            ..Motion::default()
+        }
+        .trajectory();
+        let mut moving_map = ObstacleMap::with_motion(&obstacles, &trajectories);
+        let (mut skipped, mut steps) = (0, 0);
+        for (pass, m) in [
+            ObstacleMap::new(&obstacles),
+            ObstacleMap::new(&obstacles[..1]),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let mut starts = positions(&mut s, &obstacles);
+            starts.truncate(starts.len() / 3);
+            for (k, start) in starts.into_iter().enumerate() {
+                // Random headings, and along the point grid's lines of exact ties
+                // (y = 1 is equidistant from its rows 0 and 1 all the way).
+                let step = match k % 3 {
+                    0 => Vec2::new(0.25, 0.0),
+                    _ => Vec2::new(s.range(-1.0, 1.0), s.range(-1.0, 1.0)) * 0.05,
+                };
+                let start = if k % 3 == 0 {
+                    Vec2::new(-3.0, 1.0 + 2.0 * (k % 11) as f64)
+                } else {
+                    start
+                };
+                let radius = [0.0, 0.5][k % 2];
+                let (mut warm, mut q) = (WarmStart::default(), start);
+                for t in 0..120 {
+                    // Now and then a jump, far or back.
+                    q += if t % 40 == 39 { step * -300.0 } else { step };
+                    let before = warm;
+                    let got = m.nearest_warm(q, radius, &mut warm);
+                    assert_eq!(
+                        bits(got),
+                        bits(m.nearest(q, radius)),
+                        "at {q:?} from {before:?}"
+                    );
+                    if pass == 0 {
+                        skipped +=
+                            usize::from(before.obstacle != usize::MAX && warm.at == before.at);
+                        steps += 1;
+                    }
+                }
+            }
+        }
+        assert!(
+            skipped * 10 > steps * 6,
+            "the search was skipped {skipped} times of {steps}"
+        );
+        // With moving obstacles the fixed part is skipped and the moving one still searched.
+        let mut warm = WarmStart::default();
+        for t in 0..200 {
+            moving_map.move_to(t as f64 * 0.1);
+            let q = Vec2::new(4.1 + 0.01 * t as f64, 5.3);
+            let got = moving_map.nearest_warm(q, 0.1, &mut warm);
+            assert_eq!(bits(got), bits(moving_map.nearest(q, 0.1)), "at {q:?}");
+        }
     }
 
     #[test]

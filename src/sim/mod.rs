@@ -10,7 +10,7 @@ pub use crate::math::Vec2;
 pub use physics::{Body, Contact};
 
 use crate::control::{Controller, Perceived};
-use crate::geometry::{nearest_agents, ObstacleMap};
+use crate::geometry::{nearest_agents, ObstacleMap, WarmStart};
 use crate::math::each_agent;
 use crate::world::World;
 use physics::Physics;
@@ -141,6 +141,8 @@ pub struct Simulation {
     q: Vec<Vec2>,
     v: Vec<Vec2>,
     near: Vec<Option<Nearest>>,
+    /// Each agent's last search of the fixed obstacles, where the next starts.
+    warm: Vec<WarmStart>,
     /// With `max_active` ≥ 2: the obstacles within the controller's reach.
     around: Vec<Vec<Nearest>>,
     /// With separation: each agent's nearest other live agent.
@@ -180,6 +182,7 @@ impl Simulation {
             q,
             v,
             near: vec![None; n],
+            warm: vec![WarmStart::default(); n],
             around: vec![Vec::new(); n],
             near_agent: vec![None; n],
             live: vec![true; n],

@@ -32,15 +32,15 @@ impl Simulation {
         let (obstacles, controller) = (&self.obstacles, &self.controller);
         let (q, v, radii) = (&self.q_true, &self.v_true, &self.radii);
         // Per agent, into its own slots (on rayon's threads for many agents).
-        each_agent_pair(&mut self.near, &mut self.around, |i, near, around| {
-            // Last tick's obstacle (still in the slot) starts the search.
-            let hint = near.map(|n| n.obstacle);
-            *near = obstacles.nearest_from(q[i], radii[i], hint);
-            if stacked {
+        each_agent_pair(&mut self.near, &mut self.warm, |i, near, warm| {
+            *near = obstacles.nearest_warm(q[i], radii[i], warm);
+        });
+        if stacked {
+            each_agent(&mut self.around, |i, around| {
                 let reach = controller.reach(v[i], obstacle_speed);
                 obstacles.within(q[i], radii[i], reach, around);
-            }
-        });
+            });
+        }
         if self.live.iter().any(|&l| !l) {
             self.perceive_failed();
         }
