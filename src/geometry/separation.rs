@@ -3,6 +3,8 @@
 //! distance `‖q_i − q_j‖ − r_i − r_j`. Used by the separation mission and the
 //! `min_separation` check; never a pass over all pairs.
 
+use std::cell::Cell;
+
 use rapier2d_f64::parry::bounding_volume::Aabb;
 use rapier2d_f64::parry::partitioning::{Bvh, BvhBuildStrategy};
 use rapier2d_f64::parry::query::PointQuery;
@@ -15,7 +17,13 @@ pub(crate) struct AgentMap<'a> {
     positions: &'a [Vec2],
     radii: &'a [f64],
     bvh: Bvh,
+    /// The largest coordinate magnitude of an included disc's box.
+    scale: f64,
 }
+
+/// The near-miss band of a warm search, relative to the coordinates' scale
+/// (as for obstacles: far above the rounding of a box or a disc distance).
+const WARM_SLACK: f64 = 1e-9;
 
 impl<'a> AgentMap<'a> {
     /// A map of the agents with `included[i]` (all when `None`).
@@ -33,25 +41,75 @@ impl<'a> AgentMap<'a> {
                 }
             })
             .collect();
+        let scale = leaves
+            .iter()
+            .enumerate()
+            .filter(|&(i, _)| included.is_none_or(|inc| inc[i]))
+            .map(|(_, b)| b.mins.abs().max(b.maxs.abs()).max_element())
+            .fold(0.0, f64::max);
         AgentMap {
             positions,
             radii,
             bvh: Bvh::from_leaves(BvhBuildStrategy::Binned, &leaves),
+            scale,
         }
     }
 
-    /// Agent `i`'s nearest other agent in the map: the surface distance and its index.
+    /// Agent `i`'s nearest other agent in the map: the surface distance and
+    /// its index, by the cold search (what the tests compare the warm one with).
+    #[cfg(test)]
     pub fn nearest(&self, i: usize, included: Option<&[bool]>) -> Option<(f64, usize)> {
+        self.nearest_from(i, included, None)
+    }
+
+    /// The cold search's answer, bit for bit, searched from `hint` (the agent
+    /// `i` found last tick, if any; any index is accepted, a wrong one only
+    /// costs time).
+    ///
+    /// The search is bounded by the hint's cost d0 (B = the float after it),
+    /// as the obstacles' warm search is (the argument is at
+    /// `ObstacleMap::warm_fixed`): a box cost in [B, B + slack) makes it
+    /// fall back to the cold search. A disc's box distance is a lower bound
+    /// of its surface distance except inside the disc, where the box says 0
+    /// and the disc less: so only a bound above the slack is used.
+    pub fn nearest_from(
+        &self,
+        i: usize,
+        included: Option<&[bool]>,
+        hint: Option<usize>,
+    ) -> Option<(f64, usize)> {
         let q = self.positions[i];
-        let (j, d) = self.bvh.find_best(
-            f64::MAX,
-            |node, _| node.aabb().distance_to_local_point(q, true),
-            |leaf, _| {
-                let j = leaf as usize;
-                let ok = j != i && included.is_none_or(|inc| inc[j]);
-                ok.then(|| (q - self.positions[j]).length() - self.radii[j])
-            },
-        )?;
+        let leaf_cost = |j: usize| {
+            let ok = j != i && included.is_none_or(|inc| inc[j]);
+            ok.then(|| (q - self.positions[j]).length() - self.radii[j])
+        };
+        let warm = hint.filter(|&h| h < self.positions.len()).and_then(|h| {
+            let bound = leaf_cost(h)?.next_up();
+            let slack = WARM_SLACK * (1.0 + self.scale + q.abs().max_element() + bound.abs());
+            if bound <= slack {
+                return None;
+            }
+            let near_miss = Cell::new(false);
+            let found = self.bvh.find_best(
+                bound,
+                |node, _| {
+                    let cost = node.aabb().distance_to_local_point(q, true);
+                    if cost >= bound && cost < bound + slack {
+                        near_miss.set(true);
+                    }
+                    cost
+                },
+                |leaf, _| leaf_cost(leaf as usize),
+            );
+            found.filter(|_| !near_miss.get())
+        });
+        let (j, d) = warm.or_else(|| {
+            self.bvh.find_best(
+                f64::MAX,
+                |node, _| node.aabb().distance_to_local_point(q, true),
+                |leaf, _| leaf_cost(leaf as usize),
+            )
+        })?;
         Some((d - self.radii[i], j as usize))
     }
 
@@ -62,8 +120,9 @@ impl<'a> AgentMap<'a> {
         i: usize,
         included: Option<&[bool]>,
         velocities: &[Vec2],
+        hint: Option<usize>,
     ) -> Option<Nearest> {
-        let (clearance, j) = self.nearest(i, included)?;
+        let (clearance, j) = self.nearest_from(i, included, hint)?;
         let away = (self.positions[i] - self.positions[j])
             .try_normalize()
             .unwrap_or(Vec2::X);
@@ -77,10 +136,13 @@ impl<'a> AgentMap<'a> {
 }
 
 /// For each agent, the surface distance to its nearest other agent and that
-/// agent's index (`None` alone).
+/// agent's index (`None` alone). What `out` holds is the search's hint (the
+/// answers are the same whatever it holds).
 pub(crate) fn nearest_agents(positions: &[Vec2], radii: &[f64], out: &mut [Option<(f64, usize)>]) {
     let map = AgentMap::new(positions, radii, None);
-    crate::math::each_agent(out, |i, o| *o = map.nearest(i, None));
+    crate::math::each_agent(out, |i, o| {
+        *o = map.nearest_from(i, None, o.map(|(_, j)| j))
+    });
 }
 
 #[cfg(test)]
@@ -129,6 +191,86 @@ mod tests {
     }
 
     #[test]
+    fn a_warm_search_returns_the_cold_searchs_answer_bit_for_bit() {
+        // A grid (exact ties between neighbours, overlapping discs at the
+        // corners of some cells) and a scatter of mixed radii; some excluded.
+        let mut q: Vec<Vec2> = (0..400)
+            .map(|k| Vec2::new((k % 20) as f64 * 1.5, (k / 20) as f64 * 1.5))
+            .collect();
+        q.extend((0..600).map(|i| {
+            let a = i as f64 * 2.399_963;
+            Vec2::new(a.cos(), a.sin()) * (i as f64).sqrt() * 1.7 + Vec2::new(75.0, 10.0)
+        }));
+        let n = q.len();
+        let r: Vec<f64> = (0..n)
+            .map(|i| {
+                if i < 400 {
+                    0.5
+                } else {
+                    0.2 + (i % 7) as f64 * 0.15
+                }
+            })
+            .collect();
+        let included: Vec<bool> = (0..n).map(|i| i % 13 != 5).collect();
+        let (mut warm, mut ties, mut compared) = (0, 0, 0);
+        for inc in [None, Some(&included[..])] {
+            let map = AgentMap::new(&q, &r, inc);
+            for i in 0..n {
+                let cold = map.nearest(i, inc);
+                let right = cold.map(|c| c.1);
+                let tied = (0..n).filter(|&j| {
+                    j != i
+                        && Some(j) != right
+                        && inc.is_none_or(|v| v[j])
+                        && Some((q[i] - q[j]).length() - r[j] - r[i]) == cold.map(|c| c.0)
+                });
+                let hints: Vec<Option<usize>> = [
+                    right,
+                    Some((i * 7919) % n),
+                    Some((i + 1) % n),
+                    Some(i),
+                    Some(n + 2),
+                    None,
+                ]
+                .into_iter()
+                .chain(tied.map(Some))
+                .collect();
+                for (k, &h) in hints.iter().enumerate() {
+                    let got = map.nearest_from(i, inc, h);
+                    assert_eq!(
+                        got.map(|g| (g.0.to_bits(), g.1)),
+                        cold.map(|c| (c.0.to_bits(), c.1)),
+                        "agent {i}, hint {h:?}"
+                    );
+                    compared += 1;
+                    ties += usize::from(k >= 6);
+                }
+                // How often the bounded search answers by itself (the right hint).
+                if let (Some(j), Some(c)) = (right, cold) {
+                    let bound = ((q[i] - q[j]).length() - r[j]).next_up();
+                    let found = map.bvh.find_best(
+                        bound,
+                        |node, _| node.aabb().distance_to_local_point(q[i], true),
+                        |leaf, _| {
+                            let l = leaf as usize;
+                            (l != i && inc.is_none_or(|v| v[l]))
+                                .then(|| (q[i] - q[l]).length() - r[l])
+                        },
+                    );
+                    warm += usize::from(found.map(|f| f.0 as usize) == Some(c.1));
+                }
+            }
+        }
+        assert!(compared > 12 * n, "{compared}");
+        assert!(ties > 1000, "only {ties} hints tied with the answer");
+        assert!(
+            warm * 10 > 2 * n * 9,
+            "the bounded search found the answer {warm} times of {}",
+            2 * n
+        );
+    }
+
+    #[test]
     fn excluded_agents_are_never_nearest() {
         let q = [
             Vec2::new(0.0, 0.0),
@@ -140,7 +282,7 @@ mod tests {
         let map = AgentMap::new(&q, &r, Some(&live));
         assert_eq!(map.nearest(0, Some(&live)).map(|n| n.1), Some(2));
         let v = [Vec2::ZERO, Vec2::ZERO, Vec2::new(-1.0, 0.0)];
-        let n = map.nearest_as_obstacle(0, Some(&live), &v).unwrap();
+        let n = map.nearest_as_obstacle(0, Some(&live), &v, None).unwrap();
         assert_eq!(n.away, Vec2::new(-1.0, 0.0));
         assert_eq!(n.velocity, Vec2::new(-1.0, 0.0));
     }

@@ -53,8 +53,10 @@ impl Simulation {
             let map = AgentMap::new(&self.q_true, &self.radii, Some(&self.live));
             let (live, v) = (&self.live, &self.v_true);
             each_agent(&mut self.near_agent, |i, near_agent| {
+                // Last tick's neighbour (still in the slot) starts the search.
+                let hint = near_agent.map(|n| n.obstacle);
                 *near_agent = if live[i] {
-                    map.nearest_as_obstacle(i, Some(live), v)
+                    map.nearest_as_obstacle(i, Some(live), v, hint)
                 } else {
                     None
                 };
@@ -70,24 +72,25 @@ impl Simulation {
         failed.extend(self.live.iter().map(|&l| !l));
         let map = AgentMap::new(&self.q_true, &self.radii, Some(failed));
         let first_id = self.world.obstacles.len();
-        for i in 0..self.q_true.len() {
-            if !self.live[i] {
-                continue;
+        let stacked = self.world.missions.avoidance.max_active() > 1;
+        let (live, failed, v, controller) =
+            (&self.live, &self.failed, &self.v_true, &self.controller);
+        // Per live agent, into its own slots (on rayon's threads for many agents).
+        each_agent_pair(&mut self.near, &mut self.around, |i, near, around| {
+            if !live[i] {
+                return;
             }
-            let Some(mut n) = map.nearest_as_obstacle(i, Some(&self.failed), &self.v_true) else {
-                continue;
+            let Some(mut n) = map.nearest_as_obstacle(i, Some(failed), v, None) else {
+                return;
             };
             n.obstacle += first_id;
-            if self.near[i].is_none_or(|o: Nearest| n.clearance < o.clearance) {
-                self.near[i] = Some(n);
+            if near.is_none_or(|o: Nearest| n.clearance < o.clearance) {
+                *near = Some(n);
             }
-            if self.world.missions.avoidance.max_active() > 1 {
-                let reach = self
-                    .controller
-                    .reach(self.v_true[i], self.v_true[n.obstacle - first_id].length());
+            if stacked {
+                let reach = controller.reach(v[i], v[n.obstacle - first_id].length());
                 if n.clearance < reach {
                     // `around` is sorted by (clearance, index): insert in place.
-                    let around = &mut self.around[i];
                     let at = around.partition_point(|a| {
                         a.clearance
                             .total_cmp(&n.clearance)
@@ -97,6 +100,6 @@ impl Simulation {
                     around.insert(at, n);
                 }
             }
-        }
+        });
     }
 }
