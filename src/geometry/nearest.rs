@@ -318,9 +318,9 @@ impl ObstacleMap {
     /// node costs alone (the bound only prunes), accepts a leaf only when its
     /// cost is strictly below the best so far and never re-checks a popped
     /// node's own cost. A child's box lies inside its parent's, so its
-    /// (rounded) [`signed_box_distance`] is never smaller. With the bound
-    /// B = d0⁺ (d0 the hint's cost, ⁺ the next float), let l* be the first leaf
-    /// the cold search accepts below B (it exists: the hint is one candidate).
+    /// (rounded) [`signed_box_distance`] is never smaller. With any bound
+    /// B > d0 (d0 the hint's cost), let l* be the first leaf the cold search
+    /// accepts below B (if there is none, neither search finds one).
     /// Until then the bounded search has accepted nothing and holds best = B;
     /// if it reaches l* it accepts it and from there both searches hold the
     /// same best and visit the same nodes (whatever the bounded one pruned
@@ -332,7 +332,9 @@ impl ObstacleMap {
     /// distance to anything in it; inside: the depth in the box is at least
     /// the depth in a shape inside it; polylines are never "inside" here, as
     /// parry only says so for oriented ones), so the slack needs to cover
-    /// rounding only.
+    /// rounding only. B is d0 + 4 slack, not the float after d0: then the
+    /// hint, its exact ties and the near ties of a lattice (a box cost a few
+    /// ulps above d0) all lie below B, clear of the band.
     fn warm_fixed(&self, centre: Vec2, hint: usize) -> Option<(usize, Candidate)> {
         if hint >= self.shapes.len()
             || (!self.moving.is_empty()
@@ -340,8 +342,9 @@ impl ObstacleMap {
         {
             return None;
         }
-        let bound = self.measure(hint, centre)?.signed_distance.next_up();
-        let slack = WARM_SLACK * (1.0 + self.scale + centre.abs().max_element() + bound.abs());
+        let d0 = self.measure(hint, centre)?.signed_distance;
+        let slack = WARM_SLACK * (1.0 + self.scale + centre.abs().max_element() + d0.abs());
+        let bound = (d0 + 4.0 * slack).next_up();
         let near_miss = Cell::new(false);
         let found = self.bvh.find_best(
             bound,

@@ -66,8 +66,8 @@ impl<'a> AgentMap<'a> {
     /// `i` found last tick, if any; any index is accepted, a wrong one only
     /// costs time).
     ///
-    /// The search is bounded by the hint's cost d0 (B = the float after it),
-    /// as the obstacles' warm search is (the argument is at
+    /// The search is bounded a little above the hint's cost d0 (B = d0 +
+    /// 4 slack), as the obstacles' warm search is (the argument is at
     /// `ObstacleMap::warm_fixed`): a box cost in [B, B + slack) makes it
     /// fall back to the cold search. A disc's box distance is a lower bound
     /// of its surface distance except inside the disc, where the box says 0
@@ -78,39 +78,48 @@ impl<'a> AgentMap<'a> {
         included: Option<&[bool]>,
         hint: Option<usize>,
     ) -> Option<(f64, usize)> {
-        let q = self.positions[i];
-        let leaf_cost = |j: usize| {
-            let ok = j != i && included.is_none_or(|inc| inc[j]);
-            ok.then(|| (q - self.positions[j]).length() - self.radii[j])
-        };
-        let warm = hint.filter(|&h| h < self.positions.len()).and_then(|h| {
-            let bound = leaf_cost(h)?.next_up();
-            let slack = WARM_SLACK * (1.0 + self.scale + q.abs().max_element() + bound.abs());
-            if bound <= slack {
-                return None;
-            }
-            let near_miss = Cell::new(false);
-            let found = self.bvh.find_best(
-                bound,
-                |node, _| {
-                    let cost = node.aabb().distance_to_local_point(q, true);
-                    if cost >= bound && cost < bound + slack {
-                        near_miss.set(true);
-                    }
-                    cost
-                },
-                |leaf, _| leaf_cost(leaf as usize),
-            );
-            found.filter(|_| !near_miss.get())
-        });
-        let (j, d) = warm.or_else(|| {
+        let (j, d) = hint.and_then(|h| self.warm(i, included, h)).or_else(|| {
+            let q = self.positions[i];
             self.bvh.find_best(
                 f64::MAX,
                 |node, _| node.aabb().distance_to_local_point(q, true),
-                |leaf, _| leaf_cost(leaf as usize),
+                |leaf, _| self.leaf_cost(i, included, leaf as usize),
             )
         })?;
         Some((d - self.radii[i], j as usize))
+    }
+
+    /// Agent `j`'s surface distance from agent `i`'s centre, when `j` counts.
+    fn leaf_cost(&self, i: usize, included: Option<&[bool]>, j: usize) -> Option<f64> {
+        let ok = j != i && included.is_none_or(|inc| inc[j]);
+        ok.then(|| (self.positions[i] - self.positions[j]).length() - self.radii[j])
+    }
+
+    /// The search bounded from hint `h`: `Some` only when it is the cold one's answer.
+    fn warm(&self, i: usize, included: Option<&[bool]>, h: usize) -> Option<(u32, f64)> {
+        if h >= self.positions.len() {
+            return None;
+        }
+        let q = self.positions[i];
+        let d0 = self.leaf_cost(i, included, h)?;
+        let slack = WARM_SLACK * (1.0 + self.scale + q.abs().max_element() + d0.abs());
+        let bound = (d0 + 4.0 * slack).next_up();
+        if bound <= slack {
+            return None;
+        }
+        let near_miss = Cell::new(false);
+        let found = self.bvh.find_best(
+            bound,
+            |node, _| {
+                let cost = node.aabb().distance_to_local_point(q, true);
+                if cost >= bound && cost < bound + slack {
+                    near_miss.set(true);
+                }
+                cost
+            },
+            |leaf, _| self.leaf_cost(i, included, leaf as usize),
+        );
+        found.filter(|_| !near_miss.get())
     }
 
     /// Agent `i`'s nearest other agent as a moving obstacle (`r̂` from it to
@@ -197,6 +206,14 @@ mod tests {
         let mut q: Vec<Vec2> = (0..400)
             .map(|k| Vec2::new((k % 20) as f64 * 1.5, (k / 20) as f64 * 1.5))
             .collect();
+        // A lattice of near ties (a few ulps apart), as a formation moving in step makes.
+        q.extend((0..400).map(|k| {
+            let wobble = ((k * 7) % 5) as f64 * 1e-14;
+            Vec2::new(
+                (k % 20) as f64 * 1.5 + 300.0 + wobble,
+                (k / 20) as f64 * 1.5 - wobble,
+            )
+        }));
         q.extend((0..600).map(|i| {
             let a = i as f64 * 2.399_963;
             Vec2::new(a.cos(), a.sin()) * (i as f64).sqrt() * 1.7 + Vec2::new(75.0, 10.0)
@@ -204,7 +221,7 @@ mod tests {
         let n = q.len();
         let r: Vec<f64> = (0..n)
             .map(|i| {
-                if i < 400 {
+                if i < 800 {
                     0.5
                 } else {
                     0.2 + (i % 7) as f64 * 0.15
@@ -247,17 +264,10 @@ mod tests {
                 }
                 // How often the bounded search answers by itself (the right hint).
                 if let (Some(j), Some(c)) = (right, cold) {
-                    let bound = ((q[i] - q[j]).length() - r[j]).next_up();
-                    let found = map.bvh.find_best(
-                        bound,
-                        |node, _| node.aabb().distance_to_local_point(q[i], true),
-                        |leaf, _| {
-                            let l = leaf as usize;
-                            (l != i && inc.is_none_or(|v| v[l]))
-                                .then(|| (q[i] - q[l]).length() - r[l])
-                        },
-                    );
-                    warm += usize::from(found.map(|f| f.0 as usize) == Some(c.1));
+                    if let Some((l, d)) = map.warm(i, inc, j) {
+                        assert_eq!((l as usize, (d - r[i]).to_bits()), (c.1, c.0.to_bits()));
+                        warm += 1;
+                    }
                 }
             }
         }
