@@ -47,7 +47,7 @@ use serde::{Deserialize, Serialize};
 pub const AGENTS_TOPIC: &str = "/agents";
 pub const METRICS_TOPIC: &str = "/metrics";
 /// The scene's topics, one per entity type, in the order each update writes
-/// them (see [`scene::SceneLayer`]). On a seek Foxglove clears the 3D scene
+/// them (`log::scene::SceneLayer`). On a seek Foxglove clears the 3D scene
 /// and backfills the last message of each topic only, so each type needs its
 /// own topic to be drawn whole after a seek.
 pub const SCENE_TOPICS: [&str; 6] = [
