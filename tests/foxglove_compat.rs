@@ -414,3 +414,36 @@ fn a_seek_shows_the_whole_scene() {
     expected.retain(|id| !id.starts_with("formation/"));
     assert!(expected.is_disjoint(&shown));
 }
+
+/// A seek draws the last message of each topic, so a large world's fixed
+/// obstacles and rings must be one message each: 10,000 point obstacles'
+/// rings are about 56 MB.
+#[test]
+fn ten_thousand_obstacles_keep_each_scene_type_in_one_message() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = "name = \"field\"\n[simulation]\nduration = 0.01\n\
+        [formation]\npoints = [[0.0, 0.0]]\nvelocity = [1.0, 0.0]\n\
+        [[agents]]\nstart = [-50.0, -50.0]\n\
+        [[obstacle_fields]]\nshape = \"point\"\n\
+        random = {count = 10000, region = [[0.0, 0.0], [2000.0, 2000.0]], min_gap = 5.0, seed = 1}\n";
+    let world = nsbsim::world::World::parse(text, "field.toml").unwrap_or_else(|e| panic!("{e}"));
+    let (_, data) = run_and_read(world, None, None, dir.path());
+    let first = data.scene[0].log_time;
+    for topic in ["/scene/obstacles", "/scene/rings"] {
+        let parts: Vec<usize> = data
+            .scene
+            .iter()
+            .filter(|m| m.topic == topic && m.log_time == first)
+            .map(|m| m.data.len())
+            .collect();
+        assert_eq!(parts.len(), 1, "{topic}: {parts:?}");
+    }
+    let rings = data
+        .scene
+        .iter()
+        .find(|m| m.topic == "/scene/rings")
+        .unwrap();
+    assert!(rings.data.len() > 16 << 20, "{} B", rings.data.len());
+    let shown = shown_after_seek(&data, first);
+    assert!((0..10_000).all(|j| shown.contains(&format!("obstacle/{j}/rings"))));
+}

@@ -448,7 +448,7 @@ fn a_client_that_connects_late_still_gets_the_fixed_obstacles() {
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("late.mcap");
     let obstacles = Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/paper-obstacles.toml");
-    let (mut child, url) = start_world(&obstacles, &log, &["--duration", "4", "--realtime", "1"]);
+    let (mut child, url) = start_world(&obstacles, &log, &["--duration", "5", "--realtime", "1"]);
     // Connect after the first scene update (t = 0) has gone out.
     std::thread::sleep(Duration::from_millis(1500));
     let mut client = LiveClient::connect(&url);
@@ -466,6 +466,8 @@ fn a_client_that_connects_late_still_gets_the_fixed_obstacles() {
         assert_eq!(logged.len(), 1, "{topic} in the file");
         let resent: Vec<_> = got.iter().filter(|(t, ..)| t == topic).collect();
         assert!(!resent.is_empty(), "{topic}: nothing for a late client");
+        // Once per subscription, not over and over.
+        assert!(resent.len() <= 2, "{topic}: sent {} times", resent.len());
         for (_, log_time, bytes) in resent {
             assert!(*log_time > 0, "{topic}: {log_time}");
             assert!(*bytes == logged[0].1, "{topic}: not the file's message");

@@ -354,15 +354,25 @@ mod tests {
     /// that close on both bounds (jobs and agents) and at `finish`.
     #[test]
     fn batches_write_the_bytes_of_the_writer_in_line() {
-        let dir = tempfile::tempdir().unwrap();
-        let mut world = World::default_world();
-        // 300 agents a tick: a batch reaches BATCH_AGENTS before BATCH_JOBS.
-        world.agents = vec![world.agents[0].clone(); 300];
+        // 5 agents: batches close on BATCH_JOBS; 300 agents a tick: on
+        // BATCH_AGENTS (after 55 ticks), before BATCH_JOBS.
+        for agents in [5, 300] {
+            let dir = tempfile::tempdir().unwrap();
+            let mut world = World::default_world();
+            world.agents = vec![world.agents[0].clone(); agents];
+            let (inline, threaded) = write_both(&world, dir.path());
+            assert!(inline == threaded, "{agents} agents");
+        }
+    }
+
+    /// The same ticks and events through [`LogWriter`] in line and through
+    /// [`BackgroundLog`]: the two files' bytes.
+    fn write_both(world: &World, dir: &std::path::Path) -> (Vec<u8>, Vec<u8>) {
         let meta = RunMeta {
             controller: "nftsm".into(),
             command_line: String::new(),
         };
-        let summary = crate::log::RunSummary::new(&world, "nftsm");
+        let summary = crate::log::RunSummary::new(world, "nftsm");
         let total = 1000;
         let n = world.agents.len();
         let event = |k: u64| {
@@ -378,10 +388,10 @@ mod tests {
             n,
             read: Cell::new(false),
         };
-        let path = |name: &str| dir.path().join(name);
-        let mut inline = LogWriter::create(&path("inline.mcap"), &world, &meta).unwrap();
+        let path = |name: &str| dir.join(name);
+        let mut inline = LogWriter::create(&path("inline.mcap"), world, &meta).unwrap();
         let mut threaded =
-            BackgroundLog::spawn(LogWriter::create(&path("thread.mcap"), &world, &meta).unwrap());
+            BackgroundLog::spawn(LogWriter::create(&path("thread.mcap"), world, &meta).unwrap());
         for k in 0..total {
             let last = k + 1 == total;
             if k % 7 == 0 {
@@ -394,6 +404,38 @@ mod tests {
         inline.finish(&summary).unwrap();
         threaded.finish(&summary).unwrap();
         let read = |name| std::fs::read(path(name)).unwrap();
-        assert!(read("inline.mcap") == read("thread.mcap"));
+        (read("inline.mcap"), read("thread.mcap"))
+    }
+
+    /// A run that stops before `finish` (an error on its side) still hands
+    /// its pending batch to the writer: every tick it had is in the `.partial`.
+    #[test]
+    fn a_dropped_log_writes_its_pending_batch() {
+        let dir = tempfile::tempdir().unwrap();
+        let world = World::default_world();
+        let meta = RunMeta {
+            controller: "nftsm".into(),
+            command_line: String::new(),
+        };
+        let path = dir.path().join("dropped.mcap");
+        let mut log = BackgroundLog::spawn(LogWriter::create(&path, &world, &meta).unwrap());
+        let n = world.agents.len();
+        // 10 ticks: fewer than a batch, handed over within 50 ms only if slow.
+        for k in 0..10 {
+            let tick = Watched {
+                k,
+                n,
+                read: Cell::new(false),
+            };
+            log.tick(&tick, false).unwrap();
+        }
+        drop(log);
+        let mut partial = path.as_os_str().to_owned();
+        partial.push(".partial");
+        // Never renamed into place (no `finish`), but every tick reached the writer.
+        assert!(!path.exists());
+        let data = crate::log::read_log(std::path::Path::new(&partial)).unwrap();
+        let ks: Vec<f64> = data.agents.iter().map(|a| a.t).collect();
+        assert_eq!(ks.len(), 10, "{ks:?}");
     }
 }

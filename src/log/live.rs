@@ -9,6 +9,7 @@
 
 use std::fmt;
 use std::net::SocketAddr;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Condvar, Mutex};
 use std::time::{Duration, Instant};
 
@@ -34,16 +35,21 @@ pub struct LiveError {
     message: String,
 }
 
-/// Counts subscriptions, for `--wait-for-client`.
+/// Counts subscriptions, for `--wait-for-client`, and notes those to the
+/// fixed obstacles' topics, which the writer then sends again.
 #[derive(Default)]
 struct Subscriptions {
     /// How many, and when the last one arrived.
     state: Mutex<(u64, Option<Instant>)>,
     changed: Condvar,
+    static_request: AtomicBool,
 }
 
 impl ServerListener for Subscriptions {
-    fn on_subscribe(&self, _client: Client, _channel: ChannelView) {
+    fn on_subscribe(&self, _client: Client, channel: ChannelView) {
+        if super::SCENE_TOPICS[..2].contains(&channel.topic()) {
+            self.static_request.store(true, Ordering::SeqCst);
+        }
         let mut s = self.state.lock().expect("not poisoned");
         s.0 += 1;
         s.1 = Some(Instant::now());
@@ -179,6 +185,7 @@ impl Drop for LiveServer {
 /// One run's channels on a [`LiveServer`], indexed by the log's channel ids.
 pub(crate) struct LiveChannels {
     by_id: Vec<Option<Arc<RawChannel>>>,
+    subscriptions: Arc<Subscriptions>,
 }
 
 impl LiveChannels {
@@ -195,7 +202,18 @@ impl LiveChannels {
             }
             by_id[i] = Some(server.channel(topic, schema));
         }
-        LiveChannels { by_id }
+        LiveChannels {
+            by_id,
+            subscriptions: server.subscriptions.clone(),
+        }
+    }
+
+    /// Whether a client subscribed to the fixed obstacles or their rings
+    /// since the last call (`SCENE_TOPICS[..2]`, which the file has once).
+    pub(crate) fn take_static_request(&self) -> bool {
+        self.subscriptions
+            .static_request
+            .swap(false, Ordering::SeqCst)
     }
 
     /// Sends `payload` (the bytes the log wrote) at `log_time` to every

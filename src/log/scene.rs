@@ -32,8 +32,12 @@ const TRAIL_SPACING: f64 = 0.25;
 /// Trail points per finished (static) trail segment entity: short, since the
 /// live segment is resent at every update.
 const TRAIL_SEGMENT: usize = 8;
-/// Messages of one entity type are split at about this many bytes.
-pub(crate) const SPLIT_BYTES: usize = 16 << 20;
+/// Messages of one entity type are split at about this many bytes. High,
+/// because a seek draws only the last message of each topic: one type is one
+/// message up to here (10,000 point obstacles' rings are about 56 MB), and
+/// only a type beyond it (some 23,000 point obstacles' rings, 400,000
+/// agents' trails) goes out in parts, of which a seek then shows the last.
+pub(crate) const SPLIT_BYTES: usize = 128 << 20;
 /// No `/scene` message is larger (protobuf's limit is 2 GiB, the reader's
 /// chunk cap 1 GiB); an entity that would be is an error.
 pub(crate) const MAX_MESSAGE_BYTES: usize = 256 << 20;
@@ -321,6 +325,16 @@ fn obstacle_entities(
 
 /// One entity type's entities as messages of about `SPLIT_BYTES` at most on its topic.
 fn pack(layer: SceneLayer, entities: Vec<SceneEntity>, out: &mut Vec<(SceneLayer, SceneUpdate)>) {
+    pack_within(layer, entities, SPLIT_BYTES, out);
+}
+
+/// [`pack`] with messages of about `split` bytes at most.
+fn pack_within(
+    layer: SceneLayer,
+    entities: Vec<SceneEntity>,
+    split: usize,
+    out: &mut Vec<(SceneLayer, SceneUpdate)>,
+) {
     let mut bytes = 0;
     let mut current = Vec::new();
     let update = |entities| SceneUpdate {
@@ -329,7 +343,7 @@ fn pack(layer: SceneLayer, entities: Vec<SceneEntity>, out: &mut Vec<(SceneLayer
     };
     for e in entities {
         let len = prost::Message::encoded_len(&e) + 8;
-        if !current.is_empty() && bytes + len > SPLIT_BYTES {
+        if !current.is_empty() && bytes + len > split {
             out.push((layer, update(std::mem::take(&mut current))));
             bytes = 0;
         }
@@ -548,13 +562,19 @@ mod tests {
             e
         };
         let mut out = Vec::new();
-        pack(SceneLayer::Trails, (0..10).map(big).collect(), &mut out);
+        let split = 16 << 20;
+        pack_within(
+            SceneLayer::Trails,
+            (0..10).map(big).collect(),
+            split,
+            &mut out,
+        );
         let sizes: Vec<usize> = out
             .iter()
             .map(|(_, u)| prost::Message::encoded_len(u))
             .collect();
         assert!(sizes.len() > 1, "{sizes:?}");
-        assert!(sizes.iter().all(|&s| s <= SPLIT_BYTES), "{sizes:?}");
+        assert!(sizes.iter().all(|&s| s <= split), "{sizes:?}");
         assert!(out.iter().all(|(layer, _)| *layer == SceneLayer::Trails));
         assert_eq!(out.iter().map(|(_, u)| u.entities.len()).sum::<usize>(), 10);
     }

@@ -103,14 +103,10 @@ pub struct LogWriter {
     /// The live view's channels: every message written goes there too.
     live: Option<super::live::LiveChannels>,
     /// With a live view: the fixed obstacles' and rings' messages (channel,
-    /// bytes), sent to the file once and to the live view again every
-    /// [`LIVE_STATIC_PERIOD`], so a client that connects later sees them.
+    /// bytes), sent to the file once and to the live view again whenever a
+    /// client subscribes to their topics later, so that client sees them.
     live_statics: Vec<(u16, Vec<u8>)>,
-    live_statics_sent: f64,
 }
-
-/// How often, in simulated seconds, the live view gets the fixed obstacles again.
-const LIVE_STATIC_PERIOD: f64 = 1.0;
 
 /// `/agents` and `/metrics` without a `log_rate`: at most this often, Hz. At
 /// the paper's dt = 5 ms that is every tick (its figures stay exact); at
@@ -357,7 +353,6 @@ impl LogWriter {
             agents_msg: super::proto::Agents::default(),
             live: None,
             live_statics: Vec::new(),
-            live_statics_sent: 0.0,
         })
     }
 
@@ -401,15 +396,14 @@ impl LogWriter {
     }
 
     /// The live view only (the file has them once): the fixed obstacles and
-    /// rings again, once per [`LIVE_STATIC_PERIOD`] of simulated time.
+    /// rings again, when a client has subscribed to them since they went out.
     fn resend_statics_live(&mut self, t: f64) {
         let Some(live) = &self.live else {
             return;
         };
-        if t - self.live_statics_sent < LIVE_STATIC_PERIOD {
+        if self.live_statics.is_empty() || !live.take_static_request() {
             return;
         }
-        self.live_statics_sent = t;
         for (channel, bytes) in &self.live_statics {
             live.publish(*channel, nanos(t), bytes);
         }
@@ -476,6 +470,7 @@ impl LogWriter {
             self.write_prost(self.channels.metrics, t, &metrics)?;
         }
         self.scene.observe(tick);
+        self.resend_statics_live(t);
         if k.is_multiple_of(self.scene_every) || last {
             for (layer, update) in self.scene.update(tick) {
                 let bytes = prost::Message::encoded_len(&update);
@@ -490,12 +485,14 @@ impl LogWriter {
                 let channel = self.channels.scene[layer as usize];
                 self.write_proto(channel, t, &update)?;
                 let fixed = matches!(layer, SceneLayer::Obstacles | SceneLayer::Rings);
-                if fixed && self.live.is_some() {
+                if let Some(live) = self.live.as_ref().filter(|_| fixed) {
+                    if self.live_statics.is_empty() {
+                        // Going out live now: earlier subscribers need no copy.
+                        live.take_static_request();
+                    }
                     self.live_statics.push((channel, self.buf.clone()));
-                    self.live_statics_sent = t;
                 }
             }
-            self.resend_statics_live(t);
         }
         self.close_chunk_if_due(t)
     }

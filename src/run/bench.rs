@@ -112,10 +112,16 @@ fn record_forces(world: &World) -> (Vec<Vec2>, f64) {
     let n = world.agents.len();
     let mut forces = Vec::with_capacity(n * world.ticks() as usize);
     while !sim.finished() {
-        if sim.step().is_err() {
+        let before = sim.time();
+        let stepped = sim.step().is_ok();
+        // A value found non-finite after step 10 (in the records) stops the
+        // run after rapier stepped: that tick's forces belong to the replay.
+        if stepped || sim.time() > before {
+            forces.extend_from_slice(sim.forces());
+        }
+        if !stepped {
             break;
         }
-        forces.extend_from_slice(sim.forces());
     }
     let physics = sim.step_times().map_or(0.0, |t| t.physics);
     (forces, physics)
