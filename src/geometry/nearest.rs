@@ -460,6 +460,32 @@ fn signed_box_distance(aabb: &Aabb, p: Vec2) -> f64 {
 mod tests {
     use super::*;
 
+    /// A box cost inside the near-miss band above the warm bound makes the
+    /// warm search decline (the caller then searches cold); just below or
+    /// above the band it answers.
+    #[test]
+    fn a_box_cost_in_the_near_miss_band_sends_the_search_back_cold() {
+        let centre = Vec2::new(0.0, 0.0);
+        let at = |x: f64| Obstacle::Point { at: [x, 0.0] };
+        let probe = |other: f64| {
+            let map = ObstacleMap::new(&[at(10.0), at(other), at(-500.0), at(700.0)]);
+            let d0 = map.measure(0, centre).unwrap().signed_distance;
+            let slack = WARM_SLACK * (1.0 + map.scale + d0.abs());
+            (map.warm_fixed(centre, 0).map(|(j, _)| j), d0, slack)
+        };
+        let (_, d0, slack) = probe(20.0);
+        // A point's box is the point: its box cost is its distance.
+        let (inside, ..) = probe(d0 + 4.5 * slack);
+        assert_eq!(inside, None, "a box cost in the band");
+        assert_eq!(probe(d0 + 6.0 * slack).0, Some(0), "above the band");
+        assert_eq!(
+            probe(d0 + 2.0 * slack).0,
+            Some(0),
+            "below the bound: a near tie"
+        );
+        assert_eq!(probe(20.0).0, Some(0));
+    }
+
     fn map() -> ObstacleMap {
         ObstacleMap::new(&[
             Obstacle::Point { at: [10.0, 0.0] },
