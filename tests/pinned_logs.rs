@@ -53,7 +53,7 @@ const PINNED: &[(&str, f64, &str)] = &[
     (
         "swarm-10k",
         0.2,
-        "721afb11b9beca7aec05aa15c94f56db6680cc9f654de75940909b5e366c5f47",
+        "038e60f54729f8678a369523a539a2a1ba3d68436ac495f413439104f1842323",
     ),
 ];
 
