@@ -76,7 +76,7 @@ struct Channels {
     agents: u16,
     metrics: u16,
     /// By [`super::scene::SceneLayer`].
-    scene: [u16; 6],
+    scene: [u16; SCENE_TOPICS.len()],
     events: u16,
     summary: u16,
 }
@@ -285,7 +285,7 @@ impl LogWriter {
                 .add_channel(metrics_schema, METRICS_TOPIC, "protobuf", &no_meta)
                 .map_err(m)?,
             scene: {
-                let mut ids = [0; 6];
+                let mut ids = [0; SCENE_TOPICS.len()];
                 for (id, topic) in ids.iter_mut().zip(SCENE_TOPICS) {
                     *id = mcap
                         .add_channel(scene_schema, topic, "protobuf", &no_meta)
