@@ -16,44 +16,44 @@ const PINNED: &[(&str, f64, &str)] = &[
     (
         "paper-formation",
         3.0,
-        "a11ab5371ecd526dda612a3be9e48c1fd46e0a1009791f50cc949e8504ec67f9",
+        "edb829d2319fc96d8a6ea0737cd1bd7b1dfe280b698423388dd5ff3dc6fe8345",
     ),
     (
         "paper-formation-disturbed",
         3.0,
-        "5c1de47f2667d8d9aad740cdf26972b06082d36dde015cda79cc1d512e01b09d",
+        "b69bcf6311583594e3bb0e48b6848dcd5b7d316304492063d64a373c14de00ed",
     ),
     (
         "paper-obstacles",
         3.0,
-        "a8a64bab25ffddd5ca950aaf8127c607073e8654245485408ddd231f62b22e50",
+        "ad9c92c4e19f37003db30b037e7f70735de0b6dfa76f8dbb4951424ed8974d5b",
     ),
     (
         "paper-obstacles",
         50.0,
-        "a320dc5f0b702102fcb9ea69f4f4b5a710abdb5fe9e2f4ec11f053ae325121eb",
+        "0238cba551a6312d79fffdb4650329d792ef172c0bc8c66345e61006b0b9f234",
     ),
     (
         "paper-obstacles-uncertain",
         3.0,
-        "8844e5b510c296164435836217fa983bfd572df2b6791908abb9d523e1c7f782",
+        "81641fb478f86cbd568b7f2551622e859218d10920cbbad4600f0b2ea8f8c881",
     ),
     // Moving obstacles: the first circle crosses the line at about 20 s.
     (
         "crossing",
         22.0,
-        "947f4e8df0db7acc1f663570cb8f911262076503d790764e434b376d82f9f0ed",
+        "845a5c8930b6efdb7074be8c30e4f40601b2f8aae220061636d7707c0e19fc10",
     ),
     // The swarms run their per-agent work on rayon's threads (≥ 512 agents), with separation.
     (
         "swarm-1k",
         1.0,
-        "ebd2828d4efb30a13046b7e3d0353946c99d587bf16f3920ce39d70e69953722",
+        "99247f5532e21e242d581058a967ecf903ec8e4864cb3c901b977a5932a3a800",
     ),
     (
         "swarm-10k",
         0.2,
-        "038e60f54729f8678a369523a539a2a1ba3d68436ac495f413439104f1842323",
+        "3d18b50a5c34db901018efc7a10058af1baf76d4add481cd808a8edc6f4d9b7b",
     ),
 ];
 

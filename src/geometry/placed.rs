@@ -52,6 +52,16 @@ impl PlacedShape {
     }
 }
 
+impl PlacedShape {
+    /// The same shape and rotation with its translation removed: drawn round the origin.
+    pub fn at_origin(&self) -> PlacedShape {
+        PlacedShape {
+            shape: self.shape.clone(),
+            pose: Pose::from_parts(Vec2::ZERO, self.pose.rotation),
+        }
+    }
+}
+
 /// Twice-signed area / 2 of a polygon (positive for counter-clockwise vertices).
 pub(crate) fn signed_area(points: &[[f64; 2]]) -> f64 {
     let n = points.len();

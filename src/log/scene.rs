@@ -32,10 +32,12 @@ const TRAIL_SPACING: f64 = 0.25;
 /// Trail points per finished (static) trail segment entity: short, since the
 /// live segment is resent at every update.
 const TRAIL_SEGMENT: usize = 8;
+/// Trails are drawn this high above the ground, under the agents.
+const TRAIL_HEIGHT: f64 = 0.02;
 /// Messages of one entity type are split at about this many bytes. High,
 /// because a seek draws only the last message of each topic: one type is one
-/// message up to here (10,000 point obstacles' rings are about 56 MB), and
-/// only a type beyond it (some 23,000 point obstacles' rings, 400,000
+/// message up to here (10,000 point obstacles' rings are about 40 MB), and
+/// only a type beyond it (some 33,000 point obstacles' rings, 400,000
 /// agents' trails) goes out in parts, of which a seek then shows the last.
 pub(crate) const SPLIT_BYTES: usize = 128 << 20;
 /// No `/scene` message is larger (protobuf's limit is 2 GiB, the reader's
@@ -162,15 +164,19 @@ fn entity(id: String, t: f64) -> SceneEntity {
     }
 }
 
+/// A line whose `points` lie in the plane of `origin`: the height goes in the
+/// pose, once, and each point leaves out `z` (protobuf skips a zero), a third
+/// of a point's bytes.
 fn line(
     kind: line_primitive::Type,
+    origin: (Vec2, f64),
     points: Vec<Point3>,
     color: Color,
     thickness: f64,
 ) -> LinePrimitive {
     LinePrimitive {
         r#type: kind as i32,
-        pose: Some(pose(Vec2::ZERO, 0.0, 0.0)),
+        pose: Some(pose(origin.0, origin.1, 0.0)),
         thickness,
         scale_invariant: true,
         points,
@@ -300,21 +306,34 @@ fn obstacle_entities(
             let pts = drawn.iter().map(|p| point(Vec2::from(*p), 0.0)).collect();
             e.lines.push(line(
                 line_primitive::Type::LineStrip,
+                (Vec2::ZERO, 0.0),
                 pts,
                 OBSTACLE_COLOR,
                 4.0,
             ));
         }
     }
+    // A shape's rings are drawn round its centre, from the shape placed at
+    // the origin: every obstacle of one shape and size then carries the same
+    // ring bytes, which zstd stores once per window (10,000 point obstacles).
+    let (origin, at_origin) = match o {
+        Obstacle::Polyline { .. } => (Vec2::ZERO, s.clone()),
+        _ => (centre, s.at_origin()),
+    };
     for (distance, color) in [(safe, SAFE_COLOR), (activation, ACTIVATION_COLOR)] {
         let rings = match o {
             Obstacle::Polyline { .. } => segment_rings(&drawn, distance),
-            _ => vec![offset_ring(&s, distance)],
+            _ => vec![offset_ring(&at_origin, distance)],
         };
         for ring in rings {
-            let pts = ring.into_iter().map(|p| point(p, 0.05)).collect();
-            r.lines
-                .push(line(line_primitive::Type::LineLoop, pts, color, 1.5));
+            let pts = ring.into_iter().map(|p| point(p, 0.0)).collect();
+            r.lines.push(line(
+                line_primitive::Type::LineLoop,
+                (origin, 0.05),
+                pts,
+                color,
+                1.5,
+            ));
         }
     }
     if labelled {
@@ -436,11 +455,12 @@ impl SceneBuilder {
         for i in 0..tick.agent_count() {
             let a = tick.agent(i);
             let trail = &mut self.trails[i];
-            trail.push(point(Vec2::from(a.q), 0.02));
+            trail.push(point(Vec2::from(a.q), 0.0));
             if trail.len() > TRAIL_SEGMENT {
                 let mut e = entity(trail_id(i, self.segments[i]), t);
                 e.lines.push(line(
                     line_primitive::Type::LineStrip,
+                    (Vec2::ZERO, TRAIL_HEIGHT),
                     trail.clone(),
                     TRAIL_COLOR,
                     2.0,
@@ -509,10 +529,14 @@ impl SceneBuilder {
             agents.push(e);
             let mut trail = entity(trail_id(i, self.segments[i]), t);
             let mut pts = self.trails[i].clone();
-            pts.push(point(q, 0.02));
-            trail
-                .lines
-                .push(line(line_primitive::Type::LineStrip, pts, TRAIL_COLOR, 2.0));
+            pts.push(point(q, 0.0));
+            trail.lines.push(line(
+                line_primitive::Type::LineStrip,
+                (Vec2::ZERO, TRAIL_HEIGHT),
+                pts,
+                TRAIL_COLOR,
+                2.0,
+            ));
             trails.push(trail);
             let mut ghost = entity(ghost_id(i), t);
             ghost.spheres.push(SpherePrimitive {
@@ -557,8 +581,13 @@ mod tests {
         let big = |k: usize| {
             let mut e = entity(format!("e/{k}"), 0.0);
             let pts = vec![point(Vec2::new(1.0, 1.0), 0.5); 100_000];
-            e.lines
-                .push(line(line_primitive::Type::LineStrip, pts, TRAIL_COLOR, 1.0));
+            e.lines.push(line(
+                line_primitive::Type::LineStrip,
+                (Vec2::ZERO, 0.0),
+                pts,
+                TRAIL_COLOR,
+                1.0,
+            ));
             e
         };
         let mut out = Vec::new();
