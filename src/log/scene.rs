@@ -577,6 +577,28 @@ mod tests {
     }
 
     #[test]
+    fn obstacles_of_one_shape_share_their_ring_points_and_differ_in_pose() {
+        let rings = |at: [f64; 2]| {
+            let o = Obstacle::Circle { at, radius: 0.7 };
+            obstacle_entities(0, &o, (1.0, 3.0), false, 0.0).1
+        };
+        let (a, b) = (rings([0.3, -2.0]), rings([1234.5, 77.25]));
+        assert_eq!(a.lines.len(), 2);
+        for (la, lb) in a.lines.iter().zip(&b.lines) {
+            assert_eq!(la.points, lb.points, "the same bytes for zstd to find");
+            assert!(la.points.iter().all(|p| p.z == 0.0));
+            let at = lb.pose.as_ref().and_then(|p| p.position.as_ref()).unwrap();
+            assert_eq!((at.x, at.y, at.z), (1234.5, 77.25, 0.05));
+        }
+        // Drawn where they were: 0.7 + 1 m from the centre, then 0.7 + 3 m.
+        for (line, radius) in b.lines.iter().zip([1.7, 3.7]) {
+            for p in &line.points {
+                assert!((p.x.hypot(p.y) - radius).abs() < 1e-12, "{p:?}");
+            }
+        }
+    }
+
+    #[test]
     fn an_entity_type_is_split_into_messages_near_split_bytes() {
         let big = |k: usize| {
             let mut e = entity(format!("e/{k}"), 0.0);
