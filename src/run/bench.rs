@@ -50,6 +50,13 @@ pub struct BenchRow {
     /// s per tick: rapier's step inside the tick of the same run without a
     /// log (the run the floor's forces are recorded from).
     pub physics_unlogged: f64,
+    /// s per tick: that same run's whole tick (steps 1-11, no summary, no
+    /// events, no log): what [`Self::full`] costs without logging.
+    pub full_unlogged: f64,
+    /// 1 − full_unlogged / full: the share of the run's time that logging
+    /// adds (the writer's thread works beside the run; only what the run
+    /// waits for counts).
+    pub logging_share: f64,
     /// s per tick: rapier alone on the run's forces (a fresh build of the
     /// world stepped with the body forces the run applied, tick by tick).
     pub bare_step: f64,
@@ -105,12 +112,14 @@ pub fn world_text(agents: usize, obstacles: usize, ticks: u64) -> String {
 /// `k`'s force on agent `i` at `k·n + i`. Stops where a run would stop (a
 /// non-finite state), after the last tick rapier stepped. Also the physics
 /// part of this run's ticks (step 10, as [`crate::sim::StepTimes::physics`]), s summed:
-/// the in-tick step without a log writer's thread beside it.
-fn record_forces(world: &World) -> (Vec<Vec2>, f64) {
+/// the in-tick step without a log writer's thread beside it; and the whole
+/// of this run's ticks, s.
+fn record_forces(world: &World) -> (Vec<Vec2>, f64, f64) {
     let mut sim = Simulation::new(world.clone());
     sim.time_steps();
     let n = world.agents.len();
     let mut forces = Vec::with_capacity(n * world.ticks() as usize);
+    let ticking = Instant::now();
     while !sim.finished() {
         let before = sim.time();
         let stepped = sim.step().is_ok();
@@ -123,8 +132,9 @@ fn record_forces(world: &World) -> (Vec<Vec2>, f64) {
             break;
         }
     }
+    let whole = ticking.elapsed().as_secs_f64();
     let physics = sim.step_times().map_or(0.0, |t| t.physics);
-    (forces, physics)
+    (forces, physics, whole)
 }
 
 /// The floor on `world` replaying `forces` (from [`record_forces`]): a bare
@@ -221,9 +231,9 @@ pub fn measure_world(world: World, parse: f64, log_size: bool) -> (BenchRow, Opt
     let _ = std::fs::remove_dir_all(&dir);
     let timing = outcome.timing.expect("timing was asked for");
     let n = outcome.summary.ticks.max(1) as f64;
-    let (forces, physics_unlogged) = record_forces(&world);
-    let physics_unlogged =
-        physics_unlogged / (forces.len() / world.agents.len().max(1)).max(1) as f64;
+    let (forces, physics_unlogged, whole_unlogged) = record_forces(&world);
+    let stepped = (forces.len() / world.agents.len().max(1)).max(1) as f64;
+    let (physics_unlogged, full_unlogged) = (physics_unlogged / stepped, whole_unlogged / stepped);
     let replay_bytes = std::mem::size_of_val(forces.as_slice()) as u64;
     let (bare_step, queries) = floor(&world, &forces);
     drop(forces);
@@ -238,6 +248,8 @@ pub fn measure_world(world: World, parse: f64, log_size: bool) -> (BenchRow, Opt
         perception: timing.step.perceive / n,
         physics: timing.step.physics / n,
         physics_unlogged,
+        full_unlogged,
+        logging_share: 1.0 - full_unlogged / full,
         logging: timing.logging / n,
         log_thread: timing.log_thread / n,
         bare_step,
@@ -273,6 +285,8 @@ pub fn table(rows: &[BenchRow]) -> comfy_table::Table {
         "physics [ms]",
         "logging [ms]",
         "log thread [ms]",
+        "unlogged [ms]",
+        "logging share",
         "bare step [ms]",
         "queries [ms]",
         "ticks/s",
@@ -291,6 +305,8 @@ pub fn table(rows: &[BenchRow]) -> comfy_table::Table {
             ms(r.physics),
             ms(r.logging),
             ms(r.log_thread),
+            ms(r.full_unlogged),
+            format!("{:.0}%", 100.0 * r.logging_share),
             ms(r.bare_step),
             ms(r.queries),
             format!("{:.1}", r.ticks_per_second),
@@ -348,6 +364,8 @@ mod tests {
         // The floor replayed the run's 20 ticks of 3 agents' forces (16 B each).
         assert_eq!(row.replay_bytes, 20 * 3 * 16);
         assert!(row.physics_unlogged > 0.0);
+        assert!(row.full_unlogged >= row.physics_unlogged);
+        assert_eq!(row.logging_share, 1.0 - row.full_unlogged / row.full);
         let json = serde_json::to_value(&row).unwrap();
         assert_eq!(json["agents"], 3);
         let (row, size) = measure_with(4, 1, 40, true);
