@@ -2,8 +2,12 @@
 
 use std::path::PathBuf;
 
-use super::{load_world, CliResult, Outcome};
-use crate::run::bench::{measure_with, measure_world, size_tables, table, AGENTS, OBSTACLES};
+use super::{load_world, CliError, CliResult, Outcome};
+use crate::run::bench::{
+    measure_memory, measure_with, measure_world, memory_table, size_tables, table, world_text,
+    AGENTS, OBSTACLES,
+};
+use crate::world::World;
 
 #[derive(clap::Args, Debug)]
 pub(super) struct BenchArgs {
@@ -26,16 +30,28 @@ pub(super) struct BenchArgs {
     /// One JSON object per size (times in s per tick) instead of the table.
     #[arg(long)]
     json: bool,
+    /// Instead of the per-tick cost: each world's peak RSS over whole runs
+    /// of `--durations` (default the 1,000 × 1,000 generated world, or `--world`).
+    #[arg(long, conflicts_with_all = ["ticks", "log_size"])]
+    memory: bool,
+    /// With `--memory`: the simulated durations to run, s.
+    #[arg(long, value_delimiter = ',', default_values_t = [10.0, 100.0], requires = "memory")]
+    durations: Vec<f64>,
+}
+
+/// The sizes asked for, or `default` when none were.
+fn pick(given: &[u64], default: &[usize]) -> Vec<usize> {
+    if given.is_empty() {
+        default.to_vec()
+    } else {
+        given.iter().map(|&n| n as usize).collect()
+    }
 }
 
 pub(super) fn bench(args: &BenchArgs) -> CliResult {
-    let pick = |given: &[u64], default: &[usize]| -> Vec<usize> {
-        if given.is_empty() {
-            default.to_vec()
-        } else {
-            given.iter().map(|&n| n as usize).collect()
-        }
-    };
+    if args.memory {
+        return memory(args);
+    }
     let mut measured = Vec::new();
     if let Some(path) = &args.world {
         let start = std::time::Instant::now();
@@ -78,6 +94,52 @@ pub(super) fn bench(args: &BenchArgs) -> CliResult {
                 size.bytes_per_agent_tick
             )?;
         }
+    }
+    Ok(Outcome::Success)
+}
+
+/// `--memory`: one row per world and duration, each run's own peak RSS.
+fn memory(args: &BenchArgs) -> CliResult {
+    let worlds: Vec<World> = match &args.world {
+        Some(path) => vec![load_world(Some(path))?],
+        None => {
+            let mut worlds = Vec::new();
+            for &a in &pick(&args.agents, &[1_000]) {
+                for &o in &pick(&args.obstacles, &[1_000]) {
+                    let text = world_text(a, o, 1);
+                    worlds.push(
+                        World::parse(&text, "bench.toml").expect("the generated world is valid"),
+                    );
+                }
+            }
+            worlds
+        }
+    };
+    let mut rows = Vec::new();
+    for world in &worlds {
+        for &d in &args.durations {
+            if !args.json {
+                eprintln!("running {} for {d} s", world.name);
+            }
+            let Some(row) = measure_memory(world, d).map_err(CliError::input)? else {
+                return Err(CliError::Input(
+                    "cannot measure a run's own peak memory on this machine: it needs \
+                     Linux's /proc/self/clear_refs (writable) and /proc/self/status"
+                        .to_string(),
+                ));
+            };
+            rows.push(row);
+        }
+    }
+    if args.json {
+        for r in &rows {
+            outln!(
+                "{}",
+                serde_json::to_value(r).expect("a row always serialises")
+            )?;
+        }
+    } else {
+        outln!("{}", memory_table(&rows))?;
     }
     Ok(Outcome::Success)
 }

@@ -22,7 +22,7 @@ use super::{run, RunOptions};
 use crate::geometry::ObstacleMap;
 use crate::log::raw::read_raw;
 use crate::log::size::{agent_field_sizes, channel_sizes, ChannelSize, FieldSize};
-use crate::log::AGENTS_TOPIC;
+use crate::log::{LogError, AGENTS_TOPIC};
 use crate::math::Vec2;
 use crate::sim::{Replay, Simulation};
 use crate::world::World;
@@ -261,6 +261,108 @@ pub fn measure_world(world: World, parse: f64, log_size: bool) -> (BenchRow, Opt
         replay_bytes,
     };
     (row, size)
+}
+
+/// Peak resident memory of one whole run (`nsbsim bench --memory`), bytes.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MemoryRow {
+    pub world: String,
+    pub agents: usize,
+    pub obstacles: usize,
+    /// Simulated s.
+    pub duration: f64,
+    pub ticks: u64,
+    /// The process's resident memory when the run started (the world built,
+    /// what earlier runs of this process left to the allocator).
+    pub rss_before: u64,
+    /// The process's peak resident memory during the run (Linux `VmHWM`,
+    /// reset to the current RSS just before it).
+    pub peak_rss: u64,
+}
+
+/// Runs `world` for `duration` s, logging into a temporary file as `nsbsim
+/// run` does, and measures the process's peak RSS over that run alone.
+/// `Ok(None)` where the kernel cannot reset the peak (not Linux, or
+/// `/proc/self/clear_refs` not writable): then no honest per-run peak exists
+/// in one process. An error is the run's own (its log could not be written).
+pub fn measure_memory(world: &World, duration: f64) -> Result<Option<MemoryRow>, LogError> {
+    let mut world = world.clone();
+    world.simulation.duration = duration;
+    let dir = std::env::temp_dir().join(format!("nsbsim-memory-{}", std::process::id()));
+    let opts = RunOptions {
+        output: dir.join(format!("{}.mcap", world.name)),
+        ..RunOptions::default()
+    };
+    let Some(rss_before) = rss::reset_peak() else {
+        return Ok(None);
+    };
+    let outcome = run(world.clone(), &opts);
+    let peak_rss = rss::peak();
+    let _ = std::fs::remove_dir_all(&dir);
+    let ticks = outcome?.summary.ticks;
+    Ok(peak_rss.map(|peak_rss| MemoryRow {
+        world: world.name.clone(),
+        agents: world.agents.len(),
+        obstacles: world.obstacles.len(),
+        duration,
+        ticks,
+        rss_before,
+        peak_rss,
+    }))
+}
+
+/// Linux's per-process memory counters, read from `/proc/self` (a few
+/// lines of text: no crate needed for them).
+mod rss {
+    fn status_kb(key: &str) -> Option<u64> {
+        let status = std::fs::read_to_string("/proc/self/status").ok()?;
+        let line = status.lines().find(|l| l.starts_with(key))?;
+        let kb = line[key.len()..].trim().trim_end_matches("kB").trim();
+        kb.parse::<u64>().ok()
+    }
+
+    /// Sets the peak ("high water mark") to the current RSS (`clear_refs`
+    /// value 5, Linux ≥ 4.0); returns that RSS, bytes.
+    pub(super) fn reset_peak() -> Option<u64> {
+        std::fs::write("/proc/self/clear_refs", "5").ok()?;
+        Some(status_kb("VmRSS:")? * 1024)
+    }
+
+    /// The peak RSS since the last reset, bytes.
+    pub(super) fn peak() -> Option<u64> {
+        Some(status_kb("VmHWM:")? * 1024)
+    }
+}
+
+/// The table of [`measure_memory`] rows, with each row's peak against the first's.
+pub fn memory_table(rows: &[MemoryRow]) -> comfy_table::Table {
+    let mut t = comfy_table::Table::new();
+    t.load_preset(comfy_table::presets::UTF8_FULL_CONDENSED);
+    t.set_header(vec![
+        "world",
+        "agents",
+        "obstacles",
+        "duration [s]",
+        "ticks",
+        "RSS before [MB]",
+        "peak RSS [MB]",
+        "peak / first row's",
+    ]);
+    let mb = |b: u64| format!("{:.1}", b as f64 / 1e6);
+    let first = rows.first().map_or(1, |r| r.peak_rss.max(1));
+    for r in rows {
+        t.add_row(vec![
+            r.world.clone(),
+            r.agents.to_string(),
+            r.obstacles.to_string(),
+            format!("{}", r.duration),
+            r.ticks.to_string(),
+            mb(r.rss_before),
+            mb(r.peak_rss),
+            format!("{:.3}", r.peak_rss as f64 / first as f64),
+        ]);
+    }
+    t
 }
 
 /// The sizes of the issue: agents × obstacles.
