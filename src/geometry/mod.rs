@@ -2,7 +2,8 @@
 //! nothing of this crate but `math`.
 //!
 //! One query per file, the way parry lays out its own: [`nearest`] (step 2's
-//! clearance and `r̂`), [`separation`] (agent to agent), [`rings`] (curves at a
+//! clearance and `r̂`), [`warm`] (the same answer from last tick's, usually
+//! without a search), [`separation`] (agent to agent), [`rings`] (curves at a
 //! distance from a surface), [`convex`] (which polygons are valid), [`motion`]
 //! (where a moving obstacle is at time t).
 
@@ -13,11 +14,13 @@ mod placed;
 mod rings;
 mod separation;
 mod shape;
+mod warm;
 
 pub(crate) use convex::check_convex_polygon;
 pub use motion::{Motion, Trajectory};
-pub use nearest::{Nearest, ObstacleMap, WarmStart};
+pub use nearest::{Nearest, ObstacleMap};
 pub(crate) use placed::PlacedShape;
 pub(crate) use rings::{offset_curves, offset_ring, segment_rings};
 pub(crate) use separation::{nearest_agents, AgentMap};
 pub use shape::Obstacle;
+pub use warm::WarmStart;
