@@ -127,20 +127,6 @@ pub struct BackgroundLog {
     last_handover: Instant,
 }
 
-/// Lowers the calling thread's scheduling priority (nice 10, Linux): on a
-/// machine with no idle core the run's threads (rapier, rayon's per-agent
-/// work) go first and the writer takes what is left; its queue is bounded,
-/// so the run waits for it when it falls [`QUEUE`] batches behind. Which
-/// thread runs when never changes what is written.
-fn yield_to_the_run() {
-    #[cfg(target_os = "linux")]
-    // SAFETY: plain syscalls on this thread's own id; a failure leaves the priority as it was.
-    unsafe {
-        let tid = libc::gettid();
-        libc::setpriority(libc::PRIO_PROCESS, tid as libc::id_t, 10);
-    }
-}
-
 impl BackgroundLog {
     /// Moves `log` to a new thread.
     pub fn spawn(log: LogWriter) -> BackgroundLog {
@@ -151,7 +137,6 @@ impl BackgroundLog {
         let writer = std::thread::Builder::new()
             .name("nsbsim-log".into())
             .spawn(move || {
-                yield_to_the_run();
                 let mut log = log;
                 let mut busy = 0.0;
                 for message in inbox {
