@@ -417,7 +417,7 @@ fn a_seek_shows_the_whole_scene() {
 
 /// A seek draws the last message of each topic, so a large world's fixed
 /// obstacles and rings must be one message each: 10,000 point obstacles'
-/// rings are about 56 MB.
+/// rings are about 40 MB.
 #[test]
 fn ten_thousand_obstacles_keep_each_scene_type_in_one_message() {
     let dir = tempfile::tempdir().unwrap();

@@ -7,7 +7,7 @@ use crate::run::bench::{
     measure_memory, measure_with, measure_world, memory_table, size_tables, table, world_text,
     AGENTS, OBSTACLES,
 };
-use crate::world::World;
+use crate::world::{Overrides, World};
 
 #[derive(clap::Args, Debug)]
 pub(super) struct BenchArgs {
@@ -118,10 +118,18 @@ fn memory(args: &BenchArgs) -> CliResult {
     let mut rows = Vec::new();
     for world in &worlds {
         for &d in &args.durations {
+            let overrides = Overrides {
+                duration: Some(d),
+                ..Overrides::default()
+            };
+            let world = world.clone().with_overrides(&overrides).map_err(|mut e| {
+                e.flag = Some(format!("--durations {}", crate::math::show(d)));
+                CliError::input(e)
+            })?;
             if !args.json {
                 eprintln!("running {} for {d} s", world.name);
             }
-            let Some(row) = measure_memory(world, d).map_err(CliError::input)? else {
+            let Some(row) = measure_memory(world).map_err(CliError::input)? else {
                 return Err(CliError::Input(
                     "cannot measure a run's own peak memory on this machine: it needs \
                      Linux's /proc/self/clear_refs (writable) and /proc/self/status"

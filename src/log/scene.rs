@@ -314,8 +314,10 @@ fn obstacle_entities(
         }
     }
     // A shape's rings are drawn round its centre, from the shape placed at
-    // the origin: every obstacle of one shape and size then carries the same
-    // ring bytes, which zstd stores once per window (10,000 point obstacles).
+    // the origin: points, circles and rectangles of one size and angle then
+    // carry the same ring bytes, which zstd stores once per window (10,000
+    // point obstacles). Polygons and polylines have their vertices in world
+    // coordinates and an identity pose: their rings stay where they are.
     let (origin, at_origin) = match o {
         Obstacle::Polyline { .. } => (Vec2::ZERO, s.clone()),
         _ => (centre, s.at_origin()),
@@ -337,7 +339,14 @@ fn obstacle_entities(
         }
     }
     if labelled {
-        e.texts.push(text(centre, format!("obstacle {j}")));
+        // Polygons and polylines sit at the identity pose: label them at their box's centre.
+        let at = match o {
+            Obstacle::Polygon { .. } | Obstacle::Polyline { .. } => {
+                s.shape.compute_aabb(&s.pose).center()
+            }
+            _ => centre,
+        };
+        e.texts.push(text(at, format!("obstacle {j}")));
     }
     (e, r)
 }
@@ -595,6 +604,59 @@ mod tests {
             for p in &line.points {
                 assert!((p.x.hypot(p.y) - radius).abs() < 1e-12, "{p:?}");
             }
+        }
+    }
+
+    #[test]
+    fn every_kind_of_obstacle_has_its_rings_where_they_were() {
+        let kinds = [
+            Obstacle::Point { at: [3.0, -1.0] },
+            Obstacle::Circle {
+                at: [-4.0, 2.5],
+                radius: 1.2,
+            },
+            Obstacle::Rectangle {
+                at: [10.0, 7.0],
+                size: [2.0, 0.5],
+                angle: 0.7,
+            },
+            Obstacle::Polygon {
+                points: vec![[5.0, 5.0], [8.0, 5.5], [6.0, 9.0]],
+            },
+            Obstacle::Polyline {
+                points: vec![[0.0, 20.0], [4.0, 22.0], [9.0, 21.0]],
+            },
+        ];
+        for o in &kinds {
+            let placed = PlacedShape::from_obstacle(o);
+            let (e, r) = obstacle_entities(0, o, (1.0, 3.0), true, 0.0);
+            let mut expected = Vec::new();
+            for d in [1.0, 3.0] {
+                match o {
+                    Obstacle::Polyline { points } => expected.extend(segment_rings(points, d)),
+                    _ => expected.push(offset_ring(&placed, d)),
+                }
+            }
+            assert_eq!(r.lines.len(), expected.len(), "{o:?}");
+            for (line, ring) in r.lines.iter().zip(&expected) {
+                let pose = line.pose.as_ref().unwrap();
+                let (at, turn) = (pose.position.as_ref().unwrap(), pose.orientation.unwrap());
+                assert_eq!((turn.z, turn.w, at.z), (0.0, 1.0, 0.05), "{o:?}");
+                assert_eq!(line.points.len(), ring.len());
+                for (p, want) in line.points.iter().zip(ring) {
+                    let got = Vec2::new(at.x + p.x, at.y + p.y);
+                    assert!((got - *want).length() < 1e-12, "{o:?}: {got:?} vs {want:?}");
+                }
+            }
+            // The label sits on the obstacle, not at the world's origin.
+            let label = e.texts[0].pose.as_ref().unwrap().position.as_ref().unwrap();
+            let aabb = placed.shape.compute_aabb(&placed.pose);
+            let inside = |x: f64, lo: f64, hi: f64| (lo..=hi).contains(&x);
+            assert!(
+                inside(label.x, aabb.mins.x, aabb.maxs.x)
+                    && inside(label.y, aabb.mins.y, aabb.maxs.y),
+                "{o:?}: label at {label:?}"
+            );
         }
     }
 
