@@ -50,9 +50,7 @@ impl PlacedShape {
             },
         }
     }
-}
 
-impl PlacedShape {
     /// The same shape and rotation with its translation removed: drawn round the origin.
     pub fn at_origin(&self) -> PlacedShape {
         PlacedShape {
