@@ -96,10 +96,7 @@ impl ObstacleMap {
                 })
             })
             .collect();
-        let scale = leaves
-            .iter()
-            .map(|b| b.mins.abs().max(b.maxs.abs()).max_element())
-            .fold(0.0, f64::max);
+        let scale = super::warm::coordinate_scale(&leaves);
         let mut map = ObstacleMap {
             bvh: Bvh::from_leaves(BvhBuildStrategy::Binned, &leaves),
             leaves,

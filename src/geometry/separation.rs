@@ -9,6 +9,7 @@ use rapier2d_f64::parry::bounding_volume::Aabb;
 use rapier2d_f64::parry::partitioning::{Bvh, BvhBuildStrategy};
 use rapier2d_f64::parry::query::PointQuery;
 
+use super::warm::{coordinate_scale, WARM_SLACK};
 use super::Nearest;
 use crate::math::Vec2;
 
@@ -20,10 +21,6 @@ pub(crate) struct AgentMap<'a> {
     /// The largest coordinate magnitude of an included disc's box.
     scale: f64,
 }
-
-/// The near-miss band of a warm search, relative to the coordinates' scale
-/// (as for obstacles: far above the rounding of a box or a disc distance).
-const WARM_SLACK: f64 = 1e-9;
 
 impl<'a> AgentMap<'a> {
     /// A map of the agents with `included[i]` (all when `None`).
@@ -41,12 +38,13 @@ impl<'a> AgentMap<'a> {
                 }
             })
             .collect();
-        let scale = leaves
-            .iter()
-            .enumerate()
-            .filter(|&(i, _)| included.is_none_or(|inc| inc[i]))
-            .map(|(_, b)| b.mins.abs().max(b.maxs.abs()).max_element())
-            .fold(0.0, f64::max);
+        let scale = coordinate_scale(
+            leaves
+                .iter()
+                .enumerate()
+                .filter(|&(i, _)| included.is_none_or(|inc| inc[i]))
+                .map(|(_, b)| b),
+        );
         AgentMap {
             positions,
             radii,
