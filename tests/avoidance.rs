@@ -183,3 +183,87 @@ fn the_corridor_is_passed_with_its_checks() {
         last.agents[0].q
     );
 }
+
+/// One agent resting at the origin with `[missions.avoidance]` safe 1 m,
+/// activation 3 m, and `obstacles` (TOML) around it.
+fn resting_agent_with(duration: f64, velocity: [f64; 2], obstacles: &str) -> World {
+    let text = format!(
+        "name = \"t\"\n[simulation]\nduration = {duration}\n\
+         [formation]\npoints = [[0.0, 0.0]]\nvelocity = [{}, {}]\n\
+         [missions.avoidance]\nsafe_distance = 1.0\nactivation_distance = 3.0\n\
+         [[agents]]\nstart = [0.0, 0.0]\n{obstacles}",
+        velocity[0], velocity[1]
+    );
+    World::parse(&text, "t.toml").unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn a_resting_agent_passed_by_a_fast_circle_keeps_its_band_and_switches_at_most_ten_times() {
+    // A circle at 20 m/s whose centre passes 3 m off the agent's centre: the
+    // braking margin is 20 m at that closing speed. With the band closed
+    // (off above max(d_rel, d_act + b)) this switched 74 times in 6 s.
+    let world = resting_agent_with(
+        6.0,
+        [0.0, 0.0],
+        "[[obstacles]]\nshape = \"circle\"\nat = [-60.0, 3.0]\nradius = 0.5\nvelocity = [20.0, 0.0]\n",
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let (outcome, data) = run_and_read(world, None, None, dir.path());
+    let n = switches(&data);
+    println!(
+        "fast circle: {n} switches, min clearance {:.3} m",
+        min_clearance(&data)
+    );
+    assert!(n <= 10, "{n} switches");
+    assert!(n >= 2, "the mission acted: {n} switches");
+    assert!(outcome.summary.agents[0].min_clearance.unwrap().value >= 1.0);
+}
+
+#[test]
+fn an_agent_aimed_at_a_circles_centre_leaves_on_the_plus_90_side_and_never_crosses_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let (outcome, data) = run_and_read(head_on(""), None, None, dir.path());
+    // Approached from −x, r̂ = −x̂ and r̂ turned +90° is −ŷ: the agent passes below.
+    let mut lowest = 0.0f64;
+    for tick in &data.agents {
+        let a = &tick.agents[0];
+        let (x, y) = (a.q[0], a.q[1]);
+        if x < 60.0 {
+            assert!(y <= 1e-9, "crossed the axis at t = {} s: y = {y}", tick.t);
+        }
+        lowest = lowest.min(y);
+    }
+    println!(
+        "head-on circle: lowest y {lowest:.2} m, settled from {:?} s",
+        outcome.summary.agents[0].settled_since
+    );
+    assert!(lowest < -5.0, "went round the circle: lowest y {lowest}");
+    assert!(outcome.summary.agents[0]
+        .settled_since
+        .is_some_and(|t| t < 80.0));
+}
+
+#[test]
+fn one_agent_passes_a_20_m_wall_across_its_path_and_settles() {
+    // The wall stands across the formation's straight path 40 m ahead. Keeping
+    // the side only while the mission is on, the agent slid a little at each
+    // activation and was pulled back to the middle: it stayed at the wall.
+    let world = resting_agent_with(
+        100.0,
+        [2.0, 0.0],
+        "[[obstacles]]\nshape = \"polyline\"\npoints = [[40.0, -10.0], [40.0, 10.0]]\n",
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let (outcome, data) = run_and_read(world, None, None, dir.path());
+    let agent = &outcome.summary.agents[0];
+    println!(
+        "20 m wall: settled from {:?} s, final error {:.2e} m, {} switches, min clearance {:.3} m",
+        agent.settled_since,
+        agent.final_position_error,
+        switches(&data),
+        min_clearance(&data)
+    );
+    assert!(agent.settled_since.is_some(), "not settled");
+    assert!(agent.final_position_error < 0.05);
+    assert!(min_clearance(&data) >= 1.0);
+}

@@ -1,7 +1,8 @@
 //! The avoidance mission's switching and rows (step 4, and "Missions beyond
 //! the paper"): hysteresis, the braking margin, the task velocity of one
-//! obstacle (18) with its velocity, and the sidestep tie-break. Separation uses
-//! the same rules with agents as moving obstacles.
+//! obstacle (18) with its velocity, and the sidestep with the side it keeps.
+//! Separation uses the same rules with agents as moving obstacles.
+//! The model, step by step: `docs/model.md`.
 
 use crate::geometry::Nearest;
 use crate::math::Vec2;
@@ -83,16 +84,16 @@ impl Repulsion {
     }
 
     /// The hysteresis of step 4: on when `c < d_act + b`, off when
-    /// `c > max(d_rel, d_act + b)`, else as before; `previous = None` at tick 0
-    /// (on iff `c < d_act`).
+    /// `c > d_rel + b`, else as before; `previous = None` at tick 0 (on iff
+    /// `c < d_act`). The margin raises both thresholds, so the band keeps its
+    /// width at any closing speed.
     pub fn switch(&self, previous: Option<bool>, clearance: f64, margin: f64) -> bool {
         let Some(was_on) = previous else {
             return clearance < self.activation;
         };
-        let on_below = self.activation + margin;
-        if clearance < on_below {
+        if clearance < self.activation + margin {
             true
-        } else if clearance > self.release.max(on_below) {
+        } else if clearance > self.release + margin {
             false
         } else {
             was_on
@@ -124,22 +125,50 @@ pub(crate) struct Tracking {
     pub c2: f64,
 }
 
+/// The side a sidestep keeps (step 4): `sign` is `h_i`, `+1` along `r̂` turned
+/// +90°, `−1` the other way, chosen once for `obstacle`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct KeptSide {
+    pub obstacle: usize,
+    pub sign: f64,
+}
+
+/// Drops the kept side on any tick, mission on or off, once the lower-priority
+/// velocity `x` no longer points into the nearest obstacle, or the nearest
+/// obstacle is another one. Kept across activations, it stops an agent whose
+/// goal lies behind a wall from being pulled back to the middle between them.
+pub(crate) fn release_side(side: &mut Option<KeptSide>, nearest: Option<&Nearest>, x: Vec2) {
+    let Some(kept) = *side else { return };
+    let still = nearest.is_some_and(|n| n.obstacle == kept.obstacle && n.away.dot(x) < 0.0);
+    if !still {
+        *side = None;
+    }
+}
+
 /// The sidestep of step 4: what of the lower-priority velocity `x` survives
-/// the row `r̂`, `t = (I − r̂r̂ᵀ)x`, lengthened to `κ‖x‖` when `x` points into
-/// the obstacle and `t` is shorter (along `r̂` turned +90° when `t = 0`).
-pub(crate) fn sidestep(away: Vec2, x: Vec2, kappa: f64) -> Vec2 {
+/// the row `r̂` of `near`, `t = (I − r̂r̂ᵀ)x`. When `x` points into the obstacle
+/// and `‖t‖ < κ‖x‖` a side is chosen once (from `t`'s sign, `+1` on a tie) and
+/// kept; while kept, `t` is at least `κ‖x‖` along that side and never back.
+pub(crate) fn sidestep(side: &mut Option<KeptSide>, near: &Nearest, x: Vec2, kappa: f64) -> Vec2 {
+    let away = near.away;
     let t = x - away * away.dot(x);
     if kappa <= 0.0 || away.dot(x) >= 0.0 {
         return t;
     }
     let min = kappa * x.length();
-    let len = t.length();
-    if len >= min {
-        t
-    } else if len == 0.0 {
-        min * Vec2::new(-away.y, away.x)
-    } else {
-        t * (min / len)
+    let perp = Vec2::new(-away.y, away.x);
+    let along = t.dot(perp);
+    if side.is_none() && t.length() < min {
+        // The tie tolerance keeps rounding in `t` from choosing the side.
+        let sign = if along < -1e-6 * min { -1.0 } else { 1.0 };
+        *side = Some(KeptSide {
+            obstacle: near.obstacle,
+            sign,
+        });
+    }
+    match side {
+        Some(kept) => perp * (kept.sign * min.max(kept.sign * along)),
+        None => t,
     }
 }
 
@@ -210,8 +239,12 @@ mod tests {
             "moving away"
         );
         assert!(r.switch(Some(false), 11.0, b), "11 < 8 + 3.2");
-        assert!(r.switch(Some(true), 11.1, b), "still inside max(9, 11.2)");
-        assert!(!r.switch(Some(true), 11.3, b));
+        assert!(
+            r.switch(Some(true), 12.1, b),
+            "the band keeps its width: on up to 9 + 3.2"
+        );
+        assert!(!r.switch(Some(false), 12.1, b), "and stays off in it");
+        assert!(!r.switch(Some(true), 12.3, b));
         assert_eq!(
             rule(9.0, false).braking_margin(away, Vec2::new(8.0, 0.0)),
             0.0
@@ -240,20 +273,85 @@ mod tests {
         assert!((moving - still - 2.0).abs() < 1e-12, "{still} {moving}");
     }
 
+    fn obstacle(id: usize, away: Vec2) -> Nearest {
+        Nearest {
+            obstacle: id,
+            clearance: 4.0,
+            away,
+            velocity: Vec2::ZERO,
+        }
+    }
+
     #[test]
-    fn sidestep_breaks_the_head_on_tie_and_leaves_the_rest() {
-        let away = Vec2::new(-1.0, 0.0);
-        // Head-on: the motion velocity points straight at the obstacle.
-        let t = sidestep(away, Vec2::new(2.0, 0.0), 0.2);
+    fn sidestep_breaks_the_head_on_tie_on_the_plus_90_side_and_leaves_the_rest() {
+        let n = obstacle(0, Vec2::new(-1.0, 0.0));
+        // Head-on: r̂ turned +90° is −ŷ here, and the side is kept.
+        let mut side = None;
+        let t = sidestep(&mut side, &n, Vec2::new(2.0, 0.0), 0.2);
         assert!((t - Vec2::new(0.0, -0.4)).length() < 1e-12, "{t:?}");
-        // A small tangential part is lengthened in its own direction.
-        let t = sidestep(away, Vec2::new(2.0, 0.1), 0.2);
-        assert!((t.y - 0.2 * Vec2::new(2.0, 0.1).length()).abs() < 1e-12 && t.x.abs() < 1e-12);
-        // Moving away, or κ = 0: the plain projection.
+        assert_eq!(side.map(|s| s.sign), Some(1.0));
+        // A small tangential part chooses its own side, lengthened to κ‖x‖.
+        let mut side = None;
+        let x = Vec2::new(2.0, 0.1);
+        let t = sidestep(&mut side, &n, x, 0.2);
+        assert!((t.y - 0.2 * x.length()).abs() < 1e-12 && t.x.abs() < 1e-12);
+        assert_eq!(side.map(|s| s.sign), Some(-1.0));
+        // Moving away, or κ = 0: the plain projection and no side.
+        let mut side = None;
         assert_eq!(
-            sidestep(away, Vec2::new(-2.0, 0.1), 0.2),
+            sidestep(&mut side, &n, Vec2::new(-2.0, 0.1), 0.2),
             Vec2::new(0.0, 0.1)
         );
-        assert_eq!(sidestep(away, Vec2::new(2.0, 0.0), 0.0), Vec2::ZERO);
+        assert_eq!(
+            sidestep(&mut side, &n, Vec2::new(2.0, 0.0), 0.0),
+            Vec2::ZERO
+        );
+        assert_eq!(side, None);
+        // A large tangential part is kept as it is, with no side chosen.
+        let t = sidestep(&mut side, &n, Vec2::new(2.0, 1.0), 0.2);
+        assert_eq!((t, side), (Vec2::new(0.0, 1.0), None));
+    }
+
+    #[test]
+    fn a_kept_side_never_turns_back_when_the_motion_crosses_the_axis() {
+        let n = obstacle(3, Vec2::new(-1.0, 0.0));
+        let mut side = None;
+        // Chosen on the −ŷ side (+90° of r̂) at the tie ...
+        sidestep(&mut side, &n, Vec2::new(2.0, 0.0), 0.2);
+        // ... the motion then pulls back across the axis (+ŷ): still −ŷ, at κ‖x‖.
+        let x = Vec2::new(2.0, 0.3);
+        release_side(&mut side, Some(&n), x);
+        let t = sidestep(&mut side, &n, x, 0.2);
+        assert!(
+            (t - Vec2::new(0.0, -0.2 * x.length())).length() < 1e-12,
+            "{t:?}"
+        );
+        // Faster along the kept side than κ‖x‖: that speed is kept.
+        let x = Vec2::new(2.0, -1.0);
+        let t = sidestep(&mut side, &n, x, 0.2);
+        assert!((t - Vec2::new(0.0, -1.0)).length() < 1e-12, "{t:?}");
+    }
+
+    #[test]
+    fn the_side_is_kept_while_off_and_dropped_when_the_motion_clears_or_the_obstacle_changes() {
+        let n = obstacle(3, Vec2::new(-1.0, 0.0));
+        let keep = |side: &mut Option<KeptSide>| {
+            *side = Some(KeptSide {
+                obstacle: 3,
+                sign: -1.0,
+            })
+        };
+        let mut side = None;
+        keep(&mut side);
+        release_side(&mut side, Some(&n), Vec2::new(1.0, 0.5));
+        assert!(side.is_some(), "still heading into obstacle 3");
+        release_side(&mut side, Some(&n), Vec2::new(0.0, 1.0));
+        assert_eq!(side, None, "no longer points into it (r̂ᵀx = 0)");
+        keep(&mut side);
+        release_side(&mut side, Some(&obstacle(4, n.away)), Vec2::new(1.0, 0.0));
+        assert_eq!(side, None, "another obstacle is the nearest");
+        keep(&mut side);
+        release_side(&mut side, None, Vec2::new(1.0, 0.0));
+        assert_eq!(side, None, "no obstacle perceived");
     }
 }

@@ -1,7 +1,7 @@
 //! The NSB/NFTSM controller, steps 1 and 3-9 of the spec, one tick at a time.
 
 use super::adaptation::{AdaptiveLaw, Regressor, Theta};
-use super::avoidance::{Repulsion, Tracking};
+use super::avoidance::{self, KeptSide, Repulsion, Tracking};
 use super::law::{control_law, LawGains};
 use super::missions::{self, TaskOutput};
 use super::reference::Reference;
@@ -48,6 +48,9 @@ struct Slot {
     active: Vec<usize>,
     /// Whether separation was on last tick.
     separate_on: Option<bool>,
+    /// The side each sidestep keeps (step 4), for avoidance and separation.
+    avoid_side: Option<KeptSide>,
+    separate_side: Option<KeptSide>,
     max_force: f64,
 }
 
@@ -149,6 +152,8 @@ impl Controller {
                     avoid_on: None,
                     active: Vec::new(),
                     separate_on: None,
+                    avoid_side: None,
+                    separate_side: None,
                     max_force: a.max_force,
                 })
                 .collect(),
@@ -246,8 +251,8 @@ impl Controller {
     }
 
     /// How far from an agent moving at `v` an obstacle may still have its
-    /// avoidance on: `max(d_rel, d_act + b)` for the largest braking margin
-    /// `b` at a closing speed of `‖v‖ + max_obstacle_speed`.
+    /// avoidance on: `d_rel + b` for the largest braking margin `b` at a
+    /// closing speed of `‖v‖ + max_obstacle_speed`.
     pub fn reach(&self, v: Vec2, max_obstacle_speed: f64) -> f64 {
         self.rules.reach(v, max_obstacle_speed)
     }
@@ -282,16 +287,13 @@ impl Slot {
 }
 
 impl Rules {
-    /// How far from an agent moving at `v` an obstacle may still have its
-    /// avoidance on: `max(d_rel, d_act + b)` for the largest braking margin
-    /// `b` at a closing speed of `‖v‖ + max_obstacle_speed`.
     fn reach(&self, v: Vec2, max_obstacle_speed: f64) -> f64 {
         let a = &self.avoidance;
         let closing = v.length() + max_obstacle_speed;
         let b = a
             .braking_accel
             .map_or(0.0, |acc| closing * closing / (2.0 * acc));
-        a.release.max(a.activation + b)
+        a.release + b
     }
 
     fn agent_tick(
@@ -364,15 +366,16 @@ impl Rules {
         vm: Vec2,
         seen: &Perceived,
     ) -> (Vec2, bool) {
-        let mut tasks = [TaskOutput::Full(Vec2::ZERO); 3];
-        let mut count = 0;
+        let mut levels = [None; 3];
+        // The obstacle of a single-row task, for its sidestep.
+        let mut rows = [None; 3];
         let mut avoiding = false;
         let mut below_motion = false;
-        for m in 0..self.priority.len() {
-            let task = match self.priority[m] {
+        for (m, mission) in self.priority.iter().enumerate() {
+            let task = match mission {
                 MissionKind::Motion => {
                     below_motion = true;
-                    Some(TaskOutput::Full(vm))
+                    Some((TaskOutput::Full(vm), None))
                 }
                 MissionKind::Avoidance => {
                     let task = self.avoidance_task(slot, i, v, seen, tracking);
@@ -382,15 +385,50 @@ impl Rules {
                 }
                 MissionKind::Separation => self.separation_task(slot, i, v, seen, tracking),
             };
-            if let Some(task) = task {
-                tasks[count] = task;
-                count += 1;
-            }
+            (levels[m], rows[m]) = task.map_or((None, None), |(t, row)| (Some(t), row));
         }
-        (missions::compose(&tasks[..count]), avoiding)
+        let levels = &levels[..self.priority.len()];
+        let vr = missions::compose(levels, |k, task, x| {
+            self.null_space_with_sidestep(slot, i, seen, self.priority[k], (task, rows[k]), x)
+        });
+        (vr, avoiding)
     }
 
-    /// The avoidance task of agent `i`, switched with hysteresis; `None` when off.
+    /// `N_k x` for one level of (13): the plain projection, except that a
+    /// single avoidance or separation row slides along the side its sidestep
+    /// keeps, and that side is released (mission on or off) by step 4's rule.
+    fn null_space_with_sidestep(
+        &self,
+        slot: &mut Slot,
+        i: usize,
+        seen: &Perceived,
+        mission: MissionKind,
+        (task, row): (Option<&TaskOutput>, Option<Nearest>),
+        x: Vec2,
+    ) -> Vec2 {
+        let (side, nearest, kappa) = match mission {
+            MissionKind::Motion => return task.map_or(x, |t| t.null_space_projection(x)),
+            MissionKind::Avoidance => (
+                &mut slot.avoid_side,
+                seen.nearest[i].as_ref(),
+                self.avoidance.sidestep,
+            ),
+            MissionKind::Separation => (
+                &mut slot.separate_side,
+                seen.nearest_agent[i].as_ref(),
+                self.separation.map_or(0.0, |r| r.sidestep),
+            ),
+        };
+        avoidance::release_side(side, nearest, x);
+        match (task, row) {
+            (Some(_), Some(row)) => avoidance::sidestep(side, &row, x, kappa),
+            (Some(t), None) => t.null_space_projection(x),
+            (None, _) => x,
+        }
+    }
+
+    /// The avoidance task of agent `i`, switched with hysteresis; `None` when
+    /// off. With one row, also the obstacle it avoids (for the sidestep).
     fn avoidance_task(
         &self,
         slot: &mut Slot,
@@ -398,13 +436,13 @@ impl Rules {
         v: Vec2,
         seen: &Perceived,
         tracking: &Tracking,
-    ) -> Option<TaskOutput> {
+    ) -> Option<(TaskOutput, Option<Nearest>)> {
         if self.max_active > 1 {
             return self.stacked_avoidance_task(slot, v, &seen.around[i], tracking);
         }
         let rule = self.avoidance;
         let on = single_row(&rule, &mut slot.avoid_on, seen.nearest[i], v)?;
-        Some(along(&rule, &on, v, tracking))
+        Some((along(&rule, &on, v, tracking), Some(on)))
     }
 
     /// `max_active` ≥ 2: each obstacle in reach keeps its own state; the up to
@@ -415,7 +453,7 @@ impl Rules {
         v: Vec2,
         around: &[Nearest],
         tracking: &Tracking,
-    ) -> Option<TaskOutput> {
+    ) -> Option<(TaskOutput, Option<Nearest>)> {
         let rule = self.avoidance;
         let first = slot.avoid_on.is_none();
         let was_on = std::mem::take(&mut slot.active);
@@ -432,11 +470,12 @@ impl Rules {
         on.truncate(self.max_active);
         match on.as_slice() {
             [] => None,
-            [one] => Some(along(&rule, one, v, tracking)),
+            [one] => Some((along(&rule, one, v, tracking), Some(*one))),
             many => {
                 let e = tracking;
                 let rows: Vec<(Vec2, f64)> = many.iter().map(|n| rule.row(n, v, e)).collect();
-                Some(missions::stacked_rows(&rows))
+                // Two rows or more: no single tangent, so no sidestep.
+                Some((missions::stacked_rows(&rows), None))
             }
         }
     }
@@ -449,10 +488,10 @@ impl Rules {
         v: Vec2,
         seen: &Perceived,
         tracking: &Tracking,
-    ) -> Option<TaskOutput> {
+    ) -> Option<(TaskOutput, Option<Nearest>)> {
         let rule = self.separation?;
         let on = single_row(&rule, &mut slot.separate_on, seen.nearest_agent[i], v)?;
-        Some(along(&rule, &on, v, tracking))
+        Some((along(&rule, &on, v, tracking), Some(on)))
     }
 }
 
@@ -473,13 +512,12 @@ fn single_row(
     on.then_some(n)
 }
 
-/// One row as a task: `(u + ϱρ̃ + r̂ᵀv_o) r̂` along `r̂`, with the sidestep.
+/// One row as a task: `(u + ϱρ̃ + r̂ᵀv_o) r̂` along `r̂`.
 fn along(rule: &Repulsion, n: &Nearest, v: Vec2, e: &Tracking) -> TaskOutput {
     let (away, speed) = rule.row(n, v, e);
     TaskOutput::Along {
         velocity: speed * away,
         direction: away,
-        sidestep: rule.sidestep,
     }
 }
 

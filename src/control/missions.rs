@@ -58,28 +58,20 @@ pub fn motion_velocity(vf: Vec2, vb: Vec2, speed_limit: Option<f64>) -> Vec2 {
 pub enum TaskOutput {
     /// The motion mission commands both coordinates (Jacobian = I₂).
     Full(Vec2),
-    /// One avoidance row `r̂ᵀ`, with its sidestep κ (step 4).
-    Along {
-        velocity: Vec2,
-        direction: Vec2,
-        sidestep: f64,
-    },
+    /// One avoidance row `r̂ᵀ` (step 4; its sidestep is the controller's, which
+    /// keeps the side from tick to tick).
+    Along { velocity: Vec2, direction: Vec2 },
     /// Several rows `J`: velocity `J^† s` and null-space projector `I − J^† J`
     /// (symmetric, `[n_xx, n_xy, n_yy]`).
     Rows { velocity: Vec2, null: [f64; 3] },
 }
 
 impl TaskOutput {
-    /// `(I − J^† J) x`: what of `x` is left in this task's null space (with the
-    /// sidestep for a single row).
-    fn null_space_projection(&self, x: Vec2) -> Vec2 {
+    /// `(I − J^† J) x`: what of `x` is left in this task's null space.
+    pub fn null_space_projection(&self, x: Vec2) -> Vec2 {
         match *self {
             TaskOutput::Full(_) => Vec2::ZERO,
-            TaskOutput::Along {
-                direction,
-                sidestep,
-                ..
-            } => super::avoidance::sidestep(direction, x, sidestep),
+            TaskOutput::Along { direction, .. } => x - direction * direction.dot(x),
             TaskOutput::Rows {
                 null: [a, b, c], ..
             } => Vec2::new(a * x.x + b * x.y, b * x.x + c * x.y),
@@ -133,11 +125,30 @@ pub fn stacked_rows(rows: &[(Vec2, f64)]) -> TaskOutput {
     }
 }
 
-/// NSB composition (13), per agent, tasks in priority order (highest first):
+/// NSB composition (13), per agent, levels in priority order (highest first):
 /// `v = v_1 + N_1 (v_2 + N_2 (v_3 + …))`, with `N_k = I − J_k^† J_k`.
-pub fn compose(tasks: &[TaskOutput]) -> Vec2 {
-    tasks.iter().rev().fold(Vec2::ZERO, |lower, task| {
-        task.velocity() + task.null_space_projection(lower)
+/// `null_space(k, task, x)` gives `N_k x` for level `k`'s lower-priority
+/// velocity `x`; it sees every level, also one whose task is off (`None`, whose
+/// null space is the whole plane), so a sidestep can keep its state there.
+pub fn compose(
+    levels: &[Option<TaskOutput>],
+    mut null_space: impl FnMut(usize, Option<&TaskOutput>, Vec2) -> Vec2,
+) -> Vec2 {
+    levels
+        .iter()
+        .enumerate()
+        .rev()
+        .fold(Vec2::ZERO, |lower, (k, level)| {
+            let kept = null_space(k, level.as_ref(), lower);
+            level.as_ref().map_or(kept, |task| task.velocity() + kept)
+        })
+}
+
+/// [`compose`] with each task's own projection `I − J^† J`.
+#[cfg(test)]
+fn compose_plain(levels: &[Option<TaskOutput>]) -> Vec2 {
+    compose(levels, |_, task, x| {
+        task.map_or(x, |t| t.null_space_projection(x))
     })
 }
 
@@ -219,17 +230,21 @@ mod tests {
         let avoid = TaskOutput::Along {
             velocity: 3.0 * r,
             direction: r,
-            sidestep: 0.0,
         };
         let motion = TaskOutput::Full(Vec2::new(-4.0, 1.0));
-        let v = compose(&[avoid, motion]);
+        let v = compose_plain(&[Some(avoid), Some(motion)]);
         // Along r̂ the avoidance velocity is kept exactly; across it, the motion velocity.
         assert!((v.dot(r) - 3.0).abs() < 1e-12);
         let across = Vec2::new(-0.8, 0.6);
         assert!((v.dot(across) - motion.velocity().dot(across)).abs() < 1e-12);
         // Motion first: its Jacobian is full rank, nothing is left for avoidance.
-        assert_eq!(compose(&[motion, avoid]), motion.velocity());
-        assert_eq!(compose(&[motion]), motion.velocity());
+        assert_eq!(
+            compose_plain(&[Some(motion), Some(avoid)]),
+            motion.velocity()
+        );
+        assert_eq!(compose_plain(&[Some(motion)]), motion.velocity());
+        // A task that is off passes the one below it through.
+        assert_eq!(compose_plain(&[None, Some(motion)]), motion.velocity());
     }
 
     #[test]
