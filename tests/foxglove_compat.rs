@@ -14,7 +14,8 @@ use prost_reflect::{DescriptorPool, DynamicMessage, Kind, MessageDescriptor, Ref
 /// The `.proto` block of the README: message → [(rule, type, field, number)].
 fn readme_schema() -> BTreeMap<String, Vec<(String, String, String, u32)>> {
     let readme =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/log-format.md")).unwrap();
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/log-format.md"))
+            .unwrap();
     let start = readme
         .find("```proto\n")
         .expect("the README shows the schema")
@@ -207,7 +208,8 @@ fn every_message_of_every_channel_decodes_with_the_files_own_descriptors() {
 #[test]
 fn the_readme_shows_the_schema_the_log_writes() {
     let readme =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/log-format.md")).unwrap();
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/log-format.md"))
+            .unwrap();
     assert!(
         readme.contains(&nsbsim::log::proto::proto_text()),
         "README's ```proto block differs from nsbsim::log::proto::proto_text():\n{}",

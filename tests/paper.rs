@@ -128,3 +128,20 @@ fn default_world_is_the_shipped_obstacle_world() {
     let shipped = load("paper-obstacles");
     assert_eq!(embedded.to_toml(), shipped.to_toml());
 }
+
+/// The README's "Writing a world" example is a world that runs and passes its checks.
+#[test]
+fn the_readme_example_world_runs_and_passes_its_checks() {
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let start = readme.find("```toml\n").expect("the README shows a world") + 8;
+    let text = &readme[start..start + readme[start..].find("```").unwrap()];
+    let world = nsbsim::world::World::parse(text, "README.md").unwrap_or_else(|e| panic!("{e}"));
+    let dir = tempdir();
+    let (outcome, _) = run_and_read(world, None, None, dir.path());
+    let checks = nsbsim::run::checks::evaluate(&outcome.world, &outcome.summary);
+    assert!(checks.len() >= 4, "{checks:?}");
+    for c in checks {
+        assert!(c.pass, "{}: {}", c.name, c.measured);
+    }
+}
