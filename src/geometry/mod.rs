@@ -4,9 +4,10 @@
 //! One query per file, the way parry lays out its own: [`nearest`] (step 2's
 //! clearance and `r̂`), [`warm`] (the same answer from last tick's, usually
 //! without a search), [`separation`] (agent to agent), [`rings`] (curves at a
-//! distance from a surface), [`convex`] (which polygons are valid), [`motion`]
+//! distance from a surface), `bounds` (box distances the searches share), [`convex`] (which polygons are valid), [`motion`]
 //! (where a moving obstacle is at time t).
 
+mod bounds;
 mod convex;
 mod motion;
 mod nearest;

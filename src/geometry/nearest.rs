@@ -10,8 +10,8 @@
 use rapier2d_f64::math::Pose;
 use rapier2d_f64::parry::bounding_volume::Aabb;
 use rapier2d_f64::parry::partitioning::{Bvh, BvhBuildStrategy, BvhLeafCost};
-use rapier2d_f64::parry::query::PointQuery;
 
+use super::bounds::signed_box_distance;
 use super::{Obstacle, PlacedShape, Trajectory};
 use crate::math::Vec2;
 
@@ -96,7 +96,7 @@ impl ObstacleMap {
                 })
             })
             .collect();
-        let scale = super::warm::coordinate_scale(&leaves);
+        let scale = super::bounds::coordinate_scale(&leaves);
         let mut map = ObstacleMap {
             bvh: Bvh::from_leaves(BvhBuildStrategy::Binned, &leaves),
             leaves,
@@ -272,18 +272,6 @@ impl Candidate {
             velocity: Vec2::ZERO,
         }
     }
-}
-
-/// A lower bound on the signed distance from `p` to anything inside `aabb`:
-/// the distance outside, minus the depth inside (so overlapping obstacles are
-/// ranked by how deep the centre is, not pruned at the first one found).
-pub(super) fn signed_box_distance(aabb: &Aabb, p: Vec2) -> f64 {
-    let outside = aabb.distance_to_local_point(p, true);
-    if outside > 0.0 {
-        return outside;
-    }
-    let depth = (p - aabb.mins).min(aabb.maxs - p);
-    -depth.x.min(depth.y)
 }
 
 #[cfg(test)]

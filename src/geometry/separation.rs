@@ -9,7 +9,7 @@ use rapier2d_f64::parry::bounding_volume::Aabb;
 use rapier2d_f64::parry::partitioning::{Bvh, BvhBuildStrategy};
 use rapier2d_f64::parry::query::PointQuery;
 
-use super::warm::{coordinate_scale, WARM_SLACK};
+use super::bounds::{coordinate_scale, WARM_SLACK};
 use super::Nearest;
 use crate::math::Vec2;
 

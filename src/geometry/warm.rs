@@ -7,27 +7,12 @@
 
 use std::cell::Cell;
 
-use rapier2d_f64::parry::bounding_volume::Aabb;
 use rapier2d_f64::parry::partitioning::BvhLeafCost;
 
-use super::nearest::{signed_box_distance, Candidate};
+use super::bounds::{signed_box_distance, WARM_SLACK};
+use super::nearest::Candidate;
 use super::{Nearest, ObstacleMap};
 use crate::math::Vec2;
-
-/// The near-miss band of a warm search (of obstacles, and of agents in
-/// `separation.rs`), relative to the coordinates' scale: about 4.5·10⁶ ulps,
-/// far above the few ulps by which a rounded box distance can exceed the
-/// rounded distance to the shape inside it.
-pub(super) const WARM_SLACK: f64 = 1e-9;
-
-/// The largest coordinate magnitude of any of `boxes`: the scale of the
-/// rounding errors in a box and in its shape's distance.
-pub(super) fn coordinate_scale<'a>(boxes: impl IntoIterator<Item = &'a Aabb>) -> f64 {
-    boxes
-        .into_iter()
-        .map(|b| b.mins.abs().max(b.maxs.abs()).max_element())
-        .fold(0.0, f64::max)
-}
 
 /// What an agent's last search of the fixed obstacles leaves for its next
 /// one ([`ObstacleMap::nearest_warm`]): the obstacle found, where, and the
