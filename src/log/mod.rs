@@ -70,7 +70,7 @@ pub const METRICS_SCHEMA: &str = "nsbsim.Metrics";
 pub const SUMMARY_SCHEMA: &str = "nsbsim.Summary";
 
 /// One agent in one logged tick.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AgentMsg {
     pub id: usize,
     /// Position, m.
@@ -115,14 +115,14 @@ pub struct AgentMsg {
     pub obstacle_velocity: Option<[f64; 2]>,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AgentsMsg {
     /// Simulated time, s.
     pub t: f64,
     pub agents: Vec<AgentMsg>,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MetricsMsg {
     pub t: f64,
     pub max_position_error: f64,

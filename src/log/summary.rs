@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 pub const INNER_TOLERANCE: f64 = 1e-3;
 
 /// An extreme value and when (and against what) it happened.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Extreme {
     pub value: f64,
     pub t: f64,
@@ -17,7 +17,7 @@ pub struct Extreme {
     pub other: Option<usize>,
 }
 
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct AgentSummary {
     pub id: usize,
     pub final_position_error: f64,
@@ -51,7 +51,7 @@ pub struct AgentSummary {
 }
 
 /// A contact reported by rapier.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Collision {
     pub t: f64,
     /// `"agent 2"`, `"obstacle 0"`.
@@ -60,7 +60,7 @@ pub struct Collision {
     pub agent: usize,
 }
 
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct RunSummary {
     pub world: String,
     pub controller: String,
@@ -83,7 +83,7 @@ pub struct RunSummary {
 }
 
 /// How fast the formation settled after one phase started.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct PhaseSummary {
     /// s: when the phase starts.
     pub start: f64,
