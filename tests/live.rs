@@ -89,6 +89,8 @@ struct LiveClient {
     /// Subscription id → channel id.
     subscriptions: HashMap<u32, u64>,
     subscribe_msg: Option<String>,
+    /// The server's Time messages (simulated time, ns), in arrival order.
+    times: Vec<u64>,
 }
 
 /// One data message: topic, log time, payload.
@@ -110,6 +112,7 @@ impl LiveClient {
             channels: HashMap::new(),
             subscriptions: HashMap::new(),
             subscribe_msg: None,
+            times: Vec::new(),
         }
     }
 
@@ -172,6 +175,12 @@ impl LiveClient {
     fn next_data(&mut self) -> Option<Received> {
         loop {
             match self.ws.read() {
+                Ok(Message::Binary(b)) if b[0] == 0x02 => {
+                    // Time: opcode, then the server's time (u64 ns).
+                    assert_eq!(b.len(), 9, "a Time message");
+                    self.times
+                        .push(u64::from_le_bytes(b[1..9].try_into().unwrap()));
+                }
                 Ok(Message::Binary(b)) => {
                     assert_eq!(b[0], 0x01, "opcode Message Data");
                     let sub = u32::from_le_bytes(b[1..5].try_into().unwrap());
@@ -471,6 +480,232 @@ fn a_client_that_connects_late_still_gets_the_fixed_obstacles() {
         for (_, log_time, bytes) in resent {
             assert!(*log_time > 0, "{topic}: {log_time}");
             assert!(*bytes == logged[0].1, "{topic}: not the file's message");
+        }
+    }
+}
+
+/// Connects with the SDK's subprotocol; the server's HTTP answer on refusal.
+fn try_connect(url: &str) -> Result<LiveClient, u16> {
+    let mut request = url.into_client_request().unwrap();
+    request
+        .headers_mut()
+        .insert("Sec-WebSocket-Protocol", SUBPROTOCOL.parse().unwrap());
+    match tungstenite::connect(request) {
+        Ok((ws, _)) => {
+            if let MaybeTlsStream::Plain(s) = ws.get_ref() {
+                s.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
+            }
+            Ok(LiveClient {
+                ws,
+                channels: HashMap::new(),
+                subscriptions: HashMap::new(),
+                subscribe_msg: None,
+                times: Vec::new(),
+            })
+        }
+        Err(tungstenite::Error::Http(response)) => Err(response.status().as_u16()),
+        Err(e) => panic!("neither served nor refused: {e}"),
+    }
+}
+
+/// [`start_world`], keeping stderr's lines (for the warnings).
+fn start_keeping_stderr(
+    world: &Path,
+    log: &Path,
+    extra: &[&str],
+) -> (Run, String, std::sync::mpsc::Receiver<String>) {
+    let mut child = Command::new(BIN)
+        .args(["run", world.to_str().unwrap(), "--live", "127.0.0.1:0", "-o"])
+        .arg(log)
+        .args(extra)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stderr = BufReader::new(child.stderr.take().unwrap());
+    let mut line = String::new();
+    let url = loop {
+        line.clear();
+        assert!(stderr.read_line(&mut line).unwrap() > 0, "no live: line");
+        if let Some(rest) = line.strip_prefix("live: ") {
+            break rest.split_whitespace().next().unwrap().to_string();
+        }
+    };
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for l in stderr.lines().map_while(Result::ok) {
+            let _ = tx.send(l);
+        }
+    });
+    (Run(child), url, rx)
+}
+
+/// Resident memory of a process, bytes (Linux).
+fn rss(pid: u32) -> Option<u64> {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmRSS:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+#[test]
+fn clients_that_never_read_are_cut_at_the_backlog_and_one_past_the_cap_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("slow.mcap");
+    let swarm = Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/swarm-1k.toml");
+    let (mut child, url, stderr) = start_keeping_stderr(
+        &swarm,
+        &log,
+        &[
+            "--duration",
+            "20",
+            "--realtime",
+            "0",
+            "--wait-for-client",
+            "--live-max-clients",
+            "3",
+            "--live-backlog",
+            "4",
+        ],
+    );
+    let pid = child.0.id();
+    let before = rss(pid).unwrap();
+    // Three clients subscribe to everything and never read a byte.
+    let mut topics = vec!["/agents", "/metrics", "/events"];
+    topics.extend(nsbsim::log::SCENE_TOPICS);
+    let mut idle: Vec<LiveClient> = (0..3)
+        .map(|i| try_connect(&url).unwrap_or_else(|s| panic!("client {i}: HTTP {s}")))
+        .collect();
+    for c in &mut idle {
+        c.handshake(&topics);
+        c.subscribe(&topics);
+    }
+    // The fourth is refused while they are connected.
+    match try_connect(&url) {
+        Err(status) => assert_eq!(status, 503),
+        Ok(_) => panic!("a fourth client was served with --live-max-clients 3"),
+    }
+    // Watch the server's memory while the idle clients fall behind.
+    let mut peak = 0;
+    let started = Instant::now();
+    while child.0.try_wait().unwrap().is_none() && started.elapsed() < Duration::from_secs(120) {
+        peak = peak.max(rss(pid).unwrap_or(0));
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert_eq!(child.0.wait().unwrap().code(), Some(0));
+    let lines: Vec<String> = stderr.try_iter().collect();
+    let cut: Vec<&String> = lines
+        .iter()
+        .filter(|l| l.contains("warning: live: disconnected the client"))
+        .collect();
+    assert_eq!(cut.len(), 3, "stderr:\n{}", lines.join("\n"));
+    assert!(
+        lines.iter().any(|l| l.contains("warning: live: refused the client")),
+        "stderr:\n{}",
+        lines.join("\n")
+    );
+    // The log's /events says so too.
+    let data = read_log(&log).unwrap();
+    let events: Vec<String> = data
+        .events
+        .iter()
+        .map(|r| foxglove::Decode::decode(r.data.as_slice()).unwrap())
+        .filter(|e: &foxglove::messages::Log| e.name == "nsbsim.live")
+        .map(|e| e.message)
+        .collect();
+    assert_eq!(events.len(), 4, "{events:?}");
+    // Three clients' backlogs of 4 MiB (each at most twice the largest
+    // message, ~0.2 MB here) are 12 MiB; without the bound each held 1024
+    // messages (~100 MiB apiece on this world).
+    let grown = peak.saturating_sub(before);
+    eprintln!("server RSS: {before} B before, peak {peak} B (+{grown} B)");
+    assert!(grown < 150 << 20, "the server grew by {grown} B");
+    drop(idle);
+}
+
+#[test]
+fn the_server_keeps_simulated_time_so_plots_follow_the_file_at_any_realtime() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("time.mcap");
+    let (mut child, url) = start(
+        &log,
+        &["--duration", "4", "--realtime", "4", "--wait-for-client"],
+    );
+    let mut client = LiveClient::connect(&url);
+    let info = client.handshake(&["/agents"]);
+    let caps: Vec<&str> = info["capabilities"]
+        .as_array()
+        .unwrap_or_else(|| panic!("no capabilities: {info}"))
+        .iter()
+        .map(|c| c.as_str().unwrap())
+        .collect();
+    assert!(caps.contains(&"time"), "capabilities {caps:?}");
+    client.subscribe(&["/agents"]);
+    let mut received = Vec::new();
+    while let Some(m) = client.next_data() {
+        received.push(m);
+    }
+    assert_eq!(child.0.wait().unwrap().code(), Some(0));
+    let times = &client.times;
+    // One per logged tick, in order, each a log time of the file's /agents:
+    // simulated time (4 s), not the 1 s of wall time the run took.
+    let logged: Vec<u64> = logged(&log, "/agents").iter().map(|m| m.0).collect();
+    assert!(times.len() * 10 >= logged.len() * 9, "{} of {}", times.len(), logged.len());
+    assert!(times.windows(2).all(|w| w[0] < w[1]), "time goes back");
+    assert!(times.iter().all(|t| logged.binary_search(t).is_ok()));
+    assert_eq!(*times.last().unwrap(), *logged.last().unwrap());
+    assert!(*logged.last().unwrap() >= 3_990_000_000);
+    same_as_log(&received, &log, "/agents");
+}
+
+#[test]
+fn the_fixed_obstacles_go_once_to_each_subscriber_and_never_again() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("once.mcap");
+    let obstacles = Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/paper-obstacles.toml");
+    let (mut child, url) = start_world(
+        &obstacles,
+        &log,
+        &["--duration", "3", "--realtime", "1", "--wait-for-client"],
+    );
+    let statics = ["/scene/obstacles", "/scene/rings"];
+    let mut first = LiveClient::connect(&url);
+    first.handshake(&statics);
+    first.subscribe(&statics);
+    let early = std::thread::spawn(move || {
+        let mut got = Vec::new();
+        while let Some(m) = first.next_data() {
+            got.push(m);
+        }
+        got
+    });
+    // Two more subscribe during the run, one after the other.
+    let late: Vec<_> = (0..2)
+        .map(|_| {
+            std::thread::sleep(Duration::from_millis(700));
+            let mut c = LiveClient::connect(&url);
+            c.handshake(&statics);
+            c.subscribe(&statics);
+            std::thread::spawn(move || {
+                let mut got = Vec::new();
+                while let Some(m) = c.next_data() {
+                    got.push(m);
+                }
+                got
+            })
+        })
+        .collect();
+    assert_eq!(child.0.wait().unwrap().code(), Some(0));
+    let mut all = vec![early.join().unwrap()];
+    all.extend(late.into_iter().map(|h| h.join().unwrap()));
+    for (i, got) in all.iter().enumerate() {
+        for topic in statics {
+            let file = logged(&log, topic);
+            let sent: Vec<_> = got.iter().filter(|(t, ..)| t == topic).collect();
+            assert_eq!(sent.len(), 1, "client {i}, {topic}: sent {} times", sent.len());
+            assert!(sent[0].2 == file[0].1, "client {i}, {topic}: not the file's bytes");
+            // The first has it from t = 0; the late ones from when they came.
+            assert_eq!(sent[0].1 == 0, i == 0, "client {i}, {topic}: at {} ns", sent[0].1);
         }
     }
 }

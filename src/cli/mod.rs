@@ -20,6 +20,7 @@ macro_rules! outln {
 
 mod bench;
 mod check;
+mod layout;
 mod paths;
 mod recover;
 mod report;
@@ -139,6 +140,8 @@ enum Command {
         #[arg(short, long, value_name = "DIR")]
         output: Option<PathBuf>,
     },
+    /// Write a Foxglove layout that fits a world (its agents by index) or a log (the worst agents first).
+    Layout(layout::LayoutArgs),
     /// Rewrite a cut-off log (killed run) as a valid, finished MCAP file.
     Recover { input: PathBuf, output: PathBuf },
     /// Parameter studies and Monte Carlo runs: plan, run (in shards), slurm, collect.
@@ -172,6 +175,7 @@ pub fn main() -> i32 {
             agents,
         } => report::report(&log, output.as_deref(), agents),
         Command::Compare { logs, output } => report::compare(&logs, output.as_deref()),
+        Command::Layout(args) => layout::layout_command(&args),
         Command::Recover { input, output } => recover::recover(&input, &output),
         Command::Sweep(command) => sweep::sweep(command),
     };

@@ -8,7 +8,9 @@ use super::paths::{refuse_overwrite, Input};
 use super::signals::{self, StopSignal};
 use super::tables::{aggregate_table, checks_table, summary_table, worst_table};
 use super::{load_world, CliError, CliResult, Outcome};
-use crate::log::live::{LiveServer, DEFAULT_LIVE_ADDR};
+use crate::log::live::{
+    LiveLimits, LiveServer, DEFAULT_BACKLOG_MIB, DEFAULT_LIVE_ADDR, DEFAULT_MAX_CLIENTS,
+};
 use crate::report::table::{FULL_TABLE_MAX, WORST_SHOWN};
 use crate::run::checks::{all_pass, evaluate, CheckResult};
 use crate::run::replay;
@@ -46,6 +48,14 @@ pub(super) struct RunArgs {
     /// With --live: hold the run at t = 0 until a client subscribes.
     #[arg(long, requires = "live")]
     wait_for_client: bool,
+    /// With --live: at most N clients at once; the next is refused (HTTP 503).
+    #[arg(long, value_name = "N", requires = "live", default_value_t = DEFAULT_MAX_CLIENTS as u64,
+          value_parser = clap::value_parser!(u64).range(1..=1024))]
+    live_max_clients: u64,
+    /// With --live: disconnect a client once MIB mebibytes wait for it unread (or twice the largest message, if more).
+    #[arg(long, value_name = "MIB", requires = "live", default_value_t = DEFAULT_BACKLOG_MIB as u64,
+          value_parser = clap::value_parser!(u64).range(1..=65536))]
+    live_backlog: u64,
     /// Threads for the per-agent work (default: every core, or RAYON_NUM_THREADS); the log is the same byte for byte whatever the count.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=1024))]
     threads: Option<u64>,
@@ -79,7 +89,11 @@ pub(super) fn run(args: RunArgs, command_line: String) -> CliResult {
     let flag = if args.output.is_some() { "-o " } else { "" };
     refuse_overwrite(flag, &output, &inputs)?;
     let realtime = realtime(args.realtime, args.live.is_some())?;
-    let live = args.live.map(start_live).transpose()?;
+    let limits = LiveLimits {
+        max_clients: args.live_max_clients as usize,
+        backlog_bytes: (args.live_backlog as usize) << 20,
+    };
+    let live = args.live.map(|a| start_live(a, limits)).transpose()?;
     let opts = RunOptions {
         output,
         command_line,
@@ -133,13 +147,13 @@ fn world_to_run(args: &RunArgs) -> Result<World, CliError> {
 
 /// Starts the live view's server; its address (with the bound port, for
 /// `--live 127.0.0.1:0`) goes to stderr as `live: ws://ADDR`.
-fn start_live(addr: SocketAddr) -> Result<Arc<LiveServer>, CliError> {
+fn start_live(addr: SocketAddr, limits: LiveLimits) -> Result<Arc<LiveServer>, CliError> {
     if !addr.ip().is_loopback() {
         eprintln!(
             "warning: --live {addr} is not a loopback address: anyone who can reach it can watch the run"
         );
     }
-    let server = LiveServer::start(addr).map_err(CliError::input)?;
+    let server = LiveServer::start(addr, limits).map_err(CliError::input)?;
     eprintln!(
         "live: {} (Foxglove → Open connection → Foxglove WebSocket)",
         server.url()

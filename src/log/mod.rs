@@ -17,6 +17,7 @@
 
 mod background;
 mod events;
+pub mod layout;
 pub mod live;
 pub mod proto;
 pub mod raw;

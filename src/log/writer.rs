@@ -396,17 +396,20 @@ impl LogWriter {
     }
 
     /// The live view only (the file has them once): the fixed obstacles and
-    /// rings again, when a client has subscribed to them since they went out.
-    fn resend_statics_live(&mut self, t: f64) {
+    /// rings again, to each client that subscribed to them since they went
+    /// out; and the live view's warnings (clients refused or cut) as events.
+    fn live_tick(&mut self, t: f64) -> Result<(), LogError> {
         let Some(live) = &self.live else {
-            return;
+            return Ok(());
         };
-        if self.live_statics.is_empty() || !live.take_static_request() {
-            return;
+        if !self.live_statics.is_empty() {
+            live.resend_statics(nanos(t), &self.live_statics);
         }
-        for (channel, bytes) in &self.live_statics {
-            live.publish(*channel, nanos(t), bytes);
+        for message in live.take_notices() {
+            let level = foxglove::messages::log::Level::Warning;
+            self.event(&super::Event::new(t, level, "live", message))?;
         }
+        Ok(())
     }
 
     fn err(&self, source: mcap::McapError) -> LogError {
@@ -456,6 +459,9 @@ impl LogWriter {
         }
         self.window_max_force = self.window_max_force.max(metrics.max_force);
         if k.is_multiple_of(self.log_every) || last {
+            if let Some(live) = &self.live {
+                live.broadcast_time(nanos(t));
+            }
             self.agents_msg.t = t;
             self.agents_msg.agents.clear();
             self.agents_msg
@@ -470,7 +476,7 @@ impl LogWriter {
             self.write_prost(self.channels.metrics, t, &metrics)?;
         }
         self.scene.observe(tick);
-        self.resend_statics_live(t);
+        self.live_tick(t)?;
         if k.is_multiple_of(self.scene_every) || last {
             for (layer, update) in self.scene.update(tick) {
                 let bytes = prost::Message::encoded_len(&update);
@@ -488,7 +494,7 @@ impl LogWriter {
                 if let Some(live) = self.live.as_ref().filter(|_| fixed) {
                     if self.live_statics.is_empty() {
                         // Going out live now: earlier subscribers need no copy.
-                        live.take_static_request();
+                        live.statics_sent();
                     }
                     self.live_statics.push((channel, self.buf.clone()));
                 }

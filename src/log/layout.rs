@@ -1,0 +1,280 @@
+//! `nsbsim layout`: a Foxglove layout that fits one world. The shipped
+//! `foxglove/nsbsim-layout.json` plots agents 0–4 by index, which is empty
+//! series in a world of four and misses most of a swarm; this one plots the
+//! world's own agents (up to [`LAYOUT_AGENTS_MAX`]), the worst first when a
+//! log says which are worst, beside the `/metrics` aggregates. The 3D view and
+//! the events panel are the shipped layout's.
+
+use std::io::Read;
+use std::path::Path;
+
+use serde_json::{json, Value};
+
+use super::{read_log, world_of, LogData, LogReadError};
+use crate::world::{World, WorldErrors};
+
+#[derive(Debug, thiserror::Error)]
+pub enum LayoutError {
+    #[error(transparent)]
+    World(#[from] WorldErrors),
+    #[error(transparent)]
+    Log(#[from] LogReadError),
+    #[error("{path}: {message}")]
+    NoWorld { path: String, message: String },
+}
+
+/// Whether `path` starts like an MCAP file (else it is read as a world).
+fn is_log(path: &Path) -> bool {
+    let mut head = [0u8; 8];
+    std::fs::File::open(path)
+        .and_then(|mut f| f.read_exact(&mut head))
+        .is_ok_and(|()| head.as_slice() == mcap::MAGIC)
+}
+
+/// The plan for a world file, or for a log (ranked by its results).
+pub fn plan_for(path: &Path, limit: usize) -> Result<LayoutPlan, LayoutError> {
+    if !is_log(path) {
+        return Ok(LayoutPlan::for_world(&World::load(path)?, limit));
+    }
+    let data = read_log(path)?;
+    let (world, _) = world_of(&data, path).map_err(|message| LayoutError::NoWorld {
+        path: path.display().to_string(),
+        message,
+    })?;
+    Ok(LayoutPlan::for_log(&data, &world, limit))
+}
+
+/// Agents plotted at most: more series than this are unreadable in one plot.
+pub const LAYOUT_AGENTS_MAX: usize = 8;
+
+/// The shipped layout, whose 3D and events panels every generated one keeps.
+const SHIPPED: &str = include_str!("../../foxglove/nsbsim-layout.json");
+
+/// One series colour per plotted agent (the shipped layout's first five, then three more).
+const COLORS: [&str; LAYOUT_AGENTS_MAX] = [
+    "#4e98e2", "#f5774d", "#f7df71", "#5cd6a9", "#a395e2", "#e05f5f", "#8dc63f", "#d07bd0",
+];
+
+/// Which agents a layout plots, in order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LayoutPlan {
+    /// The world's name, for the panel titles.
+    pub world: String,
+    /// How many agents the world has.
+    pub agent_count: usize,
+    /// The agents plotted (indices into the world's agents), first shown first.
+    pub agents: Vec<usize>,
+    /// Whether `agents` are the worst by final position error (from a log's
+    /// summary), or the first by index.
+    pub worst_first: bool,
+}
+
+impl LayoutPlan {
+    /// The world's first `limit` agents by index (a world has no results yet).
+    pub fn for_world(world: &World, limit: usize) -> LayoutPlan {
+        let n = world.agents.len();
+        LayoutPlan {
+            world: world.name.clone(),
+            agent_count: n,
+            agents: (0..n.min(limit)).collect(),
+            worst_first: false,
+        }
+    }
+
+    /// The `limit` agents with the largest final position error in the log's
+    /// summary (ties and non-numbers by index); a log without a summary (a
+    /// killed run) ranks by its last `/agents` message, and one without either
+    /// by index.
+    pub fn for_log(data: &LogData, world: &World, limit: usize) -> LayoutPlan {
+        let n = world.agents.len();
+        let errors: Option<Vec<f64>> = match (&data.summary, data.agents.last()) {
+            (Some(s), _) if s.agents.len() == n => {
+                Some(s.agents.iter().map(|a| a.final_position_error).collect())
+            }
+            (_, Some(last)) if last.agents.len() == n => Some(
+                last.agents
+                    .iter()
+                    .map(|a| f64::from(a.position_error))
+                    .collect(),
+            ),
+            _ => None,
+        };
+        let Some(errors) = errors else {
+            return LayoutPlan::for_world(world, limit);
+        };
+        let mut order: Vec<usize> = (0..n).collect();
+        // Largest first; a NaN error sorts as the worst (it is).
+        let key = |i: usize| {
+            let e = errors[i];
+            if e.is_nan() {
+                f64::INFINITY
+            } else {
+                e
+            }
+        };
+        order.sort_by(|&a, &b| key(b).total_cmp(&key(a)).then(a.cmp(&b)));
+        order.truncate(limit);
+        LayoutPlan {
+            world: world.name.clone(),
+            agent_count: n,
+            agents: order,
+            worst_first: true,
+        }
+    }
+}
+
+/// One plotted series.
+fn series(id: String, value: String, label: String, color: &str) -> Value {
+    json!({
+        "id": id,
+        "value": value,
+        "enabled": true,
+        "timestampMethod": "receiveTime",
+        "label": label,
+        "color": color,
+    })
+}
+
+/// A plot panel of `paths`, with the shipped layout's settings.
+fn plot(title: &str, paths: Vec<Value>, min_zero: bool) -> Value {
+    let mut p = json!({
+        "foxglovePanelTitle": title,
+        "paths": paths,
+        "showXAxisLabels": true,
+        "showYAxisLabels": true,
+        "showLegend": true,
+        "legendDisplay": "left",
+        "showPlotValuesInLegend": false,
+        "isSynced": true,
+        "xAxisVal": "timestamp",
+        "sidebarDimension": 200,
+    });
+    if min_zero {
+        p["minYValue"] = json!(0);
+    }
+    p
+}
+
+/// What one plot shows of each agent: (id, path under `agents[i]`, label suffix).
+type Fields = &'static [(&'static str, &'static str, &'static str)];
+
+/// A plot of `fields` of each planned agent, then `aggregates` of `/metrics`.
+fn agents_plot(
+    plan: &LayoutPlan,
+    title: &str,
+    fields: Fields,
+    aggregates: &[(&str, &str)],
+    min_zero: bool,
+) -> Value {
+    let mut paths = Vec::new();
+    for (k, &i) in plan.agents.iter().enumerate() {
+        for (id, field, what) in fields {
+            paths.push(series(
+                format!("{id}-agent-{i}"),
+                format!("/agents.agents[{i}].{field}"),
+                format!("agent {i} {what}"),
+                COLORS[k % COLORS.len()],
+            ));
+        }
+    }
+    for (field, label) in aggregates {
+        paths.push(series(
+            format!("metrics-{field}"),
+            format!("/metrics.{field}"),
+            (*label).to_string(),
+            "#ffffff",
+        ));
+    }
+    plot(title, paths, min_zero)
+}
+
+/// The layout (Foxglove's JSON: `configById`, `layout`, …) for `plan`.
+pub fn layout(plan: &LayoutPlan) -> Value {
+    let mut shipped: Value = serde_json::from_str(SHIPPED).expect("the shipped layout is JSON");
+    let configs = shipped["configById"]
+        .as_object_mut()
+        .expect("the shipped layout has panels");
+    let three_d = configs["3D!nsbscene"].take();
+    let events = configs["RosOut!nsbevents"].take();
+    let which = if plan.worst_first {
+        "worst first"
+    } else {
+        "by index"
+    };
+    let shown = format!(
+        "{} of {} agents, {which}",
+        plan.agents.len(),
+        plan.agent_count
+    );
+    let errors = agents_plot(
+        plan,
+        &format!("Position errors [m] ({shown})"),
+        &[("err", "position_error", "error")],
+        &[
+            ("max_position_error", "max error (all agents)"),
+            ("barycenter_error", "barycenter error"),
+        ],
+        true,
+    );
+    let forces = agents_plot(
+        plan,
+        "Control forces [N]",
+        &[("fx", "force.x", "fx"), ("fy", "force.y", "fy")],
+        &[("max_force", "max |τ| (all agents)")],
+        false,
+    );
+    let clearance = agents_plot(
+        plan,
+        "Obstacle clearance [m]",
+        &[("clear", "clearance", "clearance")],
+        &[("min_clearance", "min clearance (all agents)")],
+        true,
+    );
+    let theta = agents_plot(
+        plan,
+        "Parameter estimates (theta)",
+        &[("mass", "theta.mass", "mass"), ("damping", "theta.damping", "damping")],
+        &[],
+        false,
+    );
+    json!({
+        "configById": {
+            "3D!nsbscene": three_d,
+            "Plot!nsberr": errors,
+            "Plot!nsbforce": forces,
+            "Plot!nsbclear": clearance,
+            "Plot!nsbtheta": theta,
+            "RosOut!nsbevents": events,
+        },
+        "globalVariables": {},
+        "userNodes": {},
+        "playbackConfig": { "speed": 1 },
+        "layout": shipped["layout"].take(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plan(n: usize, agents: Vec<usize>) -> LayoutPlan {
+        LayoutPlan {
+            world: "w".into(),
+            agent_count: n,
+            agents,
+            worst_first: false,
+        }
+    }
+
+    #[test]
+    fn the_layout_plots_exactly_the_planned_agents() {
+        let l = layout(&plan(4, vec![0, 1, 2, 3]));
+        let text = l.to_string();
+        for i in 0..4 {
+            assert!(text.contains(&format!("/agents.agents[{i}].position_error")));
+        }
+        assert!(!text.contains("agents[4]"), "{text}");
+        assert!(l["configById"]["3D!nsbscene"]["topics"].is_object());
+        assert!(l["layout"]["first"].is_string() || l["layout"]["first"].is_object());
+    }
+}
