@@ -447,3 +447,110 @@ fn ten_thousand_obstacles_keep_each_scene_type_in_one_message() {
     let shown = shown_after_seek(&data, first);
     assert!((0..10_000).all(|j| shown.contains(&format!("obstacle/{j}/rings"))));
 }
+
+/// The agent indices a layout's paths name (`/agents.agents[i]…`), per plot
+/// panel in path order, without repeats.
+fn plotted_agents(layout: &serde_json::Value) -> BTreeMap<String, Vec<usize>> {
+    let mut out = BTreeMap::new();
+    for (id, config) in layout["configById"].as_object().unwrap() {
+        let mut paths = Vec::new();
+        layout_paths(config, &mut paths);
+        let mut agents: Vec<usize> = Vec::new();
+        for p in paths {
+            if let Some(rest) = p.strip_prefix("/agents.agents[") {
+                let i: usize = rest.split(']').next().unwrap().parse().unwrap();
+                if !agents.contains(&i) {
+                    agents.push(i);
+                }
+            }
+        }
+        if id.starts_with("Plot!") {
+            out.insert(id.clone(), agents);
+        }
+    }
+    out
+}
+
+/// `nsbsim layout INPUT -o OUT` and the layout it wrote.
+fn layout_of(input: &std::path::Path, out: &std::path::Path) -> serde_json::Value {
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_nsbsim"))
+        .arg("layout")
+        .arg(input)
+        .arg("-o")
+        .arg(out)
+        .output()
+        .unwrap();
+    assert_eq!(
+        run.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    serde_json::from_str(&std::fs::read_to_string(out).unwrap()).unwrap()
+}
+
+#[test]
+fn a_generated_layout_plots_the_worlds_own_agents_worst_first_within_the_schema() {
+    let dir = tempfile::tempdir().unwrap();
+    let bytes = run_world("failure", Some(3.0), dir.path());
+    let log = dir.path().join("failure-default.mcap");
+    let d = decode_as_a_viewer(&bytes);
+    let schemas: BTreeMap<String, MessageDescriptor> = d
+        .channels
+        .iter()
+        .map(|(t, (_, m))| (t.clone(), m[0].1.descriptor()))
+        .collect();
+    let worlds = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds");
+    let from_world = layout_of(&worlds.join("failure.toml"), &dir.path().join("w.json"));
+    let from_log = layout_of(&log, &dir.path().join("l.json"));
+    let corridor = layout_of(&worlds.join("corridor.toml"), &dir.path().join("c.json"));
+
+    // Every path names a field of the log's own schema (decoded with
+    // prost-reflect from the file), and every index is an agent of the world.
+    for (name, layout, agents) in [
+        ("failure", &from_world, 10),
+        ("failure log", &from_log, 10),
+        ("corridor", &corridor, 4),
+    ] {
+        let mut paths = Vec::new();
+        layout_paths(layout, &mut paths);
+        let bad: Vec<String> = paths
+            .iter()
+            .filter_map(|p| check_path(p, &schemas).err().map(|e| format!("{p}: {e}")))
+            .collect();
+        assert!(bad.is_empty(), "{name}: not in the schema:\n{}", bad.join("\n"));
+        for m in ["/metrics.max_position_error", "/metrics.min_clearance", "/metrics.max_force"] {
+            assert!(paths.iter().any(|p| p == m), "{name}: no {m}");
+        }
+        let plotted = plotted_agents(layout);
+        assert_eq!(plotted.len(), 4, "{name}: {plotted:?}");
+        for (panel, shown) in &plotted {
+            assert!(shown.iter().all(|&i| i < agents), "{name} {panel}: {shown:?}");
+        }
+        let three_d = &layout["configById"]["3D!nsbscene"];
+        for topic in nsbsim::log::SCENE_TOPICS {
+            assert_eq!(three_d["topics"][topic]["visible"], true, "{name}: {topic}");
+        }
+    }
+    // A world: its agents by index, up to 8 of failure's 10; corridor's four, no fifth.
+    for shown in plotted_agents(&from_world).values() {
+        assert_eq!(shown, &(0..8).collect::<Vec<_>>());
+    }
+    for shown in plotted_agents(&corridor).values() {
+        assert_eq!(shown, &vec![0, 1, 2, 3]);
+    }
+    // A log: the eight largest final errors of its summary, largest first.
+    let summary = nsbsim::log::read_log(&log).unwrap().summary.unwrap();
+    let mut worst: Vec<(f64, usize)> = summary
+        .agents
+        .iter()
+        .enumerate()
+        .map(|(i, a)| (a.final_position_error, i))
+        .collect();
+    worst.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+    let want: Vec<usize> = worst.iter().take(8).map(|w| w.1).collect();
+    assert_ne!(want, (0..8).collect::<Vec<_>>(), "a ranking that is the index order proves nothing");
+    for shown in plotted_agents(&from_log).values() {
+        assert_eq!(shown, &want);
+    }
+}
