@@ -709,3 +709,38 @@ fn the_fixed_obstacles_go_once_to_each_subscriber_and_never_again() {
         }
     }
 }
+
+#[test]
+fn clients_offering_foxglove_sdk_v1_are_served_and_the_old_websocket_v1_alone_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("proto.mcap");
+    let (mut child, url) = start(&log, &["--duration", "1000", "--realtime", "1"]);
+    let offer = |protocols: &str| {
+        let mut request = url.as_str().into_client_request().unwrap();
+        request
+            .headers_mut()
+            .insert("Sec-WebSocket-Protocol", protocols.parse().unwrap());
+        match tungstenite::connect(request) {
+            Ok((_, response)) => Ok(response.headers()["Sec-WebSocket-Protocol"]
+                .to_str()
+                .unwrap()
+                .to_string()),
+            Err(tungstenite::Error::Http(r)) => Err(r.status().as_u16()),
+            Err(e) => panic!("{protocols}: {e}"),
+        }
+    };
+    // Lichtblick (from 1.22) and current Foxglove offer the SDK's names.
+    assert_eq!(offer("foxglove.sdk.v1").as_deref(), Ok("foxglove.sdk.v1"));
+    assert_eq!(
+        offer("foxglove.sdk.v1, foxglove.sdk.v1.1").as_deref(),
+        Ok("foxglove.sdk.v1.1")
+    );
+    assert_eq!(
+        offer("foxglove.websocket.v1, foxglove.sdk.v1").as_deref(),
+        Ok("foxglove.sdk.v1")
+    );
+    assert_eq!(offer("foxglove.websocket.v1"), Err(400));
+    // SAFETY: signalling our own child.
+    unsafe { libc::kill(child.0.id() as libc::pid_t, libc::SIGINT) };
+    assert_eq!(child.0.wait().unwrap().code(), Some(130));
+}
