@@ -518,14 +518,25 @@ fn a_generated_layout_plots_the_worlds_own_agents_worst_first_within_the_schema(
             .iter()
             .filter_map(|p| check_path(p, &schemas).err().map(|e| format!("{p}: {e}")))
             .collect();
-        assert!(bad.is_empty(), "{name}: not in the schema:\n{}", bad.join("\n"));
-        for m in ["/metrics.max_position_error", "/metrics.min_clearance", "/metrics.max_force"] {
+        assert!(
+            bad.is_empty(),
+            "{name}: not in the schema:\n{}",
+            bad.join("\n")
+        );
+        for m in [
+            "/metrics.max_position_error",
+            "/metrics.min_clearance",
+            "/metrics.max_force",
+        ] {
             assert!(paths.iter().any(|p| p == m), "{name}: no {m}");
         }
         let plotted = plotted_agents(layout);
         assert_eq!(plotted.len(), 4, "{name}: {plotted:?}");
         for (panel, shown) in &plotted {
-            assert!(shown.iter().all(|&i| i < agents), "{name} {panel}: {shown:?}");
+            assert!(
+                shown.iter().all(|&i| i < agents),
+                "{name} {panel}: {shown:?}"
+            );
         }
         let three_d = &layout["configById"]["3D!nsbscene"];
         for topic in nsbsim::log::SCENE_TOPICS {
@@ -549,7 +560,11 @@ fn a_generated_layout_plots_the_worlds_own_agents_worst_first_within_the_schema(
         .collect();
     worst.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
     let want: Vec<usize> = worst.iter().take(8).map(|w| w.1).collect();
-    assert_ne!(want, (0..8).collect::<Vec<_>>(), "a ranking that is the index order proves nothing");
+    assert_ne!(
+        want,
+        (0..8).collect::<Vec<_>>(),
+        "a ranking that is the index order proves nothing"
+    );
     for shown in plotted_agents(&from_log).values() {
         assert_eq!(shown, &want);
     }

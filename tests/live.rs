@@ -515,7 +515,13 @@ fn start_keeping_stderr(
     extra: &[&str],
 ) -> (Run, String, std::sync::mpsc::Receiver<String>) {
     let mut child = Command::new(BIN)
-        .args(["run", world.to_str().unwrap(), "--live", "127.0.0.1:0", "-o"])
+        .args([
+            "run",
+            world.to_str().unwrap(),
+            "--live",
+            "127.0.0.1:0",
+            "-o",
+        ])
         .arg(log)
         .args(extra)
         .stdout(Stdio::null())
@@ -600,7 +606,9 @@ fn clients_that_never_read_are_cut_at_the_backlog_and_one_past_the_cap_is_refuse
         .collect();
     assert_eq!(cut.len(), 3, "stderr:\n{}", lines.join("\n"));
     assert!(
-        lines.iter().any(|l| l.contains("warning: live: refused the client")),
+        lines
+            .iter()
+            .any(|l| l.contains("warning: live: refused the client")),
         "stderr:\n{}",
         lines.join("\n")
     );
@@ -650,7 +658,12 @@ fn the_server_keeps_simulated_time_so_plots_follow_the_file_at_any_realtime() {
     // One per logged tick, in order, each a log time of the file's /agents:
     // simulated time (4 s), not the 1 s of wall time the run took.
     let logged: Vec<u64> = logged(&log, "/agents").iter().map(|m| m.0).collect();
-    assert!(times.len() * 10 >= logged.len() * 9, "{} of {}", times.len(), logged.len());
+    assert!(
+        times.len() * 10 >= logged.len() * 9,
+        "{} of {}",
+        times.len(),
+        logged.len()
+    );
     assert!(times.windows(2).all(|w| w[0] < w[1]), "time goes back");
     assert!(times.iter().all(|t| logged.binary_search(t).is_ok()));
     assert_eq!(*times.last().unwrap(), *logged.last().unwrap());
@@ -702,10 +715,23 @@ fn the_fixed_obstacles_go_once_to_each_subscriber_and_never_again() {
         for topic in statics {
             let file = logged(&log, topic);
             let sent: Vec<_> = got.iter().filter(|(t, ..)| t == topic).collect();
-            assert_eq!(sent.len(), 1, "client {i}, {topic}: sent {} times", sent.len());
-            assert!(sent[0].2 == file[0].1, "client {i}, {topic}: not the file's bytes");
+            assert_eq!(
+                sent.len(),
+                1,
+                "client {i}, {topic}: sent {} times",
+                sent.len()
+            );
+            assert!(
+                sent[0].2 == file[0].1,
+                "client {i}, {topic}: not the file's bytes"
+            );
             // The first has it from t = 0; the late ones from when they came.
-            assert_eq!(sent[0].1 == 0, i == 0, "client {i}, {topic}: at {} ns", sent[0].1);
+            assert_eq!(
+                sent[0].1 == 0,
+                i == 0,
+                "client {i}, {topic}: at {} ns",
+                sent[0].1
+            );
         }
     }
 }

@@ -43,7 +43,11 @@ pub(super) fn layout_command(args: &LayoutArgs) -> CliResult {
         output.display(),
         plan.agents.len(),
         plan.agent_count,
-        if plan.worst_first { ", worst first" } else { "" }
+        if plan.worst_first {
+            ", worst first"
+        } else {
+            ""
+        }
     );
     Ok(Outcome::Success)
 }

@@ -91,12 +91,9 @@ impl LayoutPlan {
             (Some(s), _) if s.agents.len() == n => {
                 Some(s.agents.iter().map(|a| a.final_position_error).collect())
             }
-            (_, Some(last)) if last.agents.len() == n => Some(
-                last.agents
-                    .iter()
-                    .map(|a| f64::from(a.position_error))
-                    .collect(),
-            ),
+            (_, Some(last)) if last.agents.len() == n => {
+                Some(last.agents.iter().map(|a| a.position_error).collect())
+            }
             _ => None,
         };
         let Some(errors) = errors else {
@@ -233,7 +230,10 @@ pub fn layout(plan: &LayoutPlan) -> Value {
     let theta = agents_plot(
         plan,
         "Parameter estimates (theta)",
-        &[("mass", "theta.mass", "mass"), ("damping", "theta.damping", "damping")],
+        &[
+            ("mass", "theta.mass", "mass"),
+            ("damping", "theta.damping", "damping"),
+        ],
         &[],
         false,
     );

@@ -244,12 +244,8 @@ impl LiveChannels {
     /// went out, and to that client only: the others have them.
     pub(crate) fn resend_statics(&self, log_time: u64, statics: &[(u16, Vec<u8>)]) {
         let subscriptions = &self.shared.subscriptions;
-        let requests = std::mem::take(
-            &mut *subscriptions
-                .static_requests
-                .lock()
-                .expect("not poisoned"),
-        );
+        let requests =
+            std::mem::take(&mut *subscriptions.static_requests.lock().expect("not poisoned"));
         for (sink, wanted) in requests {
             for (id, bytes) in statics {
                 let Some(Some(c)) = self.by_id.get(usize::from(*id)) else {

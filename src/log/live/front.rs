@@ -223,7 +223,10 @@ fn admit(client: TcpStream, peer: SocketAddr, state: &Arc<State>) {
 fn warn_refused(state: &State, peer: SocketAddr) {
     let mut quiet = state.refused_quiet.lock().expect("not poisoned");
     let max = state.limits.max_clients;
-    if quiet.1.is_some_and(|last| last.elapsed() < Duration::from_secs(1)) {
+    if quiet
+        .1
+        .is_some_and(|last| last.elapsed() < Duration::from_secs(1))
+    {
         quiet.0 += 1;
         return;
     }
@@ -322,9 +325,10 @@ fn fill(mut server: TcpStream, queue: &Queue, state: &State, peer: SocketAddr) -
             Ok(0) | Err(_) => break,
             Ok(n) => n,
         };
-        let bound = state.limits.backlog_bytes.max(
-            2 * state.notices.largest_message.load(Ordering::Relaxed),
-        );
+        let bound = state
+            .limits
+            .backlog_bytes
+            .max(2 * state.notices.largest_message.load(Ordering::Relaxed));
         let mut q = queue.state.lock().expect("not poisoned");
         if q.2 {
             break;
