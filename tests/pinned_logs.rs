@@ -1,4 +1,7 @@
-//! Behaviour pin: the SHA-256 of the log of a short run of every shipped world.
+//! Behaviour pin: the SHA-256 of the messages of a short run of every shipped
+//! world: each message's topic, log time and payload, in file order. Chunking,
+//! compression, metadata (the nsbsim version) and attachments are left out, so
+//! a version bump or a zstd upgrade moves no pin; what the run computed does.
 //!
 //! A refactor must leave these unchanged. Update a hash only when behaviour
 //! changes on purpose, and say so in the commit message.
@@ -80,7 +83,20 @@ fn log_hash(world: &str, seconds: f64, dir: &Path) -> String {
     };
     run(world, &opts).expect("the log is written");
     let bytes = std::fs::read(&output).expect("the log reads");
-    format!("{:x}", Sha256::digest(&bytes))
+    messages_hash(&bytes)
+}
+
+/// SHA-256 over every message's topic, log time and payload, each framed by its length.
+fn messages_hash(log: &[u8]) -> String {
+    let mut hash = Sha256::new();
+    for message in mcap::MessageStream::new(log).expect("an MCAP file") {
+        let m = message.expect("a whole message");
+        for part in [m.channel.topic.as_bytes(), &m.log_time.to_le_bytes(), &m.data] {
+            hash.update((part.len() as u64).to_le_bytes());
+            hash.update(part);
+        }
+    }
+    format!("{:x}", hash.finalize())
 }
 
 #[test]
