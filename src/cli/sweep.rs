@@ -8,7 +8,7 @@ use super::{CliError, CliResult, Outcome};
 use crate::sweep::collect::collect as collect_dir;
 use crate::sweep::file::show_value;
 use crate::sweep::run::{run_sweep, write_plan, RunConfig};
-use crate::sweep::slurm::{submit, write_script, SlurmJob};
+use crate::sweep::slurm::{script_for, submit, write_script, SlurmJob};
 use crate::sweep::{Plan, Shard, SweepFile};
 
 #[derive(clap::Subcommand, Debug)]
@@ -105,17 +105,19 @@ pub(super) fn sweep(command: SweepCommand) -> CliResult {
             submit: go,
             wait,
         } => {
-            let plan = planned(&sweep)?;
-            refuse_overwriting_inputs(&sweep, &plan, &output)?;
-            write_plan(&output, &plan).map_err(CliError::input)?;
             let job = SlurmJob {
                 tasks: tasks as usize,
                 partition,
                 time,
                 cpus: cpus as usize,
             };
-            let script =
-                write_script(&sweep, &output, &plan.sweep.name, &job).map_err(CliError::input)?;
+            job.check().map_err(CliError::input)?;
+            let plan = planned(&sweep)?;
+            refuse_overwriting_inputs(&sweep, &plan, &output)?;
+            // Every value the script holds is checked before anything is written.
+            let text = script_for(&sweep, &output, &plan.sweep.name, &job).map_err(CliError::input)?;
+            write_plan(&output, &plan).map_err(CliError::input)?;
+            let script = write_script(&output, &text).map_err(CliError::input)?;
             outln!(
                 "wrote {} ({} runs in {} array tasks)",
                 script.display(),
@@ -139,15 +141,20 @@ pub(super) fn sweep(command: SweepCommand) -> CliResult {
                 c.csv.display(),
                 c.html.display()
             )?;
-            if c.missing.is_empty() {
-                Ok(Outcome::Success)
-            } else {
+            if !c.missing.is_empty() {
                 let list: Vec<String> = c
                     .missing
                     .iter()
                     .map(|(i, id)| format!("{i} ({id})"))
                     .collect();
                 outln!("missing {} runs: {}", c.missing.len(), list.join(", "))?;
+            }
+            for (i, id, why) in &c.invalid {
+                outln!("invalid record of run {i} (runs/{id}.json, not in the table; `sweep run` runs it again): {why}")?;
+            }
+            if c.missing.is_empty() && c.invalid.is_empty() {
+                Ok(Outcome::Success)
+            } else {
                 Ok(Outcome::Failed)
             }
         }
@@ -155,13 +162,16 @@ pub(super) fn sweep(command: SweepCommand) -> CliResult {
 }
 
 fn plan(sweep: &Path, json: bool) -> CliResult {
-    let plan = planned(sweep)?;
+    let plan = SweepFile::load(sweep)?.plan_overrides()?;
+    // Every run's world is built once here, one at a time.
+    let invalid: std::collections::HashMap<usize, String> =
+        plan.check(Shard::ALL)?.into_iter().collect();
     let keys = plan.sweep.keys();
     if json {
         for r in &plan.runs {
-            let params: serde_json::Map<String, serde_json::Value> = r
-                .params
+            let params: serde_json::Map<String, serde_json::Value> = keys
                 .iter()
+                .zip(&r.values)
                 .map(|(k, v)| {
                     (
                         k.clone(),
@@ -173,7 +183,7 @@ fn plan(sweep: &Path, json: bool) -> CliResult {
                 "index": r.index,
                 "id": r.id,
                 "params": params,
-                "invalid": r.world.as_ref().err(),
+                "invalid": invalid.get(&r.index),
             });
             outln!("{line}")?;
         }
@@ -187,11 +197,11 @@ fn plan(sweep: &Path, json: bool) -> CliResult {
     table.set_header(header);
     for r in &plan.runs {
         let mut row = vec![r.index.to_string(), r.id.clone()];
-        row.extend(r.params.iter().map(|(_, v)| show_value(v)));
-        row.push(if r.world.is_ok() {
-            "ok".into()
-        } else {
+        row.extend(r.values.iter().map(show_value));
+        row.push(if invalid.contains_key(&r.index) {
             "invalid".into()
+        } else {
+            "ok".into()
         });
         table.add_row(row);
     }
@@ -202,7 +212,7 @@ fn plan(sweep: &Path, json: bool) -> CliResult {
         plan.runs.len()
     )?;
     outln!("{table}")?;
-    for r in plan.runs.iter().filter_map(|r| r.world.as_ref().err()) {
+    for r in plan.runs.iter().filter_map(|r| invalid.get(&r.index)) {
         for line in r.lines() {
             eprintln!("warning: {line}");
         }
@@ -211,7 +221,8 @@ fn plan(sweep: &Path, json: bool) -> CliResult {
 }
 
 fn run(sweep: &Path, output: &Path, jobs: Option<u64>, shard: Shard) -> CliResult {
-    let plan = planned(sweep)?;
+    // Only this shard's worlds are built (and checked).
+    let plan = SweepFile::load(sweep)?.plan_shard(shard)?;
     refuse_overwriting_inputs(sweep, &plan, output)?;
     let jobs = jobs.map_or_else(
         || std::thread::available_parallelism().map_or(1, |n| n.get()),
@@ -229,6 +240,18 @@ fn run(sweep: &Path, output: &Path, jobs: Option<u64>, shard: Shard) -> CliResul
         verbose: true,
     };
     let report = run_sweep(&plan, output, &config).map_err(CliError::input)?;
+    if report.invalid_rerun > 0 {
+        outln!(
+            "{} runs had a record that is not valid (unreadable, another run's or edited): run again",
+            report.invalid_rerun
+        )?;
+    }
+    if report.error_retried > 0 {
+        outln!(
+            "{} runs had an `error` record (their log could not be written or read back): tried again",
+            report.error_retried
+        )?;
+    }
     outln!(
         "shard {shard}: {} runs, {} already done, {} run now ({} not ok); results in {}",
         report.runs,

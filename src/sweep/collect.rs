@@ -1,5 +1,6 @@
-//! `sweep collect DIR`: `DIR/results.csv` (one row per finished run, in plan
-//! order) and `DIR/index.html` with its figures, and the runs still missing.
+//! `sweep collect DIR`: `DIR/results.csv` (one row per finished run with a
+//! valid record, in plan order) and `DIR/index.html` with its figures, and the
+//! runs still missing or whose record is not valid (with what is wrong).
 //!
 //! Columns: `index,id`, every swept key, `status,exit_code`, every figure of
 //! merit of `[outputs] metrics` but the wall time, `error`, then `wall_time`
@@ -11,7 +12,8 @@ use std::path::{Path, PathBuf};
 
 use super::figures;
 use super::metric::Metric;
-use super::run::{record_path, write_atomic, PlanRecord, RunRecord};
+use super::records::{read_record, RecordState};
+use super::run::{read_plan_text, write_atomic, PlanRecord, RunRecord};
 use super::SweepError;
 
 /// What `collect` found.
@@ -22,15 +24,17 @@ pub struct Collected {
     pub records: Vec<(usize, RunRecord)>,
     /// `(index, id)` of runs without a record.
     pub missing: Vec<(usize, String)>,
+    /// `(index, id, what is wrong)` of runs whose record is not valid (not in the table).
+    pub invalid: Vec<(usize, String, String)>,
     pub csv: PathBuf,
     pub html: PathBuf,
 }
 
 pub fn read_plan(dir: &Path) -> Result<PlanRecord, SweepError> {
     let path = dir.join("plan.json");
-    let text = std::fs::read_to_string(&path).map_err(|e| {
+    let text = read_plan_text(&path)?.ok_or_else(|| {
         SweepError::Other(format!(
-            "{}: {e}; is {} a sweep's output folder (`nsbsim sweep run S.toml -o DIR`)?",
+            "{}: no such file; is {} a sweep's output folder (`nsbsim sweep run S.toml -o DIR`)?",
             path.display(),
             dir.display()
         ))
@@ -44,31 +48,32 @@ pub fn collect(dir: &Path) -> Result<Collected, SweepError> {
     let plan = read_plan(dir)?;
     let mut records = Vec::new();
     let mut missing = Vec::new();
-    for run in &plan.runs {
-        let path = record_path(dir, &run.id);
-        match std::fs::read_to_string(&path) {
-            Ok(text) => {
-                let r: RunRecord = serde_json::from_str(&text).map_err(|e| {
-                    SweepError::Other(format!("{}: not a run record: {e}", path.display()))
-                })?;
-                records.push((run.index, r));
-            }
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-                missing.push((run.index, run.id.clone()))
-            }
-            Err(e) => return Err(SweepError::io(&path, e)),
+    let mut invalid = Vec::new();
+    for (position, run) in plan.runs.iter().enumerate() {
+        if run.index != position {
+            return Err(SweepError::Other(format!(
+                "{}: not a sweep plan: run {position} is listed as run {}",
+                dir.join("plan.json").display(),
+                run.index
+            )));
+        }
+        match read_record(dir, &plan, run) {
+            RecordState::Valid(r) => records.push((run.index, r)),
+            RecordState::Missing => missing.push((run.index, run.id.clone())),
+            RecordState::Invalid(why) => invalid.push((run.index, run.id.clone(), why)),
         }
     }
     let csv = dir.join("results.csv");
     write_atomic(&csv, table(&plan, &records).as_bytes()).map_err(|e| SweepError::io(&csv, e))?;
     let html = dir.join("index.html");
     let figs = figures::draw(&plan, &records, dir)?;
-    write_atomic(&html, page(&plan, &records, &missing, &figs).as_bytes())
+    write_atomic(&html, page(&plan, &records, &missing, &invalid, &figs).as_bytes())
         .map_err(|e| SweepError::io(&html, e))?;
     Ok(Collected {
         plan,
         records,
         missing,
+        invalid,
         csv,
         html,
     })
@@ -138,6 +143,7 @@ fn page(
     plan: &PlanRecord,
     records: &[(usize, RunRecord)],
     missing: &[(usize, String)],
+    invalid: &[(usize, String, String)],
     figs: &[PathBuf],
 ) -> String {
     let mut h = String::new();
@@ -147,18 +153,30 @@ fn page(
     ));
     let not_ok = records.iter().filter(|(_, r)| r.exit_code != 0).count();
     h.push_str(&format!(
-        "<p>From <code>{}</code>: {} runs planned, {} finished ({} not ok), {} missing. Table: <a href=\"results.csv\">results.csv</a>.</p>\n",
+        "<p>From <code>{}</code>: {} runs planned, {} finished ({} not ok), {} missing, {} with an invalid record. Table: <a href=\"results.csv\">results.csv</a>.</p>\n",
         escape(&plan.sweep_file),
         plan.runs.len(),
         records.len(),
         not_ok,
-        missing.len()
+        missing.len(),
+        invalid.len()
     ));
+    if !invalid.is_empty() {
+        h.push_str("<h2>Invalid records (run again by <code>sweep run</code>)</h2>\n<table><tr><th>index</th><th>id</th><th>what is wrong</th></tr>\n");
+        for (i, id, why) in invalid {
+            h.push_str(&format!(
+                "<tr><td>{i}</td><td><code>{}</code></td><td>{}</td></tr>\n",
+                escape(id),
+                escape(why)
+            ));
+        }
+        h.push_str("</table>\n");
+    }
     if !missing.is_empty() {
         h.push_str("<h2>Missing runs</h2>\n<p>");
         let list: Vec<String> = missing
             .iter()
-            .map(|(i, id)| format!("{i} <code>{id}</code>"))
+            .map(|(i, id)| format!("{i} <code>{}</code>", escape(id)))
             .collect();
         h.push_str(&list.join(", "));
         h.push_str("</p>\n");

@@ -37,6 +37,8 @@ pub struct RandomKey {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Random {
     pub samples: usize,
+    /// Where `samples` is written (or the `[random]` table, if it is not).
+    pub samples_at: At,
     pub seed: u64,
     pub keys: Vec<RandomKey>,
 }

@@ -12,6 +12,7 @@ pub mod file;
 pub mod ids;
 pub mod metric;
 pub mod plan;
+pub mod records;
 mod read;
 pub mod run;
 pub mod shard;

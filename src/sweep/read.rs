@@ -7,10 +7,23 @@ use serde::Deserialize;
 use toml::de::{DeTable, DeValue};
 use toml::Spanned;
 
-use super::file::{At, Axis, Dist, Random, RandomKey, SweepFile};
+use super::file::{show_value, At, Axis, Dist, Random, RandomKey, SweepFile};
 use super::metric::{KeepLogs, Metric, ALL_METRICS};
 use super::plan::MAX_RUNS;
 use crate::world::{check_dotted_key, WorldError, WorldErrors};
+
+/// Whether two swept values set a key alike (`2` and `2.0` do).
+fn same_value(a: &toml::Value, b: &toml::Value) -> bool {
+    let number = |v: &toml::Value| match v {
+        toml::Value::Integer(i) => Some(*i as f64),
+        toml::Value::Float(f) => Some(*f),
+        _ => None,
+    };
+    match (number(a), number(b)) {
+        (Some(x), Some(y)) => x == y,
+        _ => a == b,
+    }
+}
 
 struct Reader<'a> {
     file: &'a str,
@@ -144,11 +157,23 @@ impl Reader<'_> {
                 );
                 continue;
             }
-            let mut values = Vec::new();
+            let mut values: Vec<(toml::Value, At)> = Vec::new();
             for item in items.iter() {
-                if let Some(x) = self.toml_value(item, &key) {
-                    values.push((x, self.at(item.span().start)));
+                let Some(x) = self.toml_value(item, &key) else {
+                    continue;
+                };
+                // Two equal values would plan two runs of one world.
+                if let Some((_, first)) = values.iter().find(|(y, _)| same_value(y, &x)) {
+                    let message = format!(
+                        "= {} is listed twice (first at {}:{}); list each value once",
+                        show_value(&x),
+                        first.line,
+                        first.column
+                    );
+                    self.fail(item.span().start, &key, message);
+                    continue;
                 }
+                values.push((x, self.at(item.span().start)));
             }
             axes.push(Axis { key, values });
         }
@@ -161,6 +186,7 @@ impl Reader<'_> {
             return None;
         };
         let mut samples = None;
+        let mut samples_at = self.at(v.span().start);
         let mut seed = 0u64;
         let mut keys = Vec::new();
         for (k, v) in Self::entries(t) {
@@ -170,7 +196,10 @@ impl Reader<'_> {
                     .as_integer()
                     .and_then(|i| i.as_str().parse::<usize>().ok())
                 {
-                    Some(n) if (1..=MAX_RUNS).contains(&n) => samples = Some(n),
+                    Some(n) if (1..=MAX_RUNS).contains(&n) => {
+                        samples = Some(n);
+                        samples_at = self.at(v.span().start);
+                    }
                     _ => self.fail(
                         v.span().start,
                         "random.samples",
@@ -206,6 +235,7 @@ impl Reader<'_> {
         match samples {
             Some(samples) => Some(Random {
                 samples,
+                samples_at,
                 seed,
                 keys,
             }),
@@ -409,12 +439,17 @@ impl SweepFile {
                 .map(|(_, v)| v)
         };
         let name = match get("name").map(|v| (v, v.get_ref().as_str())) {
-            Some((_, Some(n))) if !n.is_empty() && !n.contains(['/', '\\']) => n.to_string(),
+            Some((_, Some(n)))
+                if !n.is_empty() && !n.contains(['/', '\\']) && !n.contains(char::is_control) =>
+            {
+                n.to_string()
+            }
             Some((v, _)) => {
+                // A control character (a newline…) would reach the batch script's shell.
                 r.fail(
                     v.span().start,
                     "name",
-                    "expected a non-empty string without slashes".into(),
+                    "expected a non-empty string without slashes or control characters (newlines, tabs…)".into(),
                 );
                 String::new()
             }

@@ -1,7 +1,11 @@
 //! `sweep run`: a shard's runs in parallel, each finished run written as
-//! `DIR/runs/<id>.json` atomically (a temporary file renamed into place), and
-//! runs already there skipped, so a killed sweep resumes where it stopped and
-//! a killed task leaves no half-written result.
+//! `DIR/runs/<id>.json` atomically (a uniquely named temporary file renamed
+//! into place), and runs with a valid record skipped, so a killed sweep
+//! resumes where it stopped and a killed task leaves no half-written result.
+//! A record is trusted only if it is a regular file of at most
+//! [`MAX_RECORD_BYTES`] that parses, names its own id, index and parameters,
+//! and is consistent (exit code of its status, the plan's metrics); any other
+//! is run again, as is a run whose log could not be written (`error`).
 //!
 //! Every run is independent and deterministic, and the records hold nothing
 //! that depends on the order they finish in (except `wall_time`), so the
@@ -20,6 +24,7 @@ use serde::{Deserialize, Serialize};
 use super::file::show_value;
 use super::metric::{KeepLogs, Metric};
 use super::plan::{Plan, PlannedRun};
+use super::records::{read_record, RecordState};
 use super::shard::Shard;
 use super::SweepError;
 use crate::log::{read_log, RunSummary};
@@ -66,7 +71,7 @@ impl PlanRecord {
                 .map(|r| PlannedRecord {
                     index: r.index,
                     id: r.id.clone(),
-                    params: r.params.iter().map(|(_, v)| show_value(v)).collect(),
+                    params: r.values.iter().map(show_value).collect(),
                 })
                 .collect(),
         }
@@ -114,6 +119,8 @@ impl Status {
 pub struct RunRecord {
     pub id: String,
     pub index: usize,
+    /// Each swept key's value as the table shows it (checked against the plan).
+    pub params: Vec<String>,
     pub status: Status,
     pub exit_code: i32,
     pub error: Option<String>,
@@ -128,8 +135,14 @@ pub struct RunRecord {
 pub struct ShardReport {
     /// Runs of the shard.
     pub runs: usize,
-    /// Already finished before this call.
+    /// Already finished before this call (a valid record).
     pub skipped: usize,
+    /// Of the runs to do, how many had a record that was not valid
+    /// (unreadable, another run's, edited) and were run again.
+    pub invalid_rerun: usize,
+    /// Of the runs to do, how many had an `error` record (their log could
+    /// not be written or read back) and were tried again.
+    pub error_retried: usize,
     /// Finished by this call.
     pub done: usize,
     /// Of those, how many did not end `ok`.
@@ -157,28 +170,51 @@ pub fn record_path(dir: &Path, id: &str) -> PathBuf {
     runs_dir(dir).join(format!("{id}.json"))
 }
 
-/// Writes `bytes` to `path` through a temporary file in the same folder and a rename.
+/// Writes `bytes` to `path` through a temporary file in the same folder and a
+/// rename. The temporary name is unique (created exclusively with a random
+/// part, not the process id: two shards in separate PID namespaces may have
+/// the same pid), and a failed write leaves no temporary file behind.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let name = path
         .file_name()
         .map_or("out".into(), |n| n.to_string_lossy().to_string());
-    let tmp = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
-    {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-    }
-    std::fs::rename(&tmp, path)
+    let folder = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let mut tmp = tempfile::Builder::new()
+        .prefix(&format!(".{name}."))
+        .suffix(".tmp")
+        .tempfile_in(folder)?;
+    tmp.write_all(bytes)?;
+    tmp.as_file().sync_all()?;
+    tmp.persist(path).map_err(|e| e.error)?;
+    Ok(())
 }
 
-/// Writes `DIR/plan.json`, or checks that the one there is this plan's.
-pub fn write_plan(dir: &Path, plan: &Plan) -> Result<(), SweepError> {
+/// The most bytes read of `DIR/plan.json` (a plan of [`MAX_RUNS`](super::plan::MAX_RUNS) runs is far less).
+pub const MAX_PLAN_BYTES: u64 = 1 << 30;
+
+/// Reads `DIR/plan.json` boundedly, refusing anything but a regular file (a
+/// FIFO would block in open, `/dev/zero` never end); `Ok(None)`: there is none.
+pub fn read_plan_text(path: &Path) -> Result<Option<String>, SweepError> {
+    match crate::world::read_regular_file(path, Some(MAX_PLAN_BYTES)) {
+        Ok(bytes) => String::from_utf8(bytes)
+            .map(Some)
+            .map_err(|_| SweepError::Other(format!("{}: not a sweep plan: not UTF-8", path.display()))),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(SweepError::io(path, e)),
+    }
+}
+
+/// Writes `DIR/plan.json`, or checks that the one there is this plan's; the plan's record.
+pub fn write_plan(dir: &Path, plan: &Plan) -> Result<PlanRecord, SweepError> {
     let record = PlanRecord::of(plan);
     let text = serde_json::to_string_pretty(&record).expect("a plan serialises") + "\n";
     let path = dir.join("plan.json");
     std::fs::create_dir_all(runs_dir(dir)).map_err(|e| SweepError::io(&runs_dir(dir), e))?;
-    match std::fs::read_to_string(&path) {
-        Ok(existing) => {
+    match read_plan_text(&path)? {
+        Some(existing) => {
             let theirs: Result<PlanRecord, _> = serde_json::from_str(&existing);
             match theirs {
                 Ok(t)
@@ -186,7 +222,7 @@ pub fn write_plan(dir: &Path, plan: &Plan) -> Result<(), SweepError> {
                         && t.keys == record.keys
                         && t.metrics == record.metrics =>
                 {
-                    Ok(())
+                    Ok(record)
                 }
                 Ok(t) => Err(SweepError::Other(format!(
                     "{} holds another sweep ({}, {} runs); use another -o DIR",
@@ -200,13 +236,16 @@ pub fn write_plan(dir: &Path, plan: &Plan) -> Result<(), SweepError> {
                 ))),
             }
         }
-        Err(_) => write_atomic(&path, text.as_bytes()).map_err(|e| SweepError::io(&path, e)),
+        None => {
+            write_atomic(&path, text.as_bytes()).map_err(|e| SweepError::io(&path, e))?;
+            Ok(record)
+        }
     }
 }
 
 /// Runs the shard's runs that have no record yet, `jobs` at a time.
 pub fn run_sweep(plan: &Plan, dir: &Path, config: &RunConfig) -> Result<ShardReport, SweepError> {
-    write_plan(dir, plan)?;
+    let record = write_plan(dir, plan)?;
     let logs = dir.join("logs");
     std::fs::create_dir_all(&logs).map_err(|e| SweepError::io(&logs, e))?;
     let mine: Vec<&PlannedRun> = plan
@@ -214,16 +253,23 @@ pub fn run_sweep(plan: &Plan, dir: &Path, config: &RunConfig) -> Result<ShardRep
         .iter()
         .filter(|r| config.shard.contains(r.index))
         .collect();
-    let pending: Vec<&PlannedRun> = mine
-        .iter()
-        .copied()
-        .filter(|r| !record_path(dir, &r.id).exists())
-        .collect();
     let mut report = ShardReport {
         runs: mine.len(),
-        skipped: mine.len() - pending.len(),
         ..ShardReport::default()
     };
+    let mut pending: Vec<&PlannedRun> = Vec::new();
+    for r in mine {
+        match read_record(dir, &record, &record.runs[r.index]) {
+            RecordState::Valid(done) if done.status != Status::Error => {
+                report.skipped += 1;
+                continue;
+            }
+            RecordState::Valid(_) => report.error_retried += 1,
+            RecordState::Invalid(_) => report.invalid_rerun += 1,
+            RecordState::Missing => {}
+        }
+        pending.push(r);
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(config.jobs.max(1))
         .build()
@@ -282,13 +328,14 @@ pub fn run_sweep(plan: &Plan, dir: &Path, config: &RunConfig) -> Result<ShardRep
 fn run_one(plan: &Plan, r: &PlannedRun, dir: &Path, config: &RunConfig) -> Option<RunRecord> {
     let metrics = &plan.sweep.metrics;
     let started = Instant::now();
-    let world = match &r.world {
-        Ok(w) => w.clone(),
-        Err(message) => {
+    // Built now, one per running job: the plan holds no worlds.
+    let world = match plan.world(r) {
+        Ok(w) => w,
+        Err(bad) => {
             return Some(record(
                 r,
                 Status::Invalid,
-                Some(message.clone()),
+                Some(bad.message),
                 empty(metrics),
                 0.0,
             ));
@@ -369,6 +416,7 @@ fn record(
     RunRecord {
         id: r.id.clone(),
         index: r.index,
+        params: r.values.iter().map(show_value).collect(),
         status,
         exit_code: status.exit_code(),
         error,

@@ -1,0 +1,99 @@
+//! Reading a run's record, `DIR/runs/<id>.json`, without trusting it: a
+//! record is valid only if it is a regular file (no symlink, FIFO or device)
+//! of at most [`MAX_RECORD_BYTES`], parses, names the planned run's id, index
+//! and parameters, and is consistent with itself and the plan (its exit code
+//! is its status's, its metrics are the plan's). `resume` reruns a run whose
+//! record is not valid; `collect` reports it with what is wrong.
+
+use std::collections::BTreeSet;
+use std::path::Path;
+
+use super::metric::Metric;
+use super::run::{record_path, PlanRecord, PlannedRecord, RunRecord};
+
+/// The most bytes read of one record (one is a few hundred bytes; its error
+/// text may hold many located lines).
+pub const MAX_RECORD_BYTES: u64 = 1 << 20;
+
+/// What is at a planned run's record path.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RecordState {
+    Missing,
+    /// There is a file, but it is not this run's valid record: why.
+    Invalid(String),
+    Valid(RunRecord),
+}
+
+/// The record of `run` in `dir`, checked (see the module doc).
+pub fn read_record(dir: &Path, plan: &PlanRecord, run: &PlannedRecord) -> RecordState {
+    let path = record_path(dir, &run.id);
+    match std::fs::symlink_metadata(&path) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return RecordState::Missing,
+        Err(e) => return RecordState::Invalid(format!("cannot read it: {e}")),
+        Ok(m) if m.file_type().is_symlink() => {
+            return RecordState::Invalid("it is a symlink, not a record written by the sweep".into())
+        }
+        Ok(_) => {}
+    }
+    let bytes = match crate::world::read_regular_file(&path, Some(MAX_RECORD_BYTES)) {
+        Ok(b) => b,
+        Err(e) => return RecordState::Invalid(format!("cannot read it: {e}")),
+    };
+    let record: RunRecord = match serde_json::from_slice(&bytes) {
+        Ok(r) => r,
+        Err(e) => return RecordState::Invalid(format!("not a run record: {e}")),
+    };
+    match mismatch(plan, run, &record) {
+        Some(why) => RecordState::Invalid(why),
+        None => RecordState::Valid(record),
+    }
+}
+
+/// What makes `record` not the valid record of `run`, if anything.
+fn mismatch(plan: &PlanRecord, run: &PlannedRecord, record: &RunRecord) -> Option<String> {
+    if record.id != run.id {
+        return Some(format!(
+            "it names run id {:?}, but the file is run {}'s ({})",
+            record.id, run.index, run.id
+        ));
+    }
+    if record.index != run.index {
+        return Some(format!(
+            "it names run {}, but id {} is run {}",
+            record.index, run.id, run.index
+        ));
+    }
+    if record.params != run.params {
+        return Some(format!(
+            "its parameters [{}] are not the plan's [{}]",
+            record.params.join(", "),
+            run.params.join(", ")
+        ));
+    }
+    if record.exit_code != record.status.exit_code() {
+        return Some(format!(
+            "its exit code {} is not that of its status `{}` ({})",
+            record.exit_code,
+            record.status.name(),
+            record.status.exit_code()
+        ));
+    }
+    let planned: BTreeSet<&str> = plan
+        .metrics
+        .iter()
+        .filter(|m| **m != Metric::WallTime)
+        .map(|m| m.name())
+        .collect();
+    let recorded: BTreeSet<&str> = record.metrics.keys().map(String::as_str).collect();
+    if planned != recorded {
+        return Some(format!(
+            "its figures of merit ({}) are not the plan's ({})",
+            recorded.into_iter().collect::<Vec<_>>().join(", "),
+            planned.into_iter().collect::<Vec<_>>().join(", ")
+        ));
+    }
+    if !(record.wall_time.is_finite() && record.wall_time >= 0.0) {
+        return Some(format!("its wall time {} is not a duration", record.wall_time));
+    }
+    None
+}
