@@ -77,12 +77,31 @@ impl SweepFile {
 }
 
 /// A swept value as the table shows it: strings bare, numbers in Rust's
-/// shortest round-trip form.
+/// shortest round-trip form, in exponent form outside [1e-6, 1e21) as
+/// JavaScript prints them (`1e300`, not 301 digits).
 pub fn show_value(v: &toml::Value) -> String {
     match v {
         toml::Value::String(s) => s.clone(),
+        toml::Value::Float(f) if *f != 0.0 && !(1e-6..1e21).contains(&f.abs()) => format!("{f:e}"),
         toml::Value::Float(f) => format!("{f}"),
         toml::Value::Integer(i) => format!("{i}"),
         other => other.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn values_show_as_written() {
+        let f = |x: f64| show_value(&toml::Value::Float(x));
+        assert_eq!(f(17.4), "17.4");
+        assert_eq!(f(0.1 + 0.2), "0.30000000000000004");
+        assert_eq!(f(1e300), "1e300");
+        assert_eq!(f(-2.5e-300), "-2.5e-300");
+        assert_eq!(f(1e-6), "0.000001");
+        assert_eq!(f(1e20), "100000000000000000000");
+        assert_eq!(f(0.0), "0");
     }
 }

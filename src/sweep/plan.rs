@@ -505,4 +505,44 @@ mod tests {
             "{e}"
         );
     }
+
+    #[test]
+    fn grid_ranges_are_computed_in_decimal_and_print_as_written() {
+        let s = sweep("name = \"g\"\nbase = \"../worlds/paper-formation.toml\"\n[grid]\n\"controller.c_sigma\" = {from = 0.1, to = 1.0, step = 0.1}\n\"controller.c_s\" = {from = 17.0, to = 17.6, step = 0.2}\n\"simulation.seed\" = {from = 0, to = 4, step = 2}\n")
+            .unwrap();
+        let shown = |a: usize| -> Vec<String> { s.grid[a].values.iter().map(|(v, _)| show_value(v)).collect() };
+        assert_eq!(
+            shown(0),
+            ["0.1", "0.2", "0.3", "0.4", "0.5", "0.6", "0.7", "0.8", "0.9", "1"]
+        );
+        assert_eq!(shown(1), ["17", "17.2", "17.4", "17.6"]);
+        assert_eq!(shown(2), ["0", "2", "4"]);
+        assert!(s.grid[2].values.iter().all(|(v, _)| v.is_integer()));
+        assert_eq!((s.grid[1].values[2].1.line, s.grid[1].values[2].1.column), (5, 20));
+        let plan = s.plan().unwrap();
+        assert_eq!(plan.runs.len(), 10 * 4 * 3);
+        // Bad ranges are located errors.
+        let e = sweep("name = \"g\"\nbase = \"../worlds/paper-formation.toml\"\n[grid]\n\"controller.c_sigma\" = {from = 1.0, to = 2.0, step = 0.0}\n\"controller.c_s\" = {from = 1.0, stp = 0.5}\n\"simulation.seed\" = {from = 0, to = 10000000, step = 1}\n")
+            .unwrap_err()
+            .to_string();
+        let lines: Vec<&str> = e.lines().collect();
+        assert!(lines[0].starts_with("s.toml:4:24: `controller.c_sigma`: expected `{from = A, to = B, step = S}`"), "{e}");
+        assert!(e.contains("`controller.c_s.stp`: unknown key `stp`"), "{e}");
+        assert!(e.contains("`controller.c_s`: `to` is missing"), "{e}");
+        assert!(e.contains("`simulation.seed`: has 10000001 points, more than the 1000000 runs"), "{e}");
+    }
+
+    #[test]
+    fn a_plan_holds_no_world_and_a_shard_checks_only_its_own() {
+        // Run 1's value is out of range: the whole plan is refused, shard 0/2 is not.
+        let text = "name = \"g\"\nbase = \"../worlds/paper-formation.toml\"\n[grid]\n\"controller.c_sigma\" = [2.0, -1.0]\n";
+        assert!(sweep(text).unwrap().plan().is_err());
+        let shard = Shard { index: 0, count: 2 };
+        let plan = sweep(text).unwrap().plan_shard(shard).unwrap();
+        assert_eq!(plan.runs.len(), 2);
+        assert!(plan.world(&plan.runs[0]).is_ok());
+        let bad = plan.world(&plan.runs[1]).unwrap_err();
+        assert!(bad.message.starts_with("s.toml:4:30: `controller.c_sigma`: = -1: "), "{}", bad.message);
+        assert_eq!(bad.file_errors.len(), 1);
+    }
 }

@@ -25,6 +25,94 @@ fn same_value(a: &toml::Value, b: &toml::Value) -> bool {
     }
 }
 
+/// A number as written: `mantissa × 10^-scale` exactly, for a range's ends and
+/// step (so its points are the decimals the user means).
+#[derive(Debug, Clone, Copy)]
+struct Decimal {
+    mantissa: i128,
+    scale: u32,
+    integer: bool,
+}
+
+impl Decimal {
+    /// The most decimal places kept (beyond, a range is computed in binary floats).
+    const MAX_SCALE: u32 = 18;
+
+    /// A TOML integer or float literal (`_` separators, exponents), if finite
+    /// and within 10^±18 of precision.
+    fn parse(text: &str, integer: bool) -> Option<Decimal> {
+        let text = text.replace('_', "");
+        let (number, exp) = match text.split_once(['e', 'E']) {
+            Some((n, e)) => (n.to_string(), e.parse::<i32>().ok()?),
+            None => (text.clone(), 0),
+        };
+        let (negative, digits) = match number.strip_prefix('-') {
+            Some(d) => (true, d.to_string()),
+            None => (false, number.trim_start_matches('+').to_string()),
+        };
+        let (whole, fraction) = digits.split_once('.').unwrap_or((&digits, ""));
+        if whole.is_empty() || !(whole.chars().chain(fraction.chars()).all(|c| c.is_ascii_digit())) {
+            return None;
+        }
+        let mut mantissa: i128 = format!("{whole}{fraction}").parse().ok()?;
+        let mut scale = fraction.len() as i32 - exp;
+        while scale < 0 {
+            mantissa = mantissa.checked_mul(10)?;
+            scale += 1;
+        }
+        // Trailing zeros after the point say nothing about the value.
+        while scale > 0 && mantissa % 10 == 0 {
+            mantissa /= 10;
+            scale -= 1;
+        }
+        let scale = u32::try_from(scale).ok().filter(|&s| s <= Self::MAX_SCALE)?;
+        if mantissa.unsigned_abs() > 10u128.pow(30) {
+            return None;
+        }
+        Some(Decimal {
+            mantissa: if negative { -mantissa } else { mantissa },
+            scale,
+            integer,
+        })
+    }
+
+    fn at_scale(self, scale: u32) -> i128 {
+        self.mantissa * 10i128.pow(scale - self.scale)
+    }
+
+    /// from, from + step, … ≤ to, each the float nearest its decimal value
+    /// (an integer division by a power of ten, correctly rounded): `Ok(None)`
+    /// unless step > 0 and from ≤ to, `Err(count)` for more than [`MAX_RUNS`].
+    fn points(
+        from: Decimal,
+        to: Decimal,
+        step: Decimal,
+    ) -> Result<Option<Vec<toml::Value>>, i128> {
+        let scale = from.scale.max(to.scale).max(step.scale);
+        let (a, b, s) = (from.at_scale(scale), to.at_scale(scale), step.at_scale(scale));
+        if s <= 0 || a > b {
+            return Ok(None);
+        }
+        let n = (b - a) / s + 1;
+        if n > MAX_RUNS as i128 {
+            return Err(n);
+        }
+        let integer = from.integer && to.integer && step.integer;
+        let unit = 10f64.powi(scale as i32);
+        (0..n)
+            .map(|k| {
+                let m = a + k * s;
+                if integer {
+                    i64::try_from(m).ok().map(toml::Value::Integer)
+                } else {
+                    Some(toml::Value::Float(m as f64 / unit))
+                }
+            })
+            .collect::<Option<Vec<_>>>()
+            .map_or(Ok(None), |v| Ok(Some(v)))
+    }
+}
+
 struct Reader<'a> {
     file: &'a str,
     text: &'a str,
@@ -141,11 +229,17 @@ impl Reader<'_> {
             let Some(key) = self.dotted(k, "grid") else {
                 continue;
             };
+            if let Some(range) = v.get_ref().as_table() {
+                if let Some(values) = self.range(range, v.span().start, &key) {
+                    axes.push(Axis { key, values });
+                }
+                continue;
+            }
             let Some(items) = v.get_ref().as_array() else {
                 self.fail(
                     v.span().start,
                     &key,
-                    format!("is a {}, expected an array of the values to sweep, e.g. `\"{key}\" = [1.0, 2.0]`", v.get_ref().type_str()),
+                    format!("is a {}, expected an array of the values to sweep, e.g. `\"{key}\" = [1.0, 2.0]`, or `{{from = 1.0, to = 2.0, step = 0.5}}`", v.get_ref().type_str()),
                 );
                 continue;
             };
@@ -178,6 +272,69 @@ impl Reader<'_> {
             axes.push(Axis { key, values });
         }
         axes
+    }
+
+    /// `{from = A, to = B, step = S}`: A, A + S, … up to B. Each point is
+    /// computed in decimal, at the precision the three are written with
+    /// (`from = 17.0, step = 0.2` gives 17.4, never 17.400000000000002), and
+    /// is an integer when all three are. Every point is located at the table.
+    fn range(
+        &mut self,
+        t: &DeTable<'_>,
+        offset: usize,
+        key: &str,
+    ) -> Option<Vec<(toml::Value, At)>> {
+        const EXPECTED: &str = "expected `{from = A, to = B, step = S}` with finite numbers, S > 0 and A ≤ B";
+        let before = self.errors.len();
+        self.unknown(t, key, &["from", "to", "step"]);
+        let mut parts = Vec::new();
+        for name in ["from", "to", "step"] {
+            match t.iter().find(|(k, _)| k.get_ref().as_ref() == name) {
+                Some((_, v)) => parts.push(self.decimal(v, key)),
+                None => {
+                    self.fail(offset, key, format!("`{name}` is missing; {EXPECTED}"));
+                    parts.push(None);
+                }
+            }
+        }
+        let [Some(from), Some(to), Some(step)] = [parts[0], parts[1], parts[2]] else {
+            return None;
+        };
+        if self.errors.len() > before {
+            return None;
+        }
+        let at = self.at(offset);
+        match Decimal::points(from, to, step) {
+            Ok(Some(points)) => Some(points.into_iter().map(|v| (v, at)).collect()),
+            Ok(None) => {
+                self.fail(offset, key, EXPECTED.into());
+                None
+            }
+            Err(n) => {
+                self.fail(
+                    offset,
+                    key,
+                    format!("has {n} points, more than the {MAX_RUNS} runs a sweep may plan"),
+                );
+                None
+            }
+        }
+    }
+
+    fn decimal(&mut self, v: &Spanned<DeValue<'_>>, key: &str) -> Option<Decimal> {
+        let parsed = match v.get_ref() {
+            DeValue::Integer(i) => Decimal::parse(i.as_str(), true),
+            DeValue::Float(f) => Decimal::parse(f.as_str(), false),
+            _ => None,
+        };
+        if parsed.is_none() {
+            self.fail(
+                v.span().start,
+                key,
+                "expected a finite number (a range's `from`, `to` and `step`)".into(),
+            );
+        }
+        parsed
     }
 
     fn random(&mut self, v: &Spanned<DeValue<'_>>) -> Option<Random> {
