@@ -23,7 +23,13 @@ fn one_shard_of_a_million_runs_of_swarm_10k_plans_in_bounded_memory() {
     let out = tmp.path().join("out");
     let started = Instant::now();
     let mut child = Command::new(env!("CARGO_BIN_EXE_nsbsim"))
-        .args(["sweep", "run", sweep.to_str().unwrap(), "-o", out.to_str().unwrap()])
+        .args([
+            "sweep",
+            "run",
+            sweep.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ])
         .args(["--jobs", "1", "--shard", "0/1000000"])
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -50,7 +56,10 @@ fn one_shard_of_a_million_runs_of_swarm_10k_plans_in_bounded_memory() {
         String::from_utf8_lossy(&done.stderr)
     );
     let stdout = String::from_utf8_lossy(&done.stdout);
-    assert!(stdout.contains("shard 0/1000000: 1 runs, 0 already done, 1 run now"), "{stdout}");
+    assert!(
+        stdout.contains("shard 0/1000000: 1 runs, 0 already done, 1 run now"),
+        "{stdout}"
+    );
     // SAFETY: getrusage writes into the zeroed struct we pass.
     let peak_kb = unsafe {
         let mut usage: libc::rusage = std::mem::zeroed();

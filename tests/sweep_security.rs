@@ -117,7 +117,11 @@ fn values_that_would_inject_into_the_batch_script_are_refused_with_exit_2() {
             // The output folder with a control character (a newline ends the
             // `#SBATCH --output=` line and starts a command).
             let dir = cwd.join(format!("p{i}{bad}"));
-            let out = nsbsim_in(cwd, None, &["sweep", "slurm", s, "-o", dir.to_str().unwrap()]);
+            let out = nsbsim_in(
+                cwd,
+                None,
+                &["sweep", "slurm", s, "-o", dir.to_str().unwrap()],
+            );
             let err = String::from_utf8_lossy(&out.stderr);
             assert_eq!(out.status.code(), Some(2), "-o {dir:?}: {err}");
             assert!(err.contains("control character"), "{err}");
@@ -127,7 +131,11 @@ fn values_that_would_inject_into_the_batch_script_are_refused_with_exit_2() {
     // A folder sbatch's unquoted `#SBATCH --output=` cannot carry (a space, a quote).
     for odd in ["with space", "quo'te", "dq\"uote", "per%cent"] {
         let dir = cwd.join(odd);
-        let out = nsbsim_in(cwd, None, &["sweep", "slurm", s, "-o", dir.to_str().unwrap()]);
+        let out = nsbsim_in(
+            cwd,
+            None,
+            &["sweep", "slurm", s, "-o", dir.to_str().unwrap()],
+        );
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "-o {dir:?}: {err}");
         assert!(err.contains("#SBATCH --output="), "{err}");
@@ -230,10 +238,21 @@ fn hostile_but_allowed_values_are_quoted_and_only_nsbsim_runs() {
     assert!(stdout.contains("submitted job 4242"), "{stdout}");
     let script = out_dir.join("sweep.sbatch");
     let text = std::fs::read_to_string(&script).unwrap();
-    assert!(text.contains("#SBATCH --job-name=nsbsim-n__touch_PWNED__touch_PWNED___\n"), "{text}");
+    assert!(
+        text.contains("#SBATCH --job-name=nsbsim-n__touch_PWNED__touch_PWNED___\n"),
+        "{text}"
+    );
     // The script parses as bash.
-    let syntax = Command::new("bash").arg("-n").arg(&script).output().unwrap();
-    assert!(syntax.status.success(), "{}", String::from_utf8_lossy(&syntax.stderr));
+    let syntax = Command::new("bash")
+        .arg("-n")
+        .arg(&script)
+        .output()
+        .unwrap();
+    assert!(
+        syntax.status.success(),
+        "{}",
+        String::from_utf8_lossy(&syntax.stderr)
+    );
     // Each task ran exactly `set` and `exec nsbsim …`, nothing else.
     let traced = std::fs::read_to_string(&trace).unwrap();
     let commands: Vec<&str> = traced.lines().filter(|l| l.starts_with('+')).collect();
@@ -241,7 +260,10 @@ fn hostile_but_allowed_values_are_quoted_and_only_nsbsim_runs() {
     for c in &commands {
         assert!(
             *c == "+ set -euo pipefail"
-                || c.starts_with(&format!("+ exec {} sweep run ", env!("CARGO_BIN_EXE_nsbsim"))),
+                || c.starts_with(&format!(
+                    "+ exec {} sweep run ",
+                    env!("CARGO_BIN_EXE_nsbsim")
+                )),
             "{traced}"
         );
     }
@@ -308,7 +330,10 @@ fn records_are_checked_invalid_ones_reported_and_rerun() {
     let html = std::fs::read_to_string(&c.html).unwrap();
     assert!(html.contains("Invalid records"), "{html}");
     // The command line says so and exits 1.
-    let cli = within(Duration::from_secs(60), &["sweep", "collect", out.to_str().unwrap()]);
+    let cli = within(
+        Duration::from_secs(60),
+        &["sweep", "collect", out.to_str().unwrap()],
+    );
     assert_eq!(cli.status.code(), Some(1));
     let stdout = String::from_utf8_lossy(&cli.stdout);
     assert!(stdout.contains("collected 0 of 4 runs"), "{stdout}");
@@ -355,7 +380,10 @@ fn special_files_as_plan_or_record_are_refused_without_hanging() {
     let out = within(limit, &["sweep", "collect", zero_dir.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(err.contains("is a character device, not a regular file"), "{err}");
+    assert!(
+        err.contains("is a character device, not a regular file"),
+        "{err}"
+    );
     // A record that is a symlink to /dev/zero, or a FIFO: invalid, and rerun.
     let out_dir = tmp.path().join("out");
     let plan = SweepFile::load(&sweep).unwrap().plan().unwrap();
@@ -371,12 +399,21 @@ fn special_files_as_plan_or_record_are_refused_without_hanging() {
     let out = within(limit, &["sweep", "collect", out_dir.to_str().unwrap()]);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert_eq!(out.status.code(), Some(1), "{stdout}");
-    assert!(stdout.contains("invalid record of run 0") && stdout.contains("symlink"), "{stdout}");
-    assert!(stdout.contains("invalid record of run 1") && stdout.contains("FIFO"), "{stdout}");
+    assert!(
+        stdout.contains("invalid record of run 0") && stdout.contains("symlink"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("invalid record of run 1") && stdout.contains("FIFO"),
+        "{stdout}"
+    );
     let out = within(limit, &["sweep", "run", s, "-o", out_dir.to_str().unwrap()]);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert_eq!(out.status.code(), Some(0), "{stdout}");
-    assert!(stdout.contains("2 runs had a record that is not valid"), "{stdout}");
+    assert!(
+        stdout.contains("2 runs had a record that is not valid"),
+        "{stdout}"
+    );
     assert!(collect(&out_dir).unwrap().invalid.is_empty());
 }
 
@@ -408,7 +445,9 @@ fn writers_of_one_record_in_one_process_never_share_a_temporary_file() {
     // namespaces may: each write must still go through its own temporary file.
     let tmp = tempfile::tempdir().unwrap();
     let path = tmp.path().join("r.json");
-    let texts: Vec<String> = (0..8).map(|t| format!("{{\"writer\": {t}}}\n").repeat(200)).collect();
+    let texts: Vec<String> = (0..8)
+        .map(|t| format!("{{\"writer\": {t}}}\n").repeat(200))
+        .collect();
     std::thread::scope(|s| {
         for t in &texts {
             let path = &path;
@@ -425,7 +464,11 @@ fn writers_of_one_record_in_one_process_never_share_a_temporary_file() {
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
         .collect();
-    assert_eq!(names, vec!["r.json".to_string()], "temporary files left behind");
+    assert_eq!(
+        names,
+        vec!["r.json".to_string()],
+        "temporary files left behind"
+    );
 }
 
 fn random_sweep(dir: &Path, body: &str) -> Result<nsbsim::sweep::Plan, String> {
@@ -455,7 +498,10 @@ fn random_choices_draw_distinct_worlds_up_to_the_number_there_are() {
     }
     // 5 samples of 4 combinations: a located error saying how many there are.
     let e = random_sweep(tmp.path(), &body(5, 0)).unwrap_err();
-    assert!(e.contains("c.toml:6:11: `random.samples`: asks for 5 samples"), "{e}");
+    assert!(
+        e.contains("c.toml:6:11: `random.samples`: asks for 5 samples"),
+        "{e}"
+    );
     assert!(e.contains("4 distinct combinations"), "{e}");
     // The README's own example: robustness from {0.25, 0.5} with a continuous
     // key beside it is no finite space; 5 samples plan 5 distinct runs.

@@ -115,7 +115,8 @@ pub(super) fn sweep(command: SweepCommand) -> CliResult {
             let plan = planned(&sweep)?;
             refuse_overwriting_inputs(&sweep, &plan, &output)?;
             // Every value the script holds is checked before anything is written.
-            let text = script_for(&sweep, &output, &plan.sweep.name, &job).map_err(CliError::input)?;
+            let text =
+                script_for(&sweep, &output, &plan.sweep.name, &job).map_err(CliError::input)?;
             write_plan(&output, &plan).map_err(CliError::input)?;
             let script = write_script(&output, &text).map_err(CliError::input)?;
             outln!(

@@ -67,8 +67,11 @@ pub fn collect(dir: &Path) -> Result<Collected, SweepError> {
     write_atomic(&csv, table(&plan, &records).as_bytes()).map_err(|e| SweepError::io(&csv, e))?;
     let html = dir.join("index.html");
     let figs = figures::draw(&plan, &records, dir)?;
-    write_atomic(&html, page(&plan, &records, &missing, &invalid, &figs).as_bytes())
-        .map_err(|e| SweepError::io(&html, e))?;
+    write_atomic(
+        &html,
+        page(&plan, &records, &missing, &invalid, &figs).as_bytes(),
+    )
+    .map_err(|e| SweepError::io(&html, e))?;
     Ok(Collected {
         plan,
         records,

@@ -57,26 +57,41 @@ mod tests {
         let w = World::default_world();
         let text = w.to_toml();
         let base = base_digest(&text, &w);
-        let params = vec![("controller.c_sigma".to_string(), toml::Value::Float(4.0))];
+        let params = [("controller.c_sigma".to_string(), toml::Value::Float(4.0))];
         let id = run_id(&base, params.iter().map(|(k, v)| (k, v)));
         assert_eq!(id.len(), ID_LEN);
         // The same base world written with a comment and another layout: the same id.
         let again = format!("# a comment\n\n{text}");
         let parsed = World::parse(&again, "elsewhere/resolved.toml").unwrap();
-        assert_eq!(run_id(&base_digest(&again, &parsed), params.iter().map(|(k, v)| (k, v))), id);
+        assert_eq!(
+            run_id(
+                &base_digest(&again, &parsed),
+                params.iter().map(|(k, v)| (k, v))
+            ),
+            id
+        );
         // Another value, another id; another base world, another id.
-        let other = vec![("controller.c_sigma".to_string(), toml::Value::Float(8.0))];
+        let other = [("controller.c_sigma".to_string(), toml::Value::Float(8.0))];
         assert_ne!(run_id(&base, other.iter().map(|(k, v)| (k, v))), id);
         let mut changed = w.clone();
         changed.controller.c_sigma = 8.0;
         let text = changed.to_toml();
-        assert_ne!(run_id(&base_digest(&text, &changed), params.iter().map(|(k, v)| (k, v))), id);
+        assert_ne!(
+            run_id(
+                &base_digest(&text, &changed),
+                params.iter().map(|(k, v)| (k, v))
+            ),
+            id
+        );
         // A string value is quoted: it cannot pass for another override.
-        let a = vec![("a".to_string(), toml::Value::String("1\nb = 2".into()))];
-        let b = vec![
+        let a = [("a".to_string(), toml::Value::String("1\nb = 2".into()))];
+        let b = [
             ("a".to_string(), toml::Value::Integer(1)),
             ("b".to_string(), toml::Value::Integer(2)),
         ];
-        assert_ne!(run_id(&base, a.iter().map(|(k, v)| (k, v))), run_id(&base, b.iter().map(|(k, v)| (k, v))));
+        assert_ne!(
+            run_id(&base, a.iter().map(|(k, v)| (k, v))),
+            run_id(&base, b.iter().map(|(k, v)| (k, v)))
+        );
     }
 }

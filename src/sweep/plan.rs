@@ -277,7 +277,11 @@ impl SweepFile {
 impl Plan {
     /// `run`'s overrides: each swept key with its value.
     pub fn params(&self, run: &PlannedRun) -> Vec<(String, toml::Value)> {
-        self.sweep.keys().into_iter().zip(run.values.iter().cloned()).collect()
+        self.sweep
+            .keys()
+            .into_iter()
+            .zip(run.values.iter().cloned())
+            .collect()
     }
 
     /// The world of `run`, built now from the base world and its overrides.
@@ -510,7 +514,13 @@ mod tests {
     fn grid_ranges_are_computed_in_decimal_and_print_as_written() {
         let s = sweep("name = \"g\"\nbase = \"../worlds/paper-formation.toml\"\n[grid]\n\"controller.c_sigma\" = {from = 0.1, to = 1.0, step = 0.1}\n\"controller.c_s\" = {from = 17.0, to = 17.6, step = 0.2}\n\"simulation.seed\" = {from = 0, to = 4, step = 2}\n")
             .unwrap();
-        let shown = |a: usize| -> Vec<String> { s.grid[a].values.iter().map(|(v, _)| show_value(v)).collect() };
+        let shown = |a: usize| -> Vec<String> {
+            s.grid[a]
+                .values
+                .iter()
+                .map(|(v, _)| show_value(v))
+                .collect()
+        };
         assert_eq!(
             shown(0),
             ["0.1", "0.2", "0.3", "0.4", "0.5", "0.6", "0.7", "0.8", "0.9", "1"]
@@ -518,7 +528,10 @@ mod tests {
         assert_eq!(shown(1), ["17", "17.2", "17.4", "17.6"]);
         assert_eq!(shown(2), ["0", "2", "4"]);
         assert!(s.grid[2].values.iter().all(|(v, _)| v.is_integer()));
-        assert_eq!((s.grid[1].values[2].1.line, s.grid[1].values[2].1.column), (5, 20));
+        assert_eq!(
+            (s.grid[1].values[2].1.line, s.grid[1].values[2].1.column),
+            (5, 20)
+        );
         let plan = s.plan().unwrap();
         assert_eq!(plan.runs.len(), 10 * 4 * 3);
         // Bad ranges are located errors.
@@ -526,10 +539,18 @@ mod tests {
             .unwrap_err()
             .to_string();
         let lines: Vec<&str> = e.lines().collect();
-        assert!(lines[0].starts_with("s.toml:4:24: `controller.c_sigma`: expected `{from = A, to = B, step = S}`"), "{e}");
+        assert!(
+            lines[0].starts_with(
+                "s.toml:4:24: `controller.c_sigma`: expected `{from = A, to = B, step = S}`"
+            ),
+            "{e}"
+        );
         assert!(e.contains("`controller.c_s.stp`: unknown key `stp`"), "{e}");
         assert!(e.contains("`controller.c_s`: `to` is missing"), "{e}");
-        assert!(e.contains("`simulation.seed`: has 10000001 points, more than the 1000000 runs"), "{e}");
+        assert!(
+            e.contains("`simulation.seed`: has 10000001 points, more than the 1000000 runs"),
+            "{e}"
+        );
     }
 
     #[test]
@@ -542,7 +563,12 @@ mod tests {
         assert_eq!(plan.runs.len(), 2);
         assert!(plan.world(&plan.runs[0]).is_ok());
         let bad = plan.world(&plan.runs[1]).unwrap_err();
-        assert!(bad.message.starts_with("s.toml:4:30: `controller.c_sigma`: = -1: "), "{}", bad.message);
+        assert!(
+            bad.message
+                .starts_with("s.toml:4:30: `controller.c_sigma`: = -1: "),
+            "{}",
+            bad.message
+        );
         assert_eq!(bad.file_errors.len(), 1);
     }
 }

@@ -51,7 +51,12 @@ impl Decimal {
             None => (false, number.trim_start_matches('+').to_string()),
         };
         let (whole, fraction) = digits.split_once('.').unwrap_or((&digits, ""));
-        if whole.is_empty() || !(whole.chars().chain(fraction.chars()).all(|c| c.is_ascii_digit())) {
+        if whole.is_empty()
+            || !(whole
+                .chars()
+                .chain(fraction.chars())
+                .all(|c| c.is_ascii_digit()))
+        {
             return None;
         }
         let mut mantissa: i128 = format!("{whole}{fraction}").parse().ok()?;
@@ -65,7 +70,9 @@ impl Decimal {
             mantissa /= 10;
             scale -= 1;
         }
-        let scale = u32::try_from(scale).ok().filter(|&s| s <= Self::MAX_SCALE)?;
+        let scale = u32::try_from(scale)
+            .ok()
+            .filter(|&s| s <= Self::MAX_SCALE)?;
         if mantissa.unsigned_abs() > 10u128.pow(30) {
             return None;
         }
@@ -83,13 +90,13 @@ impl Decimal {
     /// from, from + step, … ≤ to, each the float nearest its decimal value
     /// (an integer division by a power of ten, correctly rounded): `Ok(None)`
     /// unless step > 0 and from ≤ to, `Err(count)` for more than [`MAX_RUNS`].
-    fn points(
-        from: Decimal,
-        to: Decimal,
-        step: Decimal,
-    ) -> Result<Option<Vec<toml::Value>>, i128> {
+    fn points(from: Decimal, to: Decimal, step: Decimal) -> Result<Option<Vec<toml::Value>>, i128> {
         let scale = from.scale.max(to.scale).max(step.scale);
-        let (a, b, s) = (from.at_scale(scale), to.at_scale(scale), step.at_scale(scale));
+        let (a, b, s) = (
+            from.at_scale(scale),
+            to.at_scale(scale),
+            step.at_scale(scale),
+        );
         if s <= 0 || a > b {
             return Ok(None);
         }
@@ -284,7 +291,8 @@ impl Reader<'_> {
         offset: usize,
         key: &str,
     ) -> Option<Vec<(toml::Value, At)>> {
-        const EXPECTED: &str = "expected `{from = A, to = B, step = S}` with finite numbers, S > 0 and A ≤ B";
+        const EXPECTED: &str =
+            "expected `{from = A, to = B, step = S}` with finite numbers, S > 0 and A ≤ B";
         let before = self.errors.len();
         self.unknown(t, key, &["from", "to", "step"]);
         let mut parts = Vec::new();

@@ -31,7 +31,9 @@ pub fn read_record(dir: &Path, plan: &PlanRecord, run: &PlannedRecord) -> Record
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return RecordState::Missing,
         Err(e) => return RecordState::Invalid(format!("cannot read it: {e}")),
         Ok(m) if m.file_type().is_symlink() => {
-            return RecordState::Invalid("it is a symlink, not a record written by the sweep".into())
+            return RecordState::Invalid(
+                "it is a symlink, not a record written by the sweep".into(),
+            )
         }
         Ok(_) => {}
     }
@@ -93,7 +95,10 @@ fn mismatch(plan: &PlanRecord, run: &PlannedRecord, record: &RunRecord) -> Optio
         ));
     }
     if !(record.wall_time.is_finite() && record.wall_time >= 0.0) {
-        return Some(format!("its wall time {} is not a duration", record.wall_time));
+        return Some(format!(
+            "its wall time {} is not a duration",
+            record.wall_time
+        ));
     }
     None
 }

@@ -199,9 +199,9 @@ pub const MAX_PLAN_BYTES: u64 = 1 << 30;
 /// FIFO would block in open, `/dev/zero` never end); `Ok(None)`: there is none.
 pub fn read_plan_text(path: &Path) -> Result<Option<String>, SweepError> {
     match crate::world::read_regular_file(path, Some(MAX_PLAN_BYTES)) {
-        Ok(bytes) => String::from_utf8(bytes)
-            .map(Some)
-            .map_err(|_| SweepError::Other(format!("{}: not a sweep plan: not UTF-8", path.display()))),
+        Ok(bytes) => String::from_utf8(bytes).map(Some).map_err(|_| {
+            SweepError::Other(format!("{}: not a sweep plan: not UTF-8", path.display()))
+        }),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
         Err(e) => Err(SweepError::io(path, e)),
     }
