@@ -73,6 +73,7 @@ fn one_shard_of_a_million_runs_of_swarm_10k_plans_in_bounded_memory() {
         elapsed.as_secs_f64()
     );
     // Holding every run's world took 2.4 MB a run (4.37 GB for 10⁶); the
-    // plan's overrides and ids of 10⁶ runs take a few hundred bytes each.
-    assert!(peak_mb < 1024.0, "peak RSS {peak_mb:.0} MB");
+    // plan's overrides and ids of 10⁶ runs take a few hundred bytes each
+    // (measured: 442 MB in all, base world and plan.json streamed out included).
+    assert!(peak_mb < 768.0, "peak RSS {peak_mb:.0} MB");
 }

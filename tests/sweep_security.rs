@@ -531,3 +531,19 @@ fn run_records_name_their_parameters() {
     let r: RunRecord = serde_json::from_str(&text).unwrap();
     assert_eq!(r.params, vec!["0.05".to_string(), "4".to_string()]);
 }
+
+#[test]
+fn an_edited_plan_no_longer_matches_its_digest() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sweep = sweep_at(&tmp.path().join("d.toml"), "d", TINY);
+    let out = tmp.path().join("out");
+    let plan = SweepFile::load(&sweep).unwrap().plan().unwrap();
+    run_sweep(&plan, &out, &config(1)).unwrap();
+    assert!(collect(&out).is_ok());
+    let path = out.join("plan.json");
+    let text = std::fs::read_to_string(&path).unwrap();
+    // Run 1's c_sigma shown as 8 instead of 4: the table would lie.
+    std::fs::write(&path, text.replacen("\"4\"", "\"8\"", 1)).unwrap();
+    let e = collect(&out).unwrap_err().to_string();
+    assert!(e.contains("do not match its digest"), "{e}");
+}

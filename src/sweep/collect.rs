@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use super::figures;
 use super::metric::Metric;
 use super::records::{read_record, RecordState};
-use super::run::{read_plan_text, write_atomic, PlanRecord, RunRecord};
+use super::run::{read_plan_file, write_atomic, PlanRecord, RunRecord};
 use super::SweepError;
 
 /// What `collect` found.
@@ -32,15 +32,13 @@ pub struct Collected {
 
 pub fn read_plan(dir: &Path) -> Result<PlanRecord, SweepError> {
     let path = dir.join("plan.json");
-    let text = read_plan_text(&path)?.ok_or_else(|| {
+    read_plan_file(&path)?.ok_or_else(|| {
         SweepError::Other(format!(
             "{}: no such file; is {} a sweep's output folder (`nsbsim sweep run S.toml -o DIR`)?",
             path.display(),
             dir.display()
         ))
-    })?;
-    serde_json::from_str(&text)
-        .map_err(|e| SweepError::Other(format!("{}: not a sweep plan: {e}", path.display())))
+    })
 }
 
 /// Reads every record there is and writes the table and the figures.
@@ -49,15 +47,8 @@ pub fn collect(dir: &Path) -> Result<Collected, SweepError> {
     let mut records = Vec::new();
     let mut missing = Vec::new();
     let mut invalid = Vec::new();
-    for (position, run) in plan.runs.iter().enumerate() {
-        if run.index != position {
-            return Err(SweepError::Other(format!(
-                "{}: not a sweep plan: run {position} is listed as run {}",
-                dir.join("plan.json").display(),
-                run.index
-            )));
-        }
-        match read_record(dir, &plan, run) {
+    for run in &plan.runs {
+        match read_record(dir, &plan.metrics, run) {
             RecordState::Valid(r) => records.push((run.index, r)),
             RecordState::Missing => missing.push((run.index, run.id.clone())),
             RecordState::Invalid(why) => invalid.push((run.index, run.id.clone(), why)),

@@ -9,7 +9,7 @@ use std::collections::BTreeSet;
 use std::path::Path;
 
 use super::metric::Metric;
-use super::run::{record_path, PlanRecord, PlannedRecord, RunRecord};
+use super::run::{record_path, PlannedRecord, RunRecord};
 
 /// The most bytes read of one record (one is a few hundred bytes; its error
 /// text may hold many located lines).
@@ -25,7 +25,8 @@ pub enum RecordState {
 }
 
 /// The record of `run` in `dir`, checked (see the module doc).
-pub fn read_record(dir: &Path, plan: &PlanRecord, run: &PlannedRecord) -> RecordState {
+/// `metrics`: the plan's figures of merit.
+pub fn read_record(dir: &Path, metrics: &[Metric], run: &PlannedRecord) -> RecordState {
     let path = record_path(dir, &run.id);
     match std::fs::symlink_metadata(&path) {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return RecordState::Missing,
@@ -45,14 +46,14 @@ pub fn read_record(dir: &Path, plan: &PlanRecord, run: &PlannedRecord) -> Record
         Ok(r) => r,
         Err(e) => return RecordState::Invalid(format!("not a run record: {e}")),
     };
-    match mismatch(plan, run, &record) {
+    match mismatch(metrics, run, &record) {
         Some(why) => RecordState::Invalid(why),
         None => RecordState::Valid(record),
     }
 }
 
 /// What makes `record` not the valid record of `run`, if anything.
-fn mismatch(plan: &PlanRecord, run: &PlannedRecord, record: &RunRecord) -> Option<String> {
+fn mismatch(metrics: &[Metric], run: &PlannedRecord, record: &RunRecord) -> Option<String> {
     if record.id != run.id {
         return Some(format!(
             "it names run id {:?}, but the file is run {}'s ({})",
@@ -80,8 +81,7 @@ fn mismatch(plan: &PlanRecord, run: &PlannedRecord, record: &RunRecord) -> Optio
             record.status.exit_code()
         ));
     }
-    let planned: BTreeSet<&str> = plan
-        .metrics
+    let planned: BTreeSet<&str> = metrics
         .iter()
         .filter(|m| **m != Metric::WallTime)
         .map(|m| m.name())

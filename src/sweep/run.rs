@@ -43,7 +43,91 @@ pub struct PlanRecord {
     pub random_keys: Vec<String>,
     pub metrics: Vec<Metric>,
     pub keep_logs: KeepLogs,
+    /// SHA-256 of the keys, the metrics and every run's index, id and
+    /// parameters ([`plan_digest`]): two plans are one sweep exactly when
+    /// their digests are equal, and an edited plan no longer matches its own.
+    pub digest: String,
     pub runs: Vec<PlannedRecord>,
+}
+
+/// `plan.json` as written: [`PlanRecord`]'s fields, the runs produced one at
+/// a time from the plan (a plan of 10⁶ runs is never held twice, nor as text).
+#[derive(Serialize)]
+struct PlanOut<'a> {
+    name: &'a str,
+    sweep_file: &'a str,
+    keys: Vec<String>,
+    grid_keys: Vec<String>,
+    random_keys: Vec<String>,
+    metrics: &'a [Metric],
+    keep_logs: KeepLogs,
+    digest: String,
+    runs: RunsOut<'a>,
+}
+
+struct RunsOut<'a>(&'a Plan);
+
+impl Serialize for RunsOut<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(self.0.runs.iter().map(PlannedRecord::of))
+    }
+}
+
+/// `plan.json`'s fields but the runs, which are counted, not held.
+#[derive(Deserialize)]
+struct PlanHead {
+    name: String,
+    digest: String,
+    runs: Count,
+}
+
+/// The length of a JSON array, its elements skipped.
+struct Count(usize);
+
+impl<'de> Deserialize<'de> for Count {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Count, D::Error> {
+        struct Counter;
+        impl<'de> serde::de::Visitor<'de> for Counter {
+            type Value = usize;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("an array of runs")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<usize, A::Error> {
+                let mut n = 0;
+                while seq.next_element::<serde::de::IgnoredAny>()?.is_some() {
+                    n += 1;
+                }
+                Ok(n)
+            }
+        }
+        d.deserialize_seq(Counter).map(Count)
+    }
+}
+
+/// The digest of a plan's keys, metrics and runs (see [`PlanRecord::digest`]).
+pub fn plan_digest<'a>(
+    keys: &[String],
+    metrics: &[Metric],
+    runs: impl Iterator<Item = (usize, &'a str, Vec<String>)>,
+) -> String {
+    use sha2::{Digest, Sha256};
+    let mut h = Sha256::new();
+    h.update(json(keys).as_bytes());
+    h.update(b"\n");
+    h.update(json(metrics).as_bytes());
+    h.update(b"\n");
+    for (index, id, params) in runs {
+        h.update(format!("{index} {id} {}\n", json(&params)).as_bytes());
+    }
+    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// A value as one line of JSON, for [`plan_digest`] (unambiguous for any string).
+fn json<T: Serialize + ?Sized>(v: &T) -> String {
+    serde_json::to_string(v).expect("plain data serialises")
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -54,28 +138,33 @@ pub struct PlannedRecord {
     pub params: Vec<String>,
 }
 
-impl PlanRecord {
-    pub fn of(plan: &Plan) -> PlanRecord {
-        let s = &plan.sweep;
-        PlanRecord {
-            name: s.name.clone(),
-            sweep_file: s.file.clone(),
-            keys: s.keys(),
-            grid_keys: s.grid.iter().map(|a| a.key.clone()).collect(),
-            random_keys: s.random_keys(),
-            metrics: s.metrics.clone(),
-            keep_logs: s.keep_logs,
-            runs: plan
-                .runs
-                .iter()
-                .map(|r| PlannedRecord {
-                    index: r.index,
-                    id: r.id.clone(),
-                    params: r.values.iter().map(show_value).collect(),
-                })
-                .collect(),
+impl PlannedRecord {
+    pub fn of(r: &PlannedRun) -> PlannedRecord {
+        PlannedRecord {
+            index: r.index,
+            id: r.id.clone(),
+            params: r.values.iter().map(show_value).collect(),
         }
     }
+}
+
+impl PlanRecord {
+    /// Whether its digest is that of its keys, metrics and runs.
+    pub fn digest_matches(&self) -> bool {
+        let runs = self
+            .runs
+            .iter()
+            .map(|r| (r.index, r.id.as_str(), r.params.clone()));
+        plan_digest(&self.keys, &self.metrics, runs) == self.digest
+    }
+}
+
+fn digest_of(plan: &Plan) -> String {
+    let runs = plan.runs.iter().map(|r| {
+        let p = PlannedRecord::of(r);
+        (r.index, r.id.as_str(), p.params)
+    });
+    plan_digest(&plan.sweep.keys(), &plan.sweep.metrics, runs)
 }
 
 /// How a run ended, as the table says it.
@@ -175,6 +264,14 @@ pub fn record_path(dir: &Path, id: &str) -> PathBuf {
 /// part, not the process id: two shards in separate PID namespaces may have
 /// the same pid), and a failed write leaves no temporary file behind.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    write_atomic_with(path, |w| w.write_all(bytes))
+}
+
+/// [`write_atomic`] of what `write` writes (buffered), never held whole.
+pub fn write_atomic_with(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> std::io::Result<()> {
     let name = path
         .file_name()
         .map_or("out".into(), |n| n.to_string_lossy().to_string());
@@ -186,7 +283,11 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         .prefix(&format!(".{name}."))
         .suffix(".tmp")
         .tempfile_in(folder)?;
-    tmp.write_all(bytes)?;
+    {
+        let mut buffered = std::io::BufWriter::new(&mut tmp);
+        write(&mut buffered)?;
+        buffered.flush()?;
+    }
     tmp.as_file().sync_all()?;
     tmp.persist(path).map_err(|e| e.error)?;
     Ok(())
@@ -195,57 +296,100 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 /// The most bytes read of `DIR/plan.json` (a plan of [`MAX_RUNS`](super::plan::MAX_RUNS) runs is far less).
 pub const MAX_PLAN_BYTES: u64 = 1 << 30;
 
-/// Reads `DIR/plan.json` boundedly, refusing anything but a regular file (a
-/// FIFO would block in open, `/dev/zero` never end); `Ok(None)`: there is none.
-pub fn read_plan_text(path: &Path) -> Result<Option<String>, SweepError> {
-    match crate::world::read_regular_file(path, Some(MAX_PLAN_BYTES)) {
-        Ok(bytes) => String::from_utf8(bytes).map(Some).map_err(|_| {
-            SweepError::Other(format!("{}: not a sweep plan: not UTF-8", path.display()))
-        }),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
-        Err(e) => Err(SweepError::io(path, e)),
+/// Opens `DIR/plan.json` for a bounded, streamed read, refusing anything but
+/// a regular file as world files are (`world::not_regular`: a FIFO would
+/// block in open, `/dev/zero` never end); `Ok(None)`: there is none.
+pub fn open_plan(path: &Path) -> Result<Option<impl std::io::Read>, SweepError> {
+    use std::io::Read;
+    let meta = match std::fs::metadata(path) {
+        Ok(m) => m,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(SweepError::io(path, e)),
+    };
+    if let Some(kind) = crate::world::not_regular(&meta) {
+        return Err(SweepError::Other(format!(
+            "{}: it is {kind}, not a regular file",
+            path.display()
+        )));
     }
+    if meta.len() > MAX_PLAN_BYTES {
+        return Err(SweepError::Other(format!(
+            "{}: it is larger than the limit of {MAX_PLAN_BYTES} bytes",
+            path.display()
+        )));
+    }
+    let file = std::fs::File::open(path).map_err(|e| SweepError::io(path, e))?;
+    // Bounded even if the file grows while it is read.
+    Ok(Some(std::io::BufReader::new(file.take(MAX_PLAN_BYTES))))
 }
 
-/// Writes `DIR/plan.json`, or checks that the one there is this plan's; the plan's record.
-pub fn write_plan(dir: &Path, plan: &Plan) -> Result<PlanRecord, SweepError> {
-    let record = PlanRecord::of(plan);
-    let text = serde_json::to_string_pretty(&record).expect("a plan serialises") + "\n";
-    let path = dir.join("plan.json");
-    std::fs::create_dir_all(runs_dir(dir)).map_err(|e| SweepError::io(&runs_dir(dir), e))?;
-    match read_plan_text(&path)? {
-        Some(existing) => {
-            let theirs: Result<PlanRecord, _> = serde_json::from_str(&existing);
-            match theirs {
-                Ok(t)
-                    if t.runs == record.runs
-                        && t.keys == record.keys
-                        && t.metrics == record.metrics =>
-                {
-                    Ok(record)
-                }
-                Ok(t) => Err(SweepError::Other(format!(
-                    "{} holds another sweep ({}, {} runs); use another -o DIR",
-                    dir.display(),
-                    t.name,
-                    t.runs.len()
-                ))),
-                Err(e) => Err(SweepError::Other(format!(
-                    "{}: not a sweep plan: {e}",
-                    path.display()
-                ))),
-            }
-        }
-        None => {
-            write_atomic(&path, text.as_bytes()).map_err(|e| SweepError::io(&path, e))?;
-            Ok(record)
+/// Reads a whole `DIR/plan.json` (streamed, bounded) and checks its digest.
+pub fn read_plan_file(path: &Path) -> Result<Option<PlanRecord>, SweepError> {
+    let Some(reader) = open_plan(path)? else {
+        return Ok(None);
+    };
+    let plan: PlanRecord = serde_json::from_reader(reader)
+        .map_err(|e| SweepError::Other(format!("{}: not a sweep plan: {e}", path.display())))?;
+    if !plan.digest_matches() {
+        return Err(SweepError::Other(format!(
+            "{}: its runs do not match its digest (edited?); run the sweep again into a new folder",
+            path.display()
+        )));
+    }
+    for (position, run) in plan.runs.iter().enumerate() {
+        if run.index != position || run.params.len() != plan.keys.len() {
+            return Err(SweepError::Other(format!(
+                "{}: not a sweep plan: run {position} is listed as run {} with {} parameters",
+                path.display(),
+                run.index,
+                run.params.len()
+            )));
         }
     }
+    Ok(Some(plan))
+}
+
+/// Writes `DIR/plan.json` (streamed from the plan), or checks that the one
+/// there is this plan's (by digest, its runs skipped, not held).
+pub fn write_plan(dir: &Path, plan: &Plan) -> Result<(), SweepError> {
+    let digest = digest_of(plan);
+    let path = dir.join("plan.json");
+    std::fs::create_dir_all(runs_dir(dir)).map_err(|e| SweepError::io(&runs_dir(dir), e))?;
+    if let Some(reader) = open_plan(&path)? {
+        let theirs: PlanHead = serde_json::from_reader(reader)
+            .map_err(|e| SweepError::Other(format!("{}: not a sweep plan: {e}", path.display())))?;
+        if theirs.digest == digest {
+            return Ok(());
+        }
+        return Err(SweepError::Other(format!(
+            "{} holds another sweep ({}, {} runs); use another -o DIR",
+            dir.display(),
+            theirs.name,
+            theirs.runs.0
+        )));
+    }
+    let s = &plan.sweep;
+    let out = PlanOut {
+        name: &s.name,
+        sweep_file: &s.file,
+        keys: s.keys(),
+        grid_keys: s.grid.iter().map(|a| a.key.clone()).collect(),
+        random_keys: s.random_keys(),
+        metrics: &s.metrics,
+        keep_logs: s.keep_logs,
+        digest,
+        runs: RunsOut(plan),
+    };
+    write_atomic_with(&path, |w| {
+        serde_json::to_writer_pretty(&mut *w, &out).map_err(std::io::Error::other)?;
+        w.write_all(b"\n")
+    })
+    .map_err(|e| SweepError::io(&path, e))
 }
 
 /// Runs the shard's runs that have no record yet, `jobs` at a time.
 pub fn run_sweep(plan: &Plan, dir: &Path, config: &RunConfig) -> Result<ShardReport, SweepError> {
-    let record = write_plan(dir, plan)?;
+    write_plan(dir, plan)?;
     let logs = dir.join("logs");
     std::fs::create_dir_all(&logs).map_err(|e| SweepError::io(&logs, e))?;
     let mine: Vec<&PlannedRun> = plan
@@ -259,7 +403,7 @@ pub fn run_sweep(plan: &Plan, dir: &Path, config: &RunConfig) -> Result<ShardRep
     };
     let mut pending: Vec<&PlannedRun> = Vec::new();
     for r in mine {
-        match read_record(dir, &record, &record.runs[r.index]) {
+        match read_record(dir, &plan.sweep.metrics, &PlannedRecord::of(r)) {
             RecordState::Valid(done) if done.status != Status::Error => {
                 report.skipped += 1;
                 continue;
