@@ -269,4 +269,32 @@ mod tests {
         assert!(s.contains("#SBATCH --output=/out/slurm/%A_%a.out\n"), "{s}");
         assert!(s.ends_with("exec '/opt/nsbsim' sweep run '/s/gains.toml' -o '/out' --jobs 2 --shard \"$SLURM_ARRAY_TASK_ID/4\"\n"), "{s}");
     }
+
+    #[test]
+    fn times_and_partitions_take_sbatch_forms_only() {
+        for t in [
+            "30",
+            "30:00",
+            "01:30:00",
+            "2-12",
+            "2-12:30",
+            "2-12:30:00",
+            "infinite",
+            "UNLIMITED",
+        ] {
+            assert!(check_time(t).is_ok(), "{t}");
+        }
+        for t in [
+            "", "1:2:3:4", "1-", "-5", "5m", "5 ", "$(id)", "`id`", "5;id", "5\nid",
+        ] {
+            assert!(check_time(t).is_err(), "{t:?}");
+        }
+        for p in ["debug", "short,long-2", "gpu.a100_x"] {
+            assert!(check_partition(p).is_ok(), "{p}");
+        }
+        for p in ["", "a,", "a b", "a'b", "a\"b", "$(id)", "a\nb", "a;b"] {
+            assert!(check_partition(p).is_err(), "{p:?}");
+        }
+        assert_eq!(job_name("x y/$(z)"), "nsbsim-x_y___z_");
+    }
 }
