@@ -13,6 +13,7 @@ pub mod ids;
 pub mod metric;
 pub mod plan;
 mod read;
+pub mod records;
 pub mod run;
 pub mod shard;
 pub mod slurm;

@@ -1,7 +1,11 @@
 //! `sweep run`: a shard's runs in parallel, each finished run written as
-//! `DIR/runs/<id>.json` atomically (a temporary file renamed into place), and
-//! runs already there skipped, so a killed sweep resumes where it stopped and
-//! a killed task leaves no half-written result.
+//! `DIR/runs/<id>.json` atomically (a uniquely named temporary file renamed
+//! into place), and runs with a valid record skipped, so a killed sweep
+//! resumes where it stopped and a killed task leaves no half-written result.
+//! A record is trusted only if it is a regular file of at most
+//! [`MAX_RECORD_BYTES`] that parses, names its own id, index and parameters,
+//! and is consistent (exit code of its status, the plan's metrics); any other
+//! is run again, as is a run whose log could not be written (`error`).
 //!
 //! Every run is independent and deterministic, and the records hold nothing
 //! that depends on the order they finish in (except `wall_time`), so the
@@ -20,6 +24,7 @@ use serde::{Deserialize, Serialize};
 use super::file::show_value;
 use super::metric::{KeepLogs, Metric};
 use super::plan::{Plan, PlannedRun};
+use super::records::{read_record, RecordState};
 use super::shard::Shard;
 use super::SweepError;
 use crate::log::{read_log, RunSummary};
@@ -38,7 +43,91 @@ pub struct PlanRecord {
     pub random_keys: Vec<String>,
     pub metrics: Vec<Metric>,
     pub keep_logs: KeepLogs,
+    /// SHA-256 of the keys, the metrics and every run's index, id and
+    /// parameters ([`plan_digest`]): two plans are one sweep exactly when
+    /// their digests are equal, and an edited plan no longer matches its own.
+    pub digest: String,
     pub runs: Vec<PlannedRecord>,
+}
+
+/// `plan.json` as written: [`PlanRecord`]'s fields, the runs produced one at
+/// a time from the plan (a plan of 10⁶ runs is never held twice, nor as text).
+#[derive(Serialize)]
+struct PlanOut<'a> {
+    name: &'a str,
+    sweep_file: &'a str,
+    keys: Vec<String>,
+    grid_keys: Vec<String>,
+    random_keys: Vec<String>,
+    metrics: &'a [Metric],
+    keep_logs: KeepLogs,
+    digest: String,
+    runs: RunsOut<'a>,
+}
+
+struct RunsOut<'a>(&'a Plan);
+
+impl Serialize for RunsOut<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(self.0.runs.iter().map(PlannedRecord::of))
+    }
+}
+
+/// `plan.json`'s fields but the runs, which are counted, not held.
+#[derive(Deserialize)]
+struct PlanHead {
+    name: String,
+    digest: String,
+    runs: Count,
+}
+
+/// The length of a JSON array, its elements skipped.
+struct Count(usize);
+
+impl<'de> Deserialize<'de> for Count {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Count, D::Error> {
+        struct Counter;
+        impl<'de> serde::de::Visitor<'de> for Counter {
+            type Value = usize;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("an array of runs")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<usize, A::Error> {
+                let mut n = 0;
+                while seq.next_element::<serde::de::IgnoredAny>()?.is_some() {
+                    n += 1;
+                }
+                Ok(n)
+            }
+        }
+        d.deserialize_seq(Counter).map(Count)
+    }
+}
+
+/// The digest of a plan's keys, metrics and runs (see [`PlanRecord::digest`]).
+pub fn plan_digest<'a>(
+    keys: &[String],
+    metrics: &[Metric],
+    runs: impl Iterator<Item = (usize, &'a str, Vec<String>)>,
+) -> String {
+    use sha2::{Digest, Sha256};
+    let mut h = Sha256::new();
+    h.update(json(keys).as_bytes());
+    h.update(b"\n");
+    h.update(json(metrics).as_bytes());
+    h.update(b"\n");
+    for (index, id, params) in runs {
+        h.update(format!("{index} {id} {}\n", json(&params)).as_bytes());
+    }
+    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// A value as one line of JSON, for [`plan_digest`] (unambiguous for any string).
+fn json<T: Serialize + ?Sized>(v: &T) -> String {
+    serde_json::to_string(v).expect("plain data serialises")
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -49,28 +138,33 @@ pub struct PlannedRecord {
     pub params: Vec<String>,
 }
 
-impl PlanRecord {
-    pub fn of(plan: &Plan) -> PlanRecord {
-        let s = &plan.sweep;
-        PlanRecord {
-            name: s.name.clone(),
-            sweep_file: s.file.clone(),
-            keys: s.keys(),
-            grid_keys: s.grid.iter().map(|a| a.key.clone()).collect(),
-            random_keys: s.random_keys(),
-            metrics: s.metrics.clone(),
-            keep_logs: s.keep_logs,
-            runs: plan
-                .runs
-                .iter()
-                .map(|r| PlannedRecord {
-                    index: r.index,
-                    id: r.id.clone(),
-                    params: r.params.iter().map(|(_, v)| show_value(v)).collect(),
-                })
-                .collect(),
+impl PlannedRecord {
+    pub fn of(r: &PlannedRun) -> PlannedRecord {
+        PlannedRecord {
+            index: r.index,
+            id: r.id.clone(),
+            params: r.values.iter().map(show_value).collect(),
         }
     }
+}
+
+impl PlanRecord {
+    /// Whether its digest is that of its keys, metrics and runs.
+    pub fn digest_matches(&self) -> bool {
+        let runs = self
+            .runs
+            .iter()
+            .map(|r| (r.index, r.id.as_str(), r.params.clone()));
+        plan_digest(&self.keys, &self.metrics, runs) == self.digest
+    }
+}
+
+fn digest_of(plan: &Plan) -> String {
+    let runs = plan.runs.iter().map(|r| {
+        let p = PlannedRecord::of(r);
+        (r.index, r.id.as_str(), p.params)
+    });
+    plan_digest(&plan.sweep.keys(), &plan.sweep.metrics, runs)
 }
 
 /// How a run ended, as the table says it.
@@ -114,6 +208,8 @@ impl Status {
 pub struct RunRecord {
     pub id: String,
     pub index: usize,
+    /// Each swept key's value as the table shows it (checked against the plan).
+    pub params: Vec<String>,
     pub status: Status,
     pub exit_code: i32,
     pub error: Option<String>,
@@ -128,8 +224,14 @@ pub struct RunRecord {
 pub struct ShardReport {
     /// Runs of the shard.
     pub runs: usize,
-    /// Already finished before this call.
+    /// Already finished before this call (a valid record).
     pub skipped: usize,
+    /// Of the runs to do, how many had a record that was not valid
+    /// (unreadable, another run's, edited) and were run again.
+    pub invalid_rerun: usize,
+    /// Of the runs to do, how many had an `error` record (their log could
+    /// not be written or read back) and were tried again.
+    pub error_retried: usize,
     /// Finished by this call.
     pub done: usize,
     /// Of those, how many did not end `ok`.
@@ -157,51 +259,132 @@ pub fn record_path(dir: &Path, id: &str) -> PathBuf {
     runs_dir(dir).join(format!("{id}.json"))
 }
 
-/// Writes `bytes` to `path` through a temporary file in the same folder and a rename.
+/// Writes `bytes` to `path` through a temporary file in the same folder and a
+/// rename. The temporary name is unique (created exclusively with a random
+/// part, not the process id: two shards in separate PID namespaces may have
+/// the same pid), and a failed write leaves no temporary file behind.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    write_atomic_with(path, |w| w.write_all(bytes))
+}
+
+/// [`write_atomic`] of what `write` writes (buffered), never held whole.
+pub fn write_atomic_with(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> std::io::Result<()> {
     let name = path
         .file_name()
         .map_or("out".into(), |n| n.to_string_lossy().to_string());
-    let tmp = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
+    let folder = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let mut tmp = tempfile::Builder::new()
+        .prefix(&format!(".{name}."))
+        .suffix(".tmp")
+        .tempfile_in(folder)?;
     {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
+        let mut buffered = std::io::BufWriter::new(&mut tmp);
+        write(&mut buffered)?;
+        buffered.flush()?;
     }
-    std::fs::rename(&tmp, path)
+    tmp.as_file().sync_all()?;
+    tmp.persist(path).map_err(|e| e.error)?;
+    Ok(())
 }
 
-/// Writes `DIR/plan.json`, or checks that the one there is this plan's.
+/// The most bytes read of `DIR/plan.json` (a plan of [`MAX_RUNS`](super::plan::MAX_RUNS) runs is far less).
+pub const MAX_PLAN_BYTES: u64 = 1 << 30;
+
+/// Opens `DIR/plan.json` for a bounded, streamed read, refusing anything but
+/// a regular file as world files are (`world::not_regular`: a FIFO would
+/// block in open, `/dev/zero` never end); `Ok(None)`: there is none.
+pub fn open_plan(path: &Path) -> Result<Option<impl std::io::Read>, SweepError> {
+    use std::io::Read;
+    let meta = match std::fs::metadata(path) {
+        Ok(m) => m,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(SweepError::io(path, e)),
+    };
+    if let Some(kind) = crate::world::not_regular(&meta) {
+        return Err(SweepError::Other(format!(
+            "{}: it is {kind}, not a regular file",
+            path.display()
+        )));
+    }
+    if meta.len() > MAX_PLAN_BYTES {
+        return Err(SweepError::Other(format!(
+            "{}: it is larger than the limit of {MAX_PLAN_BYTES} bytes",
+            path.display()
+        )));
+    }
+    let file = std::fs::File::open(path).map_err(|e| SweepError::io(path, e))?;
+    // Bounded even if the file grows while it is read.
+    Ok(Some(std::io::BufReader::new(file.take(MAX_PLAN_BYTES))))
+}
+
+/// Reads a whole `DIR/plan.json` (streamed, bounded) and checks its digest.
+pub fn read_plan_file(path: &Path) -> Result<Option<PlanRecord>, SweepError> {
+    let Some(reader) = open_plan(path)? else {
+        return Ok(None);
+    };
+    let plan: PlanRecord = serde_json::from_reader(reader)
+        .map_err(|e| SweepError::Other(format!("{}: not a sweep plan: {e}", path.display())))?;
+    if !plan.digest_matches() {
+        return Err(SweepError::Other(format!(
+            "{}: its runs do not match its digest (edited?); run the sweep again into a new folder",
+            path.display()
+        )));
+    }
+    for (position, run) in plan.runs.iter().enumerate() {
+        if run.index != position || run.params.len() != plan.keys.len() {
+            return Err(SweepError::Other(format!(
+                "{}: not a sweep plan: run {position} is listed as run {} with {} parameters",
+                path.display(),
+                run.index,
+                run.params.len()
+            )));
+        }
+    }
+    Ok(Some(plan))
+}
+
+/// Writes `DIR/plan.json` (streamed from the plan), or checks that the one
+/// there is this plan's (by digest, its runs skipped, not held).
 pub fn write_plan(dir: &Path, plan: &Plan) -> Result<(), SweepError> {
-    let record = PlanRecord::of(plan);
-    let text = serde_json::to_string_pretty(&record).expect("a plan serialises") + "\n";
+    let digest = digest_of(plan);
     let path = dir.join("plan.json");
     std::fs::create_dir_all(runs_dir(dir)).map_err(|e| SweepError::io(&runs_dir(dir), e))?;
-    match std::fs::read_to_string(&path) {
-        Ok(existing) => {
-            let theirs: Result<PlanRecord, _> = serde_json::from_str(&existing);
-            match theirs {
-                Ok(t)
-                    if t.runs == record.runs
-                        && t.keys == record.keys
-                        && t.metrics == record.metrics =>
-                {
-                    Ok(())
-                }
-                Ok(t) => Err(SweepError::Other(format!(
-                    "{} holds another sweep ({}, {} runs); use another -o DIR",
-                    dir.display(),
-                    t.name,
-                    t.runs.len()
-                ))),
-                Err(e) => Err(SweepError::Other(format!(
-                    "{}: not a sweep plan: {e}",
-                    path.display()
-                ))),
-            }
+    if let Some(reader) = open_plan(&path)? {
+        let theirs: PlanHead = serde_json::from_reader(reader)
+            .map_err(|e| SweepError::Other(format!("{}: not a sweep plan: {e}", path.display())))?;
+        if theirs.digest == digest {
+            return Ok(());
         }
-        Err(_) => write_atomic(&path, text.as_bytes()).map_err(|e| SweepError::io(&path, e)),
+        return Err(SweepError::Other(format!(
+            "{} holds another sweep ({}, {} runs); use another -o DIR",
+            dir.display(),
+            theirs.name,
+            theirs.runs.0
+        )));
     }
+    let s = &plan.sweep;
+    let out = PlanOut {
+        name: &s.name,
+        sweep_file: &s.file,
+        keys: s.keys(),
+        grid_keys: s.grid.iter().map(|a| a.key.clone()).collect(),
+        random_keys: s.random_keys(),
+        metrics: &s.metrics,
+        keep_logs: s.keep_logs,
+        digest,
+        runs: RunsOut(plan),
+    };
+    write_atomic_with(&path, |w| {
+        serde_json::to_writer_pretty(&mut *w, &out).map_err(std::io::Error::other)?;
+        w.write_all(b"\n")
+    })
+    .map_err(|e| SweepError::io(&path, e))
 }
 
 /// Runs the shard's runs that have no record yet, `jobs` at a time.
@@ -214,16 +397,23 @@ pub fn run_sweep(plan: &Plan, dir: &Path, config: &RunConfig) -> Result<ShardRep
         .iter()
         .filter(|r| config.shard.contains(r.index))
         .collect();
-    let pending: Vec<&PlannedRun> = mine
-        .iter()
-        .copied()
-        .filter(|r| !record_path(dir, &r.id).exists())
-        .collect();
     let mut report = ShardReport {
         runs: mine.len(),
-        skipped: mine.len() - pending.len(),
         ..ShardReport::default()
     };
+    let mut pending: Vec<&PlannedRun> = Vec::new();
+    for r in mine {
+        match read_record(dir, &plan.sweep.metrics, &PlannedRecord::of(r)) {
+            RecordState::Valid(done) if done.status != Status::Error => {
+                report.skipped += 1;
+                continue;
+            }
+            RecordState::Valid(_) => report.error_retried += 1,
+            RecordState::Invalid(_) => report.invalid_rerun += 1,
+            RecordState::Missing => {}
+        }
+        pending.push(r);
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(config.jobs.max(1))
         .build()
@@ -282,13 +472,14 @@ pub fn run_sweep(plan: &Plan, dir: &Path, config: &RunConfig) -> Result<ShardRep
 fn run_one(plan: &Plan, r: &PlannedRun, dir: &Path, config: &RunConfig) -> Option<RunRecord> {
     let metrics = &plan.sweep.metrics;
     let started = Instant::now();
-    let world = match &r.world {
-        Ok(w) => w.clone(),
-        Err(message) => {
+    // Built now, one per running job: the plan holds no worlds.
+    let world = match plan.world(r) {
+        Ok(w) => w,
+        Err(bad) => {
             return Some(record(
                 r,
                 Status::Invalid,
-                Some(message.clone()),
+                Some(bad.message),
                 empty(metrics),
                 0.0,
             ));
@@ -369,6 +560,7 @@ fn record(
     RunRecord {
         id: r.id.clone(),
         index: r.index,
+        params: r.values.iter().map(show_value).collect(),
         status,
         exit_code: status.exit_code(),
         error,
