@@ -8,7 +8,8 @@
 //!
 //! The layers, each importing only those before it: `math` → `geometry` →
 //! [`world`] → `control` → [`sim`] → [`log`] → [`run`] → [`report`] →
-//! [`cli`]. The law itself (`control`) and the geometry are internal; what is
+//! [`cli`]; [`output`] writes every file a command writes, for each layer that
+//! writes one. The law itself (`control`) and the geometry are internal; what is
 //! exported is what an embedding program needs: load a [`world::World`], build
 //! a [`sim::Simulation`], step it and read each agent's [`sim::AgentTick`], or
 //! [`run::run`] a whole world into a log and [`log::read_log`] it back.
@@ -51,6 +52,7 @@ pub(crate) mod control;
 pub(crate) mod geometry;
 pub mod log;
 pub(crate) mod math;
+pub mod output;
 pub mod report;
 pub mod run;
 pub mod sim;

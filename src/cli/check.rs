@@ -6,6 +6,7 @@ use super::paths::{refuse_overwrite, Input};
 use super::tables::checks_table;
 use super::{load_world, CliError, CliResult, Outcome};
 use crate::log::{read_log, world_of, LogData};
+use crate::output::{check_output, write_bytes};
 use crate::run::checks::{all_pass, evaluate, junit_xml};
 use crate::run::summary_of;
 use crate::world::World;
@@ -37,6 +38,7 @@ pub(super) fn check(args: &CheckArgs) -> CliResult {
             });
         }
         refuse_overwrite("--junit ", junit, &inputs)?;
+        check_output(junit, &junit_inputs(args)).map_err(CliError::input)?;
     }
     let data = read_log(&args.log).map_err(CliError::input)?;
     let world = match &args.world {
@@ -75,14 +77,27 @@ pub(super) fn check(args: &CheckArgs) -> CliResult {
         outln!("{}", checks_table(&results))?;
     }
     if let Some(path) = &args.junit {
-        std::fs::write(path, junit_xml(&world.name, &results))
-            .map_err(|e| CliError::Input(format!("cannot write {}: {e}", path.display())))?;
+        write_bytes(path, &junit_inputs(args), junit_xml(&world.name, &results).as_bytes())
+            .map_err(CliError::input)?;
     }
     Ok(if all_pass(&results) {
         Outcome::Success
     } else {
         Outcome::Failed
     })
+}
+
+/// The files `check` reads, as the output's checks name them.
+fn junit_inputs(args: &CheckArgs) -> Vec<crate::output::Input<'_>> {
+    let world = args.world.as_deref().map(|path| crate::output::Input {
+        what: "the world file",
+        path,
+    });
+    let log = crate::output::Input {
+        what: "the log",
+        path: &args.log,
+    };
+    std::iter::once(log).chain(world).collect()
 }
 
 fn embedded_world(data: &LogData, log: &Path) -> Result<World, CliError> {

@@ -155,10 +155,13 @@ pub fn main() -> i32 {
     }
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
-        Err(e) => {
+        Err(e) if e.use_stderr() => {
             let _ = e.print();
-            return if e.use_stderr() { EXIT_USAGE } else { 0 };
+            return EXIT_USAGE;
         }
+        // `--help`, `--version`: their output is the command's, so a stdout
+        // that cannot take it is an error like any command's.
+        Err(e) => return print_help(&e),
     };
     let command_line = std::env::args().collect::<Vec<_>>().join(" ");
     let result = match cli.command.unwrap_or(Command::Run(run::RunArgs::default())) {
@@ -181,6 +184,19 @@ pub fn main() -> i32 {
         Ok(Outcome::Signalled(code)) => code,
         Err(e) => {
             eprintln!("{e}");
+            EXIT_USAGE
+        }
+    }
+}
+
+/// Prints clap's `--help` or `--version` text; exit 0, or 2 when stdout
+/// cannot be written.
+fn print_help(e: &clap::Error) -> i32 {
+    use std::io::Write;
+    match e.print().and_then(|()| std::io::stdout().flush()) {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("error: cannot write to stdout: {e}");
             EXIT_USAGE
         }
     }

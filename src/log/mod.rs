@@ -16,6 +16,7 @@
 //! default and command-line override filled in); metadata `nsbsim`.
 
 mod background;
+mod bounds;
 mod events;
 pub mod live;
 pub mod proto;
@@ -33,7 +34,7 @@ mod writer;
 pub use background::BackgroundLog;
 pub use events::Event;
 pub use reader::{parse_log, read_log, LogData, LogReadError, RawMessage};
-pub(crate) use reader::{parse_log_with, visit_log};
+pub(crate) use reader::{parse_log_with, read_log_bytes, visit_log};
 pub(crate) use record::TickRecord;
 pub use summary::{AgentSummary, Collision, Extreme, PhaseSummary, RunSummary, INNER_TOLERANCE};
 pub use time::nanos;

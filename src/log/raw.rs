@@ -62,11 +62,7 @@ impl RawLog {
 
 /// Reads every record up to the first one that is cut off; damage is an error.
 pub fn read_raw(path: &Path) -> Result<RawLog, LogReadError> {
-    let bytes = crate::world::read_regular_file(path, None).map_err(|source| LogReadError::Io {
-        path: path.into(),
-        source,
-    })?;
-    parse_raw(&bytes, path)
+    parse_raw(&super::reader::read_log_bytes(path)?, path)
 }
 
 /// The records of a log in memory; damage is an error.

@@ -64,11 +64,34 @@ impl LogData {
 /// chunks, with `truncated` saying so; a file that is not MCAP, or whose data
 /// is damaged, is an error.
 pub fn read_log(path: &Path) -> Result<LogData, LogReadError> {
-    let bytes = crate::world::read_regular_file(path, None).map_err(|source| LogReadError::Io {
+    parse_log(&read_log_bytes(path)?, path)
+}
+
+/// A log file's bytes: a regular file only (a FIFO or a device could block
+/// or never end), and no more than its size when it was opened (a file
+/// `/proc` calls empty but reads without end, a log still being written).
+pub(crate) fn read_log_bytes(path: &Path) -> Result<Vec<u8>, LogReadError> {
+    use std::io::Read;
+    let io = |source: std::io::Error| LogReadError::Io {
         path: path.into(),
         source,
-    })?;
-    parse_log(&bytes, path)
+    };
+    let refuse = |meta: &std::fs::Metadata| match crate::world::not_regular(meta) {
+        Some(kind) => Err(io(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!("it is {kind}, not a regular file"),
+        ))),
+        None => Ok(()),
+    };
+    // stat before open: opening a FIFO for reading blocks until a writer comes.
+    refuse(&std::fs::metadata(path).map_err(io)?)?;
+    let file = std::fs::File::open(path).map_err(io)?;
+    // And the file opened, in case the path changed in between.
+    let meta = file.metadata().map_err(io)?;
+    refuse(&meta)?;
+    let mut bytes = Vec::new();
+    file.take(meta.len()).read_to_end(&mut bytes).map_err(io)?;
+    Ok(bytes)
 }
 
 /// One nsbsim message: protobuf `P`, or JSON (logs written before protobuf).

@@ -38,6 +38,12 @@ impl Recovered {
 pub enum RecoverError {
     #[error("{path}: recover writes a new file; give an output path other than the input")]
     SameFile { path: std::path::PathBuf },
+    #[error("{path}: nothing to recover: it holds no world (no world.toml or resolved.toml attachment){}", why.as_deref().map_or(String::new(), |w| format!("; {w}")))]
+    Nothing {
+        path: std::path::PathBuf,
+        /// Why the file is incomplete, when it is.
+        why: Option<String>,
+    },
     #[error(transparent)]
     Read(#[from] LogReadError),
     #[error(transparent)]
@@ -61,12 +67,16 @@ pub fn recover(
     {
         return Err(RecoverError::SameFile { path: input.into() });
     }
-    let bytes =
-        crate::world::read_regular_file(input, None).map_err(|source| LogReadError::Io {
-            path: input.into(),
-            source,
-        })?;
+    let bytes = super::reader::read_log_bytes(input)?;
     let log = parse_raw_with(&bytes, input, OnDamage::Skip)?;
+    // Without its world a log is no run to rebuild: no tool could read it.
+    let worlds = [super::WORLD_ATTACHMENT, super::RESOLVED_ATTACHMENT];
+    if !log.attachments.iter().any(|a| worlds.contains(&a.name.as_str())) {
+        return Err(RecoverError::Nothing {
+            path: input.into(),
+            why: log.truncated,
+        });
+    }
     // Read before the output is created, so nothing read depends on it.
     let data = super::parse_log_with(&bytes, input, OnDamage::Skip).ok();
     let mut file = mcap_writer(output, log.profile.clone(), log.library.clone())?;

@@ -13,6 +13,7 @@ use std::path::Path;
 use mcap::records::{op, ChunkHeader, Record};
 use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 
+use super::bounds::Limits;
 use super::LogReadError;
 
 /// The most a chunk's records may hold uncompressed: 1 GiB. nsbsim closes its
@@ -89,11 +90,12 @@ fn chunk_records<'a>(header: &ChunkHeader, data: &'a [u8]) -> Result<Cow<'a, [u8
     Ok(records)
 }
 
-/// The records framed in a chunk's uncompressed bytes, every length checked
-/// against what is left.
-fn split_records(mut bytes: &[u8]) -> Result<Vec<Record<'_>>, String> {
-    let mut out = Vec::new();
+/// The records framed in a chunk's uncompressed bytes, each with where it
+/// starts in them, every length checked against what is left.
+fn split_records(mut bytes: &[u8]) -> Result<Vec<(usize, Record<'_>)>, String> {
+    let (mut out, total) = (Vec::new(), bytes.len());
     while !bytes.is_empty() {
+        let at = total - bytes.len();
         if bytes.len() < 9 {
             return Err(format!("{} stray bytes after its last record", bytes.len()));
         }
@@ -110,10 +112,11 @@ fn split_records(mut bytes: &[u8]) -> Result<Vec<Record<'_>>, String> {
         if opcode == op::CHUNK {
             return Err("it holds a chunk inside a chunk".into());
         }
-        out.push(
+        out.push((
+            at,
             mcap::parse_record(opcode, body)
                 .map_err(|e| format!("a record (opcode {opcode:#04x}) does not parse: {e}"))?,
-        );
+        ));
         bytes = tail;
     }
     Ok(out)
@@ -150,6 +153,7 @@ pub(crate) fn walk_records(
     let mut chunks = 0;
     let mut saw_footer = false;
     let mut record_start = mcap::MAGIC.len() as u64;
+    let mut limits = Limits::default();
     let note = |walk: &mut Walk, message: String| match on_damage {
         OnDamage::Fail => Err(damaged(message)),
         OnDamage::Skip => {
@@ -158,7 +162,7 @@ pub(crate) fn walk_records(
         }
     };
     while let Some(event) = reader.next_event() {
-        let record = match event {
+        let (at, record) = match event {
             Ok(LinearReadEvent::ReadRequest(need)) => {
                 let n = need.min(rest.len());
                 reader.insert(n).copy_from_slice(&rest[..n]);
@@ -176,8 +180,14 @@ pub(crate) fn walk_records(
                         match chunk_records(&header, &data) {
                             Ok(r) => match split_records(&r) {
                                 Ok(records) => {
-                                    for record in records {
-                                        visit(record)?;
+                                    for (k, record) in records {
+                                        match limits.check(&record) {
+                                            Ok(()) => visit(record)?,
+                                            Err(why) => note(
+                                                &mut walk,
+                                                format!("{why} ({name}, byte {k} of its records)"),
+                                            )?,
+                                        }
                                     }
                                 }
                                 Err(why) => note(&mut walk, format!("{name} is damaged: {why}"))?,
@@ -186,7 +196,7 @@ pub(crate) fn walk_records(
                         }
                         continue;
                     }
-                    Ok(r) => r,
+                    Ok(r) => (at, r),
                     Err(e) => {
                         note(
                             &mut walk,
@@ -198,8 +208,12 @@ pub(crate) fn walk_records(
                     }
                 }
             }
-            Err(e) if !complete => {
-                walk.truncated = Some(format!("the file ends early ({e})"));
+            // The reader's own words for this ("length exceeds limit") are
+            // its internals: a cut file simply stops inside its last record.
+            Err(_) if !complete => {
+                walk.truncated = Some(format!(
+                    "the file ends inside the record at byte {record_start} (the run that wrote it was cut off)"
+                ));
                 return Ok(walk);
             }
             // The damage already noted explains the data section's CRC.
@@ -222,7 +236,10 @@ pub(crate) fn walk_records(
             }
         };
         saw_footer |= matches!(record, Record::Footer(_));
-        visit(record)?;
+        match limits.check(&record) {
+            Ok(()) => visit(record)?,
+            Err(why) => note(&mut walk, format!("{why} (the record at byte {at})"))?,
+        }
     }
     if !(complete && saw_footer) {
         walk.truncated =

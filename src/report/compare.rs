@@ -8,6 +8,7 @@ use crate::log::INNER_TOLERANCE;
 use super::figures::{LineChart, Series};
 use super::html;
 use super::jobs::{create_dir, draw_all, write_index, Job};
+use crate::output::Input;
 use super::run_data::{list_ids, shown_agents, Run};
 use super::table::CompareRow;
 use super::ticks::Quantity;
@@ -106,17 +107,25 @@ pub fn write_compare(logs: &[PathBuf], out_dir: &Path) -> Result<ReportFiles, Re
 }
 
 pub(crate) fn compare_runs(runs: &[Run], out_dir: &Path) -> Result<ReportFiles, ReportError> {
-    create_dir(out_dir)?;
+    let inputs: Vec<Input> = runs
+        .iter()
+        .map(|r| Input {
+            what: "a compared log",
+            path: &r.path,
+        })
+        .collect();
     let labels = run_labels(runs);
+    let jobs = compare_jobs(runs, &labels);
+    create_dir(out_dir)?;
     let rows: Vec<CompareRow> = runs
         .iter()
         .zip(&labels)
         .map(|(r, l)| compare_row(r, l.clone()))
         .collect();
     let warnings = compare_warnings(runs);
-    let figures = draw_all(&compare_jobs(runs, &labels), out_dir)?;
+    let figures = draw_all(&jobs, out_dir, &inputs)?;
     let page = html::compare_page(runs, &rows, &figures, &warnings);
-    let index = write_index(out_dir, page)?;
+    let index = write_index(out_dir, page, &inputs)?;
     Ok(ReportFiles {
         dir: out_dir.into(),
         index,

@@ -2,7 +2,8 @@
 
 use std::path::{Path, PathBuf};
 
-use super::figures::{self, FigureError, LineChart, PlaneFigure};
+use super::figures::{self, LineChart, PlaneFigure};
+use crate::output::{check_output, write_bytes, write_output, Input};
 use super::{FigureFile, ReportError, CHART_SIZE};
 
 /// A figure to draw, with its file stem.
@@ -32,13 +33,23 @@ impl Job {
         }
     }
 
-    pub(crate) fn draw(&self, dir: &Path) -> Result<FigureFile, FigureError> {
-        let png = dir.join(format!("{}.png", self.name()));
-        let svg = dir.join(format!("{}.svg", self.name()));
-        match self {
-            Job::Line(_, c) => figures::draw_line_chart(c, &png, &svg, self.size())?,
-            Job::Plane(_, p, size) => figures::draw_plane(p, &png, &svg, *size)?,
-        }
+    /// The figure's two files in `dir`.
+    fn files(&self, dir: &Path) -> [PathBuf; 2] {
+        ["png", "svg"].map(|ext| dir.join(format!("{}.{ext}", self.name())))
+    }
+
+    /// Draws both files, each whole or not at all (see [`write_output`]).
+    pub(crate) fn draw(&self, dir: &Path, inputs: &[Input]) -> Result<FigureFile, ReportError> {
+        let [png, svg] = self.files(dir);
+        write_output(&png, inputs, |png_tmp| {
+            write_output(&svg, inputs, |svg_tmp| {
+                match self {
+                    Job::Line(_, c) => figures::draw_line_chart(c, png_tmp, svg_tmp, self.size())?,
+                    Job::Plane(_, p, size) => figures::draw_plane(p, png_tmp, svg_tmp, *size)?,
+                }
+                Ok::<(), ReportError>(())
+            })
+        })?;
         Ok(FigureFile {
             name: self.name().to_string(),
             title: self.title().to_string(),
@@ -49,17 +60,34 @@ impl Job {
     }
 }
 
+/// Every file the jobs and the page would write in `dir`, checked against the
+/// inputs before anything is drawn: a log named like a figure is refused
+/// whole, not after half the report is written.
+fn refuse_inputs(jobs: &[Job], dir: &Path, inputs: &[Input]) -> Result<(), ReportError> {
+    let page = dir.join(INDEX);
+    let files = jobs.iter().flat_map(|j| j.files(dir)).chain([page]);
+    for path in files {
+        check_output(&path, inputs)?;
+    }
+    Ok(())
+}
+
 /// Draws every job, on as many threads as there are cores (at most 4), keeping the order.
-pub(crate) fn draw_all(jobs: &[Job], dir: &Path) -> Result<Vec<FigureFile>, ReportError> {
+pub(crate) fn draw_all(
+    jobs: &[Job],
+    dir: &Path,
+    inputs: &[Input],
+) -> Result<Vec<FigureFile>, ReportError> {
+    refuse_inputs(jobs, dir, inputs)?;
     let threads = std::thread::available_parallelism()
         .map_or(1, |n| n.get())
         .clamp(1, 4)
         .min(jobs.len().max(1));
-    let mut slots: Vec<Option<Result<FigureFile, FigureError>>> =
+    let mut slots: Vec<Option<Result<FigureFile, ReportError>>> =
         (0..jobs.len()).map(|_| None).collect();
     if threads <= 1 {
         for (slot, job) in slots.iter_mut().zip(jobs) {
-            *slot = Some(job.draw(dir));
+            *slot = Some(job.draw(dir, inputs));
         }
     } else {
         let next = std::sync::atomic::AtomicUsize::new(0);
@@ -69,7 +97,7 @@ pub(crate) fn draw_all(jobs: &[Job], dir: &Path) -> Result<Vec<FigureFile>, Repo
                 s.spawn(|| loop {
                     let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                     let Some(job) = jobs.get(i) else { break };
-                    let r = job.draw(dir);
+                    let r = job.draw(dir, inputs);
                     results.lock().unwrap_or_else(|e| e.into_inner())[i] = Some(r);
                 });
             }
@@ -77,7 +105,7 @@ pub(crate) fn draw_all(jobs: &[Job], dir: &Path) -> Result<Vec<FigureFile>, Repo
     }
     slots
         .into_iter()
-        .map(|r| r.expect("every job ran").map_err(ReportError::from))
+        .map(|r| r.expect("every job ran"))
         .collect()
 }
 
@@ -88,11 +116,15 @@ pub(crate) fn create_dir(dir: &Path) -> Result<(), ReportError> {
     })
 }
 
-pub(crate) fn write_index(dir: &Path, page: String) -> Result<PathBuf, ReportError> {
-    let index = dir.join("index.html");
-    std::fs::write(&index, page).map_err(|source| ReportError::Write {
-        path: index.clone(),
-        source,
-    })?;
+/// The page of a report or a comparison.
+const INDEX: &str = "index.html";
+
+pub(crate) fn write_index(
+    dir: &Path,
+    page: String,
+    inputs: &[Input],
+) -> Result<PathBuf, ReportError> {
+    let index = dir.join(INDEX);
+    write_bytes(&index, inputs, page.as_bytes())?;
     Ok(index)
 }

@@ -67,6 +67,8 @@ pub enum ReportError {
     NoLogs,
     #[error(transparent)]
     Figure(#[from] FigureError),
+    #[error(transparent)]
+    Output(#[from] crate::output::OutputError),
     #[error("cannot write {path}: {source}")]
     Write {
         path: PathBuf,

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::log::{read_log, visit_log, LogData, LogReadError, RunSummary};
+use crate::log::{read_log, visit_log, LogData, RunSummary};
 use crate::world::World;
 
 use super::ticks::{Quantity, Ticks};
@@ -95,10 +95,7 @@ impl Run {
 /// Reads a log, folding each `/agents` message into [`Ticks`] as it is
 /// decoded (none is kept); the rest as [`read_log`] reads it.
 fn read_streamed(path: &Path) -> Result<(LogData, Ticks), ReportError> {
-    let bytes = crate::world::read_regular_file(path, None).map_err(|source| LogReadError::Io {
-        path: path.into(),
-        source,
-    })?;
+    let bytes = crate::log::read_log_bytes(path)?;
     let mut ticks = Ticks::default();
     let data = visit_log(&bytes, path, |msg| ticks.add(&msg))?;
     Ok((data, ticks))

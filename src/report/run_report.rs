@@ -9,6 +9,7 @@ use crate::run::checks;
 use super::figures::{LineChart, Series};
 use super::html;
 use super::jobs::{create_dir, draw_all, write_index, Job};
+use crate::output::Input;
 use super::run_data::{pick_agents, ranked, secs, Run, WORST_SHOWN};
 use super::ticks::Quantity;
 use super::trajectories::{plane_figure, plane_size, zoom_figure};
@@ -55,13 +56,17 @@ pub fn write_report_with(
             });
         }
     }
-    create_dir(out_dir)?;
+    let inputs = [Input {
+        what: "the log",
+        path: log,
+    }];
     let jobs = report_jobs(&run, opts.agents.as_deref());
-    let figures = draw_all(&jobs, out_dir)?;
+    create_dir(out_dir)?;
+    let figures = draw_all(&jobs, out_dir, &inputs)?;
     let results = checks::evaluate(&run.world, &run.summary);
     let warnings = run.warnings();
     let page = html::report_page(&run, &figures, &results, &warnings);
-    let index = write_index(out_dir, page)?;
+    let index = write_index(out_dir, page, &inputs)?;
     Ok(ReportFiles {
         dir: out_dir.into(),
         index,

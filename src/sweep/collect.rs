@@ -11,7 +11,8 @@ use std::path::{Path, PathBuf};
 
 use super::figures;
 use super::metric::Metric;
-use super::run::{record_path, write_atomic, PlanRecord, RunRecord};
+use super::run::{record_path, PlanRecord, RunRecord};
+use crate::output::{check_output, write_bytes, Input, OutputError};
 use super::SweepError;
 
 /// What `collect` found.
@@ -59,12 +60,18 @@ pub fn collect(dir: &Path) -> Result<Collected, SweepError> {
             Err(e) => return Err(SweepError::io(&path, e)),
         }
     }
-    let csv = dir.join("results.csv");
-    write_atomic(&csv, table(&plan, &records).as_bytes()).map_err(|e| SweepError::io(&csv, e))?;
-    let html = dir.join("index.html");
+    let (csv, html) = (dir.join("results.csv"), dir.join("index.html"));
+    let read = read_files(dir, &plan);
+    let inputs = read.iter().map(|(what, path)| Input { what, path }).collect::<Vec<_>>();
+    // Both checked before either is written.
+    let refused = |e: OutputError| SweepError::Other(e.to_string());
+    check_output(&csv, &inputs)
+        .and_then(|()| check_output(&html, &inputs))
+        .map_err(refused)?;
+    write_bytes(&csv, &inputs, table(&plan, &records).as_bytes()).map_err(refused)?;
     let figs = figures::draw(&plan, &records, dir)?;
-    write_atomic(&html, page(&plan, &records, &missing, &figs).as_bytes())
-        .map_err(|e| SweepError::io(&html, e))?;
+    write_bytes(&html, &inputs, page(&plan, &records, &missing, &figs).as_bytes())
+        .map_err(refused)?;
     Ok(Collected {
         plan,
         records,
@@ -72,6 +79,16 @@ pub fn collect(dir: &Path) -> Result<Collected, SweepError> {
         csv,
         html,
     })
+}
+
+/// The files `collect` reads or was planned from, which it must not write
+/// over: the plan, the sweep file and its base world (when still there).
+fn read_files(dir: &Path, plan: &PlanRecord) -> Vec<(&'static str, PathBuf)> {
+    let sweep = PathBuf::from(&plan.sweep_file);
+    let base = super::SweepFile::load(&sweep).ok().map(|s| ("the base world", s.base));
+    let mut out = vec![("the plan", dir.join("plan.json")), ("the sweep file", sweep)];
+    out.extend(base);
+    out
 }
 
 fn cell(text: &str) -> String {
