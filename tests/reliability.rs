@@ -795,3 +795,26 @@ fn a_million_vertex_polyline_runs_two_ticks_with_small_scene_messages() {
         "the rings message is the largest: {largest} B"
     );
 }
+
+#[test]
+fn a_cut_log_says_where_it_ends_not_the_parser_internals() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("a.mcap");
+    run_to(World::default_world(), &log, 4.0);
+    let bytes = std::fs::read(&log).unwrap();
+    let chunks = chunks_of(&bytes);
+    // Cut in the middle of a chunk's records, as a kill leaves a file.
+    let (chunk_at, records) = chunks[chunks.len() / 2].clone();
+    let cut = dir.path().join("cut.mcap");
+    std::fs::write(&cut, &bytes[..(records.start + records.end) / 2]).unwrap();
+    let ends = format!("the file ends inside the record at byte {chunk_at}");
+    let out = nsbsim(&["check", cut.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains(&ends), "{stderr}");
+    assert!(stderr.contains("`nsbsim recover` rewrites it"), "{stderr}");
+    assert!(!stderr.contains("limit") && !stderr.contains("opcode"), "{stderr}");
+    let fixed = dir.path().join("fixed.mcap");
+    let out = nsbsim(&["recover", cut.to_str().unwrap(), fixed.to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success() && stdout.contains(&ends), "{stdout}");
+}
