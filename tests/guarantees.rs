@@ -309,14 +309,14 @@ fn a_small_log_that_decodes_to_gigabytes_is_damage_not_an_abort() {
     with_messages(&good, &log, &[("/agents", 50_000_000, payload)]);
     let size = std::fs::metadata(&log).unwrap().len();
     assert!(size < 200_000, "a small file: {size} B");
-    let allows = format!("is 200000000 bytes; the log's world ({agents} agents) allows");
+    let allows = format!("it is 200000000 bytes; the log's world ({agents} agents) allows");
     let name = "the /agents message at log time 0.050 s";
     every_reader_rejects(&log, dir.path(), &[&allows, name, "of its records)"]);
     // Within the size of one message of its world, but not its agents.
     let few = dir.path().join("few.mcap");
     let payload = [0x12u8, 0x00].repeat(30_000);
     with_messages(&good, &few, &[("/agents", 50_000_000, payload)]);
-    let allows = format!("holds 30000 agents; the log's world allows {agents}");
+    let allows = format!("it holds 30000 agents; the log's world allows {agents}");
     every_reader_rejects(&few, dir.path(), &[&allows, name]);
 
     // Many more `/metrics` messages than the world has ticks (0.1 s / 10 ms = 10).

@@ -77,6 +77,19 @@ fn occurrences(mut payload: &[u8], tag: u32) -> Option<u64> {
     Some(n)
 }
 
+/// A message beyond its world: which one, and why.
+pub(crate) struct Breach {
+    pub message: String,
+    pub why: String,
+}
+
+impl Breach {
+    /// As damage is named: the message, where it lies, what is wrong.
+    pub(crate) fn at(&self, place: &str) -> String {
+        format!("{} ({place}): {}", self.message, self.why)
+    }
+}
+
 /// Watches a walk's records in file order: learns the channels and the
 /// world (its attachments and metadata, which nsbsim writes before any
 /// message), and checks each message against that world.
@@ -89,8 +102,8 @@ pub(crate) struct Limits {
 }
 
 impl Limits {
-    /// `Err` says why `record` exceeds what the log's world allows.
-    pub(crate) fn check(&mut self, record: &Record) -> Result<(), String> {
+    /// `Err` names the message and says why it exceeds what the log's world allows.
+    pub(crate) fn check(&mut self, record: &Record) -> Result<(), Breach> {
         match record {
             Record::Channel(c) => {
                 self.topics
@@ -130,7 +143,7 @@ impl Limits {
             .clone()
     }
 
-    fn message(&mut self, header: &mcap::records::MessageHeader, data: &[u8]) -> Result<(), String> {
+    fn message(&mut self, header: &mcap::records::MessageHeader, data: &[u8]) -> Result<(), Breach> {
         let (topic, encoding) = self
             .topics
             .get(&header.channel_id)
@@ -140,17 +153,21 @@ impl Limits {
             "the {topic} message at log time {:.3} s",
             header.log_time as f64 * 1e-9
         );
-        let bounds = self.bounds().map_err(|why| format!("{name}: {why}"))?;
+        let breach = |why: String| Breach {
+            message: name.clone(),
+            why,
+        };
+        let bounds = self.bounds().map_err(breach)?;
         let count = self.counts.entry(header.channel_id).or_default();
         *count += 1;
         if *count > bounds.count(&topic) {
-            return Err(format!(
-                "{name} is message {count} of its topic; the log's world allows {} ({} ticks)",
+            return Err(breach(format!(
+                "it is message {count} of its topic; the log's world allows {} ({} ticks)",
                 bounds.count(&topic),
                 bounds.messages - 2
-            ));
+            )));
         }
-        content(&topic, &encoding, data, &bounds).map_err(|why| format!("{name} {why}"))
+        content(&topic, &encoding, data, &bounds).map_err(breach)
     }
 }
 
@@ -172,7 +189,7 @@ fn content(topic: &str, encoding: &str, data: &[u8], b: &Bounds) -> Result<(), S
     let size = data.len() as u64;
     if size > max_bytes {
         return Err(format!(
-            "is {size} bytes; the log's world ({} agents) allows {max_bytes}",
+            "it is {size} bytes; the log's world ({} agents) allows {max_bytes}",
             b.agents
         ));
     }
@@ -184,7 +201,7 @@ fn content(topic: &str, encoding: &str, data: &[u8], b: &Bounds) -> Result<(), S
         match occurrences(data, tag) {
             Some(n) if n > most => {
                 return Err(format!(
-                    "holds {n} {what}; the log's world allows {most}"
+                    "it holds {n} {what}; the log's world allows {most}"
                 ))
             }
             _ => {}

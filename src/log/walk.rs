@@ -185,7 +185,7 @@ pub(crate) fn walk_records(
                                             Ok(()) => visit(record)?,
                                             Err(why) => note(
                                                 &mut walk,
-                                                format!("{why} ({name}, byte {k} of its records)"),
+                                                why.at(&format!("{name}, byte {k} of its records")),
                                             )?,
                                         }
                                     }
@@ -238,7 +238,7 @@ pub(crate) fn walk_records(
         saw_footer |= matches!(record, Record::Footer(_));
         match limits.check(&record) {
             Ok(()) => visit(record)?,
-            Err(why) => note(&mut walk, format!("{why} (the record at byte {at})"))?,
+            Err(why) => note(&mut walk, why.at(&format!("the record at byte {at}")))?,
         }
     }
     if !(complete && saw_footer) {
