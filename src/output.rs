@@ -96,7 +96,9 @@ pub fn write_output<E: From<OutputError>>(
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let name = path.file_name().map_or("out".into(), |n| n.to_string_lossy());
+    let name = path
+        .file_name()
+        .map_or("out".into(), |n| n.to_string_lossy());
     // The same extension: what `fill` writes may be chosen by it (plotters).
     let suffix = path
         .extension()
@@ -159,7 +161,10 @@ mod tests {
         }];
         for out in [&log, &hard, &via] {
             let e = write_bytes(out, &inputs, b"png").unwrap_err();
-            assert!(e.to_string().contains("refusing to write over an input"), "{e}");
+            assert!(
+                e.to_string().contains("refusing to write over an input"),
+                "{e}"
+            );
         }
         assert_eq!(std::fs::read_to_string(&log).unwrap(), "log");
     }
@@ -171,7 +176,10 @@ mod tests {
         let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
         assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o644) }, 0);
         let e = write_bytes(&fifo, &[], b"<xml/>").unwrap_err();
-        assert!(e.to_string().contains("is a FIFO, not a regular file"), "{e}");
+        assert!(
+            e.to_string().contains("is a FIFO, not a regular file"),
+            "{e}"
+        );
         assert!(std::os::unix::fs::FileTypeExt::is_fifo(
             &std::fs::symlink_metadata(&fifo).unwrap().file_type()
         ));

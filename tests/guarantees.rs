@@ -233,11 +233,18 @@ fn with_messages(good: &Path, out: &Path, extra: &[(&str, u64, Vec<u8>)]) {
         .create(file)
         .unwrap();
     for s in &raw.schemas {
-        w.add_schema_with_id(s.id, &s.name, &s.encoding, &s.data).unwrap();
+        w.add_schema_with_id(s.id, &s.name, &s.encoding, &s.data)
+            .unwrap();
     }
     for c in &raw.channels {
-        w.add_channel_with_id(c.id, c.schema_id, &c.topic, &c.message_encoding, &c.metadata)
-            .unwrap();
+        w.add_channel_with_id(
+            c.id,
+            c.schema_id,
+            &c.topic,
+            &c.message_encoding,
+            &c.metadata,
+        )
+        .unwrap();
     }
     for a in &raw.attachments {
         w.attach(&mcap::Attachment {
@@ -323,7 +330,11 @@ fn a_small_log_that_decodes_to_gigabytes_is_damage_not_an_abort() {
     let flood = dir.path().join("flood.mcap");
     let empty: Vec<_> = (0..1000).map(|k| ("/metrics", k, Vec::new())).collect();
     with_messages(&good, &flood, &empty);
-    every_reader_rejects(&flood, dir.path(), &["the log's world allows 12 (10 ticks)"]);
+    every_reader_rejects(
+        &flood,
+        dir.path(),
+        &["the log's world allows 12 (10 ticks)"],
+    );
 }
 
 #[test]
@@ -344,15 +355,28 @@ fn outputs_replace_a_symlink_and_never_write_over_an_input() {
     refused(&["report", s(&named), "-o", s(dir.path())], &[&named]);
     let compared = dir.path().join("compare_q_tilde.svg");
     std::fs::copy(&log, &compared).unwrap();
-    refused(&["compare", s(&log), s(&compared), "-o", s(dir.path())], &[&compared]);
+    refused(
+        &["compare", s(&log), s(&compared), "-o", s(dir.path())],
+        &[&compared],
+    );
     // Nothing was written before the refusal.
     assert!(!dir.path().join("index.html").exists());
     // A symlink named like an output is replaced; its target is left as it was.
     let precious = dir.path().join("precious.txt");
     std::fs::write(&precious, "keep me").unwrap();
     for (cmd, names) in [
-        ("report", ["index.html", "clearance.png", "trajectories.svg"]),
-        ("compare", ["index.html", "compare_q_tilde.png", "compare_position_error.svg"]),
+        (
+            "report",
+            ["index.html", "clearance.png", "trajectories.svg"],
+        ),
+        (
+            "compare",
+            [
+                "index.html",
+                "compare_q_tilde.png",
+                "compare_position_error.svg",
+            ],
+        ),
     ] {
         let out = dir.path().join(format!("{cmd}-out"));
         std::fs::create_dir(&out).unwrap();
@@ -361,10 +385,17 @@ fn outputs_replace_a_symlink_and_never_write_over_an_input() {
         }
         let o = nsbsim(&[cmd, s(&log), "-o", s(&out)]);
         assert_eq!(o.status.code(), Some(0), "{cmd}: {}", stderr(&o));
-        assert_eq!(std::fs::read_to_string(&precious).unwrap(), "keep me", "{cmd}");
+        assert_eq!(
+            std::fs::read_to_string(&precious).unwrap(),
+            "keep me",
+            "{cmd}"
+        );
         for n in names {
             let meta = std::fs::symlink_metadata(out.join(n)).unwrap();
-            assert!(meta.is_file() && meta.len() > 100, "{cmd}: {n} is the output");
+            assert!(
+                meta.is_file() && meta.len() > 100,
+                "{cmd}: {n} is the output"
+            );
         }
         // And no temporary file is left behind.
         let stray: Vec<_> = std::fs::read_dir(&out)
@@ -380,7 +411,9 @@ fn outputs_replace_a_symlink_and_never_write_over_an_input() {
     let o = nsbsim(&["check", s(&log), "--junit", s(&junit)]);
     assert!(matches!(o.status.code(), Some(0 | 1)), "{}", stderr(&o));
     assert_eq!(std::fs::read_to_string(&precious).unwrap(), "keep me");
-    assert!(std::fs::read_to_string(&junit).unwrap().contains("<testsuite"));
+    assert!(std::fs::read_to_string(&junit)
+        .unwrap()
+        .contains("<testsuite"));
 }
 
 #[test]
@@ -450,7 +483,11 @@ fn a_junit_fifo_is_refused_without_blocking() {
     }
     let o = child.wait_with_output().unwrap();
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("is a FIFO, not a regular file"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("is a FIFO, not a regular file"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 #[test]
@@ -467,5 +504,8 @@ fn recover_of_a_file_without_a_world_says_there_is_nothing_to_recover() {
         stderr(&o)
     );
     assert!(!out.exists());
-    assert!(std::fs::read_dir(dir.path()).unwrap().count() == 1, "nothing written");
+    assert!(
+        std::fs::read_dir(dir.path()).unwrap().count() == 1,
+        "nothing written"
+    );
 }

@@ -812,7 +812,10 @@ fn a_cut_log_says_where_it_ends_not_the_parser_internals() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains(&ends), "{stderr}");
     assert!(stderr.contains("`nsbsim recover` rewrites it"), "{stderr}");
-    assert!(!stderr.contains("limit") && !stderr.contains("opcode"), "{stderr}");
+    assert!(
+        !stderr.contains("limit") && !stderr.contains("opcode"),
+        "{stderr}"
+    );
     let fixed = dir.path().join("fixed.mcap");
     let out = nsbsim(&["recover", cut.to_str().unwrap(), fixed.to_str().unwrap()]);
     let stdout = String::from_utf8_lossy(&out.stdout);

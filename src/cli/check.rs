@@ -77,8 +77,12 @@ pub(super) fn check(args: &CheckArgs) -> CliResult {
         outln!("{}", checks_table(&results))?;
     }
     if let Some(path) = &args.junit {
-        write_bytes(path, &junit_inputs(args), junit_xml(&world.name, &results).as_bytes())
-            .map_err(CliError::input)?;
+        write_bytes(
+            path,
+            &junit_inputs(args),
+            junit_xml(&world.name, &results).as_bytes(),
+        )
+        .map_err(CliError::input)?;
     }
     Ok(if all_pass(&results) {
         Outcome::Success

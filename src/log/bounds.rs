@@ -143,7 +143,11 @@ impl Limits {
             .clone()
     }
 
-    fn message(&mut self, header: &mcap::records::MessageHeader, data: &[u8]) -> Result<(), Breach> {
+    fn message(
+        &mut self,
+        header: &mcap::records::MessageHeader,
+        data: &[u8],
+    ) -> Result<(), Breach> {
         let (topic, encoding) = self
             .topics
             .get(&header.channel_id)
@@ -179,11 +183,14 @@ fn content(topic: &str, encoding: &str, data: &[u8], b: &Bounds) -> Result<(), S
             &[(2, "agents", b.agents)],
         ),
         METRICS_TOPIC => (FIXED_BYTES, &[]),
-        SUMMARY_TOPIC => (u64::MAX, &[
-            (9, "agents", b.agents),
-            (10, "contacts", b.contacts()),
-            (11, "phases", b.phases),
-        ]),
+        SUMMARY_TOPIC => (
+            u64::MAX,
+            &[
+                (9, "agents", b.agents),
+                (10, "contacts", b.contacts()),
+                (11, "phases", b.phases),
+            ],
+        ),
         _ => return Ok(()),
     };
     let size = data.len() as u64;

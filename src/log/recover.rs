@@ -71,7 +71,11 @@ pub fn recover(
     let log = parse_raw_with(&bytes, input, OnDamage::Skip)?;
     // Without its world a log is no run to rebuild: no tool could read it.
     let worlds = [super::WORLD_ATTACHMENT, super::RESOLVED_ATTACHMENT];
-    if !log.attachments.iter().any(|a| worlds.contains(&a.name.as_str())) {
+    if !log
+        .attachments
+        .iter()
+        .any(|a| worlds.contains(&a.name.as_str()))
+    {
         return Err(RecoverError::Nothing {
             path: input.into(),
             why: log.truncated,

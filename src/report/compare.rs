@@ -8,11 +8,11 @@ use crate::log::INNER_TOLERANCE;
 use super::figures::{LineChart, Series};
 use super::html;
 use super::jobs::{create_dir, draw_all, write_index, Job};
-use crate::output::Input;
 use super::run_data::{list_ids, shown_agents, Run};
 use super::table::CompareRow;
 use super::ticks::Quantity;
 use super::{ReportError, ReportFiles};
+use crate::output::Input;
 
 pub(crate) fn max_all(values: impl Iterator<Item = Option<f64>>) -> Option<f64> {
     let mut best: Option<f64> = None;

@@ -3,8 +3,8 @@
 use std::path::{Path, PathBuf};
 
 use super::figures::{self, LineChart, PlaneFigure};
-use crate::output::{check_output, write_bytes, write_output, Input};
 use super::{FigureFile, ReportError, CHART_SIZE};
+use crate::output::{check_output, write_bytes, write_output, Input};
 
 /// A figure to draw, with its file stem.
 pub(crate) enum Job {

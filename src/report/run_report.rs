@@ -9,11 +9,11 @@ use crate::run::checks;
 use super::figures::{LineChart, Series};
 use super::html;
 use super::jobs::{create_dir, draw_all, write_index, Job};
-use crate::output::Input;
 use super::run_data::{pick_agents, ranked, secs, Run, WORST_SHOWN};
 use super::ticks::Quantity;
 use super::trajectories::{plane_figure, plane_size, zoom_figure};
 use super::{ReportError, ReportFiles, FORMATION_COLOR};
+use crate::output::Input;
 
 /// The palette's mid grey: the envelope of all agents.
 const ENVELOPE_COLOR: usize = 11;

@@ -12,8 +12,8 @@ use std::path::{Path, PathBuf};
 use super::figures;
 use super::metric::Metric;
 use super::run::{record_path, PlanRecord, RunRecord};
-use crate::output::{check_output, write_bytes, Input, OutputError};
 use super::SweepError;
+use crate::output::{check_output, write_bytes, Input, OutputError};
 
 /// What `collect` found.
 #[derive(Debug, Clone, PartialEq)]
@@ -62,7 +62,10 @@ pub fn collect(dir: &Path) -> Result<Collected, SweepError> {
     }
     let (csv, html) = (dir.join("results.csv"), dir.join("index.html"));
     let read = read_files(dir, &plan);
-    let inputs = read.iter().map(|(what, path)| Input { what, path }).collect::<Vec<_>>();
+    let inputs = read
+        .iter()
+        .map(|(what, path)| Input { what, path })
+        .collect::<Vec<_>>();
     // Both checked before either is written.
     let refused = |e: OutputError| SweepError::Other(e.to_string());
     check_output(&csv, &inputs)
@@ -70,8 +73,12 @@ pub fn collect(dir: &Path) -> Result<Collected, SweepError> {
         .map_err(refused)?;
     write_bytes(&csv, &inputs, table(&plan, &records).as_bytes()).map_err(refused)?;
     let figs = figures::draw(&plan, &records, dir)?;
-    write_bytes(&html, &inputs, page(&plan, &records, &missing, &figs).as_bytes())
-        .map_err(refused)?;
+    write_bytes(
+        &html,
+        &inputs,
+        page(&plan, &records, &missing, &figs).as_bytes(),
+    )
+    .map_err(refused)?;
     Ok(Collected {
         plan,
         records,
@@ -85,8 +92,13 @@ pub fn collect(dir: &Path) -> Result<Collected, SweepError> {
 /// over: the plan, the sweep file and its base world (when still there).
 fn read_files(dir: &Path, plan: &PlanRecord) -> Vec<(&'static str, PathBuf)> {
     let sweep = PathBuf::from(&plan.sweep_file);
-    let base = super::SweepFile::load(&sweep).ok().map(|s| ("the base world", s.base));
-    let mut out = vec![("the plan", dir.join("plan.json")), ("the sweep file", sweep)];
+    let base = super::SweepFile::load(&sweep)
+        .ok()
+        .map(|s| ("the base world", s.base));
+    let mut out = vec![
+        ("the plan", dir.join("plan.json")),
+        ("the sweep file", sweep),
+    ];
     out.extend(base);
     out
 }
