@@ -91,7 +91,11 @@ fn messages_hash(log: &[u8]) -> String {
     let mut hash = Sha256::new();
     for message in mcap::MessageStream::new(log).expect("an MCAP file") {
         let m = message.expect("a whole message");
-        for part in [m.channel.topic.as_bytes(), &m.log_time.to_le_bytes(), &m.data] {
+        for part in [
+            m.channel.topic.as_bytes(),
+            &m.log_time.to_le_bytes(),
+            &m.data,
+        ] {
             hash.update((part.len() as u64).to_le_bytes());
             hash.update(part);
         }

@@ -12,6 +12,7 @@ use super::run_data::{list_ids, shown_agents, Run};
 use super::table::CompareRow;
 use super::ticks::Quantity;
 use super::{ReportError, ReportFiles};
+use crate::output::Input;
 
 pub(crate) fn max_all(values: impl Iterator<Item = Option<f64>>) -> Option<f64> {
     let mut best: Option<f64> = None;
@@ -106,17 +107,25 @@ pub fn write_compare(logs: &[PathBuf], out_dir: &Path) -> Result<ReportFiles, Re
 }
 
 pub(crate) fn compare_runs(runs: &[Run], out_dir: &Path) -> Result<ReportFiles, ReportError> {
-    create_dir(out_dir)?;
+    let inputs: Vec<Input> = runs
+        .iter()
+        .map(|r| Input {
+            what: "a compared log",
+            path: &r.path,
+        })
+        .collect();
     let labels = run_labels(runs);
+    let jobs = compare_jobs(runs, &labels);
+    create_dir(out_dir)?;
     let rows: Vec<CompareRow> = runs
         .iter()
         .zip(&labels)
         .map(|(r, l)| compare_row(r, l.clone()))
         .collect();
     let warnings = compare_warnings(runs);
-    let figures = draw_all(&compare_jobs(runs, &labels), out_dir)?;
+    let figures = draw_all(&jobs, out_dir, &inputs)?;
     let page = html::compare_page(runs, &rows, &figures, &warnings);
-    let index = write_index(out_dir, page)?;
+    let index = write_index(out_dir, page, &inputs)?;
     Ok(ReportFiles {
         dir: out_dir.into(),
         index,

@@ -13,6 +13,7 @@ use super::run_data::{pick_agents, ranked, secs, Run, WORST_SHOWN};
 use super::ticks::Quantity;
 use super::trajectories::{plane_figure, plane_size, zoom_figure};
 use super::{ReportError, ReportFiles, FORMATION_COLOR};
+use crate::output::Input;
 
 /// The palette's mid grey: the envelope of all agents.
 const ENVELOPE_COLOR: usize = 11;
@@ -55,13 +56,17 @@ pub fn write_report_with(
             });
         }
     }
-    create_dir(out_dir)?;
+    let inputs = [Input {
+        what: "the log",
+        path: log,
+    }];
     let jobs = report_jobs(&run, opts.agents.as_deref());
-    let figures = draw_all(&jobs, out_dir)?;
+    create_dir(out_dir)?;
+    let figures = draw_all(&jobs, out_dir, &inputs)?;
     let results = checks::evaluate(&run.world, &run.summary);
     let warnings = run.warnings();
     let page = html::report_page(&run, &figures, &results, &warnings);
-    let index = write_index(out_dir, page)?;
+    let index = write_index(out_dir, page, &inputs)?;
     Ok(ReportFiles {
         dir: out_dir.into(),
         index,

@@ -28,6 +28,7 @@ use super::records::{read_record, RecordState};
 use super::shard::Shard;
 use super::SweepError;
 use crate::log::{read_log, RunSummary};
+use crate::output::OutputError;
 use crate::run::checks::{all_pass, evaluate};
 use crate::run::{run, Ending, RunOptions};
 use crate::world::World;
@@ -259,10 +260,8 @@ pub fn record_path(dir: &Path, id: &str) -> PathBuf {
     runs_dir(dir).join(format!("{id}.json"))
 }
 
-/// Writes `bytes` to `path` through a temporary file in the same folder and a
-/// rename. The temporary name is unique (created exclusively with a random
-/// part, not the process id: two shards in separate PID namespaces may have
-/// the same pid), and a failed write leaves no temporary file behind.
+/// Writes `bytes` to `path` whole or not at all ([`crate::output::write_output`]:
+/// a uniquely named temporary file in the same folder, then a rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     write_atomic_with(path, |w| w.write_all(bytes))
 }
@@ -272,25 +271,16 @@ pub fn write_atomic_with(
     path: &Path,
     write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
-    let name = path
-        .file_name()
-        .map_or("out".into(), |n| n.to_string_lossy().to_string());
-    let folder = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
+    let io = |source| OutputError::Io {
+        path: path.into(),
+        source,
     };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(&format!(".{name}."))
-        .suffix(".tmp")
-        .tempfile_in(folder)?;
-    {
-        let mut buffered = std::io::BufWriter::new(&mut tmp);
-        write(&mut buffered)?;
-        buffered.flush()?;
-    }
-    tmp.as_file().sync_all()?;
-    tmp.persist(path).map_err(|e| e.error)?;
-    Ok(())
+    crate::output::write_output(path, &[], |tmp| {
+        let mut file = std::io::BufWriter::new(std::fs::File::create(tmp).map_err(io)?);
+        write(&mut file).map_err(io)?;
+        file.flush().map_err(io)
+    })
+    .map_err(std::io::Error::other)
 }
 
 /// The most bytes read of `DIR/plan.json` (a plan of [`MAX_RUNS`](super::plan::MAX_RUNS) runs is far less).
