@@ -846,3 +846,301 @@ fn moving_obstacle_keys_of_the_wrong_type() {
         ],
     );
 }
+
+#[test]
+fn vectors_of_the_wrong_length_are_located_errors_whatever_they_hold() {
+    // Each in its own table: serde reports the first problem of a table only.
+    let text = mutate("start = [0.0, 0.0]", "start = [0.0, 0.0, \"x\", true]")
+        .replacen("start = [3.0, 0.0]", "start = [3.0, 0.0]\nbias = [1.0]", 1)
+        .replacen("r = [5, 7]", "r = [5, 7, 9]", 1)
+        .replacen(
+            "points = [[0.0, 0.0], [3.0, 0.0]]",
+            "points = [[0.0, 0.0], [3.0, 0.0, 1.0]]",
+            1,
+        )
+        .replacen("at = [20.0, 0.0]", "at = [20.0, 0.0, 0.0, 0.0]", 1);
+    let errors = shown(&World::parse(&text, "w.toml").unwrap_err());
+    assert_eq!(
+        errors.lines().collect::<Vec<_>>(),
+        [
+            "error: w.toml:11:5: `controller.r`: expected 2 whole numbers [p, q], found 3 entries; write `r = [p, q]`, two positive odd integers with r = p/q",
+            "error: w.toml:24:24: `formation.points[1]`: expected 2 numbers [x, y], found 3 entries",
+            "error: w.toml:27:9: `agents[0].start`: expected 2 numbers [x, y], found 4 entries",
+            "error: w.toml:36:8: `agents[1].bias`: expected 2 numbers [x, y], found 1 entry",
+            "error: w.toml:39:6: `obstacles[0].at`: expected 2 numbers [x, y], found 4 entries",
+        ]
+    );
+    assert_errors(
+        "estimate = [1.0, 0.0, 0.0, 0.0]",
+        "estimate = [1.0, 0.0, 0.0, 0.0, 9.0]",
+        &["error: w.toml:32:12: `agents[0].estimate`: expected 4 numbers [mass, damping, g_x, g_y], found 5 entries"],
+    );
+    assert_errors(
+        "theta_min = [0.2, 0.0, -5.0, -5.0]",
+        "theta_min = [0.2, 0.0, -5.0, -5.0, [1]]",
+        &["error: w.toml:13:13: `controller.theta_min`: expected 4 numbers [mass, damping, g_x, g_y], found 5 entries"],
+    );
+    assert_errors(
+        "points = [[0.0, 0.0], [3.0, 0.0]]",
+        "velocity = [1.0, 0.0, 0.0]\nshape = {kind = \"line\", spacing = 3.0, origin = [1.0, 2.0, 3.0]}",
+        &["error: w.toml:24:1: `formation.shape.origin`: expected 2 numbers [x, y], found 3 entries"],
+    );
+    assert_errors(
+        "[checks]",
+        "[[agent_groups]]\nrandom = {count = 2, region = [[50.0, 50.0], [60.0, 60.0], [70.0, 70.0]]}\n[checks]",
+        &["error: w.toml:51:31: `agent_groups[0].random.region`: expected 2 points [[x0, y0], [x1, y1]], found 3 entries"],
+    );
+}
+
+#[test]
+fn a_dotted_override_of_the_wrong_length_names_its_override() {
+    let overrides = vec![(
+        "agents[0].start".to_string(),
+        toml::Value::Array(vec![1.into(), 2.into(), 3.into()]),
+    )];
+    let problems = World::with_dotted(BASE, "w.toml", &overrides).unwrap_err();
+    assert_eq!(problems.len(), 1, "{problems:?}");
+    assert_eq!(problems[0].override_index, Some(0));
+    assert_eq!(problems[0].key.as_deref(), Some("agents[0].start"));
+    assert_eq!(
+        problems[0].message,
+        "expected 2 numbers [x, y], found 3 entries"
+    );
+}
+
+#[test]
+fn values_that_would_blow_up_in_the_run_are_out_of_range() {
+    assert_errors(
+        "radius = 1.0\n\n[[obstacles]]\nshape = \"polygon\"",
+        "radius = 1.0\npath = [[20.0, 0.0], [30.0, 0.0]]\nspeed = 1e300\nloop = true\n\n[[obstacles]]\nshape = \"polygon\"",
+        &["error: w.toml:42:9: `obstacles[0].speed`: is 1e300, outside the range nsbsim simulates: expected |value| in [1e-9, 1e6] m/s"],
+    );
+    assert_errors(
+        "radius = 1.0\n\n[[obstacles]]\nshape = \"polygon\"",
+        "radius = 1.0\nvelocity = [1e300, 0.0]\n\n[[obstacles]]\nshape = \"polygon\"",
+        &["error: w.toml:41:12: `obstacles[0].velocity`: is 1e300, outside the range nsbsim simulates: expected |value| in [1e-9, 1e6] m/s"],
+    );
+    assert_errors(
+        "[checks]",
+        "[noise]\nposition = 1e300\nvelocity = 1e-300\n[checks]",
+        &["error: w.toml:51:12: `noise.position`: is 1e300, outside the range nsbsim simulates: expected |value| in [0e0, 1e6] m"],
+    );
+    assert_errors(
+        "points = [[0.0, 0.0], [3.0, 0.0]]",
+        "shape = {kind = \"line\", spacing = 1e-300}",
+        &["error: w.toml:24:35: `formation.shape.spacing`: is 1e-300, outside the range nsbsim simulates: expected |value| in [1e-6, 1e6] m"],
+    );
+    assert_errors(
+        "[checks]",
+        "[[agent_groups]]\nrandom = {count = 2, region = [[50.0, 50.0], [60.0, 60.0]], min_gap = 1e300}\n[checks]",
+        &["error: w.toml:51:71: `agent_groups[0].random.min_gap`: is 1e300, outside the range nsbsim simulates: expected |value| in [0e0, 1e6] m"],
+    );
+}
+
+#[test]
+fn flags_out_of_range_are_refused_and_print_their_value_as_written() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("w.toml"), BASE).unwrap();
+    let out = nsbsim(&["run", "w.toml", "--realtime", "1e-300"], dir.path());
+    assert_clean_usage_error(
+        &out,
+        "error: --realtime 1e-300: expected 0 (as fast as possible) or a factor in [1e-3, 1e6]",
+    );
+    let out = nsbsim(&["run", "w.toml", "--chunk-wall", "1e300"], dir.path());
+    assert_clean_usage_error(
+        &out,
+        "error: --chunk-wall 1e300: expected a number of seconds > 0 and ≤ 86400 (one day)",
+    );
+}
+
+#[test]
+fn a_mission_below_motion_and_a_polyline_that_repeats_a_vertex() {
+    assert_errors(
+        "priority = [\"avoidance\", \"motion\"]",
+        "priority = [\"motion\", \"separation\"]",
+        &["error: w.toml:17:12: `missions.priority`: ranks separation below \"motion\", where it can never act (the motion task uses both dimensions of every agent); expected \"motion\" last"],
+    );
+    assert_errors(
+        "points = [[-20.0, 0.0], [-20.0, 10.0]]",
+        "points = [[-20.0, 0.0], [-20.0, 10.0], [-20.0, 10.0]]",
+        &["error: w.toml:48:40: `obstacles[2].points[2]`: repeats point 1 [-20.0, 10.0]; expected consecutive points to differ"],
+    );
+}
+
+#[test]
+fn an_obstacle_typo_hides_no_other_value_error() {
+    let text = mutate("shape = \"circle\"", "shape = \"circel\"")
+        .replacen("safe_distance = 2.0", "safe_distance = -2.0", 1)
+        .replacen("mass = 1.0", "mass = 0.0", 1);
+    let errors = shown(&World::parse(&text, "w.toml").unwrap_err());
+    assert_eq!(
+        errors.lines().collect::<Vec<_>>(),
+        [
+            "error: w.toml:20:17: `missions.avoidance.safe_distance`: is -2, expected a number ≥ 0",
+            "error: w.toml:29:8: `agents[0].mass`: is 0, expected a number > 0",
+            "error: w.toml:38:9: `obstacles[0].shape`: unknown shape \"circel\", expected `point`, `circle`, `rectangle`, `polygon` or `polyline`; did you mean `circle`?",
+        ]
+    );
+}
+
+/// The world's warnings, as `validate` prints them.
+fn warnings_of(text: &str) -> Vec<String> {
+    let world = World::parse(text, "w.toml").expect("a world with warnings is valid");
+    world.warnings.iter().map(|w| format!("warning: {w}")).collect()
+}
+
+#[test]
+fn times_at_or_after_the_end_of_the_run_are_warned_about() {
+    let text = mutate(
+        "points = [[0.0, 0.0], [3.0, 0.0]]\n",
+        "points = [[0.0, 0.0], [3.0, 0.0]]\n[[formation.phases]]\nat = 0.5\nvelocity = [1.0, 0.0]\n[[formation.phases]]\nat = 1.0\nvelocity = [0.0, 0.0]\n",
+    )
+    .replacen("max_force = 20.0", "max_force = 20.0\nfail_at = 2.0", 1)
+    .replacen("min_clearance = 2.0", "min_clearance = 2.0\nsettle_by = 1.0\nsettle_within = 0.6", 1);
+    assert_eq!(
+        warnings_of(&text),
+        [
+            "warning: w.toml:29:6: `formation.phases[1].at`: is 1 s, at or after the end of the run (`simulation.duration` = 1 s): the phase never starts",
+            "warning: w.toml:38:11: `agents[0].fail_at`: is 2 s, at or after the end of the run (`simulation.duration` = 1 s): the agent never fails",
+            "warning: w.toml:59:13: `checks.settle_by`: is 1 s, at or after the end of the run (`simulation.duration` = 1 s): it only asks that the agents settle before the run ends",
+            "warning: w.toml:60:17: `checks.settle_within`: is 0.6 s, but the run ends 0.5 s after the last phase starts (at 0.5 s): that phase is judged on less than its window",
+        ]
+    );
+    // A longer run (`--duration`) has none of them.
+    let world = World::parse(&text, "w.toml").unwrap();
+    let longer = world
+        .with_overrides(&nsbsim::world::Overrides {
+            controller: None,
+            duration: Some(10.0),
+        })
+        .unwrap();
+    assert_eq!(longer.warnings, []);
+    assert_eq!(warnings_of(BASE), Vec::<String>::new());
+}
+
+#[test]
+fn a_resting_formation_point_inside_an_obstacle_is_warned_about() {
+    // At rest (velocity 0): agent 1's point is the circle's centre.
+    assert_eq!(
+        warnings_of(&mutate(
+            "points = [[0.0, 0.0], [3.0, 0.0]]",
+            "points = [[0.0, 0.0], [20.0, 0.5]]"
+        )),
+        ["warning: w.toml:24:24: `formation.points[1]`: puts agent 1 at rest at [20, 0.5], inside obstacle 0 (circle) with its radius 0.5 m: the agent can never reach it"]
+    );
+    // Moving on at the end, it is only passed through.
+    assert_eq!(
+        warnings_of(&mutate(
+            "points = [[0.0, 0.0], [3.0, 0.0]]",
+            "points = [[0.0, 0.0], [20.0, 0.5]]\nvelocity = [1.0, 0.0]"
+        )),
+        Vec::<String>::new()
+    );
+    // The end of the waypoints is where it rests.
+    assert_eq!(
+        warnings_of(&mutate(
+            "points = [[0.0, 0.0], [3.0, 0.0]]",
+            "points = [[0.0, 0.0], [3.0, 0.0]]\nwaypoints = [[1.5, 0.0], [-18.5, 5.0]]\nspeed = 100.0"
+        )),
+        [
+            "warning: w.toml:24:24: `formation.points[1]`: puts agent 1 at rest at [-17, 5], inside obstacle 2 (polyline) with its radius 0.5 m: the agent can never reach it",
+        ]
+    );
+}
+
+#[test]
+fn a_step_too_coarse_for_the_gains_is_warned_about() {
+    // Bound 2m/(c_sigma + d + m(c1 + c2·ζ1 + k)) = 2/(4 + 1 + 0.5·4.7926 + 0.5) = 0.2533 s.
+    assert_eq!(
+        warnings_of(&mutate("dt = 0.01", "dt = 0.15")),
+        ["warning: w.toml:5:6: `simulation.dt`: is 0.15 s, above 0.4 × the step bound 0.2533 s of agent 0 (2m/(c_sigma + d + m·(c1 + c2·ζ1 + k)) with m = 1 kg, d = 0 N·s/m): the discrete law may oscillate or not settle; expected dt ≤ 0.1013"]
+    );
+    assert_eq!(warnings_of(&mutate("dt = 0.01", "dt = 0.1")), Vec::<String>::new());
+}
+
+#[test]
+fn validate_and_run_print_warnings_and_the_run_logs_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = mutate("max_force = 20.0", "max_force = 20.0\nfail_at = 5.0");
+    std::fs::write(dir.path().join("w.toml"), text).unwrap();
+    let warning = "warning: w.toml:32:11: `agents[0].fail_at`: is 5 s, at or after the end of the run (`simulation.duration` = 1 s): the agent never fails";
+    let out = nsbsim(&["validate", "w.toml"], dir.path());
+    assert_eq!(out.status.code(), Some(0));
+    assert_eq!(String::from_utf8_lossy(&out.stderr).trim_end(), warning);
+    let out = nsbsim(&["run", "w.toml", "-o", "w.mcap"], dir.path());
+    assert_eq!(out.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&out.stderr).contains(warning));
+    let log = nsbsim::log::read_log(&dir.path().join("w.mcap")).unwrap();
+    let events: Vec<String> = log
+        .events
+        .iter()
+        .map(|m| String::from_utf8_lossy(&m.data).into_owned())
+        .collect();
+    assert!(
+        events.iter().any(|e| e.contains("`agents[0].fail_at`: is 5 s, at or after the end of the run")),
+        "{events:?}"
+    );
+}
+
+/// Every key of the schema's structs (and of an obstacle entry), under the
+/// sections that struct is read at.
+fn schema_keys() -> Vec<String> {
+    let schema = include_str!("../src/world/schema.rs");
+    let sections: &[(&str, &[&str])] = &[
+        ("WorldFile", &[""]),
+        ("Simulation", &["simulation."]),
+        ("ControllerParams", &["controller."]),
+        ("Missions", &["missions."]),
+        ("GainMission", &["missions.formation.", "missions.barycenter."]),
+        ("RepulsionParams", &["missions.avoidance.", "missions.separation."]),
+        ("Formation", &["formation."]),
+        ("Phase", &["formation.phases[]."]),
+        ("AgentSpec", &["agent_defaults.", "agents[]."]),
+        ("Noise", &["noise."]),
+        ("Disturbance", &["disturbance."]),
+        ("ChecksSpec", &["checks."]),
+        ("FormationShape", &["formation.shape."]),
+        ("GridSpec", &["agent_groups[].grid.", "obstacle_fields[].grid."]),
+        ("RandomSpec", &["agent_groups[].random.", "obstacle_fields[].random."]),
+        ("AgentGroup", &["agent_groups[]."]),
+        ("ObstacleField", &["obstacle_fields[]."]),
+        ("ObstacleEntry", &[]),
+    ];
+    let mut keys = Vec::new();
+    let mut current: Option<&[&str]> = None;
+    let mut skip_next = false;
+    for line in schema.lines() {
+        let line = line.trim();
+        if let Some(rest) = line.strip_prefix("pub struct ").filter(|r| !r.ends_with(';')) {
+            let name = rest.split(['<', ' ', '{']).next().unwrap();
+            let found = sections.iter().find(|(n, _)| *n == name);
+            current = Some(found.unwrap_or_else(|| panic!("struct {name} has no section here")).1);
+        } else if line == "}" {
+            current = None;
+        } else if line.starts_with("#[serde(skip)]") || line.starts_with("#[serde(flatten)]") {
+            skip_next = true;
+        } else if let (Some(prefixes), Some(field)) = (current, line.strip_prefix("pub ")) {
+            let name = field.split(':').next().unwrap();
+            if !std::mem::take(&mut skip_next) {
+                keys.extend(prefixes.iter().map(|p| format!("{p}{name}")));
+            }
+        }
+    }
+    for key in ["shape", "at", "radius", "size", "angle", "points", "velocity", "path", "speed", "loop"] {
+        keys.push(format!("obstacles[].{key}"));
+    }
+    keys
+}
+
+#[test]
+fn every_key_of_the_world_format_is_documented() {
+    let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/world-format.md"))
+        .expect("docs/world-format.md exists");
+    let keys = schema_keys();
+    assert!(keys.len() > 100, "{keys:?}");
+    let missing: Vec<&String> = keys
+        .iter()
+        .filter(|k| !doc.contains(&format!("| `{k}` |")))
+        .collect();
+    assert!(missing.is_empty(), "docs/world-format.md has no row for {missing:?}");
+}

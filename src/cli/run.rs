@@ -58,6 +58,9 @@ pub(super) fn run(args: RunArgs, command_line: String) -> CliResult {
     // First, so a signal during start-up (a huge world loads for a while) acts at once.
     let stop = signals::install();
     let world = world_to_run(&args)?;
+    for w in &world.warnings {
+        eprintln!("warning: {w}");
+    }
     let chunk_wall = chunk_wall(args.chunk_wall)?;
     let output = args.output.clone().unwrap_or_else(|| match &args.replay {
         Some(log) => replay::default_output(log),
@@ -147,11 +150,20 @@ fn start_live(addr: SocketAddr) -> Result<Arc<LiveServer>, CliError> {
     Ok(Arc::new(server))
 }
 
+/// The slowest and fastest `--realtime` factor (besides 0): slower, a run of
+/// one simulated second takes more than 17 minutes of wall time (1e-300
+/// never ends); faster, pacing changes nothing.
+pub(crate) const REALTIME_RANGE: (f64, f64) = (1e-3, 1e6);
+
 fn realtime(factor: Option<f64>, live: bool) -> Result<f64, CliError> {
+    let (lo, hi) = REALTIME_RANGE;
     match factor {
-        Some(f) if !(f.is_finite() && f >= 0.0) => Err(CliError::Input(format!(
-            "--realtime {f}: expected a factor ≥ 0 (0 = as fast as possible)"
-        ))),
+        Some(f) if !(f.is_finite() && (f == 0.0 || (lo..=hi).contains(&f))) => {
+            Err(CliError::Input(format!(
+                "--realtime {}: expected 0 (as fast as possible) or a factor in [{lo:e}, {hi:e}]",
+                crate::math::show(f)
+            )))
+        }
         Some(f) => Ok(f),
         None if live => Ok(1.0),
         None => Ok(0.0),
@@ -165,7 +177,8 @@ fn chunk_wall(seconds: Option<f64>) -> Result<Option<std::time::Duration>, CliEr
     match seconds {
         Some(s) if !(s.is_finite() && s > 0.0 && s <= MAX_CHUNK_WALL) => {
             Err(CliError::Input(format!(
-                "--chunk-wall {s}: expected a number of seconds > 0 and ≤ {MAX_CHUNK_WALL} (one day)"
+                "--chunk-wall {}: expected a number of seconds > 0 and ≤ {MAX_CHUNK_WALL} (one day)",
+                crate::math::show(s)
             )))
         }
         s => Ok(s.map(std::time::Duration::from_secs_f64)),

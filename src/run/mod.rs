@@ -178,6 +178,11 @@ fn run_here(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
     }
     // Encoding and compression run beside the simulation; the bytes are the same.
     let mut log = BackgroundLog::spawn(log);
+    // Unlocated (the log's own world has other lines), so a replay logs the same bytes.
+    for w in &world.warnings {
+        let key = w.key.as_ref().map_or(String::new(), |k| format!("`{k}`: "));
+        log.event(&Event::new(0.0, Level::Warning, "world", format!("{key}{}", w.message)))?;
+    }
     let mut summary = RunSummary::new(&world, &meta.controller);
     let mut tracker = EventTracker::new(&world.checks, world.agents.len());
     let total = world.ticks();

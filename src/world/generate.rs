@@ -19,8 +19,10 @@ use std::collections::HashMap;
 use rand_chacha::ChaCha8Rng;
 use rand_core::{RngCore, SeedableRng};
 
+use super::validate::LENGTH_RANGE;
 use super::schema::{FieldShape, FormationShape, GridSpec, ObstacleField, RandomSpec, ShapeKind};
 use crate::geometry::Obstacle;
+use crate::math::show;
 
 /// `(key, what is wrong)`, like the validator's problems.
 pub(crate) type Problems = Vec<(String, String)>;
@@ -29,6 +31,47 @@ pub(crate) type Problems = Vec<(String, String)>;
 pub const RANDOM_PACKING: f64 = 0.45;
 /// The most entities one generator may make.
 pub const MAX_GENERATED: u64 = 10_000_000;
+/// The most agents, and the most obstacles, one world may have in all
+/// (written and generated): checked on the counts the generators ask for,
+/// before any is made, so six small entries cannot ask for 6 × 10⁷ agents.
+pub const MAX_TOTAL: u64 = 10_000_000;
+
+/// How many entities a generator entry asks for (saturating), and the key that says so.
+pub(crate) fn requested(
+    grid_spec: Option<&GridSpec>,
+    random_spec: Option<&RandomSpec>,
+    path: &str,
+) -> (u64, String) {
+    match (grid_spec, random_spec) {
+        (Some(g), _) => (g.rows.saturating_mul(g.cols), format!("{path}.grid")),
+        (None, Some(r)) => (r.count, format!("{path}.random.count")),
+        (None, None) => (0, path.to_string()),
+    }
+}
+
+/// The first entry whose request brings the total past [`MAX_TOTAL`],
+/// reported at its key; `explicit` entities are written out in the file.
+pub(crate) fn check_total(
+    what: &str,
+    explicit: usize,
+    requests: impl Iterator<Item = (u64, String)>,
+    problems: &mut Problems,
+) -> bool {
+    let mut total = explicit as u64;
+    for (n, key) in requests {
+        total = total.saturating_add(n);
+        if total > MAX_TOTAL {
+            problems.push((
+                key,
+                format!(
+                    "brings the {what}s to {total} in all, expected at most {MAX_TOTAL} {what}s in one world (written and generated together)"
+                ),
+            ));
+            return false;
+        }
+    }
+    true
+}
 
 /// The centres of a `grid = {…}` generator, row by row; `None` after reporting problems.
 pub(crate) fn grid(
@@ -64,15 +107,18 @@ pub(crate) fn grid(
     if !(g.spacing.is_finite() && g.spacing > 0.0) {
         problems.push((
             format!("{path}.spacing"),
-            format!("is {}, expected a finite number > 0", g.spacing),
+            format!("is {}, expected a finite number > 0", show(g.spacing)),
         ));
+    } else if let Some(why) = out_of_range(g.spacing, LENGTH_RANGE, "m") {
+        problems.push((format!("{path}.spacing"), why));
     } else if several && bound_radius.is_finite() && g.spacing < 2.0 * bound_radius {
         problems.push((
             format!("{path}.spacing"),
             format!(
-                "is {} m, less than twice the radius {bound_radius} m: neighbours would overlap; expected spacing ≥ {}",
-                g.spacing,
-                2.0 * bound_radius
+                "is {} m, less than twice the radius {} m: neighbours would overlap; expected spacing ≥ {}",
+                show(g.spacing),
+                show(bound_radius),
+                show(2.0 * bound_radius)
             ),
         ));
     }
@@ -89,6 +135,17 @@ pub(crate) fn grid(
         }
     }
     Some(out)
+}
+
+/// The validator's range message for a finite, non-zero `value` outside `[lo, hi]`.
+fn out_of_range(value: f64, (lo, hi): (f64, f64), unit: &str) -> Option<String> {
+    let a = value.abs();
+    (a != 0.0 && !(lo..=hi).contains(&a)).then(|| {
+        format!(
+            "is {}, outside the range nsbsim simulates: expected |value| in [{lo:e}, {hi:e}] {unit}",
+            show(value)
+        )
+    })
 }
 
 /// A uniform draw in `[0, 1)` from the top 53 bits of one 64-bit output.
@@ -131,8 +188,10 @@ pub(crate) fn random(
     if !(r.min_gap.is_finite() && r.min_gap >= 0.0) {
         problems.push((
             format!("{path}.min_gap"),
-            format!("is {}, expected a finite number ≥ 0", r.min_gap),
+            format!("is {}, expected a finite number ≥ 0", show(r.min_gap)),
         ));
+    } else if let Some(why) = out_of_range(r.min_gap, (0.0, LENGTH_RANGE.1), "m") {
+        problems.push((format!("{path}.min_gap"), why));
     }
     if problems.len() > before || !bound_radius.is_finite() {
         return None;
@@ -148,8 +207,8 @@ pub(crate) fn random(
             problems.push((
                 format!("{path}.count"),
                 format!(
-                    "is {}, more than the {fit} that fit at random in a {w} m × {h} m region with centres {d} m apart (min_gap {} m + twice the radius {} m); expected a larger region, a smaller count or min_gap, or a grid",
-                    r.count, r.min_gap, bound_radius.max(0.0)
+                    "is {}, more than the {} that fit at random in a {} m × {} m region with centres {} m apart (min_gap {} m + twice the radius {} m); expected a larger region, a smaller count or min_gap, or a grid",
+                    r.count, show(fit), show(w), show(h), show(d), show(r.min_gap), show(bound_radius.max(0.0))
                 ),
             ));
             return None;
@@ -185,9 +244,10 @@ pub(crate) fn random(
         problems.push((
             format!("{path}.count"),
             format!(
-                "is {}, but only {} centres {d} m apart were placed in {draws} draws; expected a larger region, a smaller count or min_gap, or a grid",
+                "is {}, but only {} centres {} m apart were placed in {draws} draws; expected a larger region, a smaller count or min_gap, or a grid",
                 r.count,
-                out.len()
+                out.len(),
+                show(d)
             ),
         ));
         return None;
@@ -266,7 +326,7 @@ pub(crate) fn field_template(
                 Some(radius) => {
                     problems.push((
                         format!("{path}.radius"),
-                        format!("is {radius}, expected a finite number > 0"),
+                        format!("is {}, expected a finite number > 0", show(radius)),
                     ));
                     None
                 }
@@ -285,7 +345,7 @@ pub(crate) fn field_template(
             if !angle.is_finite() {
                 problems.push((
                     format!("{path}.angle"),
-                    format!("is {angle}, expected a finite number"),
+                    format!("is {}, expected a finite number", show(angle)),
                 ));
             }
             match f.size {
@@ -344,8 +404,14 @@ pub(crate) fn formation(
     if !(s.is_finite() && s > 0.0) {
         problems.push((
             "formation.shape.spacing".into(),
-            format!("is {s}, expected a finite number > 0"),
+            format!("is {}, expected a finite number > 0", show(s)),
         ));
+        return None;
+    }
+    // Tinier, every point coincides in f64 with its neighbours; larger, the
+    // points leave the coordinates nsbsim simulates.
+    if let Some(why) = out_of_range(s, LENGTH_RANGE, "m") {
+        problems.push(("formation.shape.spacing".into(), why));
         return None;
     }
     if !origin.iter().all(|v| v.is_finite()) {

@@ -12,6 +12,7 @@ use toml::Spanned;
 
 use super::error::{polish_serde_message, suggest, SourceMap, WorldError, WorldErrors};
 use super::schema::*;
+use super::strict::Strict;
 use crate::geometry::{Motion, Obstacle};
 
 /// Every top-level key a world file may have.
@@ -57,6 +58,35 @@ fn backticked(names: &[&str]) -> String {
     }
 }
 
+/// What the entries of the fixed-length vector at `key` are, for its message.
+fn vector_form(key: &str) -> (&'static str, &'static str) {
+    let name = key.rsplit('.').next().unwrap_or(key);
+    let name = name.split('[').next().unwrap_or(name);
+    match name {
+        "estimate" | "theta_min" | "theta_max" => ("numbers", " [mass, damping, g_x, g_y]"),
+        "r" | "s" => ("whole numbers", " [p, q]"),
+        "size" => ("numbers", " [width, height]"),
+        "region" => ("points", " [[x0, y0], [x1, y1]]"),
+        "amplitude" | "frequency" => ("numbers", " [x, y]"),
+        "start" | "at" | "velocity" | "origin" | "bias" | "points" | "waypoints" | "path" => {
+            ("numbers", " [x, y]")
+        }
+        _ => ("entries", ""),
+    }
+}
+
+/// serde's "invalid length 4, expected an array of length 2" (a vector too
+/// long or too short) in the world format's words.
+fn vector_length_message(message: &str, key: &str) -> Option<String> {
+    let rest = message.strip_prefix("invalid length ")?;
+    let (found, expected) = rest.split_once(", expected an array of length ")?;
+    let found: usize = found.parse().ok()?;
+    let expected: usize = expected.trim_end_matches(|c: char| !c.is_ascii_digit()).parse().ok()?;
+    let (what, form) = vector_form(key);
+    let entries = if found == 1 { "entry" } else { "entries" };
+    Some(format!("expected {expected} {what}{form}, found {found} {entries}"))
+}
+
 impl Loader<'_, '_> {
     fn fail(&mut self, span: std::ops::Range<usize>, path: &str, message: String) {
         let e = self.map.error_at(span, Some(path.to_string()), message);
@@ -65,7 +95,7 @@ impl Loader<'_, '_> {
 
     /// Deserialises one value; a serde error keeps its own span and names its key.
     fn value<T: DeserializeOwned>(&mut self, v: &Spanned<DeValue<'_>>, path: &str) -> Option<T> {
-        match T::deserialize(v.clone().into_deserializer()) {
+        match T::deserialize(Strict(v.clone().into_deserializer())) {
             Ok(x) => Some(x),
             Err(e) => {
                 let span = e.span().unwrap_or_else(|| v.span());
@@ -75,6 +105,9 @@ impl Loader<'_, '_> {
                     .filter(|k| k.starts_with(path))
                     .unwrap_or_else(|| path.to_string());
                 let mut message = polish_serde_message(e.message());
+                if let Some(m) = vector_length_message(&message, &key) {
+                    message = m;
+                }
                 if matches!(key.as_str(), "controller.r" | "controller.s") {
                     let k = &key["controller.".len()..];
                     message.push_str(&format!(
@@ -298,7 +331,32 @@ impl Loader<'_, '_> {
     }
 }
 
-pub(super) fn world_file(map: &SourceMap) -> Result<WorldFile, WorldErrors> {
+/// A world file whose only errors are bad `[[obstacles]]` entries: the errors,
+/// and the file with each bad entry replaced by a placeholder (a point at
+/// NaN, itself invalid, so nothing is placed against it), so the rest of the
+/// world is still validated and a typo in one `shape` hides no other problem.
+pub(super) struct Partial {
+    pub errors: WorldErrors,
+    pub rest: Option<(WorldFile, Vec<usize>)>,
+}
+
+impl From<WorldErrors> for Partial {
+    fn from(errors: WorldErrors) -> Partial {
+        Partial { errors, rest: None }
+    }
+}
+
+/// What stands in for an obstacle entry that did not load.
+pub(super) fn placeholder() -> ObstacleEntry {
+    ObstacleEntry {
+        shape: Obstacle::Point {
+            at: [f64::NAN, f64::NAN],
+        },
+        motion: Motion::default(),
+    }
+}
+
+pub(super) fn world_file(map: &SourceMap) -> Result<WorldFile, Partial> {
     let (doc, syntax) = DeTable::parse_recoverable(map.text);
     if !syntax.is_empty() {
         let errors = syntax
@@ -317,7 +375,7 @@ pub(super) fn world_file(map: &SourceMap) -> Result<WorldFile, WorldErrors> {
                 map.error_at(span, None, message)
             })
             .collect();
-        return Err(WorldErrors(errors));
+        return Err(WorldErrors(errors).into());
     }
     let mut l = Loader {
         map,
@@ -367,17 +425,17 @@ pub(super) fn world_file(map: &SourceMap) -> Result<WorldFile, WorldErrors> {
     };
     let checks: Option<ChecksSpec> = l.optional(t, "checks");
     let mut obstacles = Vec::new();
-    let mut motions = Vec::new();
+    let mut bad_obstacles = Vec::new();
     let mut obstacles_ok = true;
     match l.array(t, "obstacles", "an array of [[obstacles]] tables") {
         Some(items) => {
             for (i, item) in items.iter().enumerate() {
                 match l.obstacle(item, i) {
-                    Some((o, m)) => {
-                        obstacles.push(o);
-                        motions.push(m);
+                    Some((shape, motion)) => obstacles.push(ObstacleEntry { shape, motion }),
+                    None => {
+                        bad_obstacles.push(i);
+                        obstacles.push(placeholder());
                     }
-                    None => obstacles_ok = false,
                 }
             }
         }
@@ -386,12 +444,9 @@ pub(super) fn world_file(map: &SourceMap) -> Result<WorldFile, WorldErrors> {
     let (obstacle_fields, fields_ok) = l
         .tables::<ObstacleField>(t, "obstacle_fields")
         .unwrap_or((Vec::new(), true));
-    if !l.errors.is_empty() {
-        let mut errors = l.errors;
-        errors.sort_by_key(|e| (e.line, e.column));
-        return Err(WorldErrors(errors));
-    }
-    match (
+    let mut errors = l.errors;
+    errors.sort_by_key(|e| (e.line, e.column));
+    let loaded = match (
         name,
         description,
         simulation,
@@ -414,7 +469,7 @@ pub(super) fn world_file(map: &SourceMap) -> Result<WorldFile, WorldErrors> {
             Some(disturbance),
             Some(noise),
             Some(checks),
-        ) if agents_ok && obstacles_ok && fields_ok => Ok(WorldFile {
+        ) if agents_ok && obstacles_ok && fields_ok => Some(WorldFile {
             name,
             description,
             simulation,
@@ -427,13 +482,21 @@ pub(super) fn world_file(map: &SourceMap) -> Result<WorldFile, WorldErrors> {
             disturbance,
             noise,
             checks,
-            obstacles: obstacles
-                .into_iter()
-                .zip(motions)
-                .map(|(shape, motion)| ObstacleEntry { shape, motion })
-                .collect(),
+            obstacles,
             obstacle_fields,
         }),
-        _ => unreachable!("every failed section recorded an error"),
+        _ => None,
+    };
+    match loaded {
+        Some(file) if errors.is_empty() => Ok(file),
+        // Only obstacle entries failed (each recorded its errors): the rest is checked too.
+        Some(file) if !bad_obstacles.is_empty() => Err(Partial {
+            errors: WorldErrors(errors),
+            rest: Some((file, bad_obstacles)),
+        }),
+        _ => {
+            debug_assert!(!errors.is_empty(), "every failed section recorded an error");
+            Err(WorldErrors(errors).into())
+        }
     }
 }

@@ -7,15 +7,18 @@ mod generate;
 mod load;
 mod overrides;
 mod schema;
+mod strict;
 mod validate;
+mod warnings;
 
 pub use crate::geometry::{Motion, Obstacle, Trajectory};
 pub use dotted::{check_dotted_key, DottedProblem};
 pub use error::{WorldError, WorldErrors};
 pub(crate) use file::not_regular;
 pub use file::{read_regular_file, read_world_text, MAX_WORLD_BYTES};
-pub use generate::{MAX_GENERATED, RANDOM_PACKING};
+pub use generate::{MAX_GENERATED, MAX_TOTAL, RANDOM_PACKING};
 pub use overrides::{OverrideError, Overrides};
+pub use warnings::STABLE_DT_SHARE;
 pub use schema::*;
 
 use std::path::Path;
@@ -133,6 +136,10 @@ pub struct World {
     pub source: String,
     /// The generators the agents, obstacles and formation points came from.
     pub generators: Generators,
+    /// What is valid but cannot work as written (a phase after the end of
+    /// the run, a `dt` too coarse for the gains), located like errors:
+    /// `validate` and `run` print them and the run logs them to `/events`.
+    pub warnings: Vec<WorldError>,
 }
 
 /// What `[[agent_groups]]`, `[[obstacle_fields]]` and `[formation] shape`
@@ -230,22 +237,57 @@ impl World {
     /// Parses and resolves world-file text; `file` names it in errors.
     pub fn parse(text: &str, file: &str) -> Result<World, WorldErrors> {
         let map = SourceMap::new(file, text);
-        let raw = load::world_file(&map)?;
+        let raw = match load::world_file(&map) {
+            Ok(raw) => raw,
+            Err(load::Partial {
+                errors,
+                rest: Some((raw, bad)),
+            }) => return Err(World::also_the_rest(errors, raw, &bad, file, text, &map)),
+            Err(partial) => return Err(partial.errors),
+        };
         let world = World::resolve(raw, file, text, &map)?;
         let problems = validate::validate(&world);
         if problems.is_empty() {
+            let mut world = world;
+            world.warnings = world.locate(warnings::warnings(&world), &map);
             Ok(world)
         } else {
-            let mut seen = std::collections::HashSet::new();
-            let mut errors: Vec<WorldError> = problems
-                .into_iter()
-                .map(|(key, msg)| world.generators.relocate(key, msg))
-                .filter(|p| seen.insert(p.clone()))
-                .map(|(key, msg)| map.error(&key, msg))
-                .collect();
-            errors.sort_by_key(|e| (e.line, e.column));
-            Err(WorldErrors(errors))
+            Err(WorldErrors(world.locate(problems, &map)))
         }
+    }
+
+    /// The errors of the obstacle entries that did not load, and those of the
+    /// rest of the world (validated with those entries left out).
+    fn also_the_rest(
+        errors: WorldErrors,
+        raw: WorldFile,
+        bad: &[usize],
+        file: &str,
+        text: &str,
+        map: &SourceMap,
+    ) -> WorldErrors {
+        let about_bad = |key: &str| {
+            bad.iter().any(|i| {
+                let entry = format!("obstacles[{i}]");
+                key.strip_prefix(&entry)
+                    .is_some_and(|rest| rest.is_empty() || rest.starts_with(['.', '[']))
+            })
+        };
+        let more = match World::resolve(raw, file, text, map) {
+            Ok(world) => {
+                let problems = validate::validate(&world)
+                    .into_iter()
+                    .filter(|(key, _)| !about_bad(key))
+                    .collect();
+                world.locate(problems, map)
+            }
+            Err(e) => e.0,
+        };
+        let mut all = errors.0;
+        all.extend(more.into_iter().filter(|e| !e.key.as_deref().is_some_and(about_bad)));
+        all.sort_by_key(|e| (e.line, e.column));
+        all.dedup();
+        WorldErrors(all)
     }
 
     fn resolve(
@@ -282,6 +324,31 @@ impl World {
         let mut formation = raw.formation;
         let mut generators = Generators::default();
         let mut problems = generate::Problems::new();
+        // Before anything is generated: the totals the generators ask for.
+        let agents_fit = generate::check_total(
+            "agent",
+            agents.len(),
+            raw.agent_groups.iter().enumerate().map(|(i, g)| {
+                generate::requested(g.grid.as_ref(), g.random.as_ref(), &format!("agent_groups[{i}]"))
+            }),
+            &mut problems,
+        );
+        let obstacles_fit = generate::check_total(
+            "obstacle",
+            obstacles.len(),
+            raw.obstacle_fields.iter().enumerate().map(|(i, f)| {
+                generate::requested(f.grid.as_ref(), f.random.as_ref(), &format!("obstacle_fields[{i}]"))
+            }),
+            &mut problems,
+        );
+        if !(agents_fit && obstacles_fit) {
+            return Err(WorldErrors(
+                problems
+                    .into_iter()
+                    .map(|(key, msg)| map.error(&key, msg))
+                    .collect(),
+            ));
+        }
         for (i, group) in raw.agent_groups.iter().enumerate() {
             let path = format!("agent_groups[{i}]");
             let mut spec = group.spec();
@@ -413,7 +480,28 @@ impl World {
             file: file.to_string(),
             source: text.to_string(),
             generators,
+            warnings: Vec::new(),
         })
+    }
+
+    /// Problems (or warnings) as located errors: each generated entity's at
+    /// its generator, each once, in file order.
+    fn locate(&self, problems: validate::Problems, map: &SourceMap) -> Vec<WorldError> {
+        let mut seen = std::collections::HashSet::new();
+        let mut errors: Vec<WorldError> = problems
+            .into_iter()
+            .map(|(key, msg)| self.generators.relocate(key, msg))
+            .filter(|p| seen.insert(p.clone()))
+            .map(|(key, msg)| map.error(&key, msg))
+            .collect();
+        errors.sort_by_key(|e| (e.line, e.column));
+        errors
+    }
+
+    /// The warnings again, after a change of the world's values (an override).
+    pub(crate) fn refresh_warnings(&mut self) {
+        let map = SourceMap::new(&self.file, &self.source);
+        self.warnings = self.locate(warnings::warnings(self), &map);
     }
 
     /// The world as a file again, every default written out: what `nsbsim

@@ -49,6 +49,10 @@ impl World {
         }
         let problems = validate(&self);
         if problems.is_empty() {
+            // The duration and the controller both change what is warned about.
+            if overrides != &Overrides::default() {
+                self.refresh_warnings();
+            }
             return Ok(self);
         }
         Err(OverrideError {

@@ -1,6 +1,6 @@
 //! Checks a resolved world for values the simulator cannot run, each tied to its key.
 
-use super::{Motion, Obstacle, RepulsionDefaults, RepulsionParams, World};
+use super::{MissionKind, Motion, Obstacle, RepulsionDefaults, RepulsionParams, World};
 use crate::geometry::{check_convex_polygon, ObstacleMap};
 use crate::math::show;
 
@@ -43,7 +43,7 @@ impl Checker {
 
     fn finite(&mut self, key: &str, values: &[f64]) -> bool {
         if let Some(v) = values.iter().find(|v| !v.is_finite()) {
-            self.fail(key, format!("holds {v}, expected finite numbers"));
+            self.fail(key, format!("holds {}, expected finite numbers", show(*v)));
             false
         } else {
             true
@@ -88,7 +88,10 @@ impl Checker {
         if value.is_nan() || value <= 0.0 {
             self.fail(
                 key,
-                format!("is {value}, expected a number > 0 (or inf for no limit)"),
+                format!(
+                    "is {}, expected a number > 0 (or inf for no limit)",
+                    show(value)
+                ),
             );
         }
     }
@@ -230,7 +233,8 @@ fn controller(c: &mut Checker, w: &World) {
                 "controller.theta_min",
                 format!(
                     "component {j} is {} > `theta_max[{j}]` = {}; expected theta_min ≤ theta_max",
-                    k.theta_min[j], k.theta_max[j]
+                    show(k.theta_min[j]),
+                    show(k.theta_max[j])
                 ),
             );
         } else if k.theta_min[0] <= 0.0 {
@@ -238,7 +242,7 @@ fn controller(c: &mut Checker, w: &World) {
                 "controller.theta_min",
                 format!(
                     "bounds the mass estimate below by {}, expected a mass bound > 0",
-                    k.theta_min[0]
+                    show(k.theta_min[0])
                 ),
             );
         }
@@ -258,11 +262,24 @@ fn missions(c: &mut Checker, w: &World) {
             );
         }
     }
-    if !m.priority.contains(&super::MissionKind::Motion) {
-        c.fail(
+    match m.priority.iter().position(|&k| k == MissionKind::Motion) {
+        None => c.fail(
             "missions.priority",
             "has no \"motion\"; expected the motion mission in the list",
-        );
+        ),
+        // The motion task uses both dimensions of every agent: a mission ranked
+        // below it is projected onto nothing and never acts.
+        Some(at) => {
+            if let Some(below) = m.priority[at + 1..].first() {
+                c.fail(
+                    "missions.priority",
+                    format!(
+                        "ranks {} below \"motion\", where it can never act (the motion task uses both dimensions of every agent); expected \"motion\" last",
+                        format!("{below:?}").to_lowercase()
+                    ),
+                );
+            }
+        }
     }
     c.positive("missions.formation.gain", m.formation.gain);
     c.positive("missions.barycenter.gain", m.barycenter.gain);
@@ -296,7 +313,9 @@ fn missions(c: &mut Checker, w: &World) {
     }
     if let Some(n) = &w.noise {
         c.non_negative("noise.position", n.position);
+        c.within("noise.position", n.position, (0.0, LENGTH_RANGE.1), "m");
         c.non_negative("noise.velocity", n.velocity);
+        c.within("noise.velocity", n.velocity, (0.0, SPEED_RANGE.1), "m/s");
     }
     if let Some(d) = &w.disturbance {
         c.finite("disturbance.amplitude", &d.amplitude);
@@ -317,8 +336,9 @@ fn formation_changes(c: &mut Checker, w: &World) {
                 c.fail(
                     key("at"),
                     format!(
-                        "is {} s, not after `formation.phases[{j}].at` = {before} s; expected phases in increasing `at`",
-                        phase.at
+                        "is {} s, not after `formation.phases[{j}].at` = {} s; expected phases in increasing `at`",
+                        show(phase.at),
+                        show(before)
                     ),
                 );
             }
@@ -357,7 +377,7 @@ fn formation_changes(c: &mut Checker, w: &World) {
         if let Some(speed) = f.speed {
             c.fail(
                 "formation.speed",
-                format!("is {speed} m/s without `formation.waypoints`; expected waypoints to follow, or `velocity` instead"),
+                format!("is {} m/s without `formation.waypoints`; expected waypoints to follow, or `velocity` instead", show(speed)),
             );
         }
         if f.rotate {
@@ -380,6 +400,7 @@ fn formation_changes(c: &mut Checker, w: &World) {
     match f.speed {
         Some(speed) => {
             c.positive("formation.speed", speed);
+            c.within("formation.speed", speed, SPEED_RANGE, "m/s");
         }
         None => c.fail(
             "formation.waypoints",
@@ -426,7 +447,8 @@ fn repulsion<D: RepulsionDefaults>(c: &mut Checker, section: &str, p: &Repulsion
             key("activation_distance"),
             format!(
                 "is {} m, below `safe_distance` = {} m; expected activation_distance ≥ safe_distance",
-                p.activation_distance, p.safe_distance
+                show(p.activation_distance),
+                show(p.safe_distance)
             ),
         );
     }
@@ -439,14 +461,16 @@ fn repulsion<D: RepulsionDefaults>(c: &mut Checker, section: &str, p: &Repulsion
         c.fail(
             key("release_distance"),
             format!(
-                "is {release} m, below `activation_distance` = {activation} m; expected release_distance ≥ activation_distance"
+                "is {} m, below `activation_distance` = {} m; expected release_distance ≥ activation_distance",
+                show(release),
+                show(activation)
             ),
         );
     }
     if !(0.0..=1.0).contains(&p.sidestep) {
         c.fail(
             key("sidestep"),
-            format!("is {}, expected a fraction in [0, 1]", p.sidestep),
+            format!("is {}, expected a fraction in [0, 1]", show(p.sidestep)),
         );
     }
     match (p.max_active, D::MAX_ACTIVE) {
@@ -502,7 +526,9 @@ fn agents(c: &mut Checker, w: &World) -> Vec<bool> {
                     key("estimate"),
                     format!(
                         "component {j} is {}, outside [theta_min, theta_max] = [{}, {}]; expected an estimate within the bounds",
-                        a.estimate[j], k.theta_min[j], k.theta_max[j]
+                        show(a.estimate[j]),
+                        show(k.theta_min[j]),
+                        show(k.theta_max[j])
                     ),
                 );
             }
@@ -567,6 +593,18 @@ fn obstacles(c: &mut Checker, w: &World) -> Vec<bool> {
                         key("points"),
                         format!("has {} point(s), expected at least 2", points.len()),
                     );
+                } else if let Some(k) = (1..points.len())
+                    .find(|&k| points[k] == points[k - 1] && points[k].iter().all(|v| v.is_finite()))
+                {
+                    // A segment of length 0 has no direction to be avoided along.
+                    c.fail(
+                        format!("obstacles[{i}].points[{k}]"),
+                        format!(
+                            "repeats point {} {:?}; expected consecutive points to differ",
+                            k - 1,
+                            points[k]
+                        ),
+                    );
                 }
             }
         }
@@ -579,7 +617,12 @@ fn obstacles(c: &mut Checker, w: &World) -> Vec<bool> {
 /// The motion keys of one obstacle: `velocity` or `path` (+ `speed`, `loop`), not both.
 fn motion(c: &mut Checker, m: &Motion, key: &dyn Fn(&str) -> String) {
     if let Some(v) = &m.velocity {
-        c.finite(&key("velocity"), v);
+        // A faster obstacle leaves the coordinates nsbsim simulates within a tick.
+        if c.finite(&key("velocity"), v) {
+            for s in v {
+                c.within(&key("velocity"), *s, SPEED_RANGE, "m/s");
+            }
+        }
     }
     let Some(path) = &m.path else {
         for (name, given) in [("speed", m.speed.is_some()), ("loop", m.looped.is_some())] {
@@ -603,6 +646,7 @@ fn motion(c: &mut Checker, m: &Motion, key: &dyn Fn(&str) -> String) {
     match m.speed {
         Some(speed) => {
             c.positive(&key("speed"), speed);
+            c.within(&key("speed"), speed, SPEED_RANGE, "m/s");
         }
         None => c.fail(
             key("path"),
@@ -717,8 +761,9 @@ fn placement(c: &mut Checker, w: &World, agents_ok: &[bool], obstacles_ok: &[boo
                 c.fail(
                     key.clone(),
                     format!(
-                        "is {} m from obstacle {j}, expected at least `checks.min_clearance` = {min_clearance} m",
-                        crate::math::show_past(n.clearance, min_clearance, true, 3)
+                        "is {} m from obstacle {j}, expected at least `checks.min_clearance` = {} m",
+                        crate::math::show_past(n.clearance, min_clearance, true, 3),
+                        show(min_clearance)
                     ),
                 );
             }
