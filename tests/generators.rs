@@ -191,3 +191,33 @@ min_clearance = 0.0
     let w = World::parse(text, "big.toml").unwrap_or_else(|e| panic!("{e}"));
     assert_eq!((w.agents.len(), w.obstacles.len()), (100_000, 10_000));
 }
+
+/// A world whose generators each stay under the per-generator cap (10⁷) but
+/// whose total does not: six groups of 10⁷ (about 9 GB of agents) in 1 KB.
+fn over_the_total(groups: &str, fields: &str) -> String {
+    format!(
+        "name = \"big\"\n[simulation]\nduration = 1.0\n[formation]\nshape = {{kind = \"grid\", spacing = 1.0}}\n\
+         [[agents]]\nstart = [0.0, 0.0]\n{groups}[[obstacles]]\nshape = \"point\"\nat = [-50.0, 0.0]\n{fields}"
+    )
+}
+
+#[test]
+fn the_total_of_every_generated_kind_is_capped_before_anything_is_made() {
+    let group = "[[agent_groups]]\ngrid = {rows = 2500, cols = 4000, spacing = 1.0, origin = [10.0, 10.0]}\n";
+    let text = over_the_total(&group.repeat(6), "");
+    let start = std::time::Instant::now();
+    let e = World::parse(&text, "big.toml").unwrap_err().to_string();
+    assert_eq!(
+        e,
+        "big.toml:9:8: `agent_groups[0].grid`: brings the agents to 10000001 in all, expected at most 10000000 agents in one world (written and generated together)"
+    );
+    // Refused from the counts: nothing was generated.
+    assert!(start.elapsed().as_secs_f64() < 5.0, "{:?}", start.elapsed());
+    let field = "[[obstacle_fields]]\nshape = \"point\"\nrandom = {count = 6000000, region = [[100.0, 0.0], [1e6, 1e6]]}\n";
+    let text = over_the_total("", &field.repeat(2));
+    let e = World::parse(&text, "big.toml").unwrap_err().to_string();
+    assert_eq!(
+        e,
+        "big.toml:16:19: `obstacle_fields[1].random.count`: brings the obstacles to 12000001 in all, expected at most 10000000 obstacles in one world (written and generated together)"
+    );
+}

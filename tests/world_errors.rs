@@ -864,10 +864,10 @@ fn vectors_of_the_wrong_length_are_located_errors_whatever_they_hold() {
         errors.lines().collect::<Vec<_>>(),
         [
             "error: w.toml:11:5: `controller.r`: expected 2 whole numbers [p, q], found 3 entries; write `r = [p, q]`, two positive odd integers with r = p/q",
-            "error: w.toml:24:24: `formation.points[1]`: expected 2 numbers [x, y], found 3 entries",
+            "error: w.toml:24:23: `formation.points[1]`: expected 2 numbers [x, y], found 3 entries",
             "error: w.toml:27:9: `agents[0].start`: expected 2 numbers [x, y], found 4 entries",
             "error: w.toml:36:8: `agents[1].bias`: expected 2 numbers [x, y], found 1 entry",
-            "error: w.toml:39:6: `obstacles[0].at`: expected 2 numbers [x, y], found 4 entries",
+            "error: w.toml:40:6: `obstacles[0].at`: expected 2 numbers [x, y], found 4 entries",
         ]
     );
     assert_errors(
@@ -882,8 +882,13 @@ fn vectors_of_the_wrong_length_are_located_errors_whatever_they_hold() {
     );
     assert_errors(
         "points = [[0.0, 0.0], [3.0, 0.0]]",
-        "velocity = [1.0, 0.0, 0.0]\nshape = {kind = \"line\", spacing = 3.0, origin = [1.0, 2.0, 3.0]}",
-        &["error: w.toml:24:1: `formation.shape.origin`: expected 2 numbers [x, y], found 3 entries"],
+        "shape = {kind = \"line\", spacing = 3.0, origin = [1.0, 2.0, 3.0]}",
+        &["error: w.toml:24:49: `formation.shape.origin`: expected 2 numbers [x, y], found 3 entries"],
+    );
+    assert_errors(
+        "points = [[0.0, 0.0], [3.0, 0.0]]",
+        "points = [[0.0, 0.0], [3.0, 0.0]]\nvelocity = [1.0, 0.0, 0.0]",
+        &["error: w.toml:25:12: `formation.velocity`: expected 2 numbers [x, y], found 3 entries"],
     );
     assert_errors(
         "[checks]",
@@ -1026,7 +1031,7 @@ fn a_resting_formation_point_inside_an_obstacle_is_warned_about() {
             "points = [[0.0, 0.0], [3.0, 0.0]]",
             "points = [[0.0, 0.0], [20.0, 0.5]]"
         )),
-        ["warning: w.toml:24:24: `formation.points[1]`: puts agent 1 at rest at [20, 0.5], inside obstacle 0 (circle) with its radius 0.5 m: the agent can never reach it"]
+        ["warning: w.toml:24:23: `formation.points[1]`: puts agent 1 at rest at [20, 0.5], inside obstacle 0 (circle) with its radius 0.5 m: the agent can never reach it"]
     );
     // Moving on at the end, it is only passed through.
     assert_eq!(
@@ -1043,7 +1048,7 @@ fn a_resting_formation_point_inside_an_obstacle_is_warned_about() {
             "points = [[0.0, 0.0], [3.0, 0.0]]\nwaypoints = [[1.5, 0.0], [-18.5, 5.0]]\nspeed = 100.0"
         )),
         [
-            "warning: w.toml:24:24: `formation.points[1]`: puts agent 1 at rest at [-17, 5], inside obstacle 2 (polyline) with its radius 0.5 m: the agent can never reach it",
+            "warning: w.toml:24:11: `formation.points[0]`: puts agent 0 at rest at [-20, 5], inside obstacle 2 (polyline) with its radius 0.5 m: the agent can never reach it",
         ]
     );
 }

@@ -280,7 +280,8 @@ mod tests {
     use serde::Deserialize;
 
     fn read<T: for<'de> Deserialize<'de>>(text: &str) -> Result<T, String> {
-        let doc = toml::de::DeTable::parse(&format!("v = {text}")).map_err(|e| e.to_string())?;
+        let text = format!("v = {text}");
+        let doc = toml::de::DeTable::parse(&text).map_err(|e| e.to_string())?;
         let (_, v) = doc.into_inner().into_iter().next().expect("one key");
         T::deserialize(Strict(de::IntoDeserializer::into_deserializer(v)))
             .map_err(|e| e.message().to_string())

@@ -270,7 +270,8 @@ fn missions(c: &mut Checker, w: &World) {
         // The motion task uses both dimensions of every agent: a mission ranked
         // below it is projected onto nothing and never acts.
         Some(at) => {
-            if let Some(below) = m.priority[at + 1..].first() {
+            // A repeated "motion" is reported as a repeat above.
+            if let Some(below) = m.priority[at + 1..].iter().find(|&&k| k != MissionKind::Motion) {
                 c.fail(
                     "missions.priority",
                     format!(
