@@ -991,7 +991,11 @@ fn an_obstacle_typo_hides_no_other_value_error() {
 /// The world's warnings, as `validate` prints them.
 fn warnings_of(text: &str) -> Vec<String> {
     let world = World::parse(text, "w.toml").expect("a world with warnings is valid");
-    world.warnings.iter().map(|w| format!("warning: {w}")).collect()
+    world
+        .warnings
+        .iter()
+        .map(|w| format!("warning: {w}"))
+        .collect()
 }
 
 #[test]
@@ -1060,7 +1064,10 @@ fn a_step_too_coarse_for_the_gains_is_warned_about() {
         warnings_of(&mutate("dt = 0.01", "dt = 0.15")),
         ["warning: w.toml:5:6: `simulation.dt`: is 0.15 s, above 0.4 × the step bound 0.2533 s of agent 0 (2m/(c_sigma + d + m·(c1 + c2·ζ1 + k)) with m = 1 kg, d = 0 N·s/m): the discrete law may oscillate or not settle; expected dt ≤ 0.1013"]
     );
-    assert_eq!(warnings_of(&mutate("dt = 0.01", "dt = 0.1")), Vec::<String>::new());
+    assert_eq!(
+        warnings_of(&mutate("dt = 0.01", "dt = 0.1")),
+        Vec::<String>::new()
+    );
 }
 
 #[test]
@@ -1082,7 +1089,9 @@ fn validate_and_run_print_warnings_and_the_run_logs_them() {
         .map(|m| String::from_utf8_lossy(&m.data).into_owned())
         .collect();
     assert!(
-        events.iter().any(|e| e.contains("`agents[0].fail_at`: is 5 s, at or after the end of the run")),
+        events
+            .iter()
+            .any(|e| e.contains("`agents[0].fail_at`: is 5 s, at or after the end of the run")),
         "{events:?}"
     );
 }
@@ -1096,8 +1105,14 @@ fn schema_keys() -> Vec<String> {
         ("Simulation", &["simulation."]),
         ("ControllerParams", &["controller."]),
         ("Missions", &["missions."]),
-        ("GainMission", &["missions.formation.", "missions.barycenter."]),
-        ("RepulsionParams", &["missions.avoidance.", "missions.separation."]),
+        (
+            "GainMission",
+            &["missions.formation.", "missions.barycenter."],
+        ),
+        (
+            "RepulsionParams",
+            &["missions.avoidance.", "missions.separation."],
+        ),
         ("Formation", &["formation."]),
         ("Phase", &["formation.phases[]."]),
         ("AgentSpec", &["agent_defaults.", "agents[]."]),
@@ -1105,8 +1120,14 @@ fn schema_keys() -> Vec<String> {
         ("Disturbance", &["disturbance."]),
         ("ChecksSpec", &["checks."]),
         ("FormationShape", &["formation.shape."]),
-        ("GridSpec", &["agent_groups[].grid.", "obstacle_fields[].grid."]),
-        ("RandomSpec", &["agent_groups[].random.", "obstacle_fields[].random."]),
+        (
+            "GridSpec",
+            &["agent_groups[].grid.", "obstacle_fields[].grid."],
+        ),
+        (
+            "RandomSpec",
+            &["agent_groups[].random.", "obstacle_fields[].random."],
+        ),
         ("AgentGroup", &["agent_groups[]."]),
         ("ObstacleField", &["obstacle_fields[]."]),
         ("ObstacleEntry", &[]),
@@ -1116,10 +1137,17 @@ fn schema_keys() -> Vec<String> {
     let mut skip_next = false;
     for line in schema.lines() {
         let line = line.trim();
-        if let Some(rest) = line.strip_prefix("pub struct ").filter(|r| !r.ends_with(';')) {
+        if let Some(rest) = line
+            .strip_prefix("pub struct ")
+            .filter(|r| !r.ends_with(';'))
+        {
             let name = rest.split(['<', ' ', '{']).next().unwrap();
             let found = sections.iter().find(|(n, _)| *n == name);
-            current = Some(found.unwrap_or_else(|| panic!("struct {name} has no section here")).1);
+            current = Some(
+                found
+                    .unwrap_or_else(|| panic!("struct {name} has no section here"))
+                    .1,
+            );
         } else if line == "}" {
             current = None;
         } else if line.starts_with("#[serde(skip)]") || line.starts_with("#[serde(flatten)]") {
@@ -1131,7 +1159,9 @@ fn schema_keys() -> Vec<String> {
             }
         }
     }
-    for key in ["shape", "at", "radius", "size", "angle", "points", "velocity", "path", "speed", "loop"] {
+    for key in [
+        "shape", "at", "radius", "size", "angle", "points", "velocity", "path", "speed", "loop",
+    ] {
         keys.push(format!("obstacles[].{key}"));
     }
     keys
@@ -1147,5 +1177,8 @@ fn every_key_of_the_world_format_is_documented() {
         .iter()
         .filter(|k| !doc.contains(&format!("| `{k}` |")))
         .collect();
-    assert!(missing.is_empty(), "docs/world-format.md has no row for {missing:?}");
+    assert!(
+        missing.is_empty(),
+        "docs/world-format.md has no row for {missing:?}"
+    );
 }

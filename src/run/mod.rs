@@ -181,7 +181,12 @@ fn run_here(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
     // Unlocated (the log's own world has other lines), so a replay logs the same bytes.
     for w in &world.warnings {
         let key = w.key.as_ref().map_or(String::new(), |k| format!("`{k}`: "));
-        log.event(&Event::new(0.0, Level::Warning, "world", format!("{key}{}", w.message)))?;
+        log.event(&Event::new(
+            0.0,
+            Level::Warning,
+            "world",
+            format!("{key}{}", w.message),
+        ))?;
     }
     let mut summary = RunSummary::new(&world, &meta.controller);
     let mut tracker = EventTracker::new(&world.checks, world.agents.len());

@@ -19,8 +19,8 @@ use std::collections::HashMap;
 use rand_chacha::ChaCha8Rng;
 use rand_core::{RngCore, SeedableRng};
 
-use super::validate::LENGTH_RANGE;
 use super::schema::{FieldShape, FormationShape, GridSpec, ObstacleField, RandomSpec, ShapeKind};
+use super::validate::LENGTH_RANGE;
 use crate::geometry::Obstacle;
 use crate::math::show;
 

@@ -81,10 +81,15 @@ fn vector_length_message(message: &str, key: &str) -> Option<String> {
     let rest = message.strip_prefix("invalid length ")?;
     let (found, expected) = rest.split_once(", expected an array of length ")?;
     let found: usize = found.parse().ok()?;
-    let expected: usize = expected.trim_end_matches(|c: char| !c.is_ascii_digit()).parse().ok()?;
+    let expected: usize = expected
+        .trim_end_matches(|c: char| !c.is_ascii_digit())
+        .parse()
+        .ok()?;
     let (what, form) = vector_form(key);
     let entries = if found == 1 { "entry" } else { "entries" };
-    Some(format!("expected {expected} {what}{form}, found {found} {entries}"))
+    Some(format!(
+        "expected {expected} {what}{form}, found {found} {entries}"
+    ))
 }
 
 impl Loader<'_, '_> {
@@ -337,7 +342,7 @@ impl Loader<'_, '_> {
 /// world is still validated and a typo in one `shape` hides no other problem.
 pub(super) struct Partial {
     pub errors: WorldErrors,
-    pub rest: Option<(WorldFile, Vec<usize>)>,
+    pub rest: Option<Box<(WorldFile, Vec<usize>)>>,
 }
 
 impl From<WorldErrors> for Partial {
@@ -492,7 +497,7 @@ pub(super) fn world_file(map: &SourceMap) -> Result<WorldFile, Partial> {
         // Only obstacle entries failed (each recorded its errors): the rest is checked too.
         Some(file) if !bad_obstacles.is_empty() => Err(Partial {
             errors: WorldErrors(errors),
-            rest: Some((file, bad_obstacles)),
+            rest: Some(Box::new((file, bad_obstacles))),
         }),
         _ => {
             debug_assert!(!errors.is_empty(), "every failed section recorded an error");

@@ -18,8 +18,8 @@ pub(crate) use file::not_regular;
 pub use file::{read_regular_file, read_world_text, MAX_WORLD_BYTES};
 pub use generate::{MAX_GENERATED, MAX_TOTAL, RANDOM_PACKING};
 pub use overrides::{OverrideError, Overrides};
-pub use warnings::STABLE_DT_SHARE;
 pub use schema::*;
+pub use warnings::STABLE_DT_SHARE;
 
 use std::path::Path;
 
@@ -239,11 +239,15 @@ impl World {
         let map = SourceMap::new(file, text);
         let raw = match load::world_file(&map) {
             Ok(raw) => raw,
-            Err(load::Partial {
-                errors,
-                rest: Some((raw, bad)),
-            }) => return Err(World::also_the_rest(errors, raw, &bad, file, text, &map)),
-            Err(partial) => return Err(partial.errors),
+            Err(partial) => {
+                return Err(match partial.rest {
+                    Some(rest) => {
+                        let (raw, bad) = *rest;
+                        World::also_the_rest(partial.errors, raw, &bad, file, text, &map)
+                    }
+                    None => partial.errors,
+                })
+            }
         };
         let world = World::resolve(raw, file, text, &map)?;
         let problems = validate::validate(&world);
@@ -284,7 +288,10 @@ impl World {
             Err(e) => e.0,
         };
         let mut all = errors.0;
-        all.extend(more.into_iter().filter(|e| !e.key.as_deref().is_some_and(about_bad)));
+        all.extend(
+            more.into_iter()
+                .filter(|e| !e.key.as_deref().is_some_and(about_bad)),
+        );
         all.sort_by_key(|e| (e.line, e.column));
         all.dedup();
         WorldErrors(all)
@@ -329,7 +336,11 @@ impl World {
             "agent",
             agents.len(),
             raw.agent_groups.iter().enumerate().map(|(i, g)| {
-                generate::requested(g.grid.as_ref(), g.random.as_ref(), &format!("agent_groups[{i}]"))
+                generate::requested(
+                    g.grid.as_ref(),
+                    g.random.as_ref(),
+                    &format!("agent_groups[{i}]"),
+                )
             }),
             &mut problems,
         );
@@ -337,7 +348,11 @@ impl World {
             "obstacle",
             obstacles.len(),
             raw.obstacle_fields.iter().enumerate().map(|(i, f)| {
-                generate::requested(f.grid.as_ref(), f.random.as_ref(), &format!("obstacle_fields[{i}]"))
+                generate::requested(
+                    f.grid.as_ref(),
+                    f.random.as_ref(),
+                    &format!("obstacle_fields[{i}]"),
+                )
             }),
             &mut problems,
         );

@@ -271,7 +271,10 @@ fn missions(c: &mut Checker, w: &World) {
         // below it is projected onto nothing and never acts.
         Some(at) => {
             // A repeated "motion" is reported as a repeat above.
-            if let Some(below) = m.priority[at + 1..].iter().find(|&&k| k != MissionKind::Motion) {
+            if let Some(below) = m.priority[at + 1..]
+                .iter()
+                .find(|&&k| k != MissionKind::Motion)
+            {
                 c.fail(
                     "missions.priority",
                     format!(
@@ -594,9 +597,9 @@ fn obstacles(c: &mut Checker, w: &World) -> Vec<bool> {
                         key("points"),
                         format!("has {} point(s), expected at least 2", points.len()),
                     );
-                } else if let Some(k) = (1..points.len())
-                    .find(|&k| points[k] == points[k - 1] && points[k].iter().all(|v| v.is_finite()))
-                {
+                } else if let Some(k) = (1..points.len()).find(|&k| {
+                    points[k] == points[k - 1] && points[k].iter().all(|v| v.is_finite())
+                }) {
                     // A segment of length 0 has no direction to be avoided along.
                     c.fail(
                         format!("obstacles[{i}].points[{k}]"),

@@ -37,7 +37,11 @@ fn late_times(w: &World, out: &mut Problems) {
         if phase.at >= end {
             out.push((
                 format!("formation.phases[{k}].at"),
-                format!("is {} s, {}: the phase never starts", show(phase.at), after_end),
+                format!(
+                    "is {} s, {}: the phase never starts",
+                    show(phase.at),
+                    after_end
+                ),
             ));
         }
     }
