@@ -1182,3 +1182,28 @@ fn every_key_of_the_world_format_is_documented() {
         "docs/world-format.md has no row for {missing:?}"
     );
 }
+
+/// One agent driven 11 m to rest, with the default gains, at step `dt`:
+/// its final error.
+fn final_error_at(dt: f64, dir: &std::path::Path) -> (usize, f64) {
+    let text = format!(
+        "name = \"dt\"\n[simulation]\ndt = {dt}\nduration = 40.0\n[formation]\npoints = [[10.0, 5.0]]\n[[agents]]\nstart = [0.0, 0.0]\n"
+    );
+    let world = World::parse(&text, "dt.toml").unwrap();
+    let warned = world.warnings.len();
+    let (outcome, _) = common::run_and_read(world, None, None, dir);
+    (warned, outcome.summary.agents[0].final_position_error)
+}
+
+#[test]
+fn the_step_warning_comes_before_the_law_stops_settling() {
+    // Measured: settles at dt = 0.1 s (no warning, bound 0.2533 s), warned
+    // from 0.1013 s, and no longer settles at 0.2 s.
+    let dir = tempfile::tempdir().unwrap();
+    let (warned, error) = final_error_at(0.1, dir.path());
+    assert_eq!(warned, 0);
+    assert!(error < 1e-3, "{error}");
+    let (warned, error) = final_error_at(0.2, dir.path());
+    assert_eq!(warned, 1);
+    assert!(error > 0.05, "{error}");
+}
