@@ -302,6 +302,7 @@ mod tests {
                 measured_q: None,
                 measured_v: None,
                 obstacle_velocity: None,
+                speed: 0.0,
             }
         }
         fn metrics(&self) -> MetricsMsg {
@@ -314,6 +315,7 @@ mod tests {
                 max_q_tilde: 0.0,
                 window_min_clearance: None,
                 window_max_force: 0.0,
+                max_speed: 0.0,
             }
         }
     }

@@ -113,6 +113,9 @@ pub struct AgentMsg {
     /// absent when that obstacle is still (every fixed obstacle).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub obstacle_velocity: Option<[f64; 2]>,
+    /// Speed `‖v‖`, m/s (0 in logs written before it).
+    #[serde(default)]
+    pub speed: f64,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -138,6 +141,9 @@ pub struct MetricsMsg {
     pub window_min_clearance: Option<f64>,
     /// Largest `‖τ‖∞` over every tick since the previous logged tick.
     pub window_max_force: f64,
+    /// Largest speed `‖v‖` over the live agents, m/s (0 in logs written before it).
+    #[serde(default)]
+    pub max_speed: f64,
 }
 
 /// The world a log ran: its `resolved.toml` (every default and command-line

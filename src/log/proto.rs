@@ -110,6 +110,8 @@ pub struct Agent {
     pub measured_v: Option<Vec2>,
     #[prost(message, optional, tag = "19")]
     pub obstacle_velocity: Option<Vec2>,
+    #[prost(float, tag = "20")]
+    pub speed: f32,
 }
 
 #[derive(Clone, PartialEq, Message)]
@@ -138,6 +140,8 @@ pub struct Metrics {
     pub window_min_clearance: Option<f64>,
     #[prost(double, tag = "8")]
     pub window_max_force: f64,
+    #[prost(double, tag = "9")]
+    pub max_speed: f64,
 }
 
 #[derive(Clone, Copy, PartialEq, Message)]
@@ -178,6 +182,14 @@ pub struct AgentSummaryMsg {
     pub longest_stall: Option<ExtremeMsg>,
     #[prost(double, optional, tag = "13")]
     pub failed_at: Option<f64>,
+    #[prost(uint64, tag = "14")]
+    pub ticks_live: u64,
+    #[prost(uint64, tag = "15")]
+    pub switches: u64,
+    #[prost(bool, tag = "16")]
+    pub avoiding: bool,
+    #[prost(message, optional, tag = "17")]
+    pub peak_speed: Option<ExtremeMsg>,
 }
 
 #[derive(Clone, PartialEq, Message)]
@@ -216,6 +228,8 @@ pub struct Summary {
     pub collisions: Vec<CollisionMsg>,
     #[prost(message, repeated, tag = "11")]
     pub phases: Vec<PhaseMsg>,
+    #[prost(double, optional, tag = "12")]
+    pub max_stall: Option<f64>,
 }
 
 /// How fast the formation settled after one phase started.
@@ -299,6 +313,7 @@ pub const SCHEMA: &[MessageSchema] = &[
             ("measured_q", 17, Msg("Vec2"), Plain),
             ("measured_v", 18, Msg("Vec2"), Plain),
             ("obstacle_velocity", 19, Msg("Vec2"), Plain),
+            ("speed", 20, Float, Plain),
         ],
     ),
     (
@@ -316,6 +331,7 @@ pub const SCHEMA: &[MessageSchema] = &[
             ("max_q_tilde", 6, Double, Plain),
             ("window_min_clearance", 7, Double, Opt),
             ("window_max_force", 8, Double, Plain),
+            ("max_speed", 9, Double, Plain),
         ],
     ),
     (
@@ -342,6 +358,10 @@ pub const SCHEMA: &[MessageSchema] = &[
             ("stall", 11, Msg("Extreme"), Plain),
             ("longest_stall", 12, Msg("Extreme"), Plain),
             ("failed_at", 13, Double, Opt),
+            ("ticks_live", 14, Uint64, Plain),
+            ("switches", 15, Uint64, Plain),
+            ("avoiding", 16, Bool, Plain),
+            ("peak_speed", 17, Msg("Extreme"), Plain),
         ],
     ),
     (
@@ -375,6 +395,7 @@ pub const SCHEMA: &[MessageSchema] = &[
             ("agents", 9, Msg("AgentSummary"), Rep),
             ("collisions", 10, Msg("Collision"), Rep),
             ("phases", 11, Msg("Phase"), Rep),
+            ("max_stall", 12, Double, Opt),
         ],
     ),
 ];
@@ -544,6 +565,7 @@ impl From<&AgentMsg> for Agent {
             measured_q: a.measured_q.and_then(v2),
             measured_v: a.measured_v.and_then(v2),
             obstacle_velocity: a.obstacle_velocity.and_then(v2),
+            speed: a.speed as f32,
         }
     }
 }
@@ -571,6 +593,7 @@ impl Agent {
             measured_q: self.measured_q.map(|m| arr(Some(m))),
             measured_v: self.measured_v.map(|m| arr(Some(m))),
             obstacle_velocity: self.obstacle_velocity.map(|m| arr(Some(m))),
+            speed: self.speed.into(),
         }
     }
 }
@@ -708,6 +731,7 @@ mod legacy {
                         measured_q: a.measured_q.map(|m| [m.x, m.y]),
                         measured_v: a.measured_v.map(|m| [m.x, m.y]),
                         obstacle_velocity: None,
+                        speed: a.v.map_or(0.0, |v| v.x.hypot(v.y)),
                     })
                     .collect(),
             }
@@ -726,6 +750,7 @@ impl From<&MetricsMsg> for Metrics {
             max_q_tilde: m.max_q_tilde,
             window_min_clearance: m.window_min_clearance,
             window_max_force: m.window_max_force,
+            max_speed: m.max_speed,
         }
     }
 }
@@ -741,6 +766,7 @@ impl From<Metrics> for MetricsMsg {
             max_q_tilde: m.max_q_tilde,
             window_min_clearance: m.window_min_clearance,
             window_max_force: m.window_max_force,
+            max_speed: m.max_speed,
         }
     }
 }
@@ -789,6 +815,10 @@ impl From<&RunSummary> for Summary {
                     stall: extreme(a.stall),
                     longest_stall: extreme(a.longest_stall),
                     failed_at: a.failed_at,
+                    ticks_live: a.ticks_live,
+                    switches: a.switches,
+                    avoiding: a.avoiding,
+                    peak_speed: extreme(a.peak_speed),
                 })
                 .collect(),
             collisions: s
@@ -810,6 +840,7 @@ impl From<&RunSummary> for Summary {
                     below_since: p.below_since,
                 })
                 .collect(),
+            max_stall: s.max_stall,
         }
     }
 }
@@ -842,6 +873,10 @@ impl From<Summary> for RunSummary {
                     stall: extreme_back(a.stall),
                     longest_stall: extreme_back(a.longest_stall),
                     failed_at: a.failed_at,
+                    ticks_live: a.ticks_live,
+                    switches: a.switches,
+                    avoiding: a.avoiding,
+                    peak_speed: extreme_back(a.peak_speed),
                 })
                 .collect(),
             collisions: s
@@ -863,6 +898,7 @@ impl From<Summary> for RunSummary {
                     below_since: p.below_since,
                 })
                 .collect(),
+            max_stall: s.max_stall,
         }
     }
 }
@@ -920,6 +956,7 @@ mod tests {
             measured_q: v,
             measured_v: v,
             obstacle_velocity: v,
+            speed: 1.0,
         };
         assert_eq!(tags(&agent.encode_to_vec()), schema("Agent"));
         let metrics = Metrics {
@@ -931,6 +968,7 @@ mod tests {
             max_q_tilde: 1.0,
             window_min_clearance: Some(1.0),
             window_max_force: 1.0,
+            max_speed: 1.0,
         };
         assert_eq!(tags(&metrics.encode_to_vec()), schema("Metrics"));
         let extreme = ExtremeMsg {
@@ -954,6 +992,10 @@ mod tests {
             stall: e,
             longest_stall: e,
             failed_at: Some(1.0),
+            ticks_live: 1,
+            switches: 1,
+            avoiding: true,
+            peak_speed: e,
         };
         assert_eq!(tags(&a.encode_to_vec()), schema("AgentSummary"));
         let c = CollisionMsg {
@@ -979,6 +1021,7 @@ mod tests {
                 settled_at: Some(1.0),
                 below_since: Some(1.0),
             }],
+            max_stall: Some(1.0),
         };
         assert_eq!(tags(&s.encode_to_vec()), schema("Summary"));
         let agents = Agents {
@@ -1018,6 +1061,7 @@ mod tests {
             measured_q: Some([x, 2.0]),
             measured_v: None,
             obstacle_velocity: Some([0.5, -0.25]),
+            speed: 0.5,
         }
     }
 
@@ -1063,6 +1107,8 @@ mod tests {
         // The f64 encoding predates obstacle velocities.
         let m = AgentMsg {
             obstacle_velocity: None,
+            // Read from v: the f64 encoding has no speed.
+            speed: 0.1f64.hypot(0.2),
             ..agent_msg(4, 2.0_f64.sqrt())
         };
         let v = |p: [f64; 2]| Some(legacy::Vec2 { x: p[0], y: p[1] });
@@ -1118,6 +1164,7 @@ mod tests {
             max_q_tilde: 0.0,
             window_min_clearance: Some(0.0),
             window_max_force: 0.0,
+            max_speed: 0.0,
         };
         let back = MetricsMsg::from(Metrics::decode(&*Metrics::from(&m).encode_to_vec()).unwrap());
         assert_eq!(back, m);

@@ -48,6 +48,19 @@ pub struct AgentSummary {
     /// followed from then on.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub failed_at: Option<f64>,
+    /// Ticks folded in while the agent was live (what `ticks_saturated` and
+    /// `switches` are shares and rates of).
+    #[serde(default)]
+    pub ticks_live: u64,
+    /// Times the avoidance mission switched on or off.
+    #[serde(default)]
+    pub switches: u64,
+    /// Whether avoidance was on at the last live tick (what the next switch is counted from).
+    #[serde(default)]
+    pub avoiding: bool,
+    /// The largest speed `‖v‖`, m/s, and when.
+    #[serde(default)]
+    pub peak_speed: Option<Extreme>,
 }
 
 /// A contact reported by rapier.
@@ -80,7 +93,54 @@ pub struct RunSummary {
     /// formation phase, the first being the formation as written (from t = 0).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub phases: Vec<PhaseSummary>,
+    /// s: the world's `[checks] max_stall` (an agent is stalled once its
+    /// `longest_stall` reaches it); `None` when the check is off.
+    #[serde(default)]
+    pub max_stall: Option<f64>,
 }
+
+impl AgentSummary {
+    /// The share (0–1) of its live ticks with the force at the bound.
+    pub fn saturated_share(&self) -> f64 {
+        if self.ticks_live == 0 {
+            0.0
+        } else {
+            self.ticks_saturated as f64 / self.ticks_live as f64
+        }
+    }
+}
+
+impl RunSummary {
+    /// The simulated time one folded tick stands for, s (`t_end / ticks`).
+    fn tick_seconds(&self) -> f64 {
+        if self.ticks == 0 {
+            0.0
+        } else {
+            self.t_end / self.ticks as f64
+        }
+    }
+
+    /// Agent `a`'s avoidance switches per simulated second it was live.
+    pub fn switch_rate(&self, a: &AgentSummary) -> f64 {
+        let live = a.ticks_live as f64 * self.tick_seconds();
+        if live > 0.0 {
+            a.switches as f64 / live
+        } else {
+            0.0
+        }
+    }
+
+    /// The stall that makes agent `a` stalled (its longest, once it reached
+    /// `max_stall`): `value` its length, `t` its start.
+    pub fn stalled(&self, a: &AgentSummary) -> Option<Extreme> {
+        let limit = self.max_stall?;
+        a.longest_stall
+            .filter(|e| e.value >= limit - STALL_SLACK)
+    }
+}
+
+/// Slack on comparing a stall's length with `max_stall` (k·dt carries rounding), s.
+pub(crate) const STALL_SLACK: f64 = 1e-9;
 
 /// How fast the formation settled after one phase started.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]

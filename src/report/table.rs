@@ -93,6 +93,38 @@ fn agent_columns(summary: &RunSummary, first: Cell) -> Vec<Cell> {
         Cell::num(format!("‖q̃‖ < {INNER_TOLERANCE} m from [s]")),
         Cell::num("min clearance [m]"),
         Cell::num("peak |τ|∞ [N]"),
+        Cell::num("at force bound [%]"),
+        Cell::num("avoidance switches [1/s]"),
+        Cell::num("peak ‖v‖ [m/s]"),
+    ]
+}
+
+/// An agent's state beyond its numbers: failed (`fail_at`: no longer
+/// controlled or checked), stalled (see `RunSummary::stalled`), or `—`.
+pub fn status(summary: &RunSummary, a: &crate::log::AgentSummary) -> String {
+    let mut parts = Vec::new();
+    if let Some(t) = a.failed_at {
+        parts.push(format!("failed at t = {t:.3} s"));
+    }
+    if let Some(e) = summary.stalled(a) {
+        parts.push(format!(
+            "stalled from t = {:.3} s ({:.3} s without progress)",
+            e.t, e.value
+        ));
+    }
+    if parts.is_empty() {
+        "—".into()
+    } else {
+        parts.join("; ")
+    }
+}
+
+/// The three rate columns of one agent: share at the bound, switches per s, peak speed.
+fn rate_cells(summary: &RunSummary, a: &crate::log::AgentSummary) -> [Cell; 3] {
+    [
+        Cell::num(format!("{:.1}", 100.0 * a.saturated_share())),
+        Cell::num(format!("{:.3}", summary.switch_rate(a))),
+        Cell::num(opt(a.peak_speed.map(|e| e.value), 3)),
     ]
 }
 
@@ -100,6 +132,7 @@ fn agent_columns(summary: &RunSummary, first: Cell) -> Vec<Cell> {
 /// true parameters beside the estimates.
 pub fn summary_table(summary: &RunSummary, world: Option<&World>) -> Table {
     let mut header = agent_columns(summary, Cell::num("agent"));
+    header.push(Cell::text("status"));
     header.push(Cell::text("Θ̂ = [m, d, gx, gy]"));
     if world.is_some() {
         header.push(Cell::text("true Θ"));
@@ -122,8 +155,15 @@ pub fn summary_table(summary: &RunSummary, world: Option<&World>) -> Table {
                 Cell::num(opt(a.inner_settled_since, 3)),
                 Cell::num(clearance),
                 Cell::num(opt(a.peak_force.map(|e| e.value), 3)),
-                Cell::text(theta(a.final_theta)),
             ];
+            row.extend(rate_cells(summary, a));
+            let tone = if status(summary, a) == "—" {
+                Tone::Plain
+            } else {
+                Tone::Fail
+            };
+            row.push(Cell::text(status(summary, a)).tone(tone));
+            row.push(Cell::text(theta(a.final_theta)));
             if let Some(w) = world {
                 row.push(Cell::text(w.agents.get(a.id).map_or_else(
                     || "—".to_string(),
@@ -200,7 +240,8 @@ impl Column {
 /// The worst, median and best over all agents of each column of
 /// [`summary_table`] (Θ̂ excepted), and the agent that has the worst and the best.
 /// Worst is the largest final error, the latest settling (never settled is
-/// worst of all), the smallest clearance and the largest peak force.
+/// worst of all), the smallest clearance, and the largest peak force, share at
+/// the bound, switch rate and peak speed; the first cell counts failed and stalled agents.
 pub fn aggregate_table(summary: &RunSummary) -> Table {
     let never = |v: Option<f64>| match v {
         Some(t) => (t, format!("{t:.3}")),
@@ -223,8 +264,37 @@ pub fn aggregate_table(summary: &RunSummary) -> Table {
         Column::new(summary, |a| {
             a.peak_force.map(|e| (e.value, format!("{:.3}", e.value)))
         }),
+        Column::new(summary, |a| {
+            let share = a.saturated_share();
+            (a.ticks_live > 0).then(|| (share, format!("{:.1}", 100.0 * share)))
+        }),
+        Column::new(summary, |a| {
+            let rate = summary.switch_rate(a);
+            (a.ticks_live > 0).then(|| (rate, format!("{rate:.3}")))
+        }),
+        Column::new(summary, |a| {
+            a.peak_speed.map(|e| (e.value, format!("{:.3}", e.value)))
+        }),
     ];
-    let over = Cell::text(format!("over {} agents", summary.agents.len()));
+    let failed = summary.agents.iter().filter(|a| a.failed_at.is_some()).count();
+    let stalled = summary
+        .agents
+        .iter()
+        .filter(|a| summary.stalled(a).is_some())
+        .count();
+    let mut marks = Vec::new();
+    if failed > 0 {
+        marks.push(format!("{failed} failed"));
+    }
+    if stalled > 0 {
+        marks.push(format!("{stalled} stalled"));
+    }
+    let marks = if marks.is_empty() {
+        String::new()
+    } else {
+        format!(" ({})", marks.join(", "))
+    };
+    let over = Cell::text(format!("over {} agents{marks}", summary.agents.len()));
     let header = agent_columns(summary, over);
     let cells: Vec<[Cell; 3]> = columns.iter().map(Column::cells).collect();
     let rows = ["worst", "median", "best"]

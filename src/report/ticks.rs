@@ -327,6 +327,7 @@ mod tests {
             measured_q: None,
             measured_v: None,
             obstacle_velocity: None,
+            speed: 0.0,
         }
     }
 

@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-use crate::log::{AgentSummary, Extreme, RunSummary};
+use crate::log::{AgentSummary, Collision, Extreme, RunSummary};
 pub(crate) use crate::math::show_past;
 use crate::world::World;
 
@@ -161,16 +161,29 @@ pub fn evaluate(world: &World, summary: &RunSummary) -> Vec<CheckResult> {
             }),
         });
     }
+    out.extend(rate_checks(world, summary));
     if c.no_collisions {
-        let first = summary.collisions.first();
+        let counted: Vec<&Collision> = summary
+            .collisions
+            .iter()
+            .filter(|c| counts(summary, c))
+            .collect();
+        let first = counted.first().copied();
+        let uncounted = summary.collisions.len() - counted.len();
         out.push(CheckResult {
             name: "no_collisions",
             comparison: "==",
             limit_value: Some(0.0),
-            measured_value: Some(summary.collisions.len() as f64),
+            measured_value: Some(counted.len() as f64),
             unit: "contacts",
             limit: "no contacts".into(),
-            measured: format!("{} contact(s)", summary.collisions.len()),
+            measured: match uncounted {
+                0 => format!("{} contact(s)", counted.len()),
+                n => format!(
+                    "{} contact(s) (and {n} of failed agents only, not counted)",
+                    counted.len()
+                ),
+            },
             agent: first.map(|c| c.agent),
             t: first.map(|c| tick_time(c.t, dt)),
             pass: first.is_none(),
@@ -279,9 +292,9 @@ fn settled_check(world: &World, summary: &RunSummary) -> CheckResult {
             None => format!("error < {} m at the end", c.formation_tolerance),
         },
         measured: match latest {
-            Some((_, t, _)) if t.is_finite() => format!("settled from {t:.3} s"),
-            Some(_) => "not settled".into(),
-            None => "no agents".into(),
+            Some((_, t, _)) if t.is_finite() => format!("settled from {t:.3} s{}", failed_note(summary)),
+            Some(_) => format!("not settled{}", failed_note(summary)),
+            None => no_agents(summary).into(),
         },
         agent: latest.map(|(i, _, _)| i),
         t: latest.map(|(_, t, _)| t).filter(|t| t.is_finite()),
@@ -305,7 +318,140 @@ fn settled_check(world: &World, summary: &RunSummary) -> CheckResult {
                     show_past(e, c.formation_tolerance, false, 4)
                 )
             }
-            None => "no agents".into(),
+            None => no_agents(summary).into(),
+        }),
+    }
+}
+
+/// What the formation checks say when no agent is held to the formation.
+fn no_agents(summary: &RunSummary) -> &'static str {
+    if summary.agents.is_empty() {
+        "no agents"
+    } else {
+        "no live agents"
+    }
+}
+
+/// `"; agent 3 failed at t = 5.000 s (not held)"` for every failed agent, or nothing.
+fn failed_note(summary: &RunSummary) -> String {
+    let failed: Vec<String> = summary
+        .agents
+        .iter()
+        .filter_map(|a| a.failed_at.map(|t| format!("agent {} failed at t = {t:.3} s", a.id)))
+        .collect();
+    if failed.is_empty() {
+        String::new()
+    } else {
+        format!("; {} (not held)", failed.join(", "))
+    }
+}
+
+/// Whether a contact counts against `no_collisions`: it does when a live agent
+/// is in it. A failed agent is uncontrolled, so its contact with an obstacle
+/// (fixed or moving) or with another failed agent is no control failure; a
+/// live agent that touches a failed one failed to avoid an obstacle.
+pub(crate) fn counts(summary: &RunSummary, c: &Collision) -> bool {
+    [&c.first, &c.second]
+        .into_iter()
+        .any(|body| live_agent(summary, body, c.t))
+}
+
+/// `body` ("agent 3", "obstacle 0") is an agent still live at `t`. A contact
+/// is stamped at the end of its step, so an agent that failed at the step's
+/// start (`failed_at` < `t`) was already uncontrolled in it.
+fn live_agent(summary: &RunSummary, body: &str, t: f64) -> bool {
+    let Some(id) = body
+        .strip_prefix("agent ")
+        .and_then(|i| i.parse::<usize>().ok())
+    else {
+        return false;
+    };
+    summary
+        .agents
+        .iter()
+        .find(|a| a.id == id)
+        .is_none_or(|a| a.failed_at.is_none_or(|f| t <= f + super::summary::TIME_SLACK))
+}
+
+/// The worst agent's value among live-measured agents, by `value`.
+fn largest(
+    summary: &RunSummary,
+    value: impl Fn(&AgentSummary) -> Option<(f64, f64)>,
+) -> Option<(usize, f64, f64)> {
+    summary
+        .agents
+        .iter()
+        .filter_map(|a| value(a).map(|(v, t)| (a.id, v, t)))
+        .reduce(|a, b| if b.1 > a.1 { b } else { a })
+}
+
+/// `max_saturated_share`, `max_switch_rate` and `max_speed`, when the world sets them.
+fn rate_checks(world: &World, summary: &RunSummary) -> Vec<CheckResult> {
+    let c = &world.checks;
+    let dt = world.simulation.dt;
+    let live = |a: &AgentSummary| a.ticks_live > 0;
+    let mut out = Vec::new();
+    if let Some(limit) = c.max_saturated_share {
+        let w = largest(summary, |a| live(a).then(|| (a.saturated_share(), f64::NAN)));
+        out.push(upper_check(
+            ("max_saturated_share", "share", limit),
+            format!("≤ {:.1} % of ticks at the force bound", limit * 100.0),
+            w,
+            |v| format!("{:.1} % of ticks", v * 100.0),
+            |i, v| format!("agent {i} had its force at the bound on {:.1} % of its live ticks", v * 100.0),
+        ));
+    }
+    if let Some(limit) = c.max_switch_rate {
+        let w = largest(summary, |a| live(a).then(|| (summary.switch_rate(a), f64::NAN)));
+        out.push(upper_check(
+            ("max_switch_rate", "1/s", limit),
+            format!("≤ {limit} avoidance switches per s"),
+            w,
+            |v| format!("{v:.3} per s"),
+            |i, v| format!("agent {i} switched its avoidance on or off {v:.3} times per simulated second"),
+        ));
+    }
+    if let Some(limit) = c.max_speed {
+        let w = largest(summary, |a| a.peak_speed.map(|e| (e.value, tick_time(e.t, dt))));
+        out.push(upper_check(
+            ("max_speed", "m/s", limit),
+            format!("‖v‖ ≤ {limit} m/s"),
+            w,
+            |v| format!("{} m/s", show_past(v, limit, false, 3)),
+            |i, v| format!("agent {i} reached {} m/s", show_past(v, limit, false, 3)),
+        ));
+    }
+    out
+}
+
+/// A check that passes when the worst value `w` (agent, value, time or NaN)
+/// is at most the limit; `(name, unit, limit)`.
+fn upper_check(
+    (name, unit, limit): (&'static str, &'static str, f64),
+    limit_text: String,
+    w: Option<(usize, f64, f64)>,
+    shown: impl Fn(f64) -> String,
+    why: impl Fn(usize, f64) -> String,
+) -> CheckResult {
+    let fails = w.filter(|&(_, v, _)| v > limit);
+    CheckResult {
+        name,
+        comparison: "<=",
+        limit_value: Some(limit),
+        measured_value: Some(w.map_or(0.0, |(_, v, _)| v)),
+        unit,
+        limit: limit_text,
+        measured: w.map_or("no live ticks".into(), |(_, v, _)| shown(v)),
+        agent: w.map(|(i, _, _)| i),
+        t: w.map(|(_, _, t)| t).filter(|t| t.is_finite()),
+        pass: fails.is_none(),
+        detail: fails.map(|(i, v, t)| {
+            let at = if t.is_finite() {
+                format!(" at t = {t:.3} s")
+            } else {
+                String::new()
+            };
+            format!("{}{at}", why(i, v))
         }),
     }
 }

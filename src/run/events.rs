@@ -9,10 +9,48 @@ use crate::log::{Collision, Event, Extreme};
 use crate::sim::Tick;
 use crate::world::Checks;
 
+/// Saturation episodes closer than this are one `saturation` event, s: under
+/// sensor noise the force touches its bound and leaves it every few ticks
+/// (noisy-obstacles wrote 17,803 events, up to 398 a second, one per touch).
+pub(crate) const SATURATION_GAP: f64 = 0.5;
+
+/// An agent's saturation episodes being merged: from `start` to `last` (its
+/// latest tick at the bound), `episodes` touches of the bound, `ticks` at it.
+#[derive(Debug, Clone, Copy)]
+struct Saturation {
+    start: f64,
+    last: f64,
+    episodes: u64,
+    ticks: u64,
+    /// At the bound in the latest tick.
+    now: bool,
+}
+
+impl Saturation {
+    /// The one event of a merged episode, when it is over at `t`.
+    fn event(&self, i: usize, t: f64, dt: f64) -> Event {
+        let span = self.last - self.start + dt;
+        Event::new(
+            t,
+            Level::Info,
+            "saturation",
+            format!(
+                "agent {i}: force at its bound from t = {:.3} s to {:.3} s: {} episode(s) merged (gaps < {SATURATION_GAP} s), {} ticks at the bound ({:.1} % of the span)",
+                self.start,
+                self.last + dt,
+                self.episodes,
+                self.ticks,
+                100.0 * self.ticks as f64 * dt / span
+            ),
+        )
+    }
+}
+
 /// Watches ticks for transitions and first violations, per agent.
 pub(crate) struct EventTracker {
     avoiding: Vec<Option<usize>>,
-    saturated: Vec<bool>,
+    saturation: Vec<Option<Saturation>>,
+    dt: f64,
     clearance_violated: Vec<bool>,
     force_violated: Vec<bool>,
     separation_violated: Vec<bool>,
@@ -25,10 +63,11 @@ pub(crate) struct EventTracker {
 }
 
 impl EventTracker {
-    pub(crate) fn new(checks: &Checks, n: usize) -> EventTracker {
+    pub(crate) fn new(checks: &Checks, n: usize, dt: f64) -> EventTracker {
         EventTracker {
             avoiding: vec![None; n],
-            saturated: vec![false; n],
+            saturation: vec![None; n],
+            dt,
             clearance_violated: vec![false; n],
             force_violated: vec![false; n],
             separation_violated: vec![false; n],
@@ -52,6 +91,10 @@ impl EventTracker {
         }
         for (i, a) in tick.agents.iter().enumerate() {
             if a.failed {
+                // A failed agent's open saturation episode ends with it.
+                if let Some(s) = self.saturation[i].take() {
+                    out.push(s.event(i, t, self.dt));
+                }
                 continue;
             }
             let c = &a.command;
@@ -70,15 +113,7 @@ impl EventTracker {
                 out.push(Event::new(t, Level::Info, "avoidance", message));
                 self.avoiding[i] = obstacle;
             }
-            if c.saturated != self.saturated[i] {
-                let what = if c.saturated { "started" } else { "ended" };
-                let message = format!(
-                    "agent {i}: force saturation {what}, τ = [{:.3}, {:.3}] N",
-                    c.force.x, c.force.y
-                );
-                out.push(Event::new(t, Level::Info, "saturation", message));
-                self.saturated[i] = c.saturated;
-            }
+            self.saturation_tick(i, t, c.saturated, out);
             if let Some(n) = a.near {
                 if n.clearance < self.checks.min_clearance && !self.clearance_violated[i] {
                     self.clearance_violated[i] = true;
@@ -129,15 +164,21 @@ impl EventTracker {
                     Some(d) if d >= limit - TIME_SLACK => {
                         if !self.stall_reported[i] {
                             self.stall_reported[i] = true;
+                            let near = a.near.map_or(String::new(), |n| {
+                                format!(
+                                    "; nearest obstacle {} at clearance {:.3} m",
+                                    n.obstacle, n.clearance
+                                )
+                            });
                             out.push(Event::new(
                                 t,
                                 Level::Error,
                                 "stalled",
                                 format!(
-                                    "agent {i}: stalled: position error {:.4} m above formation_tolerance {tol} m with no new minimum for {:.3} s (since t = {:.3} s, max_stall {limit} s)",
+                                    "agent {i}: stalled since t = {:.3} s: position error {:.4} m above formation_tolerance {tol} m with no new minimum for {:.3} s (max_stall {limit} s){near}",
+                                    t - d,
                                     a.position_error,
                                     d,
-                                    t - d
                                 ),
                             ));
                         }
@@ -163,12 +204,69 @@ impl EventTracker {
             }
         }
         for c in collisions {
+            // Stamped like the summary's contact (the end of its step), so the
+            // event and `check` give the same time.
+            let failed = |body: &str| {
+                body.strip_prefix("agent ")
+                    .and_then(|i| i.parse::<usize>().ok())
+                    .is_none_or(|i| tick.agents.get(i).is_none_or(|a| a.failed))
+            };
+            let note = if failed(&c.first) && failed(&c.second) {
+                " (a failed agent: not counted by no_collisions)"
+            } else {
+                ""
+            };
             out.push(Event::new(
-                t,
+                c.t,
                 Level::Warning,
                 "collision",
-                format!("collision: {} touched {}", c.first, c.second),
+                format!(
+                    "collision: {} touched {} at t = {:.3} s{note}",
+                    c.first,
+                    c.second,
+                    super::checks::tick_time(c.t, self.dt)
+                ),
             ));
+        }
+    }
+
+    /// One tick of agent `i`'s saturation: touches of the bound closer than
+    /// [`SATURATION_GAP`] merge; a merged episode is one event, when it is over.
+    fn saturation_tick(&mut self, i: usize, t: f64, saturated: bool, out: &mut Vec<Event>) {
+        let slot = &mut self.saturation[i];
+        match (slot.as_mut(), saturated) {
+            (None, true) => {
+                *slot = Some(Saturation {
+                    start: t,
+                    last: t,
+                    episodes: 1,
+                    ticks: 1,
+                    now: true,
+                })
+            }
+            (Some(s), true) => {
+                s.episodes += !s.now as u64;
+                s.ticks += 1;
+                s.last = t;
+                s.now = true;
+            }
+            (Some(s), false) => {
+                s.now = false;
+                if t - s.last >= SATURATION_GAP - TIME_SLACK {
+                    out.push(s.event(i, t, self.dt));
+                    *slot = None;
+                }
+            }
+            (None, false) => {}
+        }
+    }
+
+    /// At the run's end `t`: the saturation episodes still open.
+    pub(crate) fn finish(&mut self, t: f64, out: &mut Vec<Event>) {
+        for (i, s) in self.saturation.iter_mut().enumerate() {
+            if let Some(s) = s.take() {
+                out.push(s.event(i, t, self.dt));
+            }
         }
     }
 }
@@ -185,7 +283,7 @@ mod tests {
         let w = crate::world::World::default_world();
         let mut checks = w.checks.clone();
         checks.min_separation = Some(0.5);
-        let mut tracker = EventTracker::new(&checks, 1);
+        let mut tracker = EventTracker::new(&checks, 1, 0.005);
         let agent = AgentTick {
             q: Vec2::ZERO,
             v: Vec2::ZERO,

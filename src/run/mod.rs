@@ -179,7 +179,11 @@ fn run_here(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
     // Encoding and compression run beside the simulation; the bytes are the same.
     let mut log = BackgroundLog::spawn(log);
     let mut summary = RunSummary::new(&world, &meta.controller);
-    let mut tracker = EventTracker::new(&world.checks, world.agents.len());
+    let mut tracker = EventTracker::new(
+        &world.checks,
+        world.agents.len(),
+        world.simulation.dt,
+    );
     let total = world.ticks();
     let progress = Progress::new(&world, opts.progress);
     let tick_dt = world.simulation.dt;
@@ -233,6 +237,11 @@ fn run_here(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
     // completed 90 s run). The final event, `/summary`'s `t_end` and its log
     // time all use it, and `/summary` is the last message in log time.
     let t = sim.time();
+    events.clear();
+    tracker.finish(t, &mut events);
+    for e in &events {
+        log.event(e)?;
+    }
     log.event(&ending.event(t))?;
     summary.finish();
     summary.t_end = t;

@@ -47,6 +47,7 @@ impl TickRecord for Tick<'_> {
                 .near
                 .filter(|n| n.velocity != Vec2::ZERO)
                 .map(|n| v2(n.velocity)),
+            speed: a.v.length(),
         }
     }
 
@@ -61,6 +62,12 @@ impl TickRecord for Tick<'_> {
             max_q_tilde: m.max_q_tilde,
             window_min_clearance: None,
             window_max_force: 0.0,
+            max_speed: self
+                .agents
+                .iter()
+                .filter(|a| !a.failed)
+                .map(|a| a.v.length())
+                .fold(0.0, f64::max),
         }
     }
 }

@@ -77,6 +77,8 @@ pub(crate) struct AgentSample {
     pub avoiding: bool,
     pub saturated: bool,
     pub failed: bool,
+    /// `‖v‖`, m/s.
+    pub speed: f64,
 }
 
 impl From<&AgentTick> for AgentSample {
@@ -91,6 +93,7 @@ impl From<&AgentTick> for AgentSample {
             avoiding: a.command.avoiding,
             saturated: a.command.saturated,
             failed: a.failed,
+            speed: a.v.length(),
         }
     }
 }
@@ -108,6 +111,8 @@ impl From<&AgentMsg> for AgentSample {
             avoiding: a.avoiding,
             saturated: a.saturated,
             failed: a.failed,
+            // From `v`: logs written before `speed` hold none.
+            speed: Vec2::from(a.v).length(),
         }
     }
 }
@@ -119,6 +124,7 @@ impl RunSummary {
             controller: controller.to_string(),
             formation_tolerance: world.checks.formation_tolerance,
             settle_window: world.checks.settle_window,
+            max_stall: world.checks.max_stall,
             agents: (0..world.agents.len())
                 .map(|id| AgentSummary {
                     id,
@@ -176,8 +182,13 @@ impl RunSummary {
                 }
             }
             s.final_theta = a.theta;
+            // The first live tick counts from "off": an agent that starts avoiding switched on.
+            s.switches += (a.avoiding != s.avoiding) as u64;
+            s.avoiding = a.avoiding;
+            s.ticks_live += 1;
             s.ticks_avoiding += a.avoiding as u64;
             s.ticks_saturated += a.saturated as u64;
+            keep_max(&mut s.peak_speed, a.speed, t);
         }
         self.observe_phase(t, all_below);
         self.collisions.extend_from_slice(collisions);

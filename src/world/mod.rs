@@ -101,14 +101,25 @@ pub struct Checks {
     /// tolerance for at least this long (default [`DEFAULT_SETTLE_WINDOW`]).
     pub settle_window: f64,
     /// s: an agent above the tolerance whose error reaches no new minimum for
-    /// this long is stalled (off when `None`).
+    /// this long is stalled (default [`DEFAULT_MAX_STALL`]; off when `None`, written 0).
     pub max_stall: Option<f64>,
+    /// Largest share (0–1) of an agent's live ticks at the force bound.
+    pub max_saturated_share: Option<f64>,
+    /// Most avoidance switches per simulated second of an agent.
+    pub max_switch_rate: Option<f64>,
+    /// m/s: the largest speed of a live agent.
+    pub max_speed: Option<f64>,
     /// s: after each formation phase starts, every error is below the tolerance within this long.
     pub settle_within: Option<f64>,
 }
 
 /// The default `[checks] settle_window`, s.
 pub const DEFAULT_SETTLE_WINDOW: f64 = 1.0;
+
+/// The default `[checks] max_stall`, s. Agents of the shipped worlds go up to
+/// 25.5 s without a new minimum (crossing: pushed 26 m off its point by a
+/// moving obstacle, then back), so 40 s leaves a margin of 14.5 s.
+pub const DEFAULT_MAX_STALL: f64 = 40.0;
 
 /// A world ready to run: every key resolved and validated.
 #[derive(Debug, Clone, PartialEq)]
@@ -394,7 +405,14 @@ impl World {
             settle_by: c.settle_by,
             no_collisions: c.no_collisions.unwrap_or(true),
             settle_window: c.settle_window.unwrap_or(DEFAULT_SETTLE_WINDOW),
-            max_stall: c.max_stall,
+            max_stall: match c.max_stall {
+                None => Some(DEFAULT_MAX_STALL),
+                Some(s) if s == 0.0 => None,
+                s => s,
+            },
+            max_saturated_share: c.max_saturated_share,
+            max_switch_rate: c.max_switch_rate,
+            max_speed: c.max_speed,
             settle_within: c.settle_within,
         };
         Ok(World {
@@ -474,7 +492,11 @@ impl World {
                 settle_by: c.settle_by,
                 no_collisions: Some(c.no_collisions),
                 settle_window: Some(c.settle_window),
-                max_stall: c.max_stall,
+                // Off is written 0: absent would read back as the default.
+                max_stall: Some(c.max_stall.unwrap_or(0.0)),
+                max_saturated_share: c.max_saturated_share,
+                max_switch_rate: c.max_switch_rate,
+                max_speed: c.max_speed,
                 settle_within: c.settle_within,
             },
             obstacles: self.obstacles[..explicit_obstacles]

@@ -410,9 +410,19 @@ pub struct ChecksSpec {
     /// s: a settle time counts only if the error then stays below the tolerance this long.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub settle_window: Option<f64>,
-    /// s: longest an agent may stay above the tolerance without a new minimum of its error.
+    /// s: longest an agent may stay above the tolerance without a new minimum of its error
+    /// (default `DEFAULT_MAX_STALL`; 0 turns the check off).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_stall: Option<f64>,
+    /// Largest share (0–1) of an agent's live ticks with its force at the bound (off when absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_saturated_share: Option<f64>,
+    /// Most avoidance switches (on or off) per simulated second of an agent (off when absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_switch_rate: Option<f64>,
+    /// m/s: the largest speed `‖v‖` of a live agent (off when absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_speed: Option<f64>,
     /// s after each formation phase starts: by then every error is below the tolerance.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub settle_within: Option<f64>,
