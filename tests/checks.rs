@@ -471,9 +471,12 @@ fn a_stuck_agent_fails_max_stall_with_an_event_and_is_not_settled() {
     );
     let s = &data.summary.as_ref().unwrap().agents[0];
     assert_eq!(s.settled_since, None);
-    // Without max_stall the check is off and no stalled event is logged.
+    // With max_stall = 0 the check is off and no stalled event is logged.
     let dir = tempfile::tempdir().unwrap();
-    let (json, data, _) = check_world_text(&STUCK.replace("max_stall = 5.0", ""), dir.path());
+    let (json, data, _) = check_world_text(
+        &STUCK.replace("max_stall = 5.0", "max_stall = 0.0"),
+        dir.path(),
+    );
     assert!(json.iter().all(|r| r["name"] != "max_stall"));
     assert!(data.events.iter().all(|r| {
         let e: foxglove::messages::Log = foxglove::Decode::decode(r.data.as_slice()).unwrap();

@@ -52,7 +52,8 @@ pub struct AgentSummary {
     /// `switches` are shares and rates of).
     #[serde(default)]
     pub ticks_live: u64,
-    /// Times the avoidance mission switched on or off.
+    /// Times the avoidance mission switched on or off (a summary rebuilt from
+    /// a decimated log counts only the switches between logged ticks).
     #[serde(default)]
     pub switches: u64,
     /// Whether avoidance was on at the last live tick (what the next switch is counted from).
@@ -134,8 +135,7 @@ impl RunSummary {
     /// `max_stall`): `value` its length, `t` its start.
     pub fn stalled(&self, a: &AgentSummary) -> Option<Extreme> {
         let limit = self.max_stall?;
-        a.longest_stall
-            .filter(|e| e.value >= limit - STALL_SLACK)
+        a.longest_stall.filter(|e| e.value >= limit - STALL_SLACK)
     }
 }
 

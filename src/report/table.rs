@@ -276,7 +276,11 @@ pub fn aggregate_table(summary: &RunSummary) -> Table {
             a.peak_speed.map(|e| (e.value, format!("{:.3}", e.value)))
         }),
     ];
-    let failed = summary.agents.iter().filter(|a| a.failed_at.is_some()).count();
+    let failed = summary
+        .agents
+        .iter()
+        .filter(|a| a.failed_at.is_some())
+        .count();
     let stalled = summary
         .agents
         .iter()

@@ -24,7 +24,8 @@ pub struct CheckResult {
     /// The worst measured value as a number in `unit` (`null`: nothing measured, or never settled).
     #[serde(rename = "measured")]
     pub measured_value: Option<f64>,
-    /// `"m"`, `"N"`, `"s"`, `"contacts"` or `"ticks"`.
+    /// `"m"`, `"N"`, `"s"`, `"contacts"`, `"ticks"`, `"share"` (0–1 of an
+    /// agent's live ticks), `"1/s"` (per simulated second) or `"m/s"`.
     pub unit: &'static str,
     /// The limit, as the world states it (the human table's text).
     #[serde(rename = "limit_text")]
@@ -292,7 +293,9 @@ fn settled_check(world: &World, summary: &RunSummary) -> CheckResult {
             None => format!("error < {} m at the end", c.formation_tolerance),
         },
         measured: match latest {
-            Some((_, t, _)) if t.is_finite() => format!("settled from {t:.3} s{}", failed_note(summary)),
+            Some((_, t, _)) if t.is_finite() => {
+                format!("settled from {t:.3} s{}", failed_note(summary))
+            }
             Some(_) => format!("not settled{}", failed_note(summary)),
             None => no_agents(summary).into(),
         },
@@ -337,7 +340,10 @@ fn failed_note(summary: &RunSummary) -> String {
     let failed: Vec<String> = summary
         .agents
         .iter()
-        .filter_map(|a| a.failed_at.map(|t| format!("agent {} failed at t = {t:.3} s", a.id)))
+        .filter_map(|a| {
+            a.failed_at
+                .map(|t| format!("agent {} failed at t = {t:.3} s", a.id))
+        })
         .collect();
     if failed.is_empty() {
         String::new()
@@ -366,11 +372,10 @@ fn live_agent(summary: &RunSummary, body: &str, t: f64) -> bool {
     else {
         return false;
     };
-    summary
-        .agents
-        .iter()
-        .find(|a| a.id == id)
-        .is_none_or(|a| a.failed_at.is_none_or(|f| t <= f + super::summary::TIME_SLACK))
+    summary.agents.iter().find(|a| a.id == id).is_none_or(|a| {
+        a.failed_at
+            .is_none_or(|f| t <= f + super::summary::TIME_SLACK)
+    })
 }
 
 /// The worst agent's value among live-measured agents, by `value`.
@@ -392,27 +397,42 @@ fn rate_checks(world: &World, summary: &RunSummary) -> Vec<CheckResult> {
     let live = |a: &AgentSummary| a.ticks_live > 0;
     let mut out = Vec::new();
     if let Some(limit) = c.max_saturated_share {
-        let w = largest(summary, |a| live(a).then(|| (a.saturated_share(), f64::NAN)));
+        let w = largest(summary, |a| {
+            live(a).then(|| (a.saturated_share(), f64::NAN))
+        });
         out.push(upper_check(
             ("max_saturated_share", "share", limit),
             format!("≤ {:.1} % of ticks at the force bound", limit * 100.0),
             w,
             |v| format!("{:.1} % of ticks", v * 100.0),
-            |i, v| format!("agent {i} had its force at the bound on {:.1} % of its live ticks", v * 100.0),
+            |i, v| {
+                format!(
+                    "agent {i} had its force at the bound on {:.1} % of its live ticks",
+                    v * 100.0
+                )
+            },
         ));
     }
     if let Some(limit) = c.max_switch_rate {
-        let w = largest(summary, |a| live(a).then(|| (summary.switch_rate(a), f64::NAN)));
+        let w = largest(summary, |a| {
+            live(a).then(|| (summary.switch_rate(a), f64::NAN))
+        });
         out.push(upper_check(
             ("max_switch_rate", "1/s", limit),
             format!("≤ {limit} avoidance switches per s"),
             w,
             |v| format!("{v:.3} per s"),
-            |i, v| format!("agent {i} switched its avoidance on or off {v:.3} times per simulated second"),
+            |i, v| {
+                format!(
+                    "agent {i} switched its avoidance on or off {v:.3} times per simulated second"
+                )
+            },
         ));
     }
     if let Some(limit) = c.max_speed {
-        let w = largest(summary, |a| a.peak_speed.map(|e| (e.value, tick_time(e.t, dt))));
+        let w = largest(summary, |a| {
+            a.peak_speed.map(|e| (e.value, tick_time(e.t, dt)))
+        });
         out.push(upper_check(
             ("max_speed", "m/s", limit),
             format!("‖v‖ ≤ {limit} m/s"),

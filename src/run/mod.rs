@@ -179,11 +179,7 @@ fn run_here(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
     // Encoding and compression run beside the simulation; the bytes are the same.
     let mut log = BackgroundLog::spawn(log);
     let mut summary = RunSummary::new(&world, &meta.controller);
-    let mut tracker = EventTracker::new(
-        &world.checks,
-        world.agents.len(),
-        world.simulation.dt,
-    );
+    let mut tracker = EventTracker::new(&world.checks, world.agents.len(), world.simulation.dt);
     let total = world.ticks();
     let progress = Progress::new(&world, opts.progress);
     let tick_dt = world.simulation.dt;

@@ -407,7 +407,7 @@ impl World {
             settle_window: c.settle_window.unwrap_or(DEFAULT_SETTLE_WINDOW),
             max_stall: match c.max_stall {
                 None => Some(DEFAULT_MAX_STALL),
-                Some(s) if s == 0.0 => None,
+                Some(0.0) => None,
                 s => s,
             },
             max_saturated_share: c.max_saturated_share,

@@ -744,7 +744,12 @@ fn checks(c: &mut Checker, w: &World) {
         c.positive("checks.max_stall", s);
     }
     if let Some(s) = k.max_saturated_share {
-        c.number("checks.max_saturated_share", s, |v| (0.0..=1.0).contains(&v), "in [0, 1]");
+        c.number(
+            "checks.max_saturated_share",
+            s,
+            |v| (0.0..=1.0).contains(&v),
+            "in [0, 1]",
+        );
     }
     if let Some(s) = k.max_switch_rate {
         c.non_negative("checks.max_switch_rate", s);
