@@ -89,6 +89,9 @@ fn an_agent_held_by_a_long_wall_is_reported_stalled_by_default() {
     );
     assert!((stall.value - (79.995 - stall.t)).abs() < 1e-6, "{stall:?}");
     let results = evaluate(&o.world, &o.summary);
+    let r = result(&results, "formation_settled");
+    let why = format!("; stalled from t = {:.3} s)", stall.t);
+    assert!(r.detail.as_deref().unwrap().ends_with(&why), "{r:?}");
     let r = result(&results, "max_stall");
     assert!(!r.pass);
     assert_eq!(r.agent, Some(0));

@@ -316,8 +316,17 @@ fn settled_check(world: &World, summary: &RunSummary) -> CheckResult {
             ),
             Some((i, t, _)) if t.is_finite() => format!("agent {i} settled only from t = {t:.3} s"),
             Some((i, _, e)) => {
+                // Why, when the stall check knows: where it stopped progressing.
+                let stalled = summary
+                    .agents
+                    .iter()
+                    .find(|a| a.id == i)
+                    .and_then(|a| summary.stalled(a))
+                    .map_or(String::new(), |s| {
+                        format!("; stalled from t = {:.3} s", tick_time(s.t, dt))
+                    });
                 format!(
-                    "agent {i} is not within tolerance at the end (error {} m)",
+                    "agent {i} is not within tolerance at the end (error {} m{stalled})",
                     show_past(e, c.formation_tolerance, false, 4)
                 )
             }
