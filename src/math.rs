@@ -109,6 +109,19 @@ pub(crate) fn show_past(value: f64, limit: f64, below: bool, decimals: usize) ->
         .unwrap_or_else(|| format!("{value}"))
 }
 
+
+/// The top 53 bits of a 64-bit random output as a float in `[0, 1)`, exactly
+/// (every such float is a multiple of 2⁻⁵³).
+pub(crate) fn unit_interval(bits: u64) -> f64 {
+    (bits >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+/// A standard normal deviate by Box-Muller from `u1 ∈ (0, 1]` and `u2 ∈ [0, 1)`,
+/// through `libm` so that every machine draws the same bits.
+pub(crate) fn box_muller(u1: f64, u2: f64) -> f64 {
+    libm::sqrt(-2.0 * libm::log(u1)) * libm::cos(std::f64::consts::TAU * u2)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

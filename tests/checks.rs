@@ -67,8 +67,11 @@ fn every_shipped_world_passes_its_checks() {
 #[test]
 fn avoidance_that_activates_too_late_fails_min_clearance_only() {
     let dir = tempfile::tempdir().unwrap();
+    // Without the braking margin: with it, the band that keeps its width now
+    // holds this world at 5.009 m (it came within 1.90 m without).
     let text = shipped("paper-obstacles")
         .replace("activation_distance = 8.0", "activation_distance = 5.0")
+        .replace("robustness = 0.5\n", "robustness = 0.5\nbraking = false\n")
         .replace("velocity = [2.0, 0.0]", "velocity = [6.0, 0.0]");
     let (json, data, code) = check_world_text(&text, dir.path());
     assert_eq!(failed_names(&json), ["min_clearance"]);
@@ -316,7 +319,8 @@ fn check_writes_junit_with_one_case_per_check() {
     // 5 s is too short to settle by 15 s: the one failure shows as a failing case.
     assert_eq!(out.status.code(), Some(1));
     let xml = std::fs::read_to_string(&junit).unwrap();
-    assert_eq!(xml.matches("<testcase").count(), 4, "{xml}");
+    // max_force, formation_settled, max_stall (on by default), no_collisions, completed.
+    assert_eq!(xml.matches("<testcase").count(), 5, "{xml}");
     assert_eq!(xml.matches("<failure").count(), 1, "{xml}");
     assert!(xml.contains("name=\"formation_settled\""));
 }

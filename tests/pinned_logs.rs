@@ -19,44 +19,44 @@ const PINNED: &[(&str, f64, &str)] = &[
     (
         "paper-formation",
         3.0,
-        "edb829d2319fc96d8a6ea0737cd1bd7b1dfe280b698423388dd5ff3dc6fe8345",
+        "972769ff098eee1d1f464d71f74431a0a8000bcd8226f822be372fbe80abc0a0",
     ),
     (
         "paper-formation-disturbed",
         3.0,
-        "b69bcf6311583594e3bb0e48b6848dcd5b7d316304492063d64a373c14de00ed",
+        "a64f8e16c6ce132ac3ffb65a4c820e23f19e16422e257f6872575919cd0449cc",
     ),
     (
         "paper-obstacles",
         3.0,
-        "ad9c92c4e19f37003db30b037e7f70735de0b6dfa76f8dbb4951424ed8974d5b",
+        "ae40b8c30de5319e299fef06d379286496011b0f1dd96ded42ba7867f6a364ed",
     ),
     (
         "paper-obstacles",
         50.0,
-        "0238cba551a6312d79fffdb4650329d792ef172c0bc8c66345e61006b0b9f234",
+        "6ec14f21e7eb39d7da21bdf9136b47bcacabb451a63510cfcf92cb570bf5b10d",
     ),
     (
         "paper-obstacles-uncertain",
         3.0,
-        "81641fb478f86cbd568b7f2551622e859218d10920cbbad4600f0b2ea8f8c881",
+        "a2c47eee94d6170c32bf0d1181fdef23854320d57e454629e5000287b100227a",
     ),
     // Moving obstacles: the first circle crosses the line at about 20 s.
     (
         "crossing",
         22.0,
-        "845a5c8930b6efdb7074be8c30e4f40601b2f8aae220061636d7707c0e19fc10",
+        "5aa66f358c09bab345c3fdeaa555356059151f69b4a60376c31e485672e6d8f7",
     ),
     // The swarms run their per-agent work on rayon's threads (≥ 512 agents), with separation.
     (
         "swarm-1k",
         1.0,
-        "99247f5532e21e242d581058a967ecf903ec8e4864cb3c901b977a5932a3a800",
+        "5a393a3458e042925bac612471bd46c246cfa87ed61a04b2ac0206abfd0b9167",
     ),
     (
         "swarm-10k",
         0.2,
-        "3d18b50a5c34db901018efc7a10058af1baf76d4add481cd808a8edc6f4d9b7b",
+        "7f834bdaf59950f5a2ef98607413ad14a7968fbeaf24ad2438e344dea4e2d818",
     ),
 ];
 

@@ -17,7 +17,7 @@
 
 mod compare;
 pub mod figures;
-mod html;
+pub(crate) mod html;
 mod jobs;
 mod run_data;
 mod run_report;

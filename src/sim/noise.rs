@@ -27,13 +27,13 @@ impl Sensor {
 
     /// A uniform deviate in (0, 1]: 53 random bits.
     fn uniform(&mut self) -> f64 {
-        ((self.rng.next_u64() >> 11) + 1) as f64 * (1.0 / (1u64 << 53) as f64)
+        crate::math::unit_interval(self.rng.next_u64()) + 1.0 / (1u64 << 53) as f64
     }
 
     /// A standard normal deviate (Box-Muller, one per two uniforms).
     fn normal(&mut self) -> f64 {
         let (u1, u2) = (self.uniform(), self.uniform());
-        libm::sqrt(-2.0 * libm::log(u1)) * libm::cos(std::f64::consts::TAU * u2)
+        crate::math::box_muller(u1, u2)
     }
 
     /// Measured positions and velocities, agent by agent in order, each

@@ -15,6 +15,7 @@ use super::metric::Metric;
 use super::records::{read_record, RecordState};
 use super::run::{read_plan_file, PlanRecord, RunRecord};
 use super::SweepError;
+use crate::report::html::escape;
 use crate::output::{check_output, write_bytes, Input, OutputError};
 
 /// What `collect` found.
@@ -152,12 +153,6 @@ pub fn table(plan: &PlanRecord, records: &[(usize, RunRecord)]) -> String {
     out
 }
 
-fn escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
 
 fn page(
     plan: &PlanRecord,

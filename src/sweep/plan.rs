@@ -108,8 +108,7 @@ impl SweepFile {
             ));
         }
         let mut rng = ChaCha8Rng::seed_from_u64(random.seed);
-        // 53 random bits as a float in [0, 1).
-        let mut unit = move || (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+        let mut unit = move || crate::math::unit_interval(rng.next_u64());
         let mut rows = Vec::with_capacity(random.samples);
         let mut seen = BTreeSet::new();
         let mut draws = 0usize;
@@ -135,8 +134,7 @@ impl SweepFile {
                     Dist::Uniform(lo, hi) => toml::Value::Float(lo + (hi - lo) * unit()),
                     Dist::Normal(mean, sd) => {
                         let (u1, u2) = (unit(), unit());
-                        let z = libm::sqrt(-2.0 * libm::log(1.0 - u1))
-                            * libm::cos(2.0 * std::f64::consts::PI * u2);
+                        let z = crate::math::box_muller(1.0 - u1, u2);
                         toml::Value::Float(mean + sd * z)
                     }
                     Dist::Choice(values) => {

@@ -150,7 +150,7 @@ fn out_of_range(value: f64, (lo, hi): (f64, f64), unit: &str) -> Option<String> 
 
 /// A uniform draw in `[0, 1)` from the top 53 bits of one 64-bit output.
 fn unit(rng: &mut ChaCha8Rng) -> f64 {
-    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    crate::math::unit_interval(rng.next_u64())
 }
 
 /// The centres of a `random = {…}` generator; `None` after reporting problems.
