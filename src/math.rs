@@ -109,7 +109,6 @@ pub(crate) fn show_past(value: f64, limit: f64, below: bool, decimals: usize) ->
         .unwrap_or_else(|| format!("{value}"))
 }
 
-
 /// The top 53 bits of a 64-bit random output as a float in `[0, 1)`, exactly
 /// (every such float is a multiple of 2⁻⁵³).
 pub(crate) fn unit_interval(bits: u64) -> f64 {

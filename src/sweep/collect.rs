@@ -15,8 +15,8 @@ use super::metric::Metric;
 use super::records::{read_record, RecordState};
 use super::run::{read_plan_file, PlanRecord, RunRecord};
 use super::SweepError;
-use crate::report::html::escape;
 use crate::output::{check_output, write_bytes, Input, OutputError};
+use crate::report::html::escape;
 
 /// What `collect` found.
 #[derive(Debug, Clone, PartialEq)]
@@ -152,7 +152,6 @@ pub fn table(plan: &PlanRecord, records: &[(usize, RunRecord)]) -> String {
     }
     out
 }
-
 
 fn page(
     plan: &PlanRecord,

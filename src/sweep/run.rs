@@ -260,6 +260,18 @@ pub fn record_path(dir: &Path, id: &str) -> PathBuf {
     runs_dir(dir).join(format!("{id}.json"))
 }
 
+/// A FIFO or device where a record belongs was reported invalid and is being
+/// rerun; the safe write refuses to replace such a file, so it goes first (it
+/// is in the sweep's own `runs/` folder, never a user's output).
+fn remove_special_record(path: &Path) -> std::io::Result<()> {
+    match std::fs::symlink_metadata(path) {
+        Ok(m) if !m.is_file() && !m.file_type().is_symlink() && !m.is_dir() => {
+            std::fs::remove_file(path)
+        }
+        _ => Ok(()),
+    }
+}
+
 /// Writes `bytes` to `path` whole or not at all ([`crate::output::write_output`]:
 /// a uniquely named temporary file in the same folder, then a rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
@@ -427,6 +439,7 @@ pub fn run_sweep(plan: &Plan, dir: &Path, config: &RunConfig) -> Result<ShardRep
                 let path = record_path(dir, &r.id);
                 let text =
                     serde_json::to_string_pretty(&record).expect("a record serialises") + "\n";
+                remove_special_record(&path).map_err(|e| SweepError::io(&path, e))?;
                 write_atomic(&path, text.as_bytes()).map_err(|e| SweepError::io(&path, e))?;
                 let n = finished.fetch_add(1, Ordering::SeqCst) + 1;
                 if config.verbose {
