@@ -47,13 +47,16 @@ fn shipped(name: &str) -> String {
     std::fs::read_to_string(world_path(name)).unwrap()
 }
 
+/// Every shipped world through the library; the 10,000-agent swarm for its
+/// first second only (`.ci/run`'s gate runs every world at full length).
 #[test]
 fn every_shipped_world_passes_its_checks() {
     let dir = tempfile::tempdir().unwrap();
     for entry in std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds")).unwrap() {
         let path = entry.unwrap().path();
         let world = World::load(&path).unwrap();
-        let (outcome, _) = run_and_read(world, None, None, dir.path());
+        let duration = (world.agents.len() > 2000).then_some(1.0);
+        let (outcome, _) = run_and_read(world, None, duration, dir.path());
         let results = evaluate(&outcome.world, &outcome.summary);
         assert!(
             failing(&results).is_empty(),
