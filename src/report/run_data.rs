@@ -86,6 +86,26 @@ impl Run {
         self.ticks.agents
     }
 
+    /// When agent `i` failed: the world's `fail_at`, else the first tick logged as failed.
+    pub(crate) fn failed_at(&self, i: usize) -> Option<f64> {
+        let logged = self.ticks.failed.get(i).copied().flatten().map(|f| f.0);
+        let planned = self.world.agents.get(i).and_then(|a| a.fail_at);
+        // A `fail_at` after the log's end did not happen in this log.
+        planned.filter(|_| logged.is_some()).or(logged)
+    }
+
+    /// The agent's legend label: `agent 3`, or `agent 3 (failed at 2 s)`.
+    pub(crate) fn agent_label(&self, i: usize) -> String {
+        match self.failed_at(i) {
+            Some(t) => {
+                let t = format!("{t:.3}");
+                let t = t.trim_end_matches('0').trim_end_matches('.');
+                format!("agent {i} (failed at {t} s)")
+            }
+            None => format!("agent {i}"),
+        }
+    }
+
     /// `(t, q)` of one agent, decimated.
     pub(crate) fn series_of(&self, agent: usize, q: Quantity) -> Vec<(f64, f64)> {
         self.ticks.series(agent, q)

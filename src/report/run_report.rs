@@ -118,7 +118,7 @@ impl PerAgent<'_> {
             .iter()
             .enumerate()
             .map(|(k, &i)| {
-                Series::new(format!("agent {i}"), self.run.series_of(i, q)).with_color(k)
+                Series::new(self.run.agent_label(i), self.run.series_of(i, q)).with_color(k)
             })
             .collect();
         let n = self.run.agent_count();

@@ -92,8 +92,36 @@ struct AgentSeries {
     path: Decimator,
 }
 
-/// Snapshots of the desired points kept at most.
-const MAX_SNAPSHOTS: usize = 256;
+/// Snapshots kept at most; past it, their time grid coarsens.
+const MAX_SNAPSHOTS: usize = 64;
+
+/// Step of the snapshots' time grid at `level`, s: 0.01, 0.05, 0.1, 0.5, 1, 5…
+/// Each step divides the next, so a coarser grid keeps a subset of the
+/// snapshots; and every time-mark step (1, 2 or 5 × 10^k, at least 4 steps
+/// of the grid, see `trajectories`) is a multiple of the grid's step, so a
+/// time mark always has the snapshot of the first tick at or after it.
+fn grid_step(level: u32) -> f64 {
+    let decade = 10f64.powi(level as i32 / 2 - 2);
+    if level % 2 == 1 {
+        5.0 * decade
+    } else {
+        decade
+    }
+}
+
+/// Whether a multiple of `step` lies in `(a, b]` (with a little slack for
+/// the rounding of tick times).
+fn crosses(a: f64, b: f64, step: f64) -> bool {
+    (b / step + 1e-6).floor() > (a / step + 1e-6).floor()
+}
+
+/// Where the agents and their desired points were at one tick.
+#[derive(Debug, Clone)]
+pub(crate) struct Snapshot {
+    pub(crate) t: f64,
+    pub(crate) q: Vec<[f64; 2]>,
+    pub(crate) desired: Vec<[f64; 2]>,
+}
 
 /// Every logged tick, folded.
 #[derive(Debug, Clone, Default)]
@@ -107,10 +135,13 @@ pub(crate) struct Ticks {
     series: Vec<AgentSeries>,
     max_error: Option<Decimator>,
     max_q_tilde: Option<Decimator>,
-    /// `(t, desired points)` every `stride` ticks, and the last tick's.
-    snapshots: Vec<(f64, Vec<[f64; 2]>)>,
-    last_snapshot: Option<(f64, Vec<[f64; 2]>)>,
-    stride: usize,
+    /// The first tick, and the first tick at or after each multiple of
+    /// [`grid_step`]`(grid_level)`; and the last tick.
+    snapshots: Vec<Snapshot>,
+    last_snapshot: Option<Snapshot>,
+    grid_level: u32,
+    /// Per agent: the time and position of its first tick logged as failed.
+    pub(crate) failed: Vec<Option<(f64, [f64; 2])>>,
     /// Positions of agents while avoiding, and which obstacles they avoided.
     pub(crate) avoiding_at: Vec<[f64; 2]>,
     pub(crate) avoided: Vec<bool>,
@@ -142,6 +173,12 @@ impl Ticks {
                 d.push((t, Quantity::of(i, a)));
             }
             s.path.push((a.q[0], a.q[1]));
+        }
+        self.failed.resize(self.series.len(), None);
+        for (a, f) in msg.agents.iter().zip(&mut self.failed) {
+            if a.failed && f.is_none() {
+                *f = Some((t, a.q));
+            }
         }
         self.add_extremes(msg);
         self.add_envelope(msg);
@@ -202,21 +239,51 @@ impl Ticks {
     }
 
     fn add_snapshot(&mut self, msg: &AgentsMsg) {
-        let desired: Vec<[f64; 2]> = msg.agents.iter().map(|a| a.desired).collect();
-        self.stride = self.stride.max(1);
-        if (self.count - 1).is_multiple_of(self.stride) {
-            self.snapshots.push((msg.t, desired.clone()));
-            if self.snapshots.len() > MAX_SNAPSHOTS {
-                // Keep every other one: the stride doubles.
-                let mut k = 0;
-                self.snapshots.retain(|_| {
-                    k += 1;
-                    k % 2 == 1
-                });
-                self.stride *= 2;
+        let snap = Snapshot {
+            t: msg.t,
+            q: msg.agents.iter().map(|a| a.q).collect(),
+            desired: msg.agents.iter().map(|a| a.desired).collect(),
+        };
+        let prev = self.last_snapshot.as_ref().map(|s| s.t);
+        let take = prev.is_none_or(|p| crosses(p, msg.t, grid_step(self.grid_level)));
+        if take {
+            self.snapshots.push(snap.clone());
+            while self.snapshots.len() > MAX_SNAPSHOTS {
+                self.coarsen();
             }
         }
-        self.last_snapshot = Some((msg.t, desired));
+        self.last_snapshot = Some(snap);
+    }
+
+    /// Keeps the snapshots of the next coarser grid: the first one, and each
+    /// one a grid point lies before (since its predecessor).
+    fn coarsen(&mut self) {
+        self.grid_level += 1;
+        let step = grid_step(self.grid_level);
+        let times: Vec<f64> = self.snapshots.iter().map(|s| s.t).collect();
+        let mut i = 0;
+        self.snapshots.retain(|_| {
+            i += 1;
+            i == 1 || crosses(times[i - 2], times[i - 1], step)
+        });
+    }
+
+    /// The snapshot of the first tick at or after `t` (the last tick's
+    /// when `t` is later), if it was kept.
+    pub(crate) fn snapshot_at(&self, t: f64) -> Option<&Snapshot> {
+        let eps = 1e-9 * t.abs().max(1.0);
+        let first_after = self
+            .snapshots
+            .iter()
+            .chain(self.last_snapshot.iter())
+            .find(|s| s.t >= t - eps)?;
+        // Kept snapshots hold every grid point's first tick; a later one is
+        // the right one only if no unkept tick lies between.
+        let step = grid_step(self.grid_level);
+        let on_grid = crosses(t - 2.0 * eps, t + eps, step);
+        let last = self.last_snapshot.as_ref().map(|s| s.t);
+        let is_first = self.t_first.is_some_and(|t0| t <= t0 + eps);
+        (on_grid || is_first || Some(first_after.t) == last).then_some(first_after)
     }
 
     fn add_avoidance(&mut self, msg: &AgentsMsg) {
@@ -276,13 +343,9 @@ impl Ticks {
         d.as_ref().map_or_else(Vec::new, Decimator::points)
     }
 
-    /// The kept snapshot of the desired points nearest to `t`.
-    pub(crate) fn desired_near(&self, t: f64) -> Option<(f64, &[[f64; 2]])> {
-        self.snapshots
-            .iter()
-            .chain(self.last_snapshot.iter())
-            .min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs()))
-            .map(|(t, d)| (*t, d.as_slice()))
+    /// Step of the snapshots' time grid now, s.
+    pub(crate) fn snapshot_step(&self) -> f64 {
+        grid_step(self.grid_level)
     }
 
     /// RMS position error over the agents and the last [`RMS_WINDOW`] s, and

@@ -6,11 +6,14 @@ use crate::geometry::{offset_curves, offset_ring, PlacedShape};
 use crate::math::Vec2;
 use crate::world::Obstacle;
 
-use super::figures::{Circle, CircleStyle, Marker, MarkerKind, PlaneFigure, Polygon, Series};
-use super::run_data::{secs, Run};
+use super::figures::{
+    nice_step, Circle, CircleStyle, Key, Marker, MarkerKind, PlaneFigure, Polygon, Series,
+};
+use super::run_data::Run;
+use super::ticks::Snapshot;
 use super::{ACTIVATION_COLOR, FORMATION_COLOR, PLANE_WIDTH, SAFE_COLOR};
 
-/// Outline and rings of one obstacle, in metres.
+/// An obstacle's outline in metres (`None` for points and circles, drawn as discs).
 fn obstacle_outline(o: &Obstacle) -> Option<Polygon> {
     let points = match o {
         Obstacle::Point { .. } | Obstacle::Circle { .. } => return None,
@@ -26,7 +29,7 @@ fn obstacle_outline(o: &Obstacle) -> Option<Polygon> {
     Some(Polygon {
         points,
         closed: !matches!(o, Obstacle::Polyline { .. }),
-        color: None,
+        ..Polygon::default()
     })
 }
 
@@ -49,27 +52,110 @@ fn obstacle_rings(o: &Obstacle, distance: f64, agent_radius: f64) -> Vec<Vec<Vec
     offset_curves(o, distance + agent_radius)
 }
 
-/// Rings joined into one series, separated by a NaN point (which splits the line).
-fn rings_series(rings: Vec<Vec<Vec2>>) -> Vec<(f64, f64)> {
-    let mut out = Vec::new();
-    for ring in rings {
-        if !out.is_empty() {
-            out.push((f64::NAN, f64::NAN));
-        }
-        out.extend(ring.into_iter().map(|p| (p.x, p.y)));
+/// One ring of obstacle `o` (`distance` from its surface, for agents of
+/// `agent_radius`) as it is drawn: an exact circle around a point or a
+/// circle, dashed outlines around the other shapes; `label` above it.
+fn ring_shapes(
+    fig: &mut PlaneFigure,
+    o: &Obstacle,
+    (distance, agent_radius): (f64, f64),
+    color: usize,
+    label: Option<String>,
+) {
+    let disc = match o {
+        Obstacle::Point { at } => Some((at, 0.0)),
+        Obstacle::Circle { at, radius } => Some((at, *radius)),
+        _ => None,
+    };
+    if let Some((at, r)) = disc {
+        fig.circles.push(Circle {
+            center: (at[0], at[1]),
+            radius: r + distance + agent_radius,
+            style: CircleStyle::Dashed,
+            color: Some(color),
+            label,
+        });
+        return;
     }
-    out
+    let mut label = label;
+    for ring in obstacle_rings(o, distance, agent_radius) {
+        fig.polygons.push(Polygon {
+            points: ring.into_iter().map(|p| (p.x, p.y)).collect(),
+            closed: true,
+            color: Some(color),
+            dashed: true,
+            label: label.take(),
+        });
+    }
 }
 
-/// Trajectories, obstacles, rings, start/end and the desired formation at a few instants.
+/// A time mark: when, its label, and where the agents were then.
+struct TimeMark<'a> {
+    t: f64,
+    label: String,
+    snap: &'a Snapshot,
+}
+
+/// Time marks at round times (a step of 1, 2 or 5 × 10^k giving 3 to 6 of
+/// them over the run), each at the first logged tick at or after it.
+fn time_marks(run: &Run) -> Vec<TimeMark<'_>> {
+    let ticks = &run.ticks;
+    let (t0, t1) = (ticks.t_first.unwrap_or(0.0), ticks.t_last);
+    let span = t1 - t0;
+    // At least four snapshot steps, so that the marks lie on the snapshots' grid.
+    let step = nice_step(span, 5).max(4.0 * ticks.snapshot_step());
+    let times: Vec<f64> = if span > 0.0 && step.is_finite() && step > 0.0 {
+        let first = (t0 / step - 1e-9).ceil() as i64;
+        let last = (t1 / step + 1e-9).floor() as i64;
+        (first..=last).map(|k| k as f64 * step).collect()
+    } else {
+        vec![t0]
+    };
+    let mut marks: Vec<TimeMark> = Vec::new();
+    for t in times {
+        let Some(snap) = ticks.snapshot_at(t) else {
+            continue;
+        };
+        if marks.last().is_some_and(|m| m.snap.t == snap.t) {
+            continue;
+        }
+        let shown = if (snap.t - t).abs() <= 1e-6 * step { t } else { snap.t };
+        marks.push(TimeMark {
+            t: snap.t,
+            label: format!("t = {} s", round_time(shown, step)),
+            snap,
+        });
+    }
+    marks
+}
+
+/// `t` with as many decimals as `step` needs, trailing zeros dropped.
+fn round_time(t: f64, step: f64) -> String {
+    let decimals = (-(step.log10() + 1e-9).floor()).clamp(0.0, 6.0) as usize;
+    let s = format!("{t:.decimals$}");
+    let s = if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    };
+    if s == "-0" {
+        "0".into()
+    } else {
+        s
+    }
+}
+
+/// Trajectories, obstacles, rings, start/end, the time marks and the desired formation at them.
 pub(crate) fn plane_figure(run: &Run, shown: &[usize], note: Option<&str>) -> PlaneFigure {
     let mut fig = PlaneFigure {
         title: format!("Trajectories — {} ({})", run.world.name, run.controller),
         ..PlaneFigure::default()
     };
+    let marks = time_marks(run);
+    agent_marks(&mut fig, &marks, shown);
     agent_paths(&mut fig, run, shown);
-    desired_formation(&mut fig, run, shown);
-    obstacles_and_rings(&mut fig, run);
+    desired_formation(&mut fig, &marks, shown);
+    obstacles_and_rings(&mut fig, run, &marks);
     let mut notes: Vec<String> = note.map(str::to_string).into_iter().collect();
     if !run.world.obstacles.is_empty() {
         let (r, differ) = ring_radius(run);
@@ -80,7 +166,24 @@ pub(crate) fn plane_figure(run: &Run, shown: &[usize], note: Option<&str>) -> Pl
     fig
 }
 
-/// One line per shown agent, with its start and end markers.
+/// Where each shown agent was at each time mark; the first one's carries the time.
+fn agent_marks(fig: &mut PlaneFigure, marks: &[TimeMark], shown: &[usize]) {
+    for m in marks {
+        for (k, &i) in shown.iter().enumerate() {
+            if let Some(q) = m.snap.q.get(i) {
+                fig.markers.push(Marker {
+                    at: (q[0], q[1]),
+                    kind: MarkerKind::Mark,
+                    color: Some(k),
+                    label: (k == 0).then(|| m.label.clone()),
+                });
+            }
+        }
+    }
+}
+
+/// One line per shown agent, with its start and end markers, and a cross
+/// where it failed.
 fn agent_paths(fig: &mut PlaneFigure, run: &Run, shown: &[usize]) {
     for (k, &i) in shown.iter().enumerate() {
         let pts = run.ticks.path(i);
@@ -98,35 +201,32 @@ fn agent_paths(fig: &mut PlaneFigure, run: &Run, shown: &[usize]) {
                 label: None,
             });
         }
+        if let Some(Some((_, q))) = run.ticks.failed.get(i) {
+            fig.markers.push(Marker {
+                at: (q[0], q[1]),
+                kind: MarkerKind::Failed,
+                color: Some(k),
+                label: None,
+            });
+        }
         fig.series
-            .push(Series::new(format!("agent {i}"), pts).with_color(k));
+            .push(Series::new(run.agent_label(i), pts).with_color(k));
     }
 }
 
-/// The desired points of the shown agents at four instants, and the desired
-/// formation's outline when every agent is shown.
-fn desired_formation(fig: &mut PlaneFigure, run: &Run, shown: &[usize]) {
-    // The desired formation at four instants, from the logged desired points.
-    let t_last = run.ticks.t_last;
-    let t_first = run.ticks.t_first.unwrap_or(0.0);
-    let instants: Vec<f64> = (0..4)
-        .map(|j| t_first + (t_last - t_first) * j as f64 / 3.0)
-        .collect();
+/// The desired points of the shown agents at the time marks, and the
+/// desired formation's outline when every agent is shown.
+fn desired_formation(fig: &mut PlaneFigure, marks: &[TimeMark], shown: &[usize]) {
     let mut outline = Vec::new();
-    let mut at_times = Vec::new();
-    for &t in &instants {
-        let Some((msg_t, desired)) = run.ticks.desired_near(t) else {
-            continue;
-        };
-        at_times.push(secs(msg_t));
+    for m in marks {
+        let desired = &m.snap.desired;
         for (k, &i) in shown.iter().enumerate() {
             if let Some(a) = desired.get(i) {
                 fig.markers.push(Marker {
                     at: (a[0], a[1]),
                     kind: MarkerKind::Ghost,
                     color: Some(k),
-                    // One time label per instant, beside the first shown agent's point.
-                    label: (k == 0).then(|| format!("t = {} s", secs(msg_t))),
+                    label: None,
                 });
             }
         }
@@ -140,42 +240,39 @@ fn desired_formation(fig: &mut PlaneFigure, run: &Run, shown: &[usize]) {
             }
         }
     }
-    at_times.dedup();
     if !outline.is_empty() {
         fig.series.push(
-            Series::new(
-                format!("desired formation, t = {} s", at_times.join(", ")),
-                outline,
-            )
-            .with_color(FORMATION_COLOR)
-            .dashed(),
+            Series::new("desired formation at the time marks", outline)
+                .with_color(FORMATION_COLOR)
+                .dashed(),
         );
     }
 }
 
 /// One obstacle's shape: a dot for a point, a disc, or an outline.
-fn obstacle_shape(fig: &mut PlaneFigure, o: &Obstacle, dot: f64) {
+fn obstacle_shape(fig: &mut PlaneFigure, o: &Obstacle, dot: f64, label: Option<String>) {
     match o {
         Obstacle::Point { at } => fig.circles.push(Circle {
             center: (at[0], at[1]),
             radius: dot,
             style: CircleStyle::Filled,
             color: Some(FORMATION_COLOR),
-            label: None,
+            label,
         }),
         Obstacle::Circle { at, radius } => fig.circles.push(Circle {
             center: (at[0], at[1]),
             radius: *radius,
             style: CircleStyle::Filled,
             color: None,
-            label: None,
+            label,
         }),
-        _ => fig.polygons.extend(obstacle_outline(o)),
+        _ => fig.polygons.extend(obstacle_outline(o).map(|p| Polygon { label, ..p })),
     }
 }
 
-/// Obstacles in their true shape, with the safety and activation rings.
-fn obstacles_and_rings(fig: &mut PlaneFigure, run: &Run) {
+/// Obstacles in their true shape, with the safety and activation rings; a
+/// moving one at each time mark, labelled with the mark's time, and its track.
+fn obstacles_and_rings(fig: &mut PlaneFigure, run: &Run, marks: &[TimeMark]) {
     let world = &run.world;
     let av = &world.missions.avoidance;
     let mut span = 1.0_f64;
@@ -185,21 +282,14 @@ fn obstacles_and_rings(fig: &mut PlaneFigure, run: &Run) {
     let dot = (span * 0.004).clamp(0.05, 1.0);
     let label_obstacles = world.obstacles.len() <= 8;
     let (r, _) = ring_radius(run);
-    let mut safe = Vec::new();
-    let mut activation = Vec::new();
     let mut tracks = Vec::new();
     let (t_first, t_last) = (run.ticks.t_first.unwrap_or(0.0), run.ticks.t_last);
     for ((j, written), tr) in world.obstacles.iter().enumerate().zip(world.trajectories()) {
-        let label = label_obstacles.then(|| format!("obstacle {j}"));
-        // A moving obstacle: its track over the run, its shape at the four
-        // instants of the desired formation, its rings where the run starts.
-        let (o, shapes) = match &tr {
-            None => (written.clone(), vec![written.clone()]),
+        let name = label_obstacles.then(|| format!("obstacle {j}"));
+        // A fixed obstacle once, a moving one at each time mark.
+        let poses: Vec<(Obstacle, Option<String>)> = match &tr {
+            None => vec![(written.clone(), None)],
             Some(tr) => {
-                let at = |t: f64| {
-                    let d = tr.offset(t);
-                    written.translated([d.x, d.y])
-                };
                 let steps = 200;
                 if !tracks.is_empty() {
                     tracks.push((f64::NAN, f64::NAN));
@@ -209,57 +299,40 @@ fn obstacles_and_rings(fig: &mut PlaneFigure, run: &Run) {
                     let c = PlacedShape::from_obstacle(written).pose.translation + d;
                     (c.x, c.y)
                 }));
-                let instants = (0..4).map(|k| at(t_first + (t_last - t_first) * k as f64 / 3.0));
-                (at(t_first), instants.collect())
+                marks
+                    .iter()
+                    .map(|m| {
+                        let d = tr.offset(m.t);
+                        (written.translated([d.x, d.y]), Some(m.label.clone()))
+                    })
+                    .collect()
             }
         };
-        for o in &shapes {
-            obstacle_shape(fig, o, dot);
+        for (k, (o, when)) in poses.iter().enumerate() {
+            obstacle_shape(fig, o, dot, when.clone());
+            ring_shapes(fig, o, (av.safe_distance, r), SAFE_COLOR, None);
+            let name = name.clone().filter(|_| k == 0);
+            ring_shapes(fig, o, (av.activation_distance, r), ACTIVATION_COLOR, name);
         }
-        safe.extend(obstacle_rings(&o, av.safe_distance, r));
-        let rings = obstacle_rings(&o, av.activation_distance, r);
-        if let (Some(label), Some(top)) = (
-            label,
-            rings.iter().flatten().max_by(|a, b| a.y.total_cmp(&b.y)),
-        ) {
-            // An invisible circle carries the label just above the activation ring.
-            fig.circles.push(Circle {
-                center: (top.x, top.y - 1e-9),
-                radius: 1e-9,
-                style: CircleStyle::Outline,
-                color: Some(ACTIVATION_COLOR),
-                label: Some(label),
-            });
-        }
-        activation.extend(rings);
     }
     if !tracks.is_empty() {
         fig.series.push(
-            Series::new(
-                "moving obstacles' tracks (shown at the formation's instants)",
-                tracks,
-            )
-            .with_color(FORMATION_COLOR)
-            .dashed(),
+            Series::new("moving obstacles' tracks", tracks)
+                .with_color(FORMATION_COLOR)
+                .dashed(),
         );
     }
     if !world.obstacles.is_empty() {
-        fig.series.push(
-            Series::new(
-                format!("safe_distance {} m", av.safe_distance),
-                rings_series(safe),
-            )
-            .with_color(SAFE_COLOR)
-            .dashed(),
-        );
-        fig.series.push(
-            Series::new(
-                format!("activation_distance {} m", av.activation_distance),
-                rings_series(activation),
-            )
-            .with_color(ACTIVATION_COLOR)
-            .dashed(),
-        );
+        fig.keys.push(Key {
+            label: format!("safe_distance {} m", av.safe_distance),
+            color: Some(SAFE_COLOR),
+            dashed: true,
+        });
+        fig.keys.push(Key {
+            label: format!("activation_distance {} m", av.activation_distance),
+            color: Some(ACTIVATION_COLOR),
+            dashed: true,
+        });
     }
 }
 
@@ -300,8 +373,6 @@ pub(crate) fn zoom_figure(run: &Run, full: &PlaneFigure) -> Option<PlaneFigure> 
         return None;
     }
     let pad = (0.15 * (x1 - x0).max(y1 - y0)).max(av.activation_distance);
-    let (x0, x1, y0, y1) = (x0 - pad, x1 + pad, y0 - pad, y1 + pad);
-    let inside = |p: &(f64, f64)| p.0 >= x0 && p.0 <= x1 && p.1 >= y0 && p.1 <= y1;
     let mut zoom = full.clone();
     zoom.title = format!(
         "Trajectories near the obstacles — {} ({})",
@@ -309,28 +380,29 @@ pub(crate) fn zoom_figure(run: &Run, full: &PlaneFigure) -> Option<PlaneFigure> 
     );
     zoom.series
         .retain(|s| !s.label.starts_with("desired formation"));
-    for s in &mut zoom.series {
-        for p in &mut s.points {
-            if !inside(p) {
-                *p = (f64::NAN, f64::NAN);
-            }
-        }
-    }
-    zoom.series
-        .retain(|s| s.points.iter().any(|p| p.0.is_finite() && p.1.is_finite()));
-    zoom.markers.retain(|m| inside(&m.at));
+    zoom.view = Some((x0 - pad, x1 + pad, y0 - pad, y1 + pad));
     Some(zoom)
 }
 
 /// A width of [`PLANE_WIDTH`] and a height that suits the scene's aspect ratio.
 pub(crate) fn plane_size(fig: &PlaneFigure) -> (u32, u32) {
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-    let pts = fig
-        .series
-        .iter()
-        .flat_map(|s| s.points.iter().copied())
-        .chain(fig.markers.iter().map(|m| m.at));
-    for (x, y) in pts.filter(|p| p.0.is_finite() && p.1.is_finite()) {
+    let discs = fig.circles.iter().flat_map(|c| {
+        let (x, y, r) = (c.center.0, c.center.1, c.radius);
+        [(x - r, y - r), (x + r, y + r)]
+    });
+    let pts: Vec<(f64, f64)> = match fig.view {
+        Some((a, b, c, d)) => vec![(a, c), (b, d)],
+        None => fig
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().copied())
+            .chain(fig.markers.iter().map(|m| m.at))
+            .chain(fig.polygons.iter().flat_map(|p| p.points.iter().copied()))
+            .chain(discs)
+            .collect(),
+    };
+    for (x, y) in pts.into_iter().filter(|p| p.0.is_finite() && p.1.is_finite()) {
         x0 = x0.min(x);
         x1 = x1.max(x);
         y0 = y0.min(y);

@@ -96,7 +96,7 @@ pub(super) fn padded(lo: f64, hi: f64, frac: f64) -> (f64, f64) {
 }
 
 /// Step 1, 2 or 5 × 10^k giving at most `max_ticks` intervals over `span`.
-pub(super) fn nice_step(span: f64, max_ticks: u32) -> f64 {
+pub(crate) fn nice_step(span: f64, max_ticks: u32) -> f64 {
     let raw = span / f64::from(max_ticks.max(1));
     let mag = 10f64.powf((raw.log10() + 1e-9).floor());
     [1.0, 2.0, 5.0, 10.0]

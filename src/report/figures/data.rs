@@ -6,6 +6,7 @@ use super::axes::usable;
 use super::{palette_color, Series, MAX_POINTS_PER_SERIES};
 
 /// A series ready to draw: finite pieces, decimated, colour resolved.
+#[derive(Clone)]
 pub(super) struct Line {
     pub(super) label: String,
     pub(super) segments: Vec<Vec<(f64, f64)>>,

@@ -102,6 +102,24 @@ pub(super) fn draw_marker<DB: DrawingBackend>(
             root.draw(&Dot::new(at, r, color.mix(0.5).stroke_width(1)))
                 .map_err(err)
         }
+        MarkerKind::Mark => {
+            let r = st.px(4.0) as i32;
+            root.draw(&Dot::new(at, r + 1, WHITE.filled()))
+                .map_err(err)?;
+            root.draw(&Dot::new(at, r, color.filled())).map_err(err)
+        }
+        MarkerKind::Failed => {
+            let s = st.px(7.0) as i32;
+            for (under, w) in [(true, st.px(6.0)), (false, st.px(3.0))] {
+                let c = if under { WHITE } else { color };
+                for (a, b) in [((-s, -s), (s, s)), ((-s, s), (s, -s))] {
+                    let path = vec![(at.0 + a.0, at.1 + a.1), (at.0 + b.0, at.1 + b.1)];
+                    root.draw(&PathElement::new(path, c.stroke_width(w)))
+                        .map_err(err)?;
+                }
+            }
+            Ok(())
+        }
     }
 }
 

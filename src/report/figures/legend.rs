@@ -26,10 +26,12 @@ pub(super) struct LegendEntry {
 }
 
 /// Legend entries: labelled lines (at most [`MAX_LEGEND_ENTRIES`], then a
-/// "+N more" line), then one entry per marker kind present.
+/// "+N more" line), then `keys` (`(label, colour, dashed)`), then one entry
+/// per marker kind present.
 pub(super) fn legend_entries(
     lines: &[Line],
-    markers: &[((f64, f64), MarkerKind, RGBColor)],
+    keys: &[(String, RGBColor, bool)],
+    markers: &[MarkerKind],
 ) -> Vec<LegendEntry> {
     let labelled: Vec<&Line> = lines.iter().filter(|l| !l.label.is_empty()).collect();
     let mut out: Vec<LegendEntry> = labelled
@@ -54,12 +56,21 @@ pub(super) fn legend_entries(
             key: LegendKey::Nothing,
         });
     }
+    out.extend(keys.iter().map(|(label, color, dashed)| LegendEntry {
+        label: label.clone(),
+        key: LegendKey::Line {
+            color: *color,
+            dashed: *dashed,
+        },
+    }));
     for (kind, name) in [
         (MarkerKind::Start, "start"),
         (MarkerKind::End, "end"),
+        (MarkerKind::Mark, "position at a time mark"),
         (MarkerKind::Ghost, "desired point"),
+        (MarkerKind::Failed, "failed"),
     ] {
-        if markers.iter().any(|m| m.1 == kind) {
+        if markers.contains(&kind) {
             out.push(LegendEntry {
                 label: name.to_string(),
                 key: LegendKey::Marker(kind),

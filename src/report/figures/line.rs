@@ -162,7 +162,7 @@ impl Figure for PreparedLine {
         } else {
             linear_axis(self.y.0, self.y.1, y_ticks)
         };
-        let legend = legend_entries(&self.lines, &[]);
+        let legend = legend_entries(&self.lines, &[], &[]);
         let layout = Layout::new(&area, &ya, legend_width(&area, &legend, &st)?, &st)?;
         let mut chart = layout
             .builder(&area)

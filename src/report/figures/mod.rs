@@ -21,8 +21,10 @@
 //! drawing, keeping the extrema of every bucket so peaks stay visible.
 
 mod axes;
+mod clip;
 mod data;
 mod draw;
+mod labels;
 mod legend;
 mod line;
 mod model;
@@ -36,12 +38,15 @@ use std::path::{Path, PathBuf};
 
 use plotters::prelude::RGBColor;
 
+pub(crate) use axes::nice_step;
 pub(crate) use data::decimate;
 use line::PreparedLine;
 use plane::PreparedPlane;
 use render::render_both;
 
-pub use model::{Circle, CircleStyle, LineChart, Marker, MarkerKind, PlaneFigure, Polygon, Series};
+pub use model::{
+    Circle, CircleStyle, Key, LineChart, Marker, MarkerKind, PlaneFigure, Polygon, Series,
+};
 
 /// Font family name under which the bundled font is registered.
 ///

@@ -98,6 +98,10 @@ pub struct Polygon {
     pub closed: bool,
     /// Palette index; `None` draws neutral grey.
     pub color: Option<usize>,
+    /// Drawn as a dashed outline without fill (rings around an obstacle).
+    pub dashed: bool,
+    /// Text drawn just above the topmost vertex.
+    pub label: Option<String>,
 }
 
 /// Kind of a [`Marker`].
@@ -110,6 +114,10 @@ pub enum MarkerKind {
     End,
     /// Faint filled circle (e.g. an intermediate or reference position).
     Ghost,
+    /// Small filled dot with a white rim: where a trajectory is at a time mark.
+    Mark,
+    /// A cross: where an agent failed.
+    Failed,
 }
 
 /// A point marker of fixed pixel size.
@@ -139,6 +147,23 @@ pub struct PlaneFigure {
     pub polygons: Vec<Polygon>,
     /// Start/end/ghost markers.
     pub markers: Vec<Marker>,
+    /// Legend entries for what is not a series (rings drawn as circles and
+    /// polygons), listed after the series.
+    pub keys: Vec<Key>,
+    /// The part of the plane to show, `(x0, x1, y0, y1)`, widened to equal
+    /// scale; `None` shows everything. What lies outside is not drawn.
+    pub view: Option<(f64, f64, f64, f64)>,
     /// Free text drawn under the figure.
     pub note: Option<String>,
+}
+
+/// A legend entry drawn as a line sample.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Key {
+    /// Legend text.
+    pub label: String,
+    /// Palette index; `None` draws neutral grey.
+    pub color: Option<usize>,
+    /// Dashed sample.
+    pub dashed: bool,
 }

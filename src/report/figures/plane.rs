@@ -9,35 +9,50 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::axes::Axis;
 use super::axes::{linear_axis, usable};
+use super::clip::{clip_polygon, clip_polyline, Rect};
 use super::data::{Extent, Line};
-use super::draw::{draw_line, draw_marker, no_data_text};
+use super::draw::{draw_line, draw_marker, no_data_text, stroke};
+use super::labels::{place_labels, Bx, Prefer};
 use super::legend::{legend_beside, legend_entries, legend_width, LegendEntry};
 use super::render::{err, Figure};
 use super::style::{draw_mesh, frame, Coord2, Layout, Styles};
-use super::{palette_color, CircleStyle, MarkerKind, PlaneFigure, LINE_WIDTH, NEUTRAL};
+use super::{palette_color, Circle, CircleStyle, MarkerKind, PlaneFigure, NEUTRAL};
 
-/// A closed ring approximating a circle, in data coordinates.
-pub(super) fn circle_ring(center: (f64, f64), radius: f64) -> Vec<(f64, f64)> {
-    const N: usize = 96;
-    (0..=N)
+/// A closed ring of `n` segments approximating a circle, in data coordinates.
+pub(super) fn circle_ring(center: (f64, f64), radius: f64, n: usize) -> Vec<(f64, f64)> {
+    (0..=n)
         .map(|i| {
-            let a = std::f64::consts::TAU * i as f64 / N as f64;
+            let a = std::f64::consts::TAU * i as f64 / n as f64;
             (center.0 + radius * a.cos(), center.1 + radius * a.sin())
         })
         .collect()
 }
 
+/// Segments of a circle `radius_px` pixels wide: about 3 px each, so small
+/// rings stay cheap and large ones round.
+fn ring_segments(radius_px: f64) -> usize {
+    ((std::f64::consts::TAU * radius_px / 3.0).ceil() as usize).clamp(12, 360)
+}
+
 pub(super) struct PreparedCircle {
-    pub(super) ring: Vec<(f64, f64)>,
+    pub(super) center: (f64, f64),
+    pub(super) radius: f64,
     pub(super) style: CircleStyle,
     pub(super) color: RGBColor,
-    pub(super) label: Option<(String, (f64, f64))>,
 }
 
 pub(super) struct PreparedPolygon {
     pub(super) points: Vec<(f64, f64)>,
     pub(super) closed: bool,
+    pub(super) dashed: bool,
     pub(super) color: RGBColor,
+}
+
+/// A text label: where its point is, the text, where it prefers to go.
+pub(super) struct PreparedLabel {
+    pub(super) at: (f64, f64),
+    pub(super) text: String,
+    pub(super) prefer: Prefer,
 }
 
 /// A [`PlaneFigure`] with data cleaned and its bounding box computed.
@@ -48,10 +63,15 @@ pub(super) struct PreparedPlane {
     pub(super) circles: Vec<PreparedCircle>,
     pub(super) polygons: Vec<PreparedPolygon>,
     pub(super) markers: Vec<((f64, f64), MarkerKind, RGBColor)>,
-    /// Text beside markers: `(position, text)`.
-    pub(super) marker_labels: Vec<((f64, f64), String)>,
+    /// Labels of circles, polygons and markers, in drawing priority.
+    pub(super) labels: Vec<PreparedLabel>,
+    pub(super) keys: Vec<(String, RGBColor, bool)>,
     pub(super) x: Extent,
     pub(super) y: Extent,
+}
+
+fn label_of(l: &Option<String>) -> Option<String> {
+    l.clone().filter(|l| !l.trim().is_empty())
 }
 
 impl PreparedPlane {
@@ -62,64 +82,57 @@ impl PreparedPlane {
             .enumerate()
             .map(|(i, s)| Line::new(s, i, Some, true))
             .collect();
-        let circles: Vec<PreparedCircle> = fig
-            .circles
-            .iter()
-            .filter(|c| {
-                usable(c.center.0) && usable(c.center.1) && usable(c.radius) && c.radius > 0.0
-            })
-            .map(|c| PreparedCircle {
-                ring: circle_ring(c.center, c.radius),
+        let mut labels = Vec::new();
+        let usable_circle =
+            |c: &&Circle| usable(c.center.0) && usable(c.center.1) && usable(c.radius) && c.radius > 0.0;
+        let mut circles = Vec::new();
+        for c in fig.circles.iter().filter(usable_circle) {
+            if let Some(text) = label_of(&c.label) {
+                let at = (c.center.0, c.center.1 + c.radius);
+                labels.push(PreparedLabel { at, text, prefer: Prefer::Above });
+            }
+            circles.push(PreparedCircle {
+                center: c.center,
+                radius: c.radius,
                 style: c.style,
                 color: c.color.map_or(NEUTRAL, palette_color),
-                label: c
-                    .label
-                    .clone()
-                    .filter(|l| !l.trim().is_empty())
-                    .map(|l| (l, (c.center.0, c.center.1 + c.radius))),
-            })
-            .collect();
-        let polygons: Vec<PreparedPolygon> = fig
-            .polygons
-            .iter()
-            .map(|p| PreparedPolygon {
-                points: p
-                    .points
-                    .iter()
-                    .copied()
-                    .filter(|&(x, y)| usable(x) && usable(y))
-                    .collect(),
-                closed: p.closed,
-                color: p.color.map_or(NEUTRAL, palette_color),
-            })
-            .filter(|p| !p.points.is_empty())
-            .collect();
-        let markers: Vec<_> = fig
-            .markers
-            .iter()
-            .filter(|m| usable(m.at.0) && usable(m.at.1))
-            .map(|m| (m.at, m.kind, m.color.map_or(BLACK, palette_color)))
-            .collect();
-
-        let marker_labels = fig
-            .markers
-            .iter()
-            .filter(|m| usable(m.at.0) && usable(m.at.1))
-            .filter_map(|m| m.label.clone().map(|l| (m.at, l)))
-            .filter(|(_, l)| !l.trim().is_empty())
-            .collect();
-        let mut x = Extent::EMPTY;
-        let mut y = Extent::EMPTY;
-        let all = lines
-            .iter()
-            .flat_map(Line::points)
-            .chain(circles.iter().flat_map(|c| &c.ring))
-            .chain(polygons.iter().flat_map(|p| &p.points))
-            .chain(markers.iter().map(|m| &m.0));
-        for &(px, py) in all {
-            x.add(px);
-            y.add(py);
+            });
         }
+        let mut polygons = Vec::new();
+        for p in &fig.polygons {
+            let points: Vec<(f64, f64)> = p
+                .points
+                .iter()
+                .copied()
+                .filter(|&(x, y)| usable(x) && usable(y))
+                .collect();
+            let Some(&top) = points.iter().max_by(|a, b| a.1.total_cmp(&b.1)) else {
+                continue;
+            };
+            if let Some(text) = label_of(&p.label) {
+                labels.push(PreparedLabel { at: top, text, prefer: Prefer::Above });
+            }
+            polygons.push(PreparedPolygon {
+                points,
+                closed: p.closed,
+                dashed: p.dashed,
+                color: p.color.map_or(NEUTRAL, palette_color),
+            });
+        }
+        let mut markers = Vec::new();
+        for m in fig.markers.iter().filter(|m| usable(m.at.0) && usable(m.at.1)) {
+            markers.push((m.at, m.kind, m.color.map_or(BLACK, palette_color)));
+            if let Some(text) = label_of(&m.label) {
+                labels.push(PreparedLabel { at: m.at, text, prefer: Prefer::Beside });
+            }
+        }
+        let keys = fig
+            .keys
+            .iter()
+            .filter(|k| !k.label.trim().is_empty())
+            .map(|k| (k.label.clone(), k.color.map_or(NEUTRAL, palette_color), k.dashed))
+            .collect();
+        let (x, y) = extent(fig, &lines, &circles, &polygons, &markers);
         Self {
             title: fig.title.clone(),
             note: fig.note.clone(),
@@ -127,7 +140,8 @@ impl PreparedPlane {
             circles,
             polygons,
             markers,
-            marker_labels,
+            labels,
+            keys,
             x,
             y,
         }
@@ -152,6 +166,43 @@ impl PreparedPlane {
     }
 }
 
+/// The box the figure shows: its view when it has one, else everything in it.
+fn extent(
+    fig: &PlaneFigure,
+    lines: &[Line],
+    circles: &[PreparedCircle],
+    polygons: &[PreparedPolygon],
+    markers: &[((f64, f64), MarkerKind, RGBColor)],
+) -> (Extent, Extent) {
+    let mut x = Extent::EMPTY;
+    let mut y = Extent::EMPTY;
+    if let Some((x0, x1, y0, y1)) = fig.view.filter(|v| v.0 < v.1 && v.2 < v.3) {
+        for (a, b) in [(x0, y0), (x1, y1)] {
+            x.add(a);
+            y.add(b);
+        }
+        if !x.is_empty() && !y.is_empty() {
+            return (x, y);
+        }
+    }
+    let discs = circles.iter().flat_map(|c| {
+        let (cx, cy, r) = (c.center.0, c.center.1, c.radius);
+        [(cx - r, cy - r), (cx + r, cy + r)]
+    });
+    let all = lines
+        .iter()
+        .flat_map(Line::points)
+        .copied()
+        .chain(discs)
+        .chain(polygons.iter().flat_map(|p| p.points.iter().copied()))
+        .chain(markers.iter().map(|m| m.0));
+    for (px, py) in all {
+        x.add(px);
+        y.add(py);
+    }
+    (x, y)
+}
+
 impl Figure for PreparedPlane {
     fn draw<DB: DrawingBackend>(
         &self,
@@ -160,41 +211,187 @@ impl Figure for PreparedPlane {
     ) -> Result<(), String> {
         let st = Styles::new(root.dim_in_pixel(), bitmap);
         let area = frame(root, &self.title, self.note.as_deref(), &st)?;
-        let legend = legend_entries(&self.lines, &self.markers);
+        let kinds: Vec<MarkerKind> = self.markers.iter().map(|m| m.1).collect();
+        let legend = legend_entries(&self.lines, &self.keys, &kinds);
         let (layout, xa, ya) = self.layout(&area, &legend, &st)?;
         let mut chart = layout
             .builder(&area)
             .build_cartesian_2d(xa.coord(), ya.coord())
             .map_err(err)?;
         draw_mesh(&mut chart, "x [m]", "y [m]", &st)?;
+        let rect = Rect {
+            x0: xa.range.start,
+            x1: xa.range.end,
+            y0: ya.range.start,
+            y1: ya.range.end,
+        };
+        let per_px = (rect.x1 - rect.x0) / f64::from(chart.plotting_area().dim_in_pixel().0.max(1));
+        let shapes = Shapes { root, rect, st: &st };
         for p in &self.polygons {
-            draw_polygon(&mut chart, p)?;
+            shapes.polygon(&mut chart, p)?;
         }
         for c in &self.circles {
-            draw_circle(&mut chart, c, &st)?;
+            shapes.circle(&mut chart, c, per_px)?;
         }
         for line in &self.lines {
-            draw_line(root, &mut chart, line, &st)?;
+            let segments = line
+                .segments
+                .iter()
+                .flat_map(|s| clip_polyline(s, &rect))
+                .collect();
+            let clipped = Line { segments, ..line.clone() };
+            draw_line(root, &mut chart, &clipped, &st)?;
         }
-        for &(at, kind, color) in &self.markers {
+        for &(at, kind, color) in self.markers.iter().filter(|m| rect.contains(m.0)) {
             draw_marker(root, kind, chart.backend_coord(&at), color, &st)?;
         }
-        for (at, label) in &self.marker_labels {
-            let text = Text::new(
-                label.clone(),
-                (st.px(8.0) as i32, -(st.px(4.0) as i32)),
-                st.small().pos(Pos::new(HPos::Left, VPos::Bottom)),
-            );
-            chart
-                .draw_series(std::iter::once(EmptyElement::at(*at) + text))
-                .map_err(err)?;
-        }
+        self.draw_labels(root, &chart, &rect, &st)?;
         if self.x.is_empty() {
             no_data_text(&mut chart, &xa.range, &ya.range, &st)?;
         }
         legend_beside(root, &chart, &legend, &st)?;
         Ok(())
     }
+}
+
+impl PreparedPlane {
+    /// Every label whose point is shown, each in the first free place near
+    /// its point inside the plotting area, on a white backing.
+    fn draw_labels<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        chart: &ChartContext<'_, DB, Coord2>,
+        rect: &Rect,
+        st: &Styles,
+    ) -> Result<(), String> {
+        let font = st.small();
+        let mut requests = Vec::new();
+        let mut texts = Vec::new();
+        for l in self.labels.iter().filter(|l| rect.contains(l.at)) {
+            let size = root.estimate_text_size(&l.text, &font).map_err(err)?;
+            requests.push((chart.backend_coord(&l.at), size, l.prefer));
+            texts.push(l.text.as_str());
+        }
+        let (bx, by) = chart.plotting_area().get_base_pixel();
+        let (pw, ph) = chart.plotting_area().dim_in_pixel();
+        let bounds = Bx {
+            x0: bx,
+            y0: by,
+            x1: bx + pw as i32,
+            y1: by + ph as i32,
+        };
+        let spots = place_labels(&requests, st.px(5.0) as i32, bounds, &[]);
+        for ((text, req), spot) in texts.iter().zip(&requests).zip(spots) {
+            let Some((x, y)) = spot else { continue };
+            let (w, h) = (req.1 .0 as i32, req.1 .1 as i32);
+            root.draw(&Rectangle::new([(x, y), (x + w, y + h)], WHITE.mix(0.75).filled()))
+                .map_err(err)?;
+            root.draw_text(text, &font.pos(Pos::new(HPos::Left, VPos::Top)), (x, y))
+                .map_err(err)?;
+        }
+        Ok(())
+    }
+}
+
+/// Draws shapes cut to the plotted rectangle.
+struct Shapes<'r, 's, DB: DrawingBackend> {
+    root: &'r DrawingArea<DB, Shift>,
+    rect: Rect,
+    st: &'s Styles,
+}
+
+impl<DB: DrawingBackend> Shapes<'_, '_, DB> {
+    /// A closed ring in data coordinates: filled and outlined, outlined, or dashed.
+    fn ring(
+        &self,
+        chart: &mut ChartContext<'_, DB, Coord2>,
+        ring: &[(f64, f64)],
+        color: RGBColor,
+        style: CircleStyle,
+    ) -> Result<(), String> {
+        if style == CircleStyle::Filled {
+            let fill = clip_polygon(ring, &self.rect);
+            if fill.len() >= 3 {
+                chart
+                    .draw_series(std::iter::once(Area2d::new(fill, color.mix(0.25).filled())))
+                    .map_err(err)?;
+            }
+        }
+        for piece in clip_polyline(ring, &self.rect) {
+            let mut px: Vec<(i32, i32)> = Vec::with_capacity(piece.len());
+            for p in &piece {
+                let q = chart.backend_coord(p);
+                if px.last() != Some(&q) {
+                    px.push(q);
+                }
+            }
+            let dash = (style == CircleStyle::Dashed).then(|| dash_for(&px, self.st));
+            stroke(self.root, &px, color, dash, self.st.bitmap)?;
+        }
+        Ok(())
+    }
+
+    /// A polygon filled and outlined (or dashed), a polyline stroked, a single point dotted.
+    fn polygon(
+        &self,
+        chart: &mut ChartContext<'_, DB, Coord2>,
+        p: &PreparedPolygon,
+    ) -> Result<(), String> {
+        let closed = p.closed && p.points.len() >= 3;
+        if p.points.len() == 1 {
+            if self.rect.contains(p.points[0]) {
+                chart
+                    .draw_series(std::iter::once(Dot::new(p.points[0], 3, p.color.filled())))
+                    .map_err(err)?;
+            }
+            return Ok(());
+        }
+        let style = match (p.dashed, closed) {
+            (true, _) => CircleStyle::Dashed,
+            (false, true) => CircleStyle::Filled,
+            (false, false) => CircleStyle::Outline,
+        };
+        let mut ring = p.points.clone();
+        if closed {
+            ring.push(p.points[0]);
+        }
+        self.ring(chart, &ring, p.color, style)
+    }
+
+    /// A circle filled, outlined or dashed, round at any size.
+    fn circle(
+        &self,
+        chart: &mut ChartContext<'_, DB, Coord2>,
+        c: &PreparedCircle,
+        per_px: f64,
+    ) -> Result<(), String> {
+        let (cx, cy, r) = (c.center.0, c.center.1, c.radius);
+        let outside = cx + r < self.rect.x0
+            || cx - r > self.rect.x1
+            || cy + r < self.rect.y0
+            || cy - r > self.rect.y1;
+        if outside {
+            return Ok(());
+        }
+        let n = ring_segments(r / per_px.max(1e-300));
+        self.ring(chart, &circle_ring(c.center, r, n), c.color, c.style)
+    }
+}
+
+/// Dash and gap lengths for a path of pixels: the usual 7 px on, 5 off, shorter
+/// on a small ring so that it still shows a few dashes.
+fn dash_for(px: &[(i32, i32)], st: &Styles) -> (u32, u32) {
+    let len: f64 = px
+        .windows(2)
+        .map(|w| f64::from(w[1].0 - w[0].0).hypot(f64::from(w[1].1 - w[0].1)))
+        .sum();
+    let (on, off) = (st.px(7.0), st.px(5.0));
+    let period = f64::from(on + off);
+    if len >= 4.0 * period {
+        return (on, off);
+    }
+    let short = (len / 6.0).max(2.0);
+    ((short * 0.6).round().max(1.0) as u32, (short * 0.4).round().max(1.0) as u32)
 }
 
 impl PreparedPlane {
@@ -234,80 +431,3 @@ impl PreparedPlane {
     }
 }
 
-/// A polygon filled and outlined, a polyline stroked, a single point dotted.
-fn draw_polygon<DB: DrawingBackend>(
-    chart: &mut ChartContext<'_, DB, Coord2>,
-    p: &PreparedPolygon,
-) -> Result<(), String> {
-    let outline = p.color.stroke_width(LINE_WIDTH);
-    if p.closed && p.points.len() >= 3 {
-        chart
-            .draw_series(std::iter::once(Area2d::new(
-                p.points.clone(),
-                p.color.mix(0.25).filled(),
-            )))
-            .map_err(err)?;
-        let mut ring = p.points.clone();
-        ring.push(p.points[0]);
-        chart
-            .draw_series(std::iter::once(PathElement::new(ring, outline)))
-            .map_err(err)?;
-    } else if p.points.len() == 1 {
-        chart
-            .draw_series(std::iter::once(Dot::new(p.points[0], 3, p.color.filled())))
-            .map_err(err)?;
-    } else {
-        chart
-            .draw_series(std::iter::once(PathElement::new(p.points.clone(), outline)))
-            .map_err(err)?;
-    }
-    Ok(())
-}
-
-/// A circle filled, outlined or dashed, with its label above it.
-fn draw_circle<DB: DrawingBackend>(
-    chart: &mut ChartContext<'_, DB, Coord2>,
-    c: &PreparedCircle,
-    st: &Styles,
-) -> Result<(), String> {
-    let outline = c.color.stroke_width(LINE_WIDTH);
-    match c.style {
-        CircleStyle::Filled => {
-            chart
-                .draw_series(std::iter::once(Area2d::new(
-                    c.ring.clone(),
-                    c.color.mix(0.25).filled(),
-                )))
-                .map_err(err)?;
-            chart
-                .draw_series(std::iter::once(PathElement::new(c.ring.clone(), outline)))
-                .map_err(err)?;
-        }
-        CircleStyle::Outline => {
-            chart
-                .draw_series(std::iter::once(PathElement::new(c.ring.clone(), outline)))
-                .map_err(err)?;
-        }
-        CircleStyle::Dashed => {
-            chart
-                .draw_series(DashedLineSeries::new(
-                    c.ring.iter().copied(),
-                    st.px(7.0),
-                    st.px(5.0),
-                    outline,
-                ))
-                .map_err(err)?;
-        }
-    }
-    if let Some((label, at)) = &c.label {
-        let text = Text::new(
-            label.clone(),
-            (0, -(st.px(3.0) as i32)),
-            st.small().pos(Pos::new(HPos::Center, VPos::Bottom)),
-        );
-        chart
-            .draw_series(std::iter::once(EmptyElement::at(*at) + text))
-            .map_err(err)?;
-    }
-    Ok(())
-}

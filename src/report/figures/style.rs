@@ -63,8 +63,8 @@ impl Styles {
     }
 }
 
-/// Fills the background, draws title and note, and returns the area left
-/// for the chart.
+/// Fills the background, draws title and note (each wrapped to the width),
+/// and returns the area left for the chart.
 pub(super) fn frame<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
@@ -72,29 +72,77 @@ pub(super) fn frame<DB: DrawingBackend>(
     st: &Styles,
 ) -> Result<DrawingArea<DB, Shift>, String> {
     root.fill(&WHITE).map_err(err)?;
-    let mut area = if title.trim().is_empty() {
-        root.clone()
-    } else {
-        root.margin(st.px(6.0), 0, 0, 0)
-            .titled(title, st.title())
-            .map_err(err)?
-    };
-    if let Some(note) = note.filter(|n| !n.trim().is_empty()) {
-        let font = st.small();
-        let (_, text_h) = area.estimate_text_size(note, &font).map_err(err)?;
-        let foot = text_h + st.px(10.0);
-        let (_, h) = area.dim_in_pixel();
-        let (main, footer) = area.split_vertically(h.saturating_sub(foot));
-        footer
-            .draw_text(
-                note,
-                &font.pos(Pos::new(HPos::Left, VPos::Center)),
-                (st.px(12.0) as i32, (foot / 2) as i32),
+    let (w, _) = root.dim_in_pixel();
+    let side = st.px(12.0);
+    let width = w.saturating_sub(2 * side);
+    let mut area = root.clone();
+    if !title.trim().is_empty() {
+        let font = st.title();
+        let lines = wrap_text(root, title, &font, width)?;
+        let (_, line_h) = root.estimate_text_size("Ag", &font).map_err(err)?;
+        let top = st.px(6.0);
+        let head = top + line_h * lines.len() as u32 + st.px(10.0);
+        for (i, line) in lines.iter().enumerate() {
+            let y = top + line_h * i as u32;
+            root.draw_text(
+                line,
+                &font.pos(Pos::new(HPos::Center, VPos::Top)),
+                ((w / 2) as i32, y as i32),
             )
             .map_err(err)?;
+        }
+        area = area.margin(head, 0, 0, 0);
+    }
+    if let Some(note) = note.filter(|n| !n.trim().is_empty()) {
+        let font = st.small();
+        let lines = wrap_text(&area, note, &font, width)?;
+        let (_, line_h) = area.estimate_text_size("Ag", &font).map_err(err)?;
+        let line_h = line_h + st.px(2.0);
+        let foot = line_h * lines.len() as u32 + st.px(10.0);
+        let (_, h) = area.dim_in_pixel();
+        let (main, footer) = area.split_vertically(h.saturating_sub(foot));
+        for (i, line) in lines.iter().enumerate() {
+            let y = st.px(5.0) + line_h * i as u32;
+            footer
+                .draw_text(
+                    line,
+                    &font.pos(Pos::new(HPos::Left, VPos::Top)),
+                    (side as i32, y as i32),
+                )
+                .map_err(err)?;
+        }
         area = main;
     }
     Ok(area)
+}
+
+/// `text` broken at spaces into lines at most `width` pixels wide in `font`
+/// (a word wider than that gets a line of its own).
+pub(super) fn wrap_text<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    text: &str,
+    font: &TextStyle<'_>,
+    width: u32,
+) -> Result<Vec<String>, String> {
+    let mut lines = Vec::new();
+    let mut line = String::new();
+    for word in text.split_whitespace() {
+        let candidate = if line.is_empty() {
+            word.to_string()
+        } else {
+            format!("{line} {word}")
+        };
+        let (w, _) = area.estimate_text_size(&candidate, font).map_err(err)?;
+        if w > width && !line.is_empty() {
+            lines.push(std::mem::replace(&mut line, word.to_string()));
+        } else {
+            line = candidate;
+        }
+    }
+    if !line.is_empty() {
+        lines.push(line);
+    }
+    Ok(lines)
 }
 
 /// Pixel sizes of the regions around the plotting area.

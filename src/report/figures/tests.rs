@@ -132,6 +132,7 @@ fn plane_figure() -> PlaneFigure {
             points: vec![(3.0, -4.0), (5.0, -4.0), (5.5, -2.5), (3.5, -2.0)],
             closed: true,
             color: None,
+            ..Default::default()
         }],
         markers: (0..4)
             .flat_map(|k| {
@@ -153,6 +154,7 @@ fn plane_figure() -> PlaneFigure {
             })
             .collect(),
         note: Some("4 agents".into()),
+        ..Default::default()
     }
 }
 
@@ -256,6 +258,7 @@ fn nan_inf_and_empty_data_do_not_panic() {
                     points: vec![(0.0, 0.0)],
                     closed: true,
                     color: Some(99),
+                    ..Default::default()
                 },
             ],
             markers: vec![Marker {
@@ -265,6 +268,7 @@ fn nan_inf_and_empty_data_do_not_panic() {
                 label: Some("t = 1 s".into()),
             }],
             note: Some(String::new()),
+            ..Default::default()
         },
     ];
     for (i, fig) in planes.iter().enumerate() {
