@@ -280,7 +280,7 @@ impl Ticks {
         // Kept snapshots hold every grid point's first tick; a later one is
         // the right one only if no unkept tick lies between.
         let step = grid_step(self.grid_level);
-        let on_grid = crosses(t - 2.0 * eps, t + eps, step);
+        let on_grid = ((t / step).round() - t / step).abs() < 1e-6;
         let last = self.last_snapshot.as_ref().map(|s| s.t);
         let is_first = self.t_first.is_some_and(|t0| t <= t0 + eps);
         (on_grid || is_first || Some(first_after.t) == last).then_some(first_after)

@@ -89,11 +89,34 @@ fn ring_shapes(
     }
 }
 
-/// A time mark: when, its label, and where the agents were then.
+/// A time mark: when, its time as printed, and where the agents were then.
 struct TimeMark<'a> {
     t: f64,
-    label: String,
+    time: String,
     snap: &'a Snapshot,
+}
+
+/// Groups of consecutive marks whose `at` lie within `tol` of the group's
+/// first, each with its label (`t = 20, 40, 60 s`): a resting agent or
+/// obstacle gets one label instead of a pile.
+fn mark_groups<'m, T>(
+    marks: &'m [TimeMark<'m>],
+    at: impl Fn(&TimeMark) -> Option<T>,
+    near: impl Fn(&T, &T) -> bool,
+) -> Vec<(T, String, Vec<&'m TimeMark<'m>>)> {
+    let mut groups: Vec<(T, String, Vec<&TimeMark>)> = Vec::new();
+    for m in marks {
+        let Some(p) = at(m) else { continue };
+        match groups.last_mut() {
+            Some(g) if near(&g.0, &p) => g.2.push(m),
+            _ => groups.push((p, String::new(), vec![m])),
+        }
+    }
+    for g in &mut groups {
+        let times: Vec<&str> = g.2.iter().map(|m| m.time.as_str()).collect();
+        g.1 = format!("t = {} s", times.join(", "));
+    }
+    groups
 }
 
 /// Time marks at round times (a step of 1, 2 or 5 × 10^k giving 3 to 6 of
@@ -122,7 +145,7 @@ fn time_marks(run: &Run) -> Vec<TimeMark<'_>> {
         let shown = if (snap.t - t).abs() <= 1e-6 * step { t } else { snap.t };
         marks.push(TimeMark {
             t: snap.t,
-            label: format!("t = {} s", round_time(shown, step)),
+            time: round_time(shown, step),
             snap,
         });
     }
@@ -166,7 +189,8 @@ pub(crate) fn plane_figure(run: &Run, shown: &[usize], note: Option<&str>) -> Pl
     fig
 }
 
-/// Where each shown agent was at each time mark; the first one's carries the time.
+/// Where each shown agent was at each time mark; the first one's carries
+/// the times (one label for the marks where it rested).
 fn agent_marks(fig: &mut PlaneFigure, marks: &[TimeMark], shown: &[usize]) {
     for m in marks {
         for (k, &i) in shown.iter().enumerate() {
@@ -175,11 +199,32 @@ fn agent_marks(fig: &mut PlaneFigure, marks: &[TimeMark], shown: &[usize]) {
                     at: (q[0], q[1]),
                     kind: MarkerKind::Mark,
                     color: Some(k),
-                    label: (k == 0).then(|| m.label.clone()),
+                    label: None,
                 });
             }
         }
     }
+    let Some(&first) = shown.first() else { return };
+    let tol = 1e-3 * scene_span(marks, shown);
+    let at = |m: &TimeMark| m.snap.q.get(first).map(|q| (q[0], q[1]));
+    let near = |a: &(f64, f64), b: &(f64, f64)| (a.0 - b.0).hypot(a.1 - b.1) <= tol;
+    for (p, label, _) in mark_groups(marks, at, near) {
+        fig.markers.push(Marker {
+            at: p,
+            kind: MarkerKind::Mark,
+            color: Some(0),
+            label: Some(label),
+        });
+    }
+}
+
+/// The largest side of the box around the shown agents at the marks, m (at least 1).
+fn scene_span(marks: &[TimeMark], shown: &[usize]) -> f64 {
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for q in marks.iter().flat_map(|m| shown.iter().filter_map(|&i| m.snap.q.get(i))) {
+        (x0, x1, y0, y1) = (x0.min(q[0]), x1.max(q[0]), y0.min(q[1]), y1.max(q[1]));
+    }
+    (x1 - x0).max(y1 - y0).max(1.0)
 }
 
 /// One line per shown agent, with its start and end markers, and a cross
@@ -299,12 +344,15 @@ fn obstacles_and_rings(fig: &mut PlaneFigure, run: &Run, marks: &[TimeMark]) {
                     let c = PlacedShape::from_obstacle(written).pose.translation + d;
                     (c.x, c.y)
                 }));
-                marks
-                    .iter()
-                    .map(|m| {
-                        let d = tr.offset(m.t);
-                        (written.translated([d.x, d.y]), Some(m.label.clone()))
-                    })
+                // One pose per group of marks it rested at, with their times.
+                let at = |m: &TimeMark| {
+                    let d = tr.offset(m.t);
+                    Some((d.x, d.y))
+                };
+                let near = |a: &(f64, f64), b: &(f64, f64)| (a.0 - b.0).hypot(a.1 - b.1) <= 1e-9;
+                mark_groups(marks, at, near)
+                    .into_iter()
+                    .map(|(d, label, _)| (written.translated([d.0, d.1]), Some(label)))
                     .collect()
             }
         };
