@@ -525,3 +525,118 @@ fn compare_prints_its_table_in_the_terminal() {
         assert!(text.contains(want), "no {want:?} in:\n{text}");
     }
 }
+
+/// One agent, another that fails at 2 s, a row of circles along their way
+/// (only the first few near it) and one circle moving across it.
+fn field_world(dir: &Path) -> PathBuf {
+    let mut toml = String::from(
+        "name = \"field\"\n[simulation]\ndt = 0.01\nduration = 20.0\nseed = 0\n\
+         [missions]\npriority = [\"avoidance\", \"motion\"]\n\
+         [missions.avoidance]\nsafe_distance = 1.0\nactivation_distance = 3.0\n\
+         [formation]\nvelocity = [2.0, 0.0]\npoints = [[0.0, 0.0], [0.0, 6.0]]\n\
+         [agent_defaults]\nradius = 0.5\n\
+         [[agents]]\nstart = [0.0, 0.0]\n[[agents]]\nstart = [0.0, 6.0]\nfail_at = 2.0\n\
+         [[obstacles]]\nshape = \"circle\"\nat = [30.0, -40.0]\nradius = 1.0\nvelocity = [0.0, 2.0]\n",
+    );
+    for i in 0..30 {
+        let (x, y) = (10.0 + 5.0 * i as f64, if i < 3 { 2.5 } else { 30.0 + (i % 3) as f64 * 8.0 });
+        toml.push_str(&format!(
+            "[[obstacles]]\nshape = \"circle\"\nat = [{x:.1}, {y:.1}]\nradius = 1.0\n"
+        ));
+    }
+    let path = dir.join("field.toml");
+    std::fs::write(&path, toml).unwrap();
+    let world = World::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    run_world(world, dir, "field", Overrides::default())
+}
+
+fn svg_points(node: roxmltree::Node) -> Vec<(f64, f64)> {
+    node.attribute("points")
+        .unwrap_or_default()
+        .split_whitespace()
+        .filter_map(|xy| {
+            let (x, y) = xy.split_once(',')?;
+            Some((x.parse().ok()?, y.parse().ok()?))
+        })
+        .collect()
+}
+
+/// For each obstacle disc (grey filled polygon) whose activation ring lies
+/// inside the plotting area: how many of 12 sectors around it the ring's
+/// dashes reach. `ring_over_disc` is (ring radius) / (disc radius).
+fn ring_coverage(svg: &Path, ring_over_disc: f64) -> Vec<usize> {
+    let text = std::fs::read_to_string(svg).unwrap();
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let nodes: Vec<_> = doc.descendants().collect();
+    // The plotting area: the extent of the mesh lines.
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for n in nodes.iter().filter(|n| n.has_tag_name("line")) {
+        let v = |a: &str| n.attribute(a).and_then(|v| v.parse::<f64>().ok()).unwrap();
+        (x0, x1) = (x0.min(v("x1")).min(v("x2")), x1.max(v("x1")).max(v("x2")));
+        (y0, y1) = (y0.min(v("y1")).min(v("y2")), y1.max(v("y1")).max(v("y2")));
+    }
+    let ring_points: Vec<(f64, f64)> = nodes
+        .iter()
+        .filter(|n| n.has_tag_name("polyline") && n.attribute("stroke") == Some("#8C8C8C"))
+        .flat_map(|n| svg_points(*n))
+        .collect();
+    let mut out = Vec::new();
+    for disc in nodes
+        .iter()
+        .filter(|n| n.has_tag_name("polygon") && n.attribute("fill") == Some("#555555"))
+    {
+        let pts = svg_points(*disc);
+        let c = (
+            pts.iter().map(|p| p.0).sum::<f64>() / pts.len() as f64,
+            pts.iter().map(|p| p.1).sum::<f64>() / pts.len() as f64,
+        );
+        let r = pts.iter().map(|p| (p.0 - c.0).hypot(p.1 - c.1)).sum::<f64>() / pts.len() as f64;
+        let big = r * ring_over_disc;
+        if c.0 - big < x0 + 2.0 || c.0 + big > x1 - 2.0 || c.1 - big < y0 + 2.0 || c.1 + big > y1 - 2.0 {
+            continue;
+        }
+        let mut sectors = [false; 12];
+        for p in &ring_points {
+            let d = (p.0 - c.0).hypot(p.1 - c.1);
+            if (d - big).abs() <= 1.5 {
+                let a = (p.1 - c.1).atan2(p.0 - c.0) + std::f64::consts::PI;
+                sectors[((a / std::f64::consts::TAU * 12.0) as usize).min(11)] = true;
+            }
+        }
+        out.push(sectors.iter().filter(|&&s| s).count());
+    }
+    out
+}
+
+#[test]
+fn every_ring_of_a_field_is_drawn_whole_in_both_trajectory_figures() {
+    let tmp = tempfile::tempdir().unwrap();
+    let log = field_world(tmp.path());
+    let files = write_report(&log, &tmp.path().join("r")).unwrap();
+    // Ring radius: disc 1 m + activation 3 m + agent 0.5 m.
+    let full = ring_coverage(&files.dir.join("trajectories.svg"), 4.5);
+    assert!(full.len() >= 30, "{} discs with their ring inside", full.len());
+    assert!(full.iter().all(|&s| s >= 11), "sectors reached per ring: {full:?}");
+    let zoom = ring_coverage(&files.dir.join("trajectories_obstacles.svg"), 4.5);
+    assert!(zoom.len() >= 3, "{zoom:?}");
+    assert!(zoom.iter().all(|&s| s >= 11), "sectors reached per ring: {zoom:?}");
+}
+
+#[test]
+fn moving_obstacles_and_failed_agents_are_drawn_at_the_time_marks() {
+    let tmp = tempfile::tempdir().unwrap();
+    let log = field_world(tmp.path());
+    let files = write_report(&log, &tmp.path().join("r")).unwrap();
+    let texts = svg_texts(&files.dir.join("trajectories.svg"));
+    // Marks every 5 s: each labels where agent 0 was and, separately, the
+    // moving circle's outline at that time (it never rests).
+    for t in [0, 5, 10, 15, 20] {
+        let label = format!("t = {t} s");
+        let n = texts.iter().filter(|x| **x == label).count();
+        assert_eq!(n, 2, "{label:?} is drawn {n} times in {texts:?}");
+    }
+    assert!(shows(&texts, "agent 1 (failed at 2 s)"), "{texts:?}");
+    assert!(shows(&texts, "failed"), "the failure cross is in the legend");
+    let errors = svg_texts(&files.dir.join("position_error.svg"));
+    assert!(shows(&errors, "agent 1 (failed at 2 s)"), "{errors:?}");
+}

@@ -441,4 +441,27 @@ mod tests {
         assert_eq!(pts.first().unwrap().0, 0.0);
         assert_eq!(pts.last().unwrap().0, 999_999.0);
     }
+
+    #[test]
+    fn a_long_run_keeps_a_snapshot_at_every_round_time() {
+        // 100 s logged at 50 Hz: snapshots stay few, and each of 0, 20, … 100 s
+        // has the one of its own tick.
+        let mut ticks = Ticks::default();
+        for k in 0..=5000 {
+            let t = k as f64 * 0.02;
+            let mut a = agent(0, 0.0, None);
+            a.q = [t, 0.0];
+            a.failed = t >= 33.3;
+            ticks.add(&AgentsMsg { t, agents: vec![a] });
+        }
+        assert!(ticks.snapshots.len() <= MAX_SNAPSHOTS);
+        for mark in [0.0, 20.0, 40.0, 60.0, 80.0, 100.0] {
+            let s = ticks.snapshot_at(mark).expect("a snapshot at the mark");
+            assert!((s.t - mark).abs() < 1e-9, "{} for {mark}", s.t);
+            assert!((s.q[0][0] - mark).abs() < 1e-9);
+        }
+        assert!(ticks.snapshot_step() <= 5.0);
+        let (t, q) = ticks.failed[0].expect("the failure is recorded");
+        assert!((t - 33.3).abs() < 0.011 && (q[0] - t).abs() < 1e-12, "{t}");
+    }
 }

@@ -6,6 +6,8 @@ use super::plane::PreparedPlane;
 use super::*;
 use std::collections::HashSet;
 
+use plotters::prelude::{IntoDrawingArea, IntoFont};
+
 const SIZE: (u32, u32) = (900, 560);
 
 /// Asserts both files exist, the PNG has `size` and is not flat, and the
@@ -330,4 +332,120 @@ fn tick_labels() {
     assert_eq!(log.bold, (-7..=0).map(f64::from).collect::<Vec<_>>());
     let narrow = log_axis(-2.3, -2.1, 10);
     assert!(narrow.bold.len() >= 2, "{:?}", narrow.bold);
+}
+
+/// The `(x, y, font-size, text)` of every `<text>` element of an SVG.
+fn svg_text_boxes(svg: &str) -> Vec<(f64, f64, f64, String)> {
+    let doc = roxmltree::Document::parse(svg).unwrap();
+    doc.descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .map(|n| {
+            let num = |a: &str| n.attribute(a).and_then(|v| v.parse().ok()).unwrap_or(0.0);
+            let text = n.text().unwrap_or_default().trim().to_string();
+            (num("x"), num("y"), num("font-size"), text)
+        })
+        .collect()
+}
+
+/// Width and height of `text` in the bundled font at `size` px.
+fn text_size(text: &str, size: f64) -> (u32, u32) {
+    assert!(super::render::fonts_ready());
+    let mut out = String::new();
+    let root = plotters::prelude::SVGBackend::with_string(&mut out, (100, 100)).into_drawing_area();
+    root.estimate_text_size(text, &plotters::style::TextStyle::from((FONT_FAMILY, size).into_font()))
+        .unwrap()
+}
+
+#[test]
+fn time_mark_labels_do_not_overlap() {
+    // A resting formation: four marks on one point, two more a pixel apart.
+    let dir = tempfile::tempdir().unwrap();
+    let mark = |at: (f64, f64), t: u32| Marker {
+        at,
+        kind: MarkerKind::Mark,
+        color: Some(0),
+        label: Some(format!("t = {t} s")),
+    };
+    let mut fig = plane_figure();
+    fig.markers = (0..4).map(|k| mark((0.0, 0.0), 10 * k)).collect();
+    fig.markers.push(mark((0.01, 0.0), 40));
+    fig.markers.push(mark((0.02, 0.01), 50));
+    let (png, svg) = (dir.path().join("m.png"), dir.path().join("m.svg"));
+    draw_plane(&fig, &png, &svg, SIZE).unwrap();
+    let boxes: Vec<(f64, f64, f64, f64)> = svg_text_boxes(&std::fs::read_to_string(&svg).unwrap())
+        .into_iter()
+        .filter(|b| b.3.starts_with("t = "))
+        .map(|(x, y, size, text)| {
+            let (w, h) = text_size(&text, size);
+            (x, y, x + f64::from(w), y + f64::from(h))
+        })
+        .collect();
+    assert_eq!(boxes.len(), 6, "every label is drawn: {boxes:?}");
+    for (i, a) in boxes.iter().enumerate() {
+        for b in &boxes[i + 1..] {
+            let overlap = a.0 < b.2 - 0.5 && b.0 < a.2 - 0.5 && a.1 < b.3 - 0.5 && b.1 < a.3 - 0.5;
+            assert!(!overlap, "{a:?} overlaps {b:?}");
+        }
+    }
+}
+
+#[test]
+fn a_long_caption_is_wrapped_within_the_image() {
+    let dir = tempfile::tempdir().unwrap();
+    let words: Vec<String> = (0..60).map(|i| format!("word{i}")).collect();
+    let mut chart = line_chart(false);
+    chart.note = Some(words.join(" "));
+    let (png, svg) = (dir.path().join("n.png"), dir.path().join("n.svg"));
+    draw_line_chart(&chart, &png, &svg, SIZE).unwrap();
+    let lines: Vec<_> = svg_text_boxes(&std::fs::read_to_string(&svg).unwrap())
+        .into_iter()
+        .filter(|b| b.3.contains("word"))
+        .collect();
+    let joined: Vec<&str> = lines.iter().flat_map(|l| l.3.split(' ')).collect();
+    assert_eq!(joined, words, "every word is written, in order");
+    for (x, _, size, text) in &lines {
+        let (w, _) = text_size(text, *size);
+        assert!(
+            *x >= 0.0 && x + f64::from(w) <= f64::from(SIZE.0),
+            "{text:?} at x = {x} is {w} px wide, the image {} px",
+            SIZE.0
+        );
+    }
+}
+
+#[test]
+fn what_lies_outside_the_view_is_not_drawn_and_a_ring_inside_is_whole() {
+    let dir = tempfile::tempdir().unwrap();
+    let ring = |x: f64| Circle {
+        center: (x, 0.0),
+        radius: 4.0,
+        style: CircleStyle::Dashed,
+        color: Some(11),
+        label: Some(format!("ring at {x}")),
+    };
+    let fig = PlaneFigure {
+        title: "view".into(),
+        circles: vec![ring(100.0), ring(400.0)],
+        series: vec![Series::new("", vec![(0.0, 0.0), (500.0, 0.0)])],
+        view: Some((80.0, 120.0, -20.0, 20.0)),
+        ..Default::default()
+    };
+    let prepared = PreparedPlane::new(&fig);
+    let (xr, yr) = prepared.equal_aspect_ranges(600, 400);
+    assert!(xr.start <= 96.0 && xr.end >= 104.0 && yr.start <= -4.0 && yr.end >= 4.0);
+    assert!(xr.end < 396.0, "the view, not the data, sets the range: {xr:?}");
+    let (png, svg) = (dir.path().join("v.png"), dir.path().join("v.svg"));
+    draw_plane(&fig, &png, &svg, SIZE).unwrap();
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains("ring at 100") && !text.contains("ring at 400"));
+    // Nothing is drawn right of the plot: the path stops at its edge.
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let xs: Vec<f64> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("polyline"))
+        .filter_map(|n| n.attribute("points"))
+        .flat_map(|p| p.split_whitespace().map(|xy| xy.split(',').next().unwrap().parse().unwrap()))
+        .collect();
+    let right = xs.iter().copied().fold(f64::MIN, f64::max);
+    assert!(right < f64::from(SIZE.0) - 10.0, "a line reaches x = {right} px");
 }
