@@ -539,7 +539,14 @@ fn field_world(dir: &Path) -> PathBuf {
          [[obstacles]]\nshape = \"circle\"\nat = [30.0, -40.0]\nradius = 1.0\nvelocity = [0.0, 2.0]\n",
     );
     for i in 0..30 {
-        let (x, y) = (10.0 + 5.0 * i as f64, if i < 3 { 2.5 } else { 30.0 + (i % 3) as f64 * 8.0 });
+        let (x, y) = (
+            10.0 + 5.0 * i as f64,
+            if i < 3 {
+                2.5
+            } else {
+                30.0 + (i % 3) as f64 * 8.0
+            },
+        );
         toml.push_str(&format!(
             "[[obstacles]]\nshape = \"circle\"\nat = [{x:.1}, {y:.1}]\nradius = 1.0\n"
         ));
@@ -590,9 +597,17 @@ fn ring_coverage(svg: &Path, ring_over_disc: f64) -> Vec<usize> {
             pts.iter().map(|p| p.0).sum::<f64>() / pts.len() as f64,
             pts.iter().map(|p| p.1).sum::<f64>() / pts.len() as f64,
         );
-        let r = pts.iter().map(|p| (p.0 - c.0).hypot(p.1 - c.1)).sum::<f64>() / pts.len() as f64;
+        let r = pts
+            .iter()
+            .map(|p| (p.0 - c.0).hypot(p.1 - c.1))
+            .sum::<f64>()
+            / pts.len() as f64;
         let big = r * ring_over_disc;
-        if c.0 - big < x0 + 2.0 || c.0 + big > x1 - 2.0 || c.1 - big < y0 + 2.0 || c.1 + big > y1 - 2.0 {
+        if c.0 - big < x0 + 2.0
+            || c.0 + big > x1 - 2.0
+            || c.1 - big < y0 + 2.0
+            || c.1 + big > y1 - 2.0
+        {
             continue;
         }
         let mut sectors = [false; 12];
@@ -615,11 +630,21 @@ fn every_ring_of_a_field_is_drawn_whole_in_both_trajectory_figures() {
     let files = write_report(&log, &tmp.path().join("r")).unwrap();
     // Ring radius: disc 1 m + activation 3 m + agent 0.5 m.
     let full = ring_coverage(&files.dir.join("trajectories.svg"), 4.5);
-    assert!(full.len() >= 30, "{} discs with their ring inside", full.len());
-    assert!(full.iter().all(|&s| s >= 11), "sectors reached per ring: {full:?}");
+    assert!(
+        full.len() >= 30,
+        "{} discs with their ring inside",
+        full.len()
+    );
+    assert!(
+        full.iter().all(|&s| s >= 11),
+        "sectors reached per ring: {full:?}"
+    );
     let zoom = ring_coverage(&files.dir.join("trajectories_obstacles.svg"), 4.5);
     assert!(zoom.len() >= 3, "{zoom:?}");
-    assert!(zoom.iter().all(|&s| s >= 11), "sectors reached per ring: {zoom:?}");
+    assert!(
+        zoom.iter().all(|&s| s >= 11),
+        "sectors reached per ring: {zoom:?}"
+    );
 }
 
 #[test]
@@ -636,7 +661,10 @@ fn moving_obstacles_and_failed_agents_are_drawn_at_the_time_marks() {
         assert_eq!(n, 2, "{label:?} is drawn {n} times in {texts:?}");
     }
     assert!(shows(&texts, "agent 1 (failed at 2 s)"), "{texts:?}");
-    assert!(shows(&texts, "failed"), "the failure cross is in the legend");
+    assert!(
+        shows(&texts, "failed"),
+        "the failure cross is in the legend"
+    );
     let errors = svg_texts(&files.dir.join("position_error.svg"));
     assert!(shows(&errors, "agent 1 (failed at 2 s)"), "{errors:?}");
 }

@@ -127,13 +127,18 @@ fn time_marks(run: &Run) -> Vec<TimeMark<'_>> {
     let span = t1 - t0;
     // At least four snapshot steps, so that the marks lie on the snapshots' grid.
     let step = nice_step(span, 5).max(4.0 * ticks.snapshot_step());
-    let times: Vec<f64> = if span > 0.0 && step.is_finite() && step > 0.0 {
+    let mut times: Vec<f64> = if span > 0.0 && step.is_finite() && step > 0.0 {
         let first = (t0 / step - 1e-9).ceil() as i64;
         let last = (t1 / step + 1e-9).floor() as i64;
         (first..=last).map(|k| k as f64 * step).collect()
     } else {
         vec![t0]
     };
+    // The end, when the last round time is well before it (a log that stops
+    // a tick short of its duration, or a run cut off).
+    if times.last().is_some_and(|&t| t1 - t >= step / 2.0) {
+        times.push(t1);
+    }
     let mut marks: Vec<TimeMark> = Vec::new();
     for t in times {
         let Some(snap) = ticks.snapshot_at(t) else {
@@ -142,7 +147,11 @@ fn time_marks(run: &Run) -> Vec<TimeMark<'_>> {
         if marks.last().is_some_and(|m| m.snap.t == snap.t) {
             continue;
         }
-        let shown = if (snap.t - t).abs() <= 1e-6 * step { t } else { snap.t };
+        let shown = if (snap.t - t).abs() <= 1e-6 * step {
+            t
+        } else {
+            snap.t
+        };
         marks.push(TimeMark {
             t: snap.t,
             time: round_time(shown, step),
@@ -221,7 +230,10 @@ fn agent_marks(fig: &mut PlaneFigure, marks: &[TimeMark], shown: &[usize]) {
 /// The largest side of the box around the shown agents at the marks, m (at least 1).
 fn scene_span(marks: &[TimeMark], shown: &[usize]) -> f64 {
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-    for q in marks.iter().flat_map(|m| shown.iter().filter_map(|&i| m.snap.q.get(i))) {
+    for q in marks
+        .iter()
+        .flat_map(|m| shown.iter().filter_map(|&i| m.snap.q.get(i)))
+    {
         (x0, x1, y0, y1) = (x0.min(q[0]), x1.max(q[0]), y0.min(q[1]), y1.max(q[1]));
     }
     (x1 - x0).max(y1 - y0).max(1.0)
@@ -311,7 +323,9 @@ fn obstacle_shape(fig: &mut PlaneFigure, o: &Obstacle, dot: f64, label: Option<S
             color: None,
             label,
         }),
-        _ => fig.polygons.extend(obstacle_outline(o).map(|p| Polygon { label, ..p })),
+        _ => fig
+            .polygons
+            .extend(obstacle_outline(o).map(|p| Polygon { label, ..p })),
     }
 }
 
@@ -450,7 +464,10 @@ pub(crate) fn plane_size(fig: &PlaneFigure) -> (u32, u32) {
             .chain(discs)
             .collect(),
     };
-    for (x, y) in pts.into_iter().filter(|p| p.0.is_finite() && p.1.is_finite()) {
+    for (x, y) in pts
+        .into_iter()
+        .filter(|p| p.0.is_finite() && p.1.is_finite())
+    {
         x0 = x0.min(x);
         x1 = x1.max(x);
         y0 = y0.min(y);

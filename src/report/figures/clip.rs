@@ -56,7 +56,11 @@ fn clip_segment(a: P, b: P, r: &Rect) -> Option<(P, P, f64, f64)> {
 /// The pieces of polyline `pts` inside `r`, in order.
 pub(super) fn clip_polyline(pts: &[P], r: &Rect) -> Vec<Vec<P>> {
     if let [p] = pts {
-        return if r.contains(*p) { vec![vec![*p]] } else { vec![] };
+        return if r.contains(*p) {
+            vec![vec![*p]]
+        } else {
+            vec![]
+        };
     }
     let mut out: Vec<Vec<P>> = Vec::new();
     let mut piece: Vec<P> = Vec::new();
@@ -136,7 +140,13 @@ mod tests {
 
     #[test]
     fn a_polyline_is_cut_where_it_leaves_and_rejoins() {
-        let pts = [(-5.0, 5.0), (5.0, 5.0), (15.0, 5.0), (15.0, 8.0), (5.0, 8.0)];
+        let pts = [
+            (-5.0, 5.0),
+            (5.0, 5.0),
+            (15.0, 5.0),
+            (15.0, 8.0),
+            (5.0, 8.0),
+        ];
         let pieces = clip_polyline(&pts, &R);
         assert_eq!(
             pieces,

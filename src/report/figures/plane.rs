@@ -83,13 +83,18 @@ impl PreparedPlane {
             .map(|(i, s)| Line::new(s, i, Some, true))
             .collect();
         let mut labels = Vec::new();
-        let usable_circle =
-            |c: &&Circle| usable(c.center.0) && usable(c.center.1) && usable(c.radius) && c.radius > 0.0;
+        let usable_circle = |c: &&Circle| {
+            usable(c.center.0) && usable(c.center.1) && usable(c.radius) && c.radius > 0.0
+        };
         let mut circles = Vec::new();
         for c in fig.circles.iter().filter(usable_circle) {
             if let Some(text) = label_of(&c.label) {
                 let at = (c.center.0, c.center.1 + c.radius);
-                labels.push(PreparedLabel { at, text, prefer: Prefer::Above });
+                labels.push(PreparedLabel {
+                    at,
+                    text,
+                    prefer: Prefer::Above,
+                });
             }
             circles.push(PreparedCircle {
                 center: c.center,
@@ -110,7 +115,11 @@ impl PreparedPlane {
                 continue;
             };
             if let Some(text) = label_of(&p.label) {
-                labels.push(PreparedLabel { at: top, text, prefer: Prefer::Above });
+                labels.push(PreparedLabel {
+                    at: top,
+                    text,
+                    prefer: Prefer::Above,
+                });
             }
             polygons.push(PreparedPolygon {
                 points,
@@ -120,17 +129,31 @@ impl PreparedPlane {
             });
         }
         let mut markers = Vec::new();
-        for m in fig.markers.iter().filter(|m| usable(m.at.0) && usable(m.at.1)) {
+        for m in fig
+            .markers
+            .iter()
+            .filter(|m| usable(m.at.0) && usable(m.at.1))
+        {
             markers.push((m.at, m.kind, m.color.map_or(BLACK, palette_color)));
             if let Some(text) = label_of(&m.label) {
-                labels.push(PreparedLabel { at: m.at, text, prefer: Prefer::Beside });
+                labels.push(PreparedLabel {
+                    at: m.at,
+                    text,
+                    prefer: Prefer::Beside,
+                });
             }
         }
         let keys = fig
             .keys
             .iter()
             .filter(|k| !k.label.trim().is_empty())
-            .map(|k| (k.label.clone(), k.color.map_or(NEUTRAL, palette_color), k.dashed))
+            .map(|k| {
+                (
+                    k.label.clone(),
+                    k.color.map_or(NEUTRAL, palette_color),
+                    k.dashed,
+                )
+            })
             .collect();
         let (x, y) = extent(fig, &lines, &circles, &polygons, &markers);
         Self {
@@ -226,7 +249,11 @@ impl Figure for PreparedPlane {
             y1: ya.range.end,
         };
         let per_px = (rect.x1 - rect.x0) / f64::from(chart.plotting_area().dim_in_pixel().0.max(1));
-        let shapes = Shapes { root, rect, st: &st };
+        let shapes = Shapes {
+            root,
+            rect,
+            st: &st,
+        };
         for p in &self.polygons {
             shapes.polygon(&mut chart, p)?;
         }
@@ -239,7 +266,10 @@ impl Figure for PreparedPlane {
                 .iter()
                 .flat_map(|s| clip_polyline(s, &rect))
                 .collect();
-            let clipped = Line { segments, ..line.clone() };
+            let clipped = Line {
+                segments,
+                ..line.clone()
+            };
             draw_line(root, &mut chart, &clipped, &st)?;
         }
         for &(at, kind, color) in self.markers.iter().filter(|m| rect.contains(m.0)) {
@@ -284,8 +314,11 @@ impl PreparedPlane {
         for ((text, req), spot) in texts.iter().zip(&requests).zip(spots) {
             let Some((x, y)) = spot else { continue };
             let (w, h) = (req.1 .0 as i32, req.1 .1 as i32);
-            root.draw(&Rectangle::new([(x, y), (x + w, y + h)], WHITE.mix(0.75).filled()))
-                .map_err(err)?;
+            root.draw(&Rectangle::new(
+                [(x, y), (x + w, y + h)],
+                WHITE.mix(0.75).filled(),
+            ))
+            .map_err(err)?;
             root.draw_text(text, &font.pos(Pos::new(HPos::Left, VPos::Top)), (x, y))
                 .map_err(err)?;
         }
@@ -391,7 +424,10 @@ fn dash_for(px: &[(i32, i32)], st: &Styles) -> (u32, u32) {
         return (on, off);
     }
     let short = (len / 6.0).max(2.0);
-    ((short * 0.6).round().max(1.0) as u32, (short * 0.4).round().max(1.0) as u32)
+    (
+        (short * 0.6).round().max(1.0) as u32,
+        (short * 0.4).round().max(1.0) as u32,
+    )
 }
 
 impl PreparedPlane {
@@ -430,4 +466,3 @@ impl PreparedPlane {
         Ok((layout, xa, ya))
     }
 }
-

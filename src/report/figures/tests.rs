@@ -352,8 +352,11 @@ fn text_size(text: &str, size: f64) -> (u32, u32) {
     assert!(super::render::fonts_ready());
     let mut out = String::new();
     let root = plotters::prelude::SVGBackend::with_string(&mut out, (100, 100)).into_drawing_area();
-    root.estimate_text_size(text, &plotters::style::TextStyle::from((FONT_FAMILY, size).into_font()))
-        .unwrap()
+    root.estimate_text_size(
+        text,
+        &plotters::style::TextStyle::from((FONT_FAMILY, size).into_font()),
+    )
+    .unwrap()
 }
 
 #[test]
@@ -433,7 +436,10 @@ fn what_lies_outside_the_view_is_not_drawn_and_a_ring_inside_is_whole() {
     let prepared = PreparedPlane::new(&fig);
     let (xr, yr) = prepared.equal_aspect_ranges(600, 400);
     assert!(xr.start <= 96.0 && xr.end >= 104.0 && yr.start <= -4.0 && yr.end >= 4.0);
-    assert!(xr.end < 396.0, "the view, not the data, sets the range: {xr:?}");
+    assert!(
+        xr.end < 396.0,
+        "the view, not the data, sets the range: {xr:?}"
+    );
     let (png, svg) = (dir.path().join("v.png"), dir.path().join("v.svg"));
     draw_plane(&fig, &png, &svg, SIZE).unwrap();
     let text = std::fs::read_to_string(&svg).unwrap();
@@ -444,8 +450,14 @@ fn what_lies_outside_the_view_is_not_drawn_and_a_ring_inside_is_whole() {
         .descendants()
         .filter(|n| n.has_tag_name("polyline"))
         .filter_map(|n| n.attribute("points"))
-        .flat_map(|p| p.split_whitespace().map(|xy| xy.split(',').next().unwrap().parse().unwrap()))
+        .flat_map(|p| {
+            p.split_whitespace()
+                .map(|xy| xy.split(',').next().unwrap().parse().unwrap())
+        })
         .collect();
     let right = xs.iter().copied().fold(f64::MIN, f64::max);
-    assert!(right < f64::from(SIZE.0) - 10.0, "a line reaches x = {right} px");
+    assert!(
+        right < f64::from(SIZE.0) - 10.0,
+        "a line reaches x = {right} px"
+    );
 }
