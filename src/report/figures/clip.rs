@@ -7,6 +7,9 @@
 
 type P = (f64, f64);
 
+/// One edge of the rectangle: which side is inside, and where a segment crosses it.
+type Edge = (fn(P, &Rect) -> bool, fn(P, P, &Rect) -> P);
+
 /// An axis-aligned rectangle `x0..=x1 × y0..=y1`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct Rect {
@@ -88,7 +91,7 @@ pub(super) fn clip_polyline(pts: &[P], r: &Rect) -> Vec<Vec<P>> {
 /// Polygon `pts` cut to `r` (Sutherland–Hodgman; `r` is convex, so the
 /// result is one polygon, possibly empty).
 pub(super) fn clip_polygon(pts: &[P], r: &Rect) -> Vec<P> {
-    let edges: [(fn(P, &Rect) -> bool, fn(P, P, &Rect) -> P); 4] = [
+    let edges: [Edge; 4] = [
         (|p, r| p.0 >= r.x0, |a, b, r| cross_x(a, b, r.x0)),
         (|p, r| p.0 <= r.x1, |a, b, r| cross_x(a, b, r.x1)),
         (|p, r| p.1 >= r.y0, |a, b, r| cross_y(a, b, r.y0)),

@@ -33,6 +33,9 @@ pub(super) enum Prefer {
     Above,
 }
 
+/// A label to place: its point, its size in pixels, where it prefers to go.
+pub(super) type Request = ((i32, i32), (u32, u32), Prefer);
+
 /// How many rows a label may be pushed away from its point.
 const MAX_ROWS: i32 = 8;
 
@@ -59,7 +62,7 @@ fn candidates(at: (i32, i32), (w, h): (i32, i32), gap: i32, prefer: Prefer) -> V
 /// and clear of each other and of `taken`; returns each one's top-left
 /// corner, or `None` for a label with no free place (it is not drawn).
 pub(super) fn place_labels(
-    requests: &[((i32, i32), (u32, u32), Prefer)],
+    requests: &[Request],
     gap: i32,
     bounds: Bx,
     taken: &[Bx],
