@@ -62,6 +62,15 @@ pub(super) fn stroke<DB: DrawingBackend>(
     };
     let width = if offsets.len() > 1 { 1 } else { LINE_WIDTH };
     let style = color.stroke_width(width);
+    // Plotters' 1 px rasterizer drops pixels of short slanted segments, so a
+    // line that jitters by a pixel comes out dotted: straighten it first.
+    let simplified;
+    let px = if bitmap {
+        simplified = simplify(px, 1.0);
+        &simplified[..]
+    } else {
+        px
+    };
     for &(dx, dy) in offsets {
         let pts = px.iter().map(move |&(x, y)| (x + dx, y + dy));
         match dash {
@@ -71,6 +80,44 @@ pub(super) fn stroke<DB: DrawingBackend>(
         .map_err(err)?;
     }
     Ok(())
+}
+
+/// `px` without the points that lie within `tol` pixels of the line
+/// through the points kept around them (Ramer–Douglas–Peucker).
+pub(super) fn simplify(px: &[(i32, i32)], tol: f64) -> Vec<(i32, i32)> {
+    if px.len() <= 2 {
+        return px.to_vec();
+    }
+    let mut keep = vec![false; px.len()];
+    keep[0] = true;
+    keep[px.len() - 1] = true;
+    let mut stack = vec![(0, px.len() - 1)];
+    while let Some((a, b)) = stack.pop() {
+        let (pa, pb) = (px[a], px[b]);
+        let (dx, dy) = (f64::from(pb.0 - pa.0), f64::from(pb.1 - pa.1));
+        let len = dx.hypot(dy);
+        let dist = |p: (i32, i32)| {
+            let (qx, qy) = (f64::from(p.0 - pa.0), f64::from(p.1 - pa.1));
+            if len == 0.0 {
+                qx.hypot(qy)
+            } else {
+                (qx * dy - qy * dx).abs() / len
+            }
+        };
+        let far = (a + 1..b)
+            .map(|i| (i, dist(px[i])))
+            .max_by(|x, y| x.1.total_cmp(&y.1));
+        if let Some((i, _)) = far.filter(|f| f.1 > tol) {
+            keep[i] = true;
+            stack.push((a, i));
+            stack.push((i, b));
+        }
+    }
+    px.iter()
+        .zip(keep)
+        .filter(|(_, k)| *k)
+        .map(|(p, _)| *p)
+        .collect()
 }
 
 /// Draws one marker centred at `at` (absolute pixels).

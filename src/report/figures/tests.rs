@@ -461,3 +461,38 @@ fn what_lies_outside_the_view_is_not_drawn_and_a_ring_inside_is_whole() {
         "a line reaches x = {right} px"
     );
 }
+
+#[test]
+fn a_line_that_jitters_by_a_pixel_is_straightened_and_its_corners_kept() {
+    // Right to left with a one-pixel zigzag, then a real corner.
+    let mut px: Vec<(i32, i32)> = (0..300).map(|i| (600 - i, 200 + (i % 2))).collect();
+    px.extend((1..100).map(|i| (300, 200 + i)));
+    let s = super::draw::simplify(&px, 1.0);
+    assert_eq!(s.first(), px.first());
+    assert_eq!(s.last(), px.last());
+    assert!(
+        s.len() <= 4,
+        "{} of {} points kept: {s:?}",
+        s.len(),
+        px.len()
+    );
+    assert!(
+        s.iter()
+            .any(|p| (p.0 - 301).abs() <= 1 && (p.1 - 200).abs() <= 1),
+        "{s:?}"
+    );
+    for p in &px {
+        // Every dropped point lies within a pixel of the simplified line.
+        let d = s
+            .windows(2)
+            .map(|w| {
+                let (a, b) = (w[0], w[1]);
+                let (dx, dy) = (f64::from(b.0 - a.0), f64::from(b.1 - a.1));
+                let (qx, qy) = (f64::from(p.0 - a.0), f64::from(p.1 - a.1));
+                let t = ((qx * dx + qy * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
+                (qx - t * dx).hypot(qy - t * dy)
+            })
+            .fold(f64::INFINITY, f64::min);
+        assert!(d <= 1.0, "{p:?} is {d} px off");
+    }
+}
