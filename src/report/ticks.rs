@@ -92,8 +92,36 @@ struct AgentSeries {
     path: Decimator,
 }
 
-/// Snapshots of the desired points kept at most.
-const MAX_SNAPSHOTS: usize = 256;
+/// Snapshots kept at most; past it, their time grid coarsens.
+const MAX_SNAPSHOTS: usize = 64;
+
+/// Step of the snapshots' time grid at `level`, s: 0.01, 0.05, 0.1, 0.5, 1, 5…
+/// Each step divides the next, so a coarser grid keeps a subset of the
+/// snapshots; and every time-mark step (1, 2 or 5 × 10^k, at least 4 steps
+/// of the grid, see `trajectories`) is a multiple of the grid's step, so a
+/// time mark always has the snapshot of the first tick at or after it.
+fn grid_step(level: u32) -> f64 {
+    let decade = 10f64.powi(level as i32 / 2 - 2);
+    if level % 2 == 1 {
+        5.0 * decade
+    } else {
+        decade
+    }
+}
+
+/// Whether a multiple of `step` lies in `(a, b]` (with a little slack for
+/// the rounding of tick times).
+fn crosses(a: f64, b: f64, step: f64) -> bool {
+    (b / step + 1e-6).floor() > (a / step + 1e-6).floor()
+}
+
+/// Where the agents and their desired points were at one tick.
+#[derive(Debug, Clone)]
+pub(crate) struct Snapshot {
+    pub(crate) t: f64,
+    pub(crate) q: Vec<[f64; 2]>,
+    pub(crate) desired: Vec<[f64; 2]>,
+}
 
 /// Every logged tick, folded.
 #[derive(Debug, Clone, Default)]
@@ -107,10 +135,13 @@ pub(crate) struct Ticks {
     series: Vec<AgentSeries>,
     max_error: Option<Decimator>,
     max_q_tilde: Option<Decimator>,
-    /// `(t, desired points)` every `stride` ticks, and the last tick's.
-    snapshots: Vec<(f64, Vec<[f64; 2]>)>,
-    last_snapshot: Option<(f64, Vec<[f64; 2]>)>,
-    stride: usize,
+    /// The first tick, and the first tick at or after each multiple of
+    /// [`grid_step`]`(grid_level)`; and the last tick.
+    snapshots: Vec<Snapshot>,
+    last_snapshot: Option<Snapshot>,
+    grid_level: u32,
+    /// Per agent: the time and position of its first tick logged as failed.
+    pub(crate) failed: Vec<Option<(f64, [f64; 2])>>,
     /// Positions of agents while avoiding, and which obstacles they avoided.
     pub(crate) avoiding_at: Vec<[f64; 2]>,
     pub(crate) avoided: Vec<bool>,
@@ -142,6 +173,12 @@ impl Ticks {
                 d.push((t, Quantity::of(i, a)));
             }
             s.path.push((a.q[0], a.q[1]));
+        }
+        self.failed.resize(self.series.len(), None);
+        for (a, f) in msg.agents.iter().zip(&mut self.failed) {
+            if a.failed && f.is_none() {
+                *f = Some((t, a.q));
+            }
         }
         self.add_extremes(msg);
         self.add_envelope(msg);
@@ -202,21 +239,51 @@ impl Ticks {
     }
 
     fn add_snapshot(&mut self, msg: &AgentsMsg) {
-        let desired: Vec<[f64; 2]> = msg.agents.iter().map(|a| a.desired).collect();
-        self.stride = self.stride.max(1);
-        if (self.count - 1).is_multiple_of(self.stride) {
-            self.snapshots.push((msg.t, desired.clone()));
-            if self.snapshots.len() > MAX_SNAPSHOTS {
-                // Keep every other one: the stride doubles.
-                let mut k = 0;
-                self.snapshots.retain(|_| {
-                    k += 1;
-                    k % 2 == 1
-                });
-                self.stride *= 2;
+        let snap = Snapshot {
+            t: msg.t,
+            q: msg.agents.iter().map(|a| a.q).collect(),
+            desired: msg.agents.iter().map(|a| a.desired).collect(),
+        };
+        let prev = self.last_snapshot.as_ref().map(|s| s.t);
+        let take = prev.is_none_or(|p| crosses(p, msg.t, grid_step(self.grid_level)));
+        if take {
+            self.snapshots.push(snap.clone());
+            while self.snapshots.len() > MAX_SNAPSHOTS {
+                self.coarsen();
             }
         }
-        self.last_snapshot = Some((msg.t, desired));
+        self.last_snapshot = Some(snap);
+    }
+
+    /// Keeps the snapshots of the next coarser grid: the first one, and each
+    /// one a grid point lies before (since its predecessor).
+    fn coarsen(&mut self) {
+        self.grid_level += 1;
+        let step = grid_step(self.grid_level);
+        let times: Vec<f64> = self.snapshots.iter().map(|s| s.t).collect();
+        let mut i = 0;
+        self.snapshots.retain(|_| {
+            i += 1;
+            i == 1 || crosses(times[i - 2], times[i - 1], step)
+        });
+    }
+
+    /// The snapshot of the first tick at or after `t` (the last tick's
+    /// when `t` is later), if it was kept.
+    pub(crate) fn snapshot_at(&self, t: f64) -> Option<&Snapshot> {
+        let eps = 1e-9 * t.abs().max(1.0);
+        let first_after = self
+            .snapshots
+            .iter()
+            .chain(self.last_snapshot.iter())
+            .find(|s| s.t >= t - eps)?;
+        // Kept snapshots hold every grid point's first tick; a later one is
+        // the right one only if no unkept tick lies between.
+        let step = grid_step(self.grid_level);
+        let on_grid = ((t / step).round() - t / step).abs() < 1e-6;
+        let last = self.last_snapshot.as_ref().map(|s| s.t);
+        let is_first = self.t_first.is_some_and(|t0| t <= t0 + eps);
+        (on_grid || is_first || Some(first_after.t) == last).then_some(first_after)
     }
 
     fn add_avoidance(&mut self, msg: &AgentsMsg) {
@@ -276,13 +343,9 @@ impl Ticks {
         d.as_ref().map_or_else(Vec::new, Decimator::points)
     }
 
-    /// The kept snapshot of the desired points nearest to `t`.
-    pub(crate) fn desired_near(&self, t: f64) -> Option<(f64, &[[f64; 2]])> {
-        self.snapshots
-            .iter()
-            .chain(self.last_snapshot.iter())
-            .min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs()))
-            .map(|(t, d)| (*t, d.as_slice()))
+    /// Step of the snapshots' time grid now, s.
+    pub(crate) fn snapshot_step(&self) -> f64 {
+        grid_step(self.grid_level)
     }
 
     /// RMS position error over the agents and the last [`RMS_WINDOW`] s, and
@@ -378,5 +441,28 @@ mod tests {
         assert!(pts.iter().any(|p| p.1 == 100.0), "the peak survives");
         assert_eq!(pts.first().unwrap().0, 0.0);
         assert_eq!(pts.last().unwrap().0, 999_999.0);
+    }
+
+    #[test]
+    fn a_long_run_keeps_a_snapshot_at_every_round_time() {
+        // 100 s logged at 50 Hz: snapshots stay few, and each of 0, 20, … 100 s
+        // has the one of its own tick.
+        let mut ticks = Ticks::default();
+        for k in 0..=5000 {
+            let t = k as f64 * 0.02;
+            let mut a = agent(0, 0.0, None);
+            a.q = [t, 0.0];
+            a.failed = t >= 33.3;
+            ticks.add(&AgentsMsg { t, agents: vec![a] });
+        }
+        assert!(ticks.snapshots.len() <= MAX_SNAPSHOTS);
+        for mark in [0.0, 20.0, 40.0, 60.0, 80.0, 100.0] {
+            let s = ticks.snapshot_at(mark).expect("a snapshot at the mark");
+            assert!((s.t - mark).abs() < 1e-9, "{} for {mark}", s.t);
+            assert!((s.q[0][0] - mark).abs() < 1e-9);
+        }
+        assert!(ticks.snapshot_step() <= 5.0);
+        let (t, q) = ticks.failed[0].expect("the failure is recorded");
+        assert!((t - 33.3).abs() < 0.011 && (q[0] - t).abs() < 1e-12, "{t}");
     }
 }
