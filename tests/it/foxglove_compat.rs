@@ -4,11 +4,9 @@
 //! every path of the shipped Foxglove layout checked against the schemas, and
 //! the log's end.
 
-mod common;
-
 use std::collections::BTreeMap;
 
-use common::*;
+use crate::common::*;
 use prost_reflect::{DescriptorPool, DynamicMessage, Kind, MessageDescriptor, ReflectMessage};
 
 /// The `.proto` block of the README: message → [(rule, type, field, number)].

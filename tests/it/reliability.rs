@@ -1,7 +1,6 @@
 //! No run loses its log, and the same world writes the same bytes.
 
-mod common;
-use common::shown;
+use crate::common::shown;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -13,7 +12,7 @@ use nsbsim::run::{run, RunOptions};
 use nsbsim::world::{Overrides, World};
 
 const BIN: &str = env!("CARGO_BIN_EXE_nsbsim");
-const BASE: &str = include_str!("fixtures/base.toml");
+const BASE: &str = include_str!("../fixtures/base.toml");
 
 fn fixture(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -1,12 +1,10 @@
 //! `nsbsim check`: every shipped world passes; worlds broken on purpose fail
 //! exactly the check they break, naming the right agent and time.
 
-mod common;
-
 use std::path::Path;
 use std::process::Command;
 
-use common::*;
+use crate::common::*;
 use nsbsim::run::checks::{evaluate, CheckResult};
 use nsbsim::world::World;
 

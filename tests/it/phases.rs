@@ -1,9 +1,7 @@
 //! Formation changes and paths (`[[formation.phases]]`, `waypoints`, `rotate`)
 //! and the `settle_within` check.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use nsbsim::log::{AgentsMsg, LogData};
 use nsbsim::run::checks::evaluate;
 use nsbsim::world::World;
@@ -56,7 +54,7 @@ fn reshape_settles_within_settle_within_after_each_phase() {
         );
         if k > 0 {
             // The new shape really was asked for: right after the change the error is large.
-            let just_after = common::max_position_error(at(&data, p.start + 0.5));
+            let just_after = crate::common::max_position_error(at(&data, p.start + 0.5));
             assert!(just_after > 10.0 * tol, "phase {k}: {just_after} m");
         }
     }

@@ -1,8 +1,7 @@
 //! Arbitrary text and arbitrary values through the loader and a short run:
 //! nothing panics or hangs, and every run that starts writes a log that reads back.
 
-mod common;
-use common::shown;
+use crate::common::shown;
 
 use std::path::Path;
 
@@ -12,7 +11,7 @@ use nsbsim::world::{Overrides, World};
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
 
-const BASE: &str = include_str!("fixtures/base.toml");
+const BASE: &str = include_str!("../fixtures/base.toml");
 
 /// Every leaf of a TOML value, as a path of keys and indices.
 fn leaves(v: &toml::Value, path: &mut Vec<Step>, out: &mut Vec<Vec<Step>>) {

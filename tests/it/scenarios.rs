@@ -1,9 +1,7 @@
 //! Scenarios beyond the paper (spec "Missions beyond the paper"): agents that
 //! avoid each other, agents that fail; run on the shipped worlds.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use nsbsim::world::World;
 
 fn without_separation(world: &str) -> World {

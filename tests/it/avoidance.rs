@@ -1,9 +1,7 @@
 //! Avoidance that neither chatters, overshoots nor gets stuck (spec step 4):
 //! hysteresis, the braking margin and the sidestep, measured on real worlds.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use nsbsim::log::LogData;
 use nsbsim::world::World;
 

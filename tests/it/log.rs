@@ -1,11 +1,9 @@
 //! Round trips through the MCAP file: what a run writes reads back with the
 //! `mcap` crate and decodes with Foxglove's own schema types.
 
-mod common;
-
 use std::collections::BTreeMap;
 
-use common::*;
+use crate::common::*;
 use foxglove::messages::{Log, SceneUpdate};
 use foxglove::Decode;
 

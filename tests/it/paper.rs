@@ -1,8 +1,6 @@
 //! The paper's claims, measured on the shipped worlds from the logs the runs wrote.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use nsbsim::world::ControllerKind;
 
 fn tempdir() -> tempfile::TempDir {

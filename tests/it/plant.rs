@@ -3,8 +3,6 @@
 
 #![allow(clippy::needless_range_loop)] // the independent law indexes coordinates as the spec writes them
 
-mod common;
-
 use nsbsim::log::AgentsMsg;
 use nsbsim::world::World;
 
@@ -150,7 +148,7 @@ impl Independent {
 
 fn run_logged(world: World) -> Vec<AgentsMsg> {
     let dir = tempfile::tempdir().unwrap();
-    let (_, data) = common::run_and_read(world, None, None, dir.path());
+    let (_, data) = crate::common::run_and_read(world, None, None, dir.path());
     data.agents
 }
 

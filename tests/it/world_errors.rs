@@ -4,14 +4,13 @@
 //! Each test takes `tests/fixtures/base.toml` (valid), replaces one snippet,
 //! and compares the whole error text `World::parse` returns.
 
-mod common;
-use common::shown;
+use crate::common::shown;
 
 use std::process::Command;
 
 use nsbsim::world::World;
 
-const BASE: &str = include_str!("fixtures/base.toml");
+const BASE: &str = include_str!("../fixtures/base.toml");
 
 fn mutate(find: &str, replace: &str) -> String {
     assert_eq!(
@@ -1099,7 +1098,7 @@ fn validate_and_run_print_warnings_and_the_run_logs_them() {
 /// Every key of the schema's structs (and of an obstacle entry), under the
 /// sections that struct is read at.
 fn schema_keys() -> Vec<String> {
-    let schema = include_str!("../src/world/schema.rs");
+    let schema = include_str!("../../src/world/schema.rs");
     let sections: &[(&str, &[&str])] = &[
         ("WorldFile", &[""]),
         ("Simulation", &["simulation."]),
@@ -1191,7 +1190,7 @@ fn final_error_at(dt: f64, dir: &std::path::Path) -> (usize, f64) {
     );
     let world = World::parse(&text, "dt.toml").unwrap();
     let warned = world.warnings.len();
-    let (outcome, _) = common::run_and_read(world, None, None, dir);
+    let (outcome, _) = crate::common::run_and_read(world, None, None, dir);
     (warned, outcome.summary.agents[0].final_position_error)
 }
 

@@ -3,9 +3,7 @@
 //! saturation and avoidance switching, speeds, failed agents, and one time
 //! for a contact.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use foxglove::messages::Log;
 use nsbsim::log::{AgentSummary, Collision, LogData, RunSummary};
 use nsbsim::report::table::{aggregate_table, checks_table, status, summary_table};

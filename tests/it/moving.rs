@@ -4,9 +4,7 @@
 //! obstacle velocity each agent sees and `/scene` draws the circles where
 //! they are.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use foxglove::messages::SceneUpdate;
 use foxglove::Decode;
 use nsbsim::run::checks::evaluate;
