@@ -1,4 +1,4 @@
-//! What nsbsim guarantees whatever it is given (issue 15): no command writes
+//! What nsbsim guarantees whatever it is given: no command writes
 //! over a file it reads, no panic on odd flags or a failing stdout, no
 //! unbounded read of a special or huge file. README's "Guarantees" table names
 //! these tests.

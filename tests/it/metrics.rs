@@ -1,5 +1,5 @@
 //! What the run's summary, checks and events report beyond the paper's
-//! numbers (issue 21 items 3, 4, 5, 7, 9): stalls on by default, force
+//! numbers: stalls on by default, force
 //! saturation and avoidance switching, speeds, failed agents, and one time
 //! for a contact.
 

@@ -1,4 +1,4 @@
-//! Moving obstacles (issue 11 item 2) on `worlds/crossing.toml`: the
+//! Moving obstacles on `worlds/crossing.toml`: the
 //! avoidance mission keeps its clearance to circles crossing the formation's
 //! path, and without it the agents run into them; `/agents` reports the
 //! obstacle velocity each agent sees and `/scene` draws the circles where

@@ -1,4 +1,4 @@
-//! The true model the physics applies (issue: bias ignored, damping lagging):
+//! The true model the physics applies (bias and damping as forces):
 //! checked against an independent integration of the spec's law for one agent.
 
 #![allow(clippy::needless_range_loop)] // the independent law indexes coordinates as the spec writes them

@@ -729,7 +729,7 @@ fn fifty_thousand_bad_agents_are_each_located() {
     }
 }
 
-/// Issue 15 item 6: a 1e6-vertex polyline (was 65 s, 11 GB and a 5.8 GB first
+/// A 1e6-vertex polyline (was 65 s, 11 GB and a 5.8 GB first
 /// `/scene` message for two ticks; now about 6 s and 1.0 GB on the 2-core
 /// machine, measured with `/usr/bin/time`). The scene draws it decimated to
 /// `POLYLINE_BUDGET` vertices, one message per entity type, each far under the cap.
