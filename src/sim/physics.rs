@@ -1,6 +1,5 @@
 //! The agents as rapier rigid bodies: one pipeline, stepped once per tick.
 
-use std::collections::HashMap;
 use std::sync::mpsc::{channel, Receiver};
 
 use rapier2d_f64::prelude::{
@@ -19,6 +18,28 @@ pub enum Body {
     Obstacle(usize),
 }
 
+/// The bit of a collider's `user_data` that marks an obstacle's (the rest is its index).
+const OBSTACLE_TAG: u128 = 1 << 64;
+
+impl Body {
+    /// What a collider carries in rapier's `user_data` to say whose it is.
+    fn user_data(self) -> u128 {
+        match self {
+            Body::Agent(i) => i as u128,
+            Body::Obstacle(j) => OBSTACLE_TAG | j as u128,
+        }
+    }
+
+    fn of(collider: &rapier2d_f64::prelude::Collider) -> Body {
+        let d = collider.user_data;
+        if d & OBSTACLE_TAG != 0 {
+            Body::Obstacle((d & !OBSTACLE_TAG) as usize)
+        } else {
+            Body::Agent(d as usize)
+        }
+    }
+}
+
 /// A contact rapier reported during the last step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Contact {
@@ -33,7 +54,6 @@ pub(crate) struct Physics {
     agents: Vec<RigidBodyHandle>,
     /// Moving obstacles: their body, translation as written and motion.
     moving: Vec<(RigidBodyHandle, Vec2, Trajectory)>,
-    owners: HashMap<ColliderHandle, Body>,
     events: ChannelEventCollector,
     collisions: Receiver<CollisionEvent>,
     // Kept so the collector's other channels stay open.
@@ -51,7 +71,6 @@ impl Physics {
         let mut pw = PhysicsWorld::new();
         pw.gravity = Vec2::ZERO;
         pw.integration_parameters.dt = world.simulation.dt;
-        let mut owners = HashMap::new();
         let mut agents = Vec::with_capacity(world.agents.len());
         for (i, a) in world.agents.iter().enumerate() {
             let body = RigidBodyBuilder::dynamic()
@@ -65,15 +84,14 @@ impl Physics {
                 .build();
             let handle = pw.bodies.insert(body);
             let collider = ColliderBuilder::ball(a.radius)
+                .user_data(Body::Agent(i).user_data())
                 .density(0.0)
                 .friction(0.0)
                 .restitution(0.0)
                 .active_events(ActiveEvents::COLLISION_EVENTS)
                 .build();
-            let ch = pw
-                .colliders
+            pw.colliders
                 .insert_with_parent(collider, handle, &mut pw.bodies);
-            owners.insert(ch, Body::Agent(i));
             agents.push(handle);
         }
         let mut moving = Vec::new();
@@ -88,13 +106,12 @@ impl Physics {
                 moving.push((body, placed.pose.translation, tr));
             }
             let collider = ColliderBuilder::new(placed.shape)
+                .user_data(Body::Obstacle(j).user_data())
                 .friction(0.0)
                 .restitution(0.0)
                 .build();
-            let ch = pw
-                .colliders
+            pw.colliders
                 .insert_with_parent(collider, body, &mut pw.bodies);
-            owners.insert(ch, Body::Obstacle(j));
         }
         let (tx, collisions) = channel();
         let (ftx, forces) = channel();
@@ -103,7 +120,6 @@ impl Physics {
             world: pw,
             agents,
             moving,
-            owners,
             events: ChannelEventCollector::new(tx, ftx, ttx),
             collisions,
             _forces: forces,
@@ -141,10 +157,8 @@ impl Physics {
         self.world.step_with_events(&(), &self.events);
         contacts.clear();
         while let Ok(ev) = self.collisions.try_recv() {
-            let (Some(&a), Some(&b)) = (
-                self.owners.get(&ev.collider1()),
-                self.owners.get(&ev.collider2()),
-            ) else {
+            let owner = |h: ColliderHandle| self.world.colliders.get(h).map(Body::of);
+            let (Some(a), Some(b)) = (owner(ev.collider1()), owner(ev.collider2())) else {
                 continue;
             };
             let (first, second) = if a <= b { (a, b) } else { (b, a) };

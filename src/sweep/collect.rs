@@ -100,14 +100,6 @@ fn read_files(dir: &Path, plan: &PlanRecord) -> Vec<(&'static str, PathBuf)> {
     out
 }
 
-fn cell(text: &str) -> String {
-    if text.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", text.replace('"', "\"\""))
-    } else {
-        text.to_string()
-    }
-}
-
 fn number(m: Metric, v: Option<f64>) -> String {
     match (m, v) {
         (_, None) => String::new(),
@@ -133,24 +125,33 @@ pub fn table(plan: &PlanRecord, records: &[(usize, RunRecord)]) -> String {
     if wall {
         header.push("wall_time".into());
     }
-    let mut out = header.iter().map(|h| cell(h)).collect::<Vec<_>>().join(",") + "\n";
+    // The csv crate quotes a cell only where RFC 4180 needs it (a comma, a
+    // quote or a line break): an error message may hold any of them.
+    let mut out = csv::WriterBuilder::new()
+        .terminator(csv::Terminator::Any(b'\n'))
+        .from_writer(Vec::new());
+    let write = |out: &mut csv::Writer<Vec<u8>>, row: &[String]| {
+        out.write_record(row)
+            .expect("writing to memory cannot fail");
+    };
+    write(&mut out, &header);
     for (index, r) in records {
         let mut row = vec![index.to_string(), r.id.clone()];
-        row.extend(plan.runs[*index].params.iter().map(|p| cell(p)));
+        row.extend(plan.runs[*index].params.iter().cloned());
         row.extend([r.status.name().to_string(), r.exit_code.to_string()]);
         row.extend(
             measured
                 .iter()
                 .map(|m| number(*m, r.metrics.get(m.name()).copied().flatten())),
         );
-        row.push(cell(r.error.as_deref().unwrap_or("")));
+        row.push(r.error.clone().unwrap_or_default());
         if wall {
             row.push(format!("{:.3}", r.wall_time));
         }
-        out.push_str(&row.join(","));
-        out.push('\n');
+        write(&mut out, &row);
     }
-    out
+    let bytes = out.into_inner().expect("writing to memory cannot fail");
+    String::from_utf8(bytes).expect("every cell is UTF-8")
 }
 
 fn page(

@@ -46,14 +46,15 @@ fn shipped(name: &str) -> String {
 }
 
 /// Every shipped world through the library; the 10,000-agent swarm for its
-/// first second only (`.ci/run`'s gate runs every world at full length).
+/// first 2 s only (`.ci/run`'s gate runs every world at full length).
 #[test]
 fn every_shipped_world_passes_its_checks() {
     let dir = tempfile::tempdir().unwrap();
     for entry in std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds")).unwrap() {
         let path = entry.unwrap().path();
         let world = World::load(&path).unwrap();
-        let duration = (world.agents.len() > 2000).then_some(1.0);
+        // 2 s: its formation check needs settle_window (1 s) held before the end.
+        let duration = (world.agents.len() > 2000).then_some(2.0);
         let (outcome, _) = run_and_read(world, None, duration, dir.path());
         let results = evaluate(&outcome.world, &outcome.summary);
         assert!(
