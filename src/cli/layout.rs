@@ -1,8 +1,7 @@
 //! `nsbsim layout WORLD.toml|LOG.mcap [-o FILE] [--agents N]`: a Foxglove
 //! layout that fits the world (the library builds it: `log::layout`).
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use super::paths::{refuse_overwrite, Input};
 use super::{CliError, CliResult, Outcome};
@@ -36,7 +35,7 @@ pub(super) fn layout_command(args: &LayoutArgs) -> CliResult {
         path: &args.input,
     }];
     refuse_overwrite("-o ", output, &inputs)?;
-    write_replacing(output, text.as_bytes())
+    crate::output::write_bytes(output, &[], text.as_bytes())
         .map_err(|e| CliError::Input(format!("-o {}: cannot write: {e}", output.display())))?;
     eprintln!(
         "layout: {} ({} of {} agents{}) — Foxglove: Layouts → Import from file…",
@@ -50,30 +49,4 @@ pub(super) fn layout_command(args: &LayoutArgs) -> CliResult {
         }
     );
     Ok(Outcome::Success)
-}
-
-/// Writes through a new temporary file beside `path` and a rename, so a full
-/// disk leaves no half file and a symlink at `path` is replaced, not followed.
-fn write_replacing(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let name = path
-        .file_name()
-        .ok_or_else(|| std::io::Error::other("not a file name"))?;
-    let tmp = path.with_file_name(format!(
-        ".{}.{}.tmp",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    let written = std::fs::OpenOptions::new()
-        .write(true)
-        .create_new(true)
-        .open(&tmp)
-        .and_then(|mut f| {
-            f.write_all(bytes)?;
-            f.sync_all()
-        })
-        .and_then(|()| std::fs::rename(&tmp, path));
-    if written.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    written
 }

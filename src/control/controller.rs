@@ -419,7 +419,9 @@ impl Rules {
                 self.separation.map_or(0.0, |r| r.sidestep),
             ),
         };
-        avoidance::release_side(side, nearest, x);
+        // A single row is the obstacle the side belongs to; with `max_active`
+        // ≥ 2 it need not be the nearest (the nearest may be off).
+        avoidance::release_side(side, row.as_ref().or(nearest), x);
         match (task, row) {
             (Some(_), Some(row)) => avoidance::sidestep(side, &row, x, kappa),
             (Some(t), None) => t.null_space_projection(x),
@@ -604,5 +606,45 @@ mod tests {
         c.advance_references();
         let next = one_tick(&mut c, Vec2::new(1.0, 0.0), Vec2::ZERO, None);
         assert!((next.q_r - w.simulation.dt * cmd.v_r).length() < 1e-15);
+    }
+
+    #[test]
+    fn with_two_rows_allowed_the_side_belongs_to_the_row_not_to_the_nearest_obstacle() {
+        let text = "name = \"t\"\n[simulation]\nduration = 1.0\n\
+                    [controller]\naccel_limit = inf\n\
+                    [missions.avoidance]\nmax_active = 2\n\
+                    [formation]\npoints = [[0.0, 0.0]]\nvelocity = [2.0, 0.0]\n\
+                    [[agents]]\nstart = [0.0, 0.0]\n";
+        let w = World::parse(text, "t.toml").unwrap_or_else(|e| panic!("{e}"));
+        let mut c = Controller::new(&w, &[Vec2::ZERO], &[Vec2::ZERO]);
+        let obstacle = |id, clearance| Nearest {
+            obstacle: id,
+            clearance,
+            away: Vec2::new(-1.0, 0.0),
+            velocity: Vec2::ZERO,
+        };
+        let mut tick = |q: Vec2, around: Vec<Nearest>| {
+            let mut out = [AgentCommand::default()];
+            let seen = Perceived {
+                nearest: &[around.first().copied()],
+                around: &[around],
+                nearest_agent: &[None],
+                live: &[true],
+            };
+            c.compute(0.0, &[q], &[Vec2::ZERO], &seen, &mut out);
+            out[0]
+        };
+        // Head-on into obstacle 1: the side +1 is chosen, sliding along −ŷ.
+        let first = tick(Vec2::ZERO, vec![obstacle(1, 7.9)]);
+        assert!(first.v_r.y < -0.39, "{:?}", first.v_r);
+        // Obstacle 0 is now the nearest but off (in the band, never on); 1 is
+        // still on and the only row. The motion leans to +ŷ (q 0.2 m below its
+        // point), which a fresh choice would follow; the kept side does not.
+        let second = tick(
+            Vec2::new(0.0, -0.2),
+            vec![obstacle(0, 8.6), obstacle(1, 8.7)],
+        );
+        assert!(second.avoiding);
+        assert!(second.v_r.y < -0.39, "{:?}", second.v_r);
     }
 }

@@ -187,8 +187,23 @@ fn span(values: impl Iterator<Item = f64> + Clone) -> std::ops::Range<f64> {
     (lo - pad)..(hi + pad)
 }
 
-/// One point per sample.
+/// One point per sample, written whole through a temporary file
+/// ([`crate::output::write_output`]: never through a symlink or into a FIFO).
 fn scatter(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    points: &[(f64, f64)],
+) -> Result<(), SweepError> {
+    crate::output::write_output(path, &[], |tmp| {
+        scatter_to(tmp, path, title, x_label, y_label, points)
+    })
+}
+
+/// [`scatter`] drawn into `tmp`; errors name the figure's own `path`.
+fn scatter_to(
+    tmp: &Path,
     path: &Path,
     title: &str,
     x_label: &str,
@@ -203,7 +218,7 @@ fn scatter(
     }
     let xr = span(points.iter().map(|p| p.0));
     let yr = span(points.iter().map(|p| p.1));
-    let root = BitMapBackend::new(path, SIZE).into_drawing_area();
+    let root = BitMapBackend::new(tmp, SIZE).into_drawing_area();
     root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
     let mut chart = ChartBuilder::on(&root)
         .caption(title, ("sans-serif", 20))

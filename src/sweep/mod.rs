@@ -32,6 +32,12 @@ pub enum SweepError {
     Other(String),
 }
 
+impl From<crate::output::OutputError> for SweepError {
+    fn from(e: crate::output::OutputError) -> SweepError {
+        SweepError::Other(e.to_string())
+    }
+}
+
 impl SweepError {
     pub(crate) fn io(path: &Path, e: std::io::Error) -> SweepError {
         SweepError::Other(format!("{}: {e}", path.display()))

@@ -198,7 +198,8 @@ pub fn write_script(dir: &Path, text: &str) -> Result<PathBuf, SweepError> {
     let logs = dir.join("slurm");
     std::fs::create_dir_all(&logs).map_err(|e| SweepError::io(&logs, e))?;
     let path = dir.join("sweep.sbatch");
-    std::fs::write(&path, text).map_err(|e| SweepError::io(&path, e))?;
+    // Whole or not at all: `--submit` must never hand sbatch a truncated script.
+    crate::output::write_bytes(&path, &[], text.as_bytes())?;
     Ok(path)
 }
 
