@@ -9,7 +9,7 @@
 //! message to the file and then to `LiveChannels::publish`. With no client
 //! subscribed a publish is one atomic load, so an unwatched run pays nothing
 //! measurable (README, Live view). Clients reach the crate's server through
-//! [`front`], which caps their number and bounds each one's backlog in bytes.
+//! `front`, which caps their number and bounds each one's backlog in bytes.
 
 mod front;
 

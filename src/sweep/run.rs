@@ -3,7 +3,7 @@
 //! into place), and runs with a valid record skipped, so a killed sweep
 //! resumes where it stopped and a killed task leaves no half-written result.
 //! A record is trusted only if it is a regular file of at most
-//! [`MAX_RECORD_BYTES`] that parses, names its own id, index and parameters,
+//! `MAX_RECORD_BYTES` (`records.rs`) that parses, names its own id, index and parameters,
 //! and is consistent (exit code of its status, the plan's metrics); any other
 //! is run again, as is a run whose log could not be written (`error`).
 //!

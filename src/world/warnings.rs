@@ -10,7 +10,7 @@ use crate::control::reference::Reference;
 use crate::geometry::ObstacleMap;
 use crate::math::{show, Vec2};
 
-/// Warn when `dt` exceeds this share of [`step_bound`]. Measured on one
+/// Warn when `dt` exceeds this share of `step_bound`. Measured on one
 /// agent driven 11 m to rest with the default gains: with m = 0.25, 1 and
 /// 4 kg (bounds 0.100, 0.253, 0.409 s) the last settling dt was 0.03, 0.15
 /// and 0.4 s and the first failing one 0.05, 0.2 and 0.5 s, so 0.4 of the
