@@ -11,7 +11,6 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
-use plotters::style::{register_font, FontStyle};
 
 use super::metric::Metric;
 use super::run::{PlanRecord, RunRecord};
@@ -169,13 +168,6 @@ pub fn draw(
     Ok(files)
 }
 
-fn fonts_ready() -> bool {
-    static READY: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-    *READY.get_or_init(|| {
-        register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular()).is_ok()
-    })
-}
-
 fn span(values: impl Iterator<Item = f64> + Clone) -> std::ops::Range<f64> {
     let lo = values.clone().fold(f64::INFINITY, f64::min);
     let hi = values.fold(f64::NEG_INFINITY, f64::max);
@@ -211,7 +203,7 @@ fn scatter_to(
     points: &[(f64, f64)],
 ) -> Result<(), SweepError> {
     let fail = |e: String| SweepError::Other(format!("figure {}: {e}", path.display()));
-    if !fonts_ready() {
+    if !crate::report::figures::fonts_ready() {
         return Err(fail(
             "the bundled DejaVu Sans font could not be loaded".into(),
         ));

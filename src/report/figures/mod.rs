@@ -42,6 +42,7 @@ pub(crate) use axes::nice_step;
 pub(crate) use data::decimate;
 use line::PreparedLine;
 use plane::PreparedPlane;
+pub(crate) use render::fonts_ready;
 use render::render_both;
 
 pub use model::{

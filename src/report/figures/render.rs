@@ -10,8 +10,9 @@ use plotters::style::{register_font, FontStyle};
 
 use super::{FigureError, FONT_FAMILY};
 
-/// Registers the bundled font once; returns whether it is usable.
-pub(super) fn fonts_ready() -> bool {
+/// Registers the bundled font once; returns whether it is usable. The
+/// report's and the sweeps' figures both draw with it.
+pub(crate) fn fonts_ready() -> bool {
     static READY: OnceLock<bool> = OnceLock::new();
     *READY.get_or_init(|| {
         register_font(FONT_FAMILY, FontStyle::Normal, dejavu::sans::regular()).is_ok()
