@@ -121,6 +121,14 @@ pub(crate) fn box_muller(u1: f64, u2: f64) -> f64 {
     libm::sqrt(-2.0 * libm::log(u1)) * libm::cos(std::f64::consts::TAU * u2)
 }
 
+/// The mean of a set of planar vectors (zero for an empty set).
+pub(crate) fn mean(values: &[Vec2]) -> Vec2 {
+    if values.is_empty() {
+        return Vec2::ZERO;
+    }
+    values.iter().copied().sum::<Vec2>() / values.len() as f64
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

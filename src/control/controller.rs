@@ -4,10 +4,10 @@ use super::adaptation::{AdaptiveLaw, Regressor, Theta};
 use super::avoidance::{self, KeptSide, Repulsion, Tracking};
 use super::law::{control_law, LawGains};
 use super::missions::{self, TaskOutput};
-use super::reference::Reference;
 use super::sliding::Surface;
 use crate::geometry::Nearest;
 use crate::math::{clamp_length, each_agent_pair, Vec2};
+use crate::world::reference::Reference;
 use crate::world::{ControllerKind, MissionKind, World};
 
 /// What the controller keeps between ticks, per agent.

@@ -3,6 +3,7 @@
 //! Every function here works on one tick's data and allocates nothing but the
 //! output it is handed, so a tick stays O(n).
 
+pub(crate) use crate::math::mean;
 use crate::math::{clamp_length, Vec2};
 
 /// Formation mission (3): `q̇_ς = Q_ς^† Δ_ς ρ̃_ς` with `Q_ς^† = Q_ς`, the centring projector.
@@ -29,14 +30,6 @@ pub fn center(values: &mut [Vec2]) {
     for v in values.iter_mut() {
         *v -= m;
     }
-}
-
-/// The mean of a set of planar vectors (zero for an empty set).
-pub fn mean(values: &[Vec2]) -> Vec2 {
-    if values.is_empty() {
-        return Vec2::ZERO;
-    }
-    values.iter().copied().sum::<Vec2>() / values.len() as f64
 }
 
 /// Barycenter mission (spec step 3, from the cited NSB work): `vb = V + λ_b (b_d − b)`.

@@ -2,7 +2,7 @@
 //!
 //! [`missions`] (formation (3), barycenter, avoidance (18), composition (13)),
 //! `avoidance` (hysteresis, braking margin, rows with obstacle velocity, sidestep),
-//! [`reference`] (`P_i(t)`, `b_d(t)`), [`sliding`] (the surface (5)),
+//! the reference `P_i(t)`, `b_d(t)` (in `world::reference`: a property of the world), [`sliding`] (the surface (5)),
 //! [`law`] (control law (6) and its saturation), [`adaptation`] (regressor of
 //! Property 3 and adaptive law (7)); [`controller`] runs them in the spec's
 //! order for every agent.
@@ -12,7 +12,6 @@ mod avoidance;
 mod controller;
 pub(crate) mod law;
 pub(crate) mod missions;
-pub(crate) mod reference;
 pub(crate) mod sliding;
 
 pub use adaptation::{agent_true_theta, Theta};

@@ -5,11 +5,92 @@
 //! is its status's, its metrics are the plan's). `resume` reruns a run whose
 //! record is not valid; `collect` reports it with what is wrong.
 
-use std::collections::BTreeSet;
-use std::path::Path;
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
 
+use serde::{Deserialize, Serialize};
+
+use super::file::show_value;
 use super::metric::Metric;
-use super::run::{record_path, PlannedRecord, RunRecord};
+use super::plan::PlannedRun;
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlannedRecord {
+    pub index: usize,
+    pub id: String,
+    /// Each swept key's value as the table shows it.
+    pub params: Vec<String>,
+}
+
+impl PlannedRecord {
+    pub fn of(r: &PlannedRun) -> PlannedRecord {
+        PlannedRecord {
+            index: r.index,
+            id: r.id.clone(),
+            params: r.values.iter().map(show_value).collect(),
+        }
+    }
+}
+
+/// How a run ended, as the table says it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// Completed, every check passed (exit code 0).
+    Ok,
+    /// Completed, a check failed (exit code 1).
+    ChecksFailed,
+    /// A non-finite state stopped it (exit code 1).
+    BlewUp,
+    /// Its world is invalid (a random sample out of range; exit code 2).
+    Invalid,
+    /// Its log could not be written or read back (exit code 2).
+    Error,
+}
+
+impl Status {
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Ok => "ok",
+            Status::ChecksFailed => "checks_failed",
+            Status::BlewUp => "blew_up",
+            Status::Invalid => "invalid",
+            Status::Error => "error",
+        }
+    }
+
+    pub fn exit_code(self) -> i32 {
+        match self {
+            Status::Ok => 0,
+            Status::ChecksFailed | Status::BlewUp => 1,
+            Status::Invalid | Status::Error => 2,
+        }
+    }
+}
+
+/// `DIR/runs/<id>.json`: one finished run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    pub id: String,
+    pub index: usize,
+    /// Each swept key's value as the table shows it (checked against the plan).
+    pub params: Vec<String>,
+    pub status: Status,
+    pub exit_code: i32,
+    pub error: Option<String>,
+    /// Figures of merit by name (`None`: not measured, e.g. never settled).
+    pub metrics: BTreeMap<String, Option<f64>>,
+    /// s of wall time.
+    pub wall_time: f64,
+}
+
+pub fn runs_dir(dir: &Path) -> PathBuf {
+    dir.join("runs")
+}
+
+pub fn record_path(dir: &Path, id: &str) -> PathBuf {
+    runs_dir(dir).join(format!("{id}.json"))
+}
 
 /// The most bytes read of one record (one is a few hundred bytes; its error
 /// text may hold many located lines).

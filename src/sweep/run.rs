@@ -13,7 +13,7 @@
 
 use std::collections::BTreeMap;
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
@@ -25,6 +25,7 @@ use super::file::show_value;
 use super::metric::{KeepLogs, Metric};
 use super::plan::{Plan, PlannedRun};
 use super::records::{read_record, RecordState};
+pub use super::records::{record_path, runs_dir, PlannedRecord, RunRecord, Status};
 use super::shard::Shard;
 use super::SweepError;
 use crate::log::{read_log, RunSummary};
@@ -131,24 +132,6 @@ fn json<T: Serialize + ?Sized>(v: &T) -> String {
     serde_json::to_string(v).expect("plain data serialises")
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct PlannedRecord {
-    pub index: usize,
-    pub id: String,
-    /// Each swept key's value as the table shows it.
-    pub params: Vec<String>,
-}
-
-impl PlannedRecord {
-    pub fn of(r: &PlannedRun) -> PlannedRecord {
-        PlannedRecord {
-            index: r.index,
-            id: r.id.clone(),
-            params: r.values.iter().map(show_value).collect(),
-        }
-    }
-}
-
 impl PlanRecord {
     /// Whether its digest is that of its keys, metrics and runs.
     pub fn digest_matches(&self) -> bool {
@@ -166,58 +149,6 @@ fn digest_of(plan: &Plan) -> String {
         (r.index, r.id.as_str(), p.params)
     });
     plan_digest(&plan.sweep.keys(), &plan.sweep.metrics, runs)
-}
-
-/// How a run ended, as the table says it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Status {
-    /// Completed, every check passed (exit code 0).
-    Ok,
-    /// Completed, a check failed (exit code 1).
-    ChecksFailed,
-    /// A non-finite state stopped it (exit code 1).
-    BlewUp,
-    /// Its world is invalid (a random sample out of range; exit code 2).
-    Invalid,
-    /// Its log could not be written or read back (exit code 2).
-    Error,
-}
-
-impl Status {
-    pub fn name(self) -> &'static str {
-        match self {
-            Status::Ok => "ok",
-            Status::ChecksFailed => "checks_failed",
-            Status::BlewUp => "blew_up",
-            Status::Invalid => "invalid",
-            Status::Error => "error",
-        }
-    }
-
-    pub fn exit_code(self) -> i32 {
-        match self {
-            Status::Ok => 0,
-            Status::ChecksFailed | Status::BlewUp => 1,
-            Status::Invalid | Status::Error => 2,
-        }
-    }
-}
-
-/// `DIR/runs/<id>.json`: one finished run.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct RunRecord {
-    pub id: String,
-    pub index: usize,
-    /// Each swept key's value as the table shows it (checked against the plan).
-    pub params: Vec<String>,
-    pub status: Status,
-    pub exit_code: i32,
-    pub error: Option<String>,
-    /// Figures of merit by name (`None`: not measured, e.g. never settled).
-    pub metrics: BTreeMap<String, Option<f64>>,
-    /// s of wall time.
-    pub wall_time: f64,
 }
 
 /// What a shard did.
@@ -250,14 +181,6 @@ pub struct RunConfig {
     pub stop_reason: Option<Arc<Mutex<String>>>,
     /// Print one line per finished run.
     pub verbose: bool,
-}
-
-pub fn runs_dir(dir: &Path) -> PathBuf {
-    dir.join("runs")
-}
-
-pub fn record_path(dir: &Path, id: &str) -> PathBuf {
-    runs_dir(dir).join(format!("{id}.json"))
 }
 
 /// A FIFO or device where a record belongs was reported invalid and is being

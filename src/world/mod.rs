@@ -6,6 +6,7 @@ mod file;
 mod generate;
 mod load;
 mod overrides;
+pub(crate) mod reference;
 mod schema;
 mod strict;
 mod validate;

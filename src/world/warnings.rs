@@ -4,9 +4,9 @@
 //! the run writes to `/events`; none stops a run (a `--duration` override
 //! may make a phase late on purpose, and the log's own world must load).
 
+use super::reference::Reference;
 use super::validate::Problems;
 use super::{ControllerKind, World};
-use crate::control::reference::Reference;
 use crate::geometry::ObstacleMap;
 use crate::math::{show, Vec2};
 

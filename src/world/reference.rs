@@ -11,9 +11,8 @@
 //! `speed` and stops at its last; with `rotate` the offsets turn by the
 //! current segment's heading minus the first segment's.
 
-use super::missions::mean;
-use crate::math::Vec2;
-use crate::world::World;
+use super::World;
+use crate::math::{mean, Vec2};
 
 /// Slack on comparing a tick's time with a phase's start (k·dt carries rounding).
 const AT_SLACK: f64 = 1e-9;
