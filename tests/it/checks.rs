@@ -155,17 +155,7 @@ fn settle_by_too_early_fails_with_the_last_agent_to_settle() {
 #[test]
 fn agents_sent_through_each_other_fail_no_collisions_only() {
     let dir = tempfile::tempdir().unwrap();
-    let text = r#"
-name = "swap"
-[simulation]
-duration = 30.0
-[formation]
-points = [[10.0, 0.0], [-10.0, 0.0]]
-[[agents]]
-start = [-10.0, 0.3]
-[[agents]]
-start = [10.0, -0.3]
-"#;
+    let text = SWAP_THROUGH_EACH_OTHER;
     let (json, data, code) = check_world_text(text, dir.path());
     assert_eq!(failed_names(&json), ["no_collisions"]);
     assert_eq!(code, 1);

@@ -105,3 +105,17 @@ pub fn shown(errors: &impl ToString) -> String {
         .collect::<Vec<_>>()
         .join("\n")
 }
+
+/// Two agents sent through each other head-on, nearly on one line: without
+/// separation they collide.
+pub const SWAP_THROUGH_EACH_OTHER: &str = r#"
+name = "swap"
+[simulation]
+duration = 30.0
+[formation]
+points = [[10.0, 0.0], [-10.0, 0.0]]
+[[agents]]
+start = [-10.0, 0.3]
+[[agents]]
+start = [10.0, -0.3]
+"#;

@@ -422,17 +422,7 @@ points = [[20.0, -50.0], [20.0, 50.0]]
 #[test]
 fn a_contact_has_one_time_in_its_event_and_in_check() {
     let dir = tempfile::tempdir().unwrap();
-    let text = r#"
-name = "swap"
-[simulation]
-duration = 30.0
-[formation]
-points = [[10.0, 0.0], [-10.0, 0.0]]
-[[agents]]
-start = [-10.0, 0.3]
-[[agents]]
-start = [10.0, -0.3]
-"#;
+    let text = SWAP_THROUGH_EACH_OTHER;
     let (o, data) = run_and_read(world(text), None, None, dir.path());
     let results = evaluate(&o.world, &o.summary);
     let r = result(&results, "no_collisions");
