@@ -253,10 +253,56 @@ impl Simulation {
 
     /// One tick of the spec (steps 1-10); the returned record is step 11's input.
     pub fn step(&mut self) -> Result<Tick<'_>, NonFinite> {
+        let (k, t, mut lap, sensed) = self.sense();
+        // Steps 3-9.
+        let seen = Perceived {
+            nearest: &self.near,
+            around: &self.around,
+            nearest_agent: &self.near_agent,
+            live: &self.live,
+        };
+        self.controller
+            .compute(t, &self.q, &self.v, &seen, &mut self.commands);
+        self.check_finite(k, t)?;
+        let control = lap.split();
+        self.act(t, lap, sensed, control, true)
+    }
+
+    /// One tick with the control forces `τ_i` given here (one per agent, in
+    /// agent order) in place of the controller's: the same read, perception,
+    /// physics and record as [`Simulation::step`], so the checks and the log
+    /// see these forces. A failed agent gets no force whatever is given (it is
+    /// uncontrolled, "Failed agents" of the spec). The forces are not clamped
+    /// to `max_force` (the caller's law owns its bound), and the world's
+    /// controller is not consulted: its state stays as it was.
+    ///
+    /// # Panics
+    /// When `forces` does not hold one force per agent.
+    pub fn step_with_forces(&mut self, forces: &[Vec2]) -> Result<Tick<'_>, NonFinite> {
+        assert_eq!(
+            forces.len(),
+            self.q.len(),
+            "step_with_forces takes one force per agent"
+        );
+        let (k, t, mut lap, sensed) = self.sense();
+        for ((c, &f), &live) in self.commands.iter_mut().zip(forces).zip(&self.live) {
+            *c = AgentCommand {
+                force: if live { f } else { Vec2::ZERO },
+                ..AgentCommand::default()
+            };
+        }
+        self.check_finite(k, t)?;
+        let control = lap.split();
+        self.act(t, lap, sensed, control, false)
+    }
+
+    /// Steps 1-2: read (through the noisy sensor, when the world has one) and
+    /// perceive. Returns the tick, its time, the running lap and the wall time
+    /// of reading and perceiving.
+    fn sense(&mut self) -> (u64, f64, Lap, [f64; 2]) {
         let k = self.k;
         let t = self.time();
         let mut lap = Lap(self.times.is_some().then(std::time::Instant::now));
-        // Step 1: read (through the noisy sensor, when the world has one).
         self.physics.read(&mut self.q_true, &mut self.v_true);
         match &mut self.sensor {
             Some(sensor) => sensor.measure(&self.q_true, &self.v_true, &mut self.q, &mut self.v),
@@ -271,18 +317,20 @@ impl Simulation {
         self.obstacles.move_to(t);
         self.perceive();
         let perceive = lap.split();
-        // Steps 3-9.
-        let seen = Perceived {
-            nearest: &self.near,
-            around: &self.around,
-            nearest_agent: &self.near_agent,
-            live: &self.live,
-        };
-        self.controller
-            .compute(t, &self.q, &self.v, &seen, &mut self.commands);
-        self.check_finite(k, t)?;
-        let control = lap.split();
-        // Step 10: act.
+        (k, t, lap, [read, perceive])
+    }
+
+    /// Step 10 with this tick's `commands`, then the record of the tick.
+    /// `advance`: whether the controller computed them (and so advances its references).
+    fn act(
+        &mut self,
+        t: f64,
+        mut lap: Lap,
+        [read, perceive]: [f64; 2],
+        control: f64,
+        advance: bool,
+    ) -> Result<Tick<'_>, NonFinite> {
+        let k = self.k;
         for (i, f) in self.forces.iter_mut().enumerate() {
             let d = self
                 .world
@@ -296,7 +344,9 @@ impl Simulation {
         self.physics.move_obstacles(t);
         self.physics.step(&self.forces, &mut self.contacts);
         let physics = lap.split();
-        self.controller.advance_references();
+        if advance {
+            self.controller.advance_references();
+        }
         self.k += 1;
         let metrics = self.record(t);
         if let Some(times) = &mut self.times {
@@ -493,6 +543,64 @@ mod tests {
         let (d, j) = tick.agents[0].nearest_agent.unwrap();
         assert_eq!(j, 1);
         assert!((d - 3.0).abs() < 1e-9, "{d}");
+    }
+
+    #[test]
+    fn given_forces_move_the_bodies_as_the_controllers_own_do() {
+        // The controller's forces, replayed through `step_with_forces` on a
+        // second simulation, give the same motion bit for bit.
+        let w = busy_world();
+        let (mut run, mut given) = (Simulation::new(w.clone()), Simulation::new(w));
+        for _ in 0..120 {
+            let tick = run.step().unwrap();
+            let taus: Vec<Vec2> = tick.agents.iter().map(|a| a.command.force).collect();
+            let states: Vec<_> = tick.agents.iter().map(|a| (bits(a.q), bits(a.v))).collect();
+            let again = given.step_with_forces(&taus).unwrap();
+            let replayed: Vec<_> = again
+                .agents
+                .iter()
+                .map(|a| (bits(a.q), bits(a.v)))
+                .collect();
+            assert_eq!(states, replayed, "tick {}", again.k);
+            let logged: Vec<Vec2> = again.agents.iter().map(|a| a.command.force).collect();
+            assert_eq!(logged, taus, "the record shows the given forces");
+        }
+    }
+
+    #[test]
+    fn a_given_force_accelerates_a_unit_mass_and_a_failed_agent_gets_none() {
+        let w = busy_world();
+        let dt = w.simulation.dt;
+        let mut sim = Simulation::new(w);
+        let push = [Vec2::new(2.0, -1.0), Vec2::ZERO, Vec2::new(5.0, 5.0)];
+        for _ in 0..60 {
+            sim.step_with_forces(&push).unwrap();
+        }
+        // Agent 0 (unit mass, no damping, nothing hit yet): v = F·t / m.
+        let tick = sim.step_with_forces(&push).unwrap();
+        let t = tick.t;
+        assert!(
+            (tick.agents[0].v - push[0] * t).length() < 1e-9,
+            "{:?}",
+            tick.agents[0].v
+        );
+        // Agent 2 failed at 0.5 s: from then its force is 0, whatever was given.
+        assert!(tick.agents[2].failed);
+        assert_eq!(tick.agents[2].command.force, Vec2::ZERO);
+        let v2 = tick.agents[2].v;
+        let next = sim.step_with_forces(&push).unwrap();
+        // Only its damping (0.5) acts: v ← v − 0.5·v·dt.
+        assert!((next.agents[2].v - v2 * (1.0 - 0.5 * dt)).length() < 1e-12);
+    }
+
+    #[test]
+    fn a_given_force_that_is_not_finite_stops_the_tick() {
+        let mut sim = Simulation::new(world(""));
+        let err = sim
+            .step_with_forces(&[Vec2::ZERO, Vec2::new(f64::NAN, 0.0)])
+            .err()
+            .unwrap();
+        assert_eq!((err.agent, err.quantity, err.tick), (1, "force", 0));
     }
 
     /// A world whose run has everything rapier sees: a fixed obstacle, two
