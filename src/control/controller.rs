@@ -4,10 +4,10 @@ use super::adaptation::{AdaptiveLaw, Regressor, Theta};
 use super::avoidance::{self, KeptSide, Repulsion, Tracking};
 use super::law::{control_law, LawGains};
 use super::missions::{self, TaskOutput};
+use super::seam::{ControlInput, ControlOutput, FormationController, Perceived};
 use super::sliding::Surface;
 use crate::geometry::Nearest;
 use crate::math::{clamp_length, each_agent_pair, Vec2};
-use crate::world::reference::Reference;
 use crate::world::{ControllerKind, MissionKind, World};
 
 /// What the controller keeps between ticks, per agent.
@@ -75,30 +75,47 @@ struct Rules {
 
 pub struct Controller {
     rules: Rules,
+    /// `nftsm` or `asymptotic`.
+    name: &'static str,
     formation_gain: f64,
     barycenter_gain: f64,
-    reference: Reference,
-    /// `p_i − mean p`, the formation in the barycenter frame.
-    offsets: Vec<Vec2>,
     slots: Vec<Slot>,
     vf: Vec<Vec2>,
+    /// This tick's commands, what [`FormationController::compute`] hands out.
+    commands: Vec<AgentCommand>,
+}
+
+/// What the NSB law logs per agent, in the order [`AgentCommand::logged`] writes it.
+pub const NSB_LOGGED: [&str; 14] = [
+    "q_r.x",
+    "q_r.y",
+    "q_tilde.x",
+    "q_tilde.y",
+    "v_r.x",
+    "v_r.y",
+    "a_r.x",
+    "a_r.y",
+    "sigma.x",
+    "sigma.y",
+    "theta.mass",
+    "theta.damping",
+    "theta.bias_x",
+    "theta.bias_y",
+];
+
+impl AgentCommand {
+    /// The values of [`NSB_LOGGED`], in its order.
+    pub fn logged(&self) -> [f64; 14] {
+        let [m, d, gx, gy] = self.theta;
+        let (q, e, v, a, s) = (self.q_r, self.q_tilde, self.v_r, self.a_r, self.sigma);
+        [
+            q.x, q.y, e.x, e.y, v.x, v.y, a.x, a.y, s.x, s.y, m, d, gx, gy,
+        ]
+    }
 }
 
 fn finite_limit(x: f64) -> Option<f64> {
     x.is_finite().then_some(x)
-}
-
-/// What step 2 perceived, per agent.
-#[derive(Debug, Clone, Copy)]
-pub struct Perceived<'a> {
-    /// The nearest obstacle by clearance.
-    pub nearest: &'a [Option<Nearest>],
-    /// With `max_active` ≥ 2: every obstacle within [`Controller::reach`], nearest first.
-    pub around: &'a [Vec<Nearest>],
-    /// With separation: the nearest other live agent, as a moving obstacle.
-    pub nearest_agent: &'a [Option<Nearest>],
-    /// Which agents are alive (not failed, "Failed agents" of the spec).
-    pub live: &'a [bool],
 }
 
 impl Controller {
@@ -107,9 +124,10 @@ impl Controller {
     pub fn new(world: &World, q0: &[Vec2], v0: &[Vec2]) -> Controller {
         let k = &world.controller;
         let terminal = k.kind == ControllerKind::Nftsm;
-        let reference = Reference::new(world);
         let m = &world.missions;
         Controller {
+            name: if terminal { "nftsm" } else { "asymptotic" },
+            commands: vec![AgentCommand::default(); world.agents.len()],
             rules: Rules {
                 dt: world.simulation.dt,
                 surface: Surface::new(k.c1, if terminal { k.c2 } else { 0.0 }, k.r(), k.eps),
@@ -137,8 +155,6 @@ impl Controller {
             },
             formation_gain: m.formation.gain,
             barycenter_gain: m.barycenter.gain,
-            offsets: reference.offsets(),
-            reference,
             slots: world
                 .agents
                 .iter()
@@ -161,54 +177,40 @@ impl Controller {
         }
     }
 
-    /// The formation's reference trajectory.
-    pub fn reference(&self) -> &Reference {
-        &self.reference
-    }
-
     /// Steps 1 and 3-9 for every agent: from the read state and perception to forces
     /// and updated estimates. Writes one command per agent into `out`.
-    pub fn compute(
-        &mut self,
-        t: f64,
-        q: &[Vec2],
-        v: &[Vec2],
-        seen: &Perceived,
-        out: &mut [AgentCommand],
-    ) {
+    pub fn commands(&mut self, input: &ControlInput, out: &mut [AgentCommand]) {
         // Step 3: the motion mission, over the live agents.
-        if self.reference.reshapes() {
-            self.reference.offsets_at(t, &mut self.offsets);
-        }
-        let (b, bd) = if seen.live.iter().all(|&l| l) {
+        let (q, live, f) = (input.q, input.seen.live, &input.formation);
+        let (b, bd) = if live.iter().all(|&l| l) {
             let b = missions::mean(q);
-            missions::formation_velocities(q, &self.offsets, b, self.formation_gain, &mut self.vf);
-            (b, self.reference.desired_barycenter(t))
+            missions::formation_velocities(q, f.offsets, b, self.formation_gain, &mut self.vf);
+            (b, f.barycenter)
         } else {
-            self.live_formation(t, q, seen.live)
+            let (b, shift) = missions::live_formation_velocities(
+                q,
+                f.offsets,
+                live,
+                self.formation_gain,
+                &mut self.vf,
+            );
+            (b, f.barycenter + shift)
         };
-        self.motion_and_rest(t, q, v, b, bd, seen, out);
+        self.motion_and_rest(input, b, bd, out);
     }
 
     /// Steps 3 (barycenter) to 9 for every agent, once `vf` holds the formation velocities.
-    #[allow(clippy::too_many_arguments)] // one tick's inputs, as the spec names them
     fn motion_and_rest(
         &mut self,
-        t: f64,
-        q: &[Vec2],
-        v: &[Vec2],
+        input: &ControlInput,
         b: Vec2,
         bd: Vec2,
-        seen: &Perceived,
         out: &mut [AgentCommand],
     ) {
-        let vb = missions::barycenter_velocity(
-            self.reference.velocity_at(t),
-            self.barycenter_gain,
-            bd,
-            b,
-        );
+        let vb =
+            missions::barycenter_velocity(input.formation.velocity, self.barycenter_gain, bd, b);
         let (rules, vf) = (&self.rules, &self.vf);
+        let (q, v, seen) = (input.q, input.v, &input.seen);
         // Each agent reads its own slot and the tick's shared inputs only.
         each_agent_pair(out, &mut self.slots, |i, out, slot| {
             *out = if seen.live[i] {
@@ -220,49 +222,45 @@ impl Controller {
         });
     }
 
-    /// The formation mission (3) over the live agents alone: their offsets
-    /// `p_i − mean_live p`, barycenter and desired barycenter. Writes `vf`
-    /// (zero for failed agents) and returns `(b, b_d)`.
-    fn live_formation(&mut self, t: f64, q: &[Vec2], live: &[bool]) -> (Vec2, Vec2) {
-        let count = live.iter().filter(|&&l| l).count().max(1) as f64;
-        let alive = |xs: &[Vec2]| {
-            xs.iter()
-                .zip(live)
-                .filter(|(_, &l)| l)
-                .map(|(x, _)| *x)
-                .sum::<Vec2>()
-                / count
-        };
-        // p_i − mean_live p = (p_i − mean p) − mean_live (p − mean p).
-        let shift = alive(&self.offsets);
-        let b = alive(q);
-        for i in 0..q.len() {
-            self.vf[i] = if live[i] {
-                self.formation_gain * ((self.offsets[i] - shift) - (q[i] - b))
-            } else {
-                Vec2::ZERO
-            };
-        }
-        let m = alive(&self.vf);
-        for (vf, _) in self.vf.iter_mut().zip(live).filter(|(_, &l)| l) {
-            *vf -= m;
-        }
-        (b, self.reference.desired_barycenter(t) + shift)
-    }
-
-    /// How far from an agent moving at `v` an obstacle may still have its
-    /// avoidance on: `d_rel + b` for the largest braking margin `b` at a
-    /// closing speed of `‖v‖ + max_obstacle_speed`.
-    pub fn reach(&self, v: Vec2, max_obstacle_speed: f64) -> f64 {
-        self.rules.reach(v, max_obstacle_speed)
-    }
-
     /// Step 10's reference update, after the physics step: `q_r,i ← q_r,i + dt·vr_i`.
     pub fn advance_references(&mut self) {
         let dt = self.rules.dt;
         for st in &mut self.slots {
             st.state.q_r += dt * st.state.vr_prev;
         }
+    }
+}
+
+impl FormationController for Controller {
+    fn name(&self) -> &str {
+        self.name
+    }
+
+    fn logged_names(&self) -> &[&'static str] {
+        &NSB_LOGGED
+    }
+
+    fn compute(&mut self, input: &ControlInput, out: &mut [ControlOutput], logged: &mut [f64]) {
+        let mut commands = std::mem::take(&mut self.commands);
+        self.commands(input, &mut commands);
+        let chunks = logged.chunks_exact_mut(NSB_LOGGED.len());
+        for ((c, o), values) in commands.iter().zip(out.iter_mut()).zip(chunks) {
+            *o = ControlOutput {
+                force: c.force,
+                avoiding: c.avoiding,
+                saturated: c.saturated,
+            };
+            values.copy_from_slice(&c.logged());
+        }
+        self.commands = commands;
+    }
+
+    fn after_step(&mut self) {
+        self.advance_references();
+    }
+
+    fn reach(&self, v: Vec2, max_obstacle_speed: f64) -> f64 {
+        self.rules.reach(v, max_obstacle_speed)
     }
 }
 
@@ -537,6 +535,30 @@ mod tests {
         World::parse(&text, "t.toml").unwrap_or_else(|e| panic!("{e}"))
     }
 
+    /// One agent whose formation point is the origin, at t = 0.
+    fn input<'a>(
+        q: &'a [Vec2],
+        v: &'a [Vec2],
+        velocity: Vec2,
+        seen: Perceived<'a>,
+    ) -> ControlInput<'a> {
+        ControlInput {
+            t: 0.0,
+            dt: 0.005,
+            q,
+            v,
+            formation: super::super::FormationRef {
+                desired: &[Vec2::ZERO],
+                offsets: &[Vec2::ZERO],
+                barycenter: Vec2::ZERO,
+                velocity,
+            },
+            seen,
+            max_force: &[20.0],
+            radius: &[0.5],
+        }
+    }
+
     fn one_tick(c: &mut Controller, q: Vec2, v: Vec2, near: Option<Nearest>) -> AgentCommand {
         let mut out = [AgentCommand::default()];
         let seen = Perceived {
@@ -545,7 +567,7 @@ mod tests {
             nearest_agent: &[None],
             live: &[true],
         };
-        c.compute(0.0, &[q], &[v], &seen, &mut out);
+        c.commands(&input(&[q], &[v], Vec2::ZERO, seen), &mut out);
         out[0]
     }
 
@@ -631,7 +653,10 @@ mod tests {
                 nearest_agent: &[None],
                 live: &[true],
             };
-            c.compute(0.0, &[q], &[Vec2::ZERO], &seen, &mut out);
+            c.commands(
+                &input(&[q], &[Vec2::ZERO], Vec2::new(2.0, 0.0), seen),
+                &mut out,
+            );
             out[0]
         };
         // Head-on into obstacle 1: the side +1 is chosen, sliding along −ŷ.

@@ -18,10 +18,52 @@ pub fn formation_velocities(
     out: &mut [Vec2],
 ) {
     for ((o, &q), &p) in out.iter_mut().zip(positions).zip(offsets) {
-        // ρ̃_ς,i = ρ_ς,r,i − ρ_ς,i
-        *o = gain * (p - (q - barycenter));
+        *o = gain * formation_error(p, q, barycenter);
     }
     center(out);
+}
+
+/// `ρ̃_ς,i = ρ_ς,r,i − ρ_ς,i`: the desired offset minus the agent's offset from the barycenter.
+fn formation_error(offset: Vec2, q: Vec2, barycenter: Vec2) -> Vec2 {
+    offset - (q - barycenter)
+}
+
+/// [`formation_velocities`] over the live agents alone ("Failed agents" of
+/// the spec): their offsets `p_i − mean_live p`, their barycenter, and the
+/// centring projector over them; `vf_i = 0` for a failed agent. Returns the
+/// live barycenter `b` and `shift = mean_live (p − mean p)`, by which the
+/// desired barycenter of the live agents moves.
+pub fn live_formation_velocities(
+    positions: &[Vec2],
+    offsets: &[Vec2],
+    live: &[bool],
+    gain: f64,
+    out: &mut [Vec2],
+) -> (Vec2, Vec2) {
+    let count = live.iter().filter(|&&l| l).count().max(1) as f64;
+    let alive = |xs: &[Vec2]| {
+        xs.iter()
+            .zip(live)
+            .filter(|(_, &l)| l)
+            .map(|(x, _)| *x)
+            .sum::<Vec2>()
+            / count
+    };
+    // p_i − mean_live p = (p_i − mean p) − mean_live (p − mean p).
+    let shift = alive(offsets);
+    let b = alive(positions);
+    for (i, o) in out.iter_mut().enumerate() {
+        *o = if live[i] {
+            gain * formation_error(offsets[i] - shift, positions[i], b)
+        } else {
+            Vec2::ZERO
+        };
+    }
+    let m = alive(out);
+    for (vf, _) in out.iter_mut().zip(live).filter(|(_, &l)| l) {
+        *vf -= m;
+    }
+    (b, shift)
 }
 
 /// The centring projector `Q_ς` of (2), `x_i ← x_i − mean_j x_j`: O(n), never a dense matrix.
@@ -148,6 +190,44 @@ fn compose_plain(levels: &[Option<TaskOutput>]) -> Vec2 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_live_formation_is_the_formation_mission_of_the_live_agents() {
+        let q = [
+            Vec2::new(0.0, 0.0),
+            Vec2::new(5.0, 1.0),
+            Vec2::new(-2.0, 3.0),
+        ];
+        let points = [
+            Vec2::new(0.0, 0.0),
+            Vec2::new(4.0, 0.0),
+            Vec2::new(0.0, 4.0),
+        ];
+        let offsets: Vec<Vec2> = points.iter().map(|&p| p - mean(&points)).collect();
+        // All live: (3) itself.
+        let (mut all, mut live) = ([Vec2::ZERO; 3], [Vec2::ZERO; 3]);
+        formation_velocities(&q, &offsets, mean(&q), 0.5, &mut all);
+        let (b, shift) = live_formation_velocities(&q, &offsets, &[true; 3], 0.5, &mut live);
+        assert!(shift.length() < 1e-15 && (b - mean(&q)).length() < 1e-15);
+        for (a, l) in all.iter().zip(&live) {
+            assert!((*a - *l).length() < 1e-15);
+        }
+        // Agent 2 failed: (3) over agents 0 and 1 alone, as if 2 were never there.
+        let mut two = [Vec2::ZERO; 2];
+        let offsets2: Vec<Vec2> = points[..2]
+            .iter()
+            .map(|&p| p - mean(&points[..2]))
+            .collect();
+        formation_velocities(&q[..2], &offsets2, mean(&q[..2]), 0.5, &mut two);
+        let (b, shift) =
+            live_formation_velocities(&q, &offsets, &[true, true, false], 0.5, &mut live);
+        assert_eq!(live[2], Vec2::ZERO);
+        assert!((b - mean(&q[..2])).length() < 1e-15);
+        assert!((mean(&points) + shift - mean(&points[..2])).length() < 1e-12);
+        for (a, l) in two.iter().zip(&live) {
+            assert!((*a - *l).length() < 1e-12, "{a:?} {l:?}");
+        }
+    }
     use nalgebra::DMatrix;
 
     /// The paper's dense `Q_ς = diag{A, …}` of (2), here for one coordinate.

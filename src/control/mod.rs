@@ -5,14 +5,29 @@
 //! the reference `P_i(t)`, `b_d(t)` (in `world::reference`: a property of the world), [`sliding`] (the surface (5)),
 //! [`law`] (control law (6) and its saturation), [`adaptation`] (regressor of
 //! Property 3 and adaptive law (7)); [`controller`] runs them in the spec's
-//! order for every agent.
+//! order for every agent. [`seam`] is the boundary every law implements
+//! ([`FormationController`]); [`for_world`] picks the world's.
 
 pub(crate) mod adaptation;
 mod avoidance;
 mod controller;
 pub(crate) mod law;
 pub(crate) mod missions;
+mod seam;
 pub(crate) mod sliding;
 
 pub use adaptation::{agent_true_theta, Theta};
-pub use controller::{AgentCommand, Controller, Perceived};
+pub use controller::{AgentCommand, Controller, NSB_LOGGED};
+pub use seam::{ControlInput, ControlOutput, FormationController, FormationRef, Perceived};
+
+use crate::math::Vec2;
+use crate::world::{ControllerKind, World};
+
+/// The controller of `world`'s `[controller] kind`, for agents starting at `q0` with velocities `v0`.
+pub fn for_world(world: &World, q0: &[Vec2], v0: &[Vec2]) -> Box<dyn FormationController> {
+    match world.controller.kind {
+        ControllerKind::Nftsm | ControllerKind::Asymptotic => {
+            Box::new(Controller::new(world, q0, v0))
+        }
+    }
+}

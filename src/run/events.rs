@@ -314,6 +314,8 @@ mod tests {
             metrics: Metrics::default(),
             contacts: &[],
             failing: &[],
+            logged_names: &[],
+            logged: &[],
         };
         let mut out = Vec::new();
         tracker.observe(&tick, &[], &mut out);

@@ -139,8 +139,14 @@ pub struct RunOutcome {
 /// Runs `world` to its end (or until stopped) and writes its log. The log is
 /// finished whatever happens to the simulation; only a failure to write it is an error.
 pub fn run(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
+    run_simulation(Simulation::new(world), opts)
+}
+
+/// [`run`] for a simulation built by the caller, e.g. with its own law
+/// ([`Simulation::with_controller`]); the log names that law as its controller.
+pub fn run_simulation(sim: Simulation, opts: &RunOptions) -> Result<RunOutcome, LogError> {
     match opts.threads {
-        None => run_here(world, opts),
+        None => run_here(sim, opts),
         Some(n) => {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(n.max(1))
@@ -149,21 +155,21 @@ pub fn run(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
                     path: opts.output.clone(),
                     source: std::io::Error::other(format!("cannot start {n} threads: {e}")),
                 })?;
-            pool.install(|| run_here(world, opts))
+            pool.install(|| run_here(sim, opts))
         }
     }
 }
 
 /// [`run`] on the current rayon pool.
-fn run_here(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
+fn run_here(mut sim: Simulation, opts: &RunOptions) -> Result<RunOutcome, LogError> {
     let started = std::time::Instant::now();
+    let world = sim.world.clone();
     let meta = RunMeta {
-        controller: world.controller.kind.to_string(),
+        controller: sim.controller_name().to_string(),
         command_line: opts.command_line.clone(),
     };
     let mut log = LogWriter::create(&opts.output, &world, &meta)?;
     log.set_chunk_wall(opts.chunk_wall);
-    let mut sim = Simulation::new(world.clone());
     if opts.timing {
         sim.time_steps();
     }

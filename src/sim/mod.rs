@@ -4,14 +4,17 @@ mod noise;
 mod perception;
 mod physics;
 
-pub use crate::control::{AgentCommand, Theta};
+pub use crate::control::{
+    AgentCommand, ControlInput, ControlOutput, FormationController, FormationRef, Perceived, Theta,
+};
 pub use crate::geometry::Nearest;
 pub use crate::math::Vec2;
 pub use physics::{Body, Contact};
 
-use crate::control::{Controller, Perceived};
+use crate::control::NSB_LOGGED;
 use crate::geometry::{nearest_agents, ObstacleMap, WarmStart};
 use crate::math::each_agent;
+use crate::world::reference::Reference;
 use crate::world::World;
 use physics::Physics;
 
@@ -57,6 +60,11 @@ pub struct Tick<'a> {
     pub contacts: &'a [Contact],
     /// Agents that failed at this tick.
     pub failing: &'a [usize],
+    /// The names of the values the controller logs per agent, and this
+    /// tick's values, `logged_names.len()` per agent, agent after agent
+    /// (empty after [`Simulation::step_with_forces`]).
+    pub logged_names: &'a [&'static str],
+    pub logged: &'a [f64],
 }
 
 /// Wall time spent in the parts of [`Simulation::step`], s summed over ticks
@@ -157,7 +165,18 @@ pub struct Simulation {
     pub world: World,
     physics: Physics,
     obstacles: ObstacleMap,
-    controller: Controller,
+    controller: Box<dyn FormationController>,
+    /// The formation's reference, and at this tick its offsets and desired points.
+    reference: Reference,
+    offsets: Vec<Vec2>,
+    desired: Vec<Vec2>,
+    /// The controller's outputs and logged values of this tick.
+    outputs: Vec<ControlOutput>,
+    logged: Vec<f64>,
+    logged_names: Vec<&'static str>,
+    /// Where in the logged values each of [`NSB_LOGGED`] is (the log's `/agents` fields).
+    nsb_fields: [Option<usize>; 14],
+    max_force: Vec<f64>,
     k: u64,
     q: Vec<Vec2>,
     v: Vec<Vec2>,
@@ -190,15 +209,45 @@ pub struct Simulation {
 impl Simulation {
     /// Builds the bodies, colliders and controller of a validated world, at t = 0.
     pub fn new(world: World) -> Simulation {
+        Simulation::build(world, crate::control::for_world)
+    }
+
+    /// A validated world's bodies and colliders at t = 0, controlled by
+    /// `controller` in place of the world's `[controller] kind` (which is
+    /// then not used; the world's missions and checks are).
+    pub fn with_controller(world: World, controller: Box<dyn FormationController>) -> Simulation {
+        Simulation::build(world, |_, _, _| controller)
+    }
+
+    /// The name of the law that computes the forces.
+    pub fn controller_name(&self) -> &str {
+        self.controller.name()
+    }
+
+    fn build(
+        world: World,
+        controller: impl FnOnce(&World, &[Vec2], &[Vec2]) -> Box<dyn FormationController>,
+    ) -> Simulation {
         let n = world.agents.len();
         let physics = Physics::new(&world);
         let (mut q, mut v) = (vec![Vec2::ZERO; n], vec![Vec2::ZERO; n]);
         physics.read(&mut q, &mut v);
-        let controller = Controller::new(&world, &q, &v);
+        let controller = controller(&world, &q, &v);
+        let logged_names = controller.logged_names().to_vec();
+        let nsb_fields = NSB_LOGGED.map(|name| logged_names.iter().position(|&l| l == name));
+        let reference = Reference::new(&world);
         Simulation {
             obstacles: ObstacleMap::with_motion(&world.obstacles, &world.trajectories()),
             physics,
             controller,
+            offsets: reference.offsets(),
+            reference,
+            desired: vec![Vec2::ZERO; n],
+            outputs: vec![ControlOutput::default(); n],
+            logged: vec![0.0; n * logged_names.len()],
+            logged_names,
+            nsb_fields,
+            max_force: world.agents.iter().map(|a| a.max_force).collect(),
             k: 0,
             q,
             v,
@@ -255,17 +304,57 @@ impl Simulation {
     pub fn step(&mut self) -> Result<Tick<'_>, NonFinite> {
         let (k, t, mut lap, sensed) = self.sense();
         // Steps 3-9.
-        let seen = Perceived {
-            nearest: &self.near,
-            around: &self.around,
-            nearest_agent: &self.near_agent,
-            live: &self.live,
+        let input = ControlInput {
+            t,
+            dt: self.world.simulation.dt,
+            q: &self.q,
+            v: &self.v,
+            formation: FormationRef {
+                desired: &self.desired,
+                offsets: &self.offsets,
+                barycenter: self.reference.desired_barycenter(t),
+                velocity: self.reference.velocity_at(t),
+            },
+            seen: Perceived {
+                nearest: &self.near,
+                around: &self.around,
+                nearest_agent: &self.near_agent,
+                live: &self.live,
+            },
+            max_force: &self.max_force,
+            radius: &self.radii,
         };
         self.controller
-            .compute(t, &self.q, &self.v, &seen, &mut self.commands);
+            .compute(&input, &mut self.outputs, &mut self.logged);
+        self.fill_commands();
         self.check_finite(k, t)?;
         let control = lap.split();
         self.act(t, lap, sensed, control, true)
+    }
+
+    /// The record's commands from the controller's outputs: the force (none
+    /// for a failed agent) and, for the log's `/agents` fields, the values of
+    /// [`NSB_LOGGED`] the controller logs (0 where it logs none of them).
+    fn fill_commands(&mut self) {
+        let (outputs, logged, live) = (&self.outputs, &self.logged, &self.live);
+        let (width, fields) = (self.logged_names.len(), &self.nsb_fields);
+        each_agent(&mut self.commands, |i, c| {
+            let values = &logged[i * width..(i + 1) * width];
+            let get = |k: usize| fields[k].map_or(0.0, |j| values[j]);
+            let pair = |k: usize| Vec2::new(get(k), get(k + 1));
+            let o = outputs[i];
+            *c = AgentCommand {
+                q_r: pair(0),
+                q_tilde: pair(2),
+                v_r: pair(4),
+                a_r: pair(6),
+                sigma: pair(8),
+                force: if live[i] { o.force } else { Vec2::ZERO },
+                theta: [get(10), get(11), get(12), get(13)],
+                avoiding: o.avoiding,
+                saturated: o.saturated,
+            };
+        });
     }
 
     /// One tick with the control forces `τ_i` given here (one per agent, in
@@ -316,6 +405,11 @@ impl Simulation {
         self.failing = self.update_live(t);
         self.obstacles.move_to(t);
         self.perceive();
+        if self.reference.reshapes() {
+            self.reference.offsets_at(t, &mut self.offsets);
+        }
+        let reference = &self.reference;
+        each_agent(&mut self.desired, |i, d| *d = reference.desired_point(i, t));
         let perceive = lap.split();
         (k, t, lap, [read, perceive])
     }
@@ -345,7 +439,7 @@ impl Simulation {
         self.physics.step(&self.forces, &mut self.contacts);
         let physics = lap.split();
         if advance {
-            self.controller.advance_references();
+            self.controller.after_step();
         }
         self.k += 1;
         let metrics = self.record(t);
@@ -366,6 +460,8 @@ impl Simulation {
             metrics,
             contacts: &self.contacts,
             failing: &self.failing,
+            logged_names: if advance { &self.logged_names } else { &[] },
+            logged: if advance { &self.logged } else { &[] },
         })
     }
 
@@ -377,13 +473,9 @@ impl Simulation {
             t,
         };
         for (i, a) in self.ticks.iter().enumerate() {
-            let c = &a.command;
             let bad = [
                 ("desired position", a.desired.is_finite()),
                 ("position error", a.position_error.is_finite()),
-                ("reference position", c.q_r.is_finite()),
-                ("inner-loop error", c.q_tilde.is_finite()),
-                ("reference acceleration", c.a_r.is_finite()),
                 ("disturbance", a.disturbance.is_finite()),
                 (
                     "obstacle clearance",
@@ -412,20 +504,25 @@ impl Simulation {
         Ok(())
     }
 
+    /// What was read, the force and the controller's own logged values (by
+    /// their names: the sim knows nothing of what a law computes).
     fn check_finite(&self, tick: u64, t: f64) -> Result<(), NonFinite> {
+        let width = self.logged_names.len();
         for i in 0..self.q.len() {
-            let c = &self.commands[i];
-            let bad = [
+            let read = [
                 ("position", self.q[i].is_finite()),
                 ("velocity", self.v[i].is_finite()),
-                ("force", c.force.is_finite()),
-                ("reference velocity", c.v_r.is_finite()),
-                ("parameter estimate", c.theta.iter().all(|x| x.is_finite())),
-                ("sliding variable", c.sigma.is_finite()),
+                ("force", self.commands[i].force.is_finite()),
             ]
             .into_iter()
-            .find(|(_, ok)| !ok);
-            if let Some((quantity, _)) = bad {
+            .find(|(_, ok)| !ok)
+            .map(|(name, _)| name);
+            let own = || {
+                let values = self.logged.get(i * width..(i + 1) * width)?;
+                let j = values.iter().position(|x| !x.is_finite())?;
+                Some(self.logged_names[j])
+            };
+            if let Some(quantity) = read.or_else(own) {
                 return Err(NonFinite {
                     agent: i,
                     quantity,
@@ -438,13 +535,13 @@ impl Simulation {
     }
 
     fn record(&mut self, t: f64) -> Metrics {
-        let reference = self.controller.reference();
+        let (reference, desired) = (&self.reference, &self.desired);
         let (q_true, v_true, q, v) = (&self.q_true, &self.v_true, &self.q, &self.v);
         let (near, live, commands) = (&self.near, &self.live, &self.commands);
         let noisy = self.sensor.is_some();
         // Per agent, into its own record (on rayon's threads for many agents).
         each_agent(&mut self.ticks, |i, a| {
-            let desired = reference.desired_point(i, t);
+            let desired = desired[i];
             a.q = q_true[i];
             a.v = v_true[i];
             a.measured = noisy.then(|| (q[i], v[i]));
@@ -601,6 +698,73 @@ mod tests {
             .err()
             .unwrap();
         assert_eq!((err.agent, err.quantity, err.tick), (1, "force", 0));
+    }
+
+    /// A law for the seam's tests: `gain·(P_i − q_i)`, logging that gain times `scale`.
+    struct Toward {
+        gain: f64,
+        scale: f64,
+    }
+
+    impl FormationController for Toward {
+        fn name(&self) -> &str {
+            "toward"
+        }
+
+        fn logged_names(&self) -> &[&'static str] {
+            &["gain", "sigma.x"]
+        }
+
+        fn compute(&mut self, input: &ControlInput, out: &mut [ControlOutput], logged: &mut [f64]) {
+            for (i, o) in out.iter_mut().enumerate() {
+                o.force = self.gain * (input.formation.desired[i] - input.q[i]);
+                logged[2 * i] = self.gain * self.scale;
+                logged[2 * i + 1] = -1.5;
+            }
+        }
+    }
+
+    #[test]
+    fn a_law_of_ones_own_drives_the_simulation_and_logs_its_values() {
+        let w = world("");
+        let law = Toward {
+            gain: 3.0,
+            scale: 2.0,
+        };
+        let mut sim = Simulation::with_controller(w, Box::new(law));
+        assert_eq!(sim.controller_name(), "toward");
+        sim.step().unwrap();
+        let tick = sim.step().unwrap();
+        // At t = dt: P_0 = (dt, 0) and agent 0 has not moved yet (it had no force at t = 0).
+        let a = &tick.agents[0];
+        assert_eq!(a.command.force, 3.0 * (a.desired - a.q));
+        assert!(a.command.force.x > 0.0);
+        assert_eq!(tick.logged_names, ["gain", "sigma.x"]);
+        assert_eq!(tick.logged, [6.0, -1.5, 6.0, -1.5]);
+        // A logged value with a name of the log's fields fills it; the others stay 0.
+        assert_eq!(a.command.sigma, Vec2::new(-1.5, 0.0));
+        assert_eq!((a.command.q_tilde, a.command.theta), (Vec2::ZERO, [0.0; 4]));
+    }
+
+    #[test]
+    fn a_logged_value_that_is_not_finite_is_named_by_the_law() {
+        let law = Toward {
+            gain: 1.0,
+            scale: f64::INFINITY,
+        };
+        let mut sim = Simulation::with_controller(world(""), Box::new(law));
+        let err = sim.step().err().unwrap();
+        assert_eq!((err.agent, err.quantity, err.tick), (0, "gain", 0));
+    }
+
+    #[test]
+    fn the_worlds_kind_is_the_nsb_law_through_the_seam() {
+        let mut sim = Simulation::new(world(""));
+        assert_eq!(sim.controller_name(), "nftsm");
+        let tick = sim.step().unwrap();
+        assert_eq!(tick.logged_names, crate::control::NSB_LOGGED);
+        let a = &tick.agents[1];
+        assert_eq!(&tick.logged[14..], &a.command.logged()[..]);
     }
 
     /// A world whose run has everything rapier sees: a fixed obstacle, two

@@ -29,7 +29,7 @@ impl Simulation {
     pub(super) fn perceive(&mut self) {
         let stacked = self.world.missions.avoidance.max_active() > 1;
         let obstacle_speed = self.obstacles.max_speed();
-        let (obstacles, controller) = (&self.obstacles, &self.controller);
+        let (obstacles, controller) = (&self.obstacles, &*self.controller);
         let (q, v, radii) = (&self.q_true, &self.v_true, &self.radii);
         // Per agent, into its own slots (on rayon's threads for many agents).
         each_agent_pair(&mut self.near, &mut self.warm, |i, near, warm| {
@@ -74,7 +74,7 @@ impl Simulation {
         let first_id = self.world.obstacles.len();
         let stacked = self.world.missions.avoidance.max_active() > 1;
         let (live, failed, v, controller) =
-            (&self.live, &self.failed, &self.v_true, &self.controller);
+            (&self.live, &self.failed, &self.v_true, &*self.controller);
         // Per live agent, into its own slots (on rayon's threads for many agents).
         each_agent_pair(&mut self.near, &mut self.around, |i, near, around| {
             if !live[i] {

@@ -133,7 +133,8 @@ fn blow_up_world_stops_with_an_error_event_and_a_finished_log() {
         .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{stderr}");
-    let what = "agent 0: parameter estimate is not finite at tick 11 (t = 0.11 s)";
+    // The controller names its own value (the sim knows no NSB quantity).
+    let what = "agent 0: theta.mass is not finite at tick 11 (t = 0.11 s)";
     assert!(
         stderr.contains(&format!("error: the run blew up: {what}")),
         "{stderr}"
