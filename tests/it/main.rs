@@ -5,6 +5,7 @@
 mod avoidance;
 mod checks;
 mod common;
+mod custom_controller;
 mod foxglove_compat;
 mod fuzz;
 mod generators;
