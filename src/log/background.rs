@@ -9,7 +9,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use super::writer::Schedule;
-use super::{AgentMsg, Event, LogError, LogWriter, MetricsMsg, RunSummary, TickRecord};
+use super::{AgentMsg, Event, LogError, LogWriter, MetricsMsg, Place, RunSummary, TickRecord};
 
 /// A batch is handed over once it holds this many ticks and events: one
 /// hand-over (a wake-up of the writer) per tick cost a small run more than
@@ -30,7 +30,7 @@ const QUEUE: usize = 4;
 struct Snapshot<'a> {
     k: u64,
     t: f64,
-    agents: &'a [AgentMsg],
+    agents: &'a [(AgentMsg, Place)],
     metrics: &'a MetricsMsg,
 }
 
@@ -48,11 +48,15 @@ impl TickRecord for Snapshot<'_> {
     }
 
     fn agent(&self, i: usize) -> AgentMsg {
-        self.agents[i].clone()
+        self.agents[i].0
+    }
+
+    fn place(&self, i: usize) -> Place {
+        self.agents[i].1
     }
 
     fn metrics(&self) -> MetricsMsg {
-        self.metrics.clone()
+        *self.metrics
     }
 }
 
@@ -74,7 +78,7 @@ enum Job {
 #[derive(Default)]
 struct Batch {
     jobs: Vec<Job>,
-    agents: Vec<AgentMsg>,
+    agents: Vec<(AgentMsg, Place)>,
 }
 
 impl Batch {
@@ -206,7 +210,7 @@ impl BackgroundLog {
     pub(crate) fn tick(&mut self, tick: &impl TickRecord, last: bool) -> Result<(), LogError> {
         let start = self.batch.agents.len();
         if self.schedule.reads_agents(tick.k(), tick.t(), last) {
-            let agents = (0..tick.agent_count()).map(|i| tick.agent(i));
+            let agents = (0..tick.agent_count()).map(|i| (tick.agent(i), tick.place(i)));
             self.batch.agents.extend(agents);
         }
         let job = Job::Tick {
@@ -283,39 +287,22 @@ mod tests {
         fn agent(&self, id: usize) -> AgentMsg {
             self.read.set(true);
             AgentMsg {
-                id,
+                q: Some(crate::math::Vec2::new(self.k as f64, id as f64).into()),
+                theta: Some([1.0, 0.0, 0.0, 0.0].into()),
+                ..AgentMsg::default()
+            }
+        }
+        fn place(&self, id: usize) -> Place {
+            self.read.set(true);
+            Place {
                 q: [self.k as f64, id as f64],
-                v: [0.0; 2],
-                q_r: [0.0; 2],
-                v_r: [0.0; 2],
-                q_tilde: [0.0; 2],
-                sigma: [0.0; 2],
-                force: [0.0; 2],
-                theta: [1.0, 0.0, 0.0, 0.0],
-                clearance: None,
-                obstacle: None,
-                avoiding: false,
-                saturated: false,
                 desired: [0.0; 2],
-                position_error: 0.0,
-                failed: false,
-                measured_q: None,
-                measured_v: None,
-                obstacle_velocity: None,
-                speed: 0.0,
             }
         }
         fn metrics(&self) -> MetricsMsg {
             MetricsMsg {
                 t: self.t(),
-                max_position_error: 0.0,
-                min_clearance: None,
-                max_force: 0.0,
-                barycenter_error: 0.0,
-                max_q_tilde: 0.0,
-                window_min_clearance: None,
-                window_max_force: 0.0,
-                max_speed: 0.0,
+                ..MetricsMsg::default()
             }
         }
     }

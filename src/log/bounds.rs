@@ -14,8 +14,8 @@ use mcap::records::Record;
 use super::*;
 
 /// Bytes one agent may take in an `/agents` message or a summary: the
-/// largest real one is about 300 (f64 values, every optional field, in JSON
-/// about 800); the bound leaves room for writers we do not know.
+/// largest real one is about 300 (a summary's, every optional field set);
+/// the bound leaves room for writers we do not know.
 const AGENT_BYTES: u64 = 4096;
 /// Bytes of a message besides its per-agent part (`/metrics`, the summary's head).
 const FIXED_BYTES: u64 = 64 << 10;
@@ -55,7 +55,6 @@ impl Bounds {
     fn count(&self, topic: &str) -> u64 {
         match topic {
             SUMMARY_TOPIC => 1,
-            LEGACY_SCENE_TOPIC => self.messages.saturating_mul(SCENE_TOPICS.len() as u64),
             EVENTS_TOPIC => {
                 let per_tick = (self.agents + self.obstacles) * EVENTS_PER_ENTITY + EVENTS_PER_TICK;
                 self.messages.saturating_mul(per_tick)
@@ -95,7 +94,7 @@ impl Breach {
 /// message), and checks each message against that world.
 #[derive(Default)]
 pub(crate) struct Limits {
-    topics: HashMap<u16, (String, String)>,
+    topics: HashMap<u16, String>,
     counts: HashMap<u16, u64>,
     world: LogData,
     bounds: Option<Result<Bounds, String>>,
@@ -106,9 +105,7 @@ impl Limits {
     pub(crate) fn check(&mut self, record: &Record) -> Result<(), Breach> {
         match record {
             Record::Channel(c) => {
-                self.topics
-                    .entry(c.id)
-                    .or_insert_with(|| (c.topic.clone(), c.message_encoding.clone()));
+                self.topics.entry(c.id).or_insert_with(|| c.topic.clone());
             }
             Record::Attachment { header, data, .. } => {
                 let text = Some(String::from_utf8_lossy(data).into_owned());
@@ -148,11 +145,11 @@ impl Limits {
         header: &mcap::records::MessageHeader,
         data: &[u8],
     ) -> Result<(), Breach> {
-        let (topic, encoding) = self
+        let topic = self
             .topics
             .get(&header.channel_id)
             .cloned()
-            .unwrap_or_else(|| (format!("channel {}", header.channel_id), String::new()));
+            .unwrap_or_else(|| format!("channel {}", header.channel_id));
         let name = format!(
             "the {topic} message at log time {:.3} s",
             header.log_time as f64 * 1e-9
@@ -171,12 +168,12 @@ impl Limits {
                 bounds.messages - 2
             )));
         }
-        content(&topic, &encoding, data, &bounds).map_err(breach)
+        content(&topic, data, &bounds).map_err(breach)
     }
 }
 
 /// Checks a message's size and its repeated fields against the world.
-fn content(topic: &str, encoding: &str, data: &[u8], b: &Bounds) -> Result<(), String> {
+fn content(topic: &str, data: &[u8], b: &Bounds) -> Result<(), String> {
     let (max_bytes, fields): (u64, &[(u32, &str, u64)]) = match topic {
         AGENTS_TOPIC => (
             FIXED_BYTES + b.agents * AGENT_BYTES,
@@ -199,10 +196,6 @@ fn content(topic: &str, encoding: &str, data: &[u8], b: &Bounds) -> Result<(), S
             "it is {size} bytes; the log's world ({} agents) allows {max_bytes}",
             b.agents
         ));
-    }
-    if encoding == "json" {
-        // A JSON entry is larger than what it decodes to: the size bounds it.
-        return Ok(());
     }
     for &(tag, what, most) in fields {
         match occurrences(data, tag) {

@@ -10,7 +10,7 @@ use std::path::Path;
 
 use serde_json::{json, Value};
 
-use super::{read_log, world_of, LogData, LogReadError};
+use super::{read_log, world_of, AgentMsg, LogData, LogReadError};
 use crate::world::{World, WorldErrors};
 
 #[derive(Debug, thiserror::Error)]
@@ -92,7 +92,7 @@ impl LayoutPlan {
                 Some(s.agents.iter().map(|a| a.final_position_error).collect())
             }
             (_, Some(last)) if last.agents.len() == n => {
-                Some(last.agents.iter().map(|a| a.position_error).collect())
+                Some(last.agents.iter().map(AgentMsg::position_error).collect())
             }
             _ => None,
         };

@@ -181,7 +181,7 @@ mod tests {
             id,
             schema_id: 0,
             topic: topic.into(),
-            message_encoding: "json".into(),
+            message_encoding: "protobuf".into(),
             metadata: Default::default(),
         };
         RawLog {

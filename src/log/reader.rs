@@ -94,19 +94,9 @@ pub(crate) fn read_log_bytes(path: &Path) -> Result<Vec<u8>, LogReadError> {
     Ok(bytes)
 }
 
-/// One nsbsim message: protobuf `P`, or JSON (logs written before protobuf).
-fn decode<P, T>(encoding: &str, payload: &[u8]) -> Result<T, String>
-where
-    P: prost::Message + Default + Into<T>,
-    T: serde::de::DeserializeOwned,
-{
-    if encoding == "json" {
-        serde_json::from_slice(payload).map_err(|e| e.to_string())
-    } else {
-        P::decode(payload)
-            .map(Into::into)
-            .map_err(|e| e.to_string())
-    }
+/// One nsbsim message, as `P` decodes it.
+fn decode<P: prost::Message + Default>(payload: &[u8]) -> Result<P, String> {
+    P::decode(payload).map_err(|e| e.to_string())
 }
 
 pub fn parse_log(bytes: &[u8], path: &Path) -> Result<LogData, LogReadError> {
@@ -148,20 +138,18 @@ fn visit_log_with(
         message,
     };
     let mut data = LogData::default();
-    // Channel id → (topic, message encoding).
-    let mut topics: HashMap<u16, (String, String)> = HashMap::new();
+    // Channel id → topic.
+    let mut topics: HashMap<u16, String> = HashMap::new();
     let walk = walk_records(bytes, path, on_damage, |record| {
         match record {
             Record::Channel(c) => {
-                topics.insert(c.id, (c.topic, c.message_encoding));
+                topics.insert(c.id, c.topic);
             }
             Record::Message {
                 header,
                 data: payload,
             } => {
-                let (topic, encoding) = topics
-                    .get(&header.channel_id)
-                    .map_or(("", ""), |(t, e)| (t.as_str(), e.as_str()));
+                let topic = topics.get(&header.channel_id).map_or("", String::as_str);
                 let bad = |e: String| {
                     corrupt(format!(
                         "a {topic} message at {} ns does not decode: {e}",
@@ -169,28 +157,17 @@ fn visit_log_with(
                     ))
                 };
                 match topic {
-                    AGENTS_TOPIC if encoding == "json" => {
-                        on_agents(serde_json::from_slice(&payload).map_err(|e| bad(e.to_string()))?)
-                    }
-                    AGENTS_TOPIC => {
-                        on_agents(proto::decode_agents(&payload).map_err(|e| bad(e.to_string()))?)
-                    }
-                    METRICS_TOPIC => data.metrics.push(
-                        decode::<proto::Metrics, MetricsMsg>(encoding, &payload).map_err(bad)?,
-                    ),
+                    AGENTS_TOPIC => on_agents(decode(&payload).map_err(bad)?),
+                    METRICS_TOPIC => data.metrics.push(decode(&payload).map_err(bad)?),
                     SUMMARY_TOPIC => {
-                        data.summary = Some(
-                            decode::<proto::Summary, RunSummary>(encoding, &payload)
-                                .map_err(bad)?,
-                        )
+                        let summary: proto::Summary = decode(&payload).map_err(bad)?;
+                        data.summary = Some(summary.into());
                     }
-                    t if SCENE_TOPICS.contains(&t) || t == LEGACY_SCENE_TOPIC => {
-                        data.scene.push(RawMessage {
-                            topic: t.to_string(),
-                            log_time: header.log_time,
-                            data: payload.into_owned(),
-                        })
-                    }
+                    t if SCENE_TOPICS.contains(&t) => data.scene.push(RawMessage {
+                        topic: t.to_string(),
+                        log_time: header.log_time,
+                        data: payload.into_owned(),
+                    }),
                     EVENTS_TOPIC => data.events.push(RawMessage {
                         topic: EVENTS_TOPIC.to_string(),
                         log_time: header.log_time,

@@ -3,6 +3,14 @@
 
 use super::{AgentMsg, MetricsMsg};
 
+/// Where an agent is and where it should be, m, in the run's f64: what the
+/// scene draws (`/agents` carries the same values rounded to f32).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Place {
+    pub q: [f64; 2],
+    pub desired: [f64; 2],
+}
+
 /// One simulated tick as the log sees it.
 pub(crate) trait TickRecord {
     /// The tick index `k` (t = k·dt).
@@ -12,6 +20,8 @@ pub(crate) trait TickRecord {
     fn agent_count(&self) -> usize;
     /// Agent `i` as `/agents` logs it.
     fn agent(&self, i: usize) -> AgentMsg;
+    /// Agent `i` as the scene draws it.
+    fn place(&self, i: usize) -> Place;
     /// The tick's whole-formation numbers; the `window_` fields are the writer's.
     fn metrics(&self) -> MetricsMsg;
 }

@@ -226,11 +226,6 @@ fn write_summary(
     let Some(c) = log.channels.iter().find(|c| c.topic == SUMMARY_TOPIC) else {
         return Ok(());
     };
-    // In the channel's own encoding: a log from before protobuf keeps JSON.
-    let payload = if c.message_encoding == "json" {
-        serde_json::to_vec(summary).expect("summaries serialise")
-    } else {
-        super::proto::encode_summary(summary)
-    };
+    let payload = super::proto::encode_summary(summary);
     w.write_to_known_channel(&header(c.id, sequence, last), &payload)
 }

@@ -462,9 +462,9 @@ impl SceneBuilder {
             return;
         }
         for i in 0..tick.agent_count() {
-            let a = tick.agent(i);
+            let q = tick.place(i).q;
             let trail = &mut self.trails[i];
-            trail.push(point(Vec2::from(a.q), 0.0));
+            trail.push(point(Vec2::from(q), 0.0));
             if trail.len() > TRAIL_SEGMENT {
                 let mut e = entity(trail_id(i, self.segments[i]), t);
                 e.lines.push(line(
@@ -507,8 +507,8 @@ impl SceneBuilder {
         let (mut agents, mut ghosts) = (Vec::with_capacity(n), Vec::with_capacity(n));
         let mut trails = std::mem::take(&mut self.finished);
         for i in 0..n {
-            let a = tick.agent(i);
-            let (q, desired) = (Vec2::from(a.q), Vec2::from(a.desired));
+            let (a, place) = (tick.agent(i), tick.place(i));
+            let (q, desired) = (Vec2::from(place.q), Vec2::from(place.desired));
             let color = if a.failed {
                 FAILED_COLOR
             } else if a.saturated {

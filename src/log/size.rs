@@ -153,12 +153,8 @@ pub fn agent_field_sizes(log: &RawLog, agents: usize) -> Vec<FieldSize> {
         raw: raw as f64 / per,
         compressed: all as f64 / per,
     }];
-    let fields = proto::SCHEMA
-        .iter()
-        .find(|m| m.0 == "Agent")
-        .expect("the schema has Agent")
-        .1;
-    for &(name, tag, _, _) in fields {
+    let fields = proto::fields("Agent").expect("nsbsim.proto has Agent");
+    for (name, tag) in fields {
         let stripped: Vec<(u64, Vec<u8>)> = messages
             .iter()
             .map(|&(t, d)| (t, without_agent_field(d, tag).unwrap_or_else(|| d.to_vec())))
@@ -166,7 +162,7 @@ pub fn agent_field_sizes(log: &RawLog, agents: usize) -> Vec<FieldSize> {
         let raw_without: u64 = stripped.iter().map(|(_, d)| d.len() as u64).sum();
         let without = compressed_size(stripped.iter().map(|(t, d)| (*t, d.as_slice())));
         out.push(FieldSize {
-            field: name.into(),
+            field: name,
             raw: (raw - raw_without) as f64 / per,
             compressed: (all as f64 - without as f64) / per,
         });
@@ -190,7 +186,7 @@ mod tests {
         };
         let msg = proto::Agents {
             t: 1.0,
-            agents: vec![agent.clone(), agent.clone()],
+            agents: vec![agent, agent],
         };
         let stripped = without_agent_field(&msg.encode_to_vec(), 10).unwrap();
         let back = proto::Agents::decode(&*stripped).unwrap();
@@ -198,7 +194,7 @@ mod tests {
             clearance: None,
             ..agent
         };
-        assert_eq!(back.agents, vec![want.clone(), want]);
+        assert_eq!(back.agents, vec![want, want]);
         assert_eq!(back.t, 1.0);
         // Each agent loses one key byte and 4 value bytes (its length prefix stays 1 byte).
         assert_eq!(msg.encode_to_vec().len() - stripped.len(), 2 * 5);

@@ -99,7 +99,7 @@ pub struct LogWriter {
     scene: super::scene::SceneBuilder,
     buf: Vec<u8>,
     /// Reused for every logged tick, so logging allocates nothing per tick.
-    agents_msg: super::proto::Agents,
+    agents_msg: AgentsMsg,
     /// The live view's channels: every message written goes there too.
     live: Option<super::live::LiveChannels>,
     /// With a live view: the fixed obstacles' and rings' messages (channel,
@@ -254,7 +254,7 @@ impl LogWriter {
         )?;
         let m = |source| LogError::mcap(&partial, source);
         let no_meta = BTreeMap::new();
-        let descriptors = super::proto::descriptor_set();
+        let descriptors = super::proto::DESCRIPTOR_SET;
         let agents_schema = mcap
             .add_schema(AGENTS_SCHEMA, "protobuf", descriptors)
             .map_err(m)?;
@@ -350,7 +350,7 @@ impl LogWriter {
             window_max_force: 0.0,
             scene: super::scene::SceneBuilder::new(world),
             buf: Vec::new(),
-            agents_msg: super::proto::Agents::default(),
+            agents_msg: AgentsMsg::default(),
             live: None,
             live_statics: Vec::new(),
         })
@@ -370,7 +370,7 @@ impl LogWriter {
     /// Publishes every message from now on to `server` too: the same topics,
     /// schemas, bytes and log times as the file (the file's bytes do not change).
     pub fn set_live(&mut self, server: &super::live::LiveServer) {
-        let descriptors = super::proto::descriptor_set();
+        let descriptors = super::proto::DESCRIPTOR_SET;
         let nsbsim = |name: &str| foxglove::Schema::new(name, "protobuf", descriptors);
         let foxglove_schema = |s: Option<foxglove::Schema>| s.expect("foxglove schemas exist");
         let c = &self.channels;
@@ -466,13 +466,12 @@ impl LogWriter {
             self.agents_msg.agents.clear();
             self.agents_msg
                 .agents
-                .extend((0..tick.agent_count()).map(|i| (&tick.agent(i)).into()));
+                .extend((0..tick.agent_count()).map(|i| tick.agent(i)));
             self.buf.clear();
             prost::Message::encode(&self.agents_msg, &mut self.buf).expect("a Vec grows to fit");
             self.write(self.channels.agents, t)?;
             metrics.window_min_clearance = self.window_min_clearance.take();
             metrics.window_max_force = std::mem::take(&mut self.window_max_force);
-            let metrics = super::proto::Metrics::from(&metrics);
             self.write_prost(self.channels.metrics, t, &metrics)?;
         }
         self.scene.observe(tick);

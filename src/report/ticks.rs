@@ -76,11 +76,11 @@ impl Quantity {
 
     fn of(i: usize, a: &AgentMsg) -> f64 {
         match i {
-            0 | 1 => a.force[i],
-            2 => a.position_error,
-            3 => a.q_tilde[0].hypot(a.q_tilde[1]),
-            4 => a.clearance.unwrap_or(f64::NAN),
-            _ => a.theta[i - 5],
+            0 | 1 => a.force()[i],
+            2 => a.position_error(),
+            3 => a.q_tilde()[0].hypot(a.q_tilde()[1]),
+            4 => a.clearance_m().unwrap_or(f64::NAN),
+            _ => a.theta()[i - 5],
         }
     }
 }
@@ -172,12 +172,13 @@ impl Ticks {
             for (i, d) in s.values.iter_mut().enumerate() {
                 d.push((t, Quantity::of(i, a)));
             }
-            s.path.push((a.q[0], a.q[1]));
+            let [x, y] = a.q();
+            s.path.push((x, y));
         }
         self.failed.resize(self.series.len(), None);
         for (a, f) in msg.agents.iter().zip(&mut self.failed) {
             if a.failed && f.is_none() {
-                *f = Some((t, a.q));
+                *f = Some((t, a.q()));
             }
         }
         self.add_extremes(msg);
@@ -193,8 +194,8 @@ impl Ticks {
         }
         let max =
             |f: fn(&AgentMsg) -> f64| msg.agents.iter().map(f).fold(f64::NEG_INFINITY, f64::max);
-        let e = max(|a| a.position_error);
-        let q = max(|a| a.q_tilde[0].hypot(a.q_tilde[1]));
+        let e = max(|a| a.position_error());
+        let q = max(|a| a.q_tilde()[0].hypot(a.q_tilde()[1]));
         self.max_error
             .get_or_insert_with(|| Decimator::new(false))
             .push((msg.t, e));
@@ -241,8 +242,8 @@ impl Ticks {
     fn add_snapshot(&mut self, msg: &AgentsMsg) {
         let snap = Snapshot {
             t: msg.t,
-            q: msg.agents.iter().map(|a| a.q).collect(),
-            desired: msg.agents.iter().map(|a| a.desired).collect(),
+            q: msg.agents.iter().map(AgentMsg::q).collect(),
+            desired: msg.agents.iter().map(AgentMsg::desired).collect(),
         };
         let prev = self.last_snapshot.as_ref().map(|s| s.t);
         let take = prev.is_none_or(|p| crosses(p, msg.t, grid_step(self.grid_level)));
@@ -288,8 +289,8 @@ impl Ticks {
 
     fn add_avoidance(&mut self, msg: &AgentsMsg) {
         for a in msg.agents.iter().filter(|a| a.avoiding) {
-            self.avoiding_at.push(a.q);
-            if let Some(j) = a.obstacle {
+            self.avoiding_at.push(a.q());
+            if let Some(j) = a.obstacle.map(|j| j as usize) {
                 if self.avoided.len() <= j {
                     self.avoided.resize(j + 1, false);
                 }
@@ -307,8 +308,8 @@ impl Ticks {
     }
 
     fn add_tail(&mut self, msg: &AgentsMsg) {
-        self.final_errors = msg.agents.iter().map(|a| a.position_error).collect();
-        let sum: f64 = msg.agents.iter().map(|a| a.position_error.powi(2)).sum();
+        self.final_errors = msg.agents.iter().map(AgentMsg::position_error).collect();
+        let sum: f64 = msg.agents.iter().map(|a| a.position_error().powi(2)).sum();
         self.tail.push_back((msg.t, sum, msg.agents.len()));
         while self
             .tail
@@ -369,28 +370,18 @@ impl Ticks {
 mod tests {
     use super::*;
 
-    fn agent(id: usize, error: f64, clearance: Option<f64>) -> AgentMsg {
+    /// Values that f32 holds exactly, so the expected numbers are the ones written.
+    fn agent(id: usize, error: f32, clearance: Option<f32>) -> AgentMsg {
         AgentMsg {
-            id,
-            q: [0.0; 2],
-            v: [0.0; 2],
-            q_r: [0.0; 2],
-            v_r: [0.0; 2],
-            q_tilde: [0.0; 2],
-            sigma: [0.0; 2],
-            force: [id as f64, 0.0],
-            theta: [1.0; 4],
+            force: Some(crate::log::proto::Vec2 {
+                x: id as f32,
+                y: 0.0,
+            }),
+            theta: Some([1.0; 4].into()),
             clearance,
             obstacle: clearance.map(|_| 0),
-            avoiding: false,
-            saturated: false,
-            desired: [0.0; 2],
             position_error: error,
-            failed: false,
-            measured_q: None,
-            measured_v: None,
-            obstacle_velocity: None,
-            speed: 0.0,
+            ..AgentMsg::default()
         }
     }
 
@@ -399,17 +390,17 @@ mod tests {
         let mut ticks = Ticks::default();
         for k in 0..3 {
             let t = k as f64 * 0.1;
-            let errors = [3.0, 0.5 + t, 9.0, 1.0, 2.0];
+            let errors = [3.0, 0.5 + 0.25 * k as f32, 9.0, 1.0, 2.0];
             let agents = errors
                 .iter()
                 .enumerate()
                 // Agents without a clearance are left out of its envelope.
-                .map(|(i, &e)| agent(i, e, (i % 2 == 0).then_some(10.0 * i as f64)))
+                .map(|(i, &e)| agent(i, e, (i % 2 == 0).then_some(10.0 * i as f32)))
                 .collect();
             ticks.add(&AgentsMsg { t, agents });
         }
         let [lo, mid, hi] = ticks.envelope(Quantity::PositionError).unwrap();
-        assert_eq!(lo, [(0.0, 0.5), (0.1, 0.6), (0.2, 0.7)]);
+        assert_eq!(lo, [(0.0, 0.5), (0.1, 0.75), (0.2, 1.0)]);
         assert_eq!(mid, [(0.0, 2.0), (0.1, 2.0), (0.2, 2.0)]);
         assert_eq!(hi, [(0.0, 9.0), (0.1, 9.0), (0.2, 9.0)]);
         let [lo, mid, hi] = ticks.envelope(Quantity::Clearance).unwrap();
@@ -451,7 +442,7 @@ mod tests {
         for k in 0..=5000 {
             let t = k as f64 * 0.02;
             let mut a = agent(0, 0.0, None);
-            a.q = [t, 0.0];
+            a.q = Some(crate::math::Vec2::new(t, 0.0).into());
             a.failed = t >= 33.3;
             ticks.add(&AgentsMsg { t, agents: vec![a] });
         }
@@ -463,6 +454,10 @@ mod tests {
         }
         assert!(ticks.snapshot_step() <= 5.0);
         let (t, q) = ticks.failed[0].expect("the failure is recorded");
-        assert!((t - 33.3).abs() < 0.011 && (q[0] - t).abs() < 1e-12, "{t}");
+        // The position as logged: t in f32.
+        assert!(
+            (t - 33.3).abs() < 0.011 && q[0] == f64::from(t as f32),
+            "{t}"
+        );
     }
 }

@@ -1,12 +1,9 @@
-//! The simulation's tick in the log's terms: what `/agents` and `/metrics` record.
+//! The simulation's tick in the log's terms: what `/agents` and `/metrics`
+//! record (the messages of `proto/nsbsim.proto`) and where the scene draws.
 
-use crate::log::{AgentMsg, MetricsMsg, TickRecord};
+use crate::log::{AgentMsg, MetricsMsg, Place, TickRecord};
 use crate::math::Vec2;
 use crate::sim::Tick;
-
-fn v2(v: Vec2) -> [f64; 2] {
-    [v.x, v.y]
-}
 
 impl TickRecord for Tick<'_> {
     fn k(&self) -> u64 {
@@ -21,33 +18,41 @@ impl TickRecord for Tick<'_> {
         self.agents.len()
     }
 
+    /// The one copy of an agent's record into the log's message (f64 → f32).
     fn agent(&self, id: usize) -> AgentMsg {
         let a = &self.agents[id];
         let c = &a.command;
         AgentMsg {
-            id,
-            q: v2(a.q),
-            v: v2(a.v),
-            q_r: v2(c.q_r),
-            v_r: v2(c.v_r),
-            q_tilde: v2(c.q_tilde),
-            sigma: v2(c.sigma),
-            force: v2(c.force),
-            theta: c.theta,
-            clearance: a.near.map(|n| n.clearance),
-            obstacle: a.near.map(|n| n.obstacle),
+            q: Some(a.q.into()),
+            v: Some(a.v.into()),
+            q_r: Some(c.q_r.into()),
+            v_r: Some(c.v_r.into()),
+            q_tilde: Some(c.q_tilde.into()),
+            sigma: Some(c.sigma.into()),
+            force: Some(c.force.into()),
+            theta: Some(c.theta.into()),
+            clearance: a.near.map(|n| n.clearance as f32),
+            obstacle: a.near.map(|n| n.obstacle as u32),
             avoiding: c.avoiding,
             saturated: c.saturated,
-            desired: v2(a.desired),
-            position_error: a.position_error,
+            desired: Some(a.desired.into()),
+            position_error: a.position_error as f32,
             failed: a.failed,
-            measured_q: a.measured.map(|(q, _)| v2(q)),
-            measured_v: a.measured.map(|(_, v)| v2(v)),
+            measured_q: a.measured.map(|(q, _)| q.into()),
+            measured_v: a.measured.map(|(_, v)| v.into()),
             obstacle_velocity: a
                 .near
                 .filter(|n| n.velocity != Vec2::ZERO)
-                .map(|n| v2(n.velocity)),
-            speed: a.v.length(),
+                .map(|n| n.velocity.into()),
+            speed: a.v.length() as f32,
+        }
+    }
+
+    fn place(&self, id: usize) -> Place {
+        let a = &self.agents[id];
+        Place {
+            q: [a.q.x, a.q.y],
+            desired: [a.desired.x, a.desired.y],
         }
     }
 

@@ -102,17 +102,17 @@ impl From<&AgentMsg> for AgentSample {
     /// A logged agent; the log does not keep separations (see [`summary_of`]).
     fn from(a: &AgentMsg) -> AgentSample {
         AgentSample {
-            position_error: a.position_error,
-            q_tilde_norm: Vec2::from(a.q_tilde).length(),
-            clearance: a.clearance.map(|c| (c, a.obstacle.unwrap_or(0))),
-            force_inf: inf_norm(Vec2::from(a.force)),
+            position_error: a.position_error(),
+            q_tilde_norm: Vec2::from(a.q_tilde()).length(),
+            clearance: a.clearance_m().map(|c| (c, a.obstacle() as usize)),
+            force_inf: inf_norm(Vec2::from(a.force())),
             separation: None,
-            theta: a.theta,
+            theta: a.theta(),
             avoiding: a.avoiding,
             saturated: a.saturated,
             failed: a.failed,
-            // From `v`: logs written before `speed` hold none.
-            speed: Vec2::from(a.v).length(),
+            // From `v` (as before `speed` was logged): a rebuilt summary reports what it did.
+            speed: Vec2::from(a.v()).length(),
         }
     }
 }
@@ -257,7 +257,7 @@ pub fn summary_of(data: &LogData, world: &World) -> RunSummary {
         let mut samples: Vec<AgentSample> = msg.agents.iter().map(AgentSample::from).collect();
         if check_separation && samples.len() == radii.len() {
             positions.clear();
-            positions.extend(msg.agents.iter().map(|a| Vec2::from(a.q)));
+            positions.extend(msg.agents.iter().map(|a| Vec2::from(a.q())));
             separations.resize(positions.len(), None);
             nearest_agents(&positions, &radii, &mut separations);
             for (s, sep) in samples.iter_mut().zip(&separations) {

@@ -510,7 +510,8 @@ fn rms_error(log: &Path) -> Result<Option<f64>, String> {
     let (mut sum, mut n) = (0.0, 0usize);
     for msg in data.agents.iter().filter(|m| m.t >= half) {
         for a in &msg.agents {
-            sum += a.position_error * a.position_error;
+            let e = a.position_error();
+            sum += e * e;
             n += 1;
         }
     }

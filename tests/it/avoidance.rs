@@ -29,7 +29,7 @@ fn switches(data: &LogData) -> usize {
 fn min_clearance(data: &LogData) -> f64 {
     data.agents
         .iter()
-        .flat_map(|m| m.agents.iter().filter_map(|a| a.clearance))
+        .flat_map(|m| m.agents.iter().filter_map(|a| a.clearance_m()))
         .fold(f64::INFINITY, f64::min)
 }
 
@@ -127,13 +127,13 @@ fn corner_clearances(data: &LogData) -> ([f64; 2], usize) {
     let mut first = None;
     for msg in &data.agents {
         let a = &msg.agents[0];
-        let [x, y] = a.q;
+        let [x, y] = a.q();
         let floor = if x <= 0.0 { y.abs() } else { x.hypot(y) };
         let wall = if y >= 0.0 { x.abs() } else { x.hypot(y) };
         min[0] = min[0].min(floor - 0.5);
         min[1] = min[1].min(wall - 0.5);
         if a.avoiding && first.is_none() {
-            first = a.obstacle;
+            first = a.obstacle.map(|j| j as usize);
         }
     }
     (min, first.expect("the mission acts"))
@@ -176,7 +176,7 @@ fn the_corridor_is_passed_with_its_checks() {
     assert!((1.0..3.0).contains(&clearance), "{clearance}");
     let last = data.agents.last().unwrap();
     assert!(
-        last.agents.iter().all(|a| a.q[0] > 150.0),
+        last.agents.iter().all(|a| a.q()[0] > 150.0),
         "{:?}",
         last.agents[0].q
     );
@@ -225,7 +225,7 @@ fn an_agent_aimed_at_a_circles_centre_leaves_on_the_plus_90_side_and_never_cross
     let mut lowest = 0.0f64;
     for tick in &data.agents {
         let a = &tick.agents[0];
-        let (x, y) = (a.q[0], a.q[1]);
+        let (x, y) = (a.q()[0], a.q()[1]);
         if x < 60.0 {
             assert!(y <= 1e-9, "crossed the axis at t = {} s: y = {y}", tick.t);
         }

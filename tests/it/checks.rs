@@ -85,7 +85,8 @@ fn avoidance_that_activates_too_late_fails_min_clearance_only() {
         .flat_map(|m| {
             m.agents
                 .iter()
-                .map(move |a| (m.t, a.id, a.clearance.unwrap()))
+                .enumerate()
+                .map(move |(id, a)| (m.t, id, a.clearance_m().unwrap()))
         })
         .min_by(|a, b| a.2.total_cmp(&b.2))
         .unwrap();
@@ -104,16 +105,17 @@ fn a_force_bound_too_low_to_form_fails_the_formation_only() {
     assert_eq!(code, 1);
     // The agent named is the one furthest from its point at the end.
     let last = data.agents.last().unwrap();
-    let worst = last
+    let (worst, _) = last
         .agents
         .iter()
-        .max_by(|a, b| a.position_error.total_cmp(&b.position_error))
+        .enumerate()
+        .max_by(|(_, a), (_, b)| a.position_error.total_cmp(&b.position_error))
         .unwrap();
     let r = json
         .iter()
         .find(|r| r["name"] == "formation_settled")
         .unwrap();
-    assert_eq!(r["agent"], worst.id);
+    assert_eq!(r["agent"], worst);
     assert_eq!(r["measured_text"], "not settled");
     assert_eq!(r["measured"], serde_json::Value::Null);
 }
@@ -129,7 +131,7 @@ fn settle_by_too_early_fails_with_the_last_agent_to_settle() {
         .find(|r| r["name"] == "formation_settled")
         .unwrap();
     let agent = r["agent"].as_u64().unwrap() as usize;
-    let settled = below_from(&data, 0.05, |m| m.agents[agent].position_error).unwrap();
+    let settled = below_from(&data, 0.05, |m| m.agents[agent].position_error()).unwrap();
     assert!((r["t"].as_f64().unwrap() - settled).abs() < 1e-9);
     let overall = below_from(&data, 0.05, max_position_error).unwrap();
     // The first violation after settle_by is an event for every agent not yet settled.
@@ -163,8 +165,8 @@ fn agents_sent_through_each_other_fail_no_collisions_only() {
     // rapier reports the contact when the discs meet: centres 1 m apart (two radii of 0.5 m).
     let t = r["t"].as_f64().unwrap();
     let at = data.agents.iter().find(|m| (m.t - t).abs() < 1e-9).unwrap();
-    let d = ((at.agents[0].q[0] - at.agents[1].q[0]).powi(2)
-        + (at.agents[0].q[1] - at.agents[1].q[1]).powi(2))
+    let d = ((at.agents[0].q()[0] - at.agents[1].q()[0]).powi(2)
+        + (at.agents[0].q()[1] - at.agents[1].q()[1]).powi(2))
     .sqrt();
     assert!(
         (0.9..1.1).contains(&d),
@@ -197,8 +199,9 @@ fn min_separation_is_checked_between_agents() {
             let a = &m.agents;
             (0..a.len()).flat_map(move |i| {
                 (0..a.len()).filter(move |&j| j != i).map(move |j| {
-                    let d = ((a[i].q[0] - a[j].q[0]).powi(2) + (a[i].q[1] - a[j].q[1]).powi(2))
-                        .sqrt()
+                    let d = ((a[i].q()[0] - a[j].q()[0]).powi(2)
+                        + (a[i].q()[1] - a[j].q()[1]).powi(2))
+                    .sqrt()
                         - 1.0;
                     (m.t, i, d)
                 })
@@ -223,7 +226,7 @@ fn min_separation_is_checked_between_agents() {
     let at_min = (0..a.len())
         .flat_map(|i| (0..a.len()).filter(move |&j| j != i).map(move |j| (i, j)))
         .map(|(i, j)| {
-            ((a[i].q[0] - a[j].q[0]).powi(2) + (a[i].q[1] - a[j].q[1]).powi(2)).sqrt() - 1.0
+            ((a[i].q()[0] - a[j].q()[0]).powi(2) + (a[i].q()[1] - a[j].q()[1]).powi(2)).sqrt() - 1.0
         })
         .fold(f64::INFINITY, f64::min);
     assert!((at_min - d).abs() < 1e-5, "{at_min} at {at} vs {d} at {t}");

@@ -65,21 +65,21 @@ pub fn below_from(
 pub fn max_position_error(msg: &nsbsim::log::AgentsMsg) -> f64 {
     msg.agents
         .iter()
-        .map(|a| a.position_error)
+        .map(|a| a.position_error())
         .fold(0.0, f64::max)
 }
 
 pub fn max_q_tilde(msg: &nsbsim::log::AgentsMsg) -> f64 {
     msg.agents
         .iter()
-        .map(|a| a.q_tilde[0].hypot(a.q_tilde[1]))
+        .map(|a| a.q_tilde()[0].hypot(a.q_tilde()[1]))
         .fold(0.0, f64::max)
 }
 
 pub fn max_force(msg: &nsbsim::log::AgentsMsg) -> f64 {
     msg.agents
         .iter()
-        .map(|a| a.force[0].abs().max(a.force[1].abs()))
+        .map(|a| a.force()[0].abs().max(a.force()[1].abs()))
         .fold(0.0, f64::max)
 }
 
@@ -88,7 +88,8 @@ pub fn rms_position_error_since(data: &LogData, from: f64) -> f64 {
     let (mut sum, mut count) = (0.0, 0usize);
     for msg in data.agents.iter().filter(|m| m.t >= from) {
         for a in &msg.agents {
-            sum += a.position_error * a.position_error;
+            let e = a.position_error();
+            sum += e * e;
             count += 1;
         }
     }

@@ -1,6 +1,6 @@
 //! The log as a generic viewer (Foxglove) sees it: every message of every
 //! channel decoded with the protobuf descriptors the file itself carries (not
-//! with nsbsim's Rust types), the nsbsim schemas checked against the README,
+//! with nsbsim's Rust types), the nsbsim schemas checked against `proto/nsbsim.proto`,
 //! every path of the shipped Foxglove layout checked against the schemas, and
 //! the log's end.
 
@@ -9,31 +9,30 @@ use std::collections::BTreeMap;
 use crate::common::*;
 use prost_reflect::{DescriptorPool, DynamicMessage, Kind, MessageDescriptor, ReflectMessage};
 
-/// The `.proto` block of the README: message → [(rule, type, field, number)].
-fn readme_schema() -> BTreeMap<String, Vec<(String, String, String, u32)>> {
-    let readme =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/log-format.md"))
-            .unwrap();
-    let start = readme
-        .find("```proto\n")
-        .expect("the README shows the schema")
-        + 9;
-    let block = &readme[start..start + readme[start..].find("```").unwrap()];
+/// `proto/nsbsim.proto`, read as text: message → [(rule, type, field, number)].
+/// Read here independently of `build.rs`, so a log whose descriptors do not
+/// say what the file says fails.
+fn proto_file_schema() -> BTreeMap<String, Vec<(String, String, String, u32)>> {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/proto/nsbsim.proto"))
+        .unwrap();
     let mut out = BTreeMap::new();
     let mut current: Option<String> = None;
-    for line in block.lines().map(str::trim) {
+    for line in text.lines().map(|l| l.split("//").next().unwrap().trim()) {
         if let Some(name) = line.strip_prefix("message ") {
             current = Some(name.trim_end_matches(" {").to_string());
             out.insert(current.clone().unwrap(), Vec::new());
         } else if line == "}" {
             current = None;
-        } else if let Some(m) = &current {
+        } else if let Some(m) = current.as_ref().filter(|_| !line.is_empty()) {
+            if line.starts_with("reserved ") {
+                continue;
+            }
             let words: Vec<&str> = line.trim_end_matches(';').split_whitespace().collect();
             let (rule, rest) = match words[0] {
                 "optional" | "repeated" => (words[0], &words[1..]),
                 _ => ("", &words[..]),
             };
-            assert_eq!(rest[2], "=", "README line {line:?}");
+            assert_eq!(rest[2], "=", "nsbsim.proto line {line:?}");
             out.get_mut(m).unwrap().push((
                 rule.to_string(),
                 rest[0].to_string(),
@@ -62,7 +61,7 @@ fn kind_name(k: &Kind) -> String {
     }
 }
 
-/// The fields of a message as the README writes them.
+/// The fields of a message as nsbsim.proto writes them.
 fn described(m: &MessageDescriptor) -> Vec<(String, String, String, u32)> {
     m.fields()
         .map(|f| {
@@ -143,7 +142,7 @@ fn run_world(name: &str, seconds: Option<f64>, dir: &std::path::Path) -> Vec<u8>
 #[test]
 fn every_message_of_every_channel_decodes_with_the_files_own_descriptors() {
     let dir = tempfile::tempdir().unwrap();
-    let readme = readme_schema();
+    let file = proto_file_schema();
     // With obstacles (clearances present) and without (absent).
     for (world, seconds) in [("paper-obstacles", None), ("paper-formation", Some(5.0))] {
         let bytes = run_world(world, seconds, dir.path());
@@ -165,7 +164,7 @@ fn every_message_of_every_channel_decodes_with_the_files_own_descriptors() {
                 continue;
             };
             // The field set of the schema and of every message it references is
-            // the README's.
+            // proto/nsbsim.proto's.
             let desc = messages[0].1.descriptor();
             let mut todo = vec![desc.clone()];
             let mut seen = std::collections::BTreeSet::new();
@@ -174,9 +173,9 @@ fn every_message_of_every_channel_decodes_with_the_files_own_descriptors() {
                     continue;
                 }
                 assert_eq!(m.package_name(), "nsbsim");
-                let documented = readme
+                let documented = file
                     .get(m.name())
-                    .unwrap_or_else(|| panic!("{name}: the README documents {}", m.name()));
+                    .unwrap_or_else(|| panic!("{name}: nsbsim.proto declares {}", m.name()));
                 assert_eq!(&described(&m), documented, "{}", m.full_name());
                 todo.extend(m.fields().filter_map(|f| match f.kind() {
                     Kind::Message(m) => Some(m),
@@ -204,14 +203,17 @@ fn every_message_of_every_channel_decodes_with_the_files_own_descriptors() {
 }
 
 #[test]
-fn the_readme_shows_the_schema_the_log_writes() {
-    let readme =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/log-format.md"))
-            .unwrap();
+fn the_log_format_doc_links_the_proto_file_and_keeps_no_copy_of_it() {
+    let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/log-format.md"))
+        .unwrap();
     assert!(
-        readme.contains(&nsbsim::log::proto::proto_text()),
-        "README's ```proto block differs from nsbsim::log::proto::proto_text():\n{}",
-        nsbsim::log::proto::proto_text()
+        doc.contains("](../proto/nsbsim.proto)"),
+        "docs/log-format.md links the file"
+    );
+    // A copy would drift: the file is the one definition.
+    assert!(
+        !doc.contains("```proto"),
+        "docs/log-format.md copies the schema"
     );
 }
 

@@ -124,7 +124,7 @@ fn scene_messages_decode_as_foxglove_scene_updates_matching_the_agents() {
                 let disc = &e.cylinders[0];
                 let p = disc.pose.as_ref().unwrap().position.as_ref().unwrap();
                 // /agents logs the same position as the nearest f32.
-                let q = agents.agents[i].q;
+                let q = agents.agents[i].q();
                 let f = |x: f64| f64::from(x as f32);
                 assert!(
                     f(p.x) == q[0] && f(p.y) == q[1] && (p.x - q[0]).abs() < 1e-5,

@@ -69,14 +69,14 @@ fn an_agent_held_by_a_long_wall_is_reported_stalled_by_default() {
             .find(|m| (m.t - t).abs() < 1e-9)
             .unwrap()
             .agents[0]
-            .position_error
+            .position_error()
     };
     let from = at(stall.t);
     let later_min = data
         .agents
         .iter()
         .filter(|m| m.t > stall.t)
-        .map(|m| m.agents[0].position_error)
+        .map(|m| m.agents[0].position_error())
         .fold(f64::INFINITY, f64::min);
     assert!(later_min > from - tol - 1e-6, "{later_min} vs {from}");
     // …and it had come from 40 m to about 20 m: it stopped at the wall, early.
@@ -251,9 +251,9 @@ fn speeds_are_logged_and_max_speed_is_checked() {
     let (mut peak, mut when) = (0.0f64, 0.0);
     for (m, metrics) in data.agents.iter().zip(&data.metrics) {
         let a = &m.agents[0];
-        let v = a.v[0].hypot(a.v[1]);
+        let v = a.v()[0].hypot(a.v()[1]);
         assert!(
-            (a.speed - v).abs() <= 1e-5 * v.max(1.0),
+            (f64::from(a.speed) - v).abs() <= 1e-5 * v.max(1.0),
             "{} vs {v}",
             a.speed
         );
@@ -269,7 +269,7 @@ fn speeds_are_logged_and_max_speed_is_checked() {
         .iter()
         .find(|m| (m.t - e.t).abs() < 1e-9)
         .unwrap();
-    let v = logged.agents[0].v[0].hypot(logged.agents[0].v[1]);
+    let v = logged.agents[0].v()[0].hypot(logged.agents[0].v()[1]);
     assert!(
         (e.value - peak).abs() < 1e-5 * peak,
         "{e:?} {peak} at {when}"

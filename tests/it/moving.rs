@@ -68,7 +68,7 @@ fn avoidance_keeps_clear_of_crossing_circles_and_without_it_they_are_hit() {
     };
     for msg in &on_log.agents {
         for a in &msg.agents {
-            let v = a.obstacle_velocity;
+            let v = a.obstacle_velocity.map(nsbsim::log::proto::Vec2::xy);
             match a.obstacle.expect("every agent has an obstacle") {
                 0 if msg.t < 40.0 - 1e-6 => assert!(close(v, [0.0, 3.0]), "t = {}: {v:?}", msg.t),
                 0 if msg.t > 40.0 + 1e-6 => assert_eq!(v, None, "t = {}", msg.t),
@@ -79,7 +79,7 @@ fn avoidance_keeps_clear_of_crossing_circles_and_without_it_they_are_hit() {
                     assert!((v[0].hypot(v[1]) - 2.0).abs() < 1e-12, "{v:?}");
                 }
             }
-            seen[a.obstacle.unwrap()] += 1;
+            seen[a.obstacle.unwrap() as usize] += 1;
         }
     }
     assert!(seen.iter().all(|&n| n > 0), "{seen:?}");

@@ -80,7 +80,7 @@ fn obstacle_world_keeps_clearance_and_reforms(name: &str) {
         .flat_map(|m| {
             m.agents
                 .iter()
-                .map(|a| a.clearance.expect("obstacles are present"))
+                .map(|a| a.clearance_m().expect("obstacles are present"))
         })
         .fold(f64::INFINITY, f64::min);
     println!("{name}: minimum clearance {min_clearance:.4} m");

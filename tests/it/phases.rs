@@ -66,11 +66,11 @@ fn reshape_settles_within_settle_within_after_each_phase() {
     let circle = &outcome.world.formation.phases[1].points.clone().unwrap();
     let end = at(&data, 79.0);
     let (b, c) = (
-        mean(end.agents.iter().map(|a| a.q)),
+        mean(end.agents.iter().map(|a| a.q())),
         mean(circle.iter().copied()),
     );
     for (a, p) in end.agents.iter().zip(circle) {
-        let rel = [a.q[0] - b[0], a.q[1] - b[1]];
+        let rel = [a.q()[0] - b[0], a.q()[1] - b[1]];
         assert!(
             dist(rel, [p[0] - c[0], p[1] - c[1]]) < tol,
             "{rel:?} vs {p:?}"
@@ -113,22 +113,22 @@ fn the_barycenter_follows_the_waypoints_and_stops_at_the_last() {
         (30.0, [20.0, 20.0]),
     ] {
         let msg = at(&data, t);
-        let desired = mean(msg.agents.iter().map(|a| a.desired));
+        let desired = mean(msg.agents.iter().map(|a| a.desired()));
         assert!(dist(desired, expected) < 1e-9, "t = {t}: {desired:?}");
         // After the start-up transient the agents' barycenter is on it too.
-        let b = mean(msg.agents.iter().map(|a| a.q));
+        let b = mean(msg.agents.iter().map(|a| a.q()));
         assert!(dist(b, expected) < 0.5, "t = {t}: {b:?}");
     }
     let end = data.agents.last().unwrap();
-    let b = mean(end.agents.iter().map(|a| a.q));
+    let b = mean(end.agents.iter().map(|a| a.q()));
     assert!(dist(b, [20.0, 20.0]) < 0.05, "{b:?}");
     for a in &end.agents {
-        assert!(dist(a.v, [0.0, 0.0]) < 0.01, "stopped: {:?}", a.v);
+        assert!(dist(a.v(), [0.0, 0.0]) < 0.01, "stopped: {:?}", a.v);
     }
     // Only translated: agent 1 is still 4 m to +x of agent 0.
     let rel = [
-        end.agents[1].q[0] - end.agents[0].q[0],
-        end.agents[1].q[1] - end.agents[0].q[1],
+        end.agents[1].q()[0] - end.agents[0].q()[0],
+        end.agents[1].q()[1] - end.agents[0].q()[1],
     ];
     assert!(dist(rel, [4.0, 0.0]) < 0.05, "{rel:?}");
 }
@@ -142,13 +142,13 @@ fn rotate_turns_the_formation_with_the_heading() {
     for (t, expected) in [(8.0, [4.0, 0.0]), (18.0, [0.0, 4.0]), (39.0, [0.0, 4.0])] {
         let msg = at(&data, t);
         let desired = [
-            msg.agents[1].desired[0] - msg.agents[0].desired[0],
-            msg.agents[1].desired[1] - msg.agents[0].desired[1],
+            msg.agents[1].desired()[0] - msg.agents[0].desired()[0],
+            msg.agents[1].desired()[1] - msg.agents[0].desired()[1],
         ];
         assert!(dist(desired, expected) < 1e-9, "t = {t}: {desired:?}");
         let rel = [
-            msg.agents[1].q[0] - msg.agents[0].q[0],
-            msg.agents[1].q[1] - msg.agents[0].q[1],
+            msg.agents[1].q()[0] - msg.agents[0].q()[0],
+            msg.agents[1].q()[1] - msg.agents[0].q()[1],
         ];
         assert!(dist(rel, expected) < 0.2, "t = {t}: {rel:?}");
     }

@@ -161,24 +161,24 @@ fn a_resting_agent_counters_its_bias_as_the_independent_law_does() {
     assert_eq!(logged.len(), ticks);
     let last = &logged.last().unwrap().agents[0];
     // τ = −bias within 2 %, and ĝ_y moving towards −bias_y = 3.
-    assert!((last.force[1] - 3.0).abs() < 0.06, "τ = {:?}", last.force);
-    assert!(last.force[0].abs() < 0.06, "τ = {:?}", last.force);
-    let g0 = logged[0].agents[0].theta[3];
-    assert!(last.theta[3] > g0 + 0.5, "ĝ_y {g0} → {}", last.theta[3]);
+    assert!((last.force()[1] - 3.0).abs() < 0.06, "τ = {:?}", last.force);
+    assert!(last.force()[0].abs() < 0.06, "τ = {:?}", last.force);
+    let g0 = logged[0].agents[0].theta()[3];
+    assert!(last.theta()[3] > g0 + 0.5, "ĝ_y {g0} → {}", last.theta()[3]);
     let (_, _, tau, theta) = reference[ticks - 1];
     assert!(
-        (last.force[1] - tau[1]).abs() < 1e-6,
+        (last.force()[1] - tau[1]).abs() < 1e-6,
         "{:?} vs {tau:?}",
         last.force
     );
     assert!(
-        (last.theta[3] - theta[3]).abs() < 1e-6,
+        (last.theta()[3] - theta[3]).abs() < 1e-6,
         "{:?} vs {theta:?}",
         last.theta
     );
     println!(
         "bias [0, −3] N: final τ = [{:.4}, {:.4}] N, ĝ_y = {:.4} (independent: τ_y = {:.4}, ĝ_y = {:.4})",
-        last.force[0], last.force[1], last.theta[3], tau[1], theta[3]
+        last.force()[0], last.force()[1], last.theta()[3], tau[1], theta[3]
     );
 }
 
@@ -213,15 +213,16 @@ fn under_damping_the_read_velocity_is_the_displacement_over_the_tick() {
         );
     }
     let last = &logged.last().unwrap().agents[0];
-    let q_tilde = last.q_tilde[0].hypot(last.q_tilde[1]);
+    let q_tilde = last.q_tilde()[0].hypot(last.q_tilde()[1]);
     let (q, _, _, _) = reference[ticks - 1];
     let q_end = path.last().unwrap().1;
     assert!((q_end - q[0]).abs() < 1e-6, "q = {q_end} vs {q:?}");
     // The log holds it as the nearest f32.
-    assert_eq!(last.q[0], f64::from(q_end as f32));
+    assert_eq!(last.q()[0], f64::from(q_end as f32));
     assert!(q_tilde < 2e-3, "steady q̃ = {q_tilde} m");
     println!(
         "damping 5 at 2 m/s: v = {:.6} m/s, steady |q̃| = {:.2e} m",
-        last.v[0], q_tilde
+        last.v()[0],
+        q_tilde
     );
 }

@@ -66,7 +66,7 @@ fn failed_agents_go_limp_and_the_others_reform_around_their_own_points() {
         // From then on: no force, and flagged in /agents.
         for msg in data.agents.iter().filter(|m| m.t >= at) {
             let a = &msg.agents[i];
-            assert!(a.failed && a.force == [0.0, 0.0], "t = {}: {a:?}", msg.t);
+            assert!(a.failed && a.force() == [0.0, 0.0], "t = {}: {a:?}", msg.t);
         }
     }
     let live: Vec<_> = s.agents.iter().filter(|a| a.failed_at.is_none()).collect();
@@ -181,9 +181,9 @@ fn sensor_noise_is_seeded_logged_beside_the_truth_and_keeps_the_error_bounded() 
     assert!(a != c, "another seed, other noise");
     let (outcome, data) = run_and_read(noisy(0), None, None, dir.path());
     let msg = &data.agents[100].agents[0];
-    let (mq, mv) = (msg.measured_q.unwrap(), msg.measured_v.unwrap());
-    let dq = (mq[0] - msg.q[0]).hypot(mq[1] - msg.q[1]);
-    let dv = (mv[0] - msg.v[0]).hypot(mv[1] - msg.v[1]);
+    let (mq, mv) = (msg.measured_q.unwrap().xy(), msg.measured_v.unwrap().xy());
+    let dq = (mq[0] - msg.q()[0]).hypot(mq[1] - msg.q()[1]);
+    let dv = (mv[0] - msg.v()[0]).hypot(mv[1] - msg.v()[1]);
     assert!(dq > 0.0 && dq < 0.2 && dv > 0.0 && dv < 0.5, "{dq} {dv}");
     let worst = outcome
         .summary
