@@ -33,6 +33,8 @@ pub struct BenchRow {
     pub agents: usize,
     pub obstacles: usize,
     pub ticks: u64,
+    /// The world's step, s.
+    pub dt: f64,
     /// s: parse, generate and validate the world file, build the simulation, open the log.
     pub startup: f64,
     /// s per tick: everything `nsbsim run` does per tick.
@@ -65,6 +67,11 @@ pub struct BenchRow {
     pub queries: f64,
     pub ticks_per_second: f64,
     pub agent_ticks_per_second: f64,
+    /// Wall time per simulated second, s (`full / dt`): what a user compares
+    /// across steps and with other simulators.
+    pub wall_per_sim_second: f64,
+    /// Wall time per agent per simulated second, µs.
+    pub us_per_agent_sim_second: f64,
     /// full / (bare_step + queries).
     pub ratio: f64,
     pub log_bytes: u64,
@@ -242,6 +249,7 @@ pub fn measure_world(world: World, parse: f64, log_size: bool) -> (BenchRow, Opt
         agents: world.agents.len(),
         obstacles: world.obstacles.len(),
         ticks: outcome.summary.ticks,
+        dt: world.simulation.dt,
         startup: parse + timing.startup,
         full,
         controller: timing.step.control / n,
@@ -256,6 +264,10 @@ pub fn measure_world(world: World, parse: f64, log_size: bool) -> (BenchRow, Opt
         queries,
         ticks_per_second: 1.0 / full,
         agent_ticks_per_second: world.agents.len() as f64 / full,
+        wall_per_sim_second: full / world.simulation.dt,
+        us_per_agent_sim_second: 1e6 * full
+            / world.simulation.dt
+            / world.agents.len().max(1) as f64,
         ratio: full / (bare_step + queries),
         log_bytes,
         replay_bytes,
@@ -398,6 +410,9 @@ pub fn table(rows: &[BenchRow]) -> comfy_table::Table {
         "queries [ms]",
         "ticks/s",
         "agent-ticks/s",
+        "dt [s]",
+        "wall s / sim s",
+        "µs / agent / sim s",
         "full / floor",
     ]);
     for r in rows {
@@ -418,6 +433,9 @@ pub fn table(rows: &[BenchRow]) -> comfy_table::Table {
             ms(r.queries),
             format!("{:.1}", r.ticks_per_second),
             format!("{:.3e}", r.agent_ticks_per_second),
+            r.dt.to_string(),
+            format!("{:.3}", r.wall_per_sim_second),
+            format!("{:.1}", r.us_per_agent_sim_second),
             format!("{:.2}", r.ratio),
         ]);
     }

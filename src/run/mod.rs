@@ -3,6 +3,7 @@
 
 pub mod bench;
 pub mod checks;
+pub mod dt_study;
 mod events;
 mod pace;
 mod progress;

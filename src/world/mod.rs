@@ -20,6 +20,7 @@ pub use file::{read_regular_file, read_world_text, MAX_WORLD_BYTES};
 pub use generate::{MAX_GENERATED, MAX_TOTAL, RANDOM_PACKING};
 pub use overrides::{OverrideError, Overrides};
 pub use schema::*;
+pub(crate) use warnings::step_bound;
 pub use warnings::STABLE_DT_SHARE;
 
 use std::path::Path;
