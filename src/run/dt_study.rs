@@ -185,7 +185,7 @@ fn run_at(world: &World, dt: f64, dir: &Path) -> Result<(DtRow, Samples), DtStud
     let samples = read_log(&output)?
         .agents
         .iter()
-        .map(|m| m.agents.iter().map(|a| a.q).collect())
+        .map(|m| m.agents.iter().map(|a| a.q()).collect())
         .collect();
     // The logs are large for swarms and only their samples are needed.
     std::fs::remove_file(&output).ok();
