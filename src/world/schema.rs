@@ -82,6 +82,8 @@ pub enum ControllerKind {
     Nftsm,
     /// The baseline of Figures 4(b) and 7(b): `c2 = 0`, `c_s = 0`.
     Asymptotic,
+    /// Baseline: artificial potential fields (Khatib 1986), `[controller.apf]`.
+    Apf,
 }
 
 impl std::fmt::Display for ControllerKind {
@@ -89,6 +91,7 @@ impl std::fmt::Display for ControllerKind {
         f.write_str(match self {
             ControllerKind::Nftsm => "nftsm",
             ControllerKind::Asymptotic => "asymptotic",
+            ControllerKind::Apf => "apf",
         })
     }
 }
@@ -116,6 +119,48 @@ pub struct ControllerParams {
     pub accel_limit: f64,
     /// m/s; `inf` turns task-velocity saturation off.
     pub speed_limit: f64,
+    /// The `apf` baseline's gains; written out only when not the defaults, so
+    /// the NSB worlds' resolved files (and logs) stay as they were.
+    #[serde(skip_serializing_if = "ApfParams::is_default")]
+    pub apf: ApfParams,
+}
+
+/// `[controller.apf]`: artificial potential fields (Khatib 1986).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ApfParams {
+    /// N/m: attraction to the formation point `P_i(t)`.
+    pub kp: f64,
+    /// N·s/m: damping of the velocity error to the formation velocity `V(t)`.
+    pub kd: f64,
+    /// N·m²: repulsion gain η of the obstacles.
+    pub eta: f64,
+    /// m: influence distance d0 of an obstacle (clearance beyond it: no push).
+    pub d0: f64,
+    /// N·m²: repulsion gain of the nearest other agent (0: off; needs the
+    /// separation mission in `missions.priority` for agents to be perceived).
+    pub eta_agent: f64,
+    /// m: influence distance of the nearest other agent.
+    pub d0_agent: f64,
+}
+
+impl Default for ApfParams {
+    fn default() -> Self {
+        Self {
+            kp: 1.0,
+            kd: 2.0,
+            eta: 50.0,
+            d0: 5.0,
+            eta_agent: 0.0,
+            d0_agent: 2.0,
+        }
+    }
+}
+
+impl ApfParams {
+    fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
 }
 
 impl Default for ControllerParams {
@@ -136,6 +181,7 @@ impl Default for ControllerParams {
             freeze_on_saturation: true,
             accel_limit: 10.0,
             speed_limit: 8.0,
+            apf: ApfParams::default(),
         }
     }
 }

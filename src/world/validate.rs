@@ -249,6 +249,28 @@ fn controller(c: &mut Checker, w: &World) {
     }
     c.limit("controller.accel_limit", k.accel_limit);
     c.limit("controller.speed_limit", k.speed_limit);
+    apf(c, &k.apf);
+}
+
+/// `[controller.apf]`: checked whatever the kind, like the NSB gains, so a
+/// bad value is caught before a sweep switches the kind to `apf`.
+fn apf(c: &mut Checker, a: &super::ApfParams) {
+    for (key, value) in [
+        ("controller.apf.kp", a.kp),
+        ("controller.apf.kd", a.kd),
+        ("controller.apf.d0", a.d0),
+        ("controller.apf.d0_agent", a.d0_agent),
+    ] {
+        c.positive(key, value);
+        c.within(key, value, GAIN_RANGE, "");
+    }
+    for (key, value) in [
+        ("controller.apf.eta", a.eta),
+        ("controller.apf.eta_agent", a.eta_agent),
+    ] {
+        c.non_negative(key, value);
+        c.within(key, value, GAIN_RANGE, "");
+    }
 }
 
 fn missions(c: &mut Checker, w: &World) {

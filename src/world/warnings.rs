@@ -134,13 +134,17 @@ fn resting_points_inside_obstacles(w: &World, out: &mut Problems) {
 /// Explicit Euler on `m·v̇ = −g·v` is stable only for `dt < 2m/g`.
 pub(crate) fn step_bound(w: &World, mass: f64, damping: f64) -> f64 {
     let k = &w.controller;
+    if k.kind == ControllerKind::Apf {
+        // A PD law: the velocity is fed back with gain `kd + d`.
+        return 2.0 * mass / (k.apf.kd + damping);
+    }
     let surface = match k.kind {
         ControllerKind::Nftsm => {
             let r = k.r();
             k.c1 + k.c2 * (2.0 - r) * k.eps.powf(r - 1.0)
         }
         // The baseline drops c2 (and c_s).
-        ControllerKind::Asymptotic => k.c1,
+        ControllerKind::Asymptotic | ControllerKind::Apf => k.c1,
     };
     let motion = w.missions.formation.gain.max(w.missions.barycenter.gain);
     2.0 * mass / (k.c_sigma + damping + mass * (surface + motion))

@@ -1103,6 +1103,7 @@ fn schema_keys() -> Vec<String> {
         ("WorldFile", &[""]),
         ("Simulation", &["simulation."]),
         ("ControllerParams", &["controller."]),
+        ("ApfParams", &["controller.apf."]),
         ("Missions", &["missions."]),
         (
             "GainMission",
