@@ -148,8 +148,8 @@ impl Default for ApfParams {
     fn default() -> Self {
         Self {
             kp: 1.0,
-            kd: 2.0,
-            eta: 50.0,
+            kd: 3.0,
+            eta: 200.0,
             d0: 5.0,
             eta_agent: 0.0,
             d0_agent: 2.0,

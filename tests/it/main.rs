@@ -3,6 +3,7 @@
 //! their own: each measures its process's (or its child's) peak memory.
 
 mod avoidance;
+mod baselines;
 mod checks;
 mod common;
 mod custom_controller;
