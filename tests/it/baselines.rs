@@ -84,16 +84,27 @@ fn a_bad_apf_gain_is_a_located_error() {
 #[test]
 fn apf_gains_are_sweepable_by_dotted_keys_and_written_out_only_when_set() {
     let set = |key: &str, value: toml::Value| {
-        World::with_dotted(WALL, "wall.toml", &[
-            ("controller.kind".to_string(), "apf".into()),
-            (key.to_string(), value),
-        ])
+        World::with_dotted(
+            WALL,
+            "wall.toml",
+            &[
+                ("controller.kind".to_string(), "apf".into()),
+                (key.to_string(), value),
+            ],
+        )
     };
     let w = set("controller.apf.kp", 2.5.into()).unwrap();
     assert_eq!(w.controller.kind, ControllerKind::Apf);
     assert_eq!(w.controller.apf.kp, 2.5);
-    assert!(w.to_toml().contains("[controller.apf]\nkp = 2.5\n"), "{}", w.to_toml());
-    assert!(!wall().to_toml().contains("apf"), "defaults are not written");
+    assert!(
+        w.to_toml().contains("[controller.apf]\nkp = 2.5\n"),
+        "{}",
+        w.to_toml()
+    );
+    assert!(
+        !wall().to_toml().contains("apf"),
+        "defaults are not written"
+    );
     let problems = set("controller.apf.eta", (-1.0).into()).unwrap_err();
     assert_eq!(problems.len(), 1, "{problems:?}");
     assert_eq!(problems[0].override_index, Some(1));
