@@ -7,9 +7,11 @@ mod events;
 mod pace;
 mod progress;
 mod record;
+mod recorder;
 pub mod replay;
 mod summary;
 
+pub use recorder::Recorder;
 pub use summary::summary_of;
 
 use std::path::{Path, PathBuf};
@@ -19,12 +21,10 @@ use std::sync::Arc;
 use foxglove::messages::log::Level;
 
 use crate::log::recover::{RecoverError, Recovered};
-use crate::log::{BackgroundLog, Event, LogError, LogWriter, RunMeta, RunSummary};
+use crate::log::{Event, LogError, LogWriter, RunMeta, RunSummary};
 use crate::sim::{NonFinite, Simulation};
 use crate::world::World;
-use events::EventTracker;
 use progress::Progress;
-use summary::AgentSample;
 
 #[derive(Debug, Clone, Default)]
 pub struct RunOptions {
@@ -177,24 +177,9 @@ fn run_here(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
         }
     }
     // Encoding and compression run beside the simulation; the bytes are the same.
-    let mut log = BackgroundLog::spawn(log);
-    // Unlocated (the log's own world has other lines), so a replay logs the same bytes.
-    for w in &world.warnings {
-        let key = w.key.as_ref().map_or(String::new(), |k| format!("`{k}`: "));
-        log.event(&Event::new(
-            0.0,
-            Level::Warning,
-            "world",
-            format!("{key}{}", w.message),
-        ))?;
-    }
-    let mut summary = RunSummary::new(&world, &meta.controller);
-    let mut tracker = EventTracker::new(&world.checks, world.agents.len(), world.simulation.dt);
-    let total = world.ticks();
+    let mut recorder = Recorder::start(&world, log, &meta.controller)?;
     let progress = Progress::new(&world, opts.progress);
     let tick_dt = world.simulation.dt;
-    let mut events = Vec::new();
-    let mut collisions = Vec::new();
     let startup = started.elapsed().as_secs_f64();
     let ticking = std::time::Instant::now();
     let mut logging = 0.0;
@@ -211,27 +196,7 @@ fn run_here(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
             Err(e) => break Ending::NonFinite(e),
         };
         let logged = opts.timing.then(std::time::Instant::now);
-        collisions.clear();
-        collisions.extend(
-            tick.contacts
-                .iter()
-                .filter(|c| c.started)
-                // Contacts arise during the step from t to t + dt: stamp them at its end.
-                .map(|c| summary::collision(tick.t + tick_dt, c)),
-        );
-        summary.observe(
-            tick.k,
-            tick.t,
-            tick.agents.iter().map(AgentSample::from),
-            &collisions,
-        );
-        events.clear();
-        tracker.observe(&tick, &collisions, &mut events);
-        for e in &events {
-            log.event(e)?;
-        }
-        let last = tick.k + 1 == total;
-        log.tick(&tick, last)?;
+        recorder.observe(&tick)?;
         if let Some(logged) = logged {
             logging += logged.elapsed().as_secs_f64();
         }
@@ -243,17 +208,7 @@ fn run_here(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
     // completed 90 s run). The final event, `/summary`'s `t_end` and its log
     // time all use it, and `/summary` is the last message in log time.
     let t = sim.time();
-    events.clear();
-    tracker.finish(t, &mut events);
-    for e in &events {
-        log.event(e)?;
-    }
-    log.event(&ending.event(t))?;
-    summary.finish();
-    summary.t_end = t;
-    summary.completed = ending == Ending::Completed;
-    summary.stop_reason = ending.reason(t);
-    let log_thread = log.finish(&summary)?;
+    let (summary, log_thread) = recorder.close(t, &ending)?;
     // Up to the file closed: the writer may still have had ticks to write.
     let ticks = ticking.elapsed().as_secs_f64();
     Ok(RunOutcome {

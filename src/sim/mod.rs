@@ -1,5 +1,6 @@
 //! One simulation: physics, perception and controller stepped together, tick by tick.
 
+mod access;
 mod noise;
 mod perception;
 mod physics;

@@ -1,0 +1,228 @@
+//! `read_log(path)`: a run's log as NumPy arrays. All knowledge of the log's
+//! message types (`nsbsim::log::AgentsMsg`, `MetricsMsg`) is in this file, so
+//! a change to them is a change here alone.
+
+use std::path::PathBuf;
+
+use nsbsim::log::{AgentMsg, LogData, MetricsMsg};
+use numpy::ndarray::{Array, ArrayD, IxDyn};
+use numpy::IntoPyArray;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use crate::LogError;
+
+/// One array of `ticks × agents × width` (width 1 is dropped from the shape).
+struct Series<T> {
+    width: usize,
+    data: Vec<T>,
+}
+
+impl<T: numpy::Element> Series<T> {
+    fn new(width: usize) -> Series<T> {
+        Series {
+            width,
+            data: Vec::new(),
+        }
+    }
+
+    fn into_py<'py>(self, py: Python<'py>, lead: &[usize]) -> PyResult<Bound<'py, PyAny>> {
+        let mut shape = lead.to_vec();
+        if self.width > 1 {
+            shape.push(self.width);
+        }
+        let a: ArrayD<T> = Array::from_shape_vec(IxDyn(&shape), self.data)
+            .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
+        Ok(a.into_pyarray(py).into_any())
+    }
+}
+
+/// A missing value as NaN (no obstacle, no noise).
+fn or_nan<const N: usize>(v: Option<[f64; N]>) -> [f64; N] {
+    v.unwrap_or([f64::NAN; N])
+}
+
+/// The float fields of an `/agents` entry: (name, width, values).
+fn agent_floats(a: &AgentMsg) -> [(&'static str, Vec<f64>); 15] {
+    [
+        ("q", a.q.to_vec()),
+        ("v", a.v.to_vec()),
+        ("q_r", a.q_r.to_vec()),
+        ("v_r", a.v_r.to_vec()),
+        ("q_tilde", a.q_tilde.to_vec()),
+        ("sigma", a.sigma.to_vec()),
+        ("force", a.force.to_vec()),
+        ("theta", a.theta.to_vec()),
+        ("clearance", vec![a.clearance.unwrap_or(f64::NAN)]),
+        ("desired", a.desired.to_vec()),
+        ("position_error", vec![a.position_error]),
+        ("measured_q", or_nan(a.measured_q).to_vec()),
+        ("measured_v", or_nan(a.measured_v).to_vec()),
+        ("obstacle_velocity", a.obstacle_velocity.unwrap_or([0.0; 2]).to_vec()),
+        ("speed", vec![a.speed]),
+    ]
+}
+
+/// The boolean fields of an `/agents` entry.
+fn agent_flags(a: &AgentMsg) -> [(&'static str, bool); 3] {
+    [
+        ("avoiding", a.avoiding),
+        ("saturated", a.saturated),
+        ("failed", a.failed),
+    ]
+}
+
+/// `/agents` as arrays of shape (ticks, agents, …), plus `t` (ticks,) and
+/// `obstacle` (ticks, agents) with -1 for none.
+fn agents<'py>(py: Python<'py>, data: &LogData) -> PyResult<Bound<'py, PyDict>> {
+    let out = PyDict::new(py);
+    let ticks = data.agents.len();
+    let n = data.agents.first().map_or(0, |m| m.agents.len());
+    if let Some(bad) = data.agents.iter().find(|m| m.agents.len() != n) {
+        return Err(LogError::new_err(format!(
+            "the tick at t = {} s logs {} agents, the first {n}",
+            bad.t,
+            bad.agents.len()
+        )));
+    }
+    let template = AgentMsg {
+        id: 0,
+        q: [0.0; 2],
+        v: [0.0; 2],
+        q_r: [0.0; 2],
+        v_r: [0.0; 2],
+        q_tilde: [0.0; 2],
+        sigma: [0.0; 2],
+        force: [0.0; 2],
+        theta: [0.0; 4],
+        clearance: None,
+        obstacle: None,
+        avoiding: false,
+        saturated: false,
+        desired: [0.0; 2],
+        position_error: 0.0,
+        failed: false,
+        measured_q: None,
+        measured_v: None,
+        obstacle_velocity: None,
+        speed: 0.0,
+    };
+    let mut floats: Vec<(&str, Series<f64>)> = agent_floats(&template)
+        .into_iter()
+        .map(|(name, v)| (name, Series::new(v.len())))
+        .collect();
+    let mut flags: Vec<(&str, Series<bool>)> = agent_flags(&template)
+        .into_iter()
+        .map(|(name, _)| (name, Series::new(1)))
+        .collect();
+    let mut obstacle = Series::<i64>::new(1);
+    for a in data.agents.iter().flat_map(|m| &m.agents) {
+        for ((_, s), (_, v)) in floats.iter_mut().zip(agent_floats(a)) {
+            s.data.extend(v);
+        }
+        for ((_, s), (_, b)) in flags.iter_mut().zip(agent_flags(a)) {
+            s.data.push(b);
+        }
+        obstacle.data.push(a.obstacle.map_or(-1, |o| o as i64));
+    }
+    let t: Vec<f64> = data.agents.iter().map(|m| m.t).collect();
+    out.set_item("t", t.into_pyarray(py))?;
+    for (name, s) in floats {
+        out.set_item(name, s.into_py(py, &[ticks, n])?)?;
+    }
+    for (name, s) in flags {
+        out.set_item(name, s.into_py(py, &[ticks, n])?)?;
+    }
+    out.set_item("obstacle", obstacle.into_py(py, &[ticks, n])?)?;
+    Ok(out)
+}
+
+/// The fields of a `/metrics` message; a missing clearance is NaN.
+fn metric_fields(m: &MetricsMsg) -> [(&'static str, f64); 9] {
+    [
+        ("t", m.t),
+        ("max_position_error", m.max_position_error),
+        ("min_clearance", m.min_clearance.unwrap_or(f64::NAN)),
+        ("max_force", m.max_force),
+        ("barycenter_error", m.barycenter_error),
+        ("max_q_tilde", m.max_q_tilde),
+        (
+            "window_min_clearance",
+            m.window_min_clearance.unwrap_or(f64::NAN),
+        ),
+        ("window_max_force", m.window_max_force),
+        ("max_speed", m.max_speed),
+    ]
+}
+
+/// `/metrics` as arrays of shape (ticks,).
+fn metrics<'py>(py: Python<'py>, data: &LogData) -> PyResult<Bound<'py, PyDict>> {
+    let out = PyDict::new(py);
+    let names: Vec<&str> = metric_fields(&MetricsMsg {
+        t: 0.0,
+        max_position_error: 0.0,
+        min_clearance: None,
+        max_force: 0.0,
+        barycenter_error: 0.0,
+        max_q_tilde: 0.0,
+        window_min_clearance: None,
+        window_max_force: 0.0,
+        max_speed: 0.0,
+    })
+    .iter()
+    .map(|(n, _)| *n)
+    .collect();
+    for (i, name) in names.into_iter().enumerate() {
+        let column: Vec<f64> = data.metrics.iter().map(|m| metric_fields(m)[i].1).collect();
+        out.set_item(name, column.into_pyarray(py))?;
+    }
+    Ok(out)
+}
+
+/// `/events` as dicts: t, level (Foxglove's name), kind, message.
+fn events<'py>(py: Python<'py>, data: &LogData) -> PyResult<Bound<'py, PyList>> {
+    use foxglove::messages::log::Level;
+    use prost::Message;
+    let out = PyList::empty(py);
+    for raw in &data.events {
+        let log = foxglove::messages::Log::decode(raw.data.as_slice()).map_err(|e| {
+            LogError::new_err(format!("an /events message at {} ns: {e}", raw.log_time))
+        })?;
+        let d = PyDict::new(py);
+        d.set_item("t", raw.log_time as f64 * 1e-9)?;
+        let level = Level::try_from(log.level).map_or("UNKNOWN", |l| l.as_str_name());
+        d.set_item("level", level)?;
+        d.set_item("kind", log.name.strip_prefix("nsbsim.").unwrap_or(&log.name))?;
+        d.set_item("message", log.message)?;
+        out.append(d)?;
+    }
+    Ok(out)
+}
+
+/// Reads a log the CLI or `run` wrote, a `.partial` of a killed run
+/// included. Returns a dict: `agents`, `metrics` (dicts of arrays), `events`,
+/// `summary` (JSON text or None), `world` (resolved TOML), `world_text`,
+/// `metadata`, `truncated`.
+#[pyfunction]
+pub(crate) fn read_log(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>> {
+    let data = py
+        .detach(|| nsbsim::log::read_log(&path))
+        .map_err(|e| LogError::new_err(e.to_string()))?;
+    let out = PyDict::new(py);
+    out.set_item("agents", agents(py, &data)?)?;
+    out.set_item("metrics", metrics(py, &data)?)?;
+    out.set_item("events", events(py, &data)?)?;
+    let summary = data
+        .summary
+        .as_ref()
+        .map(serde_json::to_string)
+        .transpose()
+        .map_err(|e| LogError::new_err(e.to_string()))?;
+    out.set_item("summary", summary)?;
+    out.set_item("world", &data.resolved_text)?;
+    out.set_item("world_text", &data.world_text)?;
+    out.set_item("metadata", data.metadata.clone())?;
+    out.set_item("truncated", &data.truncated)?;
+    out.set_item("path", path)?;
+    Ok(out)
+}

@@ -1,0 +1,130 @@
+//! What a run does with each tick besides stepping it: the summary, the
+//! events and the log. [`run`](super::run) drives it from its own loop; a
+//! program that steps a [`Simulation`] itself (the Python package) drives it
+//! the same way, so both write the same log.
+
+use std::path::Path;
+
+use foxglove::messages::log::Level;
+
+use super::events::EventTracker;
+use super::summary::{self, AgentSample};
+use super::Ending;
+use crate::log::{BackgroundLog, Collision, Event, LogError, LogWriter, RunMeta, RunSummary};
+use crate::sim::{NonFinite, Simulation, Tick};
+use crate::world::World;
+
+/// A log being written tick by tick, with the run's summary and events.
+pub struct Recorder {
+    log: BackgroundLog,
+    summary: RunSummary,
+    tracker: EventTracker,
+    /// The world's tick count: its last tick closes the log's last chunk.
+    total: u64,
+    dt: f64,
+    events: Vec<Event>,
+    collisions: Vec<Collision>,
+}
+
+impl Recorder {
+    /// Opens the log `path` for `world` (the command line recorded in its
+    /// metadata), with its encoder on a thread of its own.
+    pub fn create(world: &World, path: &Path, command_line: &str) -> Result<Recorder, LogError> {
+        let meta = RunMeta {
+            controller: world.controller.kind.to_string(),
+            command_line: command_line.to_string(),
+        };
+        let log = LogWriter::create(path, world, &meta)?;
+        Recorder::start(world, log, &meta.controller)
+    }
+
+    /// Takes over an opened log: its encoder goes on a thread of its own
+    /// (the bytes are the same), and the world's warnings are its first events.
+    pub(crate) fn start(
+        world: &World,
+        log: LogWriter,
+        controller: &str,
+    ) -> Result<Recorder, LogError> {
+        let mut log = BackgroundLog::spawn(log);
+        // Unlocated (the log's own world has other lines), so a replay logs the same bytes.
+        for w in &world.warnings {
+            let key = w.key.as_ref().map_or(String::new(), |k| format!("`{k}`: "));
+            log.event(&Event::new(
+                0.0,
+                Level::Warning,
+                "world",
+                format!("{key}{}", w.message),
+            ))?;
+        }
+        Ok(Recorder {
+            log,
+            summary: RunSummary::new(world, controller),
+            tracker: EventTracker::new(&world.checks, world.agents.len(), world.simulation.dt),
+            total: world.ticks(),
+            dt: world.simulation.dt,
+            events: Vec::new(),
+            collisions: Vec::new(),
+        })
+    }
+
+    /// Folds one tick into the summary and events and hands it to the log.
+    pub fn observe(&mut self, tick: &Tick<'_>) -> Result<(), LogError> {
+        let dt = self.dt;
+        self.collisions.clear();
+        self.collisions.extend(
+            tick.contacts
+                .iter()
+                .filter(|c| c.started)
+                // Contacts arise during the step from t to t + dt: stamp them at its end.
+                .map(|c| summary::collision(tick.t + dt, c)),
+        );
+        self.summary.observe(
+            tick.k,
+            tick.t,
+            tick.agents.iter().map(AgentSample::from),
+            &self.collisions,
+        );
+        self.events.clear();
+        self.tracker
+            .observe(tick, &self.collisions, &mut self.events);
+        for e in &self.events {
+            self.log.event(e)?;
+        }
+        self.log.tick(tick, tick.k + 1 == self.total)
+    }
+
+    /// Ends the log at simulated time `t` (ticks run × dt): the trackers'
+    /// last events, the closing event and `/summary`, last in log time.
+    /// Returns the summary and the log thread's busy time, s.
+    pub(crate) fn close(mut self, t: f64, ending: &Ending) -> Result<(RunSummary, f64), LogError> {
+        self.events.clear();
+        self.tracker.finish(t, &mut self.events);
+        for e in &self.events {
+            self.log.event(e)?;
+        }
+        self.log.event(&ending.event(t))?;
+        let mut summary = self.summary;
+        summary.finish();
+        summary.t_end = t;
+        summary.completed = *ending == Ending::Completed;
+        summary.stop_reason = ending.reason(t);
+        let log_thread = self.log.finish(&summary)?;
+        Ok((summary, log_thread))
+    }
+
+    /// Ends the log of a simulation stepped by its caller: completed when
+    /// it reached the world's duration, stopped by `failure` when a tick
+    /// failed, else stopped early.
+    pub fn finish(
+        self,
+        sim: &Simulation,
+        failure: Option<NonFinite>,
+    ) -> Result<RunSummary, LogError> {
+        let ending = match failure {
+            Some(e) => Ending::NonFinite(e),
+            None if sim.finished() => Ending::Completed,
+            None => Ending::Stopped("closed before the end".into()),
+        };
+        self.close(sim.time(), &ending).map(|(summary, _)| summary)
+    }
+}
