@@ -56,12 +56,7 @@ impl PySimulation {
             return Err(nonfinite(e));
         }
         let tick = match forces {
-            // SEAM: until branch seam lands `Simulation::step_with_forces`.
-            Some(_) => {
-                return Err(pyo3::exceptions::PyNotImplementedError::new_err(
-                    "step(forces=...) needs Simulation::step_with_forces",
-                ))
-            }
+            Some(f) => self.sim.step_with_forces(f),
             None => self.sim.step(),
         };
         match tick {

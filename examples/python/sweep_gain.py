@@ -1,0 +1,65 @@
+"""Run a world, sweep a gain, plot settle time against it (notebook-style: each
+block is a cell).
+
+    python examples/python/sweep_gain.py [--out DIR] [--quick]
+"""
+
+import argparse
+import pathlib
+
+import nsbsim
+
+HERE = pathlib.Path(__file__).resolve().parent
+WORLDS = HERE.parents[1] / "worlds"
+
+parser = argparse.ArgumentParser()
+parser.add_argument("--out", default="logs/python", help="where the logs and the figure go")
+parser.add_argument("--quick", action="store_true", help="three gains over 20 s (CI)")
+args = parser.parse_args()
+out = pathlib.Path(args.out)
+out.mkdir(parents=True, exist_ok=True)
+
+# %% Run a world: the paper's formation example, once, and look at its checks.
+world = nsbsim.World.load(WORLDS / "paper-formation.toml")
+if args.quick:
+    world = world.with_overrides({"simulation.duration": 20.0})
+result = nsbsim.run(world, log=out / "paper-formation.mcap")
+for check in result.checks:
+    print(f"{check['name']:>20}: {check['measured_text']:>12}  ({'pass' if check['pass'] else 'FAIL'})")
+
+
+def settle_time(summary):
+    """When the last agent settled within the formation tolerance (None: one never did)."""
+    times = [a["settled_since"] for a in summary["agents"]]
+    return None if None in times else max(times)
+
+
+# %% Sweep the reaching gain c_sigma through the same dotted keys as `nsbsim sweep`.
+gains = [1.0, 4.0, 8.0] if args.quick else [0.5, 1.0, 2.0, 4.0, 6.0, 8.0, 12.0]
+settle = []
+for c in gains:
+    r = nsbsim.run(world.with_overrides({"controller.c_sigma": c}), log=out / f"c_sigma-{c}.mcap")
+    settle.append(settle_time(r.summary))
+    print(f"c_sigma = {c:5.1f}: settled at {settle[-1]} s, peak |tau| = "
+          f"{max(a['peak_force']['value'] for a in r.summary['agents']):.2f} N")
+
+# %% Plot settle time against the gain.
+try:
+    import matplotlib.pyplot as plt
+except ImportError:
+    print("matplotlib is not installed (pip install 'nsbsim[plot]'): no figure")
+else:
+    fig, ax = plt.subplots(figsize=(5, 3.5))
+    xs = [g for g, s in zip(gains, settle) if s is not None]
+    ax.plot(xs, [s for s in settle if s is not None], "o-")
+    ax.set_xlabel("controller.c_sigma")
+    ax.set_ylabel("settle time, s")
+    ax.set_title(world.name)
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out / "settle-vs-c_sigma.png", dpi=120)
+    print(f"wrote {out / 'settle-vs-c_sigma.png'}")
+
+# %% Read one log back as arrays (and pandas, when installed).
+log = nsbsim.read_log(out / "paper-formation.mcap")
+print("q:", log.agents["q"].shape, "max error at the end:", log.metrics["max_position_error"][-1])
