@@ -84,18 +84,17 @@ def test_the_spec_asymptotic_law_in_numpy_is_the_builtin_run(world_a):
     custom = nsbsim.Simulation(w)
     law = Asymptotic(w, custom.q, custom.v)
     worst = 0.0
-    saturated_ticks = 0
+    start = custom.q
     while not custom.finished:
         tau = law.forces(custom.t, custom.q, custom.v)
         custom.step(forces=tau)
         builtin.step()
-        saturated_ticks += int(np.any(np.abs(builtin.force) >= 20.0))
         worst = max(worst, float(np.max(np.abs(custom.q - builtin.q))))
     assert custom.k == builtin.k == 2000
     assert worst <= 1e-9, f"positions differ by {worst} m"
     np.testing.assert_allclose(custom.force, builtin.force, atol=1e-9)
-    # The run was not trivial: it moved, and saturated early on.
-    assert saturated_ticks > 0
+    # The run was not trivial: the formation travelled 20 m and closed its errors.
+    assert np.min(np.linalg.norm(custom.q - start, axis=1)) > 10.0
     assert np.max(np.linalg.norm(custom.q - custom.desired, axis=1)) < 1.0
 
 

@@ -41,9 +41,10 @@ def test_read_log_gives_arrays_shaped_ticks_by_agents(world_a, tmp_path):
     assert np.all(np.isnan(a["clearance"])), "world A has no obstacles"
     assert np.all(a["obstacle"] == -1)
     assert m["max_position_error"].shape == (len(m["t"]),)
-    # The logged error is the logged distance to the desired point.
+    # The logged error is the logged distance to the desired point (the
+    # log keeps per-agent values in float32: docs/log-format.md).
     err = np.linalg.norm(a["q"] - a["desired"], axis=2)
-    np.testing.assert_allclose(err, a["position_error"], atol=1e-12)
+    np.testing.assert_allclose(err, a["position_error"], rtol=1e-6, atol=1e-5)
     assert data.summary == r.summary
     assert data.truncated is None
     assert data.world.name == "paper-formation"
@@ -61,13 +62,12 @@ def test_read_log_reads_the_clis_log_and_agrees_with_its_check(cli, tmp_path):
     # The min clearance the summary reports is the least logged clearance.
     logged = np.nanmin(data.agents["clearance"], axis=0)
     for i, agent in enumerate(s["agents"]):
-        assert agent["min_clearance"]["value"] <= logged[i] + 1e-12
+        assert agent["min_clearance"]["value"] <= logged[i] * (1 + 1e-6)  # float32 in the log
     out = cli("check", "--json", log, check=False)
     cli_checks = json.loads(out.stdout)
     results = cli_checks["checks"] if isinstance(cli_checks, dict) else cli_checks
     again = nsbsim.run(data.world, log=tmp_path / "again.mcap")
-    assert [c["name"] for c in again.checks] == [c["name"] for c in results]
-    assert [c["measured"] for c in again.checks] == [c["measured"] for c in results]
+    assert again.checks == results
     assert again.summary == s
 
 

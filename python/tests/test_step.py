@@ -33,14 +33,16 @@ def test_stepping_is_the_run_the_cli_logs(world_a, tmp_path):
     nsbsim.run(w, log=log)
     logged = nsbsim.read_log(log).agents
     sim = nsbsim.Simulation(w)
-    # The log may keep every tick or fewer: line them up by tick index.
+    # The log may keep every tick or fewer: line them up by tick index. It
+    # keeps per-agent values in float32 (docs/log-format.md): compare to that.
     ks = np.rint(logged["t"] / sim.dt).astype(int)
     assert len(ks) >= 2
     for j, k in enumerate(ks):
         sim.step(int(k) - sim.k) if k > sim.k else None
-        np.testing.assert_array_equal(sim.q, logged["q"][j], err_msg=f"tick {k}")
+        np.testing.assert_allclose(sim.q, logged["q"][j], rtol=1e-7, atol=1e-7, err_msg=f"tick {k}")
         sim.step()
-        np.testing.assert_array_equal(sim.force, logged["force"][j], err_msg=f"tick {k}")
+        np.testing.assert_allclose(sim.force, logged["force"][j], rtol=1e-7, atol=1e-7, err_msg=f"tick {k}")
+        assert np.array_equal(sim.force.astype(np.float32), logged["force"][j].astype(np.float32))
 
 
 def test_perception_is_the_last_ticks(tmp_path):

@@ -128,3 +128,66 @@ impl Recorder {
         self.close(sim.time(), &ending).map(|(summary, _)| summary)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::run::{run, RunOptions};
+    use crate::world::Overrides;
+
+    fn short() -> World {
+        World::default_world()
+            .with_overrides(&Overrides {
+                duration: Some(0.5),
+                ..Overrides::default()
+            })
+            .unwrap()
+    }
+
+    #[test]
+    fn a_simulation_stepped_by_hand_logs_what_its_run_logs() {
+        let dir = tempfile::tempdir().unwrap();
+        let (by_run, by_hand) = (dir.path().join("run.mcap"), dir.path().join("hand.mcap"));
+        let opts = RunOptions {
+            output: by_run.clone(),
+            command_line: "same".into(),
+            ..RunOptions::default()
+        };
+        run(short(), &opts).unwrap();
+        let mut sim = Simulation::new(short());
+        let mut rec = Recorder::create(&sim.world, &by_hand, "same").unwrap();
+        while !sim.finished() {
+            let tick = sim.step().unwrap();
+            rec.observe(&tick).unwrap();
+        }
+        let summary = rec.finish(&sim, None).unwrap();
+        assert!(summary.completed && summary.ticks == 100);
+        assert_eq!(
+            std::fs::read(&by_run).unwrap(),
+            std::fs::read(&by_hand).unwrap(),
+            "the same bytes"
+        );
+    }
+
+    #[test]
+    fn a_log_finished_early_says_it_stopped() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("early.mcap");
+        let mut sim = Simulation::new(short());
+        let mut rec = Recorder::create(&sim.world, &path, "t").unwrap();
+        for _ in 0..10 {
+            let tick = sim.step().unwrap();
+            rec.observe(&tick).unwrap();
+        }
+        let summary = rec.finish(&sim, None).unwrap();
+        assert!(!summary.completed);
+        assert_eq!(summary.ticks, 10);
+        assert_eq!(
+            summary.stop_reason.as_deref(),
+            Some("stopped at t = 0.050 s: closed before the end")
+        );
+        let data = crate::log::read_log(&path).unwrap();
+        assert!(data.truncated.is_none());
+        assert_eq!(data.summary, Some(summary));
+    }
+}
