@@ -58,7 +58,10 @@ fn agent_floats(a: &AgentMsg) -> [(&'static str, Vec<f64>); 15] {
         ("position_error", vec![a.position_error]),
         ("measured_q", or_nan(a.measured_q).to_vec()),
         ("measured_v", or_nan(a.measured_v).to_vec()),
-        ("obstacle_velocity", a.obstacle_velocity.unwrap_or([0.0; 2]).to_vec()),
+        (
+            "obstacle_velocity",
+            a.obstacle_velocity.unwrap_or([0.0; 2]).to_vec(),
+        ),
         ("speed", vec![a.speed]),
     ]
 }
@@ -192,7 +195,10 @@ fn events<'py>(py: Python<'py>, data: &LogData) -> PyResult<Bound<'py, PyList>> 
         d.set_item("t", raw.log_time as f64 * 1e-9)?;
         let level = Level::try_from(log.level).map_or("UNKNOWN", |l| l.as_str_name());
         d.set_item("level", level)?;
-        d.set_item("kind", log.name.strip_prefix("nsbsim.").unwrap_or(&log.name))?;
+        d.set_item(
+            "kind",
+            log.name.strip_prefix("nsbsim.").unwrap_or(&log.name),
+        )?;
         d.set_item("message", log.message)?;
         out.append(d)?;
     }

@@ -69,7 +69,10 @@ pub(crate) fn run<'py>(
     let results = checks::evaluate(&outcome.world, &outcome.summary);
     let json = |e: serde_json::Error| pyo3::exceptions::PyRuntimeError::new_err(e.to_string());
     let d = PyDict::new(py);
-    d.set_item("summary", serde_json::to_string(&outcome.summary).map_err(json)?)?;
+    d.set_item(
+        "summary",
+        serde_json::to_string(&outcome.summary).map_err(json)?,
+    )?;
     d.set_item("checks", serde_json::to_string(&results).map_err(json)?)?;
     d.set_item("ending", ending_name(&outcome.ending))?;
     d.set_item("stop_reason", outcome.summary.stop_reason.clone())?;

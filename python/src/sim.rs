@@ -37,7 +37,10 @@ fn log_error(e: nsbsim::log::LogError) -> PyErr {
 }
 
 /// An (n, 2) float64 array of these vectors.
-fn vectors<'py>(py: Python<'py>, vs: impl ExactSizeIterator<Item = Vec2>) -> Bound<'py, PyArray2<f64>> {
+fn vectors<'py>(
+    py: Python<'py>,
+    vs: impl ExactSizeIterator<Item = Vec2>,
+) -> Bound<'py, PyArray2<f64>> {
     let n = vs.len();
     let flat: Vec<f64> = vs.flat_map(|v| [v.x, v.y]).collect();
     Array2::from_shape_vec((n, 2), flat)
@@ -118,10 +121,17 @@ impl PySimulation {
     /// `forces` (an (n_agents, 2) array of control forces τ, N) in its place.
     /// Ctrl-C stops at a tick boundary (KeyboardInterrupt).
     #[pyo3(signature = (n = 1, forces = None))]
-    fn step(&mut self, py: Python<'_>, n: u64, forces: Option<PyReadonlyArray2<'_, f64>>) -> PyResult<()> {
+    fn step(
+        &mut self,
+        py: Python<'_>,
+        n: u64,
+        forces: Option<PyReadonlyArray2<'_, f64>>,
+    ) -> PyResult<()> {
         if let Some(f) = forces {
             if n != 1 {
-                return Err(PyValueError::new_err("step(forces=...) is one tick: n must be 1"));
+                return Err(PyValueError::new_err(
+                    "step(forces=...) is one tick: n must be 1",
+                ));
             }
             self.read_forces(f)?;
             let forces = std::mem::take(&mut self.forces);
@@ -233,7 +243,10 @@ impl PySimulation {
         let nan = Vec2::new(f64::NAN, f64::NAN);
         vectors(
             py,
-            self.sim.last_tick().iter().map(|a| a.near.map_or(nan, |n| n.away)),
+            self.sim
+                .last_tick()
+                .iter()
+                .map(|a| a.near.map_or(nan, |n| n.away)),
         )
     }
 

@@ -80,10 +80,7 @@ fn of_overrides(
     problems: Vec<DottedProblem>,
 ) -> PyErr {
     let problem = |p: DottedProblem| -> Problem {
-        let key = p
-            .override_index
-            .map(|i| overrides[i].0.clone())
-            .or(p.key);
+        let key = p.override_index.map(|i| overrides[i].0.clone()).or(p.key);
         (file.to_string(), None, None, key, p.message)
     };
     world_error(py, problems.into_iter().map(problem).collect())
@@ -95,7 +92,9 @@ impl PyWorld {
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<PyWorld> {
         let world = py.detach(|| World::load(&path));
-        world.map(|world| PyWorld { world }).map_err(|e| located(py, e))
+        world
+            .map(|world| PyWorld { world })
+            .map_err(|e| located(py, e))
     }
 
     /// Validates world-file text; `file` names it in messages.

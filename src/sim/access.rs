@@ -61,6 +61,9 @@ mod tests {
         let mut desired = vec![Vec2::ZERO; n];
         sim.desired_points(10.0 * sim.world.simulation.dt, &mut desired);
         assert_eq!(desired[0], tick.desired);
-        assert!(sim.last_tick()[0].near.is_some(), "the default world has obstacles");
+        assert!(
+            sim.last_tick()[0].near.is_some(),
+            "the default world has obstacles"
+        );
     }
 }
