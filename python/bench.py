@@ -3,7 +3,7 @@
     python python/bench.py [--nsbsim PATH] [--quick]
 
 For worlds of 5, 1,024 and 10,000 agents it prints the wall time of one tick
-  - inside `nsbsim run` (the CLI: the whole run's wall time / its ticks; logging on its own thread),
+  - inside `nsbsim run` (the CLI, start-up cancelled out; its log is encoded on a second thread),
   - `sim.step(n)` from Python (ticks in one call: the library's tick, no per-call cost),
   - `sim.step()` called once per tick (adds the Python call),
   - `sim.step()` plus reading `q`, `v` (the array copies a law needs),
@@ -24,13 +24,21 @@ import numpy as np
 import nsbsim
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-WORLDS = [("paper-obstacles", 5, 400), ("swarm-1k", 1024, 100), ("swarm-10k", 10000, 20)]
+WORLDS = [("paper-obstacles", 5, 400), ("swarm-1k", 1024, 40), ("swarm-10k", 10000, 5)]
+
+
+REPEATS = 5
 
 
 def per_tick(fn, ticks):
-    t0 = time.perf_counter()
-    fn(ticks)
-    return (time.perf_counter() - t0) / ticks
+    """The least per-tick time over REPEATS batches of `ticks` (the least is
+    the least disturbed by other work on the machine)."""
+    best = float("inf")
+    for _ in range(REPEATS):
+        t0 = time.perf_counter()
+        fn(ticks)
+        best = min(best, (time.perf_counter() - t0) / ticks)
+    return best
 
 
 def fresh(world, warm=5):
@@ -44,13 +52,19 @@ def pd_law(sim, v_formation):
     return np.clip(tau, -20.0, 20.0)
 
 
-def cli_tick(binary, path, ticks, dt):
+def cli_run(binary, path, ticks, dt):
     with tempfile.TemporaryDirectory() as d:
         log = os.path.join(d, "b.mcap")
         args = [binary, "run", str(path), "--duration", str(ticks * dt), "-o", log]
         t0 = time.perf_counter()
         subprocess.run(args, check=True, capture_output=True)
-        return (time.perf_counter() - t0) / ticks
+        return time.perf_counter() - t0
+
+
+def cli_tick(binary, path, ticks, dt):
+    """One tick inside `nsbsim run`: (wall of 2N ticks − wall of N ticks) / N,
+    so start-up (world generation, log creation) cancels out."""
+    return (cli_run(binary, path, 2 * ticks, dt) - cli_run(binary, path, ticks, dt)) / ticks
 
 
 def main():
@@ -66,7 +80,7 @@ def main():
         world = nsbsim.World.load(path)
         assert world.n_agents == n, (name, world.n_agents)
         v = np.array([2.0, 0.0])
-        cli = cli_tick(args.nsbsim, path, ticks, world.dt) if os.path.exists(args.nsbsim) else float("nan")
+        cli = cli_tick(args.nsbsim, path, ticks * REPEATS, world.dt) if os.path.exists(args.nsbsim) else float("nan")
         sim = fresh(world)
         batched = per_tick(sim.step, ticks)
         sim = fresh(world)
