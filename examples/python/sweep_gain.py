@@ -34,13 +34,14 @@ def settle_time(summary):
     return None if None in times else max(times)
 
 
-# %% Sweep the reaching gain c_sigma through the same dotted keys as `nsbsim sweep`.
-gains = [1.0, 4.0, 8.0] if args.quick else [0.5, 1.0, 2.0, 4.0, 6.0, 8.0, 12.0]
+# %% Sweep the formation gain (lambda_f) through the same dotted keys as `nsbsim sweep`.
+KEY = "missions.formation.gain"
+gains = [0.25, 0.5, 1.0] if args.quick else [0.1, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0]
 settle = []
 for c in gains:
-    r = nsbsim.run(world.with_overrides({"controller.c_sigma": c}), log=out / f"c_sigma-{c}.mcap")
+    r = nsbsim.run(world.with_overrides({KEY: c}), log=out / f"formation-gain-{c}.mcap")
     settle.append(settle_time(r.summary))
-    print(f"c_sigma = {c:5.1f}: settled at {settle[-1]} s, peak |tau| = "
+    print(f"{KEY} = {c:5.2f}: settled at {settle[-1]} s, peak |tau| = "
           f"{max(a['peak_force']['value'] for a in r.summary['agents']):.2f} N")
 
 # %% Plot settle time against the gain.
@@ -52,13 +53,13 @@ else:
     fig, ax = plt.subplots(figsize=(5, 3.5))
     xs = [g for g, s in zip(gains, settle) if s is not None]
     ax.plot(xs, [s for s in settle if s is not None], "o-")
-    ax.set_xlabel("controller.c_sigma")
+    ax.set_xlabel(KEY)
     ax.set_ylabel("settle time, s")
     ax.set_title(world.name)
     ax.grid(True, alpha=0.3)
     fig.tight_layout()
-    fig.savefig(out / "settle-vs-c_sigma.png", dpi=120)
-    print(f"wrote {out / 'settle-vs-c_sigma.png'}")
+    fig.savefig(out / "settle-vs-gain.png", dpi=120)
+    print(f"wrote {out / 'settle-vs-gain.png'}")
 
 # %% Read one log back as arrays (and pandas, when installed).
 log = nsbsim.read_log(out / "paper-formation.mcap")
