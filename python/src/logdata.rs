@@ -1,6 +1,6 @@
 //! `read_log(path)`: a run's log as NumPy arrays. All knowledge of the log's
-//! message types (`nsbsim::log::AgentsMsg`, `MetricsMsg`) is in this file, so
-//! a change to them is a change here alone.
+//! message types (`nsbsim::log::AgentMsg`, `MetricsMsg`, generated from
+//! proto/nsbsim.proto) is in this file, so a change to them is a change here alone.
 
 use std::path::PathBuf;
 
@@ -37,32 +37,31 @@ impl<T: numpy::Element> Series<T> {
     }
 }
 
-/// A missing value as NaN (no obstacle, no noise).
-fn or_nan<const N: usize>(v: Option<[f64; N]>) -> [f64; N] {
-    v.unwrap_or([f64::NAN; N])
+/// A vector of the log (f32 on the wire) in f64; a missing one as `missing`.
+fn xy(v: Option<nsbsim::log::proto::Vec2>, missing: f64) -> Vec<f64> {
+    v.map_or(vec![missing; 2], |v| v.xy().to_vec())
 }
 
-/// The float fields of an `/agents` entry: (name, width, values).
+/// The float fields of an `/agents` entry: (name, values), in f64. Missing
+/// values that mean "none" (no obstacle, no noise) are NaN; an absent moving
+/// obstacle's velocity is zero (the obstacle is still).
 fn agent_floats(a: &AgentMsg) -> [(&'static str, Vec<f64>); 15] {
     [
-        ("q", a.q.to_vec()),
-        ("v", a.v.to_vec()),
-        ("q_r", a.q_r.to_vec()),
-        ("v_r", a.v_r.to_vec()),
-        ("q_tilde", a.q_tilde.to_vec()),
-        ("sigma", a.sigma.to_vec()),
-        ("force", a.force.to_vec()),
-        ("theta", a.theta.to_vec()),
-        ("clearance", vec![a.clearance.unwrap_or(f64::NAN)]),
-        ("desired", a.desired.to_vec()),
-        ("position_error", vec![a.position_error]),
-        ("measured_q", or_nan(a.measured_q).to_vec()),
-        ("measured_v", or_nan(a.measured_v).to_vec()),
-        (
-            "obstacle_velocity",
-            a.obstacle_velocity.unwrap_or([0.0; 2]).to_vec(),
-        ),
-        ("speed", vec![a.speed]),
+        ("q", a.q().to_vec()),
+        ("v", a.v().to_vec()),
+        ("q_r", xy(a.q_r, 0.0)),
+        ("v_r", xy(a.v_r, 0.0)),
+        ("q_tilde", a.q_tilde().to_vec()),
+        ("sigma", xy(a.sigma, 0.0)),
+        ("force", a.force().to_vec()),
+        ("theta", a.theta().to_vec()),
+        ("clearance", vec![a.clearance_m().unwrap_or(f64::NAN)]),
+        ("desired", a.desired().to_vec()),
+        ("position_error", vec![a.position_error()]),
+        ("measured_q", xy(a.measured_q, f64::NAN)),
+        ("measured_v", xy(a.measured_v, f64::NAN)),
+        ("obstacle_velocity", xy(a.obstacle_velocity, 0.0)),
+        ("speed", vec![f64::from(a.speed)]),
     ]
 }
 
@@ -88,28 +87,7 @@ fn agents<'py>(py: Python<'py>, data: &LogData) -> PyResult<Bound<'py, PyDict>> 
             bad.agents.len()
         )));
     }
-    let template = AgentMsg {
-        id: 0,
-        q: [0.0; 2],
-        v: [0.0; 2],
-        q_r: [0.0; 2],
-        v_r: [0.0; 2],
-        q_tilde: [0.0; 2],
-        sigma: [0.0; 2],
-        force: [0.0; 2],
-        theta: [0.0; 4],
-        clearance: None,
-        obstacle: None,
-        avoiding: false,
-        saturated: false,
-        desired: [0.0; 2],
-        position_error: 0.0,
-        failed: false,
-        measured_q: None,
-        measured_v: None,
-        obstacle_velocity: None,
-        speed: 0.0,
-    };
+    let template = AgentMsg::default();
     let mut floats: Vec<(&str, Series<f64>)> = agent_floats(&template)
         .into_iter()
         .map(|(name, v)| (name, Series::new(v.len())))
@@ -161,20 +139,10 @@ fn metric_fields(m: &MetricsMsg) -> [(&'static str, f64); 9] {
 /// `/metrics` as arrays of shape (ticks,).
 fn metrics<'py>(py: Python<'py>, data: &LogData) -> PyResult<Bound<'py, PyDict>> {
     let out = PyDict::new(py);
-    let names: Vec<&str> = metric_fields(&MetricsMsg {
-        t: 0.0,
-        max_position_error: 0.0,
-        min_clearance: None,
-        max_force: 0.0,
-        barycenter_error: 0.0,
-        max_q_tilde: 0.0,
-        window_min_clearance: None,
-        window_max_force: 0.0,
-        max_speed: 0.0,
-    })
-    .iter()
-    .map(|(n, _)| *n)
-    .collect();
+    let names: Vec<&str> = metric_fields(&MetricsMsg::default())
+        .iter()
+        .map(|(n, _)| *n)
+        .collect();
     for (i, name) in names.into_iter().enumerate() {
         let column: Vec<f64> = data.metrics.iter().map(|m| metric_fields(m)[i].1).collect();
         out.set_item(name, column.into_pyarray(py))?;
