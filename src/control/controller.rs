@@ -2,10 +2,11 @@
 
 use super::adaptation::{AdaptiveLaw, Regressor, Theta};
 use super::avoidance::{self, KeptSide, Repulsion, Tracking};
+use super::distributed::Distributed;
 use super::law::{control_law, LawGains};
 use super::missions::{self, TaskOutput};
 use super::sliding::Surface;
-use crate::geometry::Nearest;
+use crate::geometry::{Graph, Nearest};
 use crate::math::{clamp_length, each_agent_pair, Vec2};
 use crate::world::reference::Reference;
 use crate::world::{ControllerKind, MissionKind, World};
@@ -82,6 +83,8 @@ pub struct Controller {
     offsets: Vec<Vec2>,
     slots: Vec<Slot>,
     vf: Vec<Vec2>,
+    /// With a communication graph: the distributed motion mission (step 3 per agent).
+    distributed: Option<Distributed>,
 }
 
 fn finite_limit(x: f64) -> Option<f64> {
@@ -99,6 +102,8 @@ pub struct Perceived<'a> {
     pub nearest_agent: &'a [Option<Nearest>],
     /// Which agents are alive (not failed, "Failed agents" of the spec).
     pub live: &'a [bool],
+    /// With `[network]`: who hears whom this tick (`None`: the centralised mission).
+    pub graph: Option<&'a Graph>,
 }
 
 impl Controller {
@@ -109,6 +114,8 @@ impl Controller {
         let terminal = k.kind == ControllerKind::Nftsm;
         let reference = Reference::new(world);
         let m = &world.missions;
+        let distributed = (world.network.is_distributed())
+            .then(|| Distributed::new(world, q0, &reference.offsets()));
         Controller {
             rules: Rules {
                 dt: world.simulation.dt,
@@ -158,6 +165,7 @@ impl Controller {
                 })
                 .collect(),
             vf: vec![Vec2::ZERO; world.agents.len()],
+            distributed,
         }
     }
 
@@ -180,6 +188,12 @@ impl Controller {
         if self.reference.reshapes() {
             self.reference.offsets_at(t, &mut self.offsets);
         }
+        if let (Some(d), Some(g)) = (self.distributed.as_mut(), seen.graph) {
+            // Each agent's whole motion velocity from its neighbours: no common barycenter term.
+            let (live, r) = (seen.live, &self.reference);
+            d.motion(t, q, v, live, g, &self.offsets, r, &mut self.vf);
+            return self.motion_and_rest(q, v, Vec2::ZERO, seen, out);
+        }
         let (b, bd) = if seen.live.iter().all(|&l| l) {
             let b = missions::mean(q);
             missions::formation_velocities(q, &self.offsets, b, self.formation_gain, &mut self.vf);
@@ -187,27 +201,25 @@ impl Controller {
         } else {
             self.live_formation(t, q, seen.live)
         };
-        self.motion_and_rest(t, q, v, b, bd, seen, out);
-    }
-
-    /// Steps 3 (barycenter) to 9 for every agent, once `vf` holds the formation velocities.
-    #[allow(clippy::too_many_arguments)] // one tick's inputs, as the spec names them
-    fn motion_and_rest(
-        &mut self,
-        t: f64,
-        q: &[Vec2],
-        v: &[Vec2],
-        b: Vec2,
-        bd: Vec2,
-        seen: &Perceived,
-        out: &mut [AgentCommand],
-    ) {
         let vb = missions::barycenter_velocity(
             self.reference.velocity_at(t),
             self.barycenter_gain,
             bd,
             b,
         );
+        self.motion_and_rest(q, v, vb, seen, out);
+    }
+
+    /// Steps 3 (`vm_i = vf_i + vb`, saturated) to 9 for every agent, once `vf`
+    /// holds the formation velocities and `vb` is the barycenter's.
+    fn motion_and_rest(
+        &mut self,
+        q: &[Vec2],
+        v: &[Vec2],
+        vb: Vec2,
+        seen: &Perceived,
+        out: &mut [AgentCommand],
+    ) {
         let (rules, vf) = (&self.rules, &self.vf);
         // Each agent reads its own slot and the tick's shared inputs only.
         each_agent_pair(out, &mut self.slots, |i, out, slot| {
@@ -544,6 +556,7 @@ mod tests {
             around: &[Vec::new()],
             nearest_agent: &[None],
             live: &[true],
+            graph: None,
         };
         c.compute(0.0, &[q], &[v], &seen, &mut out);
         out[0]
@@ -630,6 +643,7 @@ mod tests {
                 around: &[around],
                 nearest_agent: &[None],
                 live: &[true],
+                graph: None,
             };
             c.compute(0.0, &[q], &[Vec2::ZERO], &seen, &mut out);
             out[0]

@@ -10,6 +10,7 @@
 pub(crate) mod adaptation;
 mod avoidance;
 mod controller;
+mod distributed;
 pub(crate) mod law;
 pub(crate) mod missions;
 pub(crate) mod sliding;

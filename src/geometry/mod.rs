@@ -4,11 +4,12 @@
 //! One query per file, the way parry lays out its own: [`nearest`] (step 2's
 //! clearance and `r̂`), [`warm`] (the same answer from last tick's, usually
 //! without a search), [`separation`] (agent to agent), [`rings`] (curves at a
-//! distance from a surface), `bounds` (box distances the searches share), [`convex`] (which polygons are valid), [`motion`]
+//! distance from a surface), `bounds` (box distances the searches share), [`convex`] (which polygons are valid), [`graph`] (who hears whom), [`motion`]
 //! (where a moving obstacle is at time t).
 
 mod bounds;
 mod convex;
+mod graph;
 mod motion;
 mod nearest;
 mod placed;
@@ -18,6 +19,8 @@ mod shape;
 mod warm;
 
 pub(crate) use convex::check_convex_polygon;
+pub use graph::Graph;
+pub(crate) use graph::{candidate_edges, Links};
 pub use motion::{Motion, Trajectory};
 pub use nearest::{Nearest, ObstacleMap};
 pub(crate) use placed::PlacedShape;

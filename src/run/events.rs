@@ -314,6 +314,7 @@ mod tests {
             metrics: Metrics::default(),
             contacts: &[],
             failing: &[],
+            network: None,
         };
         let mut out = Vec::new();
         tracker.observe(&tick, &[], &mut out);

@@ -1,5 +1,6 @@
 //! One simulation: physics, perception and controller stepped together, tick by tick.
 
+mod network;
 mod noise;
 mod perception;
 mod physics;
@@ -7,6 +8,7 @@ mod physics;
 pub use crate::control::{AgentCommand, Theta};
 pub use crate::geometry::Nearest;
 pub use crate::math::Vec2;
+pub use network::NetworkTick;
 pub use physics::{Body, Contact};
 
 use crate::control::{Controller, Perceived};
@@ -57,6 +59,8 @@ pub struct Tick<'a> {
     pub contacts: &'a [Contact],
     /// Agents that failed at this tick.
     pub failing: &'a [usize],
+    /// With `[network]`: the graph in force, its components and (at logged ticks) λ₂.
+    pub network: Option<NetworkTick<'a>>,
 }
 
 /// Wall time spent in the parts of [`Simulation::step`], s summed over ticks
@@ -185,6 +189,8 @@ pub struct Simulation {
     radii: Vec<f64>,
     separations: Vec<Option<(f64, usize)>>,
     times: Option<StepTimes>,
+    /// With `[network]`: the communication graph in force.
+    network: Option<network::Network>,
 }
 
 impl Simulation {
@@ -222,6 +228,7 @@ impl Simulation {
             radii: world.agents.iter().map(|a| a.radius).collect(),
             separations: vec![None; n],
             times: None,
+            network: network::Network::new(&world),
             world,
         }
     }
@@ -270,6 +277,9 @@ impl Simulation {
         self.failing = self.update_live(t);
         self.obstacles.move_to(t);
         self.perceive();
+        if let Some(net) = &mut self.network {
+            net.update(k, t, &self.q_true, &self.live);
+        }
         let perceive = lap.split();
         // Steps 3-9.
         let seen = Perceived {
@@ -277,6 +287,7 @@ impl Simulation {
             around: &self.around,
             nearest_agent: &self.near_agent,
             live: &self.live,
+            graph: self.network.as_ref().map(network::Network::graph),
         };
         self.controller
             .compute(t, &self.q, &self.v, &seen, &mut self.commands);
@@ -316,6 +327,7 @@ impl Simulation {
             metrics,
             contacts: &self.contacts,
             failing: &self.failing,
+            network: self.network.as_ref().map(network::Network::tick),
         })
     }
 

@@ -28,6 +28,7 @@ const TOP_KEYS: &[&str] = &[
     "agent_groups",
     "disturbance",
     "noise",
+    "network",
     "checks",
     "obstacles",
     "obstacle_fields",
@@ -428,6 +429,7 @@ pub(super) fn world_file(map: &SourceMap) -> Result<WorldFile, Partial> {
         Some(v) => l.value(v, "noise").map(Some),
         None => Some(None),
     };
+    let network: Option<Network> = l.optional(t, "network");
     let checks: Option<ChecksSpec> = l.optional(t, "checks");
     let mut obstacles = Vec::new();
     let mut bad_obstacles = Vec::new();
@@ -461,6 +463,7 @@ pub(super) fn world_file(map: &SourceMap) -> Result<WorldFile, Partial> {
         agent_defaults,
         disturbance,
         noise,
+        network,
         checks,
     ) {
         (
@@ -473,6 +476,7 @@ pub(super) fn world_file(map: &SourceMap) -> Result<WorldFile, Partial> {
             Some(agent_defaults),
             Some(disturbance),
             Some(noise),
+            Some(network),
             Some(checks),
         ) if agents_ok && obstacles_ok && fields_ok => Some(WorldFile {
             name,
@@ -486,6 +490,7 @@ pub(super) fn world_file(map: &SourceMap) -> Result<WorldFile, Partial> {
             agent_groups,
             disturbance,
             noise,
+            network,
             checks,
             obstacles,
             obstacle_fields,

@@ -115,6 +115,10 @@ pub struct Checks {
     pub max_speed: Option<f64>,
     /// s: after each formation phase starts, every error is below the tolerance within this long.
     pub settle_within: Option<f64>,
+    /// The λ₂ floor of the communication graph.
+    pub min_connectivity: Option<f64>,
+    /// s: the longest stretch the communication graph may stay disconnected.
+    pub max_disconnected: Option<f64>,
 }
 
 /// The default `[checks] settle_window`, s.
@@ -141,6 +145,8 @@ pub struct World {
     pub disturbance: Option<Disturbance>,
     /// Sensor noise on the state the controller reads.
     pub noise: Option<Noise>,
+    /// `[network]`: the communication graph, leaders and sensing range.
+    pub network: Network,
     pub checks: Checks,
     /// Where the world came from (a path, or the embedded default's name).
     pub file: String,
@@ -497,6 +503,8 @@ impl World {
             max_switch_rate: c.max_switch_rate,
             max_speed: c.max_speed,
             settle_within: c.settle_within,
+            min_connectivity: c.min_connectivity,
+            max_disconnected: c.max_disconnected,
         };
         Ok(World {
             name: raw.name,
@@ -510,6 +518,7 @@ impl World {
             motions,
             disturbance: raw.disturbance,
             noise: raw.noise,
+            network: raw.network,
             checks,
             file: file.to_string(),
             source: text.to_string(),
@@ -588,6 +597,7 @@ impl World {
             },
             disturbance: self.disturbance.clone(),
             noise: self.noise.clone(),
+            network: self.network.clone(),
             checks: ChecksSpec {
                 min_clearance: Some(c.min_clearance),
                 min_separation: c.min_separation,
@@ -602,6 +612,8 @@ impl World {
                 max_switch_rate: c.max_switch_rate,
                 max_speed: c.max_speed,
                 settle_within: c.settle_within,
+                min_connectivity: c.min_connectivity,
+                max_disconnected: c.max_disconnected,
             },
             obstacles: self.obstacles[..explicit_obstacles]
                 .iter()

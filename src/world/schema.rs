@@ -32,6 +32,8 @@ pub struct WorldFile {
     pub disturbance: Option<Disturbance>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub noise: Option<Noise>,
+    #[serde(default, skip_serializing_if = "Network::is_default")]
+    pub network: Network,
     #[serde(default)]
     pub checks: ChecksSpec,
     pub obstacles: Vec<ObstacleEntry>,
@@ -426,6 +428,12 @@ pub struct ChecksSpec {
     /// s after each formation phase starts: by then every error is below the tolerance.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub settle_within: Option<f64>,
+    /// The smallest algebraic connectivity λ₂ of the communication graph at a logged tick (off when absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_connectivity: Option<f64>,
+    /// s: the longest the communication graph may stay disconnected at a stretch (off when absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_disconnected: Option<f64>,
 }
 
 /// `[formation] shape = {kind, spacing, origin}`: the formation's points generated
@@ -565,4 +573,109 @@ pub struct ObstacleField {
     /// rad, a rectangle's (default 0).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub angle: Option<f64>,
+}
+
+/// How the communication graph is built (`[network] kind`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GraphKind {
+    /// Everyone hears everyone: today's centralised motion mission, bit for bit.
+    #[default]
+    Complete,
+    /// Agents within `range` m of each other, recomputed every tick as they move.
+    Range,
+    /// The explicit `edges`, directed when `directed = true`.
+    Edges,
+    /// Each agent hears its `k` nearest others (directed: i hears j need not mean j hears i).
+    KNearest,
+}
+
+/// One `[[network.phases]]` entry: from `at` s on, this graph replaces the one before.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NetworkPhase {
+    /// s, > 0, increasing from phase to phase.
+    pub at: f64,
+    #[serde(default)]
+    pub kind: GraphKind,
+    /// m, for `kind = "range"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub range: Option<f64>,
+    /// `[from, to]` pairs (agent indices), for `kind = "edges"`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub edges: Vec<[usize; 2]>,
+    /// Whether `edges` are one-way (`[j, i]`: i hears j); both ways when false.
+    #[serde(default)]
+    pub directed: bool,
+    /// For `kind = "k_nearest"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub k: Option<usize>,
+}
+
+/// `[network]`: who hears whom, what the leaders know, and how far agents sense.
+/// The default (`kind = "complete"`, nothing else) is the centralised controller.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Network {
+    pub kind: GraphKind,
+    /// m, for `kind = "range"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub range: Option<f64>,
+    /// `[from, to]` pairs (agent indices), for `kind = "edges"`.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub edges: Vec<[usize; 2]>,
+    /// Whether `edges` are one-way (`[j, i]`: i hears j); both ways when false.
+    pub directed: bool,
+    /// For `kind = "k_nearest"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub k: Option<usize>,
+    /// Later graphs, each from its `at` on.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub phases: Vec<NetworkPhase>,
+    /// 1/s: rate at which each working link drops out (0: never).
+    pub drop_rate: f64,
+    /// s: mean duration of an outage (exponentially distributed).
+    pub outage: f64,
+    /// The agents that know the formation's velocity and barycenter.
+    pub leaders: Vec<usize>,
+    /// 1/s: gain κ of the distributed estimator of velocity and barycenter.
+    pub estimator_gain: f64,
+    /// s: age of every message, a whole number of ticks.
+    pub delay: f64,
+    /// m: obstacles and other agents farther than this are not perceived (`inf`: all are).
+    pub sensing_range: f64,
+}
+
+impl Default for Network {
+    fn default() -> Network {
+        Network {
+            kind: GraphKind::Complete,
+            range: None,
+            edges: Vec::new(),
+            directed: false,
+            k: None,
+            phases: Vec::new(),
+            drop_rate: 0.0,
+            outage: 1.0,
+            leaders: vec![0],
+            estimator_gain: 2.0,
+            delay: 0.0,
+            sensing_range: f64::INFINITY,
+        }
+    }
+}
+
+impl Network {
+    /// The default: no `[network]` table is written back for it.
+    pub fn is_default(&self) -> bool {
+        self == &Network::default()
+    }
+
+    /// Whether the motion mission is the distributed one (any graph but the complete
+    /// one, anywhere in the run, or drop-outs).
+    pub fn is_distributed(&self) -> bool {
+        self.kind != GraphKind::Complete
+            || self.phases.iter().any(|p| p.kind != GraphKind::Complete)
+            || self.drop_rate > 0.0
+    }
 }

@@ -173,6 +173,7 @@ pub(crate) fn validate(w: &World) -> Problems {
     // Placement needs valid shapes and radii: it checks every agent and obstacle
     // that is valid on its own, so a bad entry never hides another's problems.
     placement(&mut c, w, &agents_ok, &obstacles_ok);
+    network(&mut c, w);
     checks(&mut c, w);
     c.problems
 }
@@ -808,5 +809,123 @@ fn checks(c: &mut Checker, w: &World) {
     }
     if let Some(s) = k.settle_within {
         c.positive("checks.settle_within", s);
+    }
+    if let Some(s) = k.min_connectivity {
+        c.non_negative("checks.min_connectivity", s);
+    }
+    if let Some(s) = k.max_disconnected {
+        c.non_negative("checks.max_disconnected", s);
+    }
+}
+
+/// `[network]`: each graph's own keys, leaders, rates and the delay in whole ticks.
+fn network(c: &mut Checker, w: &World) {
+    let net = &w.network;
+    let n = w.agents.len();
+    graph_keys(c, "network", n, (net.kind, net.range, &net.edges, net.k));
+    let mut before = 0.0;
+    for (p, phase) in net.phases.iter().enumerate() {
+        let key = format!("network.phases[{p}]");
+        if c.positive(&format!("{key}.at"), phase.at) && phase.at <= before {
+            c.fail(
+                format!("{key}.at"),
+                format!("is {}, expected a time after the previous phase's {} s", show(phase.at), show(before)),
+            );
+        }
+        before = phase.at.max(before);
+        graph_keys(c, &key, n, (phase.kind, phase.range, &phase.edges, phase.k));
+    }
+    if c.non_negative("network.drop_rate", net.drop_rate) {
+        c.within("network.drop_rate", net.drop_rate, GAIN_RANGE, "1/s");
+    }
+    if c.positive("network.outage", net.outage) {
+        c.within("network.outage", net.outage, (DT_RANGE.0, MAX_TICKS), "s");
+    }
+    for (i, &l) in net.leaders.iter().enumerate() {
+        if l >= n {
+            c.fail(
+                format!("network.leaders[{i}]"),
+                format!("is {l}, expected an agent index below {n}"),
+            );
+        }
+    }
+    if net.is_distributed() && net.leaders.is_empty() {
+        c.fail(
+            "network.leaders",
+            "is empty, expected at least one agent that knows the formation's velocity and barycenter",
+        );
+    }
+    if c.positive("network.estimator_gain", net.estimator_gain) {
+        c.within("network.estimator_gain", net.estimator_gain, GAIN_RANGE, "1/s");
+    }
+    let dt = w.simulation.dt;
+    if c.non_negative("network.delay", net.delay) {
+        let ticks = net.delay / dt;
+        if (ticks - ticks.round()).abs() > 1e-6 * ticks.max(1.0) {
+            c.fail(
+                "network.delay",
+                format!("is {} s, expected a whole number of ticks of dt = {} s", show(net.delay), show(dt)),
+            );
+        } else if ticks > 1e6 {
+            c.fail("network.delay", format!("is {} ticks, expected at most 1e6", ticks.round()));
+        }
+    }
+    if net.sensing_range.is_nan() || net.sensing_range <= 0.0 {
+        c.fail(
+            "network.sensing_range",
+            format!("is {}, expected a number > 0 m (or inf: everything is perceived)", show(net.sensing_range)),
+        );
+    }
+}
+
+/// One graph's keys: each kind needs its own key and takes no other's.
+fn graph_keys(
+    c: &mut Checker,
+    section: &str,
+    n: usize,
+    (kind, range, edges, k): (super::GraphKind, Option<f64>, &[[usize; 2]], Option<usize>),
+) {
+    use super::GraphKind as G;
+    let key = |field: &str| format!("{section}.{field}");
+    let name = match kind {
+        G::Complete => "complete",
+        G::Range => "range",
+        G::Edges => "edges",
+        G::KNearest => "k_nearest",
+    };
+    let unused = |c: &mut Checker, field: &str, wanted: &str| {
+        c.fail(key(field), format!("is set but {section}.kind is \"{name}\"; expected it only with kind = \"{wanted}\""));
+    };
+    match (kind, range) {
+        (G::Range, None) => c.fail(key("range"), "is missing; expected the communication range in m with kind = \"range\""),
+        (G::Range, Some(r)) => {
+            if c.positive(&key("range"), r) {
+                c.within(&key("range"), r, LENGTH_RANGE, "m");
+            }
+        }
+        (_, Some(_)) => unused(c, "range", "range"),
+        _ => {}
+    }
+    match (kind, k) {
+        (G::KNearest, None) => c.fail(key("k"), "is missing; expected how many nearest agents each hears, with kind = \"k_nearest\""),
+        (G::KNearest, Some(k)) if k == 0 || k >= n.max(1) => c.fail(
+            key("k"),
+            format!("is {k}, expected at least 1 and fewer than the {n} agents"),
+        ),
+        (G::KNearest, _) => {}
+        (_, Some(_)) => unused(c, "k", "k_nearest"),
+        _ => {}
+    }
+    if kind == G::Edges && edges.is_empty() {
+        c.fail(key("edges"), "is empty; expected [from, to] pairs of agent indices with kind = \"edges\"");
+    } else if kind != G::Edges && !edges.is_empty() {
+        unused(c, "edges", "edges");
+    }
+    for (e, &[a, b]) in edges.iter().enumerate() {
+        if a >= n || b >= n {
+            c.fail(format!("{}[{e}]", key("edges")), format!("is [{a}, {b}], expected agent indices below {n}"));
+        } else if a == b {
+            c.fail(format!("{}[{e}]", key("edges")), format!("is [{a}, {b}], expected two different agents"));
+        }
     }
 }
