@@ -37,7 +37,9 @@ pub use events::Event;
 pub use reader::{parse_log, read_log, LogData, LogReadError, RawMessage};
 pub(crate) use reader::{parse_log_with, read_log_bytes, visit_log};
 pub(crate) use record::TickRecord;
-pub use summary::{AgentSummary, Collision, Extreme, PhaseSummary, RunSummary, INNER_TOLERANCE};
+pub use summary::{
+    AgentSummary, Collision, Extreme, NetworkSummary, PhaseSummary, RunSummary, INNER_TOLERANCE,
+};
 pub use time::nanos;
 pub(crate) use time::timestamp;
 pub(crate) use walk::OnDamage;

@@ -899,6 +899,8 @@ impl From<Summary> for RunSummary {
                 })
                 .collect(),
             max_stall: s.max_stall,
+            // Not in the log's summary message yet (branch `proto` owns it): the run's own checks have it.
+            network: None,
         }
     }
 }

@@ -98,6 +98,26 @@ pub struct RunSummary {
     /// `longest_stall` reaches it); `None` when the check is off.
     #[serde(default)]
     pub max_stall: Option<f64>,
+    /// With `[network]`: the communication graph over the run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub network: Option<NetworkSummary>,
+}
+
+/// The communication graph over a run (`[network]`, src/sim/network.rs).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct NetworkSummary {
+    /// The smallest λ₂ at a logged tick.
+    pub min_connectivity: Option<Extreme>,
+    /// s: the longest stretch disconnected, and when it began.
+    pub longest_disconnected: Option<Extreme>,
+    /// How many times the graph went from connected to disconnected (a start disconnected counts).
+    pub disconnections: u64,
+    /// The tick the current disconnected stretch began (while folding).
+    #[serde(skip)]
+    pub disconnected_since: Option<f64>,
+    /// Directed edges summed over ticks, and ticks: their mean is the graph's size.
+    pub edge_ticks: u64,
+    pub ticks: u64,
 }
 
 impl AgentSummary {

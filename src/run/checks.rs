@@ -25,7 +25,8 @@ pub struct CheckResult {
     #[serde(rename = "measured")]
     pub measured_value: Option<f64>,
     /// `"m"`, `"N"`, `"s"`, `"contacts"`, `"ticks"`, `"share"` (0–1 of an
-    /// agent's live ticks), `"1/s"` (per simulated second) or `"m/s"`.
+    /// agent's live ticks), `"1/s"` (per simulated second), `"m/s"` or `"λ₂"`
+    /// (the dimensionless algebraic connectivity of the communication graph).
     pub unit: &'static str,
     /// The limit, as the world states it (the human table's text).
     #[serde(rename = "limit_text")]
@@ -163,6 +164,7 @@ pub fn evaluate(world: &World, summary: &RunSummary) -> Vec<CheckResult> {
         });
     }
     out.extend(rate_checks(world, summary));
+    out.extend(network_checks(world, summary));
     if c.no_collisions {
         let counted: Vec<&Collision> = summary
             .collisions
@@ -536,6 +538,69 @@ fn phases_check(world: &World, summary: &RunSummary, limit: f64) -> CheckResult 
             }
         }),
     }
+}
+
+/// `min_connectivity` and `max_disconnected`, when the world sets them. A
+/// summary without the graph (rebuilt from a log: the log has no `/network`
+/// channel yet) fails them, saying so.
+fn network_checks(world: &World, summary: &RunSummary) -> Vec<CheckResult> {
+    let c = &world.checks;
+    let dt = world.simulation.dt;
+    let net = summary.network.as_ref();
+    let unmeasured = "not measured: no communication graph in this summary (a `[network]` world run by `nsbsim run`, not rebuilt from a log)";
+    let mut out = Vec::new();
+    if let Some(limit) = c.min_connectivity {
+        let e = net.and_then(|n| n.min_connectivity);
+        let fails = e.filter(|e| e.value < limit);
+        out.push(CheckResult {
+            name: "min_connectivity",
+            comparison: ">=",
+            limit_value: Some(limit),
+            measured_value: e.map(|e| e.value),
+            unit: "λ₂",
+            limit: format!("λ₂ ≥ {limit}"),
+            measured: e.map_or("not measured".into(), |e| show_past(e.value, limit, true, 4)),
+            agent: None,
+            t: e.map(|e| tick_time(e.t, dt)),
+            pass: e.is_some() && fails.is_none(),
+            detail: match (e, fails) {
+                (None, _) => Some(unmeasured.into()),
+                (_, Some(e)) => Some(format!(
+                    "the graph's algebraic connectivity fell to {} at t = {:.3} s",
+                    show_past(e.value, limit, true, 4),
+                    tick_time(e.t, dt)
+                )),
+                _ => None,
+            },
+        });
+    }
+    if let Some(limit) = c.max_disconnected {
+        let longest = net.map(|n| n.longest_disconnected);
+        let value = longest.map(|l| l.map_or(0.0, |e| e.value));
+        let fails = longest.flatten().filter(|e| e.value > limit + super::summary::TIME_SLACK);
+        out.push(CheckResult {
+            name: "max_disconnected",
+            comparison: "<=",
+            limit_value: Some(limit),
+            measured_value: value,
+            unit: "s",
+            limit: format!("disconnected ≤ {limit} s at a stretch"),
+            measured: value.map_or("not measured".into(), |v| format!("{v:.3} s")),
+            agent: None,
+            t: longest.flatten().map(|e| tick_time(e.t, dt)),
+            pass: value.is_some() && fails.is_none(),
+            detail: match (value, fails) {
+                (None, _) => Some(unmeasured.into()),
+                (_, Some(e)) => Some(format!(
+                    "the communication graph stayed disconnected for {:.3} s from t = {:.3} s",
+                    e.value,
+                    tick_time(e.t, dt)
+                )),
+                _ => None,
+            },
+        });
+    }
+    out
 }
 
 /// True when every check passed.

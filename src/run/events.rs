@@ -6,7 +6,7 @@ use foxglove::messages::log::Level;
 use super::checks::show_past;
 use super::summary::{track_stall, TIME_SLACK};
 use crate::log::{Collision, Event, Extreme};
-use crate::sim::Tick;
+use crate::sim::{NetworkTick, Tick};
 use crate::world::Checks;
 
 /// Saturation episodes closer than this are one `saturation` event, s: under
@@ -60,6 +60,16 @@ pub(crate) struct EventTracker {
     stall: Vec<Option<Extreme>>,
     stall_reported: Vec<bool>,
     checks: Checks,
+    network: NetworkEvents,
+}
+
+/// The communication graph's transitions and first violations.
+#[derive(Debug, Clone, Default)]
+struct NetworkEvents {
+    /// Since when the graph has been disconnected (`None`: connected or not yet seen).
+    disconnected_since: Option<f64>,
+    connectivity_violated: bool,
+    disconnected_violated: bool,
 }
 
 impl EventTracker {
@@ -75,12 +85,16 @@ impl EventTracker {
             stall: vec![None; n],
             stall_reported: vec![false; n],
             checks: checks.clone(),
+            network: NetworkEvents::default(),
         }
     }
 
     /// The events of one tick, appended to `out`; `collisions` are this tick's new contacts.
     pub(crate) fn observe(&mut self, tick: &Tick, collisions: &[Collision], out: &mut Vec<Event>) {
         let t = tick.t;
+        if let Some(net) = &tick.network {
+            self.network_tick(t, net, out);
+        }
         for &i in tick.failing {
             out.push(Event::new(
                 t,
@@ -258,6 +272,66 @@ impl EventTracker {
                 }
             }
             (None, false) => {}
+        }
+    }
+
+    /// The graph's events of one tick: disconnected / reconnected, and the first
+    /// tick past `min_connectivity` or `max_disconnected`.
+    fn network_tick(&mut self, t: f64, net: &NetworkTick, out: &mut Vec<Event>) {
+        let s = &mut self.network;
+        let edges = net.graph.edge_count();
+        match (net.components > 1, s.disconnected_since) {
+            (true, None) => {
+                s.disconnected_since = Some(t);
+                out.push(Event::new(
+                    t,
+                    Level::Warning,
+                    "network",
+                    format!(
+                        "communication graph disconnected: {} components, {edges} links",
+                        net.components
+                    ),
+                ));
+            }
+            (false, Some(since)) => {
+                s.disconnected_since = None;
+                out.push(Event::new(
+                    t,
+                    Level::Info,
+                    "network",
+                    format!(
+                        "communication graph reconnected after {:.3} s disconnected, {edges} links",
+                        t - since
+                    ),
+                ));
+            }
+            _ => {}
+        }
+        if let (Some(limit), Some(l2)) = (self.checks.min_connectivity, net.connectivity) {
+            if l2 < limit && !s.connectivity_violated {
+                s.connectivity_violated = true;
+                out.push(Event::new(
+                    t,
+                    Level::Error,
+                    "constraint",
+                    format!(
+                        "algebraic connectivity {} below min_connectivity {limit}",
+                        show_past(l2, limit, true, 4)
+                    ),
+                ));
+            }
+        }
+        if let (Some(limit), Some(since)) = (self.checks.max_disconnected, s.disconnected_since) {
+            let span = t + self.dt - since;
+            if span > limit + TIME_SLACK && !s.disconnected_violated {
+                s.disconnected_violated = true;
+                out.push(Event::new(
+                    t,
+                    Level::Error,
+                    "constraint",
+                    format!("communication graph disconnected for {span:.3} s since t = {since:.3} s, above max_disconnected {limit} s"),
+                ));
+            }
         }
     }
 

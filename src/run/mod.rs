@@ -225,6 +225,9 @@ fn run_here(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
             tick.agents.iter().map(AgentSample::from),
             &collisions,
         );
+        if let Some(net) = &tick.network {
+            summary.observe_network(tick.t, tick_dt, net);
+        }
         events.clear();
         tracker.observe(&tick, &collisions, &mut events);
         for e in &events {

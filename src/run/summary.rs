@@ -3,7 +3,8 @@
 
 use crate::geometry::nearest_agents;
 use crate::log::{
-    AgentMsg, AgentSummary, Collision, Extreme, LogData, PhaseSummary, RunSummary, INNER_TOLERANCE,
+    AgentMsg, AgentSummary, Collision, Extreme, LogData, NetworkSummary, PhaseSummary, RunSummary,
+    INNER_TOLERANCE,
 };
 use crate::math::{inf_norm, Vec2};
 use crate::sim::{AgentTick, Body, Contact};
@@ -47,6 +48,17 @@ pub(crate) const TIME_SLACK: f64 = 1e-9;
 fn keep_min(slot: &mut Option<Extreme>, value: f64, t: f64, other: Option<usize>) {
     if slot.is_none_or(|e| value < e.value) {
         *slot = Some(Extreme { value, t, other });
+    }
+}
+
+/// The largest `value`, stamped with `since` (when the stretch it measures began).
+fn keep_max_from(slot: &mut Option<Extreme>, value: f64, since: f64) {
+    if slot.is_none_or(|e| value > e.value) {
+        *slot = Some(Extreme {
+            value,
+            t: since,
+            other: None,
+        });
     }
 }
 
@@ -194,6 +206,29 @@ impl RunSummary {
         self.collisions.extend_from_slice(collisions);
         self.ticks = k + 1;
         self.t_end = t;
+    }
+
+    /// One tick of the communication graph (`t`: the tick's time, `dt`: its length).
+    pub(crate) fn observe_network(&mut self, t: f64, dt: f64, net: &crate::sim::NetworkTick) {
+        let s = self.network.get_or_insert_with(NetworkSummary::default);
+        if let Some(l2) = net.connectivity {
+            keep_min(&mut s.min_connectivity, l2, t, None);
+        }
+        let connected = net.components <= 1;
+        match (connected, s.disconnected_since) {
+            (false, None) => {
+                s.disconnected_since = Some(t);
+                s.disconnections += 1;
+            }
+            (true, Some(_)) => s.disconnected_since = None,
+            _ => {}
+        }
+        if let Some(since) = s.disconnected_since {
+            // Through the end of this tick.
+            keep_max_from(&mut s.longest_disconnected, t + dt - since, since);
+        }
+        s.edge_ticks += net.graph.edge_count() as u64;
+        s.ticks += 1;
     }
 
     /// One tick of the current phase's settling: `all_below` when every

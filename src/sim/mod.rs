@@ -166,6 +166,8 @@ pub struct Simulation {
     q: Vec<Vec2>,
     v: Vec<Vec2>,
     near: Vec<Option<Nearest>>,
+    /// With a finite `sensing_range`: `near` as the controller sees it.
+    sensed: Vec<Option<Nearest>>,
     /// Each agent's last search of the fixed obstacles, where the next starts.
     warm: Vec<WarmStart>,
     /// With `max_active` ≥ 2: the obstacles within the controller's reach.
@@ -209,6 +211,7 @@ impl Simulation {
             q,
             v,
             near: vec![None; n],
+            sensed: Vec::new(),
             warm: vec![WarmStart::default(); n],
             around: vec![Vec::new(); n],
             near_agent: vec![None; n],
@@ -277,13 +280,14 @@ impl Simulation {
         self.failing = self.update_live(t);
         self.obstacles.move_to(t);
         self.perceive();
+        let limited = self.limit_sensing();
         if let Some(net) = &mut self.network {
             net.update(k, t, &self.q_true, &self.live);
         }
         let perceive = lap.split();
         // Steps 3-9.
         let seen = Perceived {
-            nearest: &self.near,
+            nearest: if limited { &self.sensed } else { &self.near },
             around: &self.around,
             nearest_agent: &self.near_agent,
             live: &self.live,

@@ -64,6 +64,26 @@ impl Simulation {
         }
     }
 
+    /// `[network] sensing_range`: what the controller is handed has nothing
+    /// farther than the range (the record keeps the true nearest obstacle, so
+    /// clearances and contacts are still measured). Returns whether it applies.
+    pub(super) fn limit_sensing(&mut self) -> bool {
+        let range = self.world.network.sensing_range;
+        if !range.is_finite() {
+            return false;
+        }
+        let seen = |n: &Option<Nearest>| n.filter(|n| n.clearance <= range);
+        self.sensed.clear();
+        self.sensed.extend(self.near.iter().map(seen));
+        for around in &mut self.around {
+            around.retain(|n| n.clearance <= range);
+        }
+        for n in &mut self.near_agent {
+            *n = seen(n);
+        }
+        true
+    }
+
     /// Failed agents are moving obstacles (circles of their radius) to the
     /// live ones; failed agent `j` is named obstacle `obstacles.len() + j`.
     fn perceive_failed(&mut self) {
