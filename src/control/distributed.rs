@@ -74,12 +74,6 @@ impl Distributed {
         }
     }
 
-    /// The estimate of `(V, b_d)` agent `i` holds.
-    #[cfg(test)]
-    pub fn estimate(&self, i: usize) -> (Vec2, Vec2) {
-        (self.v_hat[i], self.xi_hat[i])
-    }
-
     /// One tick: updates the estimates over `graph` and writes each live
     /// agent's motion velocity `vm_i` (before saturation) into `out`, zero for
     /// failed agents.

@@ -13,6 +13,7 @@ mod live;
 mod log;
 mod metrics;
 mod moving;
+mod network;
 mod paper;
 mod phases;
 mod pinned_logs;

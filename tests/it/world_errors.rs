@@ -1130,6 +1130,8 @@ fn schema_keys() -> Vec<String> {
         ("AgentGroup", &["agent_groups[]."]),
         ("ObstacleField", &["obstacle_fields[]."]),
         ("ObstacleEntry", &[]),
+        ("Network", &["network."]),
+        ("NetworkPhase", &["network.phases[]."]),
     ];
     let mut keys = Vec::new();
     let mut current: Option<&[&str]> = None;
