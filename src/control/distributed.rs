@@ -100,7 +100,8 @@ impl Distributed {
                 out[i] = Vec2::ZERO;
                 continue;
             }
-            let (mut vf, mut sum_v, mut sum_xi, mut deg) = (Vec2::ZERO, Vec2::ZERO, Vec2::ZERO, 0.0);
+            let (mut vf, mut sum_v, mut sum_xi, mut deg) =
+                (Vec2::ZERO, Vec2::ZERO, Vec2::ZERO, 0.0);
             for &j in graph.neighbours(i) {
                 let (j, m) = (j as usize, old[j as usize]);
                 if !live[j] {
@@ -116,9 +117,8 @@ impl Distributed {
                 xi_hat[i] = (self.xi_hat[i] + step * sum_xi) / (1.0 + step * deg);
             }
             let own_point = xi_hat[i] + offsets[i];
-            out[i] = self.formation_gain * vf
-                + v_hat[i]
-                + self.barycenter_gain * (own_point - q[i]);
+            out[i] =
+                self.formation_gain * vf + v_hat[i] + self.barycenter_gain * (own_point - q[i]);
         }
         (self.v_hat, self.xi_hat) = (v_hat, xi_hat);
     }

@@ -15,7 +15,10 @@ pub(crate) enum Links {
     /// Agents whose centres are within this distance, m (both ways).
     Range(f64),
     /// Explicit `[from, to]` pairs; both ways unless `directed`.
-    Edges { edges: Vec<[usize; 2]>, directed: bool },
+    Edges {
+        edges: Vec<[usize; 2]>,
+        directed: bool,
+    },
     /// Each agent hears its k nearest live others (ties by index).
     KNearest(usize),
 }
@@ -55,7 +58,7 @@ impl Graph {
     }
 
     /// Rebuilds from `(from, to)` pairs (any order, duplicates and self-loops dropped).
-    pub(crate) fn set_edges(&mut self, n: usize, pairs: &mut [(u32, u32)]) {
+    pub fn set_edges(&mut self, n: usize, pairs: &mut [(u32, u32)]) {
         // Sort by receiver then sender: a counting sort would do, this is O(E log E) and simple.
         pairs.sort_unstable_by_key(|&(j, i)| (i, j));
         self.start.clear();
@@ -105,7 +108,9 @@ impl Graph {
                 parent[a.max(b)] = a.min(b);
             }
         }
-        (0..n).filter(|&i| live[i] && root(&mut parent, i) == i).count()
+        (0..n)
+            .filter(|&i| live[i] && root(&mut parent, i) == i)
+            .count()
     }
 
     /// λ₂ of the symmetrised Laplacian over the live agents: exactly 0 when they
@@ -139,7 +144,13 @@ fn laplacian(g: &Graph, live: &[bool], x: &[f64], y: &mut [f64]) {
 
 /// Removes from `x` its component along 𝟙 over the live agents.
 fn deflate(x: &mut [f64], live: &[bool], count: f64) {
-    let mean = x.iter().zip(live).filter(|(_, &l)| l).map(|(v, _)| v).sum::<f64>() / count;
+    let mean = x
+        .iter()
+        .zip(live)
+        .filter(|(_, &l)| l)
+        .map(|(v, _)| v)
+        .sum::<f64>()
+        / count;
     for (v, &l) in x.iter_mut().zip(live) {
         *v = if l { *v - mean } else { 0.0 };
     }
@@ -154,7 +165,9 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 fn lanczos_lambda2(g: &Graph, live: &[bool], steps: usize) -> f64 {
     let n = g.len();
     let count = live.iter().filter(|&&l| l).count() as f64;
-    let mut q: Vec<f64> = (0..n).map(|i| libm::sin(1.0 + 0.7 * i as f64) + 0.1).collect();
+    let mut q: Vec<f64> = (0..n)
+        .map(|i| libm::sin(1.0 + 0.7 * i as f64) + 0.1)
+        .collect();
     deflate(&mut q, live, count);
     let norm = dot(&q, &q).sqrt();
     q.iter_mut().for_each(|v| *v /= norm);
@@ -194,8 +207,12 @@ fn smallest_tridiagonal_eigenvalue(a: &[f64], b: &[f64]) -> f64 {
         let right = b.get(i).map_or(0.0, |x| x.abs());
         left + right
     };
-    let mut lo = (0..a.len()).map(|i| a[i] - radius(i)).fold(f64::INFINITY, f64::min);
-    let mut hi = (0..a.len()).map(|i| a[i] + radius(i)).fold(f64::NEG_INFINITY, f64::max);
+    let mut lo = (0..a.len())
+        .map(|i| a[i] - radius(i))
+        .fold(f64::INFINITY, f64::min);
+    let mut hi = (0..a.len())
+        .map(|i| a[i] + radius(i))
+        .fold(f64::NEG_INFINITY, f64::max);
     // How many eigenvalues are below x.
     let below = |x: f64| {
         let mut count = 0;
@@ -247,7 +264,9 @@ impl Grid {
         let extent = (hi - lo).max(Vec2::splat(0.0));
         // At most ~12n + 1 cells whatever the spread (a line of agents included).
         let per = 4.0 * count as f64;
-        let min_cell = (extent.x * extent.y / per).sqrt().max(extent.max_element() / per);
+        let min_cell = (extent.x * extent.y / per)
+            .sqrt()
+            .max(extent.max_element() / per);
         let cell = cell.max(min_cell).max(1e-9);
         let cols = ((extent.x / cell).floor() as i64 + 1).max(1);
         let rows = ((extent.y / cell).floor() as i64 + 1).max(1);
@@ -294,7 +313,9 @@ impl Grid {
                     continue;
                 }
                 let k = self.index((x, y));
-                self.order[self.start[k]..self.start[k + 1]].iter().for_each(|&j| f(j));
+                self.order[self.start[k]..self.start[k + 1]]
+                    .iter()
+                    .for_each(|&j| f(j));
             }
         }
     }
@@ -308,7 +329,11 @@ pub(crate) fn candidate_edges(links: &Links, q: &[Vec2], live: &[bool], out: &mu
     match links {
         Links::Complete => {
             for i in (0..n).filter(|&i| live[i]) {
-                out.extend((0..n).filter(|&j| j != i && live[j]).map(|j| (j as u32, i as u32)));
+                out.extend(
+                    (0..n)
+                        .filter(|&j| j != i && live[j])
+                        .map(|j| (j as u32, i as u32)),
+                );
             }
         }
         Links::Edges { edges, directed } => {

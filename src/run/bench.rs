@@ -504,3 +504,69 @@ mod tests {
         assert!(row.log_bytes > agents.compressed);
     }
 }
+
+/// The communication graph's cost against separation's (`[network] kind =
+/// "range"`), s per tick, on the positions of [`world_text`]'s world as it runs.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GraphRow {
+    pub agents: usize,
+    /// m: the communication range.
+    pub range: f64,
+    pub ticks: u64,
+    /// Mean directed edges per tick.
+    pub edges: f64,
+    /// s per tick: the range graph from the grid, its compressed rows and its components.
+    pub graph: f64,
+    /// s per logged tick (10 Hz): λ₂ by Lanczos.
+    pub lambda2: f64,
+    /// s per tick: each agent's nearest other agent from the BVH (the separation query).
+    pub separation: f64,
+}
+
+/// Measures [`GraphRow`] for `agents` over `ticks` ticks at communication `range`.
+pub fn measure_graph(agents: usize, range: f64, ticks: u64) -> GraphRow {
+    use crate::geometry::{candidate_edges, nearest_agents, Graph, Links};
+    let world = World::parse(&world_text(agents, 0, ticks), "bench.toml")
+        .expect("the generated world is valid");
+    let n = world.agents.len();
+    let radii: Vec<f64> = world.agents.iter().map(|a| a.radius).collect();
+    let live = vec![true; n];
+    let mut sim = Simulation::new(world);
+    let (mut q, mut pairs, mut graph) = (vec![Vec2::ZERO; n], Vec::new(), Graph::default());
+    let mut near = vec![None; n];
+    let (mut t_graph, mut t_l2, mut t_sep) = (Duration::ZERO, Duration::ZERO, Duration::ZERO);
+    let (mut edges, mut logged, mut k) = (0usize, 0u32, 0u64);
+    let mut sink = 0.0;
+    while !sim.finished() {
+        let tick = sim.step().expect("the bench world stays finite");
+        q.iter_mut().zip(tick.agents).for_each(|(q, a)| *q = a.q);
+        let start = Instant::now();
+        candidate_edges(&Links::Range(range), &q, &live, &mut pairs);
+        graph.set_edges(n, &mut pairs);
+        sink += graph.components(&live) as f64;
+        let built = Instant::now();
+        nearest_agents(&q, &radii, &mut near);
+        t_sep += built.elapsed();
+        t_graph += built - start;
+        edges += graph.edge_count();
+        // λ₂ at the log's rate, 10 Hz = every 20th tick of 5 ms.
+        if k.is_multiple_of(20) {
+            let start = Instant::now();
+            sink += graph.algebraic_connectivity(&live);
+            t_l2 += start.elapsed();
+            logged += 1;
+        }
+        k += 1;
+    }
+    std::hint::black_box(sink);
+    let per = k.max(1) as f64;
+    GraphRow {
+        agents: n,
+        range,
+        ticks: k,
+        edges: edges as f64 / per,
+        graph: t_graph.as_secs_f64() / per,
+        lambda2: t_l2.as_secs_f64() / logged.max(1) as f64,
+        separation: t_sep.as_secs_f64() / per,
+    }
+}

@@ -559,7 +559,9 @@ fn network_checks(world: &World, summary: &RunSummary) -> Vec<CheckResult> {
             measured_value: e.map(|e| e.value),
             unit: "λ₂",
             limit: format!("λ₂ ≥ {limit}"),
-            measured: e.map_or("not measured".into(), |e| show_past(e.value, limit, true, 4)),
+            measured: e.map_or("not measured".into(), |e| {
+                show_past(e.value, limit, true, 4)
+            }),
             agent: None,
             t: e.map(|e| tick_time(e.t, dt)),
             pass: e.is_some() && fails.is_none(),
@@ -577,7 +579,9 @@ fn network_checks(world: &World, summary: &RunSummary) -> Vec<CheckResult> {
     if let Some(limit) = c.max_disconnected {
         let longest = net.map(|n| n.longest_disconnected);
         let value = longest.map(|l| l.map_or(0.0, |e| e.value));
-        let fails = longest.flatten().filter(|e| e.value > limit + super::summary::TIME_SLACK);
+        let fails = longest
+            .flatten()
+            .filter(|e| e.value > limit + super::summary::TIME_SLACK);
         out.push(CheckResult {
             name: "max_disconnected",
             comparison: "<=",

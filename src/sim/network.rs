@@ -48,7 +48,13 @@ pub(crate) struct Network {
     last: u64,
 }
 
-fn links(kind: GraphKind, range: Option<f64>, edges: &[[usize; 2]], directed: bool, k: Option<usize>) -> Links {
+fn links(
+    kind: GraphKind,
+    range: Option<f64>,
+    edges: &[[usize; 2]],
+    directed: bool,
+    k: Option<usize>,
+) -> Links {
     match kind {
         GraphKind::Complete => Links::Complete,
         GraphKind::Range => Links::Range(range.unwrap_or(0.0)),
@@ -100,7 +106,12 @@ impl Network {
 
     /// The graph of tick `k` at time `t` over the live agents at `q`.
     pub fn update(&mut self, k: u64, t: f64, q: &[Vec2], live: &[bool]) {
-        let links = &self.phases[self.phases.iter().rposition(|(at, _)| *at <= t).unwrap_or(0)].1;
+        let links = &self.phases[self
+            .phases
+            .iter()
+            .rposition(|(at, _)| *at <= t)
+            .unwrap_or(0)]
+        .1;
         candidate_edges(links, q, live, &mut self.pairs);
         if self.drop_per_tick > 0.0 {
             self.drop_links(k);
@@ -161,7 +172,9 @@ impl Network {
         if self.uniform() > self.drop_per_tick {
             return true;
         }
-        let ticks = (-libm::log(self.uniform()) * self.outage_ticks).ceil().max(1.0);
+        let ticks = (-libm::log(self.uniform()) * self.outage_ticks)
+            .ceil()
+            .max(1.0);
         self.down.insert(link, k + ticks as u64);
         false
     }

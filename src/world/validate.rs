@@ -829,7 +829,11 @@ fn network(c: &mut Checker, w: &World) {
         if c.positive(&format!("{key}.at"), phase.at) && phase.at <= before {
             c.fail(
                 format!("{key}.at"),
-                format!("is {}, expected a time after the previous phase's {} s", show(phase.at), show(before)),
+                format!(
+                    "is {}, expected a time after the previous phase's {} s",
+                    show(phase.at),
+                    show(before)
+                ),
             );
         }
         before = phase.at.max(before);
@@ -856,7 +860,12 @@ fn network(c: &mut Checker, w: &World) {
         );
     }
     if c.positive("network.estimator_gain", net.estimator_gain) {
-        c.within("network.estimator_gain", net.estimator_gain, GAIN_RANGE, "1/s");
+        c.within(
+            "network.estimator_gain",
+            net.estimator_gain,
+            GAIN_RANGE,
+            "1/s",
+        );
     }
     let dt = w.simulation.dt;
     if c.non_negative("network.delay", net.delay) {
@@ -864,16 +873,26 @@ fn network(c: &mut Checker, w: &World) {
         if (ticks - ticks.round()).abs() > 1e-6 * ticks.max(1.0) {
             c.fail(
                 "network.delay",
-                format!("is {} s, expected a whole number of ticks of dt = {} s", show(net.delay), show(dt)),
+                format!(
+                    "is {} s, expected a whole number of ticks of dt = {} s",
+                    show(net.delay),
+                    show(dt)
+                ),
             );
         } else if ticks > 1e6 {
-            c.fail("network.delay", format!("is {} ticks, expected at most 1e6", ticks.round()));
+            c.fail(
+                "network.delay",
+                format!("is {} ticks, expected at most 1e6", ticks.round()),
+            );
         }
     }
     if net.sensing_range.is_nan() || net.sensing_range <= 0.0 {
         c.fail(
             "network.sensing_range",
-            format!("is {}, expected a number > 0 m (or inf: everything is perceived)", show(net.sensing_range)),
+            format!(
+                "is {}, expected a number > 0 m (or inf: everything is perceived)",
+                show(net.sensing_range)
+            ),
         );
     }
 }
@@ -897,7 +916,10 @@ fn graph_keys(
         c.fail(key(field), format!("is set but {section}.kind is \"{name}\"; expected it only with kind = \"{wanted}\""));
     };
     match (kind, range) {
-        (G::Range, None) => c.fail(key("range"), "is missing; expected the communication range in m with kind = \"range\""),
+        (G::Range, None) => c.fail(
+            key("range"),
+            "is missing; expected the communication range in m with kind = \"range\"",
+        ),
         (G::Range, Some(r)) => {
             if c.positive(&key("range"), r) {
                 c.within(&key("range"), r, LENGTH_RANGE, "m");
@@ -907,7 +929,10 @@ fn graph_keys(
         _ => {}
     }
     match (kind, k) {
-        (G::KNearest, None) => c.fail(key("k"), "is missing; expected how many nearest agents each hears, with kind = \"k_nearest\""),
+        (G::KNearest, None) => c.fail(
+            key("k"),
+            "is missing; expected how many nearest agents each hears, with kind = \"k_nearest\"",
+        ),
         (G::KNearest, Some(k)) if k == 0 || k >= n.max(1) => c.fail(
             key("k"),
             format!("is {k}, expected at least 1 and fewer than the {n} agents"),
@@ -917,15 +942,24 @@ fn graph_keys(
         _ => {}
     }
     if kind == G::Edges && edges.is_empty() {
-        c.fail(key("edges"), "is empty; expected [from, to] pairs of agent indices with kind = \"edges\"");
+        c.fail(
+            key("edges"),
+            "is empty; expected [from, to] pairs of agent indices with kind = \"edges\"",
+        );
     } else if kind != G::Edges && !edges.is_empty() {
         unused(c, "edges", "edges");
     }
     for (e, &[a, b]) in edges.iter().enumerate() {
         if a >= n || b >= n {
-            c.fail(format!("{}[{e}]", key("edges")), format!("is [{a}, {b}], expected agent indices below {n}"));
+            c.fail(
+                format!("{}[{e}]", key("edges")),
+                format!("is [{a}, {b}], expected agent indices below {n}"),
+            );
         } else if a == b {
-            c.fail(format!("{}[{e}]", key("edges")), format!("is [{a}, {b}], expected two different agents"));
+            c.fail(
+                format!("{}[{e}]", key("edges")),
+                format!("is [{a}, {b}], expected two different agents"),
+            );
         }
     }
 }

@@ -102,23 +102,37 @@ fn a_complete_network_table_is_the_centralised_controller_bit_for_bit() {
         let mut q = Vec::new();
         while !sim.finished() {
             let tick = sim.step().unwrap();
-            q.extend(tick.agents.iter().map(|a| (a.q.x.to_bits(), a.q.y.to_bits())));
+            q.extend(
+                tick.agents
+                    .iter()
+                    .map(|a| (a.q.x.to_bits(), a.q.y.to_bits())),
+            );
             assert!(tick.network.is_none());
         }
         q
     };
-    assert_eq!(run(""), run("[network]\nkind = \"complete\"\nleaders = [0, 1]\n"));
+    assert_eq!(
+        run(""),
+        run("[network]\nkind = \"complete\"\nleaders = [0, 1]\n")
+    );
 }
 
 /// Two graphs, each disconnected on its own, whose union is the path 0-1-2-3-4,
 /// switched every 0.25 s.
 fn alternating(duration: f64) -> String {
-    let mut s = String::from("[network]\nkind = \"edges\"\nedges = [[0, 1], [2, 3]]\nleaders = [0]\n");
+    let mut s =
+        String::from("[network]\nkind = \"edges\"\nedges = [[0, 1], [2, 3]]\nleaders = [0]\n");
     let mut t = 0.25;
     let mut odd = true;
     while t < duration {
-        let edges = if odd { "[[1, 2], [3, 4]]" } else { "[[0, 1], [2, 3]]" };
-        s.push_str(&format!("[[network.phases]]\nat = {t}\nkind = \"edges\"\nedges = {edges}\n"));
+        let edges = if odd {
+            "[[1, 2], [3, 4]]"
+        } else {
+            "[[0, 1], [2, 3]]"
+        };
+        s.push_str(&format!(
+            "[[network.phases]]\nat = {t}\nkind = \"edges\"\nedges = {edges}\n"
+        ));
         t += 0.25;
         odd = !odd;
     }
@@ -141,8 +155,13 @@ fn a_switching_graph_that_is_only_jointly_connected_still_converges() {
 fn a_graph_that_stays_disconnected_does_not_converge_and_the_run_says_so() {
     let dir = tempfile::tempdir().unwrap();
     // Agents 3 and 4 hear only each other: no leader, so they never learn the velocity.
-    let split = "[network]\nkind = \"edges\"\nedges = [[0, 1], [1, 2], [2, 0], [3, 4]]\nleaders = [0]\n";
-    let world = paper_a(split, 30.0, "[checks]\nmax_stall = 10.0\nmax_disconnected = 5.0\nmin_connectivity = 0.1\n");
+    let split =
+        "[network]\nkind = \"edges\"\nedges = [[0, 1], [1, 2], [2, 0], [3, 4]]\nleaders = [0]\n";
+    let world = paper_a(
+        split,
+        30.0,
+        "[checks]\nmax_stall = 10.0\nmax_disconnected = 5.0\nmin_connectivity = 0.1\n",
+    );
     let opts = RunOptions {
         output: dir.path().join("split.mcap"),
         ..RunOptions::default()
@@ -150,13 +169,20 @@ fn a_graph_that_stays_disconnected_does_not_converge_and_the_run_says_so() {
     let o = run(world, &opts).unwrap();
     let net = o.summary.network.as_ref().expect("the graph is summarised");
     assert_eq!(net.disconnections, 1);
-    assert!((net.longest_disconnected.unwrap().value - 30.0).abs() < 1e-6, "{net:?}");
+    assert!(
+        (net.longest_disconnected.unwrap().value - 30.0).abs() < 1e-6,
+        "{net:?}"
+    );
     assert_eq!(net.min_connectivity.unwrap().value, 0.0);
     // Agents 3 and 4 fall behind at 2 m/s and stall; 0-2 form their part.
     for a in &o.summary.agents {
         if a.id >= 3 {
             assert!(a.final_position_error > 30.0, "{a:?}");
-            assert!(o.summary.stalled(a).is_some(), "agent {} stalled: {a:?}", a.id);
+            assert!(
+                o.summary.stalled(a).is_some(),
+                "agent {} stalled: {a:?}",
+                a.id
+            );
         } else {
             assert!(a.final_position_error < 0.05, "{a:?}");
         }
@@ -171,7 +197,9 @@ fn a_graph_that_stays_disconnected_does_not_converge_and_the_run_says_so() {
             .iter()
             .any(|e| e.data.windows(text.len()).any(|w| w == text.as_bytes()))
     };
-    assert!(said("communication graph disconnected: 2 components, 8 links"));
+    assert!(said(
+        "communication graph disconnected: 2 components, 8 links"
+    ));
     assert!(said("above max_disconnected 5 s"));
 }
 
@@ -184,7 +212,10 @@ fn a_leader_alone_knows_the_velocity_and_the_others_follow() {
     let lone = "[network]\nkind = \"edges\"\nedges = [[0, 1], [1, 2], [2, 3], [3, 4], [4, 0]]\nleaders = [0]\nestimator_gain = 0.05\n";
     let slow = simulate(paper_a(lone, 60.0, ""), false);
     eprintln!("κ = 2: {m:?}\nκ = 0.05: {slow:?}");
-    assert!(slow.final_error > m.final_error, "a slower estimator follows worse");
+    assert!(
+        slow.final_error > m.final_error,
+        "a slower estimator follows worse"
+    );
 }
 
 #[test]
@@ -203,7 +234,11 @@ fn link_drop_outs_repeat_with_the_seed_and_change_with_it() {
         w.simulation.seed = seed;
         w
     };
-    let (a, b, c) = (simulate(world(3), true), simulate(world(3), true), simulate(world(4), true));
+    let (a, b, c) = (
+        simulate(world(3), true),
+        simulate(world(3), true),
+        simulate(world(4), true),
+    );
     assert_eq!(a.edges, b.edges);
     assert_ne!(a.edges, c.edges);
     // Links do drop (the full ring has 10 directed edges) and come back.
@@ -251,22 +286,45 @@ fn network_keys_are_validated_with_located_errors() {
             "name = \"v\"\n[simulation]\nduration = 1.0\n[formation]\npoints = [[0.0, 0.0], [5.0, 0.0]]\n\
              [[agents]]\nstart = [0.0, 0.0]\n[[agents]]\nstart = [5.0, 0.0]\n[network]\n{network}"
         );
-        World::parse(&text, "v.toml").map(|_| ()).unwrap_err().to_string()
+        World::parse(&text, "v.toml")
+            .map(|_| ())
+            .unwrap_err()
+            .to_string()
     };
     let e = bad("kind = \"range\"\n");
-    assert!(e.contains("v.toml:9") && e.contains("network.range") && e.contains("is missing"), "{e}");
+    assert!(
+        e.contains("v.toml:9") && e.contains("network.range") && e.contains("is missing"),
+        "{e}"
+    );
     let e = bad("kind = \"k_nearest\"\nk = 2\n");
-    assert!(e.contains("v.toml:11") && e.contains("`network.k`") && e.contains("fewer than the 2 agents"), "{e}");
+    assert!(
+        e.contains("v.toml:11")
+            && e.contains("`network.k`")
+            && e.contains("fewer than the 2 agents"),
+        "{e}"
+    );
     let e = bad("kind = \"edges\"\nedges = [[0, 2]]\n");
-    assert!(e.contains("v.toml:11") && e.contains("network.edges[0]") && e.contains("below 2"), "{e}");
+    assert!(
+        e.contains("v.toml:11") && e.contains("network.edges[0]") && e.contains("below 2"),
+        "{e}"
+    );
     let e = bad("kind = \"edges\"\nedges = [[0, 1]]\ndelay = 0.0123\n");
-    assert!(e.contains("v.toml:12") && e.contains("whole number of ticks"), "{e}");
+    assert!(
+        e.contains("v.toml:12") && e.contains("whole number of ticks"),
+        "{e}"
+    );
     let e = bad("range = 4.0\n");
-    assert!(e.contains("network.range") && e.contains("only with kind = \"range\""), "{e}");
+    assert!(
+        e.contains("network.range") && e.contains("only with kind = \"range\""),
+        "{e}"
+    );
     let e = bad("kind = \"ring\"\n");
     assert!(e.contains("v.toml:10") && e.contains("network.kind"), "{e}");
     let e = bad("kind = \"edges\"\nedges = [[0, 1]]\nleaders = []\n");
-    assert!(e.contains("network.leaders") && e.contains("at least one"), "{e}");
+    assert!(
+        e.contains("network.leaders") && e.contains("at least one"),
+        "{e}"
+    );
     let e = bad("sensing_range = 0.0\n");
     assert!(e.contains("network.sensing_range"), "{e}");
 }
@@ -284,8 +342,12 @@ fn network_keys_are_sweepable_as_dotted_overrides() {
     )
     .unwrap_or_else(|e| panic!("{e:?}"));
     assert_eq!((w.network.drop_rate, w.network.delay), (0.5, 0.05));
-    let e = World::with_dotted(&text, "d.toml", &[("network.drop_rate".into(), toml::Value::Float(-1.0))])
-        .unwrap_err();
+    let e = World::with_dotted(
+        &text,
+        "d.toml",
+        &[("network.drop_rate".into(), toml::Value::Float(-1.0))],
+    )
+    .unwrap_err();
     assert_eq!(e[0].override_index, Some(0), "{e:?}");
 }
 
@@ -297,9 +359,22 @@ fn passes_its_checks(name: &str) {
     };
     let o = run(load(name), &opts).unwrap();
     let results = evaluate(&o.world, &o.summary);
-    let worst = o.summary.agents.iter().map(|a| a.final_position_error).fold(0.0, f64::max);
-    let settled = o.summary.agents.iter().map(|a| a.settled_since.unwrap_or(f64::INFINITY)).fold(0.0, f64::max);
-    eprintln!("{name}: final error {worst:.2e} m, settled {settled:.2} s, network {:?}", o.summary.network);
+    let worst = o
+        .summary
+        .agents
+        .iter()
+        .map(|a| a.final_position_error)
+        .fold(0.0, f64::max);
+    let settled = o
+        .summary
+        .agents
+        .iter()
+        .map(|a| a.settled_since.unwrap_or(f64::INFINITY))
+        .fold(0.0, f64::max);
+    eprintln!(
+        "{name}: final error {worst:.2e} m, settled {settled:.2} s, network {:?}",
+        o.summary.network
+    );
     assert!(all_pass(&results), "{results:#?}");
 }
 
@@ -311,4 +386,16 @@ fn the_distributed_ring_world_passes_its_checks_through_its_drop_outs() {
 #[test]
 fn the_leader_follower_world_passes_its_checks() {
     passes_its_checks("leader-follower");
+}
+
+/// Measured, not asserted (speed is `nsbsim bench`'s business): printed for docs/network.md.
+#[test]
+fn a_1000_agent_range_graph_costs_about_what_separation_does() {
+    let row = nsbsim::run::bench::measure_graph(1000, 10.0, 40);
+    eprintln!("{row:?}");
+    assert_eq!(row.agents, 1000);
+    assert!(
+        row.edges > 1000.0,
+        "a 10 m range on a 3 m grid links every agent to several"
+    );
 }
