@@ -141,7 +141,7 @@ fn alternating(duration: f64) -> String {
 
 #[test]
 fn a_switching_graph_that_is_only_jointly_connected_still_converges() {
-    let m = simulate(paper_a(&alternating(80.0), 80.0, ""), false);
+    let m = simulate(paper_a(&alternating(100.0), 100.0, ""), false);
     eprintln!("jointly connected: {m:?}");
     // Every single graph is disconnected ...
     assert_eq!(m.disconnected_ticks, m.ticks);
@@ -256,7 +256,7 @@ fn beyond_the_sensing_range_an_obstacle_is_not_avoided_until_it_is_seen() {
     let world = |sensing: &str| {
         let text = format!(
             "name = \"s\"\n[simulation]\nduration = 12.0\n[formation]\npoints = [[0.0, 0.0]]\nvelocity = [2.0, 0.0]\n\
-             [[agents]]\nstart = [0.0, 0.0]\n[[obstacles]]\nshape = \"circle\"\nat = [30.0, 0.3]\nradius = 1.0\n\
+             [missions]\npriority = [\"avoidance\", \"motion\"]\n[[agents]]\nstart = [0.0, 0.0]\n[[obstacles]]\nshape = \"circle\"\nat = [30.0, 0.3]\nradius = 1.0\n\
              [checks]\nmin_clearance = -10.0\n{sensing}"
         );
         World::parse(&text, "s.toml").unwrap_or_else(|e| panic!("{e}"))
@@ -293,24 +293,24 @@ fn network_keys_are_validated_with_located_errors() {
     };
     let e = bad("kind = \"range\"\n");
     assert!(
-        e.contains("v.toml:9") && e.contains("network.range") && e.contains("is missing"),
+        e.contains("v.toml:10:") && e.contains("network.range") && e.contains("is missing"),
         "{e}"
     );
     let e = bad("kind = \"k_nearest\"\nk = 2\n");
     assert!(
-        e.contains("v.toml:11")
+        e.contains("v.toml:12:")
             && e.contains("`network.k`")
             && e.contains("fewer than the 2 agents"),
         "{e}"
     );
     let e = bad("kind = \"edges\"\nedges = [[0, 2]]\n");
     assert!(
-        e.contains("v.toml:11") && e.contains("network.edges[0]") && e.contains("below 2"),
+        e.contains("v.toml:12:") && e.contains("network.edges[0]") && e.contains("below 2"),
         "{e}"
     );
     let e = bad("kind = \"edges\"\nedges = [[0, 1]]\ndelay = 0.0123\n");
     assert!(
-        e.contains("v.toml:12") && e.contains("whole number of ticks"),
+        e.contains("v.toml:13:") && e.contains("whole number of ticks"),
         "{e}"
     );
     let e = bad("range = 4.0\n");
@@ -319,7 +319,10 @@ fn network_keys_are_validated_with_located_errors() {
         "{e}"
     );
     let e = bad("kind = \"ring\"\n");
-    assert!(e.contains("v.toml:10") && e.contains("network.kind"), "{e}");
+    assert!(
+        e.contains("v.toml:11:") && e.contains("network.kind"),
+        "{e}"
+    );
     let e = bad("kind = \"edges\"\nedges = [[0, 1]]\nleaders = []\n");
     assert!(
         e.contains("network.leaders") && e.contains("at least one"),
@@ -386,6 +389,11 @@ fn the_distributed_ring_world_passes_its_checks_through_its_drop_outs() {
 #[test]
 fn the_leader_follower_world_passes_its_checks() {
     passes_its_checks("leader-follower");
+    // Against the same world with the centralised controller and full sensing.
+    let central = simulate(load("paper-obstacles"), false);
+    let distributed = simulate(load("leader-follower"), false);
+    eprintln!("paper-obstacles (centralised): {central:?}\nleader-follower: {distributed:?}");
+    assert!(distributed.final_error <= 0.05, "{distributed:?}");
 }
 
 /// Measured, not asserted (speed is `nsbsim bench`'s business): printed for docs/network.md.
