@@ -920,11 +920,10 @@ fn graph_keys(
             key("range"),
             "is missing; expected the communication range in m with kind = \"range\"",
         ),
-        (G::Range, Some(r)) => {
-            if c.positive(&key("range"), r) {
-                c.within(&key("range"), r, LENGTH_RANGE, "m");
-            }
+        (G::Range, Some(r)) if c.positive(&key("range"), r) => {
+            c.within(&key("range"), r, LENGTH_RANGE, "m");
         }
+        (G::Range, Some(_)) => {}
         (_, Some(_)) => unused(c, "range", "range"),
         _ => {}
     }

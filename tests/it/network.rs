@@ -229,7 +229,7 @@ fn message_delay_slows_settling_but_the_formation_is_still_reached() {
 #[test]
 fn link_drop_outs_repeat_with_the_seed_and_change_with_it() {
     let world = |seed: u64| {
-        let extra = format!("drop_rate = 0.5\noutage = 0.5\n");
+        let extra = "drop_rate = 0.5\noutage = 0.5\n";
         let mut w = paper_a(&format!("{RING5}{extra}"), 5.0, "");
         w.simulation.seed = seed;
         w
