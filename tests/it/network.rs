@@ -255,7 +255,7 @@ fn beyond_the_sensing_range_an_obstacle_is_not_avoided_until_it_is_seen() {
     // at 8 m + braking margin with full sensing, only inside 3 m without.
     let world = |sensing: &str| {
         let text = format!(
-            "name = \"s\"\n[simulation]\nduration = 12.0\n[formation]\npoints = [[0.0, 0.0]]\nvelocity = [2.0, 0.0]\n\
+            "name = \"s\"\n[simulation]\nduration = 16.0\n[formation]\npoints = [[0.0, 0.0]]\nvelocity = [2.0, 0.0]\n\
              [missions]\npriority = [\"avoidance\", \"motion\"]\n[[agents]]\nstart = [0.0, 0.0]\n[[obstacles]]\nshape = \"circle\"\nat = [30.0, 0.3]\nradius = 1.0\n\
              [checks]\nmin_clearance = -10.0\n{sensing}"
         );
