@@ -17,6 +17,7 @@
 
 use std::collections::VecDeque;
 
+use super::seam::ControlInput;
 use crate::geometry::Graph;
 use crate::math::Vec2;
 use crate::world::reference::Reference;
@@ -50,9 +51,18 @@ pub(crate) struct Distributed {
 }
 
 impl Distributed {
-    /// The mission of `world` from the agents' start `q0` and the formation's
-    /// offsets `p_i − p̄`: a follower starts believing it is on its point at rest.
-    pub fn new(world: &World, q0: &[Vec2], offsets: &[Vec2]) -> Distributed {
+    /// The mission of a world with a communication graph (`None` for the
+    /// centralised one), from the agents' start `q0`.
+    pub fn of(world: &World, q0: &[Vec2]) -> Option<Distributed> {
+        world
+            .network
+            .is_distributed()
+            .then(|| Distributed::new(world, q0, &Reference::new(world).offsets()))
+    }
+
+    /// The mission from the agents' start `q0` and the formation's offsets
+    /// `p_i − p̄` at t = 0: a follower starts believing it is on its point at rest.
+    fn new(world: &World, q0: &[Vec2], offsets: &[Vec2]) -> Distributed {
         let n = q0.len();
         let net = &world.network;
         let mut leader = vec![false; n];
@@ -77,19 +87,10 @@ impl Distributed {
     /// One tick: updates the estimates over `graph` and writes each live
     /// agent's motion velocity `vm_i` (before saturation) into `out`, zero for
     /// failed agents.
-    #[allow(clippy::too_many_arguments)] // one tick's inputs
-    pub fn motion(
-        &mut self,
-        t: f64,
-        q: &[Vec2],
-        v: &[Vec2],
-        live: &[bool],
-        graph: &Graph,
-        offsets: &[Vec2],
-        reference: &Reference,
-        out: &mut [Vec2],
-    ) {
-        self.predict(t, reference);
+    pub fn motion(&mut self, input: &ControlInput, graph: &Graph, out: &mut [Vec2]) {
+        let (q, v, live) = (input.q, input.v, input.seen.live);
+        let offsets = input.formation.offsets;
+        self.predict(input.formation.velocity, input.formation.barycenter);
         self.send(q, v);
         let old = &self.sent[0];
         let ahead = self.delay as f64 * self.dt;
@@ -123,10 +124,9 @@ impl Distributed {
         (self.v_hat, self.xi_hat) = (v_hat, xi_hat);
     }
 
-    /// The estimates carried to time `t`: leaders read `V(t)`, `b_d(t)`;
+    /// The estimates carried to this tick: leaders read `V(t)`, `b_d(t)`;
     /// followers integrate their velocity estimate over the tick.
-    fn predict(&mut self, t: f64, reference: &Reference) {
-        let (velocity, barycenter) = (reference.velocity_at(t), reference.desired_barycenter(t));
+    fn predict(&mut self, velocity: Vec2, barycenter: Vec2) {
         for i in 0..self.leader.len() {
             if self.leader[i] {
                 self.v_hat[i] = velocity;

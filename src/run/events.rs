@@ -389,6 +389,8 @@ mod tests {
             contacts: &[],
             failing: &[],
             network: None,
+            logged_names: &[],
+            logged: &[],
         };
         let mut out = Vec::new();
         tracker.observe(&tick, &[], &mut out);

@@ -5,15 +5,18 @@ mod noise;
 mod perception;
 mod physics;
 
-pub use crate::control::{AgentCommand, Theta};
+pub use crate::control::{
+    AgentCommand, ControlInput, ControlOutput, FormationController, FormationRef, Perceived, Theta,
+};
 pub use crate::geometry::Nearest;
 pub use crate::math::Vec2;
 pub use network::NetworkTick;
 pub use physics::{Body, Contact};
 
-use crate::control::{Controller, Perceived};
+use crate::control::NSB_LOGGED;
 use crate::geometry::{nearest_agents, ObstacleMap, WarmStart};
 use crate::math::each_agent;
+use crate::world::reference::Reference;
 use crate::world::World;
 use physics::Physics;
 
@@ -59,6 +62,11 @@ pub struct Tick<'a> {
     pub contacts: &'a [Contact],
     /// Agents that failed at this tick.
     pub failing: &'a [usize],
+    /// The names of the values the controller logs per agent, and this
+    /// tick's values, `logged_names.len()` per agent, agent after agent
+    /// (empty after [`Simulation::step_with_forces`]).
+    pub logged_names: &'a [&'static str],
+    pub logged: &'a [f64],
     /// With `[network]`: the graph in force, its components and (at logged ticks) λ₂.
     pub network: Option<NetworkTick<'a>>,
 }
@@ -161,13 +169,26 @@ pub struct Simulation {
     pub world: World,
     physics: Physics,
     obstacles: ObstacleMap,
-    controller: Controller,
+    controller: Box<dyn FormationController>,
+    /// The formation's reference, and at this tick its offsets and desired points.
+    reference: Reference,
+    offsets: Vec<Vec2>,
+    desired: Vec<Vec2>,
+    /// The controller's outputs and logged values of this tick.
+    outputs: Vec<ControlOutput>,
+    logged: Vec<f64>,
+    logged_names: Vec<&'static str>,
+    /// Where in the logged values each of [`NSB_LOGGED`] is (the log's `/agents` fields).
+    nsb_fields: [Option<usize>; 14],
+    max_force: Vec<f64>,
     k: u64,
     q: Vec<Vec2>,
     v: Vec<Vec2>,
     near: Vec<Option<Nearest>>,
     /// With a finite `sensing_range`: `near` as the controller sees it.
     sensed: Vec<Option<Nearest>>,
+    /// Whether this tick's controller reads `sensed` (a finite `sensing_range`).
+    limited: bool,
     /// Each agent's last search of the fixed obstacles, where the next starts.
     warm: Vec<WarmStart>,
     /// With `max_active` ≥ 2: the obstacles within the controller's reach.
@@ -198,20 +219,49 @@ pub struct Simulation {
 impl Simulation {
     /// Builds the bodies, colliders and controller of a validated world, at t = 0.
     pub fn new(world: World) -> Simulation {
+        Simulation::build(world, crate::control::for_world)
+    }
+
+    /// A validated world's bodies and colliders at t = 0, controlled by
+    /// `controller` in place of the world's `[controller] kind` (which is
+    /// then not used; the world's missions and checks are).
+    pub fn with_controller(world: World, controller: Box<dyn FormationController>) -> Simulation {
+        Simulation::build(world, |_, _, _| controller)
+    }
+
+    /// The name of the law that computes the forces.
+    pub fn controller_name(&self) -> &str {
+        self.controller.name()
+    }
+
+    fn build(
+        world: World,
+        controller: impl FnOnce(&World, &[Vec2], &[Vec2]) -> Box<dyn FormationController>,
+    ) -> Simulation {
         let n = world.agents.len();
         let physics = Physics::new(&world);
         let (mut q, mut v) = (vec![Vec2::ZERO; n], vec![Vec2::ZERO; n]);
         physics.read(&mut q, &mut v);
-        let controller = Controller::new(&world, &q, &v);
+        let controller = controller(&world, &q, &v);
+        let logged_names = controller.logged_names().to_vec();
+        let nsb_fields = NSB_LOGGED.map(|name| logged_names.iter().position(|&l| l == name));
+        let reference = Reference::new(&world);
         Simulation {
             obstacles: ObstacleMap::with_motion(&world.obstacles, &world.trajectories()),
             physics,
             controller,
+            offsets: reference.offsets(),
+            reference,
+            desired: vec![Vec2::ZERO; n],
+            outputs: vec![ControlOutput::default(); n],
+            logged: vec![0.0; n * logged_names.len()],
+            logged_names,
+            nsb_fields,
+            max_force: world.agents.iter().map(|a| a.max_force).collect(),
             k: 0,
             q,
             v,
             near: vec![None; n],
-            sensed: Vec::new(),
             warm: vec![WarmStart::default(); n],
             around: vec![Vec::new(); n],
             near_agent: vec![None; n],
@@ -232,6 +282,8 @@ impl Simulation {
             separations: vec![None; n],
             times: None,
             network: network::Network::new(&world),
+            sensed: Vec::new(),
+            limited: false,
             world,
         }
     }
@@ -263,10 +315,101 @@ impl Simulation {
 
     /// One tick of the spec (steps 1-10); the returned record is step 11's input.
     pub fn step(&mut self) -> Result<Tick<'_>, NonFinite> {
+        let (k, t, mut lap, sensed) = self.sense();
+        // Steps 3-9.
+        let input = ControlInput {
+            t,
+            dt: self.world.simulation.dt,
+            q: &self.q,
+            v: &self.v,
+            formation: FormationRef {
+                desired: &self.desired,
+                offsets: &self.offsets,
+                barycenter: self.reference.desired_barycenter(t),
+                velocity: self.reference.velocity_at(t),
+            },
+            seen: Perceived {
+                nearest: if self.limited {
+                    &self.sensed
+                } else {
+                    &self.near
+                },
+                around: &self.around,
+                nearest_agent: &self.near_agent,
+                live: &self.live,
+                graph: self.network.as_ref().map(network::Network::graph),
+            },
+            max_force: &self.max_force,
+            radius: &self.radii,
+        };
+        self.controller
+            .compute(&input, &mut self.outputs, &mut self.logged);
+        self.fill_commands();
+        self.check_finite(k, t)?;
+        let control = lap.split();
+        self.act(t, lap, sensed, control, true)
+    }
+
+    /// The record's commands from the controller's outputs: the force (none
+    /// for a failed agent) and, for the log's `/agents` fields, the values of
+    /// [`NSB_LOGGED`] the controller logs (0 where it logs none of them).
+    fn fill_commands(&mut self) {
+        let (outputs, logged, live) = (&self.outputs, &self.logged, &self.live);
+        let (width, fields) = (self.logged_names.len(), &self.nsb_fields);
+        each_agent(&mut self.commands, |i, c| {
+            let values = &logged[i * width..(i + 1) * width];
+            let get = |k: usize| fields[k].map_or(0.0, |j| values[j]);
+            let pair = |k: usize| Vec2::new(get(k), get(k + 1));
+            let o = outputs[i];
+            *c = AgentCommand {
+                q_r: pair(0),
+                q_tilde: pair(2),
+                v_r: pair(4),
+                a_r: pair(6),
+                sigma: pair(8),
+                force: if live[i] { o.force } else { Vec2::ZERO },
+                theta: [get(10), get(11), get(12), get(13)],
+                avoiding: o.avoiding,
+                saturated: o.saturated,
+            };
+        });
+    }
+
+    /// One tick with the control forces `τ_i` given here (one per agent, in
+    /// agent order) in place of the controller's: the same read, perception,
+    /// physics and record as [`Simulation::step`], so the checks and the log
+    /// see these forces. A failed agent gets no force whatever is given (it is
+    /// uncontrolled, "Failed agents" of the spec). The forces are not clamped
+    /// to `max_force` (the caller's law owns its bound), and the world's
+    /// controller is not consulted: its state stays as it was.
+    ///
+    /// # Panics
+    /// When `forces` does not hold one force per agent.
+    pub fn step_with_forces(&mut self, forces: &[Vec2]) -> Result<Tick<'_>, NonFinite> {
+        assert_eq!(
+            forces.len(),
+            self.q.len(),
+            "step_with_forces takes one force per agent"
+        );
+        let (k, t, mut lap, sensed) = self.sense();
+        for ((c, &f), &live) in self.commands.iter_mut().zip(forces).zip(&self.live) {
+            *c = AgentCommand {
+                force: if live { f } else { Vec2::ZERO },
+                ..AgentCommand::default()
+            };
+        }
+        self.check_finite(k, t)?;
+        let control = lap.split();
+        self.act(t, lap, sensed, control, false)
+    }
+
+    /// Steps 1-2: read (through the noisy sensor, when the world has one) and
+    /// perceive. Returns the tick, its time, the running lap and the wall time
+    /// of reading and perceiving.
+    fn sense(&mut self) -> (u64, f64, Lap, [f64; 2]) {
         let k = self.k;
         let t = self.time();
         let mut lap = Lap(self.times.is_some().then(std::time::Instant::now));
-        // Step 1: read (through the noisy sensor, when the world has one).
         self.physics.read(&mut self.q_true, &mut self.v_true);
         match &mut self.sensor {
             Some(sensor) => sensor.measure(&self.q_true, &self.v_true, &mut self.q, &mut self.v),
@@ -280,24 +423,30 @@ impl Simulation {
         self.failing = self.update_live(t);
         self.obstacles.move_to(t);
         self.perceive();
-        let limited = self.limit_sensing();
+        self.limited = self.limit_sensing();
         if let Some(net) = &mut self.network {
             net.update(k, t, &self.q_true, &self.live);
         }
+        if self.reference.reshapes() {
+            self.reference.offsets_at(t, &mut self.offsets);
+        }
+        let reference = &self.reference;
+        each_agent(&mut self.desired, |i, d| *d = reference.desired_point(i, t));
         let perceive = lap.split();
-        // Steps 3-9.
-        let seen = Perceived {
-            nearest: if limited { &self.sensed } else { &self.near },
-            around: &self.around,
-            nearest_agent: &self.near_agent,
-            live: &self.live,
-            graph: self.network.as_ref().map(network::Network::graph),
-        };
-        self.controller
-            .compute(t, &self.q, &self.v, &seen, &mut self.commands);
-        self.check_finite(k, t)?;
-        let control = lap.split();
-        // Step 10: act.
+        (k, t, lap, [read, perceive])
+    }
+
+    /// Step 10 with this tick's `commands`, then the record of the tick.
+    /// `advance`: whether the controller computed them (and so advances its references).
+    fn act(
+        &mut self,
+        t: f64,
+        mut lap: Lap,
+        [read, perceive]: [f64; 2],
+        control: f64,
+        advance: bool,
+    ) -> Result<Tick<'_>, NonFinite> {
+        let k = self.k;
         for (i, f) in self.forces.iter_mut().enumerate() {
             let d = self
                 .world
@@ -311,7 +460,9 @@ impl Simulation {
         self.physics.move_obstacles(t);
         self.physics.step(&self.forces, &mut self.contacts);
         let physics = lap.split();
-        self.controller.advance_references();
+        if advance {
+            self.controller.after_step();
+        }
         self.k += 1;
         let metrics = self.record(t);
         if let Some(times) = &mut self.times {
@@ -331,6 +482,8 @@ impl Simulation {
             metrics,
             contacts: &self.contacts,
             failing: &self.failing,
+            logged_names: if advance { &self.logged_names } else { &[] },
+            logged: if advance { &self.logged } else { &[] },
             network: self.network.as_ref().map(network::Network::tick),
         })
     }
@@ -343,13 +496,9 @@ impl Simulation {
             t,
         };
         for (i, a) in self.ticks.iter().enumerate() {
-            let c = &a.command;
             let bad = [
                 ("desired position", a.desired.is_finite()),
                 ("position error", a.position_error.is_finite()),
-                ("reference position", c.q_r.is_finite()),
-                ("inner-loop error", c.q_tilde.is_finite()),
-                ("reference acceleration", c.a_r.is_finite()),
                 ("disturbance", a.disturbance.is_finite()),
                 (
                     "obstacle clearance",
@@ -378,20 +527,25 @@ impl Simulation {
         Ok(())
     }
 
+    /// What was read, the force and the controller's own logged values (by
+    /// their names: the sim knows nothing of what a law computes).
     fn check_finite(&self, tick: u64, t: f64) -> Result<(), NonFinite> {
+        let width = self.logged_names.len();
         for i in 0..self.q.len() {
-            let c = &self.commands[i];
-            let bad = [
+            let read = [
                 ("position", self.q[i].is_finite()),
                 ("velocity", self.v[i].is_finite()),
-                ("force", c.force.is_finite()),
-                ("reference velocity", c.v_r.is_finite()),
-                ("parameter estimate", c.theta.iter().all(|x| x.is_finite())),
-                ("sliding variable", c.sigma.is_finite()),
+                ("force", self.commands[i].force.is_finite()),
             ]
             .into_iter()
-            .find(|(_, ok)| !ok);
-            if let Some((quantity, _)) = bad {
+            .find(|(_, ok)| !ok)
+            .map(|(name, _)| name);
+            let own = || {
+                let values = self.logged.get(i * width..(i + 1) * width)?;
+                let j = values.iter().position(|x| !x.is_finite())?;
+                Some(self.logged_names[j])
+            };
+            if let Some(quantity) = read.or_else(own) {
                 return Err(NonFinite {
                     agent: i,
                     quantity,
@@ -404,13 +558,13 @@ impl Simulation {
     }
 
     fn record(&mut self, t: f64) -> Metrics {
-        let reference = self.controller.reference();
+        let (reference, desired) = (&self.reference, &self.desired);
         let (q_true, v_true, q, v) = (&self.q_true, &self.v_true, &self.q, &self.v);
         let (near, live, commands) = (&self.near, &self.live, &self.commands);
         let noisy = self.sensor.is_some();
         // Per agent, into its own record (on rayon's threads for many agents).
         each_agent(&mut self.ticks, |i, a| {
-            let desired = reference.desired_point(i, t);
+            let desired = desired[i];
             a.q = q_true[i];
             a.v = v_true[i];
             a.measured = noisy.then(|| (q[i], v[i]));
@@ -509,6 +663,131 @@ mod tests {
         let (d, j) = tick.agents[0].nearest_agent.unwrap();
         assert_eq!(j, 1);
         assert!((d - 3.0).abs() < 1e-9, "{d}");
+    }
+
+    #[test]
+    fn given_forces_move_the_bodies_as_the_controllers_own_do() {
+        // The controller's forces, replayed through `step_with_forces` on a
+        // second simulation, give the same motion bit for bit.
+        let w = busy_world();
+        let (mut run, mut given) = (Simulation::new(w.clone()), Simulation::new(w));
+        for _ in 0..120 {
+            let tick = run.step().unwrap();
+            let taus: Vec<Vec2> = tick.agents.iter().map(|a| a.command.force).collect();
+            let states: Vec<_> = tick.agents.iter().map(|a| (bits(a.q), bits(a.v))).collect();
+            let again = given.step_with_forces(&taus).unwrap();
+            let replayed: Vec<_> = again
+                .agents
+                .iter()
+                .map(|a| (bits(a.q), bits(a.v)))
+                .collect();
+            assert_eq!(states, replayed, "tick {}", again.k);
+            let logged: Vec<Vec2> = again.agents.iter().map(|a| a.command.force).collect();
+            assert_eq!(logged, taus, "the record shows the given forces");
+        }
+    }
+
+    #[test]
+    fn a_given_force_accelerates_a_unit_mass_and_a_failed_agent_gets_none() {
+        let w = busy_world();
+        let dt = w.simulation.dt;
+        let mut sim = Simulation::new(w);
+        let push = [Vec2::new(2.0, -1.0), Vec2::ZERO, Vec2::new(5.0, 5.0)];
+        for _ in 0..60 {
+            sim.step_with_forces(&push).unwrap();
+        }
+        // Agent 0 (unit mass, no damping, nothing hit yet): v = F·t / m.
+        let tick = sim.step_with_forces(&push).unwrap();
+        let t = tick.t;
+        assert!(
+            (tick.agents[0].v - push[0] * t).length() < 1e-9,
+            "{:?}",
+            tick.agents[0].v
+        );
+        // Agent 2 failed at 0.5 s: from then its force is 0, whatever was given.
+        assert!(tick.agents[2].failed);
+        assert_eq!(tick.agents[2].command.force, Vec2::ZERO);
+        let v2 = tick.agents[2].v;
+        let next = sim.step_with_forces(&push).unwrap();
+        // Only its damping (0.5) acts: v ← v − 0.5·v·dt.
+        assert!((next.agents[2].v - v2 * (1.0 - 0.5 * dt)).length() < 1e-12);
+    }
+
+    #[test]
+    fn a_given_force_that_is_not_finite_stops_the_tick() {
+        let mut sim = Simulation::new(world(""));
+        let err = sim
+            .step_with_forces(&[Vec2::ZERO, Vec2::new(f64::NAN, 0.0)])
+            .err()
+            .unwrap();
+        assert_eq!((err.agent, err.quantity, err.tick), (1, "force", 0));
+    }
+
+    /// A law for the seam's tests: `gain·(P_i − q_i)`, logging that gain times `scale`.
+    struct Toward {
+        gain: f64,
+        scale: f64,
+    }
+
+    impl FormationController for Toward {
+        fn name(&self) -> &str {
+            "toward"
+        }
+
+        fn logged_names(&self) -> &[&'static str] {
+            &["gain", "sigma.x"]
+        }
+
+        fn compute(&mut self, input: &ControlInput, out: &mut [ControlOutput], logged: &mut [f64]) {
+            for (i, o) in out.iter_mut().enumerate() {
+                o.force = self.gain * (input.formation.desired[i] - input.q[i]);
+                logged[2 * i] = self.gain * self.scale;
+                logged[2 * i + 1] = -1.5;
+            }
+        }
+    }
+
+    #[test]
+    fn a_law_of_ones_own_drives_the_simulation_and_logs_its_values() {
+        let w = world("");
+        let law = Toward {
+            gain: 3.0,
+            scale: 2.0,
+        };
+        let mut sim = Simulation::with_controller(w, Box::new(law));
+        assert_eq!(sim.controller_name(), "toward");
+        sim.step().unwrap();
+        let tick = sim.step().unwrap();
+        // At t = dt: P_0 = (dt, 0) and agent 0 has not moved yet (it had no force at t = 0).
+        let a = &tick.agents[0];
+        assert_eq!(a.command.force, 3.0 * (a.desired - a.q));
+        assert!(a.command.force.x > 0.0);
+        assert_eq!(tick.logged_names, ["gain", "sigma.x"]);
+        assert_eq!(tick.logged, [6.0, -1.5, 6.0, -1.5]);
+        // A logged value with a name of the log's fields fills it; the others stay 0.
+        assert_eq!(a.command.sigma, Vec2::new(-1.5, 0.0));
+        assert_eq!((a.command.q_tilde, a.command.theta), (Vec2::ZERO, [0.0; 4]));
+    }
+
+    #[test]
+    fn a_logged_value_that_is_not_finite_is_named_by_the_law() {
+        let law = Toward {
+            gain: 1.0,
+            scale: f64::INFINITY,
+        };
+        let mut sim = Simulation::with_controller(world(""), Box::new(law));
+        let err = sim.step().err().unwrap();
+        assert_eq!((err.agent, err.quantity, err.tick), (0, "gain", 0));
+    }
+
+    #[test]
+    fn the_worlds_kind_is_the_nsb_law_through_the_seam() {
+        let mut sim = Simulation::new(world(""));
+        assert_eq!(sim.controller_name(), "nftsm");
+        let tick = sim.step().unwrap();
+        assert_eq!(tick.logged_names, crate::control::NSB_LOGGED);
+        let a = &tick.agents[1];
+        assert_eq!(&tick.logged[14..], &a.command.logged()[..]);
     }
 
     /// A world whose run has everything rapier sees: a fixed obstacle, two
