@@ -541,13 +541,13 @@ fn phases_check(world: &World, summary: &RunSummary, limit: f64) -> CheckResult 
 }
 
 /// `min_connectivity` and `max_disconnected`, when the world sets them. A
-/// summary without the graph (rebuilt from a log: the log has no `/network`
-/// channel yet) fails them, saying so.
+/// summary without the graph (rebuilt from the ticks of a log cut off before
+/// its `/summary`) fails them, saying so.
 fn network_checks(world: &World, summary: &RunSummary) -> Vec<CheckResult> {
     let c = &world.checks;
     let dt = world.simulation.dt;
     let net = summary.network.as_ref();
-    let unmeasured = "not measured: no communication graph in this summary (a `[network]` world run by `nsbsim run`, not rebuilt from a log)";
+    let unmeasured = "not measured: this summary has no communication graph (a log cut off before its /summary is rebuilt from its ticks, which carry none)";
     let mut out = Vec::new();
     if let Some(limit) = c.min_connectivity {
         let e = net.and_then(|n| n.min_connectivity);

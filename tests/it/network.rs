@@ -192,6 +192,8 @@ fn a_graph_that_stays_disconnected_does_not_converge_and_the_run_says_so() {
     assert!(!by("max_disconnected").pass && !by("min_connectivity").pass);
     assert!(!by("max_stall").pass);
     let data = nsbsim::log::read_log(&opts.output).unwrap();
+    // The log's /summary carries the graph, so `nsbsim check` on the log judges it too.
+    assert_eq!(data.summary.as_ref().unwrap().network, o.summary.network);
     let said = |text: &str| {
         data.events
             .iter()
