@@ -257,6 +257,10 @@ impl RunSummary {
     /// otherwise the agent is "not settled" (`None`). So an agent that
     /// dips below the tolerance at the last tick is not reported as settled then.
     pub(crate) fn finish(&mut self) {
+        if let Some(n) = &mut self.network {
+            // Folding state, over with the run (the log's summary has no such field).
+            n.disconnected_since = None;
+        }
         let (end, window) = (self.t_end, self.settle_window);
         let held = |since: Option<f64>| since.filter(|s| end - s >= window - TIME_SLACK);
         for a in &mut self.agents {
