@@ -2,6 +2,7 @@
 
 use super::adaptation::{AdaptiveLaw, Regressor, Theta};
 use super::avoidance::{self, KeptSide, Repulsion, Tracking};
+use super::distributed::Distributed;
 use super::law::{control_law, LawGains};
 use super::missions::{self, TaskOutput};
 use super::seam::{ControlInput, ControlOutput, FormationController, Perceived};
@@ -81,6 +82,8 @@ pub struct Controller {
     barycenter_gain: f64,
     slots: Vec<Slot>,
     vf: Vec<Vec2>,
+    /// With a communication graph: the distributed motion mission (step 3 per agent).
+    distributed: Option<Distributed>,
     /// This tick's commands, what [`FormationController::compute`] hands out.
     commands: Vec<AgentCommand>,
 }
@@ -174,6 +177,7 @@ impl Controller {
                 })
                 .collect(),
             vf: vec![Vec2::ZERO; world.agents.len()],
+            distributed: Distributed::of(world, q0),
         }
     }
 
@@ -181,6 +185,11 @@ impl Controller {
     /// and updated estimates. Writes one command per agent into `out`.
     pub fn commands(&mut self, input: &ControlInput, out: &mut [AgentCommand]) {
         // Step 3: the motion mission, over the live agents.
+        if let (Some(d), Some(g)) = (self.distributed.as_mut(), input.seen.graph) {
+            // Each agent's whole motion velocity from its neighbours: no common barycenter term.
+            d.motion(input, g, &mut self.vf);
+            return self.motion_and_rest(input, Vec2::ZERO, out);
+        }
         let (q, live, f) = (input.q, input.seen.live, &input.formation);
         let (b, bd) = if live.iter().all(|&l| l) {
             let b = missions::mean(q);
@@ -196,19 +205,14 @@ impl Controller {
             );
             (b, f.barycenter + shift)
         };
-        self.motion_and_rest(input, b, bd, out);
-    }
-
-    /// Steps 3 (barycenter) to 9 for every agent, once `vf` holds the formation velocities.
-    fn motion_and_rest(
-        &mut self,
-        input: &ControlInput,
-        b: Vec2,
-        bd: Vec2,
-        out: &mut [AgentCommand],
-    ) {
         let vb =
             missions::barycenter_velocity(input.formation.velocity, self.barycenter_gain, bd, b);
+        self.motion_and_rest(input, vb, out);
+    }
+
+    /// Steps 3 (`vm_i = vf_i + vb`, saturated) to 9 for every agent, once `vf`
+    /// holds the formation velocities and `vb` is the barycenter's.
+    fn motion_and_rest(&mut self, input: &ControlInput, vb: Vec2, out: &mut [AgentCommand]) {
         let (rules, vf) = (&self.rules, &self.vf);
         let (q, v, seen) = (input.q, input.v, &input.seen);
         // Each agent reads its own slot and the tick's shared inputs only.
@@ -566,6 +570,7 @@ mod tests {
             around: &[Vec::new()],
             nearest_agent: &[None],
             live: &[true],
+            graph: None,
         };
         c.commands(&input(&[q], &[v], Vec2::ZERO, seen), &mut out);
         out[0]
@@ -652,6 +657,7 @@ mod tests {
                 around: &[around],
                 nearest_agent: &[None],
                 live: &[true],
+                graph: None,
             };
             c.commands(
                 &input(&[q], &[Vec2::ZERO], Vec2::new(2.0, 0.0), seen),

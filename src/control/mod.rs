@@ -11,6 +11,7 @@
 pub(crate) mod adaptation;
 mod avoidance;
 mod controller;
+mod distributed;
 pub(crate) mod law;
 pub(crate) mod missions;
 mod seam;

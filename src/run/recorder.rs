@@ -84,6 +84,9 @@ impl Recorder {
             tick.agents.iter().map(AgentSample::from),
             &self.collisions,
         );
+        if let Some(net) = &tick.network {
+            self.summary.observe_network(tick.t, dt, net);
+        }
         self.events.clear();
         self.tracker
             .observe(tick, &self.collisions, &mut self.events);

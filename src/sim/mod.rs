@@ -1,6 +1,7 @@
 //! One simulation: physics, perception and controller stepped together, tick by tick.
 
 mod access;
+mod network;
 mod noise;
 mod perception;
 mod physics;
@@ -10,6 +11,7 @@ pub use crate::control::{
 };
 pub use crate::geometry::Nearest;
 pub use crate::math::Vec2;
+pub use network::NetworkTick;
 pub use physics::{Body, Contact};
 
 use crate::control::NSB_LOGGED;
@@ -66,6 +68,8 @@ pub struct Tick<'a> {
     /// (empty after [`Simulation::step_with_forces`]).
     pub logged_names: &'a [&'static str],
     pub logged: &'a [f64],
+    /// With `[network]`: the graph in force, its components and (at logged ticks) λ₂.
+    pub network: Option<NetworkTick<'a>>,
 }
 
 /// Wall time spent in the parts of [`Simulation::step`], s summed over ticks
@@ -182,6 +186,10 @@ pub struct Simulation {
     q: Vec<Vec2>,
     v: Vec<Vec2>,
     near: Vec<Option<Nearest>>,
+    /// With a finite `sensing_range`: `near` as the controller sees it.
+    sensed: Vec<Option<Nearest>>,
+    /// Whether this tick's controller reads `sensed` (a finite `sensing_range`).
+    limited: bool,
     /// Each agent's last search of the fixed obstacles, where the next starts.
     warm: Vec<WarmStart>,
     /// With `max_active` ≥ 2: the obstacles within the controller's reach.
@@ -205,6 +213,8 @@ pub struct Simulation {
     radii: Vec<f64>,
     separations: Vec<Option<(f64, usize)>>,
     times: Option<StepTimes>,
+    /// With `[network]`: the communication graph in force.
+    network: Option<network::Network>,
 }
 
 impl Simulation {
@@ -272,6 +282,9 @@ impl Simulation {
             radii: world.agents.iter().map(|a| a.radius).collect(),
             separations: vec![None; n],
             times: None,
+            network: network::Network::new(&world),
+            sensed: Vec::new(),
+            limited: false,
             world,
         }
     }
@@ -317,10 +330,15 @@ impl Simulation {
                 velocity: self.reference.velocity_at(t),
             },
             seen: Perceived {
-                nearest: &self.near,
+                nearest: if self.limited {
+                    &self.sensed
+                } else {
+                    &self.near
+                },
                 around: &self.around,
                 nearest_agent: &self.near_agent,
                 live: &self.live,
+                graph: self.network.as_ref().map(network::Network::graph),
             },
             max_force: &self.max_force,
             radius: &self.radii,
@@ -406,6 +424,10 @@ impl Simulation {
         self.failing = self.update_live(t);
         self.obstacles.move_to(t);
         self.perceive();
+        self.limited = self.limit_sensing();
+        if let Some(net) = &mut self.network {
+            net.update(k, t, &self.q_true, &self.live);
+        }
         if self.reference.reshapes() {
             self.reference.offsets_at(t, &mut self.offsets);
         }
@@ -463,6 +485,7 @@ impl Simulation {
             failing: &self.failing,
             logged_names: if advance { &self.logged_names } else { &[] },
             logged: if advance { &self.logged } else { &[] },
+            network: self.network.as_ref().map(network::Network::tick),
         })
     }
 
