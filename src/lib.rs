@@ -47,14 +47,15 @@
 //! assert_eq!(log.summary.unwrap().ticks, 400);
 //! ```
 
-pub mod cli;
 pub(crate) mod control;
 pub(crate) mod geometry;
 pub mod log;
 pub(crate) mod math;
 pub mod output;
+#[cfg(feature = "report")]
 pub mod report;
 pub mod run;
 pub mod sim;
+#[cfg(feature = "sweep")]
 pub mod sweep;
 pub mod world;

@@ -1,3 +1,7 @@
+//! The `nsbsim` binary: the command line over the library.
+
+mod cli;
+
 fn main() {
-    std::process::exit(nsbsim::cli::main());
+    std::process::exit(cli::main());
 }

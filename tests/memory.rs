@@ -1,7 +1,7 @@
 //! `nsbsim bench --memory`: a run's own peak RSS. Alone in its test binary,
 //! so no other test's allocations share the process while it measures.
 
-use nsbsim::run::bench::{measure_memory, memory_table, world_text};
+use nsbsim::run::bench::{measure_memory, world_text};
 use nsbsim::world::{Overrides, World};
 
 fn with(w: &World, duration: f64) -> World {
@@ -40,6 +40,4 @@ fn a_run_measures_its_own_peak_memory() {
         long.peak_rss < short.peak_rss + (50 << 20),
         "{long:?} vs {short:?}"
     );
-    let table = memory_table(&[short, after, long]).to_string();
-    assert!(table.contains("peak RSS [MB]") && table.contains("bench-50x20"));
 }

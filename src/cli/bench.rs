@@ -3,11 +3,11 @@
 use std::path::PathBuf;
 
 use super::{load_world, CliError, CliResult, Outcome};
-use crate::run::bench::{
-    measure_memory, measure_with, measure_world, memory_table, size_tables, table, world_text,
-    AGENTS, OBSTACLES,
+use nsbsim::run::bench::{
+    measure_memory, measure_with, measure_world, world_text, BenchRow, LogSize, MemoryRow, AGENTS,
+    OBSTACLES,
 };
-use crate::world::{Overrides, World};
+use nsbsim::world::{Overrides, World};
 
 #[derive(clap::Args, Debug)]
 pub(super) struct BenchArgs {
@@ -123,7 +123,8 @@ fn memory(args: &BenchArgs) -> CliResult {
                 ..Overrides::default()
             };
             let world = world.clone().with_overrides(&overrides).map_err(|mut e| {
-                e.flag = Some(format!("--durations {}", crate::math::show(d)));
+                // The library names `run`'s flag; here the value came from `--durations`.
+                e.flag = e.flag.map(|f| f.replacen("--duration", "--durations", 1));
                 CliError::input(e)
             })?;
             if !args.json {
@@ -150,4 +151,145 @@ fn memory(args: &BenchArgs) -> CliResult {
         outln!("{}", memory_table(&rows))?;
     }
     Ok(Outcome::Success)
+}
+
+/// The table of [`measure_memory`] rows, each row's peak against that of
+/// the first row of the same world (its shortest run when durations go up).
+fn memory_table(rows: &[MemoryRow]) -> comfy_table::Table {
+    let mut t = comfy_table::Table::new();
+    t.load_preset(comfy_table::presets::UTF8_FULL_CONDENSED);
+    t.set_header(vec![
+        "world",
+        "agents",
+        "obstacles",
+        "duration [s]",
+        "ticks",
+        "RSS before [MB]",
+        "peak RSS [MB]",
+        "peak / the world's first",
+    ]);
+    let mb = |b: u64| format!("{:.1}", b as f64 / 1e6);
+    for r in rows {
+        let first = rows.iter().find(|f| f.world == r.world).unwrap_or(r);
+        t.add_row(vec![
+            r.world.clone(),
+            r.agents.to_string(),
+            r.obstacles.to_string(),
+            format!("{}", r.duration),
+            r.ticks.to_string(),
+            mb(r.rss_before),
+            mb(r.peak_rss),
+            format!("{:.3}", r.peak_rss as f64 / first.peak_rss.max(1) as f64),
+        ]);
+    }
+    t
+}
+
+fn ms(s: f64) -> String {
+    format!("{:.3}", s * 1e3)
+}
+
+fn table(rows: &[BenchRow]) -> comfy_table::Table {
+    let mut t = comfy_table::Table::new();
+    t.load_preset(comfy_table::presets::UTF8_FULL_CONDENSED);
+    t.set_header(vec![
+        "agents",
+        "obstacles",
+        "ticks",
+        "start-up [s]",
+        "full [ms]",
+        "controller [ms]",
+        "perception [ms]",
+        "physics [ms]",
+        "logging [ms]",
+        "log thread [ms]",
+        "unlogged [ms]",
+        "logging share",
+        "bare step [ms]",
+        "queries [ms]",
+        "ticks/s",
+        "agent-ticks/s",
+        "full / floor",
+    ]);
+    for r in rows {
+        t.add_row(vec![
+            r.agents.to_string(),
+            r.obstacles.to_string(),
+            r.ticks.to_string(),
+            format!("{:.3}", r.startup),
+            ms(r.full),
+            ms(r.controller),
+            ms(r.perception),
+            ms(r.physics),
+            ms(r.logging),
+            ms(r.log_thread),
+            ms(r.full_unlogged),
+            format!("{:.0}%", 100.0 * r.logging_share),
+            ms(r.bare_step),
+            ms(r.queries),
+            format!("{:.1}", r.ticks_per_second),
+            format!("{:.3e}", r.agent_ticks_per_second),
+            format!("{:.2}", r.ratio),
+        ]);
+    }
+    t
+}
+
+/// The channels and `/agents` fields of `size` as two tables.
+fn size_tables(size: &LogSize) -> (comfy_table::Table, comfy_table::Table) {
+    let mut c = comfy_table::Table::new();
+    c.load_preset(comfy_table::presets::UTF8_FULL_CONDENSED);
+    c.set_header(vec!["channel", "messages", "raw [B]", "compressed [B]"]);
+    for ch in &size.channels {
+        c.add_row(vec![
+            ch.topic.clone(),
+            ch.messages.to_string(),
+            ch.raw.to_string(),
+            ch.compressed.to_string(),
+        ]);
+    }
+    let mut f = comfy_table::Table::new();
+    f.load_preset(comfy_table::presets::UTF8_FULL_CONDENSED);
+    f.set_header(vec![
+        "/agents field",
+        "raw [B/agent/tick]",
+        "compressed [B/agent/tick]",
+    ]);
+    for field in &size.fields {
+        f.add_row(vec![
+            field.field.clone(),
+            format!("{:.2}", field.raw),
+            format!("{:.2}", field.compressed),
+        ]);
+    }
+    (c, f)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(world: &str, peak_mb: u64) -> MemoryRow {
+        MemoryRow {
+            world: world.into(),
+            agents: 5,
+            obstacles: 4,
+            duration: 1.0,
+            ticks: 200,
+            rss_before: 1_000_000,
+            peak_rss: peak_mb * 1_000_000,
+        }
+    }
+
+    #[test]
+    fn the_memory_table_compares_each_peak_with_its_worlds_first() {
+        let t = memory_table(&[row("a", 10), row("b", 40), row("a", 25)]).to_string();
+        assert!(t.contains("peak RSS [MB]"), "{t}");
+        let ratios: Vec<&str> = t
+            .lines()
+            .filter(|l| l.contains(" a ") || l.contains(" b "))
+            .filter_map(|l| l.split('│').rev().nth(1).map(str::trim))
+            .collect();
+        assert_eq!(ratios, ["1.000", "1.000", "2.500"], "{t}");
+    }
 }

@@ -5,11 +5,11 @@ use std::path::{Path, PathBuf};
 use super::paths::{refuse_overwrite, Input};
 use super::tables::checks_table;
 use super::{load_world, CliError, CliResult, Outcome};
-use crate::log::{read_log, world_of, LogData};
-use crate::output::{check_output, write_bytes};
-use crate::run::checks::{all_pass, evaluate, junit_xml};
-use crate::run::summary_of;
-use crate::world::World;
+use nsbsim::log::{read_log, world_of, LogData};
+use nsbsim::output::{check_output, write_bytes};
+use nsbsim::run::checks::{all_pass, evaluate, junit_xml};
+use nsbsim::run::summary_of;
+use nsbsim::world::World;
 
 #[derive(clap::Args, Debug)]
 pub(super) struct CheckArgs {
@@ -92,12 +92,12 @@ pub(super) fn check(args: &CheckArgs) -> CliResult {
 }
 
 /// The files `check` reads, as the output's checks name them.
-fn junit_inputs(args: &CheckArgs) -> Vec<crate::output::Input<'_>> {
-    let world = args.world.as_deref().map(|path| crate::output::Input {
+fn junit_inputs(args: &CheckArgs) -> Vec<nsbsim::output::Input<'_>> {
+    let world = args.world.as_deref().map(|path| nsbsim::output::Input {
         what: "the world file",
         path,
     });
-    let log = crate::output::Input {
+    let log = nsbsim::output::Input {
         what: "the log",
         path: &args.log,
     };

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use super::paths::{refuse_overwrite, Input};
 use super::{CliError, CliResult, Outcome};
-use crate::log::layout::{layout, plan_for, LAYOUT_AGENTS_MAX};
+use nsbsim::log::layout::{layout, plan_for, LAYOUT_AGENTS_MAX};
 
 #[derive(clap::Args, Debug)]
 pub(super) struct LayoutArgs {
@@ -22,7 +22,7 @@ pub(super) struct LayoutArgs {
 
 pub(super) fn layout_command(args: &LayoutArgs) -> CliResult {
     let plan = plan_for(&args.input, args.agents as usize).map_err(|e| match e {
-        crate::log::layout::LayoutError::World(w) => CliError::World(w),
+        nsbsim::log::layout::LayoutError::World(w) => CliError::World(w),
         e => CliError::input(e),
     })?;
     let text = serde_json::to_string_pretty(&layout(&plan)).expect("JSON values serialise") + "\n";
@@ -35,7 +35,7 @@ pub(super) fn layout_command(args: &LayoutArgs) -> CliResult {
         path: &args.input,
     }];
     refuse_overwrite("-o ", output, &inputs)?;
-    crate::output::write_bytes(output, &[], text.as_bytes())
+    nsbsim::output::write_bytes(output, &[], text.as_bytes())
         .map_err(|e| CliError::Input(format!("-o {}: cannot write: {e}", output.display())))?;
     eprintln!(
         "layout: {} ({} of {} agents{}) — Foxglove: Layouts → Import from file…",

@@ -34,7 +34,7 @@ use std::path::{Path, PathBuf};
 
 use clap::{Parser, Subcommand};
 
-use crate::world::{World, WorldErrors};
+use nsbsim::world::{World, WorldErrors};
 
 /// Exit codes: 0 success, 1 a check failed or the run blew up, 2 bad input,
 /// 128 + signal when stopped by SIGINT (130) or SIGTERM (143).

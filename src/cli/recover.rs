@@ -11,7 +11,7 @@ pub(super) fn recover(input: &Path, output: &Path) -> CliResult {
         path: input,
     }];
     refuse_overwrite("", output, &inputs)?;
-    let r = crate::run::recover(input, output).map_err(CliError::input)?;
+    let r = nsbsim::run::recover(input, output).map_err(CliError::input)?;
     for d in &r.damaged {
         eprintln!("warning: {}: skipped {d}", input.display());
     }

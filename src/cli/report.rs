@@ -4,18 +4,18 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::{CliError, CliResult, Outcome};
-use crate::report::{ReportFiles, ReportOptions};
+use nsbsim::report::{ReportFiles, ReportOptions};
 
 pub(super) fn report(log: &Path, out: Option<&Path>, agents: Option<Vec<usize>>) -> CliResult {
     let start = Instant::now();
     let opts = ReportOptions { agents };
-    let files = crate::report::report(log, out, &opts).map_err(CliError::input)?;
+    let files = nsbsim::report::report(log, out, &opts).map_err(CliError::input)?;
     finish(&files, start)
 }
 
 pub(super) fn compare(logs: &[PathBuf], out: Option<&Path>) -> CliResult {
     let start = Instant::now();
-    let files = crate::report::compare(logs, out).map_err(CliError::input)?;
+    let files = nsbsim::report::compare(logs, out).map_err(CliError::input)?;
     finish(&files, start)
 }
 

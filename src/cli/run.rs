@@ -8,14 +8,14 @@ use super::paths::{refuse_overwrite, Input};
 use super::signals::{self, StopSignal};
 use super::tables::{aggregate_table, checks_table, summary_table, worst_table};
 use super::{load_world, CliError, CliResult, Outcome};
-use crate::log::live::{
+use nsbsim::log::live::{
     LiveLimits, LiveServer, DEFAULT_BACKLOG_MIB, DEFAULT_LIVE_ADDR, DEFAULT_MAX_CLIENTS,
 };
-use crate::report::table::{FULL_TABLE_MAX, WORST_SHOWN};
-use crate::run::checks::{all_pass, evaluate, CheckResult};
-use crate::run::replay;
-use crate::run::{run as run_world, Ending, RunOptions, RunOutcome};
-use crate::world::{ControllerKind, Overrides, World};
+use nsbsim::report::table::{FULL_TABLE_MAX, WORST_SHOWN};
+use nsbsim::run::checks::{all_pass, evaluate, CheckResult};
+use nsbsim::run::replay;
+use nsbsim::run::{run as run_world, Ending, RunOptions, RunOutcome};
+use nsbsim::world::{ControllerKind, Overrides, World};
 
 #[derive(clap::Args, Debug, Default)]
 pub(super) struct RunArgs {
@@ -25,7 +25,7 @@ pub(super) struct RunArgs {
     #[arg(short, long)]
     output: Option<PathBuf>,
     /// Override the world's [controller] kind.
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = controller_kind())]
     controller: Option<ControllerKind>,
     /// Override the world's duration, s.
     #[arg(long)]
@@ -164,39 +164,25 @@ fn start_live(addr: SocketAddr, limits: LiveLimits) -> Result<Arc<LiveServer>, C
     Ok(Arc::new(server))
 }
 
-/// The slowest and fastest `--realtime` factor (besides 0): slower, a run of
-/// one simulated second takes more than 17 minutes of wall time (1e-300
-/// never ends); faster, pacing changes nothing.
-pub(crate) const REALTIME_RANGE: (f64, f64) = (1e-3, 1e6);
+/// `--controller`'s values, listed in `--help`, from the library's names.
+fn controller_kind() -> impl clap::builder::TypedValueParser<Value = ControllerKind> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(ControllerKind::ALL.map(ControllerKind::name))
+        .map(|name| name.parse().expect("a possible value is a kind's name"))
+}
 
 fn realtime(factor: Option<f64>, live: bool) -> Result<f64, CliError> {
-    let (lo, hi) = REALTIME_RANGE;
     match factor {
-        Some(f) if !(f.is_finite() && (f == 0.0 || (lo..=hi).contains(&f))) => {
-            Err(CliError::Input(format!(
-                "--realtime {}: expected 0 (as fast as possible) or a factor in [{lo:e}, {hi:e}]",
-                crate::math::show(f)
-            )))
-        }
-        Some(f) => Ok(f),
+        Some(f) => nsbsim::run::realtime_factor(f).map_err(CliError::input),
         None if live => Ok(1.0),
         None => Ok(0.0),
     }
 }
-/// The largest `--chunk-wall`, s: one day (a chunk still closes every
-/// simulated second, so a longer wall-time bound would change nothing).
-pub(crate) const MAX_CHUNK_WALL: f64 = 86_400.0;
 
 fn chunk_wall(seconds: Option<f64>) -> Result<Option<std::time::Duration>, CliError> {
-    match seconds {
-        Some(s) if !(s.is_finite() && s > 0.0 && s <= MAX_CHUNK_WALL) => {
-            Err(CliError::Input(format!(
-                "--chunk-wall {}: expected a number of seconds > 0 and ≤ {MAX_CHUNK_WALL} (one day)",
-                crate::math::show(s)
-            )))
-        }
-        s => Ok(s.map(std::time::Duration::from_secs_f64)),
-    }
+    seconds
+        .map(|s| nsbsim::run::chunk_wall(s).map_err(CliError::input))
+        .transpose()
 }
 
 fn print_outcome(

@@ -5,11 +5,11 @@ use std::path::{Path, PathBuf};
 use super::paths::{refuse_inside, refuse_overwrite, Input};
 use super::signals;
 use super::{CliError, CliResult, Outcome};
-use crate::sweep::collect::collect as collect_dir;
-use crate::sweep::file::show_value;
-use crate::sweep::run::{run_sweep, write_plan, RunConfig};
-use crate::sweep::slurm::{script_for, submit, write_script, SlurmJob};
-use crate::sweep::{Plan, Shard, SweepFile};
+use nsbsim::sweep::collect::collect as collect_dir;
+use nsbsim::sweep::file::show_value;
+use nsbsim::sweep::run::{run_sweep, write_plan, RunConfig};
+use nsbsim::sweep::slurm::{script_for, submit, write_script, SlurmJob};
+use nsbsim::sweep::{Plan, Shard, SweepFile};
 
 #[derive(clap::Subcommand, Debug)]
 pub(super) enum SweepCommand {

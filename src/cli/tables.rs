@@ -4,9 +4,9 @@
 
 use comfy_table::{presets::UTF8_FULL_CONDENSED, CellAlignment, Table};
 
-use crate::log::RunSummary;
-use crate::report::table::{self, Align};
-use crate::run::checks::CheckResult;
+use nsbsim::log::RunSummary;
+use nsbsim::report::table::{self, Align};
+use nsbsim::run::checks::CheckResult;
 
 /// A [`table::Table`] for the terminal.
 pub(super) fn render(model: &table::Table) -> Table {

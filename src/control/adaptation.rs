@@ -51,11 +51,13 @@ impl AdaptiveLaw {
 }
 
 /// The true parameter vector of a body: `g = −bias`, since the bias is a force on it.
+#[cfg(any(test, feature = "report"))] // drawn by the report only
 pub fn true_theta(mass: f64, damping: f64, bias: [f64; 2]) -> Theta {
     [mass, damping, -bias[0], -bias[1]]
 }
 
 /// The true `Θ` of a world's agent, the value its estimate should approach.
+#[cfg(any(test, feature = "report"))] // drawn by the report only
 pub fn agent_true_theta(agent: &crate::world::Agent) -> Theta {
     true_theta(agent.mass, agent.damping, agent.bias)
 }

@@ -14,5 +14,7 @@ pub(crate) mod law;
 pub(crate) mod missions;
 pub(crate) mod sliding;
 
-pub use adaptation::{agent_true_theta, Theta};
+#[cfg(feature = "report")]
+pub use adaptation::agent_true_theta;
+pub use adaptation::Theta;
 pub use controller::{AgentCommand, Controller, Perceived};

@@ -21,7 +21,9 @@ pub(crate) use convex::check_convex_polygon;
 pub use motion::{Motion, Trajectory};
 pub use nearest::{Nearest, ObstacleMap};
 pub(crate) use placed::PlacedShape;
-pub(crate) use rings::{offset_curves, offset_ring, segment_rings};
+#[cfg(feature = "report")]
+pub(crate) use rings::offset_curves;
+pub(crate) use rings::{offset_ring, segment_rings};
 pub(crate) use separation::{nearest_agents, AgentMap};
 pub use shape::Obstacle;
 pub use warm::WarmStart;

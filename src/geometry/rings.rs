@@ -1,7 +1,9 @@
 //! Curves at a fixed distance from an obstacle's surface: the rings the scene
 //! and the figures draw around obstacles.
 
-use super::{Obstacle, PlacedShape};
+#[cfg(any(test, feature = "report"))]
+use super::Obstacle;
+use super::PlacedShape;
 use crate::math::Vec2;
 
 /// Points per full turn of a ring.
@@ -46,6 +48,7 @@ pub fn segment_rings(points: &[[f64; 2]], distance: f64) -> Vec<Vec<Vec2>> {
 }
 
 /// Points per full turn of the report's offset curves (they are drawn large).
+#[cfg(any(test, feature = "report"))] // drawn by the report only
 const CURVE_SAMPLES: usize = 192;
 
 /// The true offset curves at `distance` from an obstacle's surface, each a
@@ -53,6 +56,7 @@ const CURVE_SAMPLES: usize = 192;
 /// a polygon's edges moved out by `distance` joined by arcs round its corners,
 /// a polyline's outline (both sides, round caps, arcs round the outer side of
 /// each bend). No circle at every vertex, no chord cutting a corner.
+#[cfg(any(test, feature = "report"))] // drawn by the report only
 pub fn offset_curves(o: &Obstacle, distance: f64) -> Vec<Vec<Vec2>> {
     let closed = |mut ring: Vec<Vec2>| {
         if let Some(&first) = ring.first() {
@@ -91,6 +95,7 @@ pub fn offset_curves(o: &Obstacle, distance: f64) -> Vec<Vec<Vec2>> {
     }
 }
 
+#[cfg(any(test, feature = "report"))] // drawn by the report only
 fn circle(c: Vec2, r: f64) -> Vec<Vec2> {
     (0..CURVE_SAMPLES)
         .map(|k| {
@@ -103,6 +108,7 @@ fn circle(c: Vec2, r: f64) -> Vec<Vec2> {
 /// The curve at `d` right of the cyclic path `v` (outside, for a
 /// counter-clockwise polygon): at a left turn an arc round the vertex, at a
 /// right turn the two offset edges' crossing.
+#[cfg(any(test, feature = "report"))] // drawn by the report only
 fn offset_cycle(v: &[Vec2], d: f64) -> Vec<Vec2> {
     let n = v.len();
     let right = |a: Vec2, b: Vec2| {

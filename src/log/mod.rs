@@ -19,7 +19,11 @@ mod background;
 mod bounds;
 mod events;
 pub mod layout;
+#[cfg(feature = "live")]
 pub mod live;
+#[cfg(not(feature = "live"))]
+#[path = "live_off.rs"]
+mod live;
 pub mod proto;
 pub mod raw;
 mod reader;
@@ -34,8 +38,10 @@ mod writer;
 
 pub use background::BackgroundLog;
 pub use events::Event;
+pub(crate) use reader::parse_log_with;
 pub use reader::{parse_log, read_log, LogData, LogReadError, RawMessage};
-pub(crate) use reader::{parse_log_with, read_log_bytes, visit_log};
+#[cfg(feature = "report")]
+pub(crate) use reader::{read_log_bytes, visit_log};
 pub(crate) use record::TickRecord;
 pub use summary::{AgentSummary, Collision, Extreme, PhaseSummary, RunSummary, INNER_TOLERANCE};
 pub use time::nanos;
@@ -180,7 +186,7 @@ pub fn world_of(
     let md = &data.metadata;
     if let Some(kind) = md
         .get("controller")
-        .and_then(|c| <ControllerKind as clap::ValueEnum>::from_str(c, true).ok())
+        .and_then(|c| c.parse::<ControllerKind>().ok())
     {
         world.controller.kind = kind;
     }

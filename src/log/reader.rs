@@ -129,6 +129,7 @@ pub(crate) fn parse_log_with(
 /// Reads a log like [`parse_log`], but hands each `/agents` message to
 /// `on_agents` as it is decoded instead of keeping it (`agents` stays empty):
 /// what a reader of a long log that keeps only what it needs uses.
+#[cfg(feature = "report")] // the report reads long logs with it
 pub(crate) fn visit_log(
     bytes: &[u8],
     path: &Path,

@@ -369,6 +369,7 @@ impl LogWriter {
 
     /// Publishes every message from now on to `server` too: the same topics,
     /// schemas, bytes and log times as the file (the file's bytes do not change).
+    #[cfg(feature = "live")]
     pub fn set_live(&mut self, server: &super::live::LiveServer) {
         let descriptors = super::proto::descriptor_set();
         let nsbsim = |name: &str| foxglove::Schema::new(name, "protobuf", descriptors);

@@ -543,6 +543,7 @@ pub fn all_pass(results: &[CheckResult]) -> bool {
     results.iter().all(|r| r.pass)
 }
 
+#[cfg(feature = "report")]
 /// JUnit XML with one test case per check, so CI systems list them.
 pub fn junit_xml(suite: &str, results: &[CheckResult]) -> String {
     use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, BytesText, Event};

@@ -5,6 +5,7 @@ pub mod bench;
 pub mod checks;
 mod events;
 mod pace;
+#[cfg(feature = "progress")]
 mod progress;
 mod record;
 pub mod replay;
@@ -23,6 +24,7 @@ use crate::log::{BackgroundLog, Event, LogError, LogWriter, RunMeta, RunSummary}
 use crate::sim::{NonFinite, Simulation};
 use crate::world::World;
 use events::EventTracker;
+#[cfg(feature = "progress")]
 use progress::Progress;
 use summary::AgentSample;
 
@@ -39,6 +41,7 @@ pub struct RunOptions {
     /// Why `stop` was set, for the log ("SIGINT", …); read when it fires.
     pub stop_reason: Option<Arc<std::sync::Mutex<String>>>,
     /// Show a progress bar when stderr is a terminal.
+    #[cfg(feature = "progress")]
     pub progress: bool,
     /// Also close log chunks this often in wall time (bounds a killed run's loss
     /// in seconds, but the log's bytes then depend on the machine's speed).
@@ -46,8 +49,10 @@ pub struct RunOptions {
     /// Measure where the time goes (`nsbsim bench`): fills [`RunOutcome::timing`].
     pub timing: bool,
     /// Also publish every logged message to this live-view server.
+    #[cfg(feature = "live")]
     pub live: Option<Arc<crate::log::live::LiveServer>>,
     /// Hold the run at t = 0 until a client subscribes on `live`.
+    #[cfg(feature = "live")]
     pub wait_for_client: bool,
     /// Pace the run to this many simulated seconds per wall second; 0 = as fast as possible.
     pub realtime: f64,
@@ -55,6 +60,61 @@ pub struct RunOptions {
     /// uses rayon's current pool (all cores, or `RAYON_NUM_THREADS`). The log's
     /// bytes do not depend on it.
     pub threads: Option<usize>,
+}
+
+/// The slowest and fastest [`RunOptions::realtime`] factor besides 0: slower,
+/// a run of one simulated second takes more than 17 minutes of wall time
+/// (1e-300 never ends); faster, pacing changes nothing.
+pub const REALTIME_RANGE: (f64, f64) = (1e-3, 1e6);
+
+/// The largest [`RunOptions::chunk_wall`], s: one day (a chunk still closes
+/// every simulated second, so a longer wall-time bound would change nothing).
+pub const MAX_CHUNK_WALL: f64 = 86_400.0;
+
+/// A pacing option out of its range, named by its `nsbsim run` flag (as
+/// [`crate::world::OverrideError`] names `--duration`).
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum OptionError {
+    #[error(
+        "--realtime {}: expected 0 (as fast as possible) or a factor in [{:e}, {:e}]",
+        crate::math::show(*.0), REALTIME_RANGE.0, REALTIME_RANGE.1
+    )]
+    Realtime(f64),
+    #[error(
+        "--chunk-wall {}: expected a number of seconds > 0 and ≤ {MAX_CHUNK_WALL} (one day)",
+        crate::math::show(*.0)
+    )]
+    ChunkWall(f64),
+}
+
+/// `factor` as a [`RunOptions::realtime`]: 0, or within [`REALTIME_RANGE`].
+///
+/// ```
+/// assert_eq!(nsbsim::run::realtime_factor(2.0), Ok(2.0));
+/// assert!(nsbsim::run::realtime_factor(1e-300).is_err());
+/// ```
+pub fn realtime_factor(factor: f64) -> Result<f64, OptionError> {
+    let (lo, hi) = REALTIME_RANGE;
+    if factor.is_finite() && (factor == 0.0 || (lo..=hi).contains(&factor)) {
+        Ok(factor)
+    } else {
+        Err(OptionError::Realtime(factor))
+    }
+}
+
+/// `seconds` as a [`RunOptions::chunk_wall`]: > 0 and ≤ [`MAX_CHUNK_WALL`].
+///
+/// ```
+/// use std::time::Duration;
+/// assert_eq!(nsbsim::run::chunk_wall(0.5), Ok(Duration::from_millis(500)));
+/// assert!(nsbsim::run::chunk_wall(0.0).is_err());
+/// ```
+pub fn chunk_wall(seconds: f64) -> Result<std::time::Duration, OptionError> {
+    if seconds.is_finite() && seconds > 0.0 && seconds <= MAX_CHUNK_WALL {
+        Ok(std::time::Duration::from_secs_f64(seconds))
+    } else {
+        Err(OptionError::ChunkWall(seconds))
+    }
 }
 
 /// Wall time of a run's parts, s (`RunOptions::timing`).
@@ -170,6 +230,7 @@ fn run_here(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
     if let Some(started) = &opts.started {
         started.store(true, Ordering::SeqCst);
     }
+    #[cfg(feature = "live")]
     if let Some(live) = &opts.live {
         log.set_live(live);
         if opts.wait_for_client {
@@ -191,6 +252,7 @@ fn run_here(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
     let mut summary = RunSummary::new(&world, &meta.controller);
     let mut tracker = EventTracker::new(&world.checks, world.agents.len(), world.simulation.dt);
     let total = world.ticks();
+    #[cfg(feature = "progress")]
     let progress = Progress::new(&world, opts.progress);
     let tick_dt = world.simulation.dt;
     let mut events = Vec::new();
@@ -235,9 +297,11 @@ fn run_here(world: World, opts: &RunOptions) -> Result<RunOutcome, LogError> {
         if let Some(logged) = logged {
             logging += logged.elapsed().as_secs_f64();
         }
+        #[cfg(feature = "progress")]
         progress.tick(tick.k, tick.t);
         pacer.wait_until(tick.t + tick_dt, &|| opts.stop_requested().is_some());
     };
+    #[cfg(feature = "progress")]
     progress.finish();
     // The run's end: the simulated time reached (ticks run × dt, 90.000 s for a
     // completed 90 s run). The final event, `/summary`'s `t_end` and its log

@@ -420,7 +420,6 @@ fn run_one(plan: &Plan, r: &PlannedRun, dir: &Path, config: &RunConfig) -> Optio
         ),
         stop: config.stop.clone(),
         stop_reason: config.stop_reason.clone(),
-        progress: false,
         chunk_wall: None,
         timing: false,
         ..RunOptions::default()

@@ -75,7 +75,7 @@ fn default_scene_rate() -> f64 {
     20.0
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ControllerKind {
     /// The paper's nonsingular fast terminal sliding mode.
@@ -84,12 +84,45 @@ pub enum ControllerKind {
     Asymptotic,
 }
 
-impl std::fmt::Display for ControllerKind {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
+impl ControllerKind {
+    /// Every kind, in the order `--help` lists them.
+    pub const ALL: [ControllerKind; 2] = [ControllerKind::Nftsm, ControllerKind::Asymptotic];
+
+    /// The name a world file, a log's metadata and `--controller` use.
+    pub fn name(self) -> &'static str {
+        match self {
             ControllerKind::Nftsm => "nftsm",
             ControllerKind::Asymptotic => "asymptotic",
-        })
+        }
+    }
+}
+
+impl std::fmt::Display for ControllerKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A name that is not a [`ControllerKind`]'s.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown controller kind `{0}`: expected nftsm or asymptotic")]
+pub struct UnknownControllerKind(pub String);
+
+/// Parses a kind's [`ControllerKind::name`], in any case (a log's metadata
+/// was written by `Display`, older ones by other spellings of it).
+///
+/// ```
+/// use nsbsim::world::ControllerKind;
+/// assert_eq!("Asymptotic".parse(), Ok(ControllerKind::Asymptotic));
+/// assert!("pid".parse::<ControllerKind>().is_err());
+/// ```
+impl std::str::FromStr for ControllerKind {
+    type Err = UnknownControllerKind;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        ControllerKind::ALL
+            .into_iter()
+            .find(|k| k.name().eq_ignore_ascii_case(s))
+            .ok_or_else(|| UnknownControllerKind(s.to_string()))
     }
 }
 
