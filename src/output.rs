@@ -47,7 +47,7 @@ fn identity(path: &Path, follow: bool) -> Option<(u64, u64)> {
 /// the very symlink an input was read through (replacing it would change
 /// what the input's path names). A symlink at `path` to an input is not
 /// the input: it is replaced, and the input stays as it was.
-pub fn input_at<'a>(path: &Path, inputs: &[Input<'a>]) -> Option<Input<'a>> {
+pub(crate) fn input_at<'a>(path: &Path, inputs: &[Input<'a>]) -> Option<Input<'a>> {
     let here = identity(path, false)?;
     inputs.iter().copied().find(|input| {
         identity(input.path, true) == Some(here) || identity(input.path, false) == Some(here)
@@ -82,7 +82,7 @@ pub fn check_output(path: &Path, inputs: &[Input<'_>]) -> Result<(), OutputError
 /// temporary path it is given (named like `path`, with its extension, in
 /// the same folder), which then replaces `path` (a symlink there included)
 /// in one rename. Refuses what [`check_output`] refuses.
-pub fn write_output<E: From<OutputError>>(
+pub(crate) fn write_output<E: From<OutputError>>(
     path: &Path,
     inputs: &[Input<'_>],
     fill: impl FnOnce(&Path) -> Result<(), E>,

@@ -75,7 +75,7 @@ fn run_labels(runs: &[Run]) -> Vec<String> {
 
 /// The default output directory of `nsbsim compare`: `reports/compare-<world name>/`,
 /// the world being the first log's.
-pub fn default_compare_dir(world_name: &str) -> PathBuf {
+pub(crate) fn default_compare_dir(world_name: &str) -> PathBuf {
     let safe: String = world_name
         .chars()
         .map(|c| {

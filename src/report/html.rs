@@ -31,7 +31,7 @@ footer { margin-top: 2em; font-size: 0.8em; color: #777; }
 ";
 
 /// Escapes text for HTML element content and double-quoted attributes.
-pub fn escape(s: &str) -> String {
+pub(crate) fn escape(s: &str) -> String {
     let mut out = String::with_capacity(s.len());
     for c in s.chars() {
         match c {

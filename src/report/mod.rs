@@ -16,7 +16,7 @@
 //! parallel; `table` holds the tables that `html` (and the terminal) render.
 
 mod compare;
-pub mod figures;
+pub(crate) mod figures;
 pub(crate) mod html;
 mod jobs;
 mod run_data;
@@ -27,20 +27,22 @@ mod trajectories;
 
 use std::path::{Path, PathBuf};
 
-pub use compare::{default_compare_dir, write_compare};
-pub use run_report::{default_report_dir, write_report, write_report_with, ReportOptions};
+pub(crate) use compare::default_compare_dir;
+pub use compare::write_compare;
+pub(crate) use run_report::{default_report_dir, write_report_with};
+pub use run_report::{write_report, ReportOptions};
 
 use crate::log::LogReadError;
 use figures::FigureError;
 
 /// Pixel size of the time charts.
-pub const CHART_SIZE: (u32, u32) = (1000, 700);
+pub(crate) const CHART_SIZE: (u32, u32) = (1000, 700);
 /// Width of the trajectory figure; its height follows the scene's aspect ratio.
-pub const PLANE_WIDTH: u32 = 1200;
+pub(crate) const PLANE_WIDTH: u32 = 1200;
 /// Per-agent figures show at most this many agents.
-pub const MAX_AGENTS_SHOWN: usize = 10;
+pub(crate) const MAX_AGENTS_SHOWN: usize = 10;
 /// Window of the steady-state RMS error in `compare`, s.
-pub const RMS_WINDOW: f64 = 10.0;
+pub(crate) const RMS_WINDOW: f64 = 10.0;
 /// Palette indices of the safety and activation rings.
 pub(crate) const SAFE_COLOR: usize = 10;
 pub(crate) const ACTIVATION_COLOR: usize = 11;

@@ -19,7 +19,7 @@ use crate::output::Input;
 const ENVELOPE_COLOR: usize = 11;
 
 /// The default output directory of `nsbsim report LOG`: `reports/<log file stem>/`.
-pub fn default_report_dir(log: &Path) -> PathBuf {
+pub(crate) fn default_report_dir(log: &Path) -> PathBuf {
     let stem = log
         .file_stem()
         .map_or_else(|| "report".into(), |s| s.to_string_lossy().into_owned());
@@ -39,7 +39,7 @@ pub fn write_report(log: &Path, out_dir: &Path) -> Result<ReportFiles, ReportErr
 }
 
 /// [`write_report`] with options: an unknown agent id is an error naming it.
-pub fn write_report_with(
+pub(crate) fn write_report_with(
     log: &Path,
     out_dir: &Path,
     opts: &ReportOptions,

@@ -36,7 +36,7 @@ pub struct Cell {
 
 impl Cell {
     /// A right-aligned cell (a number).
-    pub fn num(text: impl Into<String>) -> Cell {
+    pub(crate) fn num(text: impl Into<String>) -> Cell {
         Cell {
             text: text.into(),
             align: Align::Right,

@@ -45,7 +45,7 @@ pub struct CheckResult {
 /// The time of the tick nearest `t`, computed from its index and rounded to
 /// the decimals of `dt` (so 9999 ticks of 0.005 s are 49.995 s, not
 /// 49.995000000000005).
-pub fn tick_time(t: f64, dt: f64) -> f64 {
+pub(crate) fn tick_time(t: f64, dt: f64) -> f64 {
     if !(t.is_finite() && dt.is_finite() && dt > 0.0) {
         return t;
     }

@@ -65,11 +65,11 @@ pub struct RunOptions {
 /// The slowest and fastest [`RunOptions::realtime`] factor besides 0: slower,
 /// a run of one simulated second takes more than 17 minutes of wall time
 /// (1e-300 never ends); faster, pacing changes nothing.
-pub const REALTIME_RANGE: (f64, f64) = (1e-3, 1e6);
+pub(crate) const REALTIME_RANGE: (f64, f64) = (1e-3, 1e6);
 
 /// The largest [`RunOptions::chunk_wall`], s: one day (a chunk still closes
 /// every simulated second, so a longer wall-time bound would change nothing).
-pub const MAX_CHUNK_WALL: f64 = 86_400.0;
+pub(crate) const MAX_CHUNK_WALL: f64 = 86_400.0;
 
 /// A pacing option out of its range, named by its `nsbsim run` flag (as
 /// [`crate::world::OverrideError`] names `--duration`).

@@ -32,7 +32,7 @@ pub struct Collected {
     pub html: PathBuf,
 }
 
-pub fn read_plan(dir: &Path) -> Result<PlanRecord, SweepError> {
+pub(crate) fn read_plan(dir: &Path) -> Result<PlanRecord, SweepError> {
     let path = dir.join("plan.json");
     read_plan_file(&path)?.ok_or_else(|| {
         SweepError::Other(format!(

@@ -39,7 +39,7 @@ fn numeric(values: &[&str]) -> Option<Vec<f64>> {
 }
 
 /// Draws every figure; returns the image files (PNG) for the page, in order.
-pub fn draw(
+pub(crate) fn draw(
     plan: &PlanRecord,
     records: &[(usize, RunRecord)],
     dir: &Path,

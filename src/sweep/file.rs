@@ -68,7 +68,7 @@ impl SweepFile {
     }
 
     /// The random keys only.
-    pub fn random_keys(&self) -> Vec<String> {
+    pub(crate) fn random_keys(&self) -> Vec<String> {
         self.random
             .as_ref()
             .map(|r| r.keys.iter().map(|k| k.key.clone()).collect())

@@ -11,11 +11,11 @@ use sha2::{Digest, Sha256};
 use crate::world::World;
 
 /// Hex digits kept of the hash.
-pub const ID_LEN: usize = 12;
+pub(crate) const ID_LEN: usize = 12;
 
 /// The digest of the base world (computed once per plan): its TOML table as
 /// data (comments and layout do not count) and its resolved text.
-pub fn base_digest(base_text: &str, base: &World) -> [u8; 32] {
+pub(crate) fn base_digest(base_text: &str, base: &World) -> [u8; 32] {
     let table = base_text
         .parse::<toml::Table>()
         .ok()
@@ -30,7 +30,7 @@ pub fn base_digest(base_text: &str, base: &World) -> [u8; 32] {
 }
 
 /// The id of a run: the base world's digest and the run's overrides.
-pub fn run_id<'a>(
+pub(crate) fn run_id<'a>(
     base: &[u8; 32],
     params: impl IntoIterator<Item = (&'a String, &'a toml::Value)>,
 ) -> String {

@@ -30,7 +30,7 @@ pub enum Metric {
     WallTime,
 }
 
-pub const ALL_METRICS: &[Metric] = &[
+pub(crate) const ALL_METRICS: &[Metric] = &[
     Metric::SettleTime,
     Metric::FinalError,
     Metric::RmsError,

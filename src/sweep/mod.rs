@@ -10,7 +10,7 @@ pub mod collect;
 mod figures;
 pub mod file;
 pub mod ids;
-pub mod metric;
+pub(crate) mod metric;
 pub mod plan;
 mod read;
 pub mod records;

@@ -56,7 +56,7 @@ pub struct InvalidRun {
 }
 
 /// The most runs one sweep may plan.
-pub const MAX_RUNS: usize = 1_000_000;
+pub(crate) const MAX_RUNS: usize = 1_000_000;
 
 /// The most draws spent finding distinct samples, per sample asked for.
 const DRAWS_PER_SAMPLE: usize = 1000;

@@ -84,7 +84,7 @@ pub struct RunRecord {
     pub wall_time: f64,
 }
 
-pub fn runs_dir(dir: &Path) -> PathBuf {
+pub(crate) fn runs_dir(dir: &Path) -> PathBuf {
     dir.join("runs")
 }
 
@@ -94,7 +94,7 @@ pub fn record_path(dir: &Path, id: &str) -> PathBuf {
 
 /// The most bytes read of one record (one is a few hundred bytes; its error
 /// text may hold many located lines).
-pub const MAX_RECORD_BYTES: u64 = 1 << 20;
+pub(crate) const MAX_RECORD_BYTES: u64 = 1 << 20;
 
 /// What is at a planned run's record path.
 #[derive(Debug, Clone, PartialEq)]

@@ -25,7 +25,8 @@ use super::file::show_value;
 use super::metric::{KeepLogs, Metric};
 use super::plan::{Plan, PlannedRun};
 use super::records::{read_record, RecordState};
-pub use super::records::{record_path, runs_dir, PlannedRecord, RunRecord, Status};
+pub use super::records::{record_path, RunRecord};
+pub(crate) use super::records::{runs_dir, PlannedRecord, Status};
 use super::shard::Shard;
 use super::SweepError;
 use crate::log::{read_log, RunSummary};
@@ -110,7 +111,7 @@ impl<'de> Deserialize<'de> for Count {
 }
 
 /// The digest of a plan's keys, metrics and runs (see [`PlanRecord::digest`]).
-pub fn plan_digest<'a>(
+pub(crate) fn plan_digest<'a>(
     keys: &[String],
     metrics: &[Metric],
     runs: impl Iterator<Item = (usize, &'a str, Vec<String>)>,
@@ -134,7 +135,7 @@ fn json<T: Serialize + ?Sized>(v: &T) -> String {
 
 impl PlanRecord {
     /// Whether its digest is that of its keys, metrics and runs.
-    pub fn digest_matches(&self) -> bool {
+    pub(crate) fn digest_matches(&self) -> bool {
         let runs = self
             .runs
             .iter()
@@ -202,7 +203,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 }
 
 /// [`write_atomic`] of what `write` writes (buffered), never held whole.
-pub fn write_atomic_with(
+pub(crate) fn write_atomic_with(
     path: &Path,
     write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
@@ -219,12 +220,12 @@ pub fn write_atomic_with(
 }
 
 /// The most bytes read of `DIR/plan.json` (a plan of [`MAX_RUNS`](super::plan::MAX_RUNS) runs is far less).
-pub const MAX_PLAN_BYTES: u64 = 1 << 30;
+pub(crate) const MAX_PLAN_BYTES: u64 = 1 << 30;
 
 /// Opens `DIR/plan.json` for a bounded, streamed read, refusing anything but
 /// a regular file as world files are (`world::not_regular`: a FIFO would
 /// block in open, `/dev/zero` never end); `Ok(None)`: there is none.
-pub fn open_plan(path: &Path) -> Result<Option<impl std::io::Read>, SweepError> {
+pub(crate) fn open_plan(path: &Path) -> Result<Option<impl std::io::Read>, SweepError> {
     use std::io::Read;
     let meta = match std::fs::metadata(path) {
         Ok(m) => m,
@@ -249,7 +250,7 @@ pub fn open_plan(path: &Path) -> Result<Option<impl std::io::Read>, SweepError> 
 }
 
 /// Reads a whole `DIR/plan.json` (streamed, bounded) and checks its digest.
-pub fn read_plan_file(path: &Path) -> Result<Option<PlanRecord>, SweepError> {
+pub(crate) fn read_plan_file(path: &Path) -> Result<Option<PlanRecord>, SweepError> {
     let Some(reader) = open_plan(path)? else {
         return Ok(None);
     };

@@ -21,7 +21,7 @@ pub struct DottedProblem {
 }
 
 /// Checks the syntax of a dotted key: `a.b`, `a[0].b`, `a.b[1]`.
-pub fn check_dotted_key(key: &str) -> Result<(), String> {
+pub(crate) fn check_dotted_key(key: &str) -> Result<(), String> {
     let ok_part = |p: &str| {
         let name = p.split('[').next().unwrap_or("");
         !name.is_empty()

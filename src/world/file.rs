@@ -31,7 +31,7 @@ pub(crate) fn not_regular(meta: &std::fs::Metadata) -> Option<&'static str> {
 
 /// The bytes of the regular file at `path` (symlinks followed), or an error
 /// saying what it is instead; larger than `max_bytes` is an error too.
-pub fn read_regular_file(path: &Path, max_bytes: Option<u64>) -> Result<Vec<u8>, Error> {
+pub(crate) fn read_regular_file(path: &Path, max_bytes: Option<u64>) -> Result<Vec<u8>, Error> {
     // stat before open: opening a FIFO for reading blocks until a writer comes.
     let meta = std::fs::metadata(path)?;
     if let Some(kind) = not_regular(&meta) {
@@ -61,7 +61,7 @@ pub fn read_regular_file(path: &Path, max_bytes: Option<u64>) -> Result<Vec<u8>,
 }
 
 /// [`read_regular_file`] as UTF-8 text, capped at [`MAX_WORLD_BYTES`].
-pub fn read_world_text(path: &Path) -> Result<String, Error> {
+pub(crate) fn read_world_text(path: &Path) -> Result<String, Error> {
     let bytes = read_regular_file(path, Some(MAX_WORLD_BYTES))?;
     String::from_utf8(bytes).map_err(|e| Error::new(ErrorKind::InvalidData, e))
 }

@@ -28,13 +28,13 @@ use crate::math::show;
 pub(crate) type Problems = Vec<(String, String)>;
 
 /// The most random points per `d²` of the region (grown by `d`) accepted.
-pub const RANDOM_PACKING: f64 = 0.45;
+pub(crate) const RANDOM_PACKING: f64 = 0.45;
 /// The most entities one generator may make.
-pub const MAX_GENERATED: u64 = 10_000_000;
+pub(crate) const MAX_GENERATED: u64 = 10_000_000;
 /// The most agents, and the most obstacles, one world may have in all
 /// (written and generated): checked on the counts the generators ask for,
 /// before any is made, so six small entries cannot ask for 6 × 10⁷ agents.
-pub const MAX_TOTAL: u64 = 10_000_000;
+pub(crate) const MAX_TOTAL: u64 = 10_000_000;
 
 /// How many entities a generator entry asks for (saturating), and the key that says so.
 pub(crate) fn requested(

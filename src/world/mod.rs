@@ -13,23 +13,26 @@ mod validate;
 mod warnings;
 
 pub use crate::geometry::{Motion, Obstacle, Trajectory};
-pub use dotted::{check_dotted_key, DottedProblem};
+#[cfg(feature = "sweep")]
+pub(crate) use dotted::check_dotted_key;
+pub use dotted::DottedProblem;
 pub use error::{WorldError, WorldErrors};
 pub(crate) use file::not_regular;
-pub use file::{read_regular_file, read_world_text, MAX_WORLD_BYTES};
-pub use generate::{MAX_GENERATED, MAX_TOTAL, RANDOM_PACKING};
+#[cfg(feature = "sweep")]
+pub(crate) use file::read_regular_file;
+pub(crate) use file::read_world_text;
+pub use file::MAX_WORLD_BYTES;
 pub use overrides::{OverrideError, Overrides};
 pub use schema::*;
-pub use warnings::STABLE_DT_SHARE;
 
 use std::path::Path;
 
 use error::SourceMap;
 
 /// The paper's obstacle example, shipped inside the binary so `nsbsim` runs from any folder.
-pub const DEFAULT_WORLD: &str = include_str!("../../worlds/paper-obstacles.toml");
+pub(crate) const DEFAULT_WORLD: &str = include_str!("../../worlds/paper-obstacles.toml");
 /// The name under which [`DEFAULT_WORLD`] reports its errors and is logged.
-pub const DEFAULT_WORLD_FILE: &str = "worlds/paper-obstacles.toml";
+pub(crate) const DEFAULT_WORLD_FILE: &str = "worlds/paper-obstacles.toml";
 
 /// One agent with every parameter resolved.
 #[derive(Debug, Clone, PartialEq)]
@@ -118,12 +121,12 @@ pub struct Checks {
 }
 
 /// The default `[checks] settle_window`, s.
-pub const DEFAULT_SETTLE_WINDOW: f64 = 1.0;
+pub(crate) const DEFAULT_SETTLE_WINDOW: f64 = 1.0;
 
 /// The default `[checks] max_stall`, s. Agents of the shipped worlds go up to
 /// 25.5 s without a new minimum (crossing: pushed 26 m off its point by a
 /// moving obstacle, then back), so 40 s leaves a margin of 14.5 s.
-pub const DEFAULT_MAX_STALL: f64 = 40.0;
+pub(crate) const DEFAULT_MAX_STALL: f64 = 40.0;
 
 /// A world ready to run: every key resolved and validated.
 #[derive(Debug, Clone, PartialEq)]
@@ -648,11 +651,6 @@ impl World {
     /// Each obstacle's motion resolved (`None`: fixed), in `obstacles`' order.
     pub fn trajectories(&self) -> Vec<Option<Trajectory>> {
         self.motions.iter().map(Motion::trajectory).collect()
-    }
-
-    /// Whether any obstacle moves.
-    pub fn has_moving_obstacles(&self) -> bool {
-        self.motions.iter().any(|m| !m.is_fixed())
     }
 
     /// Number of ticks the run takes: `round(duration / dt)`.

@@ -122,7 +122,7 @@ fn turned(o: Vec2, turn: Option<(f64, f64)>) -> Vec2 {
 
 /// The desired formation over time: its phases and, optionally, its path.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Reference {
+pub(crate) struct Reference {
     /// The first is the formation as written, from t = 0.
     segments: Vec<Segment>,
     path: Option<Path>,
@@ -168,7 +168,7 @@ impl Reference {
     }
 
     /// Whether the offsets change over time (phases with points, or turning along a path).
-    pub fn reshapes(&self) -> bool {
+    pub(crate) fn reshapes(&self) -> bool {
         self.segments.len() > 1 || self.path.as_ref().is_some_and(|p| p.rotate)
     }
 
@@ -182,7 +182,7 @@ impl Reference {
 
     /// `V(t)`, the desired barycenter's velocity: the phase's `velocity`, or
     /// `speed` along the path's current segment (zero past its end).
-    pub fn velocity_at(&self, t: f64) -> Vec2 {
+    pub(crate) fn velocity_at(&self, t: f64) -> Vec2 {
         match &self.path {
             Some(path) => path.velocity(t),
             None => self.segment(t).velocity,
@@ -190,21 +190,21 @@ impl Reference {
     }
 
     /// `p_i − mean p` at t: the formation in the barycenter frame.
-    pub fn offsets(&self) -> Vec<Vec2> {
+    pub(crate) fn offsets(&self) -> Vec<Vec2> {
         let mut out = Vec::new();
         self.offsets_at(0.0, &mut out);
         out
     }
 
     /// The offsets at `t` into `out` (resized to the agent count).
-    pub fn offsets_at(&self, t: f64, out: &mut Vec<Vec2>) {
+    pub(crate) fn offsets_at(&self, t: f64, out: &mut Vec<Vec2>) {
         let turn = self.path.as_ref().and_then(|p| p.turn(t));
         out.clear();
         out.extend(self.segment(t).offsets.iter().map(|&o| turned(o, turn)));
     }
 
     /// Desired point `P_i(t)`; without phases and waypoints `p_i + V·t` (the paper's `ρ_fd,i`).
-    pub fn desired_point(&self, agent: usize, t: f64) -> Vec2 {
+    pub(crate) fn desired_point(&self, agent: usize, t: f64) -> Vec2 {
         let seg = self.segment(t);
         match &self.path {
             Some(path) => path.position(t) + turned(seg.offsets[agent], path.turn(t)),
@@ -213,7 +213,7 @@ impl Reference {
     }
 
     /// Desired barycenter `b_d(t)`; without phases and waypoints `mean_i p_i + V·t`.
-    pub fn desired_barycenter(&self, t: f64) -> Vec2 {
+    pub(crate) fn desired_barycenter(&self, t: f64) -> Vec2 {
         match &self.path {
             Some(path) => path.position(t),
             None => {

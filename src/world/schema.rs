@@ -314,11 +314,11 @@ impl<D: RepulsionDefaults> RepulsionParams<D> {
 }
 
 /// `[missions.avoidance]`.
-pub type AvoidanceMission = RepulsionParams<ObstacleDefaults>;
+pub(crate) type AvoidanceMission = RepulsionParams<ObstacleDefaults>;
 
 /// `[missions.separation]`: agents as moving obstacles to each other, with
 /// distances between agents' surfaces.
-pub type SeparationMission = RepulsionParams<AgentDefaults>;
+pub(crate) type SeparationMission = RepulsionParams<AgentDefaults>;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -542,7 +542,7 @@ pub struct AgentGroup {
 
 impl AgentGroup {
     /// A group with an agent entry's keys (its start ignored) and no placement.
-    pub fn from_spec(a: &AgentSpec) -> AgentGroup {
+    pub(crate) fn from_spec(a: &AgentSpec) -> AgentGroup {
         AgentGroup {
             grid: None,
             random: None,

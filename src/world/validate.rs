@@ -114,27 +114,27 @@ impl Checker {
 }
 
 /// The longest world name, bytes: `NAME.mcap.partial-N` must fit a file name (255 bytes).
-pub const MAX_NAME_BYTES: usize = 200;
+pub(crate) const MAX_NAME_BYTES: usize = 200;
 
 /// The most ticks one run may take: beyond this a typo in `dt` would run for days.
-pub const MAX_TICKS: f64 = 1e9;
+pub(crate) const MAX_TICKS: f64 = 1e9;
 
 // What the integrator (rapier, f64) and the obstacle queries handle; beyond
 // these a world validates but runs wrong (README "Value ranges").
 /// Any coordinate (starts, obstacles, formation points, waypoints), m.
-pub const MAX_COORDINATE: f64 = 1e7;
+pub(crate) const MAX_COORDINATE: f64 = 1e7;
 /// Radii, sizes and distances, m (0 allowed where it means "none").
-pub const LENGTH_RANGE: (f64, f64) = (1e-6, 1e6);
+pub(crate) const LENGTH_RANGE: (f64, f64) = (1e-6, 1e6);
 /// An agent's mass, kg.
-pub const MASS_RANGE: (f64, f64) = (1e-6, 1e9);
+pub(crate) const MASS_RANGE: (f64, f64) = (1e-6, 1e9);
 /// Forces (max_force, bias), N, and damping, N·s/m.
-pub const FORCE_RANGE: (f64, f64) = (1e-9, 1e9);
+pub(crate) const FORCE_RANGE: (f64, f64) = (1e-9, 1e9);
 /// Controller and mission gains (`c1`, `c2`, `eps`, `c_sigma`, `c_s`, mission gains).
-pub const GAIN_RANGE: (f64, f64) = (1e-9, 1e9);
+pub(crate) const GAIN_RANGE: (f64, f64) = (1e-9, 1e9);
 /// The time step, s.
-pub const DT_RANGE: (f64, f64) = (1e-6, 10.0);
+pub(crate) const DT_RANGE: (f64, f64) = (1e-6, 10.0);
 /// Speeds (formation velocity and speed), m/s.
-pub const SPEED_RANGE: (f64, f64) = (1e-9, 1e6);
+pub(crate) const SPEED_RANGE: (f64, f64) = (1e-9, 1e6);
 
 /// The name becomes the default log file `logs/<name>.mcap`, so it must be a file name.
 fn name(c: &mut Checker, w: &World) {

@@ -15,7 +15,7 @@ use crate::math::{show, Vec2};
 /// 4 kg (bounds 0.100, 0.253, 0.409 s) the last settling dt was 0.03, 0.15
 /// and 0.4 s and the first failing one 0.05, 0.2 and 0.5 s, so 0.4 of the
 /// bound warns before every failure seen.
-pub const STABLE_DT_SHARE: f64 = 0.4;
+pub(crate) const STABLE_DT_SHARE: f64 = 0.4;
 
 /// Every warning of a world that passed validation, as `(key, message)`.
 pub(crate) fn warnings(w: &World) -> Problems {

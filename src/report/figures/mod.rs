@@ -45,7 +45,7 @@ use plane::PreparedPlane;
 pub(crate) use render::fonts_ready;
 use render::render_both;
 
-pub use model::{
+pub(crate) use model::{
     Circle, CircleStyle, Key, LineChart, Marker, MarkerKind, PlaneFigure, Polygon, Series,
 };
 
@@ -57,7 +57,7 @@ const FONT_FAMILY: &str = "sans-serif";
 
 /// Largest number of points drawn per series; longer series are decimated
 /// with min/max preservation per bucket.
-pub const MAX_POINTS_PER_SERIES: usize = 2000;
+pub(crate) const MAX_POINTS_PER_SERIES: usize = 2000;
 
 /// Stroke width of data lines in pixels.
 const LINE_WIDTH: u32 = 2;
@@ -67,7 +67,7 @@ const LINE_WIDTH: u32 = 2;
 /// dark red, mid grey, dark grey) that no data series gets by default when
 /// at most ten are drawn. Indexed by [`Series::color`] and friends, cycled
 /// modulo its length.
-pub const PALETTE: [(u8, u8, u8); 13] = [
+pub(crate) const PALETTE: [(u8, u8, u8); 13] = [
     (0x00, 0x72, 0xB2), // blue
     (0xD5, 0x5E, 0x00), // vermillion
     (0x00, 0x9E, 0x73), // bluish green
@@ -84,7 +84,7 @@ pub const PALETTE: [(u8, u8, u8); 13] = [
 ];
 
 /// Colour of palette entry `index` (cycled).
-pub fn palette_color(index: usize) -> RGBColor {
+pub(crate) fn palette_color(index: usize) -> RGBColor {
     let (r, g, b) = PALETTE[index % PALETTE.len()];
     RGBColor(r, g, b)
 }
@@ -137,7 +137,7 @@ pub enum FigureError {
 /// Draws `chart` to `png_path` and `svg_path` (same figure, `size` in pixels).
 ///
 /// Parent directories are created. Never panics on bad data.
-pub fn draw_line_chart(
+pub(crate) fn draw_line_chart(
     chart: &LineChart,
     png_path: &Path,
     svg_path: &Path,
@@ -150,7 +150,7 @@ pub fn draw_line_chart(
 ///
 /// One metre in x is as long on screen as one metre in y. Parent directories
 /// are created. Never panics on bad data.
-pub fn draw_plane(
+pub(crate) fn draw_plane(
     fig: &PlaneFigure,
     png_path: &Path,
     svg_path: &Path,

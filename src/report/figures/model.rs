@@ -3,7 +3,7 @@
 /// One line of a chart: a time series of a [`LineChart`] or a trajectory of a
 /// [`PlaneFigure`].
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct Series {
+pub(crate) struct Series {
     /// Legend text; an empty label gives no legend entry.
     pub label: String,
     /// Points `(x, y)` in drawing order; non-finite points are skipped and
@@ -27,13 +27,13 @@ impl Series {
     }
 
     /// Sets the palette index.
-    pub fn with_color(mut self, index: usize) -> Self {
+    pub(crate) fn with_color(mut self, index: usize) -> Self {
         self.color = Some(index);
         self
     }
 
     /// Makes the line dashed.
-    pub fn dashed(mut self) -> Self {
+    pub(crate) fn dashed(mut self) -> Self {
         self.dashed = true;
         self
     }
@@ -41,7 +41,7 @@ impl Series {
 
 /// A chart of one or more series over a common x axis.
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct LineChart {
+pub(crate) struct LineChart {
     /// Title drawn above the chart.
     pub title: String,
     /// X axis description including the unit, e.g. `"t [s]"`.
@@ -63,7 +63,7 @@ pub struct LineChart {
 
 /// How a [`Circle`] is drawn.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub enum CircleStyle {
+pub(crate) enum CircleStyle {
     /// Translucent fill plus solid outline (obstacles).
     #[default]
     Filled,
@@ -90,7 +90,7 @@ pub struct Circle {
 
 /// A polygon or polyline in plane coordinates (metres).
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct Polygon {
+pub(crate) struct Polygon {
     /// Vertices in order.
     pub points: Vec<(f64, f64)>,
     /// Closed polygons are filled translucently and outlined; open ones are
@@ -106,7 +106,7 @@ pub struct Polygon {
 
 /// Kind of a [`Marker`].
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub enum MarkerKind {
+pub(crate) enum MarkerKind {
     /// Hollow circle.
     #[default]
     Start,
@@ -122,7 +122,7 @@ pub enum MarkerKind {
 
 /// A point marker of fixed pixel size.
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct Marker {
+pub(crate) struct Marker {
     /// Position `(x, y)`.
     pub at: (f64, f64),
     /// Marker shape.
@@ -136,7 +136,7 @@ pub struct Marker {
 /// Trajectories and obstacles in the x-y plane, drawn with equal aspect ratio
 /// and axes `x [m]` / `y [m]`.
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct PlaneFigure {
+pub(crate) struct PlaneFigure {
     /// Title drawn above the figure.
     pub title: String,
     /// Trajectories, points are `(x, y)`; labels name the agents in the legend.
