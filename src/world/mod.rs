@@ -130,6 +130,7 @@ pub(crate) const DEFAULT_MAX_STALL: f64 = 40.0;
 
 /// A world ready to run: every key resolved and validated.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive] // built only by loading (validated) or `with_overrides`
 pub struct World {
     pub name: String,
     pub description: String,
