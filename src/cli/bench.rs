@@ -209,6 +209,9 @@ fn table(rows: &[BenchRow]) -> comfy_table::Table {
         "queries [ms]",
         "ticks/s",
         "agent-ticks/s",
+        "dt [s]",
+        "wall s / sim s",
+        "µs / agent / sim s",
         "full / floor",
     ]);
     for r in rows {
@@ -229,6 +232,9 @@ fn table(rows: &[BenchRow]) -> comfy_table::Table {
             ms(r.queries),
             format!("{:.1}", r.ticks_per_second),
             format!("{:.3e}", r.agent_ticks_per_second),
+            r.dt.to_string(),
+            format!("{:.3}", r.wall_per_sim_second),
+            format!("{:.1}", r.us_per_agent_sim_second),
             format!("{:.2}", r.ratio),
         ]);
     }

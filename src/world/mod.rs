@@ -24,6 +24,8 @@ pub(crate) use file::read_world_text;
 pub use file::MAX_WORLD_BYTES;
 pub use overrides::{OverrideError, Overrides};
 pub use schema::*;
+pub(crate) use warnings::step_bound;
+pub(crate) use warnings::STABLE_DT_SHARE;
 
 use std::path::Path;
 
