@@ -7,12 +7,23 @@
 //! logged to one MCAP file that Foxglove plays back.
 //!
 //! The layers, each importing only those before it: `math` → `geometry` →
-//! [`world`] → `control` → [`sim`] → [`log`] → [`run`] → [`report`] →
-//! [`cli`]; [`output`] writes every file a command writes, for each layer that
-//! writes one. The law itself (`control`) and the geometry are internal; what is
-//! exported is what an embedding program needs: load a [`world::World`], build
-//! a [`sim::Simulation`], step it and read each agent's [`sim::AgentTick`], or
-//! [`run::run`] a whole world into a log and [`log::read_log`] it back.
+//! [`world`] → `control` → [`sim`] → [`log`] → [`run`] → `report` → `sweep`;
+//! [`output`] writes every file a command writes, for each layer that writes
+//! one. The `nsbsim` command line is the crate's binary (`src/main.rs`), built
+//! on this library's public items only. The law itself (`control`) and the
+//! geometry are internal; what is exported is what an embedding program needs:
+//! load a [`world::World`] (validated: it cannot be built field by field),
+//! build a [`sim::Simulation`], step it and read each agent's
+//! [`sim::AgentTick`], or [`run::run`] a whole world into a log and
+//! [`log::read_log`] it back.
+//!
+//! # Features
+//!
+//! With `default-features = false` the library simulates, checks and logs and
+//! nothing else. `report` adds figures, HTML pages and tables (plotters,
+//! fonts); `sweep` parameter studies (with `report`); `live` the Foxglove
+//! WebSocket server (tokio); `progress` a terminal progress bar; `cli` (the
+//! default) all of them and the binary.
 //!
 //! # Stepping a simulation
 //!
