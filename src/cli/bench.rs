@@ -294,7 +294,8 @@ mod tests {
         let ratios: Vec<&str> = t
             .lines()
             .filter(|l| l.contains(" a ") || l.contains(" b "))
-            .filter_map(|l| l.split('│').rev().nth(1).map(str::trim))
+            .filter_map(|l| l.trim_end().trim_end_matches('│').rsplit('┆').next())
+            .map(str::trim)
             .collect();
         assert_eq!(ratios, ["1.000", "1.000", "2.500"], "{t}");
     }
