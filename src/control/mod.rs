@@ -17,7 +17,9 @@ pub(crate) mod missions;
 mod seam;
 pub(crate) mod sliding;
 
-pub use adaptation::{agent_true_theta, Theta};
+#[cfg(feature = "report")]
+pub use adaptation::agent_true_theta;
+pub use adaptation::Theta;
 pub use controller::{AgentCommand, Controller, NSB_LOGGED};
 pub use seam::{ControlInput, ControlOutput, FormationController, FormationRef, Perceived};
 

@@ -193,6 +193,7 @@ fn run_at(world: &World, dt: f64, dir: &Path) -> Result<(DtRow, Samples), DtStud
 }
 
 /// The study as a table, one row per step (the reference first).
+#[cfg(feature = "report")] // comfy-table comes with the report
 pub fn table(study: &DtStudy, tolerance: f64) -> comfy_table::Table {
     let mut t = comfy_table::Table::new();
     t.load_preset(comfy_table::presets::ASCII_MARKDOWN);
