@@ -20,6 +20,7 @@ macro_rules! outln {
 
 mod bench;
 mod check;
+mod dt_study;
 mod layout;
 mod paths;
 mod recover;
@@ -121,6 +122,9 @@ enum Command {
     /// Measure the tick and its parts (controller, queries, physics, logging)
     /// against a bare rapier step, on generated worlds.
     Bench(bench::BenchArgs),
+    /// Run a world at several steps beside a fine reference run: its checks,
+    /// its deviation from the reference and the discrete law's step bound.
+    DtStudy(dt_study::DtStudyArgs),
     /// Write a run's figures (PNG + SVG) and index.html; default dir reports/<log stem>/.
     Report {
         log: PathBuf,
@@ -172,6 +176,7 @@ pub fn main() -> i32 {
         Command::Validate { world, expand } => validate::validate(&world, expand),
         Command::Check(args) => check::check(&args),
         Command::Bench(args) => bench::bench(&args),
+        Command::DtStudy(args) => dt_study::dt_study_command(&args),
         Command::Report {
             log,
             output,

@@ -192,51 +192,6 @@ fn run_at(world: &World, dt: f64, dir: &Path) -> Result<(DtRow, Samples), DtStud
     Ok((row, samples))
 }
 
-/// The study as a table, one row per step (the reference first).
-#[cfg(feature = "report")] // comfy-table comes with the report
-pub fn table(study: &DtStudy, tolerance: f64) -> comfy_table::Table {
-    let mut t = comfy_table::Table::new();
-    t.load_preset(comfy_table::presets::ASCII_MARKDOWN);
-    t.set_header([
-        "dt (s)",
-        "checks",
-        "max dev. from ref. (m)",
-        "settled from (s)",
-        "min clearance (m)",
-        "peak |τ|∞ (N)",
-        "contacts",
-        "wall s / sim s",
-        "keeps",
-    ]);
-    let opt = |x: Option<f64>, digits: usize| x.map_or("-".into(), |x| format!("{x:.digits$}"));
-    for (row, is_ref) in
-        std::iter::once((&study.reference, true)).chain(study.rows.iter().map(|r| (r, false)))
-    {
-        let checks = match (&row.stopped, row.failed_checks.as_slice()) {
-            (Some(why), _) => format!("stopped: {why}"),
-            (None, []) => "pass".into(),
-            (None, failed) => format!("fail: {}", failed.join(", ")),
-        };
-        t.add_row([
-            format!("{}{}", row.dt, if is_ref { " (ref.)" } else { "" }),
-            checks,
-            format!("{:.4}", row.max_deviation),
-            opt(row.settled_from, 2),
-            opt(row.min_clearance, 3),
-            opt(row.peak_force, 2),
-            row.contacts.to_string(),
-            format!("{:.3}", row.wall_per_sim_second),
-            if is_ref || row.keeps(tolerance) {
-                "yes"
-            } else {
-                "no"
-            }
-            .into(),
-        ]);
-    }
-    t
-}
-
 /// The study's closing line: the largest step kept and the law's bound.
 pub fn verdict(study: &DtStudy, tolerance: f64) -> String {
     let kept = study
