@@ -19,6 +19,8 @@ pub struct Perceived<'a> {
     pub nearest_agent: &'a [Option<Nearest>],
     /// Which agents are alive (not failed, "Failed agents" of the spec).
     pub live: &'a [bool],
+    /// With `[network]`: who hears whom this tick (`None`: the centralised mission).
+    pub graph: Option<&'a crate::geometry::Graph>,
 }
 
 /// The formation's reference at one tick (`world::reference`).

@@ -22,7 +22,11 @@ mod background;
 mod bounds;
 mod events;
 pub mod layout;
+#[cfg(feature = "live")]
 pub mod live;
+#[cfg(not(feature = "live"))]
+#[path = "live_off.rs"]
+mod live;
 pub mod proto;
 pub mod raw;
 mod reader;
@@ -37,10 +41,14 @@ mod writer;
 
 pub use background::BackgroundLog;
 pub use events::Event;
+pub(crate) use reader::parse_log_with;
 pub use reader::{parse_log, read_log, LogData, LogReadError, RawMessage};
-pub(crate) use reader::{parse_log_with, read_log_bytes, visit_log};
+#[cfg(feature = "report")]
+pub(crate) use reader::{read_log_bytes, visit_log};
 pub(crate) use record::{Place, TickRecord};
-pub use summary::{AgentSummary, Collision, Extreme, PhaseSummary, RunSummary, INNER_TOLERANCE};
+pub use summary::{
+    AgentSummary, Collision, Extreme, NetworkSummary, PhaseSummary, RunSummary, INNER_TOLERANCE,
+};
 pub use time::nanos;
 pub(crate) use time::timestamp;
 pub(crate) use walk::OnDamage;
@@ -110,7 +118,7 @@ pub fn world_of(
     let md = &data.metadata;
     if let Some(kind) = md
         .get("controller")
-        .and_then(|c| <ControllerKind as clap::ValueEnum>::from_str(c, true).ok())
+        .and_then(|c| c.parse::<ControllerKind>().ok())
     {
         world.controller.kind = kind;
     }

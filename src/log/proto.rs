@@ -223,6 +223,13 @@ impl From<&RunSummary> for Summary {
                 })
                 .collect(),
             max_stall: s.max_stall,
+            network: s.network.as_ref().map(|n| generated::NetworkSummary {
+                min_connectivity: extreme(n.min_connectivity),
+                longest_disconnected: extreme(n.longest_disconnected),
+                disconnections: n.disconnections,
+                edge_ticks: n.edge_ticks,
+                ticks: n.ticks,
+            }),
         }
     }
 }
@@ -259,6 +266,14 @@ impl From<Summary> for RunSummary {
                 })
                 .collect(),
             max_stall: s.max_stall,
+            network: s.network.map(|n| domain::NetworkSummary {
+                min_connectivity: extreme_back(n.min_connectivity),
+                longest_disconnected: extreme_back(n.longest_disconnected),
+                disconnections: n.disconnections,
+                disconnected_since: None,
+                edge_ticks: n.edge_ticks,
+                ticks: n.ticks,
+            }),
         }
     }
 }
@@ -410,6 +425,14 @@ mod tests {
                 below_since: Some(0.0),
             }],
             max_stall: None,
+            network: Some(domain::NetworkSummary {
+                min_connectivity: Some(Extreme { other: None, ..e }),
+                longest_disconnected: None,
+                disconnections: 2,
+                disconnected_since: None,
+                edge_ticks: 40,
+                ticks: 7,
+            }),
         };
         let back = RunSummary::from(Summary::decode(&*encode_summary(&summary)).unwrap());
         assert_eq!(back, summary);

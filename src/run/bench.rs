@@ -350,127 +350,9 @@ mod rss {
     }
 }
 
-/// The table of [`measure_memory`] rows, each row's peak against that of
-/// the first row of the same world (its shortest run when durations go up).
-pub fn memory_table(rows: &[MemoryRow]) -> comfy_table::Table {
-    let mut t = comfy_table::Table::new();
-    t.load_preset(comfy_table::presets::UTF8_FULL_CONDENSED);
-    t.set_header(vec![
-        "world",
-        "agents",
-        "obstacles",
-        "duration [s]",
-        "ticks",
-        "RSS before [MB]",
-        "peak RSS [MB]",
-        "peak / the world's first",
-    ]);
-    let mb = |b: u64| format!("{:.1}", b as f64 / 1e6);
-    for r in rows {
-        let first = rows.iter().find(|f| f.world == r.world).unwrap_or(r);
-        t.add_row(vec![
-            r.world.clone(),
-            r.agents.to_string(),
-            r.obstacles.to_string(),
-            format!("{}", r.duration),
-            r.ticks.to_string(),
-            mb(r.rss_before),
-            mb(r.peak_rss),
-            format!("{:.3}", r.peak_rss as f64 / first.peak_rss.max(1) as f64),
-        ]);
-    }
-    t
-}
-
 /// The sizes of the issue: agents × obstacles.
 pub const AGENTS: &[usize] = &[5, 100, 1_000, 10_000, 100_000];
 pub const OBSTACLES: &[usize] = &[4, 1_000, 10_000];
-
-fn ms(s: f64) -> String {
-    format!("{:.3}", s * 1e3)
-}
-
-pub fn table(rows: &[BenchRow]) -> comfy_table::Table {
-    let mut t = comfy_table::Table::new();
-    t.load_preset(comfy_table::presets::UTF8_FULL_CONDENSED);
-    t.set_header(vec![
-        "agents",
-        "obstacles",
-        "ticks",
-        "start-up [s]",
-        "full [ms]",
-        "controller [ms]",
-        "perception [ms]",
-        "physics [ms]",
-        "logging [ms]",
-        "log thread [ms]",
-        "unlogged [ms]",
-        "logging share",
-        "bare step [ms]",
-        "queries [ms]",
-        "ticks/s",
-        "agent-ticks/s",
-        "dt [s]",
-        "wall s / sim s",
-        "µs / agent / sim s",
-        "full / floor",
-    ]);
-    for r in rows {
-        t.add_row(vec![
-            r.agents.to_string(),
-            r.obstacles.to_string(),
-            r.ticks.to_string(),
-            format!("{:.3}", r.startup),
-            ms(r.full),
-            ms(r.controller),
-            ms(r.perception),
-            ms(r.physics),
-            ms(r.logging),
-            ms(r.log_thread),
-            ms(r.full_unlogged),
-            format!("{:.0}%", 100.0 * r.logging_share),
-            ms(r.bare_step),
-            ms(r.queries),
-            format!("{:.1}", r.ticks_per_second),
-            format!("{:.3e}", r.agent_ticks_per_second),
-            r.dt.to_string(),
-            format!("{:.3}", r.wall_per_sim_second),
-            format!("{:.1}", r.us_per_agent_sim_second),
-            format!("{:.2}", r.ratio),
-        ]);
-    }
-    t
-}
-
-/// The channels and `/agents` fields of `size` as two tables.
-pub fn size_tables(size: &LogSize) -> (comfy_table::Table, comfy_table::Table) {
-    let mut c = comfy_table::Table::new();
-    c.load_preset(comfy_table::presets::UTF8_FULL_CONDENSED);
-    c.set_header(vec!["channel", "messages", "raw [B]", "compressed [B]"]);
-    for ch in &size.channels {
-        c.add_row(vec![
-            ch.topic.clone(),
-            ch.messages.to_string(),
-            ch.raw.to_string(),
-            ch.compressed.to_string(),
-        ]);
-    }
-    let mut f = comfy_table::Table::new();
-    f.load_preset(comfy_table::presets::UTF8_FULL_CONDENSED);
-    f.set_header(vec![
-        "/agents field",
-        "raw [B/agent/tick]",
-        "compressed [B/agent/tick]",
-    ]);
-    for field in &size.fields {
-        f.add_row(vec![
-            field.field.clone(),
-            format!("{:.2}", field.raw),
-            format!("{:.2}", field.compressed),
-        ]);
-    }
-    (c, f)
-}
 
 #[cfg(test)]
 mod tests {
@@ -520,5 +402,71 @@ mod tests {
             assert_eq!(f.raw == 0.0, unset.contains(&f.field.as_str()), "{f:?}");
         }
         assert!(row.log_bytes > agents.compressed);
+    }
+}
+
+/// The communication graph's cost against separation's (`[network] kind =
+/// "range"`), s per tick, on the positions of [`world_text`]'s world as it runs.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GraphRow {
+    pub agents: usize,
+    /// m: the communication range.
+    pub range: f64,
+    pub ticks: u64,
+    /// Mean directed edges per tick.
+    pub edges: f64,
+    /// s per tick: the range graph from the grid, its compressed rows and its components.
+    pub graph: f64,
+    /// s per logged tick (10 Hz): λ₂ by Lanczos.
+    pub lambda2: f64,
+    /// s per tick: each agent's nearest other agent from the BVH (the separation query).
+    pub separation: f64,
+}
+
+/// Measures [`GraphRow`] for `agents` over `ticks` ticks at communication `range`.
+pub fn measure_graph(agents: usize, range: f64, ticks: u64) -> GraphRow {
+    use crate::geometry::{candidate_edges, nearest_agents, Graph, Links};
+    let world = World::parse(&world_text(agents, 0, ticks), "bench.toml")
+        .expect("the generated world is valid");
+    let n = world.agents.len();
+    let radii: Vec<f64> = world.agents.iter().map(|a| a.radius).collect();
+    let live = vec![true; n];
+    let mut sim = Simulation::new(world);
+    let (mut q, mut pairs, mut graph) = (vec![Vec2::ZERO; n], Vec::new(), Graph::default());
+    let mut near = vec![None; n];
+    let (mut t_graph, mut t_l2, mut t_sep) = (Duration::ZERO, Duration::ZERO, Duration::ZERO);
+    let (mut edges, mut logged, mut k) = (0usize, 0u32, 0u64);
+    let mut sink = 0.0;
+    while !sim.finished() {
+        let tick = sim.step().expect("the bench world stays finite");
+        q.iter_mut().zip(tick.agents).for_each(|(q, a)| *q = a.q);
+        let start = Instant::now();
+        candidate_edges(&Links::Range(range), &q, &live, &mut pairs);
+        graph.set_edges(n, &mut pairs);
+        sink += graph.components(&live) as f64;
+        let built = Instant::now();
+        nearest_agents(&q, &radii, &mut near);
+        t_sep += built.elapsed();
+        t_graph += built - start;
+        edges += graph.edge_count();
+        // λ₂ at the log's rate, 10 Hz = every 20th tick of 5 ms.
+        if k.is_multiple_of(20) {
+            let start = Instant::now();
+            sink += graph.algebraic_connectivity(&live);
+            t_l2 += start.elapsed();
+            logged += 1;
+        }
+        k += 1;
+    }
+    std::hint::black_box(sink);
+    let per = k.max(1) as f64;
+    GraphRow {
+        agents: n,
+        range,
+        ticks: k,
+        edges: edges as f64 / per,
+        graph: t_graph.as_secs_f64() / per,
+        lambda2: t_l2.as_secs_f64() / logged.max(1) as f64,
+        separation: t_sep.as_secs_f64() / per,
     }
 }

@@ -6,11 +6,14 @@ pub mod checks;
 pub mod dt_study;
 mod events;
 mod pace;
+#[cfg(feature = "progress")]
 mod progress;
 mod record;
+mod recorder;
 pub mod replay;
 mod summary;
 
+pub use recorder::Recorder;
 pub use summary::summary_of;
 
 use std::path::{Path, PathBuf};
@@ -20,12 +23,11 @@ use std::sync::Arc;
 use foxglove::messages::log::Level;
 
 use crate::log::recover::{RecoverError, Recovered};
-use crate::log::{BackgroundLog, Event, LogError, LogWriter, RunMeta, RunSummary};
+use crate::log::{Event, LogError, LogWriter, RunMeta, RunSummary};
 use crate::sim::{NonFinite, Simulation};
 use crate::world::World;
-use events::EventTracker;
+#[cfg(feature = "progress")]
 use progress::Progress;
-use summary::AgentSample;
 
 #[derive(Debug, Clone, Default)]
 pub struct RunOptions {
@@ -40,6 +42,7 @@ pub struct RunOptions {
     /// Why `stop` was set, for the log ("SIGINT", …); read when it fires.
     pub stop_reason: Option<Arc<std::sync::Mutex<String>>>,
     /// Show a progress bar when stderr is a terminal.
+    #[cfg(feature = "progress")]
     pub progress: bool,
     /// Also close log chunks this often in wall time (bounds a killed run's loss
     /// in seconds, but the log's bytes then depend on the machine's speed).
@@ -47,8 +50,10 @@ pub struct RunOptions {
     /// Measure where the time goes (`nsbsim bench`): fills [`RunOutcome::timing`].
     pub timing: bool,
     /// Also publish every logged message to this live-view server.
+    #[cfg(feature = "live")]
     pub live: Option<Arc<crate::log::live::LiveServer>>,
     /// Hold the run at t = 0 until a client subscribes on `live`.
+    #[cfg(feature = "live")]
     pub wait_for_client: bool,
     /// Pace the run to this many simulated seconds per wall second; 0 = as fast as possible.
     pub realtime: f64,
@@ -56,6 +61,61 @@ pub struct RunOptions {
     /// uses rayon's current pool (all cores, or `RAYON_NUM_THREADS`). The log's
     /// bytes do not depend on it.
     pub threads: Option<usize>,
+}
+
+/// The slowest and fastest [`RunOptions::realtime`] factor besides 0: slower,
+/// a run of one simulated second takes more than 17 minutes of wall time
+/// (1e-300 never ends); faster, pacing changes nothing.
+pub(crate) const REALTIME_RANGE: (f64, f64) = (1e-3, 1e6);
+
+/// The largest [`RunOptions::chunk_wall`], s: one day (a chunk still closes
+/// every simulated second, so a longer wall-time bound would change nothing).
+pub(crate) const MAX_CHUNK_WALL: f64 = 86_400.0;
+
+/// A pacing option out of its range, named by its `nsbsim run` flag (as
+/// [`crate::world::OverrideError`] names `--duration`).
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum OptionError {
+    #[error(
+        "--realtime {}: expected 0 (as fast as possible) or a factor in [{:e}, {:e}]",
+        crate::math::show(*.0), REALTIME_RANGE.0, REALTIME_RANGE.1
+    )]
+    Realtime(f64),
+    #[error(
+        "--chunk-wall {}: expected a number of seconds > 0 and ≤ {MAX_CHUNK_WALL} (one day)",
+        crate::math::show(*.0)
+    )]
+    ChunkWall(f64),
+}
+
+/// `factor` as a [`RunOptions::realtime`]: 0, or within [`REALTIME_RANGE`].
+///
+/// ```
+/// assert_eq!(nsbsim::run::realtime_factor(2.0), Ok(2.0));
+/// assert!(nsbsim::run::realtime_factor(1e-300).is_err());
+/// ```
+pub fn realtime_factor(factor: f64) -> Result<f64, OptionError> {
+    let (lo, hi) = REALTIME_RANGE;
+    if factor.is_finite() && (factor == 0.0 || (lo..=hi).contains(&factor)) {
+        Ok(factor)
+    } else {
+        Err(OptionError::Realtime(factor))
+    }
+}
+
+/// `seconds` as a [`RunOptions::chunk_wall`]: > 0 and ≤ [`MAX_CHUNK_WALL`].
+///
+/// ```
+/// use std::time::Duration;
+/// assert_eq!(nsbsim::run::chunk_wall(0.5), Ok(Duration::from_millis(500)));
+/// assert!(nsbsim::run::chunk_wall(0.0).is_err());
+/// ```
+pub fn chunk_wall(seconds: f64) -> Result<std::time::Duration, OptionError> {
+    if seconds.is_finite() && seconds > 0.0 && seconds <= MAX_CHUNK_WALL {
+        Ok(std::time::Duration::from_secs_f64(seconds))
+    } else {
+        Err(OptionError::ChunkWall(seconds))
+    }
 }
 
 /// Wall time of a run's parts, s (`RunOptions::timing`).
@@ -177,6 +237,7 @@ fn run_here(mut sim: Simulation, opts: &RunOptions) -> Result<RunOutcome, LogErr
     if let Some(started) = &opts.started {
         started.store(true, Ordering::SeqCst);
     }
+    #[cfg(feature = "live")]
     if let Some(live) = &opts.live {
         log.set_live(live);
         if opts.wait_for_client {
@@ -184,24 +245,10 @@ fn run_here(mut sim: Simulation, opts: &RunOptions) -> Result<RunOutcome, LogErr
         }
     }
     // Encoding and compression run beside the simulation; the bytes are the same.
-    let mut log = BackgroundLog::spawn(log);
-    // Unlocated (the log's own world has other lines), so a replay logs the same bytes.
-    for w in &world.warnings {
-        let key = w.key.as_ref().map_or(String::new(), |k| format!("`{k}`: "));
-        log.event(&Event::new(
-            0.0,
-            Level::Warning,
-            "world",
-            format!("{key}{}", w.message),
-        ))?;
-    }
-    let mut summary = RunSummary::new(&world, &meta.controller);
-    let mut tracker = EventTracker::new(&world.checks, world.agents.len(), world.simulation.dt);
-    let total = world.ticks();
+    let mut recorder = Recorder::start(&world, log, &meta.controller)?;
+    #[cfg(feature = "progress")]
     let progress = Progress::new(&world, opts.progress);
     let tick_dt = world.simulation.dt;
-    let mut events = Vec::new();
-    let mut collisions = Vec::new();
     let startup = started.elapsed().as_secs_f64();
     let ticking = std::time::Instant::now();
     let mut logging = 0.0;
@@ -218,49 +265,21 @@ fn run_here(mut sim: Simulation, opts: &RunOptions) -> Result<RunOutcome, LogErr
             Err(e) => break Ending::NonFinite(e),
         };
         let logged = opts.timing.then(std::time::Instant::now);
-        collisions.clear();
-        collisions.extend(
-            tick.contacts
-                .iter()
-                .filter(|c| c.started)
-                // Contacts arise during the step from t to t + dt: stamp them at its end.
-                .map(|c| summary::collision(tick.t + tick_dt, c)),
-        );
-        summary.observe(
-            tick.k,
-            tick.t,
-            tick.agents.iter().map(AgentSample::from),
-            &collisions,
-        );
-        events.clear();
-        tracker.observe(&tick, &collisions, &mut events);
-        for e in &events {
-            log.event(e)?;
-        }
-        let last = tick.k + 1 == total;
-        log.tick(&tick, last)?;
+        recorder.observe(&tick)?;
         if let Some(logged) = logged {
             logging += logged.elapsed().as_secs_f64();
         }
+        #[cfg(feature = "progress")]
         progress.tick(tick.k, tick.t);
         pacer.wait_until(tick.t + tick_dt, &|| opts.stop_requested().is_some());
     };
+    #[cfg(feature = "progress")]
     progress.finish();
     // The run's end: the simulated time reached (ticks run × dt, 90.000 s for a
     // completed 90 s run). The final event, `/summary`'s `t_end` and its log
     // time all use it, and `/summary` is the last message in log time.
     let t = sim.time();
-    events.clear();
-    tracker.finish(t, &mut events);
-    for e in &events {
-        log.event(e)?;
-    }
-    log.event(&ending.event(t))?;
-    summary.finish();
-    summary.t_end = t;
-    summary.completed = ending == Ending::Completed;
-    summary.stop_reason = ending.reason(t);
-    let log_thread = log.finish(&summary)?;
+    let (summary, log_thread) = recorder.close(t, &ending)?;
     // Up to the file closed: the writer may still have had ticks to write.
     let ticks = ticking.elapsed().as_secs_f64();
     Ok(RunOutcome {

@@ -13,24 +13,28 @@ mod validate;
 mod warnings;
 
 pub use crate::geometry::{Motion, Obstacle, Trajectory};
-pub use dotted::{check_dotted_key, DottedProblem};
+#[cfg(feature = "sweep")]
+pub(crate) use dotted::check_dotted_key;
+pub use dotted::DottedProblem;
 pub use error::{WorldError, WorldErrors};
 pub(crate) use file::not_regular;
-pub use file::{read_regular_file, read_world_text, MAX_WORLD_BYTES};
-pub use generate::{MAX_GENERATED, MAX_TOTAL, RANDOM_PACKING};
+#[cfg(feature = "sweep")]
+pub(crate) use file::read_regular_file;
+pub(crate) use file::read_world_text;
+pub use file::MAX_WORLD_BYTES;
 pub use overrides::{OverrideError, Overrides};
 pub use schema::*;
 pub(crate) use warnings::step_bound;
-pub use warnings::STABLE_DT_SHARE;
+pub(crate) use warnings::STABLE_DT_SHARE;
 
 use std::path::Path;
 
 use error::SourceMap;
 
 /// The paper's obstacle example, shipped inside the binary so `nsbsim` runs from any folder.
-pub const DEFAULT_WORLD: &str = include_str!("../../worlds/paper-obstacles.toml");
+pub(crate) const DEFAULT_WORLD: &str = include_str!("../../worlds/paper-obstacles.toml");
 /// The name under which [`DEFAULT_WORLD`] reports its errors and is logged.
-pub const DEFAULT_WORLD_FILE: &str = "worlds/paper-obstacles.toml";
+pub(crate) const DEFAULT_WORLD_FILE: &str = "worlds/paper-obstacles.toml";
 
 /// One agent with every parameter resolved.
 #[derive(Debug, Clone, PartialEq)]
@@ -116,18 +120,23 @@ pub struct Checks {
     pub max_speed: Option<f64>,
     /// s: after each formation phase starts, every error is below the tolerance within this long.
     pub settle_within: Option<f64>,
+    /// The λ₂ floor of the communication graph.
+    pub min_connectivity: Option<f64>,
+    /// s: the longest stretch the communication graph may stay disconnected.
+    pub max_disconnected: Option<f64>,
 }
 
 /// The default `[checks] settle_window`, s.
-pub const DEFAULT_SETTLE_WINDOW: f64 = 1.0;
+pub(crate) const DEFAULT_SETTLE_WINDOW: f64 = 1.0;
 
 /// The default `[checks] max_stall`, s. Agents of the shipped worlds go up to
 /// 25.5 s without a new minimum (crossing: pushed 26 m off its point by a
 /// moving obstacle, then back), so 40 s leaves a margin of 14.5 s.
-pub const DEFAULT_MAX_STALL: f64 = 40.0;
+pub(crate) const DEFAULT_MAX_STALL: f64 = 40.0;
 
 /// A world ready to run: every key resolved and validated.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive] // built only by loading (validated) or `with_overrides`
 pub struct World {
     pub name: String,
     pub description: String,
@@ -142,6 +151,8 @@ pub struct World {
     pub disturbance: Option<Disturbance>,
     /// Sensor noise on the state the controller reads.
     pub noise: Option<Noise>,
+    /// `[network]`: the communication graph, leaders and sensing range.
+    pub network: Network,
     pub checks: Checks,
     /// Where the world came from (a path, or the embedded default's name).
     pub file: String,
@@ -498,6 +509,8 @@ impl World {
             max_switch_rate: c.max_switch_rate,
             max_speed: c.max_speed,
             settle_within: c.settle_within,
+            min_connectivity: c.min_connectivity,
+            max_disconnected: c.max_disconnected,
         };
         Ok(World {
             name: raw.name,
@@ -511,6 +524,7 @@ impl World {
             motions,
             disturbance: raw.disturbance,
             noise: raw.noise,
+            network: raw.network,
             checks,
             file: file.to_string(),
             source: text.to_string(),
@@ -589,6 +603,7 @@ impl World {
             },
             disturbance: self.disturbance.clone(),
             noise: self.noise.clone(),
+            network: self.network.clone(),
             checks: ChecksSpec {
                 min_clearance: Some(c.min_clearance),
                 min_separation: c.min_separation,
@@ -603,6 +618,8 @@ impl World {
                 max_switch_rate: c.max_switch_rate,
                 max_speed: c.max_speed,
                 settle_within: c.settle_within,
+                min_connectivity: c.min_connectivity,
+                max_disconnected: c.max_disconnected,
             },
             obstacles: self.obstacles[..explicit_obstacles]
                 .iter()
@@ -649,11 +666,6 @@ impl World {
     /// Each obstacle's motion resolved (`None`: fixed), in `obstacles`' order.
     pub fn trajectories(&self) -> Vec<Option<Trajectory>> {
         self.motions.iter().map(Motion::trajectory).collect()
-    }
-
-    /// Whether any obstacle moves.
-    pub fn has_moving_obstacles(&self) -> bool {
-        self.motions.iter().any(|m| !m.is_fixed())
     }
 
     /// Number of ticks the run takes: `round(duration / dt)`.

@@ -32,6 +32,8 @@ pub struct WorldFile {
     pub disturbance: Option<Disturbance>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub noise: Option<Noise>,
+    #[serde(default, skip_serializing_if = "Network::is_default")]
+    pub network: Network,
     #[serde(default)]
     pub checks: ChecksSpec,
     pub obstacles: Vec<ObstacleEntry>,
@@ -75,7 +77,7 @@ fn default_scene_rate() -> f64 {
     20.0
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ControllerKind {
     /// The paper's nonsingular fast terminal sliding mode.
@@ -86,13 +88,50 @@ pub enum ControllerKind {
     Apf,
 }
 
-impl std::fmt::Display for ControllerKind {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
+impl ControllerKind {
+    /// Every kind, in the order `--help` lists them.
+    pub const ALL: [ControllerKind; 3] = [
+        ControllerKind::Nftsm,
+        ControllerKind::Asymptotic,
+        ControllerKind::Apf,
+    ];
+
+    /// The name a world file, a log's metadata and `--controller` use.
+    pub fn name(self) -> &'static str {
+        match self {
             ControllerKind::Nftsm => "nftsm",
             ControllerKind::Asymptotic => "asymptotic",
             ControllerKind::Apf => "apf",
-        })
+        }
+    }
+}
+
+impl std::fmt::Display for ControllerKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A name that is not a [`ControllerKind`]'s.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown controller kind `{0}`: expected nftsm, asymptotic or apf")]
+pub struct UnknownControllerKind(pub String);
+
+/// Parses a kind's [`ControllerKind::name`], in any case (a log's metadata
+/// was written by `Display`, older ones by other spellings of it).
+///
+/// ```
+/// use nsbsim::world::ControllerKind;
+/// assert_eq!("Asymptotic".parse(), Ok(ControllerKind::Asymptotic));
+/// assert!("pid".parse::<ControllerKind>().is_err());
+/// ```
+impl std::str::FromStr for ControllerKind {
+    type Err = UnknownControllerKind;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        ControllerKind::ALL
+            .into_iter()
+            .find(|k| k.name().eq_ignore_ascii_case(s))
+            .ok_or_else(|| UnknownControllerKind(s.to_string()))
     }
 }
 
@@ -327,11 +366,11 @@ impl<D: RepulsionDefaults> RepulsionParams<D> {
 }
 
 /// `[missions.avoidance]`.
-pub type AvoidanceMission = RepulsionParams<ObstacleDefaults>;
+pub(crate) type AvoidanceMission = RepulsionParams<ObstacleDefaults>;
 
 /// `[missions.separation]`: agents as moving obstacles to each other, with
 /// distances between agents' surfaces.
-pub type SeparationMission = RepulsionParams<AgentDefaults>;
+pub(crate) type SeparationMission = RepulsionParams<AgentDefaults>;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -472,6 +511,12 @@ pub struct ChecksSpec {
     /// s after each formation phase starts: by then every error is below the tolerance.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub settle_within: Option<f64>,
+    /// The smallest algebraic connectivity λ₂ of the communication graph at a logged tick (off when absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_connectivity: Option<f64>,
+    /// s: the longest the communication graph may stay disconnected at a stretch (off when absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_disconnected: Option<f64>,
 }
 
 /// `[formation] shape = {kind, spacing, origin}`: the formation's points generated
@@ -555,7 +600,7 @@ pub struct AgentGroup {
 
 impl AgentGroup {
     /// A group with an agent entry's keys (its start ignored) and no placement.
-    pub fn from_spec(a: &AgentSpec) -> AgentGroup {
+    pub(crate) fn from_spec(a: &AgentSpec) -> AgentGroup {
         AgentGroup {
             grid: None,
             random: None,
@@ -611,4 +656,109 @@ pub struct ObstacleField {
     /// rad, a rectangle's (default 0).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub angle: Option<f64>,
+}
+
+/// How the communication graph is built (`[network] kind`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GraphKind {
+    /// Everyone hears everyone: today's centralised motion mission, bit for bit.
+    #[default]
+    Complete,
+    /// Agents within `range` m of each other, recomputed every tick as they move.
+    Range,
+    /// The explicit `edges`, directed when `directed = true`.
+    Edges,
+    /// Each agent hears its `k` nearest others (directed: i hears j need not mean j hears i).
+    KNearest,
+}
+
+/// One `[[network.phases]]` entry: from `at` s on, this graph replaces the one before.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NetworkPhase {
+    /// s, > 0, increasing from phase to phase.
+    pub at: f64,
+    #[serde(default)]
+    pub kind: GraphKind,
+    /// m, for `kind = "range"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub range: Option<f64>,
+    /// `[from, to]` pairs (agent indices), for `kind = "edges"`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub edges: Vec<[usize; 2]>,
+    /// Whether `edges` are one-way (`[j, i]`: i hears j); both ways when false.
+    #[serde(default)]
+    pub directed: bool,
+    /// For `kind = "k_nearest"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub k: Option<usize>,
+}
+
+/// `[network]`: who hears whom, what the leaders know, and how far agents sense.
+/// The default (`kind = "complete"`, nothing else) is the centralised controller.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Network {
+    pub kind: GraphKind,
+    /// m, for `kind = "range"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub range: Option<f64>,
+    /// `[from, to]` pairs (agent indices), for `kind = "edges"`.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub edges: Vec<[usize; 2]>,
+    /// Whether `edges` are one-way (`[j, i]`: i hears j); both ways when false.
+    pub directed: bool,
+    /// For `kind = "k_nearest"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub k: Option<usize>,
+    /// Later graphs, each from its `at` on.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub phases: Vec<NetworkPhase>,
+    /// 1/s: rate at which each working link drops out (0: never).
+    pub drop_rate: f64,
+    /// s: mean duration of an outage (exponentially distributed).
+    pub outage: f64,
+    /// The agents that know the formation's velocity and barycenter.
+    pub leaders: Vec<usize>,
+    /// 1/s: gain κ of the distributed estimator of velocity and barycenter.
+    pub estimator_gain: f64,
+    /// s: age of every message, a whole number of ticks.
+    pub delay: f64,
+    /// m: obstacles and other agents farther than this are not perceived (`inf`: all are).
+    pub sensing_range: f64,
+}
+
+impl Default for Network {
+    fn default() -> Network {
+        Network {
+            kind: GraphKind::Complete,
+            range: None,
+            edges: Vec::new(),
+            directed: false,
+            k: None,
+            phases: Vec::new(),
+            drop_rate: 0.0,
+            outage: 1.0,
+            leaders: vec![0],
+            estimator_gain: 2.0,
+            delay: 0.0,
+            sensing_range: f64::INFINITY,
+        }
+    }
+}
+
+impl Network {
+    /// The default: no `[network]` table is written back for it.
+    pub fn is_default(&self) -> bool {
+        self == &Network::default()
+    }
+
+    /// Whether the motion mission is the distributed one (any graph but the complete
+    /// one, anywhere in the run, or drop-outs).
+    pub fn is_distributed(&self) -> bool {
+        self.kind != GraphKind::Complete
+            || self.phases.iter().any(|p| p.kind != GraphKind::Complete)
+            || self.drop_rate > 0.0
+    }
 }
