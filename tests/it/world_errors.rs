@@ -81,7 +81,7 @@ fn unknown_top() {
         "[checks]",
         "[chekcs]",
         &[
-        "error: w.toml:50:2: `chekcs`: unknown key `chekcs`, expected `name`, `description`, `simulation`, `controller`, `missions`, `formation`, `agent_defaults`, `agents`, `agent_groups`, `disturbance`, `noise`, `checks`, `obstacles` or `obstacle_fields`; did you mean `checks`?",
+        "error: w.toml:50:2: `chekcs`: unknown key `chekcs`, expected `name`, `description`, `simulation`, `controller`, `missions`, `formation`, `agent_defaults`, `agents`, `agent_groups`, `disturbance`, `noise`, `network`, `checks`, `obstacles` or `obstacle_fields`; did you mean `checks`?",
         ],
     );
 }
