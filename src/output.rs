@@ -1,5 +1,5 @@
 //! Every file a command writes (a figure, a page, a table, a JUnit file)
-//! goes through [`write_output`]: it is never one of the command's inputs,
+//! goes through `write_output`: it is never one of the command's inputs,
 //! it is written whole or not at all (a temporary file in the same folder,
 //! renamed over the final name, so a full disk or a crash leaves no
 //! truncated PNG under it), and a symlink at its name is replaced, never
@@ -57,7 +57,7 @@ pub(crate) fn input_at<'a>(path: &Path, inputs: &[Input<'a>]) -> Option<Input<'a
 /// Whether `path` may be written as an output: it is none of `inputs`, and
 /// nothing but a regular file or a symlink is there (a FIFO or a device is
 /// not a file to replace, and opening a FIFO would block). What
-/// [`write_output`] checks first; a command checks every output with it
+/// `write_output` checks first; a command checks every output with it
 /// before it writes any.
 pub fn check_output(path: &Path, inputs: &[Input<'_>]) -> Result<(), OutputError> {
     if let Some(input) = input_at(path, inputs) {
@@ -117,7 +117,7 @@ pub(crate) fn write_output<E: From<OutputError>>(
     Ok(())
 }
 
-/// [`write_output`] of bytes.
+/// `write_output` of bytes.
 pub fn write_bytes(path: &Path, inputs: &[Input<'_>], bytes: &[u8]) -> Result<(), OutputError> {
     write_output(path, inputs, |tmp| {
         std::fs::write(tmp, bytes).map_err(|source| OutputError::Io {

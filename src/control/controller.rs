@@ -107,7 +107,7 @@ pub const NSB_LOGGED: [&str; 14] = [
 ];
 
 impl AgentCommand {
-    /// The values of [`NSB_LOGGED`], in its order.
+    /// The values of `NSB_LOGGED`, in its order.
     pub fn logged(&self) -> [f64; 14] {
         let [m, d, gx, gy] = self.theta;
         let (q, e, v, a, s) = (self.q_r, self.q_tilde, self.v_r, self.a_r, self.sigma);

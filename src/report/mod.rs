@@ -10,7 +10,7 @@
 //! Every figure is written as PNG and SVG; `index.html` shows them all.
 
 //!
-//! Layout: [`figures`] draws (it knows plotters, not runs); `run_data` reads a
+//! Layout: `figures` draws (it knows plotters, not runs); `run_data` reads a
 //! log into a `Run` (`run_data.rs`); `trajectories` and `run_report` build
 //! the figures of one run, `compare` those of several; `jobs` draws them in
 //! parallel; `table` holds the tables that `html` (and the terminal) render.
@@ -133,7 +133,7 @@ impl ReportFiles {
 }
 
 /// Writes the figures and `index.html` of `log` into `out`, or into
-/// [`default_report_dir`] when `out` is `None`.
+/// `default_report_dir` when `out` is `None`.
 pub fn report(
     log: &Path,
     out: Option<&Path>,
@@ -143,7 +143,7 @@ pub fn report(
     write_report_with(log, &dir, opts)
 }
 
-/// Overlays the runs of `logs` into `out`, or into [`default_compare_dir`] of
+/// Overlays the runs of `logs` into `out`, or into `default_compare_dir` of
 /// the first run's world when `out` is `None`.
 pub fn compare(logs: &[PathBuf], out: Option<&Path>) -> Result<ReportFiles, ReportError> {
     let runs = compare::load_runs(logs)?;

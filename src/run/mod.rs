@@ -88,7 +88,7 @@ pub enum OptionError {
     ChunkWall(f64),
 }
 
-/// `factor` as a [`RunOptions::realtime`]: 0, or within [`REALTIME_RANGE`].
+/// `factor` as a [`RunOptions::realtime`]: 0, or within `REALTIME_RANGE`.
 ///
 /// ```
 /// assert_eq!(nsbsim::run::realtime_factor(2.0), Ok(2.0));
@@ -103,7 +103,7 @@ pub fn realtime_factor(factor: f64) -> Result<f64, OptionError> {
     }
 }
 
-/// `seconds` as a [`RunOptions::chunk_wall`]: > 0 and ≤ [`MAX_CHUNK_WALL`].
+/// `seconds` as a [`RunOptions::chunk_wall`]: > 0 and ≤ `MAX_CHUNK_WALL`.
 ///
 /// ```
 /// use std::time::Duration;

@@ -2,7 +2,7 @@
 //! from a sweep file, run in shards (locally on all cores or as a Slurm job
 //! array), resumed after a failure, and collected into one table and its
 //! figures. One stage per file: `read` (the sweep file, located errors),
-//! [`mod@file`] and [`metric`] (what it holds), [`plan`] (its runs),
+//! [`mod@file`] and `metric` (what it holds), [`plan`] (its runs),
 //! [`ids`] (stable run ids), [`shard`], [`run`], [`collect`] (+ `figures`),
 //! [`slurm`].
 

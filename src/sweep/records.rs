@@ -1,6 +1,6 @@
 //! Reading a run's record, `DIR/runs/<id>.json`, without trusting it: a
 //! record is valid only if it is a regular file (no symlink, FIFO or device)
-//! of at most [`MAX_RECORD_BYTES`], parses, names the planned run's id, index
+//! of at most `MAX_RECORD_BYTES`, parses, names the planned run's id, index
 //! and parameters, and is consistent with itself and the plan (its exit code
 //! is its status's, its metrics are the plan's). `resume` reruns a run whose
 //! record is not valid; `collect` reports it with what is wrong.

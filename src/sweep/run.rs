@@ -47,7 +47,7 @@ pub struct PlanRecord {
     pub metrics: Vec<Metric>,
     pub keep_logs: KeepLogs,
     /// SHA-256 of the keys, the metrics and every run's index, id and
-    /// parameters ([`plan_digest`]): two plans are one sweep exactly when
+    /// parameters (`plan_digest`): two plans are one sweep exactly when
     /// their digests are equal, and an edited plan no longer matches its own.
     pub digest: String,
     pub runs: Vec<PlannedRecord>,
@@ -196,7 +196,7 @@ fn remove_special_record(path: &Path) -> std::io::Result<()> {
     }
 }
 
-/// Writes `bytes` to `path` whole or not at all ([`crate::output::write_output`]:
+/// Writes `bytes` to `path` whole or not at all (`crate::output::write_output`:
 /// a uniquely named temporary file in the same folder, then a rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     write_atomic_with(path, |w| w.write_all(bytes))

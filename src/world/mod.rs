@@ -107,10 +107,10 @@ pub struct Checks {
     pub settle_by: Option<f64>,
     pub no_collisions: bool,
     /// s: a settle time is reported only when the error then stayed below the
-    /// tolerance for at least this long (default [`DEFAULT_SETTLE_WINDOW`]).
+    /// tolerance for at least this long (default `DEFAULT_SETTLE_WINDOW`).
     pub settle_window: f64,
     /// s: an agent above the tolerance whose error reaches no new minimum for
-    /// this long is stalled (default [`DEFAULT_MAX_STALL`]; off when `None`, written 0).
+    /// this long is stalled (default `DEFAULT_MAX_STALL`; off when `None`, written 0).
     pub max_stall: Option<f64>,
     /// Largest share (0–1) of an agent's live ticks at the force bound.
     pub max_saturated_share: Option<f64>,
