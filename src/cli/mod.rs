@@ -19,6 +19,7 @@ macro_rules! outln {
 }
 
 mod bench;
+mod benchmark;
 mod check;
 mod dt_study;
 mod layout;
@@ -122,6 +123,8 @@ enum Command {
     /// Measure the tick and its parts (controller, queries, physics, logging)
     /// against a bare rapier step, on generated worlds.
     Bench(bench::BenchArgs),
+    /// Run every world under every controller kind: one table, one overlay per world.
+    Benchmark(benchmark::BenchmarkArgs),
     /// Run a world at several steps beside a fine reference run: its checks,
     /// its deviation from the reference and the discrete law's step bound.
     DtStudy(dt_study::DtStudyArgs),
@@ -176,6 +179,7 @@ pub fn main() -> i32 {
         Command::Validate { world, expand } => validate::validate(&world, expand),
         Command::Check(args) => check::check(&args),
         Command::Bench(args) => bench::bench(&args),
+        Command::Benchmark(args) => benchmark::benchmark_command(&args),
         Command::DtStudy(args) => dt_study::dt_study_command(&args),
         Command::Report {
             log,

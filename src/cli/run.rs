@@ -165,7 +165,7 @@ fn start_live(addr: SocketAddr, limits: LiveLimits) -> Result<Arc<LiveServer>, C
 }
 
 /// `--controller`'s values, listed in `--help`, from the library's names.
-fn controller_kind() -> impl clap::builder::TypedValueParser<Value = ControllerKind> {
+pub(super) fn controller_kind() -> impl clap::builder::TypedValueParser<Value = ControllerKind> {
     use clap::builder::TypedValueParser;
     clap::builder::PossibleValuesParser::new(ControllerKind::ALL.map(ControllerKind::name))
         .map(|name| name.parse().expect("a possible value is a kind's name"))

@@ -62,6 +62,10 @@ pub struct AgentSummary {
     /// The largest speed `‖v‖`, m/s, and when.
     #[serde(default)]
     pub peak_speed: Option<Extreme>,
+    /// Control effort `∫‖τ‖² dt` over the live ticks, N²·s (from a cut-off
+    /// log: over the logged ticks, each standing for the stretch up to the next).
+    #[serde(default)]
+    pub effort: f64,
 }
 
 /// A contact reported by rapier.

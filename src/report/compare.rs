@@ -11,6 +11,7 @@ use super::jobs::{create_dir, draw_all, write_index, Job};
 use super::run_data::{list_ids, shown_agents, Run};
 use super::table::CompareRow;
 use super::ticks::Quantity;
+use super::trajectories::{overlay_figure, plane_size};
 use super::{ReportError, ReportFiles};
 use crate::output::Input;
 
@@ -199,7 +200,15 @@ fn compare_jobs(runs: &[Run], labels: &[String]) -> Vec<Job> {
             "compare_position_error_agents".into(),
             every_agent_chart(runs, labels, tol),
         ),
+        trajectories_job(runs, labels),
     ]
+}
+
+/// Every run's paths in one plane.
+fn trajectories_job(runs: &[Run], labels: &[String]) -> Job {
+    let plane = overlay_figure(runs, labels);
+    let size = plane_size(&plane);
+    Job::Plane("compare_trajectories".into(), plane, size)
 }
 
 /// Every agent of every run, coloured by run (the paper's Figures 4(a)/(b) in one plot).

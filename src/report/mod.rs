@@ -15,6 +15,7 @@
 //! the figures of one run, `compare` those of several; `jobs` draws them in
 //! parallel; `table` holds the tables that `html` (and the terminal) render.
 
+pub mod benchmark;
 mod compare;
 pub(crate) mod figures;
 pub(crate) mod html;

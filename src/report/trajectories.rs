@@ -198,6 +198,38 @@ pub(crate) fn plane_figure(run: &Run, shown: &[usize], note: Option<&str>) -> Pl
     fig
 }
 
+/// Several runs of one world in one plane: the first run's obstacles and
+/// rings, and the shown agents' paths of every run, coloured by run (dashed
+/// every other run) with one legend entry per run (`compare`).
+pub(crate) fn overlay_figure(runs: &[Run], labels: &[String]) -> PlaneFigure {
+    let first = &runs[0];
+    let (shown, note) = super::run_data::shown_agents(first.agent_count());
+    let mut fig = PlaneFigure {
+        title: format!("Trajectories of {} runs — {}", runs.len(), first.world.name),
+        ..PlaneFigure::default()
+    };
+    for (k, (run, label)) in runs.iter().zip(labels).enumerate() {
+        for (j, &i) in shown.iter().enumerate() {
+            let pts = run.ticks.path(i);
+            if let Some(&end) = pts.last() {
+                fig.markers.push(Marker {
+                    at: end,
+                    kind: MarkerKind::End,
+                    color: Some(k),
+                    label: None,
+                });
+            }
+            let name = if j == 0 { label.clone() } else { String::new() };
+            let mut line = Series::new(name, pts).with_color(k);
+            line.dashed = k % 2 == 1;
+            fig.series.push(line);
+        }
+    }
+    obstacles_and_rings(&mut fig, first, &time_marks(first));
+    fig.note = note;
+    fig
+}
+
 /// Where each shown agent was at each time mark; the first one's carries
 /// the times (one label for the marks where it rested).
 fn agent_marks(fig: &mut PlaneFigure, marks: &[TimeMark], shown: &[usize]) {

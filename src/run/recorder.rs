@@ -80,7 +80,7 @@ impl Recorder {
         );
         self.summary.observe(
             tick.k,
-            tick.t,
+            (tick.t, dt),
             tick.agents.iter().map(AgentSample::from),
             &self.collisions,
         );

@@ -83,6 +83,8 @@ pub(crate) struct AgentSample {
     pub clearance: Option<(f64, usize)>,
     /// `‖τ‖∞`.
     pub force_inf: f64,
+    /// `‖τ‖²`, N².
+    pub force_sq: f64,
     /// Surface distance to the nearest other agent, and its index.
     pub separation: Option<(f64, usize)>,
     pub theta: [f64; 4],
@@ -100,6 +102,7 @@ impl From<&AgentTick> for AgentSample {
             q_tilde_norm: a.command.q_tilde.length(),
             clearance: a.near.map(|n| (n.clearance, n.obstacle)),
             force_inf: inf_norm(a.command.force),
+            force_sq: a.command.force.length_squared(),
             separation: a.nearest_agent,
             theta: a.command.theta,
             avoiding: a.command.avoiding,
@@ -118,6 +121,7 @@ impl From<&AgentMsg> for AgentSample {
             q_tilde_norm: Vec2::from(a.q_tilde()).length(),
             clearance: a.clearance_m().map(|c| (c, a.obstacle() as usize)),
             force_inf: inf_norm(Vec2::from(a.force())),
+            force_sq: Vec2::from(a.force()).length_squared(),
             separation: None,
             theta: a.theta(),
             avoiding: a.avoiding,
@@ -153,11 +157,11 @@ impl RunSummary {
         }
     }
 
-    /// Folds tick `k` (at time `t`) in; `collisions` are the contacts that started in it.
+    /// Folds tick `k` (at time `t`, lasting `dt`) in; `collisions` are the contacts that started in it.
     pub(crate) fn observe(
         &mut self,
         k: u64,
-        t: f64,
+        (t, dt): (f64, f64),
         agents: impl IntoIterator<Item = AgentSample>,
         collisions: &[Collision],
     ) {
@@ -181,6 +185,7 @@ impl RunSummary {
                 keep_min(&mut s.min_clearance, c, t, Some(obstacle));
             }
             keep_max(&mut s.peak_force, a.force_inf, t);
+            s.effort += a.force_sq * dt;
             if let Some((d, other)) = a.separation {
                 keep_min(&mut s.min_separation, d, t, Some(other));
             }
@@ -292,7 +297,9 @@ pub fn summary_of(data: &LogData, world: &World) -> RunSummary {
     let check_separation = world.checks.min_separation.is_some();
     let dt = world.simulation.dt;
     let (mut positions, mut separations) = (Vec::new(), Vec::new());
-    for msg in &data.agents {
+    for (m, msg) in data.agents.iter().enumerate() {
+        // Each logged tick stands for the stretch up to the next one.
+        let lasts = data.agents.get(m + 1).map_or(dt, |next| next.t - msg.t);
         let mut samples: Vec<AgentSample> = msg.agents.iter().map(AgentSample::from).collect();
         if check_separation && samples.len() == radii.len() {
             positions.clear();
@@ -303,7 +310,7 @@ pub fn summary_of(data: &LogData, world: &World) -> RunSummary {
                 s.separation = *sep;
             }
         }
-        summary.observe((msg.t / dt).round() as u64, msg.t, samples, &[]);
+        summary.observe((msg.t / dt).round() as u64, (msg.t, lasts), samples, &[]);
     }
     summary.finish();
     summary.completed = false;
