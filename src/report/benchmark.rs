@@ -41,7 +41,8 @@ pub struct BenchmarkPlan {
 pub struct Measured {
     /// s: when every live agent was within the formation tolerance for good; `None`: not settled.
     pub settled_from: Option<f64>,
-    /// s: the same for the inner-loop error ‖q − q_r‖ (the paper's NFTSM claim).
+    /// s: the same for the inner-loop error ‖q − q_r‖ (the paper's NFTSM
+    /// claim); `None` also for laws with no reference to track.
     pub inner_settled_from: Option<f64>,
     /// m: the largest final position error of a live agent.
     pub final_error: f64,
@@ -197,13 +198,23 @@ fn run_one(
             .or(Some(format!("{other:?}"))),
     };
     let passed = checks.iter().filter(|c| c.pass).count();
+    let measured = measure(&outcome.summary);
     row.result = Ok(Measured {
+        inner_settled_from: measured
+            .inner_settled_from
+            .filter(|_| tracks_a_reference(kind)),
         checks: (passed, checks.len()),
         stopped,
         wall,
-        ..measure(&outcome.summary)
+        ..measured
     });
     Ok((row, Some(output)))
+}
+
+/// Whether `kind` has an inner loop tracking a reference `q_r` (the laws
+/// whose `‖q̃‖` means something; the others log it as 0).
+fn tracks_a_reference(kind: ControllerKind) -> bool {
+    matches!(kind.name(), "nftsm" | "asymptotic" | "orca")
 }
 
 /// The table's numbers of one run's summary (every agent, failed ones for what they did while live).

@@ -349,6 +349,34 @@ mod tests {
     use super::*;
 
     #[test]
+    fn effort_integrates_the_squared_force_of_live_ticks_only() {
+        let world = World::default_world();
+        let mut s = RunSummary::new(&world, "test");
+        let n = world.agents.len();
+        // ‖(3, 4)‖² = 25 N² for 0.1 s, then 0.3 s failed: 2.5 N²·s.
+        let sample = |failed| AgentSample {
+            position_error: 1.0,
+            q_tilde_norm: 0.0,
+            clearance: None,
+            force_inf: 4.0,
+            force_sq: 25.0,
+            separation: None,
+            theta: [0.0; 4],
+            avoiding: false,
+            saturated: false,
+            failed,
+            speed: 0.0,
+        };
+        s.observe(0, (0.0, 0.1), vec![sample(false); n], &[]);
+        s.observe(1, (0.1, 0.3), vec![sample(true); n], &[]);
+        assert!(
+            (s.agents[0].effort - 2.5).abs() < 1e-12,
+            "{}",
+            s.agents[0].effort
+        );
+    }
+
+    #[test]
     fn below_since_restarts_on_every_excursion() {
         let mut s = None;
         for (t, below) in [

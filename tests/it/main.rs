@@ -5,6 +5,8 @@
 
 mod avoidance;
 mod baselines;
+#[cfg(feature = "report")]
+mod benchmark;
 #[cfg(feature = "cli")] // runs the binary
 mod checks;
 mod common;
