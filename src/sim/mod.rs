@@ -629,30 +629,43 @@ mod tests {
 
     #[test]
     fn each_tick_records_the_desired_point_and_its_error() {
+        // No force: agent 1 rests at its start p_1 while P_1(t) = p_1 + V t
+        // moves on at 1 m/s, so its error is t.
         let mut sim = Simulation::new(world(""));
         for _ in 0..20 {
-            sim.step().unwrap();
+            sim.step_with_forces(&[Vec2::ZERO; 2]).unwrap();
         }
-        let tick = sim.step().unwrap();
-        let t = tick.t;
+        let tick = sim.step_with_forces(&[Vec2::ZERO; 2]).unwrap();
         let a = &tick.agents[1];
-        // P_1(t) = p_1 + V t.
-        assert!((a.desired - Vec2::new(4.0 + t, 0.0)).length() < 1e-12);
-        assert!((a.position_error - (a.q - a.desired).length()).abs() < 1e-12);
+        assert!((tick.t - 0.2).abs() < 1e-12);
+        assert!((a.desired - Vec2::new(4.2, 0.0)).length() < 1e-12);
+        assert!(
+            (a.position_error - 0.2).abs() < 1e-12,
+            "{}",
+            a.position_error
+        );
         assert_eq!(tick.metrics.min_clearance, None);
     }
 
     #[test]
     fn the_body_feels_bias_and_damping_the_controller_does_not_see() {
-        let w = world("bias = [0.5, -1.0]\ndamping = 2.0");
-        let f = body_force(
-            Vec2::new(1.0, 1.0),
-            Vec2::new(0.25, 0.0),
-            &w.agents[0],
-            Vec2::new(2.0, -1.0),
+        // With no control force, m v̇ = b − d v from rest: v(t) = (b/d)(1 − e^(−d t/m)),
+        // the speed heading to b/d = (0.25, −0.5) m/s; rapier's step is first
+        // order, so the tick's velocity is within O(dt) of the closed form.
+        let mut sim = Simulation::new(world("bias = [0.5, -1.0]\ndamping = 2.0\nmass = 1.5"));
+        let mut tick = sim.step_with_forces(&[Vec2::ZERO; 2]).unwrap();
+        for _ in 0..40 {
+            tick = sim.step_with_forces(&[Vec2::ZERO; 2]).unwrap();
+        }
+        // The velocity read at tick k is the one reached after k steps.
+        let t = tick.t;
+        let closed = Vec2::new(0.25, -0.5) * (1.0 - (-2.0 * t / 1.5).exp());
+        let v = tick.agents[0].v;
+        assert!(
+            (v - closed).length() < 0.01 * closed.length(),
+            "{v:?} against {closed:?}"
         );
-        // τ + w + bias − d·v
-        assert_eq!(f, Vec2::new(1.0 + 0.25 + 0.5 - 4.0, 1.0 - 1.0 + 2.0));
+        assert_eq!(tick.agents[1].v, Vec2::ZERO, "agent 1 has no bias");
     }
 
     #[test]
