@@ -5,7 +5,7 @@
 //! the reference `P_i(t)`, `b_d(t)` (in `world::reference`: a property of the world), [`sliding`] (the surface (5)),
 //! [`law`] (control law (6) and its saturation), [`adaptation`] (regressor of
 //! Property 3 and adaptive law (7)); [`controller`] runs them in the spec's
-//! order for every agent; [`apf`] is the potential-field baseline. [`seam`] is the boundary every law implements
+//! order for every agent; [`apf`] is the potential-field baseline; `orca` tracks ORCA's velocities with the same inner loop. [`seam`] is the boundary every law implements
 //! ([`FormationController`]); [`for_world`] picks the world's.
 
 pub(crate) mod adaptation;
@@ -15,6 +15,7 @@ mod controller;
 mod distributed;
 pub(crate) mod law;
 pub(crate) mod missions;
+mod orca;
 mod seam;
 pub(crate) mod sliding;
 
@@ -34,5 +35,6 @@ pub fn for_world(world: &World, q0: &[Vec2], v0: &[Vec2]) -> Box<dyn FormationCo
             Box::new(Controller::new(world, q0, v0))
         }
         ControllerKind::Apf => Box::new(apf::Apf::new(&world.controller.apf)),
+        ControllerKind::Orca => Box::new(orca::Orca::new(world, q0, v0)),
     }
 }

@@ -86,14 +86,17 @@ pub enum ControllerKind {
     Asymptotic,
     /// Baseline: artificial potential fields (Khatib 1986), `[controller.apf]`.
     Apf,
+    /// ORCA velocities (van den Berg et al. 2011) tracked by the NFTSM inner loop, `[controller.orca]`.
+    Orca,
 }
 
 impl ControllerKind {
     /// Every kind, in the order `--help` lists them.
-    pub const ALL: [ControllerKind; 3] = [
+    pub const ALL: [ControllerKind; 4] = [
         ControllerKind::Nftsm,
         ControllerKind::Asymptotic,
         ControllerKind::Apf,
+        ControllerKind::Orca,
     ];
 
     /// The name a world file, a log's metadata and `--controller` use.
@@ -102,6 +105,7 @@ impl ControllerKind {
             ControllerKind::Nftsm => "nftsm",
             ControllerKind::Asymptotic => "asymptotic",
             ControllerKind::Apf => "apf",
+            ControllerKind::Orca => "orca",
         }
     }
 }
@@ -114,7 +118,7 @@ impl std::fmt::Display for ControllerKind {
 
 /// A name that is not a [`ControllerKind`]'s.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("unknown controller kind `{0}`: expected nftsm, asymptotic or apf")]
+#[error("unknown controller kind `{0}`: expected nftsm, asymptotic, apf or orca")]
 pub struct UnknownControllerKind(pub String);
 
 /// Parses a kind's [`ControllerKind::name`], in any case (a log's metadata
@@ -162,6 +166,9 @@ pub struct ControllerParams {
     /// the NSB worlds' resolved files (and logs) stay as they were.
     #[serde(skip_serializing_if = "ApfParams::is_default")]
     pub apf: ApfParams,
+    /// The `orca` kind's parameters; written out only when not the defaults.
+    #[serde(skip_serializing_if = "OrcaParams::is_default")]
+    pub orca: OrcaParams,
 }
 
 /// `[controller.apf]`: artificial potential fields (Khatib 1986).
@@ -202,6 +209,50 @@ impl ApfParams {
     }
 }
 
+/// `[controller.orca]`: ORCA (van den Berg, Guy, Lin, Manocha 2011) gives the
+/// reference velocity that the NFTSM inner loop tracks.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct OrcaParams {
+    /// s: how far ahead collisions with other agents are avoided.
+    pub time_horizon: f64,
+    /// s: how far ahead collisions with obstacles are avoided.
+    pub obstacle_time_horizon: f64,
+    /// m: other agents (and moving obstacles) whose surface is nearer than this are neighbours.
+    pub neighbour_distance: f64,
+    /// At most this many nearest other live agents constrain an agent.
+    pub max_neighbours: usize,
+    /// m/s: the largest ORCA velocity.
+    pub max_speed: f64,
+    /// 1/s: preferred velocity `V(t) + gain·(P_i(t) − q_i)`.
+    pub gain: f64,
+    /// m: kept between agents beyond the sum of their radii.
+    pub agent_margin: f64,
+    /// m: kept from obstacles beyond the agent's radius.
+    pub obstacle_margin: f64,
+}
+
+impl Default for OrcaParams {
+    fn default() -> Self {
+        Self {
+            time_horizon: 2.0,
+            obstacle_time_horizon: 1.0,
+            neighbour_distance: 10.0,
+            max_neighbours: 10,
+            max_speed: 5.0,
+            gain: 1.0,
+            agent_margin: 0.2,
+            obstacle_margin: 0.5,
+        }
+    }
+}
+
+impl OrcaParams {
+    fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+}
+
 impl Default for ControllerParams {
     fn default() -> Self {
         Self {
@@ -221,6 +272,7 @@ impl Default for ControllerParams {
             accel_limit: 10.0,
             speed_limit: 8.0,
             apf: ApfParams::default(),
+            orca: OrcaParams::default(),
         }
     }
 }

@@ -166,6 +166,7 @@ pub(crate) fn validate(w: &World) -> Problems {
     name(&mut c, w);
     simulation(&mut c, w);
     controller(&mut c, w);
+    orca_world(&mut c, w);
     missions(&mut c, w);
     formation_changes(&mut c, w);
     let agents_ok = agents(&mut c, w);
@@ -251,6 +252,7 @@ fn controller(c: &mut Checker, w: &World) {
     c.limit("controller.accel_limit", k.accel_limit);
     c.limit("controller.speed_limit", k.speed_limit);
     apf(c, &k.apf);
+    orca(c, &k.orca);
 }
 
 /// `[controller.apf]`: checked whatever the kind, like the NSB gains, so a
@@ -271,6 +273,66 @@ fn apf(c: &mut Checker, a: &super::ApfParams) {
     ] {
         c.non_negative(key, value);
         c.within(key, value, GAIN_RANGE, "");
+    }
+}
+
+/// `[controller.orca]`: checked whatever the kind, like `[controller.apf]`.
+fn orca(c: &mut Checker, o: &super::OrcaParams) {
+    let key = |field: &str| format!("controller.orca.{field}");
+    for (field, value, range) in [
+        ("time_horizon", o.time_horizon, DT_RANGE),
+        ("obstacle_time_horizon", o.obstacle_time_horizon, DT_RANGE),
+        ("neighbour_distance", o.neighbour_distance, LENGTH_RANGE),
+        ("max_speed", o.max_speed, SPEED_RANGE),
+        ("gain", o.gain, GAIN_RANGE),
+    ] {
+        c.positive(&key(field), value);
+        c.within(&key(field), value, range, "");
+    }
+    for (field, value) in [
+        ("agent_margin", o.agent_margin),
+        ("obstacle_margin", o.obstacle_margin),
+    ] {
+        c.non_negative(&key(field), value);
+        c.within(&key(field), value, (0.0, LENGTH_RANGE.1), "m");
+    }
+    if o.max_neighbours == 0 {
+        c.fail(
+            key("max_neighbours"),
+            "is 0, expected at least 1 (0 would let agents run into each other)",
+        );
+    }
+}
+
+/// What the `orca` kind cannot use, refused rather than ignored: ORCA's
+/// static obstacles cannot move, and a moving wall is no disc; its agents
+/// steer to their own `P_i(t)`, so there is no distributed motion mission.
+fn orca_world(c: &mut Checker, w: &World) {
+    if w.controller.kind != super::ControllerKind::Orca {
+        return;
+    }
+    for (i, (o, m)) in w.obstacles.iter().zip(&w.motions).enumerate() {
+        if matches!(o, Obstacle::Polyline { .. }) && !m.is_fixed() {
+            let field = if m.path.is_some() { "path" } else { "velocity" };
+            c.fail(
+                format!("obstacles[{i}].{field}"),
+                "moves a polyline, which kind = \"orca\" cannot avoid (it treats a moving obstacle as a disc); expected a fixed polyline, or a moving point, circle, rectangle or polygon",
+            );
+        }
+    }
+    let net = &w.network;
+    if net.is_distributed() {
+        let key = if net.kind != super::GraphKind::Complete {
+            "network.kind"
+        } else if net.drop_rate > 0.0 {
+            "network.drop_rate"
+        } else {
+            "network.phases"
+        };
+        c.fail(
+            key,
+            "makes the motion mission distributed, which kind = \"orca\" does not have (each agent steers to its own P_i(t)); expected no communication graph (kind = \"complete\", no drop_rate), or another controller kind",
+        );
     }
 }
 

@@ -139,14 +139,18 @@ pub(crate) fn step_bound(w: &World, mass: f64, damping: f64) -> f64 {
         return 2.0 * mass / (k.apf.kd + damping);
     }
     let surface = match k.kind {
-        ControllerKind::Nftsm => {
+        ControllerKind::Nftsm | ControllerKind::Orca => {
             let r = k.r();
             k.c1 + k.c2 * (2.0 - r) * k.eps.powf(r - 1.0)
         }
         // The baseline drops c2 (and c_s).
         ControllerKind::Asymptotic | ControllerKind::Apf => k.c1,
     };
-    let motion = w.missions.formation.gain.max(w.missions.barycenter.gain);
+    let motion = match k.kind {
+        // The reference velocity feeds back the position with ORCA's preferred-velocity gain.
+        ControllerKind::Orca => k.orca.gain,
+        _ => w.missions.formation.gain.max(w.missions.barycenter.gain),
+    };
     2.0 * mass / (k.c_sigma + damping + mass * (surface + motion))
 }
 

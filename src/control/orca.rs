@@ -1,0 +1,525 @@
+//! The `orca` kind: ORCA (van den Berg, Guy, Lin, Manocha, "Reciprocal n-body
+//! collision avoidance", ISRR 2011) picks each live agent's reference velocity
+//! `v_r`, and the paper's NFTSM inner loop (surface (5), law (6), adaptive
+//! law (7), with `[controller]`'s gains) tracks it.
+//!
+//! Per tick and live agent `i`: the preferred velocity `V(t) + gain·(P_i − q_i)`
+//! (at most `max_speed`), then `dodgy_2d`'s `Agent::compute_avoiding_velocity`
+//! with the other agents near `i` (a BVH over the agents' discs, rebuilt each
+//! tick) and the static obstacles near it (a BVH built once) as closed
+//! polygons; moving obstacles are non-reciprocal discs. dodgy_2d is f32: every
+//! position is taken relative to agent `i` before the cast, so precision is
+//! f32's at the distances involved, not at the world's coordinates.
+
+use std::borrow::Cow;
+
+use dodgy_2d::{Agent as OrcaAgent, AvoidanceOptions, Obstacle as OrcaObstacle, Vec2 as V32};
+use rapier2d_f64::parry::bounding_volume::Aabb;
+use rapier2d_f64::parry::partitioning::{Bvh, BvhBuildStrategy};
+
+use super::adaptation::{AdaptiveLaw, Regressor};
+use super::controller::{AgentCommand, AgentState, NSB_LOGGED};
+use super::law::{control_law, LawGains};
+use super::seam::{ControlInput, ControlOutput, FormationController};
+use super::sliding::Surface;
+use crate::geometry::{Obstacle, Trajectory};
+use crate::math::{clamp_length, each_agent_pair, Vec2};
+use crate::world::{OrcaParams, World};
+
+/// A circle becomes the regular polygon of this many sides around it.
+pub(crate) const CIRCLE_SIDES: usize = 16;
+/// m: a point obstacle becomes the polygon around a circle of this radius.
+pub(crate) const POINT_RADIUS: f64 = 0.01;
+/// m: a polyline's segment becomes a rectangle this far either side of it
+/// (and past its ends, so consecutive segments overlap at their joint).
+pub(crate) const WALL_HALF_WIDTH: f64 = 0.005;
+
+/// The logged per-agent values: the NSB law's, then the preferred velocity.
+const LOGGED: [&str; 16] = [
+    "q_r.x",
+    "q_r.y",
+    "q_tilde.x",
+    "q_tilde.y",
+    "v_r.x",
+    "v_r.y",
+    "a_r.x",
+    "a_r.y",
+    "sigma.x",
+    "sigma.y",
+    "theta.mass",
+    "theta.damping",
+    "theta.bias_x",
+    "theta.bias_y",
+    "v_pref.x",
+    "v_pref.y",
+];
+
+/// The NFTSM inner loop of the NSB controller (steps 1, 5-9), around a given `v_r`.
+#[derive(Debug, Clone)]
+struct InnerLoop {
+    dt: f64,
+    surface: Surface,
+    gains: LawGains,
+    law: AdaptiveLaw,
+    freeze_on_saturation: bool,
+    accel_limit: Option<f64>,
+}
+
+impl InnerLoop {
+    fn of(world: &World) -> InnerLoop {
+        let k = &world.controller;
+        InnerLoop {
+            dt: world.simulation.dt,
+            surface: Surface::new(k.c1, k.c2, k.r(), k.eps),
+            gains: LawGains {
+                c_sigma: k.c_sigma,
+                c_s: k.c_s,
+                s: k.s(),
+            },
+            law: AdaptiveLaw {
+                gain: k.adapt_gain,
+                leakage: k.leakage,
+                min: k.theta_min,
+                max: k.theta_max,
+            },
+            freeze_on_saturation: k.freeze_on_saturation,
+            accel_limit: k.accel_limit.is_finite().then_some(k.accel_limit),
+        }
+    }
+
+    /// Steps 1 and 5-9 for one agent tracking `vr`, as the NSB controller runs them.
+    fn track(
+        &self,
+        st: &mut AgentState,
+        max_force: f64,
+        q: Vec2,
+        v: Vec2,
+        vr: Vec2,
+    ) -> AgentCommand {
+        let q_tilde = q - st.q_r;
+        let vr = match self.accel_limit {
+            Some(limit) => st.vr_prev + clamp_length(vr - st.vr_prev, limit * self.dt),
+            None => vr,
+        };
+        let ar = (vr - st.vr_prev) / self.dt;
+        let s = self
+            .surface
+            .evaluate_with_beta(q_tilde, self.surface.beta2(q_tilde), v, vr, ar);
+        let y = Regressor {
+            a: s.a_nu,
+            v: s.v_nu,
+        };
+        let force = control_law(s.sigma, &y, &st.theta, self.gains, max_force);
+        let frozen = self.freeze_on_saturation && force.saturated;
+        let q_r = st.q_r;
+        self.law.update(&mut st.theta, &y, s.sigma, self.dt, frozen);
+        st.vr_prev = vr;
+        AgentCommand {
+            q_r,
+            q_tilde,
+            v_r: vr,
+            a_r: ar,
+            sigma: s.sigma,
+            force: force.tau,
+            theta: st.theta,
+            avoiding: false,
+            saturated: force.saturated,
+        }
+    }
+}
+
+/// A moving obstacle as ORCA sees it: its shape's bounding disc, carried along its trajectory.
+#[derive(Debug, Clone)]
+struct MovingDisc {
+    centre: Vec2,
+    radius: f64,
+    trajectory: Trajectory,
+}
+
+/// One disc of the tick's neighbour search: an agent or a moving obstacle.
+#[derive(Debug, Clone, Copy)]
+struct Body {
+    at: Vec2,
+    velocity: Vec2,
+    /// ORCA's radius: with the margins in.
+    radius: f64,
+    /// A live agent (reciprocal, counted against `max_neighbours`).
+    live_agent: bool,
+}
+
+/// What one agent's ORCA call needs that every agent shares this tick.
+struct Scene<'a> {
+    p: &'a OrcaParams,
+    bodies: &'a [Body],
+    body_bvh: &'a Bvh,
+    polygons: &'a [Vec<Vec2>],
+    polygon_bvh: &'a Bvh,
+    /// m: what lies farther is not perceived (`network.sensing_range`).
+    sensing: f64,
+    dt: f64,
+}
+
+/// Per agent: the inner loop's state and its force bound.
+#[derive(Debug, Clone)]
+struct Slot {
+    state: AgentState,
+    max_force: f64,
+}
+
+pub(crate) struct Orca {
+    p: OrcaParams,
+    inner: InnerLoop,
+    slots: Vec<Slot>,
+    polygons: Vec<Vec<Vec2>>,
+    polygon_bvh: Bvh,
+    moving: Vec<MovingDisc>,
+    sensing: f64,
+    /// This tick's commands and preferred velocities.
+    commands: Vec<(AgentCommand, Vec2)>,
+}
+
+impl Orca {
+    pub(crate) fn new(world: &World, q0: &[Vec2], v0: &[Vec2]) -> Orca {
+        let mut polygons = Vec::new();
+        let mut moving = Vec::new();
+        for (o, t) in world.obstacles.iter().zip(world.trajectories()) {
+            match t {
+                None => polygons.extend(polygons_of(o)),
+                Some(trajectory) => {
+                    let (centre, radius) = bounding_disc(o);
+                    moving.push(MovingDisc {
+                        centre,
+                        radius,
+                        trajectory,
+                    });
+                }
+            }
+        }
+        let boxes: Vec<Aabb> = polygons.iter().map(|p| aabb_of(p)).collect();
+        Orca {
+            p: world.controller.orca.clone(),
+            inner: InnerLoop::of(world),
+            slots: world
+                .agents
+                .iter()
+                .enumerate()
+                .map(|(i, a)| Slot {
+                    state: AgentState {
+                        q_r: q0[i],
+                        vr_prev: v0[i],
+                        theta: a.estimate,
+                    },
+                    max_force: a.max_force,
+                })
+                .collect(),
+            polygon_bvh: Bvh::from_leaves(BvhBuildStrategy::Binned, &boxes),
+            polygons,
+            moving,
+            sensing: world.network.sensing_range,
+            commands: vec![(AgentCommand::default(), Vec2::ZERO); world.agents.len()],
+        }
+    }
+
+    /// The agents and the moving obstacles at this tick, as discs.
+    fn bodies(&self, input: &ControlInput) -> Vec<Body> {
+        let half = 0.5 * self.p.agent_margin;
+        let agents = (0..input.q.len()).map(|j| Body {
+            at: input.q[j],
+            velocity: input.v[j],
+            radius: input.radius[j] + half,
+            live_agent: input.seen.live[j],
+        });
+        // An agent keeps its own half of the agent margin: the disc brings the rest
+        // of the obstacle margin, so the two add to radius + obstacle_margin.
+        let discs = self.moving.iter().map(|m| Body {
+            at: m.centre + m.trajectory.offset(input.t),
+            velocity: m.trajectory.velocity(input.t),
+            radius: (m.radius + self.p.obstacle_margin - half).max(0.0),
+            live_agent: false,
+        });
+        agents.chain(discs).collect()
+    }
+}
+
+impl FormationController for Orca {
+    fn name(&self) -> &str {
+        "orca"
+    }
+
+    fn logged_names(&self) -> &[&'static str] {
+        &LOGGED
+    }
+
+    fn compute(&mut self, input: &ControlInput, out: &mut [ControlOutput], logged: &mut [f64]) {
+        let bodies = self.bodies(input);
+        let boxes: Vec<Aabb> = bodies
+            .iter()
+            .map(|b| Aabb::new(b.at - Vec2::splat(b.radius), b.at + Vec2::splat(b.radius)))
+            .collect();
+        let body_bvh = Bvh::from_leaves(BvhBuildStrategy::Binned, &boxes);
+        let scene = Scene {
+            p: &self.p,
+            bodies: &bodies,
+            body_bvh: &body_bvh,
+            polygons: &self.polygons,
+            polygon_bvh: &self.polygon_bvh,
+            sensing: self.sensing,
+            dt: input.dt,
+        };
+        let (inner, f) = (&self.inner, &input.formation);
+        let mut commands = std::mem::take(&mut self.commands);
+        each_agent_pair(&mut commands, &mut self.slots, |i, c, slot| {
+            let (q, v) = (input.q[i], input.v[i]);
+            *c = if input.seen.live[i] {
+                let pref =
+                    preferred_velocity(f.desired[i], f.velocity, q, self.p.gain, self.p.max_speed);
+                let vr = scene.avoiding_velocity(i, pref);
+                let mut cmd = inner.track(&mut slot.state, slot.max_force, q, v, vr);
+                cmd.avoiding = (vr - pref).length() > AVOIDING_TOLERANCE;
+                (cmd, pref)
+            } else {
+                (slot.failed(q, v), Vec2::ZERO)
+            };
+        });
+        let chunks = logged.chunks_exact_mut(LOGGED.len());
+        for (((c, pref), o), values) in commands.iter().zip(out.iter_mut()).zip(chunks) {
+            *o = ControlOutput {
+                force: c.force,
+                avoiding: c.avoiding,
+                saturated: c.saturated,
+            };
+            values[..NSB_LOGGED.len()].copy_from_slice(&c.logged());
+            values[NSB_LOGGED.len()..].copy_from_slice(&[pref.x, pref.y]);
+        }
+        self.commands = commands;
+    }
+
+    /// Step 10's reference update, as the NSB law's: `q_r,i ← q_r,i + dt·vr_i`.
+    fn after_step(&mut self) {
+        let dt = self.inner.dt;
+        for s in &mut self.slots {
+            s.state.q_r += dt * s.state.vr_prev;
+        }
+    }
+}
+
+/// m/s: ORCA "acted" on an agent when it moved the preferred velocity by more
+/// than this (f32's rounding of a few m/s is ~1e-6).
+const AVOIDING_TOLERANCE: f64 = 1e-4;
+
+impl Slot {
+    /// A failed agent: no force, its reference follows it (as the NSB law's).
+    fn failed(&mut self, q: Vec2, v: Vec2) -> AgentCommand {
+        self.state.q_r = q;
+        self.state.vr_prev = v;
+        AgentCommand {
+            q_r: q,
+            v_r: v,
+            theta: self.state.theta,
+            ..AgentCommand::default()
+        }
+    }
+}
+
+/// The velocity ORCA would keep without anyone around: toward `P_i` with the
+/// formation's own velocity `V` as feed-forward, at most `max_speed`.
+pub(crate) fn preferred_velocity(
+    p: Vec2,
+    formation_velocity: Vec2,
+    q: Vec2,
+    gain: f64,
+    max_speed: f64,
+) -> Vec2 {
+    clamp_length(formation_velocity + gain * (p - q), max_speed)
+}
+
+impl Scene<'_> {
+    /// ORCA's velocity for agent `i` preferring `pref`.
+    fn avoiding_velocity(&self, i: usize, pref: Vec2) -> Vec2 {
+        let me = &self.bodies[i];
+        let local = |x: Vec2| V32::new((x.x - me.at.x) as f32, (x.y - me.at.y) as f32);
+        let agent = OrcaAgent {
+            position: V32::ZERO,
+            velocity: to32(me.velocity),
+            radius: me.radius as f32,
+            avoidance_responsibility: 1.0,
+        };
+        let neighbours: Vec<Cow<OrcaAgent>> = self
+            .neighbours(i)
+            .into_iter()
+            .map(|j| {
+                let b = &self.bodies[j];
+                let mut n = OrcaAgent {
+                    position: local(b.at),
+                    velocity: to32(b.velocity),
+                    radius: b.radius as f32,
+                    // A failed agent or a moving obstacle does not give way.
+                    avoidance_responsibility: if b.live_agent { 1.0 } else { 0.0 },
+                };
+                keep_deterministic(&agent, &mut n, self.dt as f32);
+                Cow::Owned(n)
+            })
+            .collect();
+        let obstacle_margin = me.radius - 0.5 * self.p.agent_margin + self.p.obstacle_margin;
+        let obstacles: Vec<Cow<OrcaObstacle>> = self
+            .obstacles_near(me.at, obstacle_margin)
+            .map(|k| {
+                Cow::Owned(OrcaObstacle::Closed {
+                    vertices: self.polygons[k].iter().map(|&x| local(x)).collect(),
+                })
+            })
+            .collect();
+        let options = AvoidanceOptions {
+            obstacle_margin: obstacle_margin as f32,
+            time_horizon: self.p.time_horizon as f32,
+            obstacle_time_horizon: self.p.obstacle_time_horizon as f32,
+        };
+        let v = agent.compute_avoiding_velocity(
+            &neighbours,
+            &obstacles,
+            to32(pref),
+            self.p.max_speed as f32,
+            self.dt as f32,
+            &options,
+        );
+        Vec2::new(v.x as f64, v.y as f64)
+    }
+
+    /// The bodies whose surface is within `neighbour_distance` (and sensing
+    /// range) of agent `i`'s: the nearest `max_neighbours` live agents, every
+    /// failed agent and moving obstacle; by distance, then index.
+    fn neighbours(&self, i: usize) -> Vec<usize> {
+        let me = &self.bodies[i];
+        let reach = self.p.neighbour_distance.min(self.sensing);
+        let query = Aabb::new(
+            me.at - Vec2::splat(me.radius + reach),
+            me.at + Vec2::splat(me.radius + reach),
+        );
+        let mut near: Vec<(f64, usize)> = self
+            .body_bvh
+            .intersect_aabb(&query)
+            .map(|j| j as usize)
+            .filter(|&j| j != i)
+            .map(|j| {
+                let b = &self.bodies[j];
+                ((b.at - me.at).length() - b.radius - me.radius, j)
+            })
+            .filter(|&(d, _)| d < reach)
+            .collect();
+        near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let mut live = 0;
+        near.retain(|&(_, j)| {
+            let keep = !self.bodies[j].live_agent || live < self.p.max_neighbours;
+            live += usize::from(self.bodies[j].live_agent);
+            keep
+        });
+        near.into_iter().map(|(_, j)| j).collect()
+    }
+
+    /// The static polygons whose boxes lie within ORCA's obstacle range of `at`:
+    /// what `max_speed` covers in `obstacle_time_horizon`, plus the margin.
+    fn obstacles_near(&self, at: Vec2, margin: f64) -> impl Iterator<Item = usize> + '_ {
+        let range = (self.p.obstacle_time_horizon * self.p.max_speed).min(self.sensing) + margin;
+        let query = Aabb::new(at - Vec2::splat(range), at + Vec2::splat(range));
+        let found: Vec<usize> = self
+            .polygon_bvh
+            .intersect_aabb(&query)
+            .map(|k| k as usize)
+            .collect();
+        found.into_iter()
+    }
+}
+
+fn to32(v: Vec2) -> V32 {
+    V32::new(v.x as f32, v.y as f32)
+}
+
+/// dodgy_2d picks a random direction (`rand::random`) when two overlapping
+/// discs' relative velocity is exactly that which would bring their centres
+/// together in one step; a run must not depend on it, so such a neighbour's
+/// velocity is moved by a hair (deterministically) off that value.
+fn keep_deterministic(me: &OrcaAgent, n: &mut OrcaAgent, dt: f32) {
+    let sum = me.radius + n.radius;
+    let overlapping = n.position.length_squared() <= sum * sum;
+    if overlapping && me.velocity - n.velocity == n.position / dt {
+        n.velocity.x += 1e-3;
+    }
+}
+
+/// The closed, counter-clockwise polygons (dodgy_2d's `Obstacle::Closed`
+/// keeps agents out of a counter-clockwise loop) that stand for a static obstacle.
+pub(crate) fn polygons_of(o: &Obstacle) -> Vec<Vec<Vec2>> {
+    let v = |p: &[f64; 2]| Vec2::new(p[0], p[1]);
+    match o {
+        Obstacle::Point { at } => vec![around_circle(v(at), POINT_RADIUS)],
+        Obstacle::Circle { at, radius } => vec![around_circle(v(at), *radius)],
+        Obstacle::Rectangle { at, size, angle } => {
+            let (s, c) = angle.sin_cos();
+            let (hw, hh) = (0.5 * size[0], 0.5 * size[1]);
+            let corners = [(-hw, -hh), (hw, -hh), (hw, hh), (-hw, hh)];
+            let turned = corners.map(|(x, y)| v(at) + Vec2::new(c * x - s * y, s * x + c * y));
+            vec![turned.to_vec()]
+        }
+        Obstacle::Polygon { points } => {
+            let mut ps: Vec<Vec2> = points.iter().map(v).collect();
+            if signed_area(&ps) < 0.0 {
+                ps.reverse();
+            }
+            vec![ps]
+        }
+        Obstacle::Polyline { points } => points
+            .windows(2)
+            .map(|s| thin_wall(v(&s[0]), v(&s[1])))
+            .collect(),
+    }
+}
+
+/// The regular `CIRCLE_SIDES`-gon whose edges touch the circle from outside.
+fn around_circle(centre: Vec2, radius: f64) -> Vec<Vec2> {
+    let n = CIRCLE_SIDES as f64;
+    let r = radius / (std::f64::consts::PI / n).cos();
+    (0..CIRCLE_SIDES)
+        .map(|k| {
+            let a = 2.0 * std::f64::consts::PI * k as f64 / n;
+            centre + r * Vec2::new(a.cos(), a.sin())
+        })
+        .collect()
+}
+
+/// Segment `a`–`b` as a rectangle `WALL_HALF_WIDTH` either side and past each end.
+fn thin_wall(a: Vec2, b: Vec2) -> Vec<Vec2> {
+    let d = (b - a).normalize() * WALL_HALF_WIDTH;
+    let n = Vec2::new(-d.y, d.x);
+    let (a, b) = (a - d, b + d);
+    vec![a - n, b - n, b + n, a + n]
+}
+
+fn signed_area(ps: &[Vec2]) -> f64 {
+    let n = ps.len();
+    (0..n).map(|k| ps[k].perp_dot(ps[(k + 1) % n])).sum::<f64>() / 2.0
+}
+
+/// A moving obstacle's disc: its reference point as written and the farthest
+/// point of its shape from there.
+fn bounding_disc(o: &Obstacle) -> (Vec2, f64) {
+    let v = |p: &[f64; 2]| Vec2::new(p[0], p[1]);
+    let farthest =
+        |c: Vec2, ps: &[[f64; 2]]| ps.iter().map(|p| (v(p) - c).length()).fold(0.0, f64::max);
+    match o {
+        Obstacle::Point { at } => (v(at), 0.0),
+        Obstacle::Circle { at, radius } => (v(at), *radius),
+        Obstacle::Rectangle { at, size, .. } => (v(at), 0.5 * Vec2::new(size[0], size[1]).length()),
+        Obstacle::Polygon { points } | Obstacle::Polyline { points } => {
+            let c = points.iter().map(v).sum::<Vec2>() / points.len() as f64;
+            (c, farthest(c, points))
+        }
+    }
+}
+
+fn aabb_of(ps: &[Vec2]) -> Aabb {
+    let lo = ps.iter().fold(Vec2::splat(f64::INFINITY), |m, p| m.min(*p));
+    let hi = ps
+        .iter()
+        .fold(Vec2::splat(f64::NEG_INFINITY), |m, p| m.max(*p));
+    Aabb::new(lo, hi)
+}
