@@ -523,3 +523,139 @@ fn aabb_of(ps: &[Vec2]) -> Aabb {
         .fold(Vec2::splat(f64::NEG_INFINITY), |m, p| m.max(*p));
     Aabb::new(lo, hi)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_preferred_velocity_heads_for_the_point_with_the_formations_velocity() {
+        let (p, v) = (Vec2::new(3.0, 4.0), Vec2::new(0.5, 0.0));
+        // V + gain·(P − q) = (0.5, 0) + 0.2·(3, 4).
+        let near = preferred_velocity(p, v, Vec2::ZERO, 0.2, 5.0);
+        assert!((near - Vec2::new(1.1, 0.8)).length() < 1e-12, "{near:?}");
+        // On the point it is the formation's velocity alone.
+        assert_eq!(preferred_velocity(p, v, p, 0.2, 5.0), v);
+        // Far off, at most max_speed, along the sum.
+        let far = preferred_velocity(p, v, Vec2::new(-300.0, -400.0), 1.0, 2.0);
+        assert!((far.length() - 2.0).abs() < 1e-12);
+        assert!(far.angle_to(Vec2::new(303.5, 404.0)).abs() < 1e-12);
+    }
+
+    /// The distance from `c` to the nearest edge line of `ps`, and whether
+    /// `ps` turns counter-clockwise.
+    fn inradius_ccw(ps: &[Vec2], c: Vec2) -> (f64, bool) {
+        let n = ps.len();
+        let d = (0..n)
+            .map(|k| {
+                let (a, b) = (ps[k], ps[(k + 1) % n]);
+                (b - a).normalize().perp_dot(c - a)
+            })
+            .fold(f64::INFINITY, f64::min);
+        (d, signed_area(ps) > 0.0)
+    }
+
+    #[test]
+    fn every_shape_becomes_counter_clockwise_polygons_containing_it() {
+        let circle = polygons_of(&Obstacle::Circle {
+            at: [1.0, 2.0],
+            radius: 3.0,
+        });
+        assert_eq!(circle[0].len(), CIRCLE_SIDES);
+        let (r, ccw) = inradius_ccw(&circle[0], Vec2::new(1.0, 2.0));
+        assert!(
+            ccw && (r - 3.0).abs() < 1e-12,
+            "edges touch the circle: {r}"
+        );
+        let point = polygons_of(&Obstacle::Point { at: [0.0, 0.0] });
+        assert!((inradius_ccw(&point[0], Vec2::ZERO).0 - POINT_RADIUS).abs() < 1e-12);
+        // A clockwise polygon is turned round.
+        let cw = polygons_of(&Obstacle::Polygon {
+            points: vec![[0.0, 0.0], [0.0, 1.0], [1.0, 1.0], [1.0, 0.0]],
+        });
+        assert!(inradius_ccw(&cw[0], Vec2::splat(0.5)).1);
+        let rect = polygons_of(&Obstacle::Rectangle {
+            at: [0.0, 0.0],
+            size: [4.0, 2.0],
+            angle: 0.5,
+        });
+        let (r, ccw) = inradius_ccw(&rect[0], Vec2::ZERO);
+        assert!(ccw && (r - 1.0).abs() < 1e-12, "{r}");
+        // A polyline: one thin rectangle per segment, overlapping at the joint.
+        let wall = polygons_of(&Obstacle::Polyline {
+            points: vec![[0.0, 0.0], [2.0, 0.0], [2.0, 3.0]],
+        });
+        assert_eq!(wall.len(), 2);
+        for (w, mid) in wall.iter().zip([Vec2::new(1.0, 0.0), Vec2::new(2.0, 1.5)]) {
+            let (r, ccw) = inradius_ccw(w, mid);
+            assert!(ccw && (r - WALL_HALF_WIDTH).abs() < 1e-12, "{r}");
+        }
+        assert_eq!(aabb_of(&wall[0]).maxs.x, 2.0 + WALL_HALF_WIDTH);
+    }
+
+    #[test]
+    fn a_head_on_pair_turns_aside_and_a_failed_one_is_not_relied_on() {
+        // Two agents 4 m apart closing at 1 m/s each: ORCA turns the preferred
+        // head-on velocity aside, each taking half the turn; against a neighbour
+        // that does not give way (responsibility 0) the agent takes all of it.
+        let me = OrcaAgent {
+            position: V32::ZERO,
+            velocity: V32::new(1.0, 0.0),
+            radius: 0.6,
+            avoidance_responsibility: 1.0,
+        };
+        let other = |responsibility| OrcaAgent {
+            position: V32::new(4.0, 0.0),
+            velocity: V32::new(-1.0, 0.0),
+            radius: 0.6,
+            avoidance_responsibility: responsibility,
+        };
+        let options = AvoidanceOptions {
+            obstacle_margin: 0.0,
+            time_horizon: 4.0,
+            obstacle_time_horizon: 1.0,
+        };
+        let turn = |n: OrcaAgent| {
+            me.compute_avoiding_velocity(
+                &[Cow::Owned(n)],
+                &[],
+                V32::new(1.0, 0.0),
+                2.0,
+                0.005,
+                &options,
+            )
+        };
+        let (shared, alone) = (turn(other(1.0)), turn(other(0.0)));
+        assert!(shared.y.abs() > 0.05, "{shared:?}");
+        assert!(
+            alone.y.abs() > 1.5 * shared.y.abs(),
+            "{alone:?} vs {shared:?}"
+        );
+    }
+
+    #[test]
+    fn the_random_branch_of_dodgy_is_never_taken() {
+        let me = OrcaAgent {
+            position: V32::ZERO,
+            velocity: V32::new(1.0, 0.0),
+            radius: 0.5,
+            avoidance_responsibility: 1.0,
+        };
+        // Overlapping, with relative velocity exactly position / dt.
+        let mut n = OrcaAgent {
+            position: V32::new(0.005, 0.0),
+            velocity: V32::new(0.0, 0.0),
+            radius: 0.5,
+            avoidance_responsibility: 1.0,
+        };
+        keep_deterministic(&me, &mut n, 0.005);
+        assert_ne!(me.velocity - n.velocity, n.position / 0.005);
+        let far = OrcaAgent {
+            position: V32::new(5.0, 0.0),
+            ..n.clone()
+        };
+        let mut untouched = far.clone();
+        keep_deterministic(&me, &mut untouched, 0.005);
+        assert_eq!(untouched, far);
+    }
+}
