@@ -144,7 +144,7 @@ const BASE: &str = "name = \"w\"\n[simulation]\nduration = 1.0\n\
 #[test]
 fn what_orca_cannot_use_is_a_located_error() {
     let moving_wall = format!(
-        "{BASE}[[obstacles]]\nshape = \"polyline\"\npoints = [[2.0, -1.0], [2.0, 1.0]]\nvelocity = [0.0, 1.0]\n"
+        "{BASE}[[obstacles]]\nshape = \"polyline\"\npoints = [[20.0, -1.0], [20.0, 1.0]]\nvelocity = [0.0, 1.0]\n"
     );
     assert_eq!(
         first_error(&moving_wall),
@@ -157,7 +157,7 @@ fn what_orca_cannot_use_is_a_located_error() {
     )
     .is_ok());
     assert!(World::parse(&moving_wall.replace("\"orca\"", "\"nftsm\""), "w.toml").is_ok());
-    let graph = format!("{BASE}[network]\nkind = \"ring\"\n");
+    let graph = format!("{BASE}[network]\nkind = \"range\"\nrange = 10.0\n");
     assert_eq!(
         first_error(&graph),
         "error: w.toml:12:8: `network.kind`: makes the motion mission distributed, which kind = \"orca\" does not have (each agent steers to its own P_i(t)); expected no communication graph (kind = \"complete\", no drop_rate), or another controller kind"
