@@ -337,36 +337,20 @@ impl Scene<'_> {
     /// ORCA's velocity for agent `i` preferring `pref`.
     fn avoiding_velocity(&self, i: usize, pref: Vec2) -> Vec2 {
         let me = &self.bodies[i];
-        let local = |x: Vec2| V32::new((x.x - me.at.x) as f32, (x.y - me.at.y) as f32);
         let agent = OrcaAgent {
             position: V32::ZERO,
             velocity: to32(me.velocity),
             radius: me.radius as f32,
             avoidance_responsibility: 1.0,
         };
-        let neighbours: Vec<Cow<OrcaAgent>> = self
-            .neighbours(i)
-            .into_iter()
-            .map(|j| {
-                let b = &self.bodies[j];
-                let mut n = OrcaAgent {
-                    position: local(b.at),
-                    velocity: to32(b.velocity),
-                    radius: b.radius as f32,
-                    // A failed agent or a moving obstacle does not give way.
-                    avoidance_responsibility: if b.live_agent { 1.0 } else { 0.0 },
-                };
-                keep_deterministic(&agent, &mut n, self.dt as f32);
-                Cow::Owned(n)
-            })
-            .collect();
+        let neighbours = self.orca_neighbours(i, &agent);
         let obstacle_margin = me.radius - 0.5 * self.p.agent_margin + self.p.obstacle_margin;
         let obstacles: Vec<Cow<OrcaObstacle>> = self
             .obstacles_near(me.at, obstacle_margin)
+            .into_iter()
             .map(|k| {
-                Cow::Owned(OrcaObstacle::Closed {
-                    vertices: self.polygons[k].iter().map(|&x| local(x)).collect(),
-                })
+                let vertices = self.polygons[k].iter().map(|&x| local(x, me.at)).collect();
+                Cow::Owned(OrcaObstacle::Closed { vertices })
             })
             .collect();
         let options = AvoidanceOptions {
@@ -383,6 +367,24 @@ impl Scene<'_> {
             &options,
         );
         Vec2::new(v.x as f64, v.y as f64)
+    }
+
+    /// Agent `i`'s neighbours as dodgy_2d agents, about `agent` (`i` at the origin).
+    fn orca_neighbours(&self, i: usize, agent: &OrcaAgent) -> Vec<Cow<'static, OrcaAgent>> {
+        let at = self.bodies[i].at;
+        let neighbour = |j: usize| {
+            let b = &self.bodies[j];
+            let mut n = OrcaAgent {
+                position: local(b.at, at),
+                velocity: to32(b.velocity),
+                radius: b.radius as f32,
+                // A failed agent or a moving obstacle does not give way.
+                avoidance_responsibility: if b.live_agent { 1.0 } else { 0.0 },
+            };
+            keep_deterministic(agent, &mut n, self.dt as f32);
+            Cow::Owned(n)
+        };
+        self.neighbours(i).into_iter().map(neighbour).collect()
     }
 
     /// The bodies whose surface is within `neighbour_distance` (and sensing
@@ -418,16 +420,20 @@ impl Scene<'_> {
 
     /// The static polygons whose boxes lie within ORCA's obstacle range of `at`:
     /// what `max_speed` covers in `obstacle_time_horizon`, plus the margin.
-    fn obstacles_near(&self, at: Vec2, margin: f64) -> impl Iterator<Item = usize> + '_ {
+    fn obstacles_near(&self, at: Vec2, margin: f64) -> Vec<usize> {
         let range = (self.p.obstacle_time_horizon * self.p.max_speed).min(self.sensing) + margin;
         let query = Aabb::new(at - Vec2::splat(range), at + Vec2::splat(range));
-        let found: Vec<usize> = self
-            .polygon_bvh
+        self.polygon_bvh
             .intersect_aabb(&query)
             .map(|k| k as usize)
-            .collect();
-        found.into_iter()
+            .collect()
     }
+}
+
+/// `x` relative to `origin`, in f32: the cast after the subtraction keeps f32's
+/// precision at the distance between them, not at the world's coordinates.
+fn local(x: Vec2, origin: Vec2) -> V32 {
+    to32(x - origin)
 }
 
 fn to32(v: Vec2) -> V32 {
