@@ -224,3 +224,54 @@ fn orca_parameters_are_sweepable_and_written_out_only_when_set() {
         Some("controller.orca.max_speed")
     );
 }
+
+/// ≥ 512 agents (the per-agent work on rayon's threads), noise, a failed
+/// agent, points and a moving circle.
+const MANY: &str = r#"name = "orca-threads"
+[simulation]
+duration = 0.4
+seed = 11
+log_rate = 50.0
+[controller]
+kind = "orca"
+[noise]
+position = 0.01
+velocity = 0.02
+[formation]
+shape = {kind = "grid", spacing = 2.0}
+velocity = [1.0, 0.0]
+[[agents]]
+start = [-10.0, 30.0]
+fail_at = 0.1
+[[agent_groups]]
+grid = {rows = 24, cols = 24, spacing = 1.5, origin = [0.0, 0.0]}
+[[obstacle_fields]]
+random = {count = 30, region = [[40.0, 0.0], [60.0, 40.0]], min_gap = 2.0, seed = 4}
+shape = "point"
+[[obstacles]]
+shape = "circle"
+at = [30.0, -10.0]
+radius = 1.0
+velocity = [0.0, 2.0]
+[checks]
+min_clearance = 0.0
+"#;
+
+#[test]
+fn orca_writes_the_same_log_bytes_with_one_and_two_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = |threads: usize| {
+        let world = World::parse(MANY, "orca-threads.toml").unwrap_or_else(|e| panic!("{e}"));
+        assert!(world.agents.len() >= 512);
+        let output = dir.path().join(format!("t{threads}.mcap"));
+        let opts = nsbsim::run::RunOptions {
+            output: output.clone(),
+            command_line: "nsbsim run (orca threads)".into(),
+            threads: Some(threads),
+            ..nsbsim::run::RunOptions::default()
+        };
+        nsbsim::run::run(world, &opts).expect("the log is written");
+        std::fs::read(&output).unwrap()
+    };
+    assert!(log(1) == log(2), "the log depends on the thread count");
+}
