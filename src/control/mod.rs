@@ -5,11 +5,12 @@
 //! the reference `P_i(t)`, `b_d(t)` (in `world::reference`: a property of the world), [`sliding`] (the surface (5)),
 //! [`law`] (control law (6) and its saturation), [`adaptation`] (regressor of
 //! Property 3 and adaptive law (7)); [`controller`] runs them in the spec's
-//! order for every agent; [`apf`] is the potential-field baseline. [`seam`] is the boundary every law implements
+//! order for every agent; [`apf`] is the potential-field baseline, [`cbf`] the barrier-function one. [`seam`] is the boundary every law implements
 //! ([`FormationController`]); [`for_world`] picks the world's.
 
 pub(crate) mod adaptation;
 mod apf;
+mod cbf;
 mod avoidance;
 mod controller;
 mod distributed;
@@ -34,5 +35,6 @@ pub fn for_world(world: &World, q0: &[Vec2], v0: &[Vec2]) -> Box<dyn FormationCo
             Box::new(Controller::new(world, q0, v0))
         }
         ControllerKind::Apf => Box::new(apf::Apf::new(&world.controller.apf)),
+        ControllerKind::Cbf => Box::new(cbf::Cbf::new(world)),
     }
 }

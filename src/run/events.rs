@@ -46,10 +46,33 @@ impl Saturation {
     }
 }
 
+/// The logged value by which a law says its tick's QP was infeasible (1) or not (0): `cbf`'s.
+pub(crate) const INFEASIBLE: &str = "infeasible";
+
+impl Saturation {
+    /// The one event of a merged episode of infeasible QPs, when it is over at `t`.
+    fn infeasible_event(&self, i: usize, t: f64, dt: f64) -> Event {
+        Event::new(
+            t,
+            Level::Warning,
+            "infeasible",
+            format!(
+                "agent {i}: barrier QP infeasible from t = {:.3} s to {:.3} s: {} episode(s) merged (gaps < {SATURATION_GAP} s), {} ticks on the least-violating input",
+                self.start,
+                self.last + dt,
+                self.episodes,
+                self.ticks,
+            ),
+        )
+    }
+}
+
 /// Watches ticks for transitions and first violations, per agent.
 pub(crate) struct EventTracker {
     avoiding: Vec<Option<usize>>,
     saturation: Vec<Option<Saturation>>,
+    /// Per agent, the episode of infeasible QPs being merged (a law logging [`INFEASIBLE`]).
+    infeasible: Vec<Option<Saturation>>,
     dt: f64,
     clearance_violated: Vec<bool>,
     force_violated: Vec<bool>,
@@ -77,6 +100,7 @@ impl EventTracker {
         EventTracker {
             avoiding: vec![None; n],
             saturation: vec![None; n],
+            infeasible: vec![None; n],
             dt,
             clearance_violated: vec![false; n],
             force_violated: vec![false; n],
@@ -103,13 +127,24 @@ impl EventTracker {
                 format!("agent {i}: failed (fail_at); uncontrolled from now on, an obstacle to the others"),
             ));
         }
+        let width = tick.logged_names.len();
+        let infeasible_at = tick.logged_names.iter().position(|&n| n == INFEASIBLE);
         for (i, a) in tick.agents.iter().enumerate() {
             if a.failed {
                 // A failed agent's open saturation episode ends with it.
                 if let Some(s) = self.saturation[i].take() {
                     out.push(s.event(i, t, self.dt));
                 }
+                if let Some(s) = self.infeasible[i].take() {
+                    out.push(s.infeasible_event(i, t, self.dt));
+                }
                 continue;
+            }
+            if let Some(j) = infeasible_at {
+                let on = tick.logged.get(i * width + j).is_some_and(|&x| x > 0.0);
+                if let Some(s) = merge_tick(&mut self.infeasible[i], t, on) {
+                    out.push(s.infeasible_event(i, t, self.dt));
+                }
             }
             let c = &a.command;
             let obstacle = a.near.filter(|_| c.avoiding).map(|n| n.obstacle);
@@ -247,31 +282,8 @@ impl EventTracker {
     /// One tick of agent `i`'s saturation: touches of the bound closer than
     /// [`SATURATION_GAP`] merge; a merged episode is one event, when it is over.
     fn saturation_tick(&mut self, i: usize, t: f64, saturated: bool, out: &mut Vec<Event>) {
-        let slot = &mut self.saturation[i];
-        match (slot.as_mut(), saturated) {
-            (None, true) => {
-                *slot = Some(Saturation {
-                    start: t,
-                    last: t,
-                    episodes: 1,
-                    ticks: 1,
-                    now: true,
-                })
-            }
-            (Some(s), true) => {
-                s.episodes += !s.now as u64;
-                s.ticks += 1;
-                s.last = t;
-                s.now = true;
-            }
-            (Some(s), false) => {
-                s.now = false;
-                if t - s.last >= SATURATION_GAP - TIME_SLACK {
-                    out.push(s.event(i, t, self.dt));
-                    *slot = None;
-                }
-            }
-            (None, false) => {}
+        if let Some(s) = merge_tick(&mut self.saturation[i], t, saturated) {
+            out.push(s.event(i, t, self.dt));
         }
     }
 
@@ -335,14 +347,49 @@ impl EventTracker {
         }
     }
 
-    /// At the run's end `t`: the saturation episodes still open.
+    /// At the run's end `t`: the saturation (and infeasible) episodes still open.
     pub(crate) fn finish(&mut self, t: f64, out: &mut Vec<Event>) {
         for (i, s) in self.saturation.iter_mut().enumerate() {
             if let Some(s) = s.take() {
                 out.push(s.event(i, t, self.dt));
             }
         }
+        for (i, s) in self.infeasible.iter_mut().enumerate() {
+            if let Some(s) = s.take() {
+                out.push(s.infeasible_event(i, t, self.dt));
+            }
+        }
     }
+}
+
+/// One tick of a merged episode in `slot` (on or off at `t`): episodes closer
+/// than [`SATURATION_GAP`] merge; returns the merged one when it is over.
+fn merge_tick(slot: &mut Option<Saturation>, t: f64, on: bool) -> Option<Saturation> {
+    match (slot.as_mut(), on) {
+        (None, true) => {
+            *slot = Some(Saturation {
+                start: t,
+                last: t,
+                episodes: 1,
+                ticks: 1,
+                now: true,
+            })
+        }
+        (Some(s), true) => {
+            s.episodes += !s.now as u64;
+            s.ticks += 1;
+            s.last = t;
+            s.now = true;
+        }
+        (Some(s), false) => {
+            s.now = false;
+            if t - s.last >= SATURATION_GAP - TIME_SLACK {
+                return slot.take();
+            }
+        }
+        (None, false) => {}
+    }
+    None
 }
 
 #[cfg(test)]

@@ -86,14 +86,18 @@ pub enum ControllerKind {
     Asymptotic,
     /// Baseline: artificial potential fields (Khatib 1986), `[controller.apf]`.
     Apf,
+    /// Baseline: a PD tracker filtered by control barrier functions
+    /// (Wang, Ames, Egerstedt 2017), `[controller.cbf]`.
+    Cbf,
 }
 
 impl ControllerKind {
     /// Every kind, in the order `--help` lists them.
-    pub const ALL: [ControllerKind; 3] = [
+    pub const ALL: [ControllerKind; 4] = [
         ControllerKind::Nftsm,
         ControllerKind::Asymptotic,
         ControllerKind::Apf,
+        ControllerKind::Cbf,
     ];
 
     /// The name a world file, a log's metadata and `--controller` use.
@@ -102,6 +106,7 @@ impl ControllerKind {
             ControllerKind::Nftsm => "nftsm",
             ControllerKind::Asymptotic => "asymptotic",
             ControllerKind::Apf => "apf",
+            ControllerKind::Cbf => "cbf",
         }
     }
 }
@@ -114,7 +119,7 @@ impl std::fmt::Display for ControllerKind {
 
 /// A name that is not a [`ControllerKind`]'s.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("unknown controller kind `{0}`: expected nftsm, asymptotic or apf")]
+#[error("unknown controller kind `{0}`: expected nftsm, asymptotic, apf or cbf")]
 pub struct UnknownControllerKind(pub String);
 
 /// Parses a kind's [`ControllerKind::name`], in any case (a log's metadata
@@ -162,6 +167,9 @@ pub struct ControllerParams {
     /// the NSB worlds' resolved files (and logs) stay as they were.
     #[serde(skip_serializing_if = "ApfParams::is_default")]
     pub apf: ApfParams,
+    /// The `cbf` baseline's parameters; written out only when not the defaults.
+    #[serde(skip_serializing_if = "CbfParams::is_default")]
+    pub cbf: CbfParams,
 }
 
 /// `[controller.apf]`: artificial potential fields (Khatib 1986).
@@ -202,6 +210,44 @@ impl ApfParams {
     }
 }
 
+/// `[controller.cbf]`: a nominal PD tracker filtered by the double-integrator
+/// barrier certificates of Wang, Ames and Egerstedt (IEEE T-RO 2017).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CbfParams {
+    /// 1/s²: the nominal acceleration's gain on the error to `P_i(t)`.
+    pub kp: f64,
+    /// 1/s: its gain on the velocity error to `V(t)`.
+    pub kd: f64,
+    /// m: the clearance to an obstacle the barrier keeps (`D_s`).
+    pub safe_distance: f64,
+    /// m: the clearance to another agent the barrier keeps (0: no agent barrier).
+    pub safe_distance_agent: f64,
+    /// s/m²: γ of the class-K function in `ḣ ≥ −γ h³`.
+    pub gamma: f64,
+    /// m: obstacles and agents within this clearance get a constraint.
+    pub reach: f64,
+}
+
+impl Default for CbfParams {
+    fn default() -> Self {
+        Self {
+            kp: 1.0,
+            kd: 2.0,
+            safe_distance: 1.5,
+            safe_distance_agent: 1.0,
+            gamma: 1.0,
+            reach: 10.0,
+        }
+    }
+}
+
+impl CbfParams {
+    fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+}
+
 impl Default for ControllerParams {
     fn default() -> Self {
         Self {
@@ -221,6 +267,7 @@ impl Default for ControllerParams {
             accel_limit: 10.0,
             speed_limit: 8.0,
             apf: ApfParams::default(),
+            cbf: CbfParams::default(),
         }
     }
 }

@@ -251,6 +251,7 @@ fn controller(c: &mut Checker, w: &World) {
     c.limit("controller.accel_limit", k.accel_limit);
     c.limit("controller.speed_limit", k.speed_limit);
     apf(c, &k.apf);
+    cbf(c, &k.cbf);
 }
 
 /// `[controller.apf]`: checked whatever the kind, like the NSB gains, so a
@@ -271,6 +272,39 @@ fn apf(c: &mut Checker, a: &super::ApfParams) {
     ] {
         c.non_negative(key, value);
         c.within(key, value, GAIN_RANGE, "");
+    }
+}
+
+/// `[controller.cbf]`: checked whatever the kind, like `[controller.apf]`.
+fn cbf(c: &mut Checker, b: &super::CbfParams) {
+    for (key, value) in [
+        ("controller.cbf.kp", b.kp),
+        ("controller.cbf.kd", b.kd),
+        ("controller.cbf.gamma", b.gamma),
+        ("controller.cbf.reach", b.reach),
+    ] {
+        c.positive(key, value);
+        c.within(key, value, GAIN_RANGE, "");
+    }
+    let mut safe = true;
+    for (key, value) in [
+        ("controller.cbf.safe_distance", b.safe_distance),
+        ("controller.cbf.safe_distance_agent", b.safe_distance_agent),
+    ] {
+        safe &= c.non_negative(key, value);
+        c.within(key, value, GAIN_RANGE, "m");
+    }
+    // A barrier first seen inside its safe distance starts already violated.
+    let widest = b.safe_distance.max(b.safe_distance_agent);
+    if safe && b.reach > 0.0 && b.reach <= widest {
+        c.fail(
+            "controller.cbf.reach",
+            format!(
+                "is {} m, not beyond the safe distance {} m; expected reach > safe_distance and > safe_distance_agent",
+                show(b.reach),
+                show(widest)
+            ),
+        );
     }
 }
 

@@ -23,7 +23,28 @@ pub(crate) fn warnings(w: &World) -> Problems {
     late_times(w, &mut out);
     resting_points_inside_obstacles(w, &mut out);
     coarse_step(w, &mut out);
+    cbf_unused(w, &mut out);
     out
+}
+
+/// What the `cbf` law cannot use in a world, said once rather than ignored.
+fn cbf_unused(w: &World, out: &mut Problems) {
+    if w.controller.kind != ControllerKind::Cbf {
+        return;
+    }
+    let separation = w.missions.priority.contains(&super::MissionKind::Separation);
+    if w.agents.len() > 1 && !separation {
+        out.push((
+            "controller.cbf.safe_distance_agent".into(),
+            "has no effect: agents perceive each other only with \"separation\" in `missions.priority`, so `cbf` has no agent barrier".into(),
+        ));
+    }
+    if w.network.is_distributed() {
+        out.push((
+            "network".into(),
+            "is not used by `cbf`: it tracks the centralised reference P_i(t), V(t) (only `network.sensing_range` limits what it perceives)".into(),
+        ));
+    }
 }
 
 /// Phases, `settle_by`, `settle_within` and `fail_at` at or after the end of the run.
@@ -138,13 +159,17 @@ pub(crate) fn step_bound(w: &World, mass: f64, damping: f64) -> f64 {
         // A PD law: the velocity is fed back with gain `kd + d`.
         return 2.0 * mass / (k.apf.kd + damping);
     }
+    if k.kind == ControllerKind::Cbf {
+        // A PD law on the acceleration, the damping cancelled: gain `kd` per unit mass.
+        return 2.0 / k.cbf.kd;
+    }
     let surface = match k.kind {
         ControllerKind::Nftsm => {
             let r = k.r();
             k.c1 + k.c2 * (2.0 - r) * k.eps.powf(r - 1.0)
         }
         // The baseline drops c2 (and c_s).
-        ControllerKind::Asymptotic | ControllerKind::Apf => k.c1,
+        ControllerKind::Asymptotic | ControllerKind::Apf | ControllerKind::Cbf => k.c1,
     };
     let motion = w.missions.formation.gain.max(w.missions.barycenter.gain);
     2.0 * mass / (k.c_sigma + damping + mass * (surface + motion))
