@@ -161,6 +161,7 @@ impl From<&domain::AgentSummary> for generated::AgentSummary {
             switches: a.switches,
             avoiding: a.avoiding,
             peak_speed: extreme(a.peak_speed),
+            ticks_infeasible: a.ticks_infeasible,
         }
     }
 }
@@ -187,6 +188,7 @@ impl From<generated::AgentSummary> for domain::AgentSummary {
             switches: a.switches,
             avoiding: a.avoiding,
             peak_speed: extreme_back(a.peak_speed),
+            ticks_infeasible: a.ticks_infeasible,
         }
     }
 }

@@ -62,6 +62,9 @@ pub struct AgentSummary {
     /// The largest speed `‖v‖`, m/s, and when.
     #[serde(default)]
     pub peak_speed: Option<Extreme>,
+    /// Live ticks whose barrier QP was infeasible (a law logging `infeasible`: `cbf`).
+    #[serde(default)]
+    pub ticks_infeasible: u64,
 }
 
 /// A contact reported by rapier.

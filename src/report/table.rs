@@ -100,7 +100,8 @@ fn agent_columns(summary: &RunSummary, first: Cell) -> Vec<Cell> {
 }
 
 /// An agent's state beyond its numbers: failed (`fail_at`: no longer
-/// controlled or checked), stalled (see `RunSummary::stalled`), or `—`.
+/// controlled or checked), stalled (see `RunSummary::stalled`), with
+/// infeasible barrier QPs (`cbf`), or `—`.
 pub fn status(summary: &RunSummary, a: &crate::log::AgentSummary) -> String {
     let mut parts = Vec::new();
     if let Some(t) = a.failed_at {
@@ -110,6 +111,12 @@ pub fn status(summary: &RunSummary, a: &crate::log::AgentSummary) -> String {
         parts.push(format!(
             "stalled from t = {:.3} s ({:.3} s without progress)",
             e.t, e.value
+        ));
+    }
+    if a.ticks_infeasible > 0 {
+        parts.push(format!(
+            "barrier QP infeasible on {} ticks",
+            a.ticks_infeasible
         ));
     }
     if parts.is_empty() {

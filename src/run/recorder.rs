@@ -87,6 +87,7 @@ impl Recorder {
         if let Some(net) = &tick.network {
             self.summary.observe_network(tick.t, dt, net);
         }
+        self.summary.observe_infeasible(tick);
         self.events.clear();
         self.tracker
             .observe(tick, &self.collisions, &mut self.events);

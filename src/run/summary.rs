@@ -10,6 +10,8 @@ use crate::math::{inf_norm, Vec2};
 use crate::sim::{AgentTick, Body, Contact};
 use crate::world::World;
 
+use super::events::INFEASIBLE;
+
 /// Tracks the time from which a quantity stays below a bound: `None` while above.
 fn below_since(slot: &mut Option<f64>, t: f64, below: bool) {
     if !below {
@@ -206,6 +208,19 @@ impl RunSummary {
         self.collisions.extend_from_slice(collisions);
         self.ticks = k + 1;
         self.t_end = t;
+    }
+
+    /// Counts the live agents whose law logged [`INFEASIBLE`] as 1 at this tick.
+    pub(crate) fn observe_infeasible(&mut self, tick: &crate::sim::Tick) {
+        let width = tick.logged_names.len();
+        let Some(j) = tick.logged_names.iter().position(|&n| n == INFEASIBLE) else {
+            return;
+        };
+        for (i, s) in self.agents.iter_mut().enumerate() {
+            let live = tick.agents.get(i).is_some_and(|a| !a.failed);
+            let on = tick.logged.get(i * width + j).is_some_and(|&x| x > 0.0);
+            s.ticks_infeasible += (live && on) as u64;
+        }
     }
 
     /// One tick of the communication graph (`t`: the tick's time, `dt`: its length).

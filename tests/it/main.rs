@@ -5,6 +5,7 @@
 
 mod avoidance;
 mod baselines;
+mod cbf;
 #[cfg(feature = "cli")] // runs the binary
 mod checks;
 mod common;
