@@ -123,7 +123,7 @@ max_force = 1.0
 start = [0.0, 0.0]
 [[obstacles]]
 shape = "circle"
-at = [20.0, 0.0]
+at = [12.0, 0.0]
 radius = 1.0
 velocity = [{}, 0.0]
 [checks]

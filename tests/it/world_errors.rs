@@ -70,7 +70,7 @@ fn unknown_key() {
         "eps = 0.01",
         "epss = 0.01",
         &[
-        "error: w.toml:9:1: `controller.epss`: unknown key `epss`, expected one of `kind`, `c1`, `c2`, `r`, `eps`, `c_sigma`, `c_s`, `s`, `adapt_gain`, `leakage`, `theta_min`, `theta_max`, `freeze_on_saturation`, `accel_limit`, `speed_limit`, `apf`; did you mean `eps`?",
+        "error: w.toml:9:1: `controller.epss`: unknown key `epss`, expected one of `kind`, `c1`, `c2`, `r`, `eps`, `c_sigma`, `c_s`, `s`, `adapt_gain`, `leakage`, `theta_min`, `theta_max`, `freeze_on_saturation`, `accel_limit`, `speed_limit`, `apf`, `cbf`; did you mean `eps`?",
         ],
     );
 }
@@ -631,7 +631,7 @@ fn several_schema_errors_in_different_sections() {
         [
             // serde stops at the first problem inside one table, so `duration` is not reported.
             "error: w.toml:6:8: `simulation.seed`: invalid value: integer `-1`, expected a whole number ≥ 0",
-            "error: w.toml:9:1: `controller.epss`: unknown key `epss`, expected one of `kind`, `c1`, `c2`, `r`, `eps`, `c_sigma`, `c_s`, `s`, `adapt_gain`, `leakage`, `theta_min`, `theta_max`, `freeze_on_saturation`, `accel_limit`, `speed_limit`, `apf`; did you mean `eps`?",
+            "error: w.toml:9:1: `controller.epss`: unknown key `epss`, expected one of `kind`, `c1`, `c2`, `r`, `eps`, `c_sigma`, `c_s`, `s`, `adapt_gain`, `leakage`, `theta_min`, `theta_max`, `freeze_on_saturation`, `accel_limit`, `speed_limit`, `apf`, `cbf`; did you mean `eps`?",
             "error: w.toml:29:8: `agents[0].mass`: invalid type: string \"heavy\", expected a number",
             "error: w.toml:40:10: `obstacles[0].radius`: invalid type: array, expected a number",
         ]
@@ -1104,6 +1104,7 @@ fn schema_keys() -> Vec<String> {
         ("Simulation", &["simulation."]),
         ("ControllerParams", &["controller."]),
         ("ApfParams", &["controller.apf."]),
+        ("CbfParams", &["controller.cbf."]),
         ("Missions", &["missions."]),
         (
             "GainMission",
