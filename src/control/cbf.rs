@@ -214,6 +214,10 @@ pub(crate) struct Cbf {
     model: Vec<Model>,
     infeasible_ticks: Vec<u64>,
     rows: Vec<HalfPlane>,
+    /// Per agent, the agents whose nearest agent it is (this tick).
+    followers: Vec<Vec<usize>>,
+    /// The smallest `max_force/m` of any agent: how far perception must look.
+    slowest_brake: f64,
 }
 
 impl Cbf {
@@ -229,6 +233,12 @@ impl Cbf {
         Self {
             k: world.controller.cbf.clone(),
             infeasible_ticks: vec![0; model.len()],
+            followers: vec![Vec::new(); model.len()],
+            slowest_brake: world
+                .agents
+                .iter()
+                .map(|a| a.max_force / a.mass)
+                .fold(f64::INFINITY, f64::min),
             model,
             rows: Vec::new(),
         }
@@ -271,51 +281,77 @@ impl Cbf {
         (HalfPlane { a: -n.away, b }, barrier.h())
     }
 
-    /// The constraint of the nearest agent `n`. When it sees this agent as
-    /// its nearest too, both filter the pair and the paper's split applies:
-    /// `A = α_i + α_j`, each taking its share `α_i/(α_i + α_j)` of the bound.
-    /// Otherwise it may not brake for this one: it is a moving obstacle.
-    fn agent_row(&self, me: &Agent, n: &Nearest) -> (HalfPlane, f64) {
-        let (i, j, input) = (me.i, n.obstacle, me.input);
-        let mutual = input.seen.nearest_agent.get(j).copied().flatten();
-        let mutual = mutual.is_some_and(|m| m.obstacle == i);
-        let centres = n.clearance + input.radius[i] + input.radius[j];
-        let other = if mutual { self.brake(input, j) } else { 0.0 };
+    /// The constraint of neighbour `j` at `clearance`, `away` the unit vector
+    /// from it towards this agent, moving at `v_j`. Both ends of every edge
+    /// filter it (see [`Cbf::neighbours`]), so the paper's split applies:
+    /// `A = ū_i + ū_j`, each taking its share `ū_i/(ū_i + ū_j)` of the bound.
+    fn agent_row(&self, me: &Agent, j: usize, clearance: f64, away: Vec2, v_j: Vec2) -> (HalfPlane, f64) {
+        let input = me.input;
+        let centres = clearance + input.radius[me.i] + input.radius[j];
+        let other = self.brake(input, j);
         let barrier = Barrier {
-            gap: n.clearance - self.k.safe_distance_agent,
-            away: n.away,
-            dv: me.v - n.velocity,
+            gap: clearance - self.k.safe_distance_agent,
+            away,
+            dv: me.v - v_j,
             brake: me.brake + other,
             curvature: 1.0 / centres.max(MIN_GAP),
         };
-        let other_drift = if mutual {
-            self.damping_drift(j, n.velocity)
-        } else {
-            Vec2::ZERO
-        };
-        let pair = barrier.bound(self.k.gamma) + n.away.dot(me.drift - other_drift);
+        let pair = barrier.bound(self.k.gamma) + away.dot(me.drift - self.damping_drift(j, v_j));
         let share = me.brake / (me.brake + other);
-        (HalfPlane { a: -n.away, b: share * pair }, barrier.h())
+        (HalfPlane { a: -away, b: share * pair }, barrier.h())
+    }
+
+    /// Each agent's neighbours are the edges of the symmetrised nearest-agent
+    /// graph: its nearest agent and every agent whose nearest it is (at most
+    /// a handful in the plane). O(n) per tick, and every edge is seen from
+    /// both ends, which the split of [`Cbf::agent_row`] needs.
+    fn neighbours(&mut self, input: &ControlInput) {
+        for f in &mut self.followers {
+            f.clear();
+        }
+        for (k, n) in input.seen.nearest_agent.iter().enumerate() {
+            if let Some(n) = n.filter(|_| input.seen.live[k]) {
+                self.followers[n.obstacle].push(k);
+            }
+        }
+    }
+
+    /// Obstacles beyond `reach` get a constraint too while they are within
+    /// twice the braking distance of the closing speed `s`: a barrier first
+    /// seen already negative cannot be kept.
+    fn matters(&self, clearance: f64, safe: f64, closing: f64, brake: f64) -> bool {
+        clearance <= self.k.reach.max(safe + closing.max(0.0).powi(2) / brake)
     }
 
     /// This tick's rows of agent `i`; returns the smallest barrier value.
     fn fill_rows(&mut self, me: &Agent) -> f64 {
         let seen = &me.input.seen;
-        let reach = self.k.reach;
         let mut rows = std::mem::take(&mut self.rows);
         rows.clear();
         let mut h_min = f64::INFINITY;
         // `around` (max_active ≥ 2) holds the nearest one too; otherwise the nearest alone.
         let around = seen.around.get(me.i).filter(|a| !a.is_empty());
         let obstacles = around.map_or(seen.nearest[me.i].as_slice(), |a| a.as_slice());
-        for n in obstacles.iter().filter(|n| n.clearance <= reach) {
-            let (row, h) = self.obstacle_row(me, n);
-            rows.push(row);
-            h_min = h_min.min(h);
+        for n in obstacles {
+            let closing = -n.away.dot(me.v - n.velocity);
+            if self.matters(n.clearance, self.k.safe_distance, closing, me.brake) {
+                let (row, h) = self.obstacle_row(me, n);
+                rows.push(row);
+                h_min = h_min.min(h);
+            }
         }
-        let agent = seen.nearest_agent.get(me.i).copied().flatten();
-        if let Some(n) = agent.filter(|n| n.clearance <= reach) {
-            let (row, h) = self.agent_row(me, &n);
+        // Every edge, however far: far ones are inactive and cost one dot product.
+        let nearest = seen.nearest_agent.get(me.i).copied().flatten();
+        let edges = nearest.map(|n| (n.obstacle, n.clearance, n.away, n.velocity));
+        let followers = self.followers[me.i].iter().filter_map(|&k| {
+            let n = seen.nearest_agent[k]?;
+            // `k`'s view of this agent: the vector away points from here to `k`.
+            let twice = nearest.is_some_and(|m| m.obstacle == k);
+            (!twice).then(|| (k, n.clearance, -n.away, me.input.v[k]))
+        });
+        let edges: Vec<_> = edges.into_iter().chain(followers).collect();
+        for (j, clearance, away, v_j) in edges {
+            let (row, h) = self.agent_row(me, j, clearance, away, v_j);
             rows.push(row);
             h_min = h_min.min(h);
         }
@@ -339,6 +375,7 @@ impl FormationController for Cbf {
 
     fn compute(&mut self, input: &ControlInput, out: &mut [ControlOutput], logged: &mut [f64]) {
         let (k, f) = (self.k.clone(), &input.formation);
+        self.neighbours(input);
         for (i, o) in out.iter_mut().enumerate() {
             let values = &mut logged[i * LOGGED.len()..(i + 1) * LOGGED.len()];
             if !input.seen.live[i] {
@@ -376,9 +413,12 @@ impl FormationController for Cbf {
         }
     }
 
-    /// Obstacles matter out to the constraints' reach.
-    fn reach(&self, _v: Vec2, _max_obstacle_speed: f64) -> f64 {
-        self.k.reach
+    /// Obstacles matter out to the constraints' reach, or twice the braking
+    /// distance of the fastest closing speed there can be ([`Cbf::matters`]).
+    fn reach(&self, v: Vec2, max_obstacle_speed: f64) -> f64 {
+        let closing = v.length() + max_obstacle_speed;
+        let braking = closing * closing / self.slowest_brake;
+        self.k.reach.max(self.k.safe_distance + braking)
     }
 }
 
