@@ -5,11 +5,13 @@
 //! the reference `P_i(t)`, `b_d(t)` (in `world::reference`: a property of the world), [`sliding`] (the surface (5)),
 //! [`law`] (control law (6) and its saturation), [`adaptation`] (regressor of
 //! Property 3 and adaptive law (7)); [`controller`] runs them in the spec's
-//! order for every agent; [`apf`] is the potential-field baseline; `orca` tracks ORCA's velocities with the same inner loop. [`seam`] is the boundary every law implements
+//! order for every agent; [`apf`] is the potential-field baseline, [`cbf`] the barrier-function one;
+//! `orca` tracks ORCA's velocities with the same inner loop. [`seam`] is the boundary every law implements
 //! ([`FormationController`]); [`for_world`] picks the world's.
 
 pub(crate) mod adaptation;
 mod apf;
+mod cbf;
 mod avoidance;
 mod controller;
 mod distributed;
@@ -36,5 +38,6 @@ pub fn for_world(world: &World, q0: &[Vec2], v0: &[Vec2]) -> Box<dyn FormationCo
         }
         ControllerKind::Apf => Box::new(apf::Apf::new(&world.controller.apf)),
         ControllerKind::Orca => Box::new(orca::Orca::new(world, q0, v0)),
+        ControllerKind::Cbf => Box::new(cbf::Cbf::new(world)),
     }
 }

@@ -162,6 +162,7 @@ impl From<&domain::AgentSummary> for generated::AgentSummary {
             avoiding: a.avoiding,
             peak_speed: extreme(a.peak_speed),
             effort: a.effort,
+            ticks_infeasible: a.ticks_infeasible,
         }
     }
 }
@@ -189,6 +190,7 @@ impl From<generated::AgentSummary> for domain::AgentSummary {
             avoiding: a.avoiding,
             peak_speed: extreme_back(a.peak_speed),
             effort: a.effort,
+            ticks_infeasible: a.ticks_infeasible,
         }
     }
 }

@@ -66,6 +66,9 @@ pub struct AgentSummary {
     /// log: over the logged ticks, each standing for the stretch up to the next).
     #[serde(default)]
     pub effort: f64,
+    /// Live ticks whose barrier QP was infeasible (a law logging `infeasible`: `cbf`).
+    #[serde(default)]
+    pub ticks_infeasible: u64,
 }
 
 /// A contact reported by rapier.

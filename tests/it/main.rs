@@ -7,6 +7,7 @@ mod avoidance;
 mod baselines;
 #[cfg(feature = "report")]
 mod benchmark;
+mod cbf;
 #[cfg(feature = "cli")] // runs the binary
 mod checks;
 mod common;
