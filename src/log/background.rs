@@ -9,7 +9,9 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use super::writer::Schedule;
-use super::{AgentMsg, Event, LogError, LogWriter, MetricsMsg, Place, RunSummary, TickRecord};
+use super::{
+    AgentMsg, Event, LogError, LogWriter, MetricsMsg, NetworkMsg, Place, RunSummary, TickRecord,
+};
 
 /// A batch is handed over once it holds this many ticks and events: one
 /// hand-over (a wake-up of the writer) per tick cost a small run more than
@@ -32,6 +34,7 @@ struct Snapshot<'a> {
     t: f64,
     agents: &'a [(AgentMsg, Place)],
     metrics: &'a MetricsMsg,
+    network: Option<&'a NetworkMsg>,
 }
 
 impl TickRecord for Snapshot<'_> {
@@ -58,6 +61,10 @@ impl TickRecord for Snapshot<'_> {
     fn metrics(&self) -> MetricsMsg {
         *self.metrics
     }
+
+    fn network(&self) -> Option<NetworkMsg> {
+        self.network.cloned()
+    }
 }
 
 enum Job {
@@ -69,6 +76,8 @@ enum Job {
         start: usize,
         end: usize,
         metrics: MetricsMsg,
+        /// Copied on the ticks the writer logs or draws it.
+        network: Option<NetworkMsg>,
         last: bool,
     },
     Event(Event),
@@ -95,6 +104,7 @@ impl Batch {
                     start,
                     end,
                     metrics,
+                    network,
                     last,
                 } => {
                     let tick = Snapshot {
@@ -102,6 +112,7 @@ impl Batch {
                         t: *t,
                         agents: &self.agents[*start..*end],
                         metrics,
+                        network: network.as_ref(),
                     };
                     log.tick(&tick, *last)?;
                 }
@@ -219,6 +230,11 @@ impl BackgroundLog {
             start,
             end: self.batch.agents.len(),
             metrics: tick.metrics(),
+            network: self
+                .schedule
+                .reads_network(tick.k(), last)
+                .then(|| tick.network())
+                .flatten(),
             last,
         };
         self.push(job)

@@ -180,6 +180,11 @@ fn content(topic: &str, data: &[u8], b: &Bounds) -> Result<(), String> {
             &[(2, "agents", b.agents)],
         ),
         METRICS_TOPIC => (FIXED_BYTES, &[]),
+        // Packed edges: at most n·(n − 1) of them, two varints of ≤ 5 bytes each.
+        NETWORK_TOPIC => (
+            FIXED_BYTES.saturating_add(b.agents.saturating_mul(b.agents).saturating_mul(10)),
+            &[],
+        ),
         SUMMARY_TOPIC => (
             u64::MAX,
             &[

@@ -3,6 +3,9 @@
 //! Channels (log time = simulated time in ns):
 //! - `/agents`  `nsbsim.Agents` (protobuf), one per logged tick;
 //! - `/metrics` `nsbsim.Metrics` (protobuf), one per logged tick;
+//! - `/network` `nsbsim.Network` (protobuf), one per logged tick, and its
+//!   scene `/scene/network`, in worlds whose `[network]` is not `complete`
+//!   ([`logs_network`]);
 //! - `/scene/…` `foxglove.SceneUpdate` (protobuf), one topic per entity type
 //!   ([`SCENE_TOPICS`]: a seek in Foxglove shows the last message of each topic);
 //! - `/events`  `foxglove.Log` (protobuf);
@@ -62,6 +65,8 @@ pub use proto::Agent as AgentMsg;
 pub use proto::Agents as AgentsMsg;
 /// One `/metrics` message.
 pub use proto::Metrics as MetricsMsg;
+/// One `/network` message: the graph in force at a logged tick.
+pub use proto::Network as NetworkMsg;
 
 pub const AGENTS_TOPIC: &str = "/agents";
 pub const METRICS_TOPIC: &str = "/metrics";
@@ -77,6 +82,11 @@ pub const SCENE_TOPICS: [&str; 6] = [
     "/scene/trails",
     "/scene/formation",
 ];
+/// The communication graph ([`NetworkMsg`]) and its drawing, only in worlds
+/// that [`logs_network`]; not among [`SCENE_TOPICS`], so every other log keeps
+/// its channels.
+pub const NETWORK_TOPIC: &str = "/network";
+pub const NETWORK_SCENE_TOPIC: &str = "/scene/network";
 pub const EVENTS_TOPIC: &str = "/events";
 pub const SUMMARY_TOPIC: &str = "/summary";
 pub const WORLD_ATTACHMENT: &str = "world.toml";
@@ -85,6 +95,16 @@ pub const METADATA_NAME: &str = "nsbsim";
 pub const AGENTS_SCHEMA: &str = "nsbsim.Agents";
 pub const METRICS_SCHEMA: &str = "nsbsim.Metrics";
 pub const SUMMARY_SCHEMA: &str = "nsbsim.Summary";
+pub const NETWORK_SCHEMA: &str = "nsbsim.Network";
+
+/// Whether a run of `world` writes `/network` and `/scene/network`: its
+/// `[network]` (or one of its phases) is not `complete`. A complete graph of
+/// n agents is n² edges, which say nothing a reader does not know.
+pub fn logs_network(world: &crate::world::World) -> bool {
+    use crate::world::GraphKind;
+    let n = &world.network;
+    n.kind != GraphKind::Complete || n.phases.iter().any(|p| p.kind != GraphKind::Complete)
+}
 
 /// The world a log ran: its `resolved.toml` (every default and command-line
 /// override filled in), or, when that is missing or does not validate (a log

@@ -27,7 +27,7 @@ pub enum LogReadError {
 /// A message of a channel we do not decode (the scene, events), kept raw.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RawMessage {
-    /// Its channel's topic (one of the scene's topics, or `/events`).
+    /// Its channel's topic (one of the scene's topics, `/scene/network`, or `/events`).
     pub topic: String,
     pub log_time: u64,
     pub data: Vec<u8>,
@@ -43,6 +43,8 @@ pub struct LogData {
     pub metadata: BTreeMap<String, String>,
     pub agents: Vec<AgentsMsg>,
     pub metrics: Vec<MetricsMsg>,
+    /// `/network`, one per logged tick (empty unless the world [`logs_network`]).
+    pub network: Vec<NetworkMsg>,
     pub summary: Option<RunSummary>,
     pub scene: Vec<RawMessage>,
     pub events: Vec<RawMessage>,
@@ -160,15 +162,18 @@ fn visit_log_with(
                 match topic {
                     AGENTS_TOPIC => on_agents(decode(&payload).map_err(bad)?),
                     METRICS_TOPIC => data.metrics.push(decode(&payload).map_err(bad)?),
+                    NETWORK_TOPIC => data.network.push(decode(&payload).map_err(bad)?),
                     SUMMARY_TOPIC => {
                         let summary: proto::Summary = decode(&payload).map_err(bad)?;
                         data.summary = Some(summary.into());
                     }
-                    t if SCENE_TOPICS.contains(&t) => data.scene.push(RawMessage {
-                        topic: t.to_string(),
-                        log_time: header.log_time,
-                        data: payload.into_owned(),
-                    }),
+                    t if SCENE_TOPICS.contains(&t) || t == NETWORK_SCENE_TOPIC => {
+                        data.scene.push(RawMessage {
+                            topic: t.to_string(),
+                            log_time: header.log_time,
+                            data: payload.into_owned(),
+                        })
+                    }
                     EVENTS_TOPIC => data.events.push(RawMessage {
                         topic: EVENTS_TOPIC.to_string(),
                         log_time: header.log_time,

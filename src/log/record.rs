@@ -1,7 +1,7 @@
 //! What the log reads of one tick. The log knows nothing of the simulation:
 //! the run hands it each tick through this trait, in the log's own terms.
 
-use super::{AgentMsg, MetricsMsg};
+use super::{AgentMsg, MetricsMsg, NetworkMsg};
 
 /// Where an agent is and where it should be, m, in the run's f64: what the
 /// scene draws (`/agents` carries the same values rounded to f32).
@@ -24,4 +24,9 @@ pub(crate) trait TickRecord {
     fn place(&self, i: usize) -> Place;
     /// The tick's whole-formation numbers; the `window_` fields are the writer's.
     fn metrics(&self) -> MetricsMsg;
+    /// The communication graph in force (`t` and the edges; `connectivity`
+    /// where the tick computed it), `None` without a distributed `[network]`.
+    fn network(&self) -> Option<NetworkMsg> {
+        None
+    }
 }

@@ -111,6 +111,16 @@ const GHOST_COLOR: Color = Color {
     b: 0.17,
     a: 0.45,
 };
+/// The communication graph's links: a faint violet, under the agents.
+const NETWORK_COLOR: Color = Color {
+    r: 0.58,
+    g: 0.40,
+    b: 0.74,
+    a: 0.7,
+};
+/// Links are drawn this high above the ground (over the trails, under the agents).
+const NETWORK_HEIGHT: f64 = 0.04;
+
 const TRAIL_COLOR: Color = Color {
     r: 0.12,
     g: 0.47,
@@ -563,6 +573,56 @@ impl SceneBuilder {
         pack(SceneLayer::Trails, trails, &mut out);
         pack(SceneLayer::Formation, ghosts, &mut out);
         out
+    }
+}
+
+/// The unordered links of `msg`'s edges, each once (`(low, high)`, sorted):
+/// a link both ways is one line.
+pub(crate) fn links(msg: &super::NetworkMsg) -> Vec<(u32, u32)> {
+    let mut links: Vec<(u32, u32)> = msg
+        .sender
+        .iter()
+        .zip(&msg.receiver)
+        .map(|(&a, &b)| (a.min(b), a.max(b)))
+        .collect();
+    links.sort_unstable();
+    links.dedup();
+    links
+}
+
+/// `/scene/network`: entity `network`, the graph in force as one LINE_LIST
+/// between the agents' positions (a complete graph is not drawn: n² lines
+/// would hide the scene; its metadata says so).
+pub(crate) fn network_update(tick: &impl TickRecord, msg: &super::NetworkMsg) -> SceneUpdate {
+    let t = tick.t();
+    let mut e = entity("network".to_string(), t);
+    let n = tick.agent_count();
+    let at = |i: u32| point(Vec2::from(tick.place(i as usize).q), 0.0);
+    let points: Vec<Point3> = links(msg)
+        .into_iter()
+        .filter(|&(a, b)| (b as usize) < n && (a as usize) < n)
+        .flat_map(|(a, b)| [at(a), at(b)])
+        .collect();
+    let links = points.len() / 2;
+    e.lines.push(line(
+        line_primitive::Type::LineList,
+        (Vec2::ZERO, NETWORK_HEIGHT),
+        points,
+        NETWORK_COLOR,
+        1.5,
+    ));
+    let note = if msg.complete {
+        "complete graph: links not drawn".to_string()
+    } else {
+        format!("{links} links, {} components", msg.components)
+    };
+    e.metadata.push(foxglove::messages::KeyValuePair {
+        key: "network".to_string(),
+        value: note,
+    });
+    SceneUpdate {
+        deletions: Vec::new(),
+        entities: vec![e],
     }
 }
 

@@ -6,6 +6,7 @@ use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
+use foxglove::messages::SceneUpdate;
 use foxglove::Encode;
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Attachment, Compression, WriteOptions, Writer};
@@ -79,6 +80,8 @@ struct Channels {
     scene: [u16; SCENE_TOPICS.len()],
     events: u16,
     summary: u16,
+    /// `/network` and `/scene/network`, when the world [`logs_network`].
+    network: Option<(u16, u16)>,
 }
 
 pub struct LogWriter {
@@ -264,6 +267,10 @@ impl LogWriter {
         let summary_schema = mcap
             .add_schema(SUMMARY_SCHEMA, "protobuf", descriptors)
             .map_err(m)?;
+        let network_schema = logs_network(world)
+            .then(|| mcap.add_schema(NETWORK_SCHEMA, "protobuf", descriptors))
+            .transpose()
+            .map_err(m)?;
         let proto = |mcap: &mut Writer<_>, s: foxglove::Schema| {
             mcap.add_schema(&s.name, &s.encoding, &s.data)
         };
@@ -299,6 +306,15 @@ impl LogWriter {
             summary: mcap
                 .add_channel(summary_schema, SUMMARY_TOPIC, "protobuf", &no_meta)
                 .map_err(m)?,
+            network: match network_schema {
+                Some(schema) => Some((
+                    mcap.add_channel(schema, NETWORK_TOPIC, "protobuf", &no_meta)
+                        .map_err(m)?,
+                    mcap.add_channel(scene_schema, NETWORK_SCENE_TOPIC, "protobuf", &no_meta)
+                        .map_err(m)?,
+                )),
+                None => None,
+            },
         };
         for (name, text) in [
             (WORLD_ATTACHMENT, world.source.clone()),
@@ -379,6 +395,13 @@ impl LogWriter {
             let schema = foxglove_schema(foxglove::messages::SceneUpdate::get_schema());
             (id, topic, schema)
         });
+        let network = c.network.into_iter().flat_map(|(data, scene)| {
+            let schema = foxglove_schema(foxglove::messages::SceneUpdate::get_schema());
+            [
+                (data, NETWORK_TOPIC, nsbsim(NETWORK_SCHEMA)),
+                (scene, NETWORK_SCENE_TOPIC, schema),
+            ]
+        });
         self.live = Some(super::live::LiveChannels::new(
             server,
             [
@@ -392,7 +415,8 @@ impl LogWriter {
                 (c.summary, SUMMARY_TOPIC, nsbsim(SUMMARY_SCHEMA)),
             ]
             .into_iter()
-            .chain(scene),
+            .chain(scene)
+            .chain(network),
         ));
     }
 
@@ -459,7 +483,13 @@ impl LogWriter {
             self.window_min_clearance = Some(self.window_min_clearance.map_or(c, |w| w.min(c)));
         }
         self.window_max_force = self.window_max_force.max(metrics.max_force);
-        if k.is_multiple_of(self.log_every) || last {
+        let logged = k.is_multiple_of(self.log_every) || last;
+        let drawn = k.is_multiple_of(self.scene_every) || last;
+        let network = match self.channels.network {
+            Some(channels) if logged || drawn => tick.network().map(|n| (channels, n)),
+            _ => None,
+        };
+        if logged {
             if let Some(live) = &self.live {
                 live.broadcast_time(nanos(t));
             }
@@ -474,20 +504,15 @@ impl LogWriter {
             metrics.window_min_clearance = self.window_min_clearance.take();
             metrics.window_max_force = std::mem::take(&mut self.window_max_force);
             self.write_prost(self.channels.metrics, t, &metrics)?;
+            if let Some(((channel, _), msg)) = &network {
+                self.write_prost(*channel, t, msg)?;
+            }
         }
         self.scene.observe(tick);
         self.live_tick(t)?;
-        if k.is_multiple_of(self.scene_every) || last {
+        if drawn {
             for (layer, update) in self.scene.update(tick) {
-                let bytes = prost::Message::encoded_len(&update);
-                if bytes > super::scene::MAX_MESSAGE_BYTES {
-                    return Err(LogError::SceneTooLarge {
-                        path: self.partial.clone(),
-                        t,
-                        bytes,
-                        cap: super::scene::MAX_MESSAGE_BYTES,
-                    });
-                }
+                self.check_scene_size(t, &update)?;
                 let channel = self.channels.scene[layer as usize];
                 self.write_proto(channel, t, &update)?;
                 let fixed = matches!(layer, SceneLayer::Obstacles | SceneLayer::Rings);
@@ -499,8 +524,27 @@ impl LogWriter {
                     self.live_statics.push((channel, self.buf.clone()));
                 }
             }
+            if let Some(((_, channel), msg)) = &network {
+                let update = super::scene::network_update(tick, msg);
+                self.check_scene_size(t, &update)?;
+                self.write_proto(*channel, t, &update)?;
+            }
         }
         self.close_chunk_if_due(t)
+    }
+
+    /// A `/scene/…` message over [`super::scene::MAX_MESSAGE_BYTES`] is an error, not written.
+    fn check_scene_size(&self, t: f64, update: &SceneUpdate) -> Result<(), LogError> {
+        let bytes = prost::Message::encoded_len(update);
+        if bytes > super::scene::MAX_MESSAGE_BYTES {
+            return Err(LogError::SceneTooLarge {
+                path: self.partial.clone(),
+                t,
+                bytes,
+                cap: super::scene::MAX_MESSAGE_BYTES,
+            });
+        }
+        Ok(())
     }
 
     /// Which ticks [`LogWriter::tick`] reads the agents of, for a copy that
@@ -565,6 +609,11 @@ impl Schedule {
         // The trail clock must see every tick, as the scene's own does.
         let trail = self.trail.due(t);
         trail || last || k.is_multiple_of(self.log_every) || k.is_multiple_of(self.scene_every)
+    }
+
+    /// Whether the writer reads the network of tick `k` (logged or drawn).
+    pub(crate) fn reads_network(&self, k: u64, last: bool) -> bool {
+        last || k.is_multiple_of(self.log_every) || k.is_multiple_of(self.scene_every)
     }
 }
 

@@ -1,7 +1,7 @@
 //! The simulation's tick in the log's terms: what `/agents` and `/metrics`
 //! record (the messages of `proto/nsbsim.proto`) and where the scene draws.
 
-use crate::log::{AgentMsg, MetricsMsg, Place, TickRecord};
+use crate::log::{AgentMsg, MetricsMsg, NetworkMsg, Place, TickRecord};
 use crate::math::Vec2;
 use crate::sim::Tick;
 
@@ -73,6 +73,27 @@ impl TickRecord for Tick<'_> {
                 .filter(|a| !a.failed)
                 .map(|a| a.v.length())
                 .fold(0.0, f64::max),
+            connectivity: self.network.and_then(|n| n.connectivity),
         }
+    }
+
+    /// The graph as the sim used it this tick; a `complete` one without its edges.
+    fn network(&self) -> Option<NetworkMsg> {
+        let net = self.network?;
+        let (sender, receiver) = if net.complete {
+            (Vec::new(), Vec::new())
+        } else {
+            net.graph.edges().map(|(j, i)| (j as u32, i as u32)).unzip()
+        };
+        Some(NetworkMsg {
+            t: self.t,
+            sender,
+            receiver,
+            connectivity: net.connectivity.unwrap_or(0.0),
+            components: net.components as u32,
+            live: self.agents.iter().filter(|a| !a.failed).count() as u32,
+            complete: net.complete,
+            edge_count: net.graph.edge_count() as u32,
+        })
     }
 }

@@ -25,6 +25,8 @@ pub struct NetworkTick<'a> {
     pub components: usize,
     /// λ₂ of the symmetrised Laplacian; computed at logged ticks only.
     pub connectivity: Option<f64>,
+    /// The graph in force is `complete` (every live agent hears every other).
+    pub complete: bool,
 }
 
 /// The graph in force and the links that are out.
@@ -43,6 +45,8 @@ pub(crate) struct Network {
     graph: Graph,
     components: usize,
     connectivity: Option<f64>,
+    /// The phase in force is `complete`.
+    complete: bool,
     /// λ₂ at ticks `k` with `k % log_every == 0` and at the last one (as the log writes `/metrics`).
     log_every: u64,
     last: u64,
@@ -99,6 +103,7 @@ impl Network {
             graph: Graph::default(),
             components: 0,
             connectivity: None,
+            complete: false,
             log_every: log_every(world),
             last: world.ticks().saturating_sub(1),
         })
@@ -112,6 +117,7 @@ impl Network {
             .rposition(|(at, _)| *at <= t)
             .unwrap_or(0)]
         .1;
+        self.complete = *links == Links::Complete;
         candidate_edges(links, q, live, &mut self.pairs);
         if self.drop_per_tick > 0.0 {
             self.drop_links(k);
@@ -128,6 +134,7 @@ impl Network {
             graph: &self.graph,
             components: self.components,
             connectivity: self.connectivity,
+            complete: self.complete,
         }
     }
 

@@ -24,6 +24,7 @@ mod log;
 mod metrics;
 mod moving;
 mod network;
+mod network_log;
 mod paper;
 mod phases;
 mod pinned_logs;

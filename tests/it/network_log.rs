@@ -1,0 +1,165 @@
+//! `/network` and `/scene/network`: the communication graph in the log, read
+//! back with the `mcap` crate and checked against the graph the simulation used.
+
+use std::collections::BTreeMap;
+
+use foxglove::messages::SceneUpdate;
+use nsbsim::log::{MetricsMsg, NetworkMsg, NETWORK_SCENE_TOPIC, NETWORK_TOPIC};
+use nsbsim::run::{run, RunOptions};
+use nsbsim::sim::Simulation;
+use nsbsim::world::World;
+use prost::Message;
+
+use super::common::load;
+
+/// Every message of the log, decoded by topic: `/network`, `/metrics` and `/scene/network`.
+struct Read {
+    network: Vec<NetworkMsg>,
+    metrics: Vec<MetricsMsg>,
+    scene: Vec<SceneUpdate>,
+    topics: BTreeMap<String, usize>,
+}
+
+fn run_and_decode(world: World, dir: &std::path::Path) -> Read {
+    let output = dir.join(format!("{}.mcap", world.name));
+    let opts = RunOptions {
+        output: output.clone(),
+        ..RunOptions::default()
+    };
+    run(world, &opts).expect("the run writes its log");
+    let bytes = std::fs::read(&output).unwrap();
+    let mut read = Read {
+        network: Vec::new(),
+        metrics: Vec::new(),
+        scene: Vec::new(),
+        topics: BTreeMap::new(),
+    };
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        *read.topics.entry(m.channel.topic.clone()).or_default() += 1;
+        match m.channel.topic.as_str() {
+            NETWORK_TOPIC => read.network.push(NetworkMsg::decode(&*m.data).unwrap()),
+            "/metrics" => read.metrics.push(MetricsMsg::decode(&*m.data).unwrap()),
+            NETWORK_SCENE_TOPIC => read.scene.push(SceneUpdate::decode(&*m.data).unwrap()),
+            _ => {}
+        }
+    }
+    read
+}
+
+/// The graph the simulation used at each logged tick (every `every`-th and the last): its
+/// directed edges `(from, to)` and λ₂.
+fn graphs_of(world: World, every: u64) -> Vec<(f64, Vec<(u32, u32)>, f64, usize)> {
+    let last = world.ticks() - 1;
+    let mut sim = Simulation::new(world);
+    let mut out = Vec::new();
+    let mut k = 0u64;
+    while !sim.finished() {
+        let tick = sim.step().expect("finite");
+        let net = tick.network.expect("a distributed world");
+        if k.is_multiple_of(every) || k == last {
+            let edges = net
+                .graph
+                .edges()
+                .map(|(j, i)| (j as u32, i as u32))
+                .collect();
+            let l2 = net.connectivity.expect("computed at logged ticks");
+            out.push((tick.t, edges, l2, net.components));
+        }
+        k += 1;
+    }
+    out
+}
+
+fn ring_world(duration: f64) -> World {
+    let mut w = load("distributed-ring");
+    w.simulation.duration = duration;
+    w
+}
+
+#[test]
+fn the_network_channel_carries_the_graph_the_sim_used_and_its_lambda2() {
+    let dir = tempfile::tempdir().unwrap();
+    let world = ring_world(30.0);
+    // log_rate = 20 Hz at dt = 5 ms: every 10th tick.
+    let want = graphs_of(world.clone(), 10);
+    let read = run_and_decode(world, dir.path());
+    assert_eq!(read.network.len(), read.metrics.len());
+    assert_eq!(read.network.len(), want.len());
+    let ring: Vec<(u32, u32)> = {
+        let mut e: Vec<(u32, u32)> = (0..10u32)
+            .flat_map(|i| [(i, (i + 1) % 10), ((i + 1) % 10, i)])
+            .collect();
+        e.sort_unstable_by_key(|&(j, i)| (i, j));
+        e
+    };
+    let mut fewer = 0;
+    for ((msg, metrics), (t, edges, l2, components)) in
+        read.network.iter().zip(&read.metrics).zip(&want)
+    {
+        assert_eq!(msg.t, *t);
+        let got: Vec<(u32, u32)> = msg
+            .sender
+            .iter()
+            .copied()
+            .zip(msg.receiver.iter().copied())
+            .collect();
+        assert_eq!(&got, edges, "t = {t}");
+        assert_eq!(msg.edge_count as usize, edges.len());
+        assert_eq!(msg.connectivity, *l2, "t = {t}");
+        assert_eq!(metrics.connectivity, Some(*l2), "t = {t}");
+        assert_eq!(msg.components as usize, *components);
+        assert_eq!((msg.live, msg.complete), (10, false));
+        // Every logged graph is the ring minus the links that are out.
+        assert!(got.iter().all(|e| ring
+            .binary_search_by_key(&(e.1, e.0), |&(j, i)| (i, j))
+            .is_ok()));
+        fewer += (got.len() < ring.len()) as usize;
+        if *components > 1 {
+            assert_eq!(msg.connectivity, 0.0);
+        }
+    }
+    assert_eq!(
+        read.network[0].sender.len(),
+        ring.len(),
+        "the whole ring at t = 0"
+    );
+    assert!(
+        fewer > 0,
+        "drop-outs (0.1 per link per second) remove links in 30 s"
+    );
+    // The scene draws each link once, as a LINE_LIST between the agents.
+    let last = read.scene.last().expect("/scene/network is written");
+    let line = &last.entities[0].lines[0];
+    assert_eq!(
+        line.r#type,
+        foxglove::messages::line_primitive::Type::LineList as i32
+    );
+    let links = read.network.last().unwrap().sender.len() / 2;
+    assert!(line.points.len() <= 2 * links + 2 && line.points.len() % 2 == 0);
+}
+
+#[test]
+fn a_centralised_world_writes_no_network_channel_and_no_connectivity() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut world = load("paper-obstacles");
+    world.simulation.duration = 1.0;
+    let read = run_and_decode(world, dir.path());
+    assert!(
+        !read.topics.contains_key(NETWORK_TOPIC),
+        "{:?}",
+        read.topics
+    );
+    assert!(!read.topics.contains_key(NETWORK_SCENE_TOPIC));
+    assert!(read.metrics.iter().all(|m| m.connectivity.is_none()));
+}
+
+#[test]
+fn the_log_reader_returns_the_network_messages() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, data) =
+        super::common::run_and_read(load("leader-follower"), None, Some(2.0), dir.path());
+    assert_eq!(data.network.len(), data.metrics.len());
+    assert!(data.network.iter().all(|n| !n.complete && n.live == 5));
+    assert!(data.scene.iter().any(|m| m.topic == NETWORK_SCENE_TOPIC));
+}
