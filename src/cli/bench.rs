@@ -4,8 +4,8 @@ use std::path::PathBuf;
 
 use super::{load_world, CliError, CliResult, Outcome};
 use nsbsim::run::bench::{
-    measure_memory, measure_with, measure_world, world_text, BenchRow, LogSize, MemoryRow, AGENTS,
-    OBSTACLES,
+    measure_graph, measure_memory, measure_with, measure_world, world_text, BenchRow, GraphRow,
+    LogSize, MemoryRow, AGENTS, OBSTACLES,
 };
 use nsbsim::world::{Overrides, World};
 
@@ -34,9 +34,27 @@ pub(super) struct BenchArgs {
     /// of `--durations` (default the 1,000 × 1,000 generated world, or `--world`).
     #[arg(long, conflicts_with_all = ["ticks", "log_size"])]
     memory: bool,
+    /// Agent counts of the communication-graph rows (`[network] kind = "range"`
+    /// against the separation query, over `--ticks` ticks); `0` for none.
+    #[arg(long, value_delimiter = ',', default_values_t = [1000], conflicts_with = "world",
+          value_parser = clap::value_parser!(u64).range(0..=10_000_000))]
+    graph_agents: Vec<u64>,
+    /// The communication range of the graph rows, m.
+    #[arg(long, default_value_t = 10.0, value_parser = positive_range)]
+    graph_range: f64,
     /// With `--memory`: the simulated durations to run, s.
     #[arg(long, value_delimiter = ',', default_values_t = [10.0, 100.0], requires = "memory")]
     durations: Vec<f64>,
+}
+
+/// A range in metres: finite and > 0.
+fn positive_range(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(r) if r.is_finite() && r > 0.0 => Ok(r),
+        _ => Err(format!(
+            "expected a range in metres, finite and > 0, got `{text}`"
+        )),
+    }
 }
 
 /// The sizes asked for, or `default` when none were.
@@ -71,6 +89,15 @@ pub(super) fn bench(args: &BenchArgs) -> CliResult {
             }
         }
     }
+    let mut graphs = Vec::new();
+    if args.world.is_none() {
+        for &a in args.graph_agents.iter().filter(|&&a| a > 0) {
+            if !args.json {
+                eprintln!("measuring the communication graph of {a} agents");
+            }
+            graphs.push(measure_graph(a as usize, args.graph_range, args.ticks));
+        }
+    }
     if args.json {
         for (row, size) in &measured {
             let mut v = serde_json::to_value(row).expect("a row always serialises");
@@ -79,10 +106,20 @@ pub(super) fn bench(args: &BenchArgs) -> CliResult {
             }
             outln!("{v}")?;
         }
+        for g in &graphs {
+            let v = serde_json::json!({ "graph": g });
+            outln!("{v}")?;
+        }
         return Ok(Outcome::Success);
     }
     let rows: Vec<_> = measured.iter().map(|(r, _)| r.clone()).collect();
     outln!("{}", table(&rows))?;
+    if !graphs.is_empty() {
+        outln!(
+            "\ncommunication graph (kind = \"range\") against the separation query\n{}",
+            graph_table(&graphs)
+        )?;
+    }
     for (row, size) in &measured {
         if let Some(size) = size {
             let (channels, fields) = size_tables(size);
@@ -241,6 +278,36 @@ fn table(rows: &[BenchRow]) -> comfy_table::Table {
     t
 }
 
+/// The graph rows: building the range graph each tick, λ₂ each logged tick
+/// (10 Hz), and the separation query each tick, in ms.
+fn graph_table(rows: &[GraphRow]) -> comfy_table::Table {
+    let mut t = comfy_table::Table::new();
+    t.load_preset(comfy_table::presets::UTF8_FULL_CONDENSED);
+    t.set_header(vec![
+        "agents",
+        "range [m]",
+        "ticks",
+        "edges / tick",
+        "graph [ms/tick]",
+        "λ₂ [ms/logged tick]",
+        "separation [ms/tick]",
+        "(graph + λ₂) / separation",
+    ]);
+    for r in rows {
+        t.add_row(vec![
+            r.agents.to_string(),
+            r.range.to_string(),
+            r.ticks.to_string(),
+            format!("{:.0}", r.edges),
+            ms(r.graph),
+            ms(r.lambda2),
+            ms(r.separation),
+            format!("{:.2}", r.ratio),
+        ]);
+    }
+    t
+}
+
 /// The channels and `/agents` fields of `size` as two tables.
 fn size_tables(size: &LogSize) -> (comfy_table::Table, comfy_table::Table) {
     let mut c = comfy_table::Table::new();
@@ -285,6 +352,26 @@ mod tests {
             rss_before: 1_000_000,
             peak_rss: peak_mb * 1_000_000,
         }
+    }
+
+    #[test]
+    fn the_graph_table_prints_each_row_and_its_ratio() {
+        let row = GraphRow {
+            agents: 1000,
+            range: 10.0,
+            ticks: 40,
+            edges: 12345.0,
+            graph: 0.0004,
+            lambda2: 0.002,
+            separation: 0.0005,
+            ratio: 1.0,
+        };
+        let t = graph_table(&[row]).to_string();
+        for cell in ["1000", "12345", "0.400", "2.000", "0.500", "1.00"] {
+            assert!(t.contains(cell), "{cell} in {t}");
+        }
+        assert!(positive_range("0").is_err() && positive_range("inf").is_err());
+        assert_eq!(positive_range("7.5"), Ok(7.5));
     }
 
     #[test]

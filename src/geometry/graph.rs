@@ -114,21 +114,51 @@ impl Graph {
     }
 
     /// λ₂ of the symmetrised Laplacian over the live agents: exactly 0 when they
-    /// are disconnected, else the smallest Ritz value of up to [`LANCZOS_STEPS`]
-    /// Lanczos steps orthogonal to 𝟙 (exact up to rounding for ≤ 61 live agents,
-    /// an upper bound that converges from above for more).
+    /// are disconnected (the component count decides), else to within
+    /// [`LAMBDA2_TOLERANCE`] (relative) by restarted Lanczos ([`Graph::connectivity_warm`]
+    /// from a fixed start: the answer repeats bit for bit).
     pub fn algebraic_connectivity(&self, live: &[bool]) -> f64 {
+        self.connectivity_warm(live, &mut Vec::new())
+    }
+
+    /// [`Graph::algebraic_connectivity`] started from `warm` (the previous
+    /// graph's Fiedler vector, or empty), which is replaced by this graph's:
+    /// a graph that changed little since converges in one short cycle.
+    pub(crate) fn connectivity_warm(&self, live: &[bool], warm: &mut Vec<f64>) -> f64 {
         let m = live.iter().filter(|&&l| l).count();
         if m < 2 || self.components(live) > 1 {
             return 0.0;
         }
-        let sym = self.symmetric(live);
-        lanczos_lambda2(&sym, live, (m - 1).min(LANCZOS_STEPS))
+        let sym = if self.is_symmetric_over(live) {
+            None
+        } else {
+            Some(self.symmetric(live))
+        };
+        let g = sym.as_ref().unwrap_or(self);
+        let f = fiedler(g, live, warm);
+        *warm = f.vector;
+        f.value
+    }
+
+    /// Whether every edge `j → i` joins live agents and has its `i → j` (a
+    /// range or undirected graph of the live agents, as the simulation builds
+    /// them): then the graph is its own symmetrisation over `live`.
+    /// O(edges · log degree), against a sort of every edge.
+    fn is_symmetric_over(&self, live: &[bool]) -> bool {
+        self.edges().all(|(j, i)| {
+            live[i] && live[j] && self.neighbours(j).binary_search(&(i as u32)).is_ok()
+        })
     }
 }
 
-/// Lanczos steps for λ₂: O(steps·(n + edges) + steps²·n) per logged tick.
-pub(crate) const LANCZOS_STEPS: usize = 60;
+/// Lanczos steps per cycle: each cycle costs O(steps·(n + edges) + steps²·n).
+pub(crate) const LANCZOS_STEPS: usize = 40;
+/// Cycles at most; each restarts from the last cycle's Ritz vector.
+pub(crate) const LANCZOS_CYCLES: usize = 100;
+/// λ₂ is returned once the Ritz pair (θ, y) has residual ‖L y − θ y‖ ≤ this
+/// × θ: some eigenvalue of L on 𝟙⊥ then lies within this relative distance
+/// of θ, and θ (a Rayleigh quotient there) is never below λ₂.
+pub(crate) const LAMBDA2_TOLERANCE: f64 = 1e-6;
 
 /// `y = L x` on the symmetric graph `g` (`L = D − A`), zero on failed agents.
 fn laplacian(g: &Graph, live: &[bool], x: &[f64], y: &mut [f64]) {
@@ -160,17 +190,87 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
-/// The smallest eigenvalue of `L` on 𝟙⊥ by `steps` Lanczos steps with full
-/// reorthogonalisation, from a fixed start (the answer repeats bit for bit).
-fn lanczos_lambda2(g: &Graph, live: &[bool], steps: usize) -> f64 {
+/// Scales `x` to unit length; false when it is (numerically) zero.
+fn normalise(x: &mut [f64]) -> bool {
+    let norm = dot(x, x).sqrt();
+    if !(norm > 1e-150) {
+        return false;
+    }
+    x.iter_mut().for_each(|v| *v /= norm);
+    true
+}
+
+/// λ₂ and its (unit, 𝟙-free) Ritz vector.
+struct Fiedler {
+    value: f64,
+    vector: Vec<f64>,
+}
+
+/// The fixed start: deterministic and far from any graph's eigenvectors.
+fn fixed_start(n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| libm::sin(1.0 + 0.7 * i as f64) + 0.1)
+        .collect()
+}
+
+/// λ₂ of the connected symmetric graph `g` by explicitly restarted Lanczos:
+/// cycles of [`LANCZOS_STEPS`] from `warm` (a little of the fixed start mixed
+/// in, so no component is missing), each restarting from the last Ritz
+/// vector, until the residual test of [`LAMBDA2_TOLERANCE`] passes (or
+/// [`LANCZOS_CYCLES`]: the value is then still an upper bound of λ₂).
+fn fiedler(g: &Graph, live: &[bool], warm: &[f64]) -> Fiedler {
+    let n = g.len();
+    let count = live.iter().filter(|&&l| l).count();
+    let mut q = fixed_start(n);
+    if warm.len() == n {
+        q.iter_mut().zip(warm).for_each(|(s, w)| *s = w + 1e-3 * *s);
+    }
+    deflate(&mut q, live, count as f64);
+    if !normalise(&mut q) {
+        q = fixed_start(n);
+        deflate(&mut q, live, count as f64);
+        normalise(&mut q);
+    }
+    // Rounding floor of the residual: ‖L‖ ≤ 2·(largest degree).
+    let degree = (0..n).map(|i| g.neighbours(i).len()).max().unwrap_or(0);
+    let floor = 1e-13 * 2.0 * degree as f64 * (count as f64).sqrt();
+    let steps = (count - 1).min(LANCZOS_STEPS);
+    let mut w = vec![0.0; n];
+    let mut best = Fiedler {
+        value: f64::INFINITY,
+        vector: q.clone(),
+    };
+    for _ in 0..LANCZOS_CYCLES {
+        let y = lanczos_cycle(g, live, &q, steps);
+        laplacian(g, live, &y, &mut w);
+        let theta = dot(&y, &w);
+        let residual = w
+            .iter()
+            .zip(&y)
+            .map(|(a, b)| (a - theta * b) * (a - theta * b))
+            .sum::<f64>()
+            .sqrt();
+        if theta < best.value {
+            best = Fiedler {
+                value: theta,
+                vector: y.clone(),
+            };
+        }
+        if residual <= LAMBDA2_TOLERANCE * theta + floor {
+            break;
+        }
+        q = y;
+    }
+    best.value = best.value.max(0.0);
+    best
+}
+
+/// One Lanczos cycle of `steps` steps from the unit vector `q0` (𝟙-free) with
+/// full reorthogonalisation: the Ritz vector of the smallest Ritz value.
+fn lanczos_cycle(g: &Graph, live: &[bool], q0: &[f64], steps: usize) -> Vec<f64> {
     let n = g.len();
     let count = live.iter().filter(|&&l| l).count() as f64;
-    let mut q: Vec<f64> = (0..n)
-        .map(|i| libm::sin(1.0 + 0.7 * i as f64) + 0.1)
-        .collect();
-    deflate(&mut q, live, count);
-    let norm = dot(&q, &q).sqrt();
-    q.iter_mut().for_each(|v| *v /= norm);
+    let mut q = q0.to_vec();
     let mut basis: Vec<Vec<f64>> = Vec::with_capacity(steps);
     let (mut alpha, mut beta) = (Vec::new(), Vec::new());
     let mut w = vec![0.0; n];
@@ -195,7 +295,50 @@ fn lanczos_lambda2(g: &Graph, live: &[bool], steps: usize) -> f64 {
         q = w.iter().map(|x| x / b).collect();
     }
     beta.truncate(alpha.len() - 1);
-    smallest_tridiagonal_eigenvalue(&alpha, &beta)
+    let theta = smallest_tridiagonal_eigenvalue(&alpha, &beta);
+    let s = tridiagonal_eigenvector(&alpha, &beta, theta);
+    let mut y = vec![0.0; n];
+    for (c, b) in s.iter().zip(&basis) {
+        y.iter_mut().zip(b).for_each(|(x, v)| *x += c * v);
+    }
+    deflate(&mut y, live, count);
+    if !normalise(&mut y) {
+        return q0.to_vec();
+    }
+    y
+}
+
+/// The eigenvector of the tridiagonal (`a`, `b`) for its smallest eigenvalue
+/// `theta`, by inverse iteration: `T − σ` with σ just below `theta` is
+/// positive definite, so its LDLᵀ solve needs no pivoting.
+fn tridiagonal_eigenvector(a: &[f64], b: &[f64], theta: f64) -> Vec<f64> {
+    let m = a.len();
+    let scale = a.iter().chain(b).map(|x| x.abs()).fold(1.0, f64::max);
+    let sigma = theta - 1e-10 * scale;
+    let mut x = vec![1.0; m];
+    let mut d = vec![0.0; m];
+    let mut l = vec![0.0; m];
+    for _ in 0..3 {
+        // LDLᵀ of T − σ, then forward and back substitution.
+        d[0] = a[0] - sigma;
+        for i in 1..m {
+            l[i] = b[i - 1] / d[i - 1];
+            d[i] = a[i] - sigma - l[i] * b[i - 1];
+        }
+        for i in 1..m {
+            x[i] -= l[i] * x[i - 1];
+        }
+        for i in 0..m {
+            x[i] /= d[i];
+        }
+        for i in (0..m - 1).rev() {
+            x[i] -= l[i + 1] * x[i + 1];
+        }
+        if !normalise(&mut x) {
+            break;
+        }
+    }
+    x
 }
 
 /// The smallest eigenvalue of the symmetric tridiagonal matrix with diagonal
@@ -466,6 +609,116 @@ mod tests {
         assert_eq!(path.components(&live), 1);
         live[2] = false;
         assert_eq!(path.components(&live), 2);
+    }
+
+    /// λ₂ of the symmetrised graph over the live agents by a dense eigen-solve.
+    fn dense_lambda2(g: &Graph, live: &[bool]) -> f64 {
+        let idx: Vec<usize> = (0..g.len()).filter(|&i| live[i]).collect();
+        let mut at = vec![usize::MAX; g.len()];
+        idx.iter().enumerate().for_each(|(k, &i)| at[i] = k);
+        let m = idx.len();
+        let mut a = nalgebra::DMatrix::<f64>::zeros(m, m);
+        for (j, i) in g.edges().filter(|&(j, i)| live[i] && live[j]) {
+            a[(at[i], at[j])] = 1.0;
+            a[(at[j], at[i])] = 1.0;
+        }
+        let mut l = -a.clone();
+        for k in 0..m {
+            l[(k, k)] = a.row(k).sum();
+        }
+        let mut ev: Vec<f64> = nalgebra::SymmetricEigen::new(l)
+            .eigenvalues
+            .iter()
+            .copied()
+            .collect();
+        ev.sort_by(f64::total_cmp);
+        ev[1]
+    }
+
+    /// `n` agents uniformly in a `side` × `side` square (a seeded ChaCha8 stream).
+    fn random_points(n: usize, side: f64, seed: u64) -> Vec<Vec2> {
+        use rand_chacha::ChaCha8Rng;
+        use rand_core::{RngCore, SeedableRng};
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut u = || crate::math::unit_interval(rng.next_u64()) * side;
+        (0..n).map(|_| Vec2::new(u(), u())).collect()
+    }
+
+    #[test]
+    fn lambda2_matches_a_dense_eigen_solve_on_random_range_graphs() {
+        let mut connected = 0;
+        let mut one_cycle_off = 0;
+        for (case, &(n, side, range)) in [
+            (200usize, 60.0, 9.0),
+            (300, 80.0, 10.0),
+            (400, 100.0, 11.0),
+            (500, 100.0, 9.5),
+            (500, 140.0, 12.0),
+            (300, 100.0, 6.0),
+        ]
+        .iter()
+        .enumerate()
+        {
+            let q = random_points(n, side, case as u64);
+            for dead in [0usize, 7] {
+                let mut live = vec![true; n];
+                (0..dead).for_each(|k| live[k * 13 % n] = false);
+                let g = graph(n, &Links::Range(range), &q);
+                let got = g.algebraic_connectivity(&live);
+                let want = dense_lambda2(&g, &live);
+                if g.components(&live) > 1 {
+                    assert_eq!(got, 0.0, "case {case}: disconnected");
+                    assert!(want.abs() < 1e-9, "case {case}: dense {want}");
+                    continue;
+                }
+                connected += 1;
+                assert!(
+                    (got - want).abs() <= LAMBDA2_TOLERANCE * want + 1e-10,
+                    "case {case}, {dead} dead: {got} vs dense {want}"
+                );
+                // Never below λ₂: a Rayleigh quotient on 𝟙⊥.
+                assert!(got >= want - 1e-10, "case {case}: {got} < {want}");
+                // What one unrestarted cycle of 60 steps (the former λ₂) gives.
+                let mut q0 = fixed_start(n);
+                let m = live.iter().filter(|&&l| l).count() as f64;
+                deflate(&mut q0, &live, m);
+                normalise(&mut q0);
+                let y = lanczos_cycle(&g, &live, &q0, 60);
+                let mut w = vec![0.0; n];
+                laplacian(&g, &live, &y, &mut w);
+                let once = dot(&y, &w);
+                one_cycle_off += ((once - want).abs() > LAMBDA2_TOLERANCE * want) as usize;
+                eprintln!(
+                    "case {case} ({n} agents, {dead} dead): λ₂ {want:.6e}, restarted {:.1e}, one 60-step cycle {:.1e} (relative)",
+                    (got - want).abs() / want,
+                    (once - want).abs() / want
+                );
+            }
+        }
+        assert!(connected >= 6, "{connected} connected cases");
+        assert!(one_cycle_off > 0, "some graph needs the restarts");
+    }
+
+    #[test]
+    fn lambda2_of_a_directed_graph_and_a_warm_start_agree_with_the_dense_solve() {
+        let q = random_points(300, 60.0, 99);
+        let live = vec![true; 300];
+        let close = |got: f64, want: f64| (got - want).abs() <= LAMBDA2_TOLERANCE * want + 1e-10;
+        let g = graph(300, &Links::KNearest(8), &q);
+        assert_eq!(g.components(&live), 1);
+        let (got, want) = (g.algebraic_connectivity(&live), dense_lambda2(&g, &live));
+        assert!(close(got, want), "{got} vs {want}");
+        // From the Fiedler vector of a slightly different graph: the same λ₂.
+        let moved: Vec<Vec2> = q.iter().map(|p| *p * 1.01).collect();
+        let h = graph(300, &Links::Range(10.0), &moved);
+        let g = graph(300, &Links::Range(10.0), &q);
+        assert_eq!(g.components(&live), 1);
+        let mut warm = Vec::new();
+        h.connectivity_warm(&live, &mut warm);
+        let got = g.connectivity_warm(&live, &mut warm);
+        let want = dense_lambda2(&g, &live);
+        assert!(close(got, want), "{got} vs {want}");
+        assert_eq!(warm.len(), 300);
     }
 
     /// The pairs within range by brute force, for comparing the grid with.

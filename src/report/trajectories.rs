@@ -187,6 +187,7 @@ pub(crate) fn plane_figure(run: &Run, shown: &[usize], note: Option<&str>) -> Pl
     agent_marks(&mut fig, &marks, shown);
     agent_paths(&mut fig, run, shown);
     desired_formation(&mut fig, &marks, shown);
+    network_links(&mut fig, run, &marks, shown);
     obstacles_and_rings(&mut fig, run, &marks);
     let mut notes: Vec<String> = note.map(str::to_string).into_iter().collect();
     if !run.world.obstacles.is_empty() {
@@ -302,6 +303,47 @@ fn desired_formation(fig: &mut PlaneFigure, marks: &[TimeMark], shown: &[usize])
             Series::new("desired formation at the time marks", outline)
                 .with_color(FORMATION_COLOR)
                 .dashed(),
+        );
+    }
+}
+
+/// With `/network`: the graph in force at each time mark (its links between
+/// the shown agents, each once: at most 45 for the 10 shown), where the
+/// agents were then, as one grey series.
+fn network_links(fig: &mut PlaneFigure, run: &Run, marks: &[TimeMark], shown: &[usize]) {
+    let network = &run.data.network;
+    let n = run.agent_count();
+    let mut is_shown = vec![false; n];
+    shown
+        .iter()
+        .filter(|&&i| i < n)
+        .for_each(|&i| is_shown[i] = true);
+    let mut points = Vec::new();
+    for m in marks {
+        // The message of the mark's tick (both are written at every logged tick).
+        let k = network.partition_point(|n| n.t < m.t - 1e-9);
+        let Some(msg) = network.get(k).filter(|n| (n.t - m.t).abs() <= 1e-9) else {
+            continue;
+        };
+        let links = crate::log::scene::links(msg);
+        let at = |i: u32| m.snap.q.get(i as usize).map(|q| (q[0], q[1]));
+        let drawn = links
+            .iter()
+            .filter(|(a, b)| {
+                is_shown.get(*a as usize) == Some(&true) && is_shown.get(*b as usize) == Some(&true)
+            })
+            .filter_map(|&(a, b)| Some((at(a)?, at(b)?)));
+        for (p, q) in drawn {
+            if !points.is_empty() {
+                points.push((f64::NAN, f64::NAN));
+            }
+            points.extend([p, q]);
+        }
+    }
+    if !points.is_empty() {
+        fig.series.push(
+            Series::new("communication graph at the time marks", points)
+                .with_color(ACTIVATION_COLOR),
         );
     }
 }

@@ -421,6 +421,9 @@ pub struct GraphRow {
     pub lambda2: f64,
     /// s per tick: each agent's nearest other agent from the BVH (the separation query).
     pub separation: f64,
+    /// The graph's whole cost per tick (`graph` + `lambda2` spread over the
+    /// ticks between logged ones) over `separation`'s.
+    pub ratio: f64,
 }
 
 /// Measures [`GraphRow`] for `agents` over `ticks` ticks at communication `range`.
@@ -460,6 +463,7 @@ pub fn measure_graph(agents: usize, range: f64, ticks: u64) -> GraphRow {
     }
     std::hint::black_box(sink);
     let per = k.max(1) as f64;
+    let separation = t_sep.as_secs_f64() / per;
     GraphRow {
         agents: n,
         range,
@@ -467,6 +471,7 @@ pub fn measure_graph(agents: usize, range: f64, ticks: u64) -> GraphRow {
         edges: edges as f64 / per,
         graph: t_graph.as_secs_f64() / per,
         lambda2: t_l2.as_secs_f64() / logged.max(1) as f64,
-        separation: t_sep.as_secs_f64() / per,
+        separation,
+        ratio: (t_graph + t_l2).as_secs_f64() / per / separation.max(f64::MIN_POSITIVE),
     }
 }

@@ -47,6 +47,8 @@ pub(crate) struct Network {
     connectivity: Option<f64>,
     /// The phase in force is `complete`.
     complete: bool,
+    /// The last logged tick's Fiedler vector: where the next λ₂ starts from.
+    fiedler: Vec<f64>,
     /// λ₂ at ticks `k` with `k % log_every == 0` and at the last one (as the log writes `/metrics`).
     log_every: u64,
     last: u64,
@@ -104,6 +106,7 @@ impl Network {
             components: 0,
             connectivity: None,
             complete: false,
+            fiedler: Vec::new(),
             log_every: log_every(world),
             last: world.ticks().saturating_sub(1),
         })
@@ -125,7 +128,7 @@ impl Network {
         self.graph.set_edges(q.len(), &mut self.pairs);
         self.components = self.graph.components(live);
         self.connectivity = (k.is_multiple_of(self.log_every) || k == self.last)
-            .then(|| self.graph.algebraic_connectivity(live));
+            .then(|| self.graph.connectivity_warm(live, &mut self.fiedler));
     }
 
     /// What the network is this tick.
