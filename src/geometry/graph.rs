@@ -59,8 +59,19 @@ impl Graph {
 
     /// Rebuilds from `(from, to)` pairs (any order, duplicates and self-loops dropped).
     pub fn set_edges(&mut self, n: usize, pairs: &mut [(u32, u32)]) {
-        // Sort by receiver then sender: a counting sort would do, this is O(E log E) and simple.
-        pairs.sort_unstable_by_key(|&(j, i)| (i, j));
+        // Sort by receiver then sender. The range and k-nearest builders emit
+        // the pairs grouped by receiver already: then only each receiver's
+        // few senders need sorting (a third of a 1,000-agent graph's build).
+        if pairs.windows(2).all(|w| w[0].1 <= w[1].1) {
+            let mut at = 0;
+            while at < pairs.len() {
+                let end = at + pairs[at..].partition_point(|p| p.1 == pairs[at].1);
+                pairs[at..end].sort_unstable();
+                at = end;
+            }
+        } else {
+            pairs.sort_unstable_by_key(|&(j, i)| (i, j));
+        }
         self.start.clear();
         self.from.clear();
         self.start.push(0);

@@ -417,7 +417,7 @@ pub struct GraphRow {
     pub edges: f64,
     /// s per tick: the range graph from the grid, its compressed rows and its components.
     pub graph: f64,
-    /// s per logged tick (10 Hz): λ₂ by Lanczos.
+    /// s per logged tick (10 Hz): λ₂ by restarted Lanczos, warm-started as in a run.
     pub lambda2: f64,
     /// s per tick: each agent's nearest other agent from the BVH (the separation query).
     pub separation: f64,
@@ -440,6 +440,7 @@ pub fn measure_graph(agents: usize, range: f64, ticks: u64) -> GraphRow {
     let (mut t_graph, mut t_l2, mut t_sep) = (Duration::ZERO, Duration::ZERO, Duration::ZERO);
     let (mut edges, mut logged, mut k) = (0usize, 0u32, 0u64);
     let mut sink = 0.0;
+    let mut fiedler = Vec::new();
     while !sim.finished() {
         let tick = sim.step().expect("the bench world stays finite");
         q.iter_mut().zip(tick.agents).for_each(|(q, a)| *q = a.q);
@@ -455,7 +456,8 @@ pub fn measure_graph(agents: usize, range: f64, ticks: u64) -> GraphRow {
         // λ₂ at the log's rate, 10 Hz = every 20th tick of 5 ms.
         if k.is_multiple_of(20) {
             let start = Instant::now();
-            sink += graph.algebraic_connectivity(&live);
+            // Warm-started from the last logged tick's Fiedler vector, as the run does.
+            sink += graph.connectivity_warm(&live, &mut fiedler);
             t_l2 += start.elapsed();
             logged += 1;
         }

@@ -161,5 +161,12 @@ fn the_log_reader_returns_the_network_messages() {
         super::common::run_and_read(load("leader-follower"), None, Some(2.0), dir.path());
     assert_eq!(data.network.len(), data.metrics.len());
     assert!(data.network.iter().all(|n| !n.complete && n.live == 5));
+    // At t = 0 the five agents stand 10 m apart in a column: within 40 m of each other.
+    let first = &data.network[0];
+    assert_eq!(
+        (first.t, first.sender.len(), first.components),
+        (0.0, 20, 1),
+        "{first:?}"
+    );
     assert!(data.scene.iter().any(|m| m.topic == NETWORK_SCENE_TOPIC));
 }
