@@ -118,8 +118,9 @@ fn agents<'py>(py: Python<'py>, data: &LogData) -> PyResult<Bound<'py, PyDict>> 
     Ok(out)
 }
 
-/// The fields of a `/metrics` message; a missing clearance is NaN.
-fn metric_fields(m: &MetricsMsg) -> [(&'static str, f64); 9] {
+/// The fields of a `/metrics` message; a missing clearance (or λ₂, without
+/// a distributed `[network]`) is NaN.
+fn metric_fields(m: &MetricsMsg) -> [(&'static str, f64); 10] {
     [
         ("t", m.t),
         ("max_position_error", m.max_position_error),
@@ -133,6 +134,7 @@ fn metric_fields(m: &MetricsMsg) -> [(&'static str, f64); 9] {
         ),
         ("window_max_force", m.window_max_force),
         ("max_speed", m.max_speed),
+        ("connectivity", m.connectivity.unwrap_or(f64::NAN)),
     ]
 }
 

@@ -694,9 +694,10 @@ mod tests {
                 let m = live.iter().filter(|&&l| l).count() as f64;
                 deflate(&mut q0, &live, m);
                 normalise(&mut q0);
-                let y = lanczos_cycle(&g, &live, &q0, 60);
+                let sym = g.symmetric(&live);
+                let y = lanczos_cycle(&sym, &live, &q0, 60);
                 let mut w = vec![0.0; n];
-                laplacian(&g, &live, &y, &mut w);
+                laplacian(&sym, &live, &y, &mut w);
                 let once = dot(&y, &w);
                 one_cycle_off += ((once - want).abs() > LAMBDA2_TOLERANCE * want) as usize;
                 eprintln!(
