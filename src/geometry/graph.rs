@@ -204,7 +204,8 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 /// Scales `x` to unit length; false when it is (numerically) zero.
 fn normalise(x: &mut [f64]) -> bool {
     let norm = dot(x, x).sqrt();
-    if !(norm > 1e-150) {
+    // NaN too: a vector that is not a number has no direction.
+    if norm.is_nan() || norm <= 1e-150 {
         return false;
     }
     x.iter_mut().for_each(|v| *v /= norm);

@@ -47,9 +47,17 @@ fn run_and_decode(world: World, dir: &std::path::Path) -> Read {
     read
 }
 
-/// The graph the simulation used at each logged tick (every `every`-th and the last): its
-/// directed edges `(from, to)` and λ₂.
-fn graphs_of(world: World, every: u64) -> Vec<(f64, Vec<(u32, u32)>, f64, usize)> {
+/// The graph the simulation used at one logged tick.
+struct Logged {
+    t: f64,
+    /// Directed edges `(from, to)`, by receiver then sender.
+    edges: Vec<(u32, u32)>,
+    lambda2: f64,
+    components: usize,
+}
+
+/// The graph the simulation used at each logged tick (every `every`-th and the last).
+fn graphs_of(world: World, every: u64) -> Vec<Logged> {
     let last = world.ticks() - 1;
     let mut sim = Simulation::new(world);
     let mut out = Vec::new();
@@ -64,7 +72,12 @@ fn graphs_of(world: World, every: u64) -> Vec<(f64, Vec<(u32, u32)>, f64, usize)
                 .map(|(j, i)| (j as u32, i as u32))
                 .collect();
             let l2 = net.connectivity.expect("computed at logged ticks");
-            out.push((tick.t, edges, l2, net.components));
+            out.push(Logged {
+                t: tick.t,
+                edges,
+                lambda2: l2,
+                components: net.components,
+            });
         }
         k += 1;
     }
@@ -94,9 +107,8 @@ fn the_network_channel_carries_the_graph_the_sim_used_and_its_lambda2() {
         e
     };
     let mut fewer = 0;
-    for ((msg, metrics), (t, edges, l2, components)) in
-        read.network.iter().zip(&read.metrics).zip(&want)
-    {
+    for ((msg, metrics), w) in read.network.iter().zip(&read.metrics).zip(&want) {
+        let (t, edges, l2, components) = (&w.t, &w.edges, &w.lambda2, &w.components);
         assert_eq!(msg.t, *t);
         let got: Vec<(u32, u32)> = msg
             .sender
@@ -135,8 +147,16 @@ fn the_network_channel_carries_the_graph_the_sim_used_and_its_lambda2() {
         line.r#type,
         foxglove::messages::line_primitive::Type::LineList as i32
     );
-    let links = read.network.last().unwrap().sender.len() / 2;
-    assert!(line.points.len() <= 2 * links + 2 && line.points.len() % 2 == 0);
+    let last_graph = read.network.last().unwrap();
+    let mut links: Vec<(u32, u32)> = last_graph
+        .sender
+        .iter()
+        .zip(&last_graph.receiver)
+        .map(|(&a, &b)| (a.min(b), a.max(b)))
+        .collect();
+    links.sort_unstable();
+    links.dedup();
+    assert_eq!(line.points.len(), 2 * links.len());
 }
 
 #[test]
