@@ -56,6 +56,7 @@ pub use time::nanos;
 pub(crate) use time::timestamp;
 pub(crate) use walk::OnDamage;
 pub use walk::MAX_CHUNK_BYTES;
+pub(crate) use writer::log_every;
 pub use writer::{LogError, LogWriter, RunMeta, CHUNK_BYTES};
 
 /// One agent in one logged tick, as `/agents` carries it (f32 values; its

@@ -123,6 +123,11 @@ fn every(rate: Option<f64>, dt: f64) -> u64 {
     ((1.0 / (r * dt)).round() as u64).max(1)
 }
 
+/// The ticks between two logged ones in a run of `world` (`/agents`, `/metrics`, `/network`).
+pub(crate) fn log_every(world: &World) -> u64 {
+    every(world.simulation.log_rate, world.simulation.dt)
+}
+
 /// nsbsim's chunking and compression: what every log is written with. zstd at
 /// its default level (3) in the calling thread: mcap's default hands each
 /// chunk to a worker pool of one thread per physical core and waits for it,

@@ -547,7 +547,7 @@ fn network_checks(world: &World, summary: &RunSummary) -> Vec<CheckResult> {
     let c = &world.checks;
     let dt = world.simulation.dt;
     let net = summary.network.as_ref();
-    let unmeasured = "not measured: this summary has no communication graph (a log cut off before its /summary is rebuilt from its ticks, which carry none)";
+    let unmeasured = "not measured: this summary has no communication graph (a log cut off before its /summary, and with no /network messages, is rebuilt from its ticks, which carry none)";
     let mut out = Vec::new();
     if let Some(limit) = c.min_connectivity {
         let e = net.and_then(|n| n.min_connectivity);

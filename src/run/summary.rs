@@ -210,11 +210,25 @@ impl RunSummary {
 
     /// One tick of the communication graph (`t`: the tick's time, `dt`: its length).
     pub(crate) fn observe_network(&mut self, t: f64, dt: f64, net: &crate::sim::NetworkTick) {
+        let edges = net.graph.edge_count() as u64;
+        self.observe_graph(t, (dt, 1), net.connectivity, net.components, edges);
+    }
+
+    /// The graph at `t` standing for `ticks` ticks of `dt` each (1 in a run;
+    /// a log's ticks between logged ones when rebuilt from `/network`).
+    fn observe_graph(
+        &mut self,
+        t: f64,
+        (dt, ticks): (f64, u64),
+        connectivity: Option<f64>,
+        components: usize,
+        edges: u64,
+    ) {
         let s = self.network.get_or_insert_with(NetworkSummary::default);
-        if let Some(l2) = net.connectivity {
+        if let Some(l2) = connectivity {
             keep_min(&mut s.min_connectivity, l2, t, None);
         }
-        let connected = net.components <= 1;
+        let connected = components <= 1;
         match (connected, s.disconnected_since) {
             (false, None) => {
                 s.disconnected_since = Some(t);
@@ -224,11 +238,15 @@ impl RunSummary {
             _ => {}
         }
         if let Some(since) = s.disconnected_since {
-            // Through the end of this tick.
-            keep_max_from(&mut s.longest_disconnected, t + dt - since, since);
+            // Through the end of this tick (of the ticks it stands for).
+            keep_max_from(
+                &mut s.longest_disconnected,
+                t + dt * ticks as f64 - since,
+                since,
+            );
         }
-        s.edge_ticks += net.graph.edge_count() as u64;
-        s.ticks += 1;
+        s.edge_ticks += edges * ticks;
+        s.ticks += ticks;
     }
 
     /// One tick of the current phase's settling: `all_below` when every
@@ -304,6 +322,13 @@ pub fn summary_of(data: &LogData, world: &World) -> RunSummary {
             }
         }
         summary.observe((msg.t / dt).round() as u64, msg.t, samples, &[]);
+    }
+    // The graph from `/network`: each logged tick stands for the ticks up to
+    // the next one, so a disconnection shorter than that can be missed.
+    let every = crate::log::log_every(world);
+    for n in &data.network {
+        let (components, edges) = (n.components as usize, n.edge_count as u64);
+        summary.observe_graph(n.t, (dt, every), Some(n.connectivity), components, edges);
     }
     summary.finish();
     summary.completed = false;

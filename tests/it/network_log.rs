@@ -190,3 +190,30 @@ fn the_log_reader_returns_the_network_messages() {
     );
     assert!(data.scene.iter().any(|m| m.topic == NETWORK_SCENE_TOPIC));
 }
+
+#[test]
+fn a_cut_off_log_rebuilds_the_network_summary_from_its_network_messages() {
+    let dir = tempfile::tempdir().unwrap();
+    let world = ring_world(30.0);
+    let (outcome, _) = super::common::run_and_read(world.clone(), None, None, dir.path());
+    let full = outcome.summary.network.expect("a distributed run has one");
+    // The first 60 % of the file: a killed run, no summary.
+    let path = dir.path().join("distributed-ring-default.mcap");
+    let bytes = std::fs::read(&path).unwrap();
+    let cut = dir.path().join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() * 6 / 10]).unwrap();
+    let data_cut = nsbsim::log::read_log(&cut).unwrap();
+    assert!(data_cut.summary.is_none() && !data_cut.network.is_empty());
+    let rebuilt = nsbsim::run::summary_of(&data_cut, &world);
+    let net = rebuilt.network.expect("rebuilt from /network");
+    // λ₂ at the logged ticks it has: their smallest, as the run's own up to there.
+    let logged_min = data_cut
+        .network
+        .iter()
+        .map(|n| n.connectivity)
+        .fold(f64::INFINITY, f64::min);
+    assert_eq!(net.min_connectivity.map(|e| e.value), Some(logged_min));
+    assert!(logged_min >= full.min_connectivity.unwrap().value);
+    assert_eq!(net.ticks, 10 * data_cut.network.len() as u64);
+    assert!(net.disconnections <= full.disconnections);
+}
