@@ -417,10 +417,13 @@ pub struct GraphRow {
     pub edges: f64,
     /// s per tick: the range graph from the grid, its compressed rows and its components.
     pub graph: f64,
-    /// s per logged tick (10 Hz): λ₂ by Lanczos.
+    /// s per logged tick (10 Hz): λ₂ by restarted Lanczos, warm-started as in a run.
     pub lambda2: f64,
     /// s per tick: each agent's nearest other agent from the BVH (the separation query).
     pub separation: f64,
+    /// The graph's whole cost per tick (`graph` + `lambda2` spread over the
+    /// ticks between logged ones) over `separation`'s.
+    pub ratio: f64,
 }
 
 /// Measures [`GraphRow`] for `agents` over `ticks` ticks at communication `range`.
@@ -437,6 +440,7 @@ pub fn measure_graph(agents: usize, range: f64, ticks: u64) -> GraphRow {
     let (mut t_graph, mut t_l2, mut t_sep) = (Duration::ZERO, Duration::ZERO, Duration::ZERO);
     let (mut edges, mut logged, mut k) = (0usize, 0u32, 0u64);
     let mut sink = 0.0;
+    let mut fiedler = Vec::new();
     while !sim.finished() {
         let tick = sim.step().expect("the bench world stays finite");
         q.iter_mut().zip(tick.agents).for_each(|(q, a)| *q = a.q);
@@ -452,7 +456,8 @@ pub fn measure_graph(agents: usize, range: f64, ticks: u64) -> GraphRow {
         // λ₂ at the log's rate, 10 Hz = every 20th tick of 5 ms.
         if k.is_multiple_of(20) {
             let start = Instant::now();
-            sink += graph.algebraic_connectivity(&live);
+            // Warm-started from the last logged tick's Fiedler vector, as the run does.
+            sink += graph.connectivity_warm(&live, &mut fiedler);
             t_l2 += start.elapsed();
             logged += 1;
         }
@@ -460,6 +465,7 @@ pub fn measure_graph(agents: usize, range: f64, ticks: u64) -> GraphRow {
     }
     std::hint::black_box(sink);
     let per = k.max(1) as f64;
+    let separation = t_sep.as_secs_f64() / per;
     GraphRow {
         agents: n,
         range,
@@ -467,6 +473,7 @@ pub fn measure_graph(agents: usize, range: f64, ticks: u64) -> GraphRow {
         edges: edges as f64 / per,
         graph: t_graph.as_secs_f64() / per,
         lambda2: t_l2.as_secs_f64() / logged.max(1) as f64,
-        separation: t_sep.as_secs_f64() / per,
+        separation,
+        ratio: (t_graph + t_l2).as_secs_f64() / per / separation.max(f64::MIN_POSITIVE),
     }
 }

@@ -25,6 +25,8 @@ pub struct NetworkTick<'a> {
     pub components: usize,
     /// λ₂ of the symmetrised Laplacian; computed at logged ticks only.
     pub connectivity: Option<f64>,
+    /// The graph in force is `complete` (every live agent hears every other).
+    pub complete: bool,
 }
 
 /// The graph in force and the links that are out.
@@ -43,6 +45,10 @@ pub(crate) struct Network {
     graph: Graph,
     components: usize,
     connectivity: Option<f64>,
+    /// The phase in force is `complete`.
+    complete: bool,
+    /// The last logged tick's Fiedler vector: where the next λ₂ starts from.
+    fiedler: Vec<f64>,
     /// λ₂ at ticks `k` with `k % log_every == 0` and at the last one (as the log writes `/metrics`).
     log_every: u64,
     last: u64,
@@ -99,6 +105,8 @@ impl Network {
             graph: Graph::default(),
             components: 0,
             connectivity: None,
+            complete: false,
+            fiedler: Vec::new(),
             log_every: log_every(world),
             last: world.ticks().saturating_sub(1),
         })
@@ -112,6 +120,7 @@ impl Network {
             .rposition(|(at, _)| *at <= t)
             .unwrap_or(0)]
         .1;
+        self.complete = *links == Links::Complete;
         candidate_edges(links, q, live, &mut self.pairs);
         if self.drop_per_tick > 0.0 {
             self.drop_links(k);
@@ -119,7 +128,7 @@ impl Network {
         self.graph.set_edges(q.len(), &mut self.pairs);
         self.components = self.graph.components(live);
         self.connectivity = (k.is_multiple_of(self.log_every) || k == self.last)
-            .then(|| self.graph.algebraic_connectivity(live));
+            .then(|| self.graph.connectivity_warm(live, &mut self.fiedler));
     }
 
     /// What the network is this tick.
@@ -128,6 +137,7 @@ impl Network {
             graph: &self.graph,
             components: self.components,
             connectivity: self.connectivity,
+            complete: self.complete,
         }
     }
 

@@ -28,6 +28,7 @@ mod metrics;
 mod moving;
 mod network;
 mod orca;
+mod network_log;
 mod paper;
 mod phases;
 mod pinned_logs;
