@@ -132,7 +132,7 @@ impl Controller {
             name: if terminal { "nftsm" } else { "asymptotic" },
             commands: vec![AgentCommand::default(); world.agents.len()],
             rules: Rules {
-                dt: world.simulation.dt,
+                dt: world.control_period(),
                 surface: Surface::new(k.c1, if terminal { k.c2 } else { 0.0 }, k.r(), k.eps),
                 gains: LawGains {
                     c_sigma: k.c_sigma,

@@ -69,7 +69,7 @@ impl Distributed {
         for &l in net.leaders.iter().filter(|&&l| l < n) {
             leader[l] = true;
         }
-        let dt = world.simulation.dt;
+        let dt = world.control_period();
         Distributed {
             leader,
             formation_gain: world.missions.formation.gain,

@@ -105,6 +105,15 @@ impl Lap {
     }
 }
 
+/// What [`Simulation::act`] does besides the physics step and the record.
+struct Act {
+    /// The controller computed this tick's commands: it advances its references.
+    advance: bool,
+    /// The tick's record carries the controller's logged values (computed
+    /// this tick or held since the last control tick).
+    logged: bool,
+}
+
 /// Rapier alone on a run's own forces (the physics floor of `nsbsim bench`):
 /// a fresh [`Physics`] of the same world, stepped tick by tick with the body
 /// forces a [`Simulation`] applied ([`Simulation::forces`]) and its moving
@@ -215,6 +224,9 @@ pub struct Simulation {
     times: Option<StepTimes>,
     /// With `[network]`: the communication graph in force.
     network: Option<network::Network>,
+    /// Ticks per control tick (`control_rate`): perception and the
+    /// controller run on ticks `k` with `k % control_every == 0`.
+    control_every: u64,
 }
 
 impl Simulation {
@@ -285,6 +297,7 @@ impl Simulation {
             network: network::Network::new(&world),
             sensed: Vec::new(),
             limited: false,
+            control_every: world.control_every(),
             world,
         }
     }
@@ -315,12 +328,35 @@ impl Simulation {
     }
 
     /// One tick of the spec (steps 1-10); the returned record is step 11's input.
+    /// Between control ticks (`control_rate`) only steps 1 and 10 run, on the
+    /// held forces.
     pub fn step(&mut self) -> Result<Tick<'_>, NonFinite> {
-        let (k, t, mut lap, sensed) = self.sense();
-        // Steps 3-9.
+        let control = self.k % self.control_every == 0;
+        let (k, t, mut lap, sensed) = self.sense(control);
+        if control {
+            self.control(t);
+        } else {
+            self.hold();
+        }
+        self.check_finite(k, t)?;
+        let control_time = lap.split();
+        self.act(
+            t,
+            lap,
+            sensed,
+            control_time,
+            Act {
+                advance: control,
+                logged: true,
+            },
+        )
+    }
+
+    /// Steps 3-9: the controller's commands from this tick's reading and perception.
+    fn control(&mut self, t: f64) {
         let input = ControlInput {
             t,
-            dt: self.world.simulation.dt,
+            dt: self.world.control_period(),
             q: &self.q,
             v: &self.v,
             formation: FormationRef {
@@ -346,9 +382,16 @@ impl Simulation {
         self.controller
             .compute(&input, &mut self.outputs, &mut self.logged);
         self.fill_commands();
-        self.check_finite(k, t)?;
-        let control = lap.split();
-        self.act(t, lap, sensed, control, true)
+    }
+
+    /// The zero-order hold between control ticks: the last commands stay,
+    /// except that an agent failed since gets no force ("Failed agents").
+    fn hold(&mut self) {
+        for (c, &live) in self.commands.iter_mut().zip(&self.live) {
+            if !live {
+                c.force = Vec2::ZERO;
+            }
+        }
     }
 
     /// The record's commands from the controller's outputs: the force (none
@@ -392,7 +435,7 @@ impl Simulation {
             self.q.len(),
             "step_with_forces takes one force per agent"
         );
-        let (k, t, mut lap, sensed) = self.sense();
+        let (k, t, mut lap, sensed) = self.sense(true);
         for ((c, &f), &live) in self.commands.iter_mut().zip(forces).zip(&self.live) {
             *c = AgentCommand {
                 force: if live { f } else { Vec2::ZERO },
@@ -401,13 +444,18 @@ impl Simulation {
         }
         self.check_finite(k, t)?;
         let control = lap.split();
-        self.act(t, lap, sensed, control, false)
+        let act = Act {
+            advance: false,
+            logged: false,
+        };
+        self.act(t, lap, sensed, control, act)
     }
 
-    /// Steps 1-2: read (through the noisy sensor, when the world has one) and
-    /// perceive. Returns the tick, its time, the running lap and the wall time
-    /// of reading and perceiving.
-    fn sense(&mut self) -> (u64, f64, Lap, [f64; 2]) {
+    /// Steps 1-2: read (through the noisy sensor, when the world has one) and,
+    /// when `perceive`, perceive (else what was perceived last stays).
+    /// Returns the tick, its time, the running lap and the wall time of
+    /// reading and perceiving.
+    fn sense(&mut self, perceive: bool) -> (u64, f64, Lap, [f64; 2]) {
         let k = self.k;
         let t = self.time();
         let mut lap = Lap(self.times.is_some().then(std::time::Instant::now));
@@ -422,9 +470,11 @@ impl Simulation {
         let read = lap.split();
         // Step 2: perceive (moving obstacles where they are at t).
         self.failing = self.update_live(t);
-        self.obstacles.move_to(t);
-        self.perceive();
-        self.limited = self.limit_sensing();
+        if perceive {
+            self.obstacles.move_to(t);
+            self.perceive();
+            self.limited = self.limit_sensing();
+        }
         if let Some(net) = &mut self.network {
             net.update(k, t, &self.q_true, &self.live);
         }
@@ -438,14 +488,13 @@ impl Simulation {
     }
 
     /// Step 10 with this tick's `commands`, then the record of the tick.
-    /// `advance`: whether the controller computed them (and so advances its references).
     fn act(
         &mut self,
         t: f64,
         mut lap: Lap,
         [read, perceive]: [f64; 2],
         control: f64,
-        advance: bool,
+        Act { advance, logged }: Act,
     ) -> Result<Tick<'_>, NonFinite> {
         let k = self.k;
         for (i, f) in self.forces.iter_mut().enumerate() {
@@ -483,8 +532,8 @@ impl Simulation {
             metrics,
             contacts: &self.contacts,
             failing: &self.failing,
-            logged_names: if advance { &self.logged_names } else { &[] },
-            logged: if advance { &self.logged } else { &[] },
+            logged_names: if logged { &self.logged_names } else { &[] },
+            logged: if logged { &self.logged } else { &[] },
             network: self.network.as_ref().map(network::Network::tick),
         })
     }
@@ -612,6 +661,50 @@ mod tests {
              [[agents]]\nstart = [0.0, 0.0]\n{extra}\n[[agents]]\nstart = [4.0, 0.0]\n"
         );
         World::parse(&text, "t.toml").unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// Two agents moving at 1 m/s past a circle, its controller at 25 Hz (every 4th tick).
+    fn held_world(control_rate: &str) -> World {
+        let text = format!(
+            "name = \"t\"\n[simulation]\ndt = 0.01\nduration = 0.5\n{control_rate}\n\
+             [formation]\npoints = [[0.0, 0.0], [4.0, 0.0]]\nvelocity = [1.0, 0.0]\n\
+             [[agents]]\nstart = [0.0, 0.5]\n[[agents]]\nstart = [4.0, 0.0]\n\
+             [[obstacles]]\nshape = \"circle\"\nat = [10.0, 3.0]\nradius = 1.0\n"
+        );
+        World::parse(&text, "t.toml").unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    #[test]
+    fn between_control_ticks_the_force_is_held_and_nothing_is_perceived() {
+        let mut sim = Simulation::new(held_world("control_rate = 25.0"));
+        let mut ticks = Vec::new();
+        for _ in 0..9 {
+            let tick = sim.step().unwrap();
+            ticks.push(tick.agents[0]);
+        }
+        for k in 0..9 {
+            let last_control = ticks[k - k % 4];
+            assert_eq!(ticks[k].command, last_control.command, "tick {k}");
+            assert_eq!(ticks[k].near, last_control.near, "tick {k}");
+        }
+        // The control ticks compute anew: the agent moves, so the force and clearance change.
+        assert_ne!(ticks[4].command.force, ticks[0].command.force);
+        assert_ne!(ticks[4].near, ticks[0].near);
+        assert_ne!(ticks[3].q, ticks[0].q);
+    }
+
+    #[test]
+    fn the_held_controller_integrates_over_the_control_period() {
+        let w = held_world("control_rate = 25.0");
+        assert_eq!((w.control_every(), w.control_period()), (4, 0.04));
+        let mut sim = Simulation::new(w);
+        let first = sim.step().unwrap().agents[0].command;
+        for _ in 0..3 {
+            sim.step().unwrap();
+        }
+        let second = sim.step().unwrap().agents[0].command;
+        // Step 10 moves q_r by one control period: q_r ← q_r + 0.04·v_r.
+        assert!((second.q_r - (first.q_r + 0.04 * first.v_r)).length() < 1e-12);
     }
 
     #[test]

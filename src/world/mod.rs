@@ -672,6 +672,25 @@ impl World {
     pub fn ticks(&self) -> u64 {
         (self.simulation.duration / self.simulation.dt).round() as u64
     }
+
+    /// Physics ticks per control tick: `1/(dt·control_rate)` (validated to
+    /// be whole), 1 without a `control_rate`.
+    pub fn control_every(&self) -> u64 {
+        self.simulation.control_rate.map_or(1, |rate| {
+            control_ratio(self.simulation.dt, rate).round() as u64
+        })
+    }
+
+    /// The controller's step, s: `dt` times [`World::control_every`].
+    pub fn control_period(&self) -> f64 {
+        self.control_every() as f64 * self.simulation.dt
+    }
+}
+
+/// Physics ticks per control tick as a real number, `1/(dt·rate)`; a
+/// `control_rate` is valid when this is a whole number ≥ 1.
+pub(crate) fn control_ratio(dt: f64, rate: f64) -> f64 {
+    1.0 / (dt * rate)
 }
 
 #[cfg(test)]

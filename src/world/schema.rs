@@ -68,6 +68,11 @@ pub struct Simulation {
     /// Rate of the `/scene` channel, Hz.
     #[serde(default = "default_scene_rate")]
     pub scene_rate: f64,
+    /// Rate of perception and the controller, Hz (it must divide `1/dt`):
+    /// between control ticks the force is held (zero-order hold). Every
+    /// tick when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub control_rate: Option<f64>,
 }
 
 fn default_dt() -> f64 {

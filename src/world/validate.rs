@@ -208,6 +208,36 @@ fn simulation(c: &mut Checker, w: &World) {
         c.positive("simulation.log_rate", rate);
     }
     c.positive("simulation.scene_rate", s.scene_rate);
+    if let Some(rate) = s.control_rate {
+        if c.positive("simulation.control_rate", rate) && dt_ok {
+            control_rate(c, s.dt, rate);
+        }
+    }
+}
+
+/// A control rate that divides the physics rate `1/dt` into whole ticks.
+fn control_rate(c: &mut Checker, dt: f64, rate: f64) {
+    let ratio = super::control_ratio(dt, rate);
+    let whole = ratio.round();
+    // A relative slack for decimal steps (0.005 · 50 is not exactly 0.25 in binary).
+    if whole < 1.0 || (ratio - whole).abs() > 1e-9 * ratio {
+        let physics = 1.0 / dt;
+        // Rounded for reading: 100/3 Hz is shown as 33.333.
+        let short = |x: f64| {
+            let s = format!("{x:.3}");
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        };
+        let rates: Vec<String> = (1..=4).map(|n| short(physics / n as f64)).collect();
+        c.fail(
+            "simulation.control_rate",
+            format!(
+                "is {} Hz, which does not divide the physics rate 1/dt = {} Hz into whole ticks; expected 1/dt divided by a whole number ({}, … Hz)",
+                show(rate),
+                show(physics),
+                rates.join(", ")
+            ),
+        );
+    }
 }
 
 fn controller(c: &mut Checker, w: &World) {

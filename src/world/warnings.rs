@@ -152,7 +152,8 @@ pub(crate) fn step_bound(w: &World, mass: f64, damping: f64) -> f64 {
 
 /// A `dt` near or past the step bound of the lightest-bounded agent.
 fn coarse_step(w: &World, out: &mut Problems) {
-    let dt = w.simulation.dt;
+    // The law steps once per control tick: with a `control_rate`, its step is the control period.
+    let dt = w.control_period();
     let worst = w
         .agents
         .iter()
@@ -162,11 +163,17 @@ fn coarse_step(w: &World, out: &mut Problems) {
     let Some((i, bound)) = worst else { return };
     if bound.is_finite() && dt > STABLE_DT_SHARE * bound {
         let a = &w.agents[i];
+        let (key, shown) = match w.simulation.control_rate {
+            Some(rate) => (
+                "simulation.control_rate",
+                format!("is {} Hz, a control period of {} s", show(rate), show(dt)),
+            ),
+            None => ("simulation.dt", format!("is {} s", show(dt))),
+        };
         out.push((
-            "simulation.dt".into(),
+            key.into(),
             format!(
-                "is {} s, above {STABLE_DT_SHARE} × the step bound {} s of agent {i} (2m/(c_sigma + d + m·(c1 + c2·ζ1 + k)) with m = {} kg, d = {} N·s/m): the discrete law may oscillate or not settle; expected dt ≤ {}",
-                show(dt),
+                "{shown}, above {STABLE_DT_SHARE} × the step bound {} s of agent {i} (2m/(c_sigma + d + m·(c1 + c2·ζ1 + k)) with m = {} kg, d = {} N·s/m): the discrete law may oscillate or not settle; expected dt ≤ {}",
                 digits4(bound),
                 show(a.mass),
                 show(a.damping),

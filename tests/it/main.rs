@@ -8,6 +8,7 @@ mod baselines;
 #[cfg(feature = "cli")] // runs the binary
 mod checks;
 mod common;
+mod control_rate;
 mod custom_controller;
 #[cfg(feature = "cli")] // runs the binary
 mod foxglove_compat;

@@ -176,6 +176,42 @@ fn dt_gt_duration() {
 }
 
 #[test]
+fn control_rate_not_dividing_the_physics_rate() {
+    // dt = 0.01: 100 Hz physics; 30 Hz is 3.33 ticks per control tick.
+    assert_errors(
+        "duration = 1.0",
+        "duration = 1.0\ncontrol_rate = 30.0",
+        &[
+        "error: w.toml:7:16: `simulation.control_rate`: is 30 Hz, which does not divide the physics rate 1/dt = 100 Hz into whole ticks; expected 1/dt divided by a whole number (100, 50, 33.333, 25, … Hz)",
+        ],
+    );
+}
+
+#[test]
+fn control_rate_above_the_physics_rate() {
+    assert_errors(
+        "duration = 1.0",
+        "duration = 1.0\ncontrol_rate = 200.0",
+        &[
+        "error: w.toml:7:16: `simulation.control_rate`: is 200 Hz, which does not divide the physics rate 1/dt = 100 Hz into whole ticks; expected 1/dt divided by a whole number (100, 50, 33.333, 25, … Hz)",
+        ],
+    );
+}
+
+#[test]
+fn control_rates_that_divide_the_physics_rate_are_valid() {
+    for rate in ["100.0", "50.0", "25", "20.0", "1.0"] {
+        let text = mutate(
+            "duration = 1.0",
+            &format!("duration = 1.0\ncontrol_rate = {rate}"),
+        );
+        let w = World::parse(&text, "w.toml").expect("a dividing control rate is valid");
+        let every = (100.0 / w.simulation.control_rate.unwrap()).round() as u64;
+        assert_eq!(w.control_every(), every, "control_rate = {rate}");
+    }
+}
+
+#[test]
 fn eps_zero() {
     assert_errors(
         "eps = 0.01",
@@ -1065,6 +1101,22 @@ fn a_step_too_coarse_for_the_gains_is_warned_about() {
     );
     assert_eq!(
         warnings_of(&mutate("dt = 0.01", "dt = 0.1")),
+        Vec::<String>::new()
+    );
+}
+
+#[test]
+fn a_control_period_too_coarse_for_the_gains_is_warned_about() {
+    // At dt = 0.01 the law steps every 15 ticks at 100/15 Hz: 0.15 s, as above.
+    assert_eq!(
+        warnings_of(&mutate("duration = 1.0", "duration = 1.0\ncontrol_rate = 6.666666666666667")),
+        ["warning: w.toml:7:16: `simulation.control_rate`: is 6.666666666666667 Hz, a control period of 0.15 s, above 0.4 × the step bound 0.2533 s of agent 0 (2m/(c_sigma + d + m·(c1 + c2·ζ1 + k)) with m = 1 kg, d = 0 N·s/m): the discrete law may oscillate or not settle; expected dt ≤ 0.1013"]
+    );
+    assert_eq!(
+        warnings_of(&mutate(
+            "duration = 1.0",
+            "duration = 1.0\ncontrol_rate = 10.0"
+        )),
         Vec::<String>::new()
     );
 }
