@@ -227,6 +227,8 @@ pub struct Simulation {
     /// Ticks per control tick (`control_rate`): perception and the
     /// controller run on ticks `k` with `k % control_every == 0`.
     control_every: u64,
+    /// Whether this tick perceived (a control tick, or every tick without `control_rate`).
+    perceived: bool,
 }
 
 impl Simulation {
@@ -298,6 +300,7 @@ impl Simulation {
             sensed: Vec::new(),
             limited: false,
             control_every: world.control_every(),
+            perceived: false,
             world,
         }
     }
@@ -470,6 +473,7 @@ impl Simulation {
         let read = lap.split();
         // Step 2: perceive (moving obstacles where they are at t).
         self.failing = self.update_live(t);
+        self.perceived = perceive;
         if perceive {
             self.obstacles.move_to(t);
             self.perceive();
@@ -607,8 +611,29 @@ impl Simulation {
         Ok(())
     }
 
+    /// Each agent's nearest other agent for the `min_separation` check. When
+    /// this tick's perception found it for the separation mission over every
+    /// agent (all live, no `sensing_range` cutting it) it is that answer:
+    /// the same positions and radii, and `AgentMap`'s search gives the cold
+    /// answer bit for bit whatever the hint, so no second map is built.
+    fn separations_now(&mut self) {
+        let separating = self
+            .world
+            .missions
+            .priority
+            .contains(&crate::world::MissionKind::Separation);
+        let all_live = self.live.iter().all(|&l| l);
+        if self.perceived && separating && all_live && !self.limited {
+            for (s, n) in self.separations.iter_mut().zip(&self.near_agent) {
+                *s = n.map(|n| (n.clearance, n.obstacle));
+            }
+        } else {
+            nearest_agents(&self.q_true, &self.radii, &mut self.separations);
+        }
+    }
+
     fn record(&mut self, t: f64) -> Metrics {
-        let (reference, desired) = (&self.reference, &self.desired);
+        let desired = &self.desired;
         let (q_true, v_true, q, v) = (&self.q_true, &self.v_true, &self.q, &self.v);
         let (near, live, commands) = (&self.near, &self.live, &self.commands);
         let noisy = self.sensor.is_some();
@@ -638,13 +663,13 @@ impl Simulation {
             }
         }
         if self.world.checks.min_separation.is_some() {
-            nearest_agents(&self.q_true, &self.radii, &mut self.separations);
+            self.separations_now();
             for (a, s) in self.ticks.iter_mut().zip(&self.separations) {
                 a.nearest_agent = *s;
             }
         }
         m.barycenter_error = (crate::control::missions::mean(&self.q_true)
-            - reference.desired_barycenter(t))
+            - self.reference.desired_barycenter(t))
         .length();
         m
     }
