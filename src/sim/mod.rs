@@ -334,7 +334,7 @@ impl Simulation {
     /// Between control ticks (`control_rate`) only steps 1 and 10 run, on the
     /// held forces.
     pub fn step(&mut self) -> Result<Tick<'_>, NonFinite> {
-        let control = self.k % self.control_every == 0;
+        let control = self.k.is_multiple_of(self.control_every);
         let (k, t, mut lap, sensed) = self.sense(control);
         if control {
             self.control(t);
