@@ -184,3 +184,28 @@ fn coarse_step(w: &World, out: &mut Problems) {
 fn digits4(v: f64) -> String {
     show(format!("{v:.3e}").parse().unwrap_or(v))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn world(controller: &str) -> World {
+        let text = format!(
+            "name = \"t\"\n[simulation]\nduration = 1.0\n[controller]\n{controller}\n\
+             [formation]\npoints = [[0.0, 0.0]]\nvelocity = [0.0, 0.0]\n\
+             [[agents]]\nstart = [0.0, 0.0]\n"
+        );
+        World::parse(&text, "t.toml").unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    #[test]
+    fn orcas_step_bound_has_the_nftsm_surface_and_its_own_preferred_velocity_gain() {
+        let w = world("kind = \"orca\"\n[controller.orca]\ngain = 10.0");
+        let k = &w.controller;
+        let zeta1 = (2.0 - k.r()) * k.eps.powf(k.r() - 1.0);
+        let expected = 2.0 / (k.c_sigma + (k.c1 + k.c2 * zeta1 + 10.0));
+        assert!((step_bound(&w, 1.0, 0.0) - expected).abs() < 1e-15);
+        // The missions' gains (0.5) do not enter: the NSB law's bound is larger.
+        assert!(step_bound(&world("kind = \"nftsm\""), 1.0, 0.0) > 1.1 * expected);
+    }
+}
