@@ -202,6 +202,42 @@ fn least_violating(nominal: Vec2, rows: &[HalfPlane], bound: f64) -> Vec2 {
         .map_or(clamp_box(u, bound), |u| clamp_box(u, bound))
 }
 
+/// Live agents bucketed in square cells of side `cell`, sorted by cell: the
+/// agents within `cell` of a point are in the 3×3 cells round it. O(n log n)
+/// to build, O(log n + found) a query: no pass over pairs.
+#[derive(Debug, Default)]
+struct Grid {
+    cell: f64,
+    cells: Vec<((i64, i64), usize)>,
+}
+
+impl Grid {
+    fn key(&self, p: Vec2) -> (i64, i64) {
+        ((p.x / self.cell).floor() as i64, (p.y / self.cell).floor() as i64)
+    }
+
+    fn build(&mut self, q: &[Vec2], live: &[bool], cell: f64) {
+        self.cell = cell;
+        self.cells.clear();
+        let keyed = (0..q.len()).filter(|&i| live[i]).map(|i| (self.key(q[i]), i));
+        self.cells.extend(keyed.collect::<Vec<_>>());
+        self.cells.sort_unstable();
+    }
+
+    /// The agents in the 3×3 cells round `p`, in index order within each cell.
+    fn around(&self, p: Vec2, out: &mut Vec<usize>) {
+        out.clear();
+        let (cx, cy) = self.key(p);
+        for x in cx - 1..=cx + 1 {
+            for y in cy - 1..=cy + 1 {
+                let from = self.cells.partition_point(|&(k, _)| k < (x, y));
+                let found = self.cells[from..].iter().take_while(|&&(k, _)| k == (x, y));
+                out.extend(found.map(|&(_, i)| i));
+            }
+        }
+    }
+}
+
 /// An agent's nominal model: mass and damping from the world.
 #[derive(Debug, Clone, Copy)]
 struct Model {
@@ -214,8 +250,12 @@ pub(crate) struct Cbf {
     model: Vec<Model>,
     infeasible_ticks: Vec<u64>,
     rows: Vec<HalfPlane>,
-    /// Per agent, the agents whose nearest agent it is (this tick).
-    followers: Vec<Vec<usize>>,
+    /// The live agents by cell, this tick's pair distance, a query's agents.
+    grid: Grid,
+    pair_reach: f64,
+    near: Vec<usize>,
+    /// `network.sensing_range`: no agent farther is seen (`inf` without one).
+    sensing_range: f64,
     /// The smallest `max_force/m` of any agent: how far perception must look.
     slowest_brake: f64,
 }
@@ -233,7 +273,10 @@ impl Cbf {
         Self {
             k: world.controller.cbf.clone(),
             infeasible_ticks: vec![0; model.len()],
-            followers: vec![Vec::new(); model.len()],
+            grid: Grid::default(),
+            pair_reach: 0.0,
+            near: Vec::new(),
+            sensing_range: world.network.sensing_range,
             slowest_brake: world
                 .agents
                 .iter()
@@ -281,8 +324,8 @@ impl Cbf {
         (HalfPlane { a: -n.away, b }, barrier.h())
     }
 
-    /// The constraint of neighbour `j` at `clearance`, `away` the unit vector
-    /// from it towards this agent, moving at `v_j`. Both ends of every edge
+    /// The constraint of agent `j` at `clearance`, `away` the unit vector
+    /// from it towards this agent, moving at `v_j`. Both ends of every pair
     /// filter it (see [`Cbf::neighbours`]), so the paper's split applies:
     /// `A = ū_i + ū_j`, each taking its share `ū_i/(ū_i + ū_j)` of the bound.
     fn agent_row(&self, me: &Agent, j: usize, clearance: f64, away: Vec2, v_j: Vec2) -> (HalfPlane, f64) {
@@ -301,19 +344,22 @@ impl Cbf {
         (HalfPlane { a: -away, b: share * pair }, barrier.h())
     }
 
-    /// Each agent's neighbours are the edges of the symmetrised nearest-agent
-    /// graph: its nearest agent and every agent whose nearest it is (at most
-    /// a handful in the plane). O(n) per tick, and every edge is seen from
-    /// both ends, which the split of [`Cbf::agent_row`] needs.
+    /// This tick's pair distance and the grid of live agents it is found by.
+    /// Pairs within `R = max(reach, D_s + 2 v_max²/ū_min)` of clearance are
+    /// constrained: twice the braking distance of the fastest closing speed
+    /// `2 v_max` at the slowest pair's braking `2 ū_min`. `R` is one number
+    /// for every agent and the positions are the ones every agent reads, so
+    /// both ends of a pair see it, which the split of [`Cbf::agent_row`] needs.
     fn neighbours(&mut self, input: &ControlInput) {
-        for f in &mut self.followers {
-            f.clear();
-        }
-        for (k, n) in input.seen.nearest_agent.iter().enumerate() {
-            if let Some(n) = n.filter(|_| input.seen.live[k]) {
-                self.followers[n.obstacle].push(k);
-            }
-        }
+        let live = input.seen.live;
+        let v_max = (0..live.len())
+            .filter(|&i| live[i])
+            .map(|i| input.v[i].length())
+            .fold(0.0, f64::max);
+        let safe = self.k.safe_distance_agent;
+        self.pair_reach = self.k.reach.max(safe + 2.0 * v_max * v_max / self.slowest_brake);
+        let widest = input.radius.iter().copied().fold(0.0, f64::max);
+        self.grid.build(input.q, live, self.pair_reach + 2.0 * widest);
     }
 
     /// Obstacles beyond `reach` get a constraint too while they are within
@@ -340,21 +386,21 @@ impl Cbf {
                 h_min = h_min.min(h);
             }
         }
-        // Every edge, however far: far ones are inactive and cost one dot product.
-        let nearest = seen.nearest_agent.get(me.i).copied().flatten();
-        let edges = nearest.map(|n| (n.obstacle, n.clearance, n.away, n.velocity));
-        let followers = self.followers[me.i].iter().filter_map(|&k| {
-            let n = seen.nearest_agent[k]?;
-            // `k`'s view of this agent: the vector away points from here to `k`.
-            let twice = nearest.is_some_and(|m| m.obstacle == k);
-            (!twice).then(|| (k, n.clearance, -n.away, me.input.v[k]))
-        });
-        let edges: Vec<_> = edges.into_iter().chain(followers).collect();
-        for (j, clearance, away, v_j) in edges {
-            let (row, h) = self.agent_row(me, j, clearance, away, v_j);
+        let input = me.input;
+        let mut near = std::mem::take(&mut self.near);
+        self.grid.around(input.q[me.i], &mut near);
+        for &j in near.iter().filter(|&&j| j != me.i) {
+            let dp = input.q[me.i] - input.q[j];
+            let centres = dp.length();
+            let clearance = centres - input.radius[me.i] - input.radius[j];
+            if clearance > self.pair_reach.min(self.sensing_range) || centres == 0.0 {
+                continue;
+            }
+            let (row, h) = self.agent_row(me, j, clearance, dp / centres, input.v[j]);
             rows.push(row);
             h_min = h_min.min(h);
         }
+        self.near = near;
         self.rows = rows;
         if h_min.is_finite() {
             h_min
@@ -474,6 +520,32 @@ mod tests {
             panic!("{got:?}")
         };
         assert!((u - Vec2::new(2.0, 0.5)).length() < 1e-5, "{u:?}");
+    }
+
+    #[test]
+    fn the_grid_finds_every_agent_within_a_cell_and_skips_the_failed() {
+        let q = [
+            Vec2::new(0.0, 0.0),
+            Vec2::new(2.9, 0.0),
+            Vec2::new(-0.5, -2.9),
+            Vec2::new(6.5, 0.0),
+            Vec2::new(0.1, 0.1),
+        ];
+        let mut grid = Grid::default();
+        grid.build(&q, &[true, true, true, true, false], 3.0);
+        let mut near = Vec::new();
+        grid.around(q[0], &mut near);
+        near.sort_unstable();
+        // 1 and 2 are within a cell of 0 (across cell borders); 3 is two cells
+        // away; 4 has failed (it is an obstacle to perception).
+        assert_eq!(near, [0, 1, 2]);
+        // Every pair within the cell side is found, by brute force over pairs.
+        for i in 0..4 {
+            grid.around(q[i], &mut near);
+            for j in (0..4).filter(|&j| (q[i] - q[j]).length() <= 3.0) {
+                assert!(near.contains(&j), "{i} misses {j}");
+            }
+        }
     }
 
     /// `h` of two discs with centres `dp` apart, `D_s` = `ds` between centres.

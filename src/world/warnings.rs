@@ -32,13 +32,6 @@ fn cbf_unused(w: &World, out: &mut Problems) {
     if w.controller.kind != ControllerKind::Cbf {
         return;
     }
-    let separation = w.missions.priority.contains(&super::MissionKind::Separation);
-    if w.agents.len() > 1 && !separation {
-        out.push((
-            "controller.cbf.safe_distance_agent".into(),
-            "has no effect: agents perceive each other only with \"separation\" in `missions.priority`, so `cbf` has no agent barrier".into(),
-        ));
-    }
     if w.network.is_distributed() {
         out.push((
             "network".into(),

@@ -97,6 +97,11 @@ fn a_head_on_pair_keeps_the_agent_safe_distance() {
     );
     assert!(s.collisions.is_empty(), "{:?}", s.collisions);
     assert!(separation >= 1.0, "{separation}");
+    // cbf finds its neighbours itself: the same without the separation mission.
+    let alone = HEAD_ON.replace("[\"separation\", \"motion\"]", "[\"motion\"]");
+    let (o, _) = run_and_read(world(&alone), None, None, dir.path());
+    let separation = smallest(&o.summary, |a| a.min_separation.map(|e| e.value));
+    assert!(separation >= 1.0, "{separation}");
     // Without the agent barrier (apf, no agent push) the two collide.
     let (o, _) = run_and_read(world(HEAD_ON), Some(ControllerKind::Apf), None, dir.path());
     let separation = smallest(&o.summary, |a| a.min_separation.map(|e| e.value));
@@ -178,14 +183,11 @@ fn a_bad_cbf_key_is_a_located_error() {
         shown(&errors),
         "error: w.toml:9:9: `controller.cbf.reach`: is 1 m, not beyond the safe distance 1.5 m; expected reach > safe_distance and > safe_distance_agent"
     );
-    // Without separation the agents are not perceived: said, not ignored.
-    let text = HEAD_ON.replace("[\"separation\", \"motion\"]", "[\"motion\"]");
-    let w = world(&text);
-    let warned = w.warnings.iter().map(|e| e.to_string()).collect::<Vec<_>>();
+    // What cbf does not use is said at validation: the communication graph.
+    let text = format!("{HEAD_ON}[network]\nkind = \"edges\"\nedges = [[0, 1]]\nleaders = [0]\n");
+    let warned: Vec<String> = world(&text).warnings.iter().map(|e| e.to_string()).collect();
     assert!(
-        warned
-            .iter()
-            .any(|m| m.contains("`controller.cbf.safe_distance_agent`: has no effect")),
+        warned.iter().any(|m| m.contains("`network`: is not used by `cbf`")),
         "{warned:?}"
     );
 }
