@@ -28,7 +28,12 @@ const FEASIBLE_SLACK: f64 = 1e-9;
 /// tick (m/s, 0 with no constraint), the number of barrier constraints, 1
 /// when this tick's QP was infeasible (the events and summary read
 /// `infeasible`), and the agent's infeasible ticks so far.
-const LOGGED: &[&str] = &["barrier_min", "constraints", "infeasible", "infeasible_ticks"];
+const LOGGED: &[&str] = &[
+    "barrier_min",
+    "constraints",
+    "infeasible",
+    "infeasible_ticks",
+];
 
 /// One barrier: a pair (agent and obstacle, or two agents) at `gap` beyond
 /// its safe distance, `away` the unit vector from the other towards the
@@ -198,8 +203,7 @@ fn least_violating(nominal: Vec2, rows: &[HalfPlane], bound: f64) -> Vec2 {
     let (u, delta) = (Vec2::new(x[0], x[1]), x[2].max(0.0));
     // A hair of slack past δ so the second problem is strictly feasible.
     let slack = delta * (1.0 + 1e-6) + 1e-9;
-    qp(nominal, rows, bound, slack)
-        .map_or(clamp_box(u, bound), |u| clamp_box(u, bound))
+    qp(nominal, rows, bound, slack).map_or(clamp_box(u, bound), |u| clamp_box(u, bound))
 }
 
 /// Live agents bucketed in square cells of side `cell`, sorted by cell: the
@@ -213,13 +217,18 @@ struct Grid {
 
 impl Grid {
     fn key(&self, p: Vec2) -> (i64, i64) {
-        ((p.x / self.cell).floor() as i64, (p.y / self.cell).floor() as i64)
+        (
+            (p.x / self.cell).floor() as i64,
+            (p.y / self.cell).floor() as i64,
+        )
     }
 
     fn build(&mut self, q: &[Vec2], live: &[bool], cell: f64) {
         self.cell = cell;
         self.cells.clear();
-        let keyed = (0..q.len()).filter(|&i| live[i]).map(|i| (self.key(q[i]), i));
+        let keyed = (0..q.len())
+            .filter(|&i| live[i])
+            .map(|i| (self.key(q[i]), i));
         self.cells.extend(keyed.collect::<Vec<_>>());
         self.cells.sort_unstable();
     }
@@ -328,7 +337,14 @@ impl Cbf {
     /// from it towards this agent, moving at `v_j`. Both ends of every pair
     /// filter it (see [`Cbf::neighbours`]), so the paper's split applies:
     /// `A = ū_i + ū_j`, each taking its share `ū_i/(ū_i + ū_j)` of the bound.
-    fn agent_row(&self, me: &Agent, j: usize, clearance: f64, away: Vec2, v_j: Vec2) -> (HalfPlane, f64) {
+    fn agent_row(
+        &self,
+        me: &Agent,
+        j: usize,
+        clearance: f64,
+        away: Vec2,
+        v_j: Vec2,
+    ) -> (HalfPlane, f64) {
         let input = me.input;
         let centres = clearance + input.radius[me.i] + input.radius[j];
         let other = self.brake(input, j);
@@ -341,7 +357,13 @@ impl Cbf {
         };
         let pair = barrier.bound(self.k.gamma) + away.dot(me.drift - self.damping_drift(j, v_j));
         let share = me.brake / (me.brake + other);
-        (HalfPlane { a: -away, b: share * pair }, barrier.h())
+        (
+            HalfPlane {
+                a: -away,
+                b: share * pair,
+            },
+            barrier.h(),
+        )
     }
 
     /// This tick's pair distance and the grid of live agents it is found by.
@@ -357,9 +379,13 @@ impl Cbf {
             .map(|i| input.v[i].length())
             .fold(0.0, f64::max);
         let safe = self.k.safe_distance_agent;
-        self.pair_reach = self.k.reach.max(safe + 2.0 * v_max * v_max / self.slowest_brake);
+        self.pair_reach = self
+            .k
+            .reach
+            .max(safe + 2.0 * v_max * v_max / self.slowest_brake);
         let widest = input.radius.iter().copied().fold(0.0, f64::max);
-        self.grid.build(input.q, live, self.pair_reach + 2.0 * widest);
+        self.grid
+            .build(input.q, live, self.pair_reach + 2.0 * widest);
     }
 
     /// Obstacles beyond `reach` get a constraint too while they are within
@@ -446,7 +472,8 @@ impl FormationController for Cbf {
             let u = solved.input();
             let bound = input.max_force[i];
             o.force = clamp_box(self.model[i].mass * u, bound);
-            let at_box = u.x.abs() >= me.brake * (1.0 - 1e-9) || u.y.abs() >= me.brake * (1.0 - 1e-9);
+            let at_box =
+                u.x.abs() >= me.brake * (1.0 - 1e-9) || u.y.abs() >= me.brake * (1.0 - 1e-9);
             o.saturated = at_box && u != nominal;
             o.avoiding = self.rows.iter().any(|r| r.a.dot(u) >= r.b - 1e-6) && u != nominal;
             let rows = self.rows.len() as f64;
@@ -505,7 +532,10 @@ mod tests {
         ];
         let got = filter(Vec2::new(3.0, 3.0), &rows, 10.0);
         assert!(matches!(got, Filtered::Solved(_)), "{got:?}");
-        assert!((got.input() - Vec2::new(1.0, 1.0)).length() < 1e-6, "{got:?}");
+        assert!(
+            (got.input() - Vec2::new(1.0, 1.0)).length() < 1e-6,
+            "{got:?}"
+        );
     }
 
     #[test]
@@ -562,7 +592,11 @@ mod tests {
     #[test]
     fn the_barriers_derivative_matches_finite_differences() {
         // Two discs closing at an angle, relative acceleration `da`.
-        let (p0, v0, da) = (Vec2::new(3.0, 1.0), Vec2::new(-1.5, 0.4), Vec2::new(0.3, -0.7));
+        let (p0, v0, da) = (
+            Vec2::new(3.0, 1.0),
+            Vec2::new(-1.5, 0.4),
+            Vec2::new(0.3, -0.7),
+        );
         let (ds, brake) = (1.2, 2.5);
         let at = |t: f64| discs(p0 + v0 * t + 0.5 * da * t * t, v0 + da * t, ds, brake).h();
         let eps = 1e-5;

@@ -10,8 +10,8 @@
 
 pub(crate) mod adaptation;
 mod apf;
-mod cbf;
 mod avoidance;
+mod cbf;
 mod controller;
 mod distributed;
 pub(crate) mod law;

@@ -185,9 +185,15 @@ fn a_bad_cbf_key_is_a_located_error() {
     );
     // What cbf does not use is said at validation: the communication graph.
     let text = format!("{HEAD_ON}[network]\nkind = \"edges\"\nedges = [[0, 1]]\nleaders = [0]\n");
-    let warned: Vec<String> = world(&text).warnings.iter().map(|e| e.to_string()).collect();
+    let warned: Vec<String> = world(&text)
+        .warnings
+        .iter()
+        .map(|e| e.to_string())
+        .collect();
     assert!(
-        warned.iter().any(|m| m.contains("`network`: is not used by `cbf`")),
+        warned
+            .iter()
+            .any(|m| m.contains("`network`: is not used by `cbf`")),
         "{warned:?}"
     );
 }
@@ -215,5 +221,8 @@ fn cbf_keys_are_sweepable_and_written_out_only_when_set() {
     assert!(!world(HEAD_ON).to_toml().contains("[controller.cbf]"));
     let problems = set("controller.cbf.safe_distance", (-1.0).into()).unwrap_err();
     assert_eq!(problems.len(), 1, "{problems:?}");
-    assert_eq!(problems[0].key.as_deref(), Some("controller.cbf.safe_distance"));
+    assert_eq!(
+        problems[0].key.as_deref(),
+        Some("controller.cbf.safe_distance")
+    );
 }
