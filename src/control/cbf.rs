@@ -28,7 +28,12 @@ const FEASIBLE_SLACK: f64 = 1e-9;
 /// tick (m/s, 0 with no constraint), the number of barrier constraints, 1
 /// when this tick's QP was infeasible (the events and summary read
 /// `infeasible`), and the agent's infeasible ticks so far.
-const LOGGED: &[&str] = &["barrier_min", "constraints", "infeasible", "infeasible_ticks"];
+const LOGGED: &[&str] = &[
+    "barrier_min",
+    "constraints",
+    "infeasible",
+    "infeasible_ticks",
+];
 
 /// One barrier: a pair (agent and obstacle, or two agents) at `gap` beyond
 /// its safe distance, `away` the unit vector from the other towards the
@@ -198,8 +203,48 @@ fn least_violating(nominal: Vec2, rows: &[HalfPlane], bound: f64) -> Vec2 {
     let (u, delta) = (Vec2::new(x[0], x[1]), x[2].max(0.0));
     // A hair of slack past δ so the second problem is strictly feasible.
     let slack = delta * (1.0 + 1e-6) + 1e-9;
-    qp(nominal, rows, bound, slack)
-        .map_or(clamp_box(u, bound), |u| clamp_box(u, bound))
+    qp(nominal, rows, bound, slack).map_or(clamp_box(u, bound), |u| clamp_box(u, bound))
+}
+
+/// Live agents bucketed in square cells of side `cell`, sorted by cell: the
+/// agents within `cell` of a point are in the 3×3 cells round it. O(n log n)
+/// to build, O(log n + found) a query: no pass over pairs.
+#[derive(Debug, Default)]
+struct Grid {
+    cell: f64,
+    cells: Vec<((i64, i64), usize)>,
+}
+
+impl Grid {
+    fn key(&self, p: Vec2) -> (i64, i64) {
+        (
+            (p.x / self.cell).floor() as i64,
+            (p.y / self.cell).floor() as i64,
+        )
+    }
+
+    fn build(&mut self, q: &[Vec2], live: &[bool], cell: f64) {
+        self.cell = cell;
+        self.cells.clear();
+        let keyed = (0..q.len())
+            .filter(|&i| live[i])
+            .map(|i| (self.key(q[i]), i));
+        self.cells.extend(keyed.collect::<Vec<_>>());
+        self.cells.sort_unstable();
+    }
+
+    /// The agents in the 3×3 cells round `p`, in index order within each cell.
+    fn around(&self, p: Vec2, out: &mut Vec<usize>) {
+        out.clear();
+        let (cx, cy) = self.key(p);
+        for x in cx - 1..=cx + 1 {
+            for y in cy - 1..=cy + 1 {
+                let from = self.cells.partition_point(|&(k, _)| k < (x, y));
+                let found = self.cells[from..].iter().take_while(|&&(k, _)| k == (x, y));
+                out.extend(found.map(|&(_, i)| i));
+            }
+        }
+    }
 }
 
 /// An agent's nominal model: mass and damping from the world.
@@ -214,8 +259,12 @@ pub(crate) struct Cbf {
     model: Vec<Model>,
     infeasible_ticks: Vec<u64>,
     rows: Vec<HalfPlane>,
-    /// Per agent, the agents whose nearest agent it is (this tick).
-    followers: Vec<Vec<usize>>,
+    /// The live agents by cell, this tick's pair distance, a query's agents.
+    grid: Grid,
+    pair_reach: f64,
+    near: Vec<usize>,
+    /// `network.sensing_range`: no agent farther is seen (`inf` without one).
+    sensing_range: f64,
     /// The smallest `max_force/m` of any agent: how far perception must look.
     slowest_brake: f64,
 }
@@ -233,7 +282,10 @@ impl Cbf {
         Self {
             k: world.controller.cbf.clone(),
             infeasible_ticks: vec![0; model.len()],
-            followers: vec![Vec::new(); model.len()],
+            grid: Grid::default(),
+            pair_reach: 0.0,
+            near: Vec::new(),
+            sensing_range: world.network.sensing_range,
             slowest_brake: world
                 .agents
                 .iter()
@@ -281,11 +333,18 @@ impl Cbf {
         (HalfPlane { a: -n.away, b }, barrier.h())
     }
 
-    /// The constraint of neighbour `j` at `clearance`, `away` the unit vector
-    /// from it towards this agent, moving at `v_j`. Both ends of every edge
+    /// The constraint of agent `j` at `clearance`, `away` the unit vector
+    /// from it towards this agent, moving at `v_j`. Both ends of every pair
     /// filter it (see [`Cbf::neighbours`]), so the paper's split applies:
     /// `A = ū_i + ū_j`, each taking its share `ū_i/(ū_i + ū_j)` of the bound.
-    fn agent_row(&self, me: &Agent, j: usize, clearance: f64, away: Vec2, v_j: Vec2) -> (HalfPlane, f64) {
+    fn agent_row(
+        &self,
+        me: &Agent,
+        j: usize,
+        clearance: f64,
+        away: Vec2,
+        v_j: Vec2,
+    ) -> (HalfPlane, f64) {
         let input = me.input;
         let centres = clearance + input.radius[me.i] + input.radius[j];
         let other = self.brake(input, j);
@@ -298,22 +357,35 @@ impl Cbf {
         };
         let pair = barrier.bound(self.k.gamma) + away.dot(me.drift - self.damping_drift(j, v_j));
         let share = me.brake / (me.brake + other);
-        (HalfPlane { a: -away, b: share * pair }, barrier.h())
+        (
+            HalfPlane {
+                a: -away,
+                b: share * pair,
+            },
+            barrier.h(),
+        )
     }
 
-    /// Each agent's neighbours are the edges of the symmetrised nearest-agent
-    /// graph: its nearest agent and every agent whose nearest it is (at most
-    /// a handful in the plane). O(n) per tick, and every edge is seen from
-    /// both ends, which the split of [`Cbf::agent_row`] needs.
+    /// This tick's pair distance and the grid of live agents it is found by.
+    /// Pairs within `R = max(reach, D_s + 2 v_max²/ū_min)` of clearance are
+    /// constrained: twice the braking distance of the fastest closing speed
+    /// `2 v_max` at the slowest pair's braking `2 ū_min`. `R` is one number
+    /// for every agent and the positions are the ones every agent reads, so
+    /// both ends of a pair see it, which the split of [`Cbf::agent_row`] needs.
     fn neighbours(&mut self, input: &ControlInput) {
-        for f in &mut self.followers {
-            f.clear();
-        }
-        for (k, n) in input.seen.nearest_agent.iter().enumerate() {
-            if let Some(n) = n.filter(|_| input.seen.live[k]) {
-                self.followers[n.obstacle].push(k);
-            }
-        }
+        let live = input.seen.live;
+        let v_max = (0..live.len())
+            .filter(|&i| live[i])
+            .map(|i| input.v[i].length())
+            .fold(0.0, f64::max);
+        let safe = self.k.safe_distance_agent;
+        self.pair_reach = self
+            .k
+            .reach
+            .max(safe + 2.0 * v_max * v_max / self.slowest_brake);
+        let widest = input.radius.iter().copied().fold(0.0, f64::max);
+        self.grid
+            .build(input.q, live, self.pair_reach + 2.0 * widest);
     }
 
     /// Obstacles beyond `reach` get a constraint too while they are within
@@ -340,21 +412,21 @@ impl Cbf {
                 h_min = h_min.min(h);
             }
         }
-        // Every edge, however far: far ones are inactive and cost one dot product.
-        let nearest = seen.nearest_agent.get(me.i).copied().flatten();
-        let edges = nearest.map(|n| (n.obstacle, n.clearance, n.away, n.velocity));
-        let followers = self.followers[me.i].iter().filter_map(|&k| {
-            let n = seen.nearest_agent[k]?;
-            // `k`'s view of this agent: the vector away points from here to `k`.
-            let twice = nearest.is_some_and(|m| m.obstacle == k);
-            (!twice).then(|| (k, n.clearance, -n.away, me.input.v[k]))
-        });
-        let edges: Vec<_> = edges.into_iter().chain(followers).collect();
-        for (j, clearance, away, v_j) in edges {
-            let (row, h) = self.agent_row(me, j, clearance, away, v_j);
+        let input = me.input;
+        let mut near = std::mem::take(&mut self.near);
+        self.grid.around(input.q[me.i], &mut near);
+        for &j in near.iter().filter(|&&j| j != me.i) {
+            let dp = input.q[me.i] - input.q[j];
+            let centres = dp.length();
+            let clearance = centres - input.radius[me.i] - input.radius[j];
+            if clearance > self.pair_reach.min(self.sensing_range) || centres == 0.0 {
+                continue;
+            }
+            let (row, h) = self.agent_row(me, j, clearance, dp / centres, input.v[j]);
             rows.push(row);
             h_min = h_min.min(h);
         }
+        self.near = near;
         self.rows = rows;
         if h_min.is_finite() {
             h_min
@@ -400,7 +472,8 @@ impl FormationController for Cbf {
             let u = solved.input();
             let bound = input.max_force[i];
             o.force = clamp_box(self.model[i].mass * u, bound);
-            let at_box = u.x.abs() >= me.brake * (1.0 - 1e-9) || u.y.abs() >= me.brake * (1.0 - 1e-9);
+            let at_box =
+                u.x.abs() >= me.brake * (1.0 - 1e-9) || u.y.abs() >= me.brake * (1.0 - 1e-9);
             o.saturated = at_box && u != nominal;
             o.avoiding = self.rows.iter().any(|r| r.a.dot(u) >= r.b - 1e-6) && u != nominal;
             let rows = self.rows.len() as f64;
@@ -459,7 +532,10 @@ mod tests {
         ];
         let got = filter(Vec2::new(3.0, 3.0), &rows, 10.0);
         assert!(matches!(got, Filtered::Solved(_)), "{got:?}");
-        assert!((got.input() - Vec2::new(1.0, 1.0)).length() < 1e-6, "{got:?}");
+        assert!(
+            (got.input() - Vec2::new(1.0, 1.0)).length() < 1e-6,
+            "{got:?}"
+        );
     }
 
     #[test]
@@ -476,6 +552,32 @@ mod tests {
         assert!((u - Vec2::new(2.0, 0.5)).length() < 1e-5, "{u:?}");
     }
 
+    #[test]
+    fn the_grid_finds_every_agent_within_a_cell_and_skips_the_failed() {
+        let q = [
+            Vec2::new(0.0, 0.0),
+            Vec2::new(2.9, 0.0),
+            Vec2::new(-0.5, -2.9),
+            Vec2::new(6.5, 0.0),
+            Vec2::new(0.1, 0.1),
+        ];
+        let mut grid = Grid::default();
+        grid.build(&q, &[true, true, true, true, false], 3.0);
+        let mut near = Vec::new();
+        grid.around(q[0], &mut near);
+        near.sort_unstable();
+        // 1 and 2 are within a cell of 0 (across cell borders); 3 is two cells
+        // away; 4 has failed (it is an obstacle to perception).
+        assert_eq!(near, [0, 1, 2]);
+        // Every pair within the cell side is found, by brute force over pairs.
+        for i in 0..4 {
+            grid.around(q[i], &mut near);
+            for j in (0..4).filter(|&j| (q[i] - q[j]).length() <= 3.0) {
+                assert!(near.contains(&j), "{i} misses {j}");
+            }
+        }
+    }
+
     /// `h` of two discs with centres `dp` apart, `D_s` = `ds` between centres.
     fn discs(dp: Vec2, dv: Vec2, ds: f64, brake: f64) -> Barrier {
         Barrier {
@@ -490,7 +592,11 @@ mod tests {
     #[test]
     fn the_barriers_derivative_matches_finite_differences() {
         // Two discs closing at an angle, relative acceleration `da`.
-        let (p0, v0, da) = (Vec2::new(3.0, 1.0), Vec2::new(-1.5, 0.4), Vec2::new(0.3, -0.7));
+        let (p0, v0, da) = (
+            Vec2::new(3.0, 1.0),
+            Vec2::new(-1.5, 0.4),
+            Vec2::new(0.3, -0.7),
+        );
         let (ds, brake) = (1.2, 2.5);
         let at = |t: f64| discs(p0 + v0 * t + 0.5 * da * t * t, v0 + da * t, ds, brake).h();
         let eps = 1e-5;

@@ -97,6 +97,11 @@ fn a_head_on_pair_keeps_the_agent_safe_distance() {
     );
     assert!(s.collisions.is_empty(), "{:?}", s.collisions);
     assert!(separation >= 1.0, "{separation}");
+    // cbf finds its neighbours itself: the same without the separation mission.
+    let alone = HEAD_ON.replace("[\"separation\", \"motion\"]", "[\"motion\"]");
+    let (o, _) = run_and_read(world(&alone), None, None, dir.path());
+    let separation = smallest(&o.summary, |a| a.min_separation.map(|e| e.value));
+    assert!(separation >= 1.0, "{separation}");
     // Without the agent barrier (apf, no agent push) the two collide.
     let (o, _) = run_and_read(world(HEAD_ON), Some(ControllerKind::Apf), None, dir.path());
     let separation = smallest(&o.summary, |a| a.min_separation.map(|e| e.value));
@@ -178,14 +183,17 @@ fn a_bad_cbf_key_is_a_located_error() {
         shown(&errors),
         "error: w.toml:9:9: `controller.cbf.reach`: is 1 m, not beyond the safe distance 1.5 m; expected reach > safe_distance and > safe_distance_agent"
     );
-    // Without separation the agents are not perceived: said, not ignored.
-    let text = HEAD_ON.replace("[\"separation\", \"motion\"]", "[\"motion\"]");
-    let w = world(&text);
-    let warned = w.warnings.iter().map(|e| e.to_string()).collect::<Vec<_>>();
+    // What cbf does not use is said at validation: the communication graph.
+    let text = format!("{HEAD_ON}[network]\nkind = \"edges\"\nedges = [[0, 1]]\nleaders = [0]\n");
+    let warned: Vec<String> = world(&text)
+        .warnings
+        .iter()
+        .map(|e| e.to_string())
+        .collect();
     assert!(
         warned
             .iter()
-            .any(|m| m.contains("`controller.cbf.safe_distance_agent`: has no effect")),
+            .any(|m| m.contains("`network`: is not used by `cbf`")),
         "{warned:?}"
     );
 }
@@ -213,5 +221,60 @@ fn cbf_keys_are_sweepable_and_written_out_only_when_set() {
     assert!(!world(HEAD_ON).to_toml().contains("[controller.cbf]"));
     let problems = set("controller.cbf.safe_distance", (-1.0).into()).unwrap_err();
     assert_eq!(problems.len(), 1, "{problems:?}");
-    assert_eq!(problems[0].key.as_deref(), Some("controller.cbf.safe_distance"));
+    assert_eq!(
+        problems[0].key.as_deref(),
+        Some("controller.cbf.safe_distance")
+    );
+}
+
+/// Every parallel path (≥ 512 agents, `max_active = 2`, noise, a failed agent)
+/// under `cbf`, whose per-agent work runs on one thread.
+const MANY: &str = r#"name = "cbf-threads"
+[simulation]
+dt = 0.005
+duration = 0.4
+seed = 11
+log_rate = 50.0
+[controller]
+kind = "cbf"
+[noise]
+position = 0.01
+velocity = 0.02
+[missions.avoidance]
+max_active = 2
+[formation]
+shape = {kind = "grid", spacing = 4.0}
+velocity = [1.0, 0.0]
+[[agents]]
+start = [-10.0, 30.0]
+fail_at = 0.1
+[[agent_groups]]
+grid = {rows = 24, cols = 24, spacing = 3.0, origin = [0.0, 0.0]}
+[[obstacle_fields]]
+random = {count = 30, region = [[72.0, 0.0], [100.0, 69.0]], min_gap = 5.0, seed = 4}
+shape = "point"
+[checks]
+min_clearance = 0.0
+min_separation = 0.0
+"#;
+
+#[test]
+fn cbf_writes_the_same_log_bytes_on_one_and_two_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    let log_with = |threads: usize| {
+        let output = dir.path().join(format!("many-{threads}.mcap"));
+        let opts = nsbsim::run::RunOptions {
+            output: output.clone(),
+            command_line: "nsbsim run (cbf threads)".into(),
+            threads: Some(threads),
+            ..nsbsim::run::RunOptions::default()
+        };
+        let outcome = nsbsim::run::run(world(MANY), &opts).expect("the log is written");
+        (std::fs::read(&output).unwrap(), outcome.summary)
+    };
+    let (one, summary) = log_with(1);
+    let (two, _) = log_with(2);
+    assert_eq!(summary.agents.len(), 577);
+    assert_eq!(summary.controller, "cbf");
+    assert!(one == two, "the logs of 1 and 2 threads differ");
 }
