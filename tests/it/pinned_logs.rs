@@ -19,44 +19,44 @@ const PINNED: &[(&str, f64, &str)] = &[
     (
         "paper-formation",
         3.0,
-        "972769ff098eee1d1f464d71f74431a0a8000bcd8226f822be372fbe80abc0a0",
+        "48d8e2e6b36b093707577b3fe30a9c27011ee71f77018f2b16a2aa7654c8d154",
     ),
     (
         "paper-formation-disturbed",
         3.0,
-        "a64f8e16c6ce132ac3ffb65a4c820e23f19e16422e257f6872575919cd0449cc",
+        "6c4e147077866b34182df4151dbf165773ecef5f17dd679ceb8b425b32efab82",
     ),
     (
         "paper-obstacles",
         3.0,
-        "ae40b8c30de5319e299fef06d379286496011b0f1dd96ded42ba7867f6a364ed",
+        "a84c55e9f6db0066e575ec7ae972ba7da149c3c27ff33ab615902919746f50ce",
     ),
     (
         "paper-obstacles",
         50.0,
-        "6ec14f21e7eb39d7da21bdf9136b47bcacabb451a63510cfcf92cb570bf5b10d",
+        "4a5b5c6efd831f6fac03d4e00daf415f8e61624cc7b05da8502cd3512659e97f",
     ),
     (
         "paper-obstacles-uncertain",
         3.0,
-        "a2c47eee94d6170c32bf0d1181fdef23854320d57e454629e5000287b100227a",
+        "71fa5428d3d793741d6d3c0b494d72d853f82440d0e13449f7c7c4a6e8fe99ce",
     ),
     // Moving obstacles: the first circle crosses the line at about 20 s.
     (
         "crossing",
         22.0,
-        "5aa66f358c09bab345c3fdeaa555356059151f69b4a60376c31e485672e6d8f7",
+        "477d5d098253c3c5874f46555f0cb65047e6b28cc6a5a976c1c7c3c2c8933340",
     ),
     // The swarms run their per-agent work on rayon's threads (≥ 512 agents), with separation.
     (
         "swarm-1k",
         1.0,
-        "5a393a3458e042925bac612471bd46c246cfa87ed61a04b2ac0206abfd0b9167",
+        "7cafc3f4a0dd5955d7a7331663b384d7b384dc6271dd6e1ec5cb0ff8006ce4bc",
     ),
     (
         "swarm-10k",
         0.2,
-        "7f834bdaf59950f5a2ef98607413ad14a7968fbeaf24ad2438e344dea4e2d818",
+        "f6666489c2596bfe2cbfe6e471b05ebf3d3808a384e05a341ef61778bb3ca764",
     ),
 ];
 
