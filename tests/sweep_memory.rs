@@ -14,7 +14,7 @@ fn one_shard_of_a_million_runs_of_swarm_10k_plans_in_bounded_memory() {
     let seeds: Vec<String> = (0..1000).map(|i| i.to_string()).collect();
     // 1000 grid points × 1000 random samples; each run 2 ticks long.
     let text = format!(
-        "name = \"huge\"\nbase = \"{}\"\n[grid]\n\"simulation.duration\" = [0.01]\n\"simulation.seed\" = [{}]\n[random]\nsamples = 1000\nseed = 1\n\"controller.c_sigma\" = {{uniform = [2.0, 4.0]}}\n[outputs]\nkeep_logs = \"none\"\nmetrics = [\"final_error\"]\n",
+        "name = \"huge\"\nbase = \"{}\"\n[grid]\n\"simulation.duration\" = [0.04]\n\"simulation.seed\" = [{}]\n[random]\nsamples = 1000\nseed = 1\n\"controller.c_sigma\" = {{uniform = [2.0, 4.0]}}\n[outputs]\nkeep_logs = \"none\"\nmetrics = [\"final_error\"]\n",
         base.display(),
         seeds.join(", ")
     );
