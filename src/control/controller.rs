@@ -1,14 +1,13 @@
 //! The NSB/NFTSM controller, steps 1 and 3-9 of the spec, one tick at a time.
 
-use super::adaptation::{AdaptiveLaw, Regressor, Theta};
+use super::adaptation::Theta;
 use super::avoidance::{self, KeptSide, Repulsion, Tracking};
 use super::distributed::Distributed;
-use super::law::{control_law, LawGains};
+use super::inner_loop::InnerLoop;
 use super::missions::{self, TaskOutput};
 use super::seam::{ControlInput, ControlOutput, FormationController, Perceived};
-use super::sliding::Surface;
 use crate::geometry::Nearest;
-use crate::math::{clamp_length, each_agent_pair, Vec2};
+use crate::math::{each_agent_pair, Vec2};
 use crate::world::{ControllerKind, MissionKind, World};
 
 /// What the controller keeps between ticks, per agent.
@@ -59,13 +58,9 @@ struct Slot {
 /// during a tick (so agents can be computed on any thread).
 #[derive(Debug, Clone)]
 struct Rules {
-    dt: f64,
-    surface: Surface,
-    gains: LawGains,
-    law: AdaptiveLaw,
-    freeze_on_saturation: bool,
+    /// Steps 5-9.
+    inner: InnerLoop,
     speed_limit: Option<f64>,
-    accel_limit: Option<f64>,
     priority: Vec<MissionKind>,
     avoidance: Repulsion,
     /// `max_active`: up to this many obstacles give rows at once.
@@ -132,22 +127,8 @@ impl Controller {
             name: if terminal { "nftsm" } else { "asymptotic" },
             commands: vec![AgentCommand::default(); world.agents.len()],
             rules: Rules {
-                dt: world.control_period(),
-                surface: Surface::new(k.c1, if terminal { k.c2 } else { 0.0 }, k.r(), k.eps),
-                gains: LawGains {
-                    c_sigma: k.c_sigma,
-                    c_s: if terminal { k.c_s } else { 0.0 },
-                    s: k.s(),
-                },
-                law: AdaptiveLaw {
-                    gain: k.adapt_gain,
-                    leakage: k.leakage,
-                    min: k.theta_min,
-                    max: k.theta_max,
-                },
-                freeze_on_saturation: k.freeze_on_saturation,
+                inner: InnerLoop::of(world, terminal),
                 speed_limit: finite_limit(k.speed_limit),
-                accel_limit: finite_limit(k.accel_limit),
                 priority: m.priority.clone(),
                 avoidance: Repulsion::from_params(&m.avoidance, k.accel_limit),
                 max_active: m.avoidance.max_active(),
@@ -228,7 +209,7 @@ impl Controller {
 
     /// Step 10's reference update, after the physics step: `q_r,i ← q_r,i + dt·vr_i`.
     pub fn advance_references(&mut self) {
-        let dt = self.rules.dt;
+        let dt = self.rules.inner.dt;
         for st in &mut self.slots {
             st.state.q_r += dt * st.state.vr_prev;
         }
@@ -307,55 +288,25 @@ impl Rules {
         vm: Vec2,
         seen: &Perceived,
     ) -> AgentCommand {
-        let state = slot.state;
         // Step 1.
-        let q_tilde = q - state.q_r;
+        let q_tilde = q - slot.state.q_r;
         // β(q̃) of (5), once: the avoidance rows' tracking terms and step 6 both use it.
-        let beta = self.surface.beta2(q_tilde);
+        let surface = &self.inner.surface;
+        let beta = surface.beta2(q_tilde);
         let tracking = Tracking {
             q_tilde_norm: q_tilde.length(),
             beta_norm: beta.length(),
-            c1: self.surface.c1,
-            c2: self.surface.c2,
+            c1: surface.c1,
+            c2: surface.c2,
         };
         // Step 4: the avoidance mission and the composition by priority (13).
         let (vr, avoiding) = self.reference_velocity(slot, i, &tracking, v, vm, seen);
-        // Step 5: reference shaping.
-        let vr = match self.accel_limit {
-            Some(limit) => state.vr_prev + clamp_length(vr - state.vr_prev, limit * self.dt),
-            None => vr,
-        };
-        let ar = (vr - state.vr_prev) / self.dt;
-        // Step 6: the sliding surface (5).
-        let s = self.surface.evaluate_with_beta(q_tilde, beta, v, vr, ar);
-        // Steps 7-8: regressor and control law (6), saturated per component.
-        let y = Regressor {
-            a: s.a_nu,
-            v: s.v_nu,
-        };
-        let force = control_law(s.sigma, &y, &state.theta, self.gains, slot.max_force);
-        // Step 9: the adaptive law (7).
-        let mut theta = state.theta;
-        self.law.update(
-            &mut theta,
-            &y,
-            s.sigma,
-            self.dt,
-            self.freeze_on_saturation && force.saturated,
-        );
-        slot.state.vr_prev = vr;
-        slot.state.theta = theta;
-        AgentCommand {
-            q_r: state.q_r,
-            q_tilde,
-            v_r: vr,
-            a_r: ar,
-            sigma: s.sigma,
-            force: force.tau,
-            theta,
-            avoiding,
-            saturated: force.saturated,
-        }
+        // Steps 5-9.
+        let max_force = slot.max_force;
+        let cmd = self
+            .inner
+            .track(&mut slot.state, max_force, (q_tilde, beta), v, vr);
+        AgentCommand { avoiding, ..cmd }
     }
 
     /// Step 4: `vr_i` from the missions in priority order, and whether avoidance acts.

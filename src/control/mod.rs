@@ -15,6 +15,7 @@ mod avoidance;
 mod cbf;
 mod controller;
 mod distributed;
+mod inner_loop;
 pub(crate) mod law;
 pub(crate) mod missions;
 mod orca;

@@ -17,11 +17,9 @@ use dodgy_2d::{Agent as OrcaAgent, AvoidanceOptions, Obstacle as OrcaObstacle, V
 use rapier2d_f64::parry::bounding_volume::Aabb;
 use rapier2d_f64::parry::partitioning::{Bvh, BvhBuildStrategy};
 
-use super::adaptation::{AdaptiveLaw, Regressor};
 use super::controller::{AgentCommand, AgentState, NSB_LOGGED};
-use super::law::{control_law, LawGains};
+use super::inner_loop::InnerLoop;
 use super::seam::{ControlInput, ControlOutput, FormationController};
-use super::sliding::Surface;
 use crate::geometry::{Obstacle, Trajectory};
 use crate::math::{clamp_length, each_agent_pair, Vec2};
 use crate::world::{OrcaParams, World};
@@ -53,80 +51,6 @@ const LOGGED: [&str; 16] = [
     "v_pref.x",
     "v_pref.y",
 ];
-
-/// The NFTSM inner loop of the NSB controller (steps 1, 5-9), around a given `v_r`.
-#[derive(Debug, Clone)]
-struct InnerLoop {
-    dt: f64,
-    surface: Surface,
-    gains: LawGains,
-    law: AdaptiveLaw,
-    freeze_on_saturation: bool,
-    accel_limit: Option<f64>,
-}
-
-impl InnerLoop {
-    fn of(world: &World) -> InnerLoop {
-        let k = &world.controller;
-        InnerLoop {
-            dt: world.simulation.dt,
-            surface: Surface::new(k.c1, k.c2, k.r(), k.eps),
-            gains: LawGains {
-                c_sigma: k.c_sigma,
-                c_s: k.c_s,
-                s: k.s(),
-            },
-            law: AdaptiveLaw {
-                gain: k.adapt_gain,
-                leakage: k.leakage,
-                min: k.theta_min,
-                max: k.theta_max,
-            },
-            freeze_on_saturation: k.freeze_on_saturation,
-            accel_limit: k.accel_limit.is_finite().then_some(k.accel_limit),
-        }
-    }
-
-    /// Steps 1 and 5-9 for one agent tracking `vr`, as the NSB controller runs them.
-    fn track(
-        &self,
-        st: &mut AgentState,
-        max_force: f64,
-        q: Vec2,
-        v: Vec2,
-        vr: Vec2,
-    ) -> AgentCommand {
-        let q_tilde = q - st.q_r;
-        let vr = match self.accel_limit {
-            Some(limit) => st.vr_prev + clamp_length(vr - st.vr_prev, limit * self.dt),
-            None => vr,
-        };
-        let ar = (vr - st.vr_prev) / self.dt;
-        let s = self
-            .surface
-            .evaluate_with_beta(q_tilde, self.surface.beta2(q_tilde), v, vr, ar);
-        let y = Regressor {
-            a: s.a_nu,
-            v: s.v_nu,
-        };
-        let force = control_law(s.sigma, &y, &st.theta, self.gains, max_force);
-        let frozen = self.freeze_on_saturation && force.saturated;
-        let q_r = st.q_r;
-        self.law.update(&mut st.theta, &y, s.sigma, self.dt, frozen);
-        st.vr_prev = vr;
-        AgentCommand {
-            q_r,
-            q_tilde,
-            v_r: vr,
-            a_r: ar,
-            sigma: s.sigma,
-            force: force.tau,
-            theta: st.theta,
-            avoiding: false,
-            saturated: force.saturated,
-        }
-    }
-}
 
 /// A moving obstacle as ORCA sees it: its shape's bounding disc, carried along its trajectory.
 #[derive(Debug, Clone)]
@@ -198,7 +122,7 @@ impl Orca {
         let boxes: Vec<Aabb> = polygons.iter().map(|p| aabb_of(p)).collect();
         Orca {
             p: world.controller.orca.clone(),
-            inner: InnerLoop::of(world),
+            inner: InnerLoop::of(world, true),
             slots: world
                 .agents
                 .iter()
@@ -274,7 +198,10 @@ impl FormationController for Orca {
                 let pref =
                     preferred_velocity(f.desired[i], f.velocity, q, self.p.gain, self.p.max_speed);
                 let vr = scene.avoiding_velocity(i, pref);
-                let mut cmd = inner.track(&mut slot.state, slot.max_force, q, v, vr);
+                // Step 1, then the NSB law's steps 5-9 on ORCA's velocity.
+                let q_tilde = q - slot.state.q_r;
+                let beta = inner.surface.beta2(q_tilde);
+                let mut cmd = inner.track(&mut slot.state, slot.max_force, (q_tilde, beta), v, vr);
                 cmd.avoiding = (vr - pref).length() > AVOIDING_TOLERANCE;
                 (cmd, pref)
             } else {

@@ -11,6 +11,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
+use super::compare::safe_stem;
 use super::table::{Cell, Table};
 use super::{ReportError, ReportFiles};
 use crate::log::RunSummary;
@@ -137,7 +138,7 @@ pub fn benchmark(
             logs.extend(log);
         }
         if !logs.is_empty() {
-            let dir = plan.out.join(safe_name(&world.name));
+            let dir = plan.out.join(safe_stem(&world.name, "world"));
             comparisons.push(super::write_compare(&logs, &dir)?);
         }
     }
@@ -175,7 +176,11 @@ fn run_one(
             return Ok((row, None));
         }
     };
-    let output = logs_dir.join(format!("{}--{}.mcap", safe_name(&world.name), kind.name()));
+    let output = logs_dir.join(format!(
+        "{}--{}.mcap",
+        safe_stem(&world.name, "world"),
+        kind.name()
+    ));
     let opts = RunOptions {
         output: output.clone(),
         command_line: format!("nsbsim benchmark ({} under {})", world.name, kind.name()),
@@ -260,25 +265,6 @@ pub fn measure(s: &RunSummary) -> Measured {
         checks: (0, 0),
         stopped: None,
         wall: 0.0,
-    }
-}
-
-/// A world name as a file name: no separators, no control characters.
-fn safe_name(name: &str) -> String {
-    let s: String = name
-        .chars()
-        .map(|c| {
-            if c == '/' || c == '\\' || c.is_control() {
-                '_'
-            } else {
-                c
-            }
-        })
-        .collect();
-    if s.is_empty() || s.chars().all(|c| c == '.') {
-        "world".into()
-    } else {
-        s
     }
 }
 

@@ -74,10 +74,10 @@ fn run_labels(runs: &[Run]) -> Vec<String> {
     out
 }
 
-/// The default output directory of `nsbsim compare`: `reports/compare-<world name>/`,
-/// the world being the first log's.
-pub(crate) fn default_compare_dir(world_name: &str) -> PathBuf {
-    let safe: String = world_name
+/// `name` as one path component: separators and control characters become
+/// `_`; `fallback` when nothing (or only dots) would be left.
+pub(crate) fn safe_stem(name: &str, fallback: &str) -> String {
+    let safe: String = name
         .chars()
         .map(|c| {
             if c == '/' || c == '\\' || c.is_control() {
@@ -87,10 +87,21 @@ pub(crate) fn default_compare_dir(world_name: &str) -> PathBuf {
             }
         })
         .collect();
-    let name = if safe.is_empty() || safe.chars().all(|c| c == '.') {
+    if safe.is_empty() || safe.chars().all(|c| c == '.') {
+        fallback.to_string()
+    } else {
+        safe
+    }
+}
+
+/// The default output directory of `nsbsim compare`: `reports/compare-<world name>/`,
+/// the world being the first log's.
+pub(crate) fn default_compare_dir(world_name: &str) -> PathBuf {
+    let stem = safe_stem(world_name, "");
+    let name = if stem.is_empty() {
         "compare".to_string()
     } else {
-        format!("compare-{safe}")
+        format!("compare-{stem}")
     };
     PathBuf::from("reports").join(name)
 }
