@@ -1,42 +1,13 @@
 //! The NSB/NFTSM controller, steps 1 and 3-9 of the spec, one tick at a time.
 
-use super::adaptation::Theta;
 use super::avoidance::{self, KeptSide, Repulsion, Tracking};
 use super::distributed::Distributed;
-use super::inner_loop::InnerLoop;
+use super::inner_loop::{AgentCommand, AgentState, InnerLoop};
 use super::missions::{self, TaskOutput};
 use super::seam::{ControlInput, ControlOutput, FormationController, Perceived};
 use crate::geometry::Nearest;
 use crate::math::{each_agent_pair, Vec2};
 use crate::world::{ControllerKind, MissionKind, World};
-
-/// What the controller keeps between ticks, per agent.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AgentState {
-    /// `q_r,i`, the integrated reference position.
-    pub q_r: Vec2,
-    /// `vr_prev,i`, last tick's shaped reference velocity.
-    pub vr_prev: Vec2,
-    /// `Θ̂_i`.
-    pub theta: Theta,
-}
-
-/// Everything the controller computed for one agent in one tick.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct AgentCommand {
-    pub q_r: Vec2,
-    pub q_tilde: Vec2,
-    pub v_r: Vec2,
-    pub a_r: Vec2,
-    pub sigma: Vec2,
-    /// The force after saturation, `τ_i`.
-    pub force: Vec2,
-    /// `Θ̂_i` after this tick's adaptive update.
-    pub theta: Theta,
-    pub avoiding: bool,
-    /// Some component of `τ_raw` was clamped to `max_force`.
-    pub saturated: bool,
-}
 
 /// What the controller keeps between ticks for one agent.
 #[derive(Debug, Clone, PartialEq)]

@@ -2,12 +2,39 @@
 //! reference velocity `vr_i` to the force, for one agent. The NSB law runs it
 //! after its missions (step 4); `orca` after ORCA's velocity.
 
-use super::adaptation::{AdaptiveLaw, Regressor};
-use super::controller::{AgentCommand, AgentState};
+use super::adaptation::{AdaptiveLaw, Regressor, Theta};
 use super::law::{control_law, LawGains};
 use super::sliding::Surface;
 use crate::math::{clamp_length, Vec2};
 use crate::world::World;
+
+/// What the controller keeps between ticks, per agent.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AgentState {
+    /// `q_r,i`, the integrated reference position.
+    pub q_r: Vec2,
+    /// `vr_prev,i`, last tick's shaped reference velocity.
+    pub vr_prev: Vec2,
+    /// `Θ̂_i`.
+    pub theta: Theta,
+}
+
+/// Everything the controller computed for one agent in one tick.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct AgentCommand {
+    pub q_r: Vec2,
+    pub q_tilde: Vec2,
+    pub v_r: Vec2,
+    pub a_r: Vec2,
+    pub sigma: Vec2,
+    /// The force after saturation, `τ_i`.
+    pub force: Vec2,
+    /// `Θ̂_i` after this tick's adaptive update.
+    pub theta: Theta,
+    pub avoiding: bool,
+    /// Some component of `τ_raw` was clamped to `max_force`.
+    pub saturated: bool,
+}
 
 /// The inner loop's gains: the same for every agent, read-only during a tick.
 #[derive(Debug, Clone)]

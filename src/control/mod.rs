@@ -25,7 +25,8 @@ pub(crate) mod sliding;
 #[cfg(feature = "report")]
 pub use adaptation::agent_true_theta;
 pub use adaptation::Theta;
-pub use controller::{AgentCommand, Controller, NSB_LOGGED};
+pub use controller::{Controller, NSB_LOGGED};
+pub use inner_loop::AgentCommand;
 pub use seam::{ControlInput, ControlOutput, FormationController, FormationRef, Perceived};
 
 use crate::math::Vec2;

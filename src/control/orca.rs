@@ -17,8 +17,8 @@ use dodgy_2d::{Agent as OrcaAgent, AvoidanceOptions, Obstacle as OrcaObstacle, V
 use rapier2d_f64::parry::bounding_volume::Aabb;
 use rapier2d_f64::parry::partitioning::{Bvh, BvhBuildStrategy};
 
-use super::controller::{AgentCommand, AgentState, NSB_LOGGED};
-use super::inner_loop::InnerLoop;
+use super::controller::NSB_LOGGED;
+use super::inner_loop::{AgentCommand, AgentState, InnerLoop};
 use super::seam::{ControlInput, ControlOutput, FormationController};
 use crate::geometry::{Obstacle, Trajectory};
 use crate::math::{clamp_length, each_agent_pair, Vec2};

@@ -4,7 +4,7 @@
 use foxglove::messages::log::Level;
 
 use super::checks::show_past;
-use super::summary::{track_stall, TIME_SLACK};
+use super::summary::{track_stall, INFEASIBLE, TIME_SLACK};
 use crate::log::{Collision, Event, Extreme};
 use crate::sim::{NetworkTick, Tick};
 use crate::world::Checks;
@@ -45,9 +45,6 @@ impl Saturation {
         )
     }
 }
-
-/// The logged value by which a law says its tick's QP was infeasible (1) or not (0): `cbf`'s.
-pub(crate) const INFEASIBLE: &str = "infeasible";
 
 impl Saturation {
     /// The one event of a merged episode of infeasible QPs, when it is over at `t`.

@@ -10,8 +10,6 @@ use crate::math::{inf_norm, Vec2};
 use crate::sim::{AgentTick, Body, Contact};
 use crate::world::World;
 
-use super::events::INFEASIBLE;
-
 /// Tracks the time from which a quantity stays below a bound: `None` while above.
 fn below_since(slot: &mut Option<f64>, t: f64, below: bool) {
     if !below {
@@ -43,6 +41,9 @@ pub(crate) fn track_stall(slot: &mut Option<Extreme>, error: f64, t: f64, tol: f
         }
     }
 }
+
+/// The logged value by which a law says its tick's QP was infeasible (1) or not (0): `cbf`'s.
+pub(crate) const INFEASIBLE: &str = "infeasible";
 
 /// Slack on comparisons of tick times (k·dt carries rounding).
 pub(crate) const TIME_SLACK: f64 = 1e-9;
