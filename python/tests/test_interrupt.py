@@ -12,7 +12,9 @@ from conftest import WORLDS, nsbsim_binary
 
 SCRIPT = textwrap.dedent(
     """
-    import sys, nsbsim
+    import signal, sys, nsbsim
+    # Whatever the parent left SIGINT at (a shell's background job ignores it), Ctrl-C raises.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     world = nsbsim.World.load(sys.argv[1]).with_overrides({"simulation.duration": 100000.0})
     print("started", flush=True)
     try:
@@ -57,7 +59,8 @@ def test_sigint_stops_a_run_with_a_finished_log(tmp_path):
 def test_sigint_stops_stepping_at_a_tick_boundary(tmp_path):
     script = textwrap.dedent(
         """
-        import sys, nsbsim
+        import signal, sys, nsbsim
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         world = nsbsim.World.load(sys.argv[1]).with_overrides({"simulation.duration": 100000.0})
         sim = nsbsim.Simulation(world, log=sys.argv[2])
         print("started", flush=True)
