@@ -67,6 +67,8 @@ pub struct LayoutPlan {
     /// Whether `agents` are the worst by final position error (from a log's
     /// summary), or the first by index.
     pub worst_first: bool,
+    /// The world has a communication graph (`[network]`): λ₂ gets a plot.
+    pub network: bool,
 }
 
 impl LayoutPlan {
@@ -78,6 +80,7 @@ impl LayoutPlan {
             agent_count: n,
             agents: (0..n.min(limit)).collect(),
             worst_first: false,
+            network: world.network.is_distributed(),
         }
     }
 
@@ -116,6 +119,7 @@ impl LayoutPlan {
             agent_count: n,
             agents: order,
             worst_first: true,
+            network: world.network.is_distributed(),
         }
     }
 }
@@ -237,7 +241,7 @@ pub fn layout(plan: &LayoutPlan) -> Value {
         &[],
         false,
     );
-    json!({
+    let mut out = json!({
         "configById": {
             "3D!nsbscene": three_d,
             "Plot!nsberr": errors,
@@ -250,6 +254,44 @@ pub fn layout(plan: &LayoutPlan) -> Value {
         "userNodes": {},
         "playbackConfig": { "speed": 1 },
         "layout": shipped["layout"].take(),
+    });
+    if plan.network {
+        add_connectivity_plot(&mut out);
+    }
+    out
+}
+
+/// λ₂ of the communication graph (`/metrics.connectivity`) in a plot of its
+/// own, under the parameter estimates.
+fn add_connectivity_plot(layout: &mut Value) {
+    let lambda2 = series(
+        "lambda2".into(),
+        "/metrics.connectivity".into(),
+        "λ₂ (0: disconnected)".into(),
+        "#1f77b4",
+    );
+    layout["configById"]["Plot!nsbnet"] = plot(
+        "Algebraic connectivity λ₂ of the graph",
+        vec![lambda2],
+        true,
+    );
+    split_leaf(&mut layout["layout"], "Plot!nsbtheta", "Plot!nsbnet");
+}
+
+/// Replaces the leaf `panel` of a mosaic tree by a column of it and `below`.
+fn split_leaf(tree: &mut Value, panel: &str, below: &str) -> bool {
+    if tree.as_str() == Some(panel) {
+        *tree = json!({
+            "first": panel,
+            "second": below,
+            "direction": "column",
+            "splitPercentage": 50,
+        });
+        return true;
+    }
+    ["first", "second"].iter().any(|side| {
+        tree.get_mut(*side)
+            .is_some_and(|t| split_leaf(t, panel, below))
     })
 }
 
@@ -263,6 +305,7 @@ mod tests {
             agent_count: n,
             agents,
             worst_first: false,
+            network: false,
         }
     }
 
@@ -276,5 +319,25 @@ mod tests {
         assert!(!text.contains("agents[4]"), "{text}");
         assert!(l["configById"]["3D!nsbscene"]["topics"].is_object());
         assert!(l["layout"]["first"].is_string() || l["layout"]["first"].is_object());
+    }
+
+    #[test]
+    fn a_world_with_a_graph_gets_a_connectivity_plot_under_the_estimates() {
+        let plain = layout(&plan(2, vec![0, 1]));
+        assert!(!plain.to_string().contains("connectivity"));
+        let with_graph = layout(&LayoutPlan {
+            network: true,
+            ..plan(2, vec![0, 1])
+        });
+        let net = &with_graph["configById"]["Plot!nsbnet"];
+        assert_eq!(net["paths"][0]["value"], "/metrics.connectivity");
+        // The mosaic holds the new panel once, beside the estimates.
+        let tree = with_graph["layout"].to_string();
+        assert_eq!(tree.matches("Plot!nsbnet").count(), 1, "{tree}");
+        assert_eq!(tree.matches("Plot!nsbtheta").count(), 1, "{tree}");
+        assert!(
+            tree.contains(r#""first":"Plot!nsbtheta","second":"Plot!nsbnet""#),
+            "{tree}"
+        );
     }
 }

@@ -506,6 +506,10 @@ fn a_generated_layout_plots_the_worlds_own_agents_worst_first_within_the_schema(
     let from_world = layout_of(&worlds.join("failure.toml"), &dir.path().join("w.json"));
     let from_log = layout_of(&log, &dir.path().join("l.json"));
     let corridor = layout_of(&worlds.join("corridor.toml"), &dir.path().join("c.json"));
+    let ring = layout_of(
+        &worlds.join("distributed-ring.toml"),
+        &dir.path().join("r.json"),
+    );
 
     // Every path names a field of the log's own schema (decoded with
     // prost-reflect from the file), and every index is an agent of the world.
@@ -513,6 +517,7 @@ fn a_generated_layout_plots_the_worlds_own_agents_worst_first_within_the_schema(
         ("failure", &from_world, 10),
         ("failure log", &from_log, 10),
         ("corridor", &corridor, 4),
+        ("distributed-ring", &ring, 10),
     ] {
         let mut paths = Vec::new();
         layout_paths(layout, &mut paths);
@@ -532,7 +537,9 @@ fn a_generated_layout_plots_the_worlds_own_agents_worst_first_within_the_schema(
         ] {
             assert!(paths.iter().any(|p| p == m), "{name}: no {m}");
         }
-        let plotted = plotted_agents(layout);
+        // The four per-agent plots (λ₂'s, for a graph, plots no agent).
+        let mut plotted = plotted_agents(layout);
+        plotted.retain(|_, shown| !shown.is_empty());
         assert_eq!(plotted.len(), 4, "{name}: {plotted:?}");
         for (panel, shown) in &plotted {
             assert!(
@@ -545,6 +552,13 @@ fn a_generated_layout_plots_the_worlds_own_agents_worst_first_within_the_schema(
             assert_eq!(three_d["topics"][topic]["visible"], true, "{name}: {topic}");
         }
     }
+    // λ₂ is plotted for the world with a communication graph only.
+    let mut ring_paths = Vec::new();
+    layout_paths(&ring, &mut ring_paths);
+    assert!(ring_paths.iter().any(|p| p == "/metrics.connectivity"));
+    let mut corridor_paths = Vec::new();
+    layout_paths(&corridor, &mut corridor_paths);
+    assert!(!corridor_paths.iter().any(|p| p == "/metrics.connectivity"));
     // A world: its agents by index, up to 8 of failure's 10; corridor's four, no fifth.
     for shown in plotted_agents(&from_world).values() {
         assert_eq!(shown, &(0..8).collect::<Vec<_>>());
