@@ -110,16 +110,11 @@ impl Controller {
             },
             formation_gain: m.formation.gain,
             barycenter_gain: m.barycenter.gain,
-            slots: world
-                .agents
-                .iter()
-                .enumerate()
-                .map(|(i, a)| Slot {
-                    state: AgentState {
-                        q_r: q0[i],
-                        vr_prev: v0[i],
-                        theta: a.estimate,
-                    },
+            slots: AgentState::initial(world, q0, v0)
+                .into_iter()
+                .zip(&world.agents)
+                .map(|(state, a)| Slot {
+                    state,
                     avoid_on: None,
                     active: Vec::new(),
                     separate_on: None,

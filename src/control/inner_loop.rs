@@ -19,6 +19,22 @@ pub struct AgentState {
     pub theta: Theta,
 }
 
+impl AgentState {
+    /// Every agent's state before tick 0: `q_r = q0`, `vr_prev = v0`, `Θ̂` its `estimate`.
+    pub(crate) fn initial(world: &World, q0: &[Vec2], v0: &[Vec2]) -> Vec<AgentState> {
+        world
+            .agents
+            .iter()
+            .enumerate()
+            .map(|(i, a)| AgentState {
+                q_r: q0[i],
+                vr_prev: v0[i],
+                theta: a.estimate,
+            })
+            .collect()
+    }
+}
+
 /// Everything the controller computed for one agent in one tick.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct AgentCommand {

@@ -32,25 +32,8 @@ pub(crate) const POINT_RADIUS: f64 = 0.01;
 /// (and past its ends, so consecutive segments overlap at their joint).
 pub(crate) const WALL_HALF_WIDTH: f64 = 0.005;
 
-/// The logged per-agent values: the NSB law's, then the preferred velocity.
-const LOGGED: [&str; 16] = [
-    "q_r.x",
-    "q_r.y",
-    "q_tilde.x",
-    "q_tilde.y",
-    "v_r.x",
-    "v_r.y",
-    "a_r.x",
-    "a_r.y",
-    "sigma.x",
-    "sigma.y",
-    "theta.mass",
-    "theta.damping",
-    "theta.bias_x",
-    "theta.bias_y",
-    "v_pref.x",
-    "v_pref.y",
-];
+/// What `orca` logs beyond the NSB law's values: the preferred velocity.
+const PREFERRED: [&str; 2] = ["v_pref.x", "v_pref.y"];
 
 /// A moving obstacle as ORCA sees it: its shape's bounding disc, carried along its trajectory.
 #[derive(Debug, Clone)]
@@ -94,6 +77,8 @@ pub(crate) struct Orca {
     p: OrcaParams,
     inner: InnerLoop,
     slots: Vec<Slot>,
+    /// The NSB law's logged names, then [`PREFERRED`].
+    logged_names: Vec<&'static str>,
     polygons: Vec<Vec<Vec2>>,
     polygon_bvh: Bvh,
     moving: Vec<MovingDisc>,
@@ -123,19 +108,15 @@ impl Orca {
         Orca {
             p: world.controller.orca.clone(),
             inner: InnerLoop::of(world, true),
-            slots: world
-                .agents
-                .iter()
-                .enumerate()
-                .map(|(i, a)| Slot {
-                    state: AgentState {
-                        q_r: q0[i],
-                        vr_prev: v0[i],
-                        theta: a.estimate,
-                    },
+            slots: AgentState::initial(world, q0, v0)
+                .into_iter()
+                .zip(&world.agents)
+                .map(|(state, a)| Slot {
+                    state,
                     max_force: a.max_force,
                 })
                 .collect(),
+            logged_names: NSB_LOGGED.iter().chain(&PREFERRED).copied().collect(),
             polygon_bvh: Bvh::from_leaves(BvhBuildStrategy::Binned, &boxes),
             polygons,
             moving,
@@ -171,7 +152,7 @@ impl FormationController for Orca {
     }
 
     fn logged_names(&self) -> &[&'static str] {
-        &LOGGED
+        &self.logged_names
     }
 
     fn compute(&mut self, input: &ControlInput, out: &mut [ControlOutput], logged: &mut [f64]) {
@@ -208,7 +189,7 @@ impl FormationController for Orca {
                 (slot.failed(q, v), Vec2::ZERO)
             };
         });
-        let chunks = logged.chunks_exact_mut(LOGGED.len());
+        let chunks = logged.chunks_exact_mut(self.logged_names.len());
         for (((c, pref), o), values) in commands.iter().zip(out.iter_mut()).zip(chunks) {
             *o = ControlOutput {
                 force: c.force,
