@@ -1,11 +1,10 @@
-//! `nsbsim check`: every shipped world passes; worlds broken on purpose fail
-//! exactly the check they break, naming the right agent and time.
+//! `nsbsim check`: worlds broken on purpose fail exactly the check they
+//! break, naming the right agent and time.
 
 use std::path::Path;
 use std::process::Command;
 
 use crate::common::*;
-use nsbsim::run::checks::{evaluate, CheckResult};
 use nsbsim::world::World;
 
 fn nsbsim(args: &[&str]) -> std::process::Output {
@@ -13,10 +12,6 @@ fn nsbsim(args: &[&str]) -> std::process::Output {
         .args(args)
         .output()
         .expect("the binary runs")
-}
-
-fn failing(results: &[CheckResult]) -> Vec<&'static str> {
-    results.iter().filter(|r| !r.pass).map(|r| r.name).collect()
 }
 
 /// Runs world text and returns its check results from the log alone (via `check --json`).
@@ -45,26 +40,9 @@ fn shipped(name: &str) -> String {
     std::fs::read_to_string(world_path(name)).unwrap()
 }
 
-/// Every shipped world through the library; the 10,000-agent swarm for its
-/// first 2 s only (`.ci/run`'s gate runs every world at full length).
-#[test]
-fn every_shipped_world_passes_its_checks() {
-    let dir = tempfile::tempdir().unwrap();
-    for entry in std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds")).unwrap() {
-        let path = entry.unwrap().path();
-        let world = World::load(&path).unwrap();
-        // 2 s: its formation check needs settle_window (1 s) held before the end.
-        let duration = (world.agents.len() > 2000).then_some(2.0);
-        let (outcome, _) = run_and_read(world, None, duration, dir.path());
-        let results = evaluate(&outcome.world, &outcome.summary);
-        assert!(
-            failing(&results).is_empty(),
-            "{}: {:?}",
-            path.display(),
-            results
-        );
-    }
-}
+// Every shipped world passing its own checks at full length is `.ci/run`'s
+// gate (each world once, through the binary, as docs/ci.md runs it); the
+// tests here run short worlds made to pass or fail one check each.
 
 #[test]
 fn avoidance_that_activates_too_late_fails_min_clearance_only() {

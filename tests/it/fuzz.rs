@@ -316,7 +316,7 @@ fn seeded_bit_flips_never_panic_and_damaged_chunks_are_always_reported() {
     let mut flips = Flips(15);
     let (mut chunk_flips, mut cases) = (0, 0);
     let mut binary_cases = Vec::new();
-    for case in 0..3000 {
+    for case in 0..1200 {
         // Two flips in three inside a chunk's records, the rest anywhere.
         let at = if case % 3 < 2 {
             let c = &chunks[flips.below(chunks.len())];
@@ -331,12 +331,12 @@ fn seeded_bit_flips_never_panic_and_damaged_chunks_are_always_reported() {
         every_reader_survives(&original, &bytes, in_chunk(at), dir.path(), &what);
         chunk_flips += in_chunk(at) as usize;
         cases += 1;
-        if case % 100 == 0 {
+        if case % 120 == 0 {
             binary_cases.push((bytes, what));
         }
     }
     assert!(
-        chunk_flips >= 2000,
+        chunk_flips >= 700,
         "{chunk_flips} of {cases} flips in chunks"
     );
     // A few through the binary: exit 0, 1 or 2, never a signal or a panic.

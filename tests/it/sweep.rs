@@ -324,8 +324,10 @@ fn slurm_array_matches_a_local_run() {
 #[test]
 fn a_killed_sweep_leaves_only_whole_records_and_resumes() {
     let tmp = tempfile::tempdir().unwrap();
-    // 8 runs of 300 s simulated (about a second of work each), so the kills land mid-way.
-    let body = SMALL.replace("[2.0]", "[300.0]");
+    // 8 runs of 60 s simulated (a fraction of a second of work each); the
+    // kill comes when the first record is whole, so it lands mid-way however
+    // fast the machine is.
+    let body = SMALL.replace("[2.0]", "[60.0]");
     let sweep = sweep_file(tmp.path(), "kill", "worlds/paper-obstacles.toml", &body);
     let out = tmp.path().join("out");
     let args = [
@@ -343,19 +345,26 @@ fn a_killed_sweep_leaves_only_whole_records_and_resumes() {
         .stdout(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let records = || -> Vec<std::path::PathBuf> {
+        let Ok(dir) = std::fs::read_dir(out.join("runs")) else {
+            return Vec::new();
+        };
+        dir.map(|e| e.unwrap().path())
+            // A temporary file (a dot name) is never read as a record.
+            .filter(|p| !p.file_name().unwrap().to_string_lossy().starts_with('.'))
+            .collect()
+    };
+    let started = std::time::Instant::now();
+    while records().is_empty() {
+        assert!(started.elapsed().as_secs() < 300, "no run ever finished");
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
     child.kill().unwrap();
     child.wait().unwrap();
-    let mut whole = 0;
-    for e in std::fs::read_dir(out.join("runs")).unwrap() {
-        let path = e.unwrap().path();
-        let name = path.file_name().unwrap().to_string_lossy().to_string();
-        if name.starts_with('.') {
-            continue; // a temporary file, never read as a record
-        }
+    let whole = records().len();
+    for path in records() {
         let text = std::fs::read_to_string(&path).unwrap();
         serde_json::from_str::<serde_json::Value>(&text).unwrap();
-        whole += 1;
     }
     assert!(whole < 8, "the kill came too late to test anything");
     // SIGTERM: the running run stops at a tick boundary, unrecorded; exit 143.
