@@ -144,7 +144,10 @@ fn every_message_of_every_channel_decodes_with_the_files_own_descriptors() {
     let dir = tempfile::tempdir().unwrap();
     let file = proto_file_schema();
     // With obstacles (clearances present) and without (absent).
-    for (world, seconds) in [("paper-obstacles", Some(20.0)), ("paper-formation", Some(5.0))] {
+    for (world, seconds) in [
+        ("paper-obstacles", Some(20.0)),
+        ("paper-formation", Some(5.0)),
+    ] {
         let bytes = run_world(world, seconds, dir.path());
         let d = decode_as_a_viewer(&bytes);
         let topics: Vec<&str> = d.channels.keys().map(String::as_str).collect();
