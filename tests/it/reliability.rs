@@ -738,8 +738,9 @@ fn fifty_thousand_bad_agents_are_each_located() {
 fn a_200_000_vertex_polyline_runs_two_ticks_with_small_scene_messages() {
     use foxglove::Decode;
     let dir = tempfile::tempdir().unwrap();
-    // 200 times the display budget (a million vertices: docs/reliability.md).
-    let n = 200_000;
+    // 200 times the display budget (a million vertices: docs/reliability.md):
+    // 999 × 200 + 1, so every 200th vertex drawn is exactly the budget.
+    let n = 199_801;
     let points: Vec<String> = (0..n)
         .map(|i| {
             format!(
