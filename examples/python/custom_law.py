@@ -5,26 +5,12 @@ perception, log and checks as the built-in controller.
     python examples/python/custom_law.py [--out DIR] [--quick]
 """
 
-import argparse
-import pathlib
-
 import numpy as np
 
 import nsbsim
+from example_args import setup
 
-HERE = pathlib.Path(__file__).resolve().parent
-WORLDS = HERE.parents[1] / "worlds"
-
-parser = argparse.ArgumentParser()
-parser.add_argument("--out", default="logs/python", help="where the log goes")
-parser.add_argument("--quick", action="store_true", help="10 s only (CI)")
-args = parser.parse_args()
-out = pathlib.Path(args.out)
-out.mkdir(parents=True, exist_ok=True)
-
-world = nsbsim.World.load(WORLDS / "paper-obstacles.toml")
-if args.quick:
-    world = world.with_overrides({"simulation.duration": 10.0})
+_, out, world = setup("paper-obstacles", "where the log goes", "10 s only (CI)", 10.0)
 
 KP, KD, V = 1.0, 2.0, np.array([2.0, 0.0])  # gains, and the formation's velocity
 K_REP, REACH, MAX_FORCE = 40.0, 8.0, 20.0  # repulsion gain, N·m; its reach, m; |tau|_inf bound

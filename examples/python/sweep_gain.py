@@ -4,25 +4,14 @@ block is a cell).
     python examples/python/sweep_gain.py [--out DIR] [--quick]
 """
 
-import argparse
-import pathlib
-
 import nsbsim
+from example_args import setup
 
-HERE = pathlib.Path(__file__).resolve().parent
-WORLDS = HERE.parents[1] / "worlds"
-
-parser = argparse.ArgumentParser()
-parser.add_argument("--out", default="logs/python", help="where the logs and the figure go")
-parser.add_argument("--quick", action="store_true", help="three gains over 20 s (CI)")
-args = parser.parse_args()
-out = pathlib.Path(args.out)
-out.mkdir(parents=True, exist_ok=True)
+quick, out, world = setup(
+    "paper-formation", "where the logs and the figure go", "three gains over 20 s (CI)", 20.0
+)
 
 # %% Run a world: the paper's formation example, once, and look at its checks.
-world = nsbsim.World.load(WORLDS / "paper-formation.toml")
-if args.quick:
-    world = world.with_overrides({"simulation.duration": 20.0})
 result = nsbsim.run(world, log=out / "paper-formation.mcap")
 for check in result.checks:
     print(f"{check['name']:>20}: {check['measured_text']:>12}  ({'pass' if check['pass'] else 'FAIL'})")
@@ -36,7 +25,7 @@ def settle_time(summary):
 
 # %% Sweep the formation gain (lambda_f) through the same dotted keys as `nsbsim sweep`.
 KEY = "missions.formation.gain"
-gains = [0.25, 0.5, 1.0] if args.quick else [0.1, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0]
+gains = [0.25, 0.5, 1.0] if quick else [0.1, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0]
 settle = []
 for c in gains:
     r = nsbsim.run(world.with_overrides({KEY: c}), log=out / f"formation-gain-{c}.mcap")

@@ -139,9 +139,9 @@ impl PyWorld {
             })
             .collect::<PyResult<Vec<_>>>()?;
         let w = &self.world;
-        World::with_dotted(&w.source, &w.file, &pairs)
+        World::with_dotted(w.source(), w.file(), &pairs)
             .map(|world| PyWorld { world })
-            .map_err(|p| of_overrides(py, &w.file, &pairs, p))
+            .map_err(|p| of_overrides(py, w.file(), &pairs, p))
     }
 
     /// The world with every default filled in, as TOML.
@@ -151,57 +151,57 @@ impl PyWorld {
 
     #[getter]
     fn name(&self) -> &str {
-        &self.world.name
+        self.world.name()
     }
 
     /// Where it came from (a path, `<string>`, `<dict>`).
     #[getter]
     fn file(&self) -> &str {
-        &self.world.file
+        self.world.file()
     }
 
     /// The text it was read from.
     #[getter]
     fn source(&self) -> &str {
-        &self.world.source
+        self.world.source()
     }
 
     #[getter]
     fn n_agents(&self) -> usize {
-        self.world.agents.len()
+        self.world.agents().len()
     }
 
     #[getter]
     fn dt(&self) -> f64 {
-        self.world.simulation.dt
+        self.world.dt()
     }
 
     #[getter]
     fn duration(&self) -> f64 {
-        self.world.simulation.duration
+        self.world.duration()
     }
 
     /// `[controller] kind`.
     #[getter]
     fn controller(&self) -> String {
-        self.world.controller.kind.to_string()
+        self.world.controller_kind().to_string()
     }
 
     /// The warnings validation found (valid, but unlikely to work as written).
     #[getter]
     fn warnings(&self) -> Vec<String> {
-        self.world.warnings.iter().map(|w| w.to_string()).collect()
+        self.world.warnings().iter().map(|w| w.to_string()).collect()
     }
 
     fn __repr__(&self) -> String {
         format!(
             "World({:?}, {} agents, {} obstacles, {} s at dt = {} s, controller {})",
-            self.world.name,
-            self.world.agents.len(),
-            self.world.obstacles.len(),
-            self.world.simulation.duration,
-            self.world.simulation.dt,
-            self.world.controller.kind
+            self.world.name(),
+            self.world.agents().len(),
+            self.world.obstacles().len(),
+            self.world.duration(),
+            self.world.dt(),
+            self.world.controller_kind()
         )
     }
 }

@@ -27,25 +27,36 @@ SCRIPT = textwrap.dedent(
 )
 
 
-def test_sigint_stops_a_run_with_a_finished_log(tmp_path):
-    log = tmp_path / "long.mcap"
+def started(script, log):
+    """A child running `script` on paper-obstacles into `log`, once it says it started."""
     p = subprocess.Popen(
-        [sys.executable, "-c", SCRIPT, str(WORLDS / "paper-obstacles.toml"), str(log)],
+        [sys.executable, "-c", script, str(WORLDS / "paper-obstacles.toml"), str(log)],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
     )
     assert p.stdout.readline().strip() == "started"
+    return p
+
+
+def interrupted(p):
+    """Ctrl-C to the child: the words it printed, once it exited 0."""
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=60)
+    assert p.returncode == 0, err
+    return out.split()
+
+
+def test_sigint_stops_a_run_with_a_finished_log(tmp_path):
+    log = tmp_path / "long.mcap"
+    p = started(SCRIPT, log)
     # Let it tick a while, then Ctrl-C.
     deadline = time.time() + 30
     while not (tmp_path / "long.mcap.partial").exists() and time.time() < deadline:
         time.sleep(0.05)
     time.sleep(1.0)
-    p.send_signal(signal.SIGINT)
-    out, err = p.communicate(timeout=60)
-    assert p.returncode == 0, err
-    words = out.split()
-    assert words[:2] == ["interrupted", "stopped"], out
+    words = interrupted(p)
+    assert words[:2] == ["interrupted", "stopped"], words
     ticks = int(words[2])
     assert ticks > 0
     data = nsbsim.read_log(log)
@@ -72,19 +83,10 @@ def test_sigint_stops_stepping_at_a_tick_boundary(tmp_path):
         """
     )
     log = tmp_path / "stepped.mcap"
-    p = subprocess.Popen(
-        [sys.executable, "-c", script, str(WORLDS / "paper-obstacles.toml"), str(log)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    assert p.stdout.readline().strip() == "started"
+    p = started(script, log)
     time.sleep(1.5)
-    p.send_signal(signal.SIGINT)
-    out, err = p.communicate(timeout=60)
-    assert p.returncode == 0, err
-    words = out.split()
-    assert words[0] == "interrupted", out
+    words = interrupted(p)
+    assert words[0] == "interrupted", words
     assert int(words[1]) == int(words[2]) > 0
     data = nsbsim.read_log(log)
     assert data.truncated is None and data.summary["ticks"] == int(words[1])

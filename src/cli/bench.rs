@@ -165,7 +165,7 @@ fn memory(args: &BenchArgs) -> CliResult {
                 CliError::input(e)
             })?;
             if !args.json {
-                eprintln!("running {} for {d} s", world.name);
+                eprintln!("running {} for {d} s", world.name());
             }
             let Some(row) = measure_memory(world).map_err(CliError::input)? else {
                 return Err(CliError::Input(

@@ -54,11 +54,11 @@ pub(super) fn check(args: &CheckArgs) -> CliResult {
             || data.metadata.contains_key("duration")
             || args.world.is_some()
         {
-            format!("{} s", world.simulation.duration)
+            format!("{} s", world.duration())
         } else {
             format!(
                 "a duration the log does not record (it was cut before resolved.toml; world.toml says {} s)",
-                world.simulation.duration
+                world.duration()
             )
         };
         eprintln!(
@@ -80,7 +80,7 @@ pub(super) fn check(args: &CheckArgs) -> CliResult {
         write_bytes(
             path,
             &junit_inputs(args),
-            junit_xml(&world.name, &results).as_bytes(),
+            junit_xml(world.name(), &results).as_bytes(),
         )
         .map_err(CliError::input)?;
     }
@@ -118,12 +118,12 @@ fn same_agents(data: &LogData, world: &World, log: &Path) -> Result<(), CliError
     let logged = data
         .agents
         .first()
-        .map_or(world.agents.len(), |m| m.agents.len());
-    if logged != world.agents.len() {
+        .map_or(world.agents().len(), |m| m.agents.len());
+    if logged != world.agents().len() {
         return Err(CliError::Input(format!(
             "{} logged {logged} agents but the world has {}; pass the world the log was run with",
             log.display(),
-            world.agents.len()
+            world.agents().len()
         )));
     }
     Ok(())

@@ -68,13 +68,13 @@ pub(super) fn run(args: RunArgs, command_line: String) -> CliResult {
     // First, so a signal during start-up (a huge world loads for a while) acts at once.
     let stop = signals::install();
     let world = world_to_run(&args)?;
-    for w in &world.warnings {
+    for w in world.warnings() {
         eprintln!("warning: {w}");
     }
     let chunk_wall = chunk_wall(args.chunk_wall)?;
     let output = args.output.clone().unwrap_or_else(|| match &args.replay {
         Some(log) => replay::default_output(log),
-        None => PathBuf::from("logs").join(format!("{}.mcap", world.name)),
+        None => PathBuf::from("logs").join(format!("{}.mcap", world.name())),
     });
     let mut inputs = Vec::new();
     if let Some(w) = &args.world {

@@ -6,7 +6,7 @@ use super::{load_world, CliResult, Outcome};
 
 pub(super) fn validate(path: &Path, expand: bool) -> CliResult {
     let world = load_world(Some(path))?;
-    for w in &world.warnings {
+    for w in world.warnings() {
         eprintln!("warning: {w}");
     }
     if expand {

@@ -7,7 +7,7 @@ use crate::log::INNER_TOLERANCE;
 
 use super::figures::{LineChart, Series};
 use super::html;
-use super::jobs::{create_dir, draw_all, write_index, Job};
+use super::jobs::{write_pages, Job};
 use super::run_data::{list_ids, shown_agents, Run};
 use super::table::CompareRow;
 use super::ticks::Quantity;
@@ -128,23 +128,20 @@ pub(crate) fn compare_runs(runs: &[Run], out_dir: &Path) -> Result<ReportFiles, 
         .collect();
     let labels = run_labels(runs);
     let jobs = compare_jobs(runs, &labels);
-    create_dir(out_dir)?;
     let rows: Vec<CompareRow> = runs
         .iter()
         .zip(&labels)
         .map(|(r, l)| compare_row(r, l.clone()))
         .collect();
-    let warnings = compare_warnings(runs);
-    let figures = draw_all(&jobs, out_dir, &inputs)?;
-    let page = html::compare_page(runs, &rows, &figures, &warnings);
-    let index = write_index(out_dir, page, &inputs)?;
-    Ok(ReportFiles {
-        dir: out_dir.into(),
-        index,
-        figures,
-        warnings,
-        table: Some(super::table::compare_table(&rows)),
-    })
+    let table = Some(super::table::compare_table(&rows));
+    write_pages(
+        out_dir,
+        &jobs,
+        &inputs,
+        compare_warnings(runs),
+        table,
+        |figures, warnings| html::compare_page(runs, &rows, figures, warnings),
+    )
 }
 
 /// Each run's warnings, and one when the runs are of different worlds.

@@ -3,7 +3,8 @@
 use std::path::{Path, PathBuf};
 
 use super::figures::{self, LineChart, PlaneFigure};
-use super::{FigureFile, ReportError, CHART_SIZE};
+use super::table::Table;
+use super::{FigureFile, ReportError, ReportFiles, CHART_SIZE};
 use crate::output::{check_output, write_bytes, write_output, Input};
 
 /// A figure to draw, with its file stem.
@@ -109,17 +110,39 @@ pub(crate) fn draw_all(
         .collect()
 }
 
-pub(crate) fn create_dir(dir: &Path) -> Result<(), ReportError> {
+fn create_dir(dir: &Path) -> Result<(), ReportError> {
     std::fs::create_dir_all(dir).map_err(|source| ReportError::Write {
         path: dir.into(),
         source,
     })
 }
 
+/// A report or a comparison written into `dir`: the figures of `jobs`
+/// drawn, then the page `page(figures, warnings)` as its index.
+pub(crate) fn write_pages(
+    dir: &Path,
+    jobs: &[Job],
+    inputs: &[Input],
+    warnings: Vec<String>,
+    table: Option<Table>,
+    page: impl FnOnce(&[FigureFile], &[String]) -> String,
+) -> Result<ReportFiles, ReportError> {
+    create_dir(dir)?;
+    let figures = draw_all(jobs, dir, inputs)?;
+    let index = write_index(dir, page(&figures, &warnings), inputs)?;
+    Ok(ReportFiles {
+        dir: dir.into(),
+        index,
+        figures,
+        warnings,
+        table,
+    })
+}
+
 /// The page of a report or a comparison.
 const INDEX: &str = "index.html";
 
-pub(crate) fn write_index(
+fn write_index(
     dir: &Path,
     page: String,
     inputs: &[Input],

@@ -8,7 +8,7 @@ use crate::run::checks;
 
 use super::figures::{LineChart, Series};
 use super::html;
-use super::jobs::{create_dir, draw_all, write_index, Job};
+use super::jobs::{write_pages, Job};
 use super::run_data::{pick_agents, ranked, secs, Run, WORST_SHOWN};
 use super::ticks::Quantity;
 use super::trajectories::{plane_figure, plane_size, zoom_figure};
@@ -61,19 +61,15 @@ pub(crate) fn write_report_with(
         path: log,
     }];
     let jobs = report_jobs(&run, opts.agents.as_deref());
-    create_dir(out_dir)?;
-    let figures = draw_all(&jobs, out_dir, &inputs)?;
     let results = checks::evaluate(&run.world, &run.summary);
-    let warnings = run.warnings();
-    let page = html::report_page(&run, &figures, &results, &warnings);
-    let index = write_index(out_dir, page, &inputs)?;
-    Ok(ReportFiles {
-        dir: out_dir.into(),
-        index,
-        figures,
-        warnings,
-        table: None,
-    })
+    write_pages(
+        out_dir,
+        &jobs,
+        &inputs,
+        run.warnings(),
+        None,
+        |figures, warnings| html::report_page(&run, figures, &results, warnings),
+    )
 }
 
 /// Every figure of the report, in page order. Each per-agent figure shows

@@ -212,26 +212,17 @@ pub fn verdict(study: &DtStudy, tolerance: f64) -> String {
 mod tests {
     use super::*;
 
-    fn short_paper_world(seconds: f64) -> World {
-        World::default_world()
-            .with_overrides(&Overrides {
-                duration: Some(seconds),
-                ..Overrides::default()
-            })
-            .unwrap()
-    }
-
     #[test]
     fn a_step_that_does_not_divide_the_sample_period_is_refused() {
         let dir = tempfile::tempdir().unwrap();
-        let e = dt_study(&short_paper_world(0.2), &[0.003], 0.001, dir.path()).unwrap_err();
+        let e = dt_study(&World::default_for(0.2), &[0.003], 0.001, dir.path()).unwrap_err();
         assert!(matches!(e, DtStudyError::NotDividing { .. }), "{e}");
     }
 
     #[test]
     fn deviations_shrink_as_the_step_approaches_the_reference() {
         let dir = tempfile::tempdir().unwrap();
-        let study = dt_study(&short_paper_world(4.0), &[0.0025, 0.04], 0.001, dir.path()).unwrap();
+        let study = dt_study(&World::default_for(4.0), &[0.0025, 0.04], 0.001, dir.path()).unwrap();
         let (fine, coarse) = (&study.rows[0], &study.rows[1]);
         assert_eq!(study.reference.max_deviation, 0.0);
         // Explicit Euler is first order: 16× the step strays further; both

@@ -306,16 +306,6 @@ pub fn recover(input: &Path, output: &Path) -> Result<Recovered, RecoverError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::world::Overrides;
-
-    fn short(seconds: f64) -> World {
-        World::default_world()
-            .with_overrides(&Overrides {
-                duration: Some(seconds),
-                ..Overrides::default()
-            })
-            .unwrap()
-    }
 
     #[test]
     fn a_completed_run_folds_every_tick_and_finishes_its_log() {
@@ -324,7 +314,7 @@ mod tests {
             output: dir.path().join("a.mcap"),
             ..RunOptions::default()
         };
-        let o = run(short(0.5), &opts).unwrap();
+        let o = run(World::default_for(0.5), &opts).unwrap();
         assert_eq!(o.ending, Ending::Completed);
         assert_eq!(o.summary.ticks, 100);
         assert!(o.summary.completed && o.summary.stop_reason.is_none());
@@ -341,7 +331,7 @@ mod tests {
             stop_reason: Some(Arc::new(std::sync::Mutex::new("SIGINT received".into()))),
             ..RunOptions::default()
         };
-        let o = run(short(0.5), &opts).unwrap();
+        let o = run(World::default_for(0.5), &opts).unwrap();
         assert_eq!(o.ending, Ending::Stopped("SIGINT received".into()));
         assert_eq!(o.summary.ticks, 0);
         assert_eq!(

@@ -180,7 +180,8 @@ fn span(values: impl Iterator<Item = f64> + Clone) -> std::ops::Range<f64> {
 }
 
 /// One point per sample, written whole through a temporary file
-/// ([`crate::output::write_output`]: never through a symlink or into a FIFO).
+/// ([`crate::output::write_output`]: never through a symlink or into a FIFO);
+/// errors name the figure's own `path`.
 fn scatter(
     path: &Path,
     title: &str,
@@ -189,49 +190,37 @@ fn scatter(
     points: &[(f64, f64)],
 ) -> Result<(), SweepError> {
     crate::output::write_output(path, &[], |tmp| {
-        scatter_to(tmp, path, title, x_label, y_label, points)
+        let fail = |e: String| SweepError::Other(format!("figure {}: {e}", path.display()));
+        if !crate::report::figures::fonts_ready() {
+            return Err(fail(
+                "the bundled DejaVu Sans font could not be loaded".into(),
+            ));
+        }
+        let xr = span(points.iter().map(|p| p.0));
+        let yr = span(points.iter().map(|p| p.1));
+        let root = BitMapBackend::new(tmp, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 20))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(xr, yr)
+            .map_err(|e| fail(e.to_string()))?;
+        chart
+            .configure_mesh()
+            .x_desc(x_label)
+            .y_desc(y_label)
+            .draw()
+            .map_err(|e| fail(e.to_string()))?;
+        chart
+            .draw_series(
+                points
+                    .iter()
+                    .map(|&p| Circle::new(p, 3, RGBColor(31, 119, 180).filled())),
+            )
+            .map_err(|e| fail(e.to_string()))?;
+        root.present().map_err(|e| fail(e.to_string()))?;
+        Ok(())
     })
-}
-
-/// [`scatter`] drawn into `tmp`; errors name the figure's own `path`.
-fn scatter_to(
-    tmp: &Path,
-    path: &Path,
-    title: &str,
-    x_label: &str,
-    y_label: &str,
-    points: &[(f64, f64)],
-) -> Result<(), SweepError> {
-    let fail = |e: String| SweepError::Other(format!("figure {}: {e}", path.display()));
-    if !crate::report::figures::fonts_ready() {
-        return Err(fail(
-            "the bundled DejaVu Sans font could not be loaded".into(),
-        ));
-    }
-    let xr = span(points.iter().map(|p| p.0));
-    let yr = span(points.iter().map(|p| p.1));
-    let root = BitMapBackend::new(tmp, SIZE).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 20))
-        .margin(15)
-        .x_label_area_size(45)
-        .y_label_area_size(70)
-        .build_cartesian_2d(xr, yr)
-        .map_err(|e| fail(e.to_string()))?;
-    chart
-        .configure_mesh()
-        .x_desc(x_label)
-        .y_desc(y_label)
-        .draw()
-        .map_err(|e| fail(e.to_string()))?;
-    chart
-        .draw_series(
-            points
-                .iter()
-                .map(|&p| Circle::new(p, 3, RGBColor(31, 119, 180).filled())),
-        )
-        .map_err(|e| fail(e.to_string()))?;
-    root.present().map_err(|e| fail(e.to_string()))?;
-    Ok(())
 }

@@ -453,49 +453,30 @@ pub(super) fn world_file(map: &SourceMap) -> Result<WorldFile, Partial> {
         .unwrap_or((Vec::new(), true));
     let mut errors = l.errors;
     errors.sort_by_key(|e| (e.line, e.column));
-    let loaded = match (
-        name,
-        description,
-        simulation,
-        controller,
-        missions,
-        formation,
-        agent_defaults,
-        disturbance,
-        noise,
-        network,
-        checks,
-    ) {
-        (
-            Some(name),
-            Some(description),
-            Some(simulation),
-            Some(controller),
-            Some(missions),
-            Some(formation),
-            Some(agent_defaults),
-            Some(disturbance),
-            Some(noise),
-            Some(network),
-            Some(checks),
-        ) if agents_ok && obstacles_ok && fields_ok => Some(WorldFile {
-            name,
-            description,
-            simulation,
-            controller,
-            missions,
-            formation,
-            agent_defaults,
+    // A world file only when every section loaded.
+    let whole = || {
+        Some(WorldFile {
+            name: name?,
+            description: description?,
+            simulation: simulation?,
+            controller: controller?,
+            missions: missions?,
+            formation: formation?,
+            agent_defaults: agent_defaults?,
             agents,
             agent_groups,
-            disturbance,
-            noise,
-            network,
-            checks,
+            disturbance: disturbance?,
+            noise: noise?,
+            network: network?,
+            checks: checks?,
             obstacles,
             obstacle_fields,
-        }),
-        _ => None,
+        })
+    };
+    let loaded = if agents_ok && obstacles_ok && fields_ok {
+        whole()
+    } else {
+        None
     };
     match loaded {
         Some(file) if errors.is_empty() => Ok(file),

@@ -36,15 +36,23 @@ pub(crate) const DEFAULT_WORLD: &str = include_str!("../../worlds/paper-obstacle
 /// The name under which [`DEFAULT_WORLD`] reports its errors and is logged.
 pub(crate) const DEFAULT_WORLD_FILE: &str = "worlds/paper-obstacles.toml";
 
-/// One agent with every parameter resolved.
+/// One agent with every parameter resolved (read through [`World::agents`]).
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive] // a world's agents are its file's, validated
 pub struct Agent {
+    /// m: the position at t = 0.
     pub start: [f64; 2],
+    /// m: the disc's radius.
     pub radius: f64,
+    /// kg.
     pub mass: f64,
+    /// N·s/m: the viscous friction of the plant.
     pub damping: f64,
+    /// N: the constant force on the body, unknown to the law.
     pub bias: [f64; 2],
+    /// N: the bound on each component of the force (‖τ‖∞).
     pub max_force: f64,
+    /// The adaptive law's initial estimate `[mass, damping, g_x, g_y]`.
     pub estimate: [f64; 4],
     /// s: the agent fails (τ = 0, uncontrolled) from the first tick at or after this.
     pub fail_at: Option<f64>,
@@ -97,14 +105,21 @@ fn resolve_missions(mut m: Missions) -> Missions {
     m
 }
 
-/// `[checks]` with every default filled in.
+/// `[checks]` with every default filled in (read through [`World::checks`]).
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive] // a world's checks are its file's, validated
 pub struct Checks {
+    /// m: the smallest clearance to an obstacle (default: the avoidance's `safe_distance`).
     pub min_clearance: f64,
+    /// m: the smallest gap between two agents.
     pub min_separation: Option<f64>,
+    /// N: the largest force component (default: the largest agent's `max_force`).
     pub max_force: f64,
+    /// m: the position error below which an agent is in formation.
     pub formation_tolerance: f64,
+    /// s: every agent is in formation by this time.
     pub settle_by: Option<f64>,
+    /// Whether no agent may touch an obstacle or another agent.
     pub no_collisions: bool,
     /// s: a settle time is reported only when the error then stayed below the
     /// tolerance for at least this long (default `DEFAULT_SETTLE_WINDOW`).
@@ -135,52 +150,87 @@ pub(crate) const DEFAULT_SETTLE_WINDOW: f64 = 1.0;
 pub(crate) const DEFAULT_MAX_STALL: f64 = 40.0;
 
 /// A world ready to run: every key resolved and validated.
+///
+/// A `World` is built only by loading a world file ([`World::load`],
+/// [`World::parse`], [`World::default_world`]) and changed only through
+/// paths that validate again ([`World::with_overrides`],
+/// [`World::with_dotted`]), so every `World` a program holds is one that
+/// `nsbsim validate` accepts. Its parts are read through accessors that hand
+/// out shared references; nothing hands out a `&mut` of a world or its parts.
+///
+/// ```
+/// use nsbsim::world::{Overrides, World};
+///
+/// let world = World::default_world();
+/// assert_eq!(world.dt(), 0.005);
+/// // A change goes through validation: a new world, or the problems.
+/// let short = world
+///     .clone()
+///     .with_overrides(&Overrides { duration: Some(2.0), ..Overrides::default() })
+///     .unwrap();
+/// assert_eq!(short.ticks(), 400);
+/// assert!(world
+///     .with_overrides(&Overrides { duration: Some(-1.0), ..Overrides::default() })
+///     .is_err());
+/// // Any key of the world file, by its dotted name, validated like the file.
+/// let set = [("simulation.dt".to_string(), toml::Value::from(0.01))];
+/// let coarse = World::with_dotted(short.source(), short.file(), &set).unwrap();
+/// assert_eq!(coarse.dt(), 0.01);
+/// ```
+///
+/// Its fields cannot be set from outside the crate, so a loaded world cannot
+/// be made invalid:
+///
+/// ```compile_fail
+/// let mut world = nsbsim::world::World::default_world();
+/// world.simulation.dt = 0.1;
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive] // built only by loading (validated) or `with_overrides`
 pub struct World {
-    pub name: String,
-    pub description: String,
-    pub simulation: Simulation,
-    pub controller: ControllerParams,
-    pub missions: Missions,
-    pub formation: Formation,
-    pub agents: Vec<Agent>,
-    pub obstacles: Vec<Obstacle>,
+    pub(crate) name: String,
+    pub(crate) description: String,
+    pub(crate) simulation: Simulation,
+    pub(crate) controller: ControllerParams,
+    pub(crate) missions: Missions,
+    pub(crate) formation: Formation,
+    pub(crate) agents: Vec<Agent>,
+    pub(crate) obstacles: Vec<Obstacle>,
     /// How each obstacle moves, in `obstacles`' order (fixed: [`Motion::is_fixed`]).
-    pub motions: Vec<Motion>,
-    pub disturbance: Option<Disturbance>,
+    pub(crate) motions: Vec<Motion>,
+    pub(crate) disturbance: Option<Disturbance>,
     /// Sensor noise on the state the controller reads.
-    pub noise: Option<Noise>,
+    pub(crate) noise: Option<Noise>,
     /// `[network]`: the communication graph, leaders and sensing range.
-    pub network: Network,
-    pub checks: Checks,
+    pub(crate) network: Network,
+    pub(crate) checks: Checks,
     /// Where the world came from (a path, or the embedded default's name).
-    pub file: String,
+    pub(crate) file: String,
     /// The world file's text as written.
-    pub source: String,
+    pub(crate) source: String,
     /// The generators the agents, obstacles and formation points came from.
-    pub generators: Generators,
+    pub(crate) generators: Generators,
     /// What is valid but cannot work as written (a phase after the end of
     /// the run, a `dt` too coarse for the gains), located like errors:
     /// `validate` and `run` print them and the run logs them to `/events`.
-    pub warnings: Vec<WorldError>,
+    pub(crate) warnings: Vec<WorldError>,
 }
 
 /// What `[[agent_groups]]`, `[[obstacle_fields]]` and `[formation] shape`
 /// generated, kept so the resolved world prints them compactly (every default
 /// filled in) and errors about a generated entity point at its generator.
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct Generators {
+pub(crate) struct Generators {
     /// The groups with every agent key and the seed filled in, and the agents each made.
-    pub agent_groups: Vec<(AgentGroup, std::ops::Range<usize>)>,
+    pub(crate) agent_groups: Vec<(AgentGroup, std::ops::Range<usize>)>,
     /// The fields with their seeds filled in, and the obstacles each made.
-    pub obstacle_fields: Vec<(ObstacleField, std::ops::Range<usize>)>,
+    pub(crate) obstacle_fields: Vec<(ObstacleField, std::ops::Range<usize>)>,
     /// The formation's shape with its origin filled in.
-    pub formation_shape: Option<FormationShape>,
+    pub(crate) formation_shape: Option<FormationShape>,
 }
 
 impl Generators {
-    pub fn is_empty(&self) -> bool {
+    pub(crate) fn is_empty(&self) -> bool {
         self.agent_groups.is_empty()
             && self.obstacle_fields.is_empty()
             && self.formation_shape.is_none()
@@ -661,6 +711,118 @@ impl World {
             }
         }
         out
+    }
+
+    /// The world's `name`.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The world's `description` (empty when none is given).
+    pub fn description(&self) -> &str {
+        &self.description
+    }
+
+    /// Where the world came from: its path, or the embedded default's name.
+    pub fn file(&self) -> &str {
+        &self.file
+    }
+
+    /// The world file's text as written (before defaults and overrides).
+    pub fn source(&self) -> &str {
+        &self.source
+    }
+
+    /// `[simulation]` with every default filled in.
+    pub fn simulation(&self) -> &Simulation {
+        &self.simulation
+    }
+
+    /// The physics step, s (`[simulation] dt`).
+    pub fn dt(&self) -> f64 {
+        self.simulation.dt
+    }
+
+    /// The simulated time, s (`[simulation] duration`).
+    pub fn duration(&self) -> f64 {
+        self.simulation.duration
+    }
+
+    /// The seed of every random draw of the run (`[simulation] seed`).
+    pub fn seed(&self) -> u64 {
+        self.simulation.seed
+    }
+
+    /// `[controller]` with every default filled in.
+    pub fn controller(&self) -> &ControllerParams {
+        &self.controller
+    }
+
+    /// The control law that runs (`[controller] kind`).
+    pub fn controller_kind(&self) -> ControllerKind {
+        self.controller.kind
+    }
+
+    /// `[missions]` with every default filled in (the release distances too).
+    pub fn missions(&self) -> &Missions {
+        &self.missions
+    }
+
+    /// `[formation]`, its points generated when a `shape` gave them.
+    pub fn formation(&self) -> &Formation {
+        &self.formation
+    }
+
+    /// Every agent, generated ones included, each parameter resolved.
+    pub fn agents(&self) -> &[Agent] {
+        &self.agents
+    }
+
+    /// Every obstacle's shape at t = 0, generated ones included.
+    pub fn obstacles(&self) -> &[Obstacle] {
+        &self.obstacles
+    }
+
+    /// How each obstacle moves, in [`World::obstacles`]' order.
+    pub fn motions(&self) -> &[Motion] {
+        &self.motions
+    }
+
+    /// `[disturbance]`: the force added to every agent, when there is one.
+    pub fn disturbance(&self) -> Option<&Disturbance> {
+        self.disturbance.as_ref()
+    }
+
+    /// `[noise]`: the sensor noise on the state the controller reads, when there is one.
+    pub fn noise(&self) -> Option<&Noise> {
+        self.noise.as_ref()
+    }
+
+    /// `[network]`: the communication graph, leaders and sensing range.
+    pub fn network(&self) -> &Network {
+        &self.network
+    }
+
+    /// `[checks]` with every default filled in.
+    pub fn checks(&self) -> &Checks {
+        &self.checks
+    }
+
+    /// What is valid but cannot work as written (a phase after the end of
+    /// the run, a `dt` too coarse for the gains), located like errors.
+    pub fn warnings(&self) -> &[WorldError] {
+        &self.warnings
+    }
+
+    /// The default world run for `seconds` only: what unit tests run.
+    #[cfg(test)]
+    pub(crate) fn default_for(seconds: f64) -> World {
+        World::default_world()
+            .with_overrides(&Overrides {
+                duration: Some(seconds),
+                ..Overrides::default()
+            })
+            .expect("a valid duration")
     }
 
     /// Each obstacle's motion resolved (`None`: fixed), in `obstacles`' order.

@@ -11,48 +11,49 @@ use crate::geometry::{Motion, Obstacle};
 /// Built by the loader (`load.rs`), section by section, and serialised back by
 /// [`super::World::to_toml`]; never deserialised as a whole.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct WorldFile {
-    pub name: String,
+pub(crate) struct WorldFile {
+    pub(crate) name: String,
     #[serde(default)]
-    pub description: String,
-    pub simulation: Simulation,
+    pub(crate) description: String,
+    pub(crate) simulation: Simulation,
     #[serde(default)]
-    pub controller: ControllerParams,
+    pub(crate) controller: ControllerParams,
     #[serde(default)]
-    pub missions: Missions,
-    pub formation: Formation,
+    pub(crate) missions: Missions,
+    pub(crate) formation: Formation,
     #[serde(default, skip_serializing_if = "AgentSpec::is_empty")]
-    pub agent_defaults: AgentSpec,
+    pub(crate) agent_defaults: AgentSpec,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub agents: Vec<AgentSpec>,
+    pub(crate) agents: Vec<AgentSpec>,
     /// Generated agents, after the `[[agents]]` entries, in file order.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub agent_groups: Vec<AgentGroup>,
+    pub(crate) agent_groups: Vec<AgentGroup>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub disturbance: Option<Disturbance>,
+    pub(crate) disturbance: Option<Disturbance>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub noise: Option<Noise>,
+    pub(crate) noise: Option<Noise>,
     #[serde(default, skip_serializing_if = "Network::is_default")]
-    pub network: Network,
+    pub(crate) network: Network,
     #[serde(default)]
-    pub checks: ChecksSpec,
-    pub obstacles: Vec<ObstacleEntry>,
+    pub(crate) checks: ChecksSpec,
+    pub(crate) obstacles: Vec<ObstacleEntry>,
     /// Generated obstacles, after the `[[obstacles]]` entries, in file order.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub obstacle_fields: Vec<ObstacleField>,
+    pub(crate) obstacle_fields: Vec<ObstacleField>,
 }
 
 /// One `[[obstacles]]` entry: its shape and, for a moving obstacle, its motion keys.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ObstacleEntry {
+pub(crate) struct ObstacleEntry {
     #[serde(flatten)]
-    pub shape: Obstacle,
+    pub(crate) shape: Obstacle,
     #[serde(flatten)]
-    pub motion: Motion,
+    pub(crate) motion: Motion,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
+#[non_exhaustive] // read through `World`; changed only by a validated path
 pub struct Simulation {
     /// Physics and control step, s.
     #[serde(default = "default_dt")]
@@ -152,6 +153,7 @@ impl std::str::FromStr for ControllerKind {
 /// `[controller]`; defaults from the spec's table.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
+#[non_exhaustive] // read through `World`; changed only by a validated path
 pub struct ControllerParams {
     pub kind: ControllerKind,
     pub c1: f64,
@@ -187,6 +189,7 @@ pub struct ControllerParams {
 /// `[controller.apf]`: artificial potential fields (Khatib 1986).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
+#[non_exhaustive] // read through `World`; changed only by a validated path
 pub struct ApfParams {
     /// N/m: attraction to the formation point `P_i(t)`.
     pub kp: f64,
@@ -226,6 +229,7 @@ impl ApfParams {
 /// reference velocity that the NFTSM inner loop tracks.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
+#[non_exhaustive] // read through `World`; changed only by a validated path
 pub struct OrcaParams {
     /// s: how far ahead collisions with other agents are avoided.
     pub time_horizon: f64,
@@ -270,6 +274,7 @@ impl OrcaParams {
 /// barrier certificates of Wang, Ames and Egerstedt (IEEE T-RO 2017).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
+#[non_exhaustive] // read through `World`; changed only by a validated path
 pub struct CbfParams {
     /// 1/s²: the nominal acceleration's gain on the error to `P_i(t)`.
     pub kp: f64,
@@ -349,6 +354,7 @@ pub enum MissionKind {
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
+#[non_exhaustive] // read through `World`; changed only by a validated path
 pub struct Missions {
     /// Highest priority first.
     pub priority: Vec<MissionKind>,
@@ -373,6 +379,7 @@ impl Default for Missions {
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
+#[non_exhaustive] // read through `World`; changed only by a validated path
 pub struct GainMission {
     pub gain: f64,
 }
@@ -410,6 +417,7 @@ impl RepulsionDefaults for AgentDefaults {
 /// (`[missions.separation]`), told apart only by their defaults `D`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields, bound = "")]
+#[non_exhaustive] // read through `World`; changed only by a validated path
 pub struct RepulsionParams<D: RepulsionDefaults> {
     /// `d_i`, m: the clearance the mission keeps.
     pub safe_distance: f64,
@@ -478,13 +486,15 @@ pub(crate) type SeparationMission = RepulsionParams<AgentDefaults>;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
+#[non_exhaustive] // read through `World`; changed only by a validated path
 pub struct Formation {
     /// Desired positions at t = 0, one per agent (or generated from `shape`).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub points: Vec<[f64; 2]>,
-    /// Instead of `points`: a generated shape, one point per agent.
+    /// Instead of `points`: a generated shape, one point per agent (`None`
+    /// once resolved: the points are generated then).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub shape: Option<FormationShape>,
+    pub(crate) shape: Option<FormationShape>,
     /// The formation's constant velocity, m/s.
     #[serde(default)]
     pub velocity: [f64; 2],
@@ -506,6 +516,7 @@ pub struct Formation {
 /// `[[formation.phases]]`: from `at` on, a new shape and/or velocity.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
+#[non_exhaustive] // read through `World`; changed only by a validated path
 pub struct Phase {
     /// s: when the phase starts.
     pub at: f64,
@@ -520,28 +531,28 @@ pub struct Phase {
 /// `[agent_defaults]` and each `[[agents]]` entry; an agent's keys override the defaults.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct AgentSpec {
+pub(crate) struct AgentSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub start: Option<[f64; 2]>,
+    pub(crate) start: Option<[f64; 2]>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub radius: Option<f64>,
+    pub(crate) radius: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub mass: Option<f64>,
+    pub(crate) mass: Option<f64>,
     /// Linear damping force coefficient, N·s/m.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub damping: Option<f64>,
+    pub(crate) damping: Option<f64>,
     /// Constant force on the body, N.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub bias: Option<[f64; 2]>,
+    pub(crate) bias: Option<[f64; 2]>,
     /// Per-component force bound, N.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub max_force: Option<f64>,
+    pub(crate) max_force: Option<f64>,
     /// The controller's initial `[mass, damping, g_x, g_y]`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub estimate: Option<[f64; 4]>,
+    pub(crate) estimate: Option<[f64; 4]>,
     /// s: from this time the agent is uncontrolled (τ = 0), an obstacle to the others.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub fail_at: Option<f64>,
+    pub(crate) fail_at: Option<f64>,
 }
 
 impl AgentSpec {
@@ -555,6 +566,7 @@ impl AgentSpec {
 /// `[simulation] seed`.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
+#[non_exhaustive] // read through `World`; changed only by a validated path
 pub struct Noise {
     /// σ_q, m.
     pub position: f64,
@@ -565,6 +577,7 @@ pub struct Noise {
 /// Unknown to the controller: agent i gets `[ax sin(wx t + i), ay cos(wy t + 2i)]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
+#[non_exhaustive] // read through `World`; changed only by a validated path
 pub struct Disturbance {
     pub amplitude: [f64; 2],
     pub frequency: [f64; 2],
@@ -583,62 +596,62 @@ impl Disturbance {
 /// `[checks]` as written; resolved into [`super::Checks`].
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ChecksSpec {
+pub(crate) struct ChecksSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub min_clearance: Option<f64>,
+    pub(crate) min_clearance: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub min_separation: Option<f64>,
+    pub(crate) min_separation: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub max_force: Option<f64>,
+    pub(crate) max_force: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub formation_tolerance: Option<f64>,
+    pub(crate) formation_tolerance: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub settle_by: Option<f64>,
+    pub(crate) settle_by: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub no_collisions: Option<bool>,
+    pub(crate) no_collisions: Option<bool>,
     /// s: a settle time counts only if the error then stays below the tolerance this long.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub settle_window: Option<f64>,
+    pub(crate) settle_window: Option<f64>,
     /// s: longest an agent may stay above the tolerance without a new minimum of its error
     /// (default `DEFAULT_MAX_STALL`; 0 turns the check off).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub max_stall: Option<f64>,
+    pub(crate) max_stall: Option<f64>,
     /// Largest share (0–1) of an agent's live ticks with its force at the bound (off when absent).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub max_saturated_share: Option<f64>,
+    pub(crate) max_saturated_share: Option<f64>,
     /// Most avoidance switches (on or off) per simulated second of an agent (off when absent).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub max_switch_rate: Option<f64>,
+    pub(crate) max_switch_rate: Option<f64>,
     /// m/s: the largest speed `‖v‖` of a live agent (off when absent).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub max_speed: Option<f64>,
+    pub(crate) max_speed: Option<f64>,
     /// s after each formation phase starts: by then every error is below the tolerance.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub settle_within: Option<f64>,
+    pub(crate) settle_within: Option<f64>,
     /// The smallest algebraic connectivity λ₂ of the communication graph at a logged tick (off when absent).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub min_connectivity: Option<f64>,
+    pub(crate) min_connectivity: Option<f64>,
     /// s: the longest the communication graph may stay disconnected at a stretch (off when absent).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub max_disconnected: Option<f64>,
+    pub(crate) max_disconnected: Option<f64>,
 }
 
 /// `[formation] shape = {kind, spacing, origin}`: the formation's points generated
 /// for however many agents the world has (see `src/world/generate.rs`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct FormationShape {
-    pub kind: ShapeKind,
+pub(crate) struct FormationShape {
+    pub(crate) kind: ShapeKind,
     /// m: between neighbouring points.
-    pub spacing: f64,
+    pub(crate) spacing: f64,
     /// The shape's centre (the mean of its points); default the agents' mean start.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub origin: Option<[f64; 2]>,
+    pub(crate) origin: Option<[f64; 2]>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
-pub enum ShapeKind {
+pub(crate) enum ShapeKind {
     /// Rows along x, `ceil(sqrt(n))` points per row.
     Grid,
     /// Evenly on a circle whose neighbouring points are `spacing` apart.
@@ -652,54 +665,54 @@ pub enum ShapeKind {
 /// `grid = {rows, cols, spacing, origin}`: point (r, c) at `origin + spacing·[c, r]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct GridSpec {
-    pub rows: u64,
-    pub cols: u64,
+pub(crate) struct GridSpec {
+    pub(crate) rows: u64,
+    pub(crate) cols: u64,
     /// m, between neighbouring centres.
-    pub spacing: f64,
+    pub(crate) spacing: f64,
     /// The first point (row 0, column 0).
     #[serde(default)]
-    pub origin: [f64; 2],
+    pub(crate) origin: [f64; 2],
 }
 
 /// `random = {count, region, min_gap, seed}`: `count` centres drawn uniformly in
 /// `region = [[x0, y0], [x1, y1]]`, each pair of surfaces at least `min_gap` apart.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RandomSpec {
-    pub count: u64,
-    pub region: [[f64; 2]; 2],
+pub(crate) struct RandomSpec {
+    pub(crate) count: u64,
+    pub(crate) region: [[f64; 2]; 2],
     /// m between the surfaces of any two generated entities (their bounding discs).
     #[serde(default)]
-    pub min_gap: f64,
+    pub(crate) min_gap: f64,
     /// Default: `[simulation] seed` plus the entry's index.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub seed: Option<u64>,
+    pub(crate) seed: Option<u64>,
 }
 
 /// `[[agent_groups]]`: agents placed by `grid` or `random`, every other key a
 /// default for the group (over `[agent_defaults]`).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct AgentGroup {
+pub(crate) struct AgentGroup {
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub grid: Option<GridSpec>,
+    pub(crate) grid: Option<GridSpec>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub random: Option<RandomSpec>,
+    pub(crate) random: Option<RandomSpec>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub radius: Option<f64>,
+    pub(crate) radius: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub mass: Option<f64>,
+    pub(crate) mass: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub damping: Option<f64>,
+    pub(crate) damping: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub bias: Option<[f64; 2]>,
+    pub(crate) bias: Option<[f64; 2]>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub max_force: Option<f64>,
+    pub(crate) max_force: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub estimate: Option<[f64; 4]>,
+    pub(crate) estimate: Option<[f64; 4]>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub fail_at: Option<f64>,
+    pub(crate) fail_at: Option<f64>,
 }
 
 impl AgentGroup {
@@ -736,7 +749,7 @@ impl AgentGroup {
 /// The shape every obstacle of an `[[obstacle_fields]]` entry has.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
-pub enum FieldShape {
+pub(crate) enum FieldShape {
     Point,
     Circle,
     Rectangle,
@@ -745,21 +758,21 @@ pub enum FieldShape {
 /// `[[obstacle_fields]]`: obstacles of one `shape` placed by `random` (or `grid`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ObstacleField {
+pub(crate) struct ObstacleField {
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub grid: Option<GridSpec>,
+    pub(crate) grid: Option<GridSpec>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub random: Option<RandomSpec>,
-    pub shape: FieldShape,
+    pub(crate) random: Option<RandomSpec>,
+    pub(crate) shape: FieldShape,
     /// m, a circle's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub radius: Option<f64>,
+    pub(crate) radius: Option<f64>,
     /// `[width, height]`, a rectangle's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub size: Option<[f64; 2]>,
+    pub(crate) size: Option<[f64; 2]>,
     /// rad, a rectangle's (default 0).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub angle: Option<f64>,
+    pub(crate) angle: Option<f64>,
 }
 
 /// How the communication graph is built (`[network] kind`).
@@ -780,6 +793,7 @@ pub enum GraphKind {
 /// One `[[network.phases]]` entry: from `at` s on, this graph replaces the one before.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
+#[non_exhaustive] // read through `World`; changed only by a validated path
 pub struct NetworkPhase {
     /// s, > 0, increasing from phase to phase.
     pub at: f64,
@@ -803,6 +817,7 @@ pub struct NetworkPhase {
 /// The default (`kind = "complete"`, nothing else) is the centralised controller.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
+#[non_exhaustive] // read through `World`; changed only by a validated path
 pub struct Network {
     pub kind: GraphKind,
     /// m, for `kind = "range"`.

@@ -289,22 +289,42 @@ fn controller(c: &mut Checker, w: &World) {
 /// `[controller.apf]`: checked whatever the kind, like the NSB gains, so a
 /// bad value is caught before a sweep switches the kind to `apf`.
 fn apf(c: &mut Checker, a: &super::ApfParams) {
-    for (key, value) in [
-        ("controller.apf.kp", a.kp),
-        ("controller.apf.kd", a.kd),
-        ("controller.apf.d0", a.d0),
-        ("controller.apf.d0_agent", a.d0_agent),
-    ] {
+    gains(
+        c,
+        &[
+            ("controller.apf.kp", a.kp),
+            ("controller.apf.kd", a.kd),
+            ("controller.apf.d0", a.d0),
+            ("controller.apf.d0_agent", a.d0_agent),
+        ],
+    );
+    non_negative_gains(
+        c,
+        &[
+            ("controller.apf.eta", a.eta),
+            ("controller.apf.eta_agent", a.eta_agent),
+        ],
+        "",
+    );
+}
+
+/// Each `(key, value)` a number > 0 within [`GAIN_RANGE`].
+fn gains(c: &mut Checker, gains: &[(&str, f64)]) {
+    for &(key, value) in gains {
         c.positive(key, value);
         c.within(key, value, GAIN_RANGE, "");
     }
-    for (key, value) in [
-        ("controller.apf.eta", a.eta),
-        ("controller.apf.eta_agent", a.eta_agent),
-    ] {
-        c.non_negative(key, value);
-        c.within(key, value, GAIN_RANGE, "");
+}
+
+/// Each `(key, value)` a number ≥ 0 within [`GAIN_RANGE`] (in `unit`);
+/// whether every one is ≥ 0.
+fn non_negative_gains(c: &mut Checker, gains: &[(&str, f64)], unit: &str) -> bool {
+    let mut all = true;
+    for &(key, value) in gains {
+        all &= c.non_negative(key, value);
+        c.within(key, value, GAIN_RANGE, unit);
     }
+    all
 }
 
 /// `[controller.orca]`: checked whatever the kind, like `[controller.apf]`.
@@ -369,23 +389,23 @@ fn orca_world(c: &mut Checker, w: &World) {
 
 /// `[controller.cbf]`: checked whatever the kind, like `[controller.apf]`.
 fn cbf(c: &mut Checker, b: &super::CbfParams) {
-    for (key, value) in [
-        ("controller.cbf.kp", b.kp),
-        ("controller.cbf.kd", b.kd),
-        ("controller.cbf.gamma", b.gamma),
-        ("controller.cbf.reach", b.reach),
-    ] {
-        c.positive(key, value);
-        c.within(key, value, GAIN_RANGE, "");
-    }
-    let mut safe = true;
-    for (key, value) in [
-        ("controller.cbf.safe_distance", b.safe_distance),
-        ("controller.cbf.safe_distance_agent", b.safe_distance_agent),
-    ] {
-        safe &= c.non_negative(key, value);
-        c.within(key, value, GAIN_RANGE, "m");
-    }
+    gains(
+        c,
+        &[
+            ("controller.cbf.kp", b.kp),
+            ("controller.cbf.kd", b.kd),
+            ("controller.cbf.gamma", b.gamma),
+            ("controller.cbf.reach", b.reach),
+        ],
+    );
+    let safe = non_negative_gains(
+        c,
+        &[
+            ("controller.cbf.safe_distance", b.safe_distance),
+            ("controller.cbf.safe_distance_agent", b.safe_distance_agent),
+        ],
+        "m",
+    );
     // A barrier first seen inside its safe distance starts already violated.
     let widest = b.safe_distance.max(b.safe_distance_agent);
     if safe && b.reach > 0.0 && b.reach <= widest {

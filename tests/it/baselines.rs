@@ -20,13 +20,6 @@ fn checks(world: World, kind: ControllerKind, dir: &Path) -> Vec<CheckResult> {
     evaluate(&outcome.world, &outcome.summary)
 }
 
-fn named<'a>(results: &'a [CheckResult], name: &str) -> &'a CheckResult {
-    results
-        .iter()
-        .find(|r| r.name == name)
-        .unwrap_or_else(|| panic!("no {name} check in {results:?}"))
-}
-
 #[test]
 fn apf_stalls_in_front_of_the_wall_that_the_nsb_law_goes_round() {
     let dir = tempfile::tempdir().unwrap();
@@ -83,19 +76,10 @@ fn a_bad_apf_gain_is_a_located_error() {
 
 #[test]
 fn apf_gains_are_sweepable_by_dotted_keys_and_written_out_only_when_set() {
-    let set = |key: &str, value: toml::Value| {
-        World::with_dotted(
-            WALL,
-            "wall.toml",
-            &[
-                ("controller.kind".to_string(), "apf".into()),
-                (key.to_string(), value),
-            ],
-        )
-    };
+    let set = |key: &str, value: toml::Value| kind_with(WALL, "wall.toml", "apf", &[(key, value)]);
     let w = set("controller.apf.kp", 2.5.into()).unwrap();
-    assert_eq!(w.controller.kind, ControllerKind::Apf);
-    assert_eq!(w.controller.apf.kp, 2.5);
+    assert_eq!(w.controller_kind(), ControllerKind::Apf);
+    assert_eq!(w.controller().apf.kp, 2.5);
     assert!(
         w.to_toml().contains("[controller.apf]\nkp = 2.5\n"),
         "{}",

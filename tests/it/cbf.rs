@@ -200,19 +200,10 @@ fn a_bad_cbf_key_is_a_located_error() {
 
 #[test]
 fn cbf_keys_are_sweepable_and_written_out_only_when_set() {
-    let set = |key: &str, value: toml::Value| {
-        World::with_dotted(
-            HEAD_ON,
-            "w.toml",
-            &[
-                ("controller.kind".to_string(), "cbf".into()),
-                (key.to_string(), value),
-            ],
-        )
-    };
+    let set = |key: &str, value: toml::Value| kind_with(HEAD_ON, "w.toml", "cbf", &[(key, value)]);
     let w = set("controller.cbf.gamma", 4.0.into()).unwrap();
-    assert_eq!(w.controller.kind, ControllerKind::Cbf);
-    assert_eq!(w.controller.cbf.gamma, 4.0);
+    assert_eq!(w.controller_kind(), ControllerKind::Cbf);
+    assert_eq!(w.controller().cbf.gamma, 4.0);
     assert!(
         w.to_toml().contains("[controller.cbf]\n") && w.to_toml().contains("gamma = 4.0\n"),
         "{}",
@@ -227,54 +218,16 @@ fn cbf_keys_are_sweepable_and_written_out_only_when_set() {
     );
 }
 
-/// Every parallel path (≥ 512 agents, `max_active = 2`, noise, a failed agent)
-/// under `cbf`, whose per-agent work runs on one thread.
-const MANY: &str = r#"name = "cbf-threads"
-[simulation]
-dt = 0.005
-duration = 0.4
-seed = 11
-log_rate = 50.0
-[controller]
-kind = "cbf"
-[noise]
-position = 0.01
-velocity = 0.02
-[missions.avoidance]
-max_active = 2
-[formation]
-shape = {kind = "grid", spacing = 4.0}
-velocity = [1.0, 0.0]
-[[agents]]
-start = [-10.0, 30.0]
-fail_at = 0.1
-[[agent_groups]]
-grid = {rows = 24, cols = 24, spacing = 3.0, origin = [0.0, 0.0]}
-[[obstacle_fields]]
-random = {count = 30, region = [[72.0, 0.0], [100.0, 69.0]], min_gap = 5.0, seed = 4}
-shape = "point"
-[checks]
-min_clearance = 0.0
-min_separation = 0.0
-"#;
-
+/// Every parallel path under `cbf`, whose per-agent work runs on one thread.
 #[test]
 fn cbf_writes_the_same_log_bytes_on_one_and_two_threads() {
     let dir = tempfile::tempdir().unwrap();
-    let log_with = |threads: usize| {
-        let output = dir.path().join(format!("many-{threads}.mcap"));
-        let opts = nsbsim::run::RunOptions {
-            output: output.clone(),
-            command_line: "nsbsim run (cbf threads)".into(),
-            threads: Some(threads),
-            ..nsbsim::run::RunOptions::default()
-        };
-        let outcome = nsbsim::run::run(world(MANY), &opts).expect("the log is written");
-        (std::fs::read(&output).unwrap(), outcome.summary)
-    };
-    let (one, summary) = log_with(1);
-    let (two, _) = log_with(2);
+    let many = world(EVERY_PARALLEL_PATH);
+    let many = with_set(
+        &many,
+        &[("controller.kind", "cbf".into()), ("name", "cbf-threads".into())],
+    );
+    let summary = same_bytes_on_1_and_2_threads(&many, dir.path());
     assert_eq!(summary.agents.len(), 577);
     assert_eq!(summary.controller, "cbf");
-    assert!(one == two, "the logs of 1 and 2 threads differ");
 }

@@ -54,7 +54,7 @@ fn every_shipped_world_passes_its_checks() {
         let path = entry.unwrap().path();
         let world = World::load(&path).unwrap();
         // 2 s: its formation check needs settle_window (1 s) held before the end.
-        let duration = (world.agents.len() > 2000).then_some(2.0);
+        let duration = (world.agents().len() > 2000).then_some(2.0);
         let (outcome, _) = run_and_read(world, None, duration, dir.path());
         let results = evaluate(&outcome.world, &outcome.summary);
         assert!(

@@ -3,9 +3,10 @@
 
 use std::path::{Path, PathBuf};
 
-use nsbsim::log::{read_log, LogData};
+use nsbsim::log::{read_log, LogData, RunSummary};
 use nsbsim::run::{run, RunOptions, RunOutcome};
-use nsbsim::world::{ControllerKind, Overrides, World};
+use nsbsim::run::checks::CheckResult;
+use nsbsim::world::{ControllerKind, DottedProblem, Overrides, World};
 
 pub fn world_path(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -26,7 +27,7 @@ pub fn run_and_read(
 ) -> (RunOutcome, LogData) {
     let output = dir.join(format!(
         "{}-{}.mcap",
-        world.name,
+        world.name(),
         controller.map_or("default".into(), |c| c.to_string())
     ));
     let world = world
@@ -43,6 +44,61 @@ pub fn run_and_read(
     let data = read_log(&output).expect("the log reads back");
     assert!(data.truncated.is_none(), "{:?}", data.truncated);
     (outcome, data)
+}
+
+/// `world` with each dotted `key = value` set in its file's text, loaded and
+/// validated again: the one way to change a world's keys (what a sweep and
+/// Python's `World.with_overrides` do). Overrides applied before are not kept.
+pub fn with_set(world: &World, set: &[(&str, toml::Value)]) -> World {
+    let set: Vec<(String, toml::Value)> = set
+        .iter()
+        .map(|(key, value)| (key.to_string(), value.clone()))
+        .collect();
+    World::with_dotted(world.source(), world.file(), &set).unwrap_or_else(|e| panic!("{e:?}"))
+}
+
+/// `world` run for `duration` s instead (validated like `--duration`).
+pub fn with_duration(world: World, duration: f64) -> World {
+    world
+        .with_overrides(&Overrides {
+            duration: Some(duration),
+            ..Overrides::default()
+        })
+        .expect("a valid duration")
+}
+
+/// The standard output of a command that must have exited 0 (both streams
+/// shown when it did not).
+pub fn succeeded(out: &std::process::Output) -> String {
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    stdout
+}
+
+/// The check `name` of `results`.
+pub fn named<'a>(results: &'a [CheckResult], name: &str) -> &'a CheckResult {
+    results
+        .iter()
+        .find(|r| r.name == name)
+        .unwrap_or_else(|| panic!("no {name} check in {results:?}"))
+}
+
+/// World text `text` (named `file`) under controller `kind` with the dotted
+/// keys `set`, loaded and validated: the problems, or the world.
+pub fn kind_with(
+    text: &str,
+    file: &str,
+    kind: &str,
+    set: &[(&str, toml::Value)],
+) -> Result<World, Vec<DottedProblem>> {
+    let mut all = vec![("controller.kind".to_string(), kind.into())];
+    all.extend(set.iter().map(|(key, value)| (key.to_string(), value.clone())));
+    World::with_dotted(text, file, &all)
 }
 
 /// The time from which `value(tick)` stays below `bound` for every later logged tick.
@@ -105,6 +161,63 @@ pub fn shown(errors: &impl ToString) -> String {
         .map(|l| format!("error: {l}"))
         .collect::<Vec<_>>()
         .join("\n")
+}
+
+/// A world that takes every parallel path: ≥ 512 agents (so per-agent work
+/// runs on rayon's threads), separation, `max_active = 2`, sensor noise and a
+/// failed agent. Each controller kind's thread test sets `controller.kind` on it.
+pub const EVERY_PARALLEL_PATH: &str = r#"name = "threads"
+[simulation]
+dt = 0.005
+duration = 0.4
+seed = 11
+log_rate = 50.0
+[noise]
+position = 0.01
+velocity = 0.02
+[missions]
+priority = ["avoidance", "separation", "motion"]
+[missions.avoidance]
+max_active = 2
+[missions.separation]
+safe_distance = 1.0
+activation_distance = 2.5
+release_distance = 3.0
+[formation]
+shape = {kind = "grid", spacing = 4.0}
+velocity = [1.0, 0.0]
+[[agents]]
+start = [-10.0, 30.0]
+fail_at = 0.1
+[[agent_groups]]
+grid = {rows = 24, cols = 24, spacing = 3.0, origin = [0.0, 0.0]}
+[[obstacle_fields]]
+random = {count = 30, region = [[72.0, 0.0], [100.0, 69.0]], min_gap = 5.0, seed = 4}
+shape = "point"
+[checks]
+min_clearance = 0.0
+min_separation = 0.0
+"#;
+
+/// Logs `world` with 1 and with 2 threads, asserts the two logs are the same
+/// bytes, and returns the run's summary.
+pub fn same_bytes_on_1_and_2_threads(world: &World, dir: &Path) -> RunSummary {
+    let log = |threads: usize| {
+        let output = dir.join(format!("{}-{threads}-threads.mcap", world.name()));
+        let opts = RunOptions {
+            output: output.clone(),
+            command_line: format!("nsbsim run ({} threads)", world.name()),
+            threads: Some(threads),
+            ..RunOptions::default()
+        };
+        let outcome = run(world.clone(), &opts).expect("the log is written");
+        (std::fs::read(&output).expect("the log reads"), outcome.summary)
+    };
+    let (one, summary) = log(1);
+    let (two, _) = log(2);
+    assert_eq!(one.len(), two.len());
+    assert!(one == two, "the logs of 1 and 2 threads differ");
+    summary
 }
 
 /// Two agents sent through each other head-on, nearly on one line: without

@@ -1,7 +1,7 @@
 //! `[simulation] control_rate`: perception and the controller on control
 //! ticks only, the force held between them (zero-order hold).
 
-use crate::common::load;
+use crate::common::{load, with_duration, with_set};
 
 use nsbsim::log::RunSummary;
 use nsbsim::run::checks::evaluate;
@@ -27,10 +27,12 @@ fn run_at(
     duration: Option<f64>,
     log: &std::path::Path,
 ) -> (World, RunSummary) {
-    let mut w = world.clone();
-    w.simulation.control_rate = rate;
+    let mut w = match rate {
+        Some(rate) => with_set(world, &[("simulation.control_rate", rate.into())]),
+        None => world.clone(),
+    };
     if let Some(d) = duration {
-        w.simulation.duration = d;
+        w = with_duration(w, d);
     }
     let opts = RunOptions {
         output: log.to_path_buf(),
@@ -45,7 +47,7 @@ fn run_at(
 fn a_control_rate_of_one_over_dt_writes_the_same_messages_as_none() {
     let dir = tempfile::tempdir().unwrap();
     let world = load("paper-obstacles");
-    let full_rate = 1.0 / world.simulation.dt;
+    let full_rate = 1.0 / world.dt();
     let (a, b) = (dir.path().join("none.mcap"), dir.path().join("full.mcap"));
     // 30 s: avoidance starts after about 25 s.
     let (_, summary) = run_at(&world, None, Some(30.0), &a);
@@ -106,5 +108,5 @@ fn paper_obstacles_at_a_50_hz_control_rate_keeps_its_checks() {
     // stay close to the full rate's, and the force within its bound.
     assert!((s_held - s_full).abs() < 1.0, "{s_held} against {s_full}");
     assert!((c_held - c_full).abs() < 0.5, "{c_held} against {c_full}");
-    assert!(p_held <= world.agents[0].max_force + 1e-9);
+    assert!(p_held <= world.agents()[0].max_force + 1e-9);
 }

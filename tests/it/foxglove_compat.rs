@@ -373,7 +373,7 @@ fn a_seek_shows_the_whole_scene() {
     // Fixed and moving obstacles (the circles cross at about 20 s).
     let world = load("crossing");
     let fixed: Vec<bool> = world.trajectories().iter().map(Option::is_none).collect();
-    let (n, o) = (world.agents.len(), world.obstacles.len());
+    let (n, o) = (world.agents().len(), world.obstacles().len());
     let (_, data) = run_and_read(world, None, Some(22.0), dir.path());
     let mut expected: std::collections::BTreeSet<String> = (0..n)
         .flat_map(|i| [format!("agent/{i}"), format!("formation/{i}")])

@@ -83,8 +83,8 @@ fn nasty_value() -> impl Strategy<Value = toml::Value> {
 
 /// Runs a world that loaded for a few ticks and reads its log back.
 fn run_briefly(world: World, dir: &Path) {
-    let dt = world.simulation.dt;
-    let duration = world.simulation.duration.min(0.2).min(40.0 * dt).max(dt);
+    let dt = world.dt();
+    let duration = world.duration().min(0.2).min(40.0 * dt).max(dt);
     let output = dir.join("fuzz.mcap");
     let opts = RunOptions {
         output: output.clone(),
@@ -244,7 +244,7 @@ fn every_reader_survives(
                 "{what}: a flip inside a chunk read as a good log"
             );
             if let Ok((world, _)) = nsbsim::log::world_of(&data, &path) {
-                if data.agents.first().map(|m| m.agents.len()) == Some(world.agents.len()) {
+                if data.agents.first().map(|m| m.agents.len()) == Some(world.agents().len()) {
                     let summary = nsbsim::run::summary_of(&data, &world);
                     let _ = nsbsim::run::checks::evaluate(&world, &summary);
                 }

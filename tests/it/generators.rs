@@ -45,30 +45,30 @@ fn distance(a: [f64; 2], b: [f64; 2]) -> f64 {
 #[test]
 fn groups_and_fields_expand_into_ordinary_agents_and_obstacles() {
     let w = World::parse(WORLD, "gen.toml").unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(w.agents.len(), 1 + 6 + 50);
-    assert_eq!(w.obstacles.len(), 1 + 40 + 4);
-    assert_eq!(w.formation.points.len(), w.agents.len());
+    assert_eq!(w.agents().len(), 1 + 6 + 50);
+    assert_eq!(w.obstacles().len(), 1 + 40 + 4);
+    assert_eq!(w.formation().points.len(), w.agents().len());
     // Explicit entries first, then each generator in file order.
-    assert_eq!(w.agents[0].start, [-40.0, -40.0]);
-    assert_eq!(w.agents[1].start, [1.0, 2.0]);
-    assert_eq!(w.agents[3].start, [7.0, 2.0]);
-    assert_eq!(w.agents[4].start, [1.0, 5.0]);
+    assert_eq!(w.agents()[0].start, [-40.0, -40.0]);
+    assert_eq!(w.agents()[1].start, [1.0, 2.0]);
+    assert_eq!(w.agents()[3].start, [7.0, 2.0]);
+    assert_eq!(w.agents()[4].start, [1.0, 5.0]);
     // Group keys over [agent_defaults] over the built-in defaults.
-    assert_eq!((w.agents[1].radius, w.agents[1].mass), (0.4, 2.0));
-    assert_eq!((w.agents[7].radius, w.agents[7].mass), (0.5, 2.0));
-    let random = &w.agents[7..];
+    assert_eq!((w.agents()[1].radius, w.agents()[1].mass), (0.4, 2.0));
+    assert_eq!((w.agents()[7].radius, w.agents()[7].mass), (0.5, 2.0));
+    let random = &w.agents()[7..];
     for (i, a) in random.iter().enumerate() {
         assert!((-30.0..-10.0).contains(&a.start[0]) && (20.0..40.0).contains(&a.start[1]));
         for b in &random[i + 1..] {
             assert!(distance(a.start, b.start) >= 1.0 + 2.0 * 0.5);
         }
     }
-    for (i, o) in w.obstacles[1..41].iter().enumerate() {
+    for (i, o) in w.obstacles()[1..41].iter().enumerate() {
         let Obstacle::Circle { at, radius } = o else {
             panic!("{o:?}")
         };
         assert_eq!(*radius, 1.0);
-        for p in &w.obstacles[i + 2..41] {
+        for p in &w.obstacles()[i + 2..41] {
             let Obstacle::Circle { at: q, .. } = p else {
                 unreachable!()
             };
@@ -76,7 +76,7 @@ fn groups_and_fields_expand_into_ordinary_agents_and_obstacles() {
         }
     }
     assert_eq!(
-        w.obstacles[44],
+        w.obstacles()[44],
         Obstacle::Rectangle {
             at: [-90.0, 10.0],
             size: [2.0, 4.0],
@@ -88,26 +88,26 @@ fn groups_and_fields_expand_into_ordinary_agents_and_obstacles() {
         let s = p.iter().fold([0.0, 0.0], |a, q| [a[0] + q[0], a[1] + q[1]]);
         [s[0] / p.len() as f64, s[1] / p.len() as f64]
     };
-    let starts: Vec<[f64; 2]> = w.agents.iter().map(|a| a.start).collect();
-    assert!(distance(mean(&w.formation.points), mean(&starts)) < 1e-9);
+    let starts: Vec<[f64; 2]> = w.agents().iter().map(|a| a.start).collect();
+    assert!(distance(mean(&w.formation().points), mean(&starts)) < 1e-9);
 }
 
 #[test]
 fn the_same_seed_places_the_same_points_and_another_seed_others() {
     let a = World::parse(WORLD, "gen.toml").unwrap();
     let b = World::parse(WORLD, "gen.toml").unwrap();
-    assert_eq!(a.agents, b.agents);
-    assert_eq!(a.obstacles, b.obstacles);
+    assert_eq!(a.agents(), b.agents());
+    assert_eq!(a.obstacles(), b.obstacles());
     // The group's seed defaults to [simulation] seed + its index.
     let c = World::parse(&WORLD.replace("seed = 3", "seed = 4"), "gen.toml").unwrap();
-    assert_ne!(a.agents[7..], c.agents[7..]);
-    assert_eq!(a.obstacles, c.obstacles, "the field's seed is given");
+    assert_ne!(a.agents()[7..], c.agents()[7..]);
+    assert_eq!(a.obstacles(), c.obstacles(), "the field's seed is given");
     let d = World::parse(
         &WORLD.replace("min_gap = 1.0}", "min_gap = 1.0, seed = 4}"),
         "gen.toml",
     )
     .unwrap();
-    assert_eq!(a.agents, d.agents);
+    assert_eq!(a.agents(), d.agents());
 }
 
 #[test]
@@ -120,8 +120,8 @@ fn resolved_worlds_keep_generators_and_expanded_ones_are_plain() {
     let again = World::parse(&compact, "resolved.toml").unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(again.to_toml(), compact);
     assert_eq!(
-        (&again.agents, &again.obstacles, &again.formation),
-        (&w.agents, &w.obstacles, &w.formation)
+        (again.agents(), again.obstacles(), again.formation()),
+        (w.agents(), w.obstacles(), w.formation())
     );
     let expanded = w.to_toml_expanded();
     assert!(!expanded.contains("agent_groups"), "{expanded}");
@@ -131,8 +131,8 @@ fn resolved_worlds_keep_generators_and_expanded_ones_are_plain() {
     assert_eq!(expanded.matches("[[obstacles]]").count(), 45);
     let plain = World::parse(&expanded, "expanded.toml").unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(
-        (&plain.agents, &plain.obstacles, &plain.formation),
-        (&w.agents, &w.obstacles, &w.formation)
+        (plain.agents(), plain.obstacles(), plain.formation()),
+        (w.agents(), w.obstacles(), w.formation())
     );
     assert_eq!(plain.to_toml(), expanded);
 }
@@ -161,7 +161,7 @@ fn every_formation_shape_gives_one_point_per_agent_spaced_as_asked() {
     for kind in ["grid", "circle", "wedge", "line"] {
         let text = WORLD.replace("kind = \"grid\"", &format!("kind = \"{kind}\""));
         let w = World::parse(&text, "gen.toml").unwrap_or_else(|e| panic!("{kind}: {e}"));
-        let p = &w.formation.points;
+        let p = &w.formation().points;
         assert_eq!(p.len(), 57);
         let nearest = p[1..]
             .iter()
@@ -189,7 +189,7 @@ shape = "point"
 min_clearance = 0.0
 "#;
     let w = World::parse(text, "big.toml").unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!((w.agents.len(), w.obstacles.len()), (100_000, 10_000));
+    assert_eq!((w.agents().len(), w.obstacles().len()), (100_000, 10_000));
 }
 
 /// A world whose generators each stay under the per-generator cap (10⁷) but

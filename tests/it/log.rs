@@ -11,13 +11,13 @@ use foxglove::Decode;
 fn the_log_explains_itself() {
     let dir = tempfile::tempdir().unwrap();
     let world = load("paper-obstacles");
-    let source = world.source.clone();
+    let source = world.source().to_string();
     let (outcome, data) = run_and_read(world, None, Some(2.0), dir.path());
     assert_eq!(data.world_text.as_deref(), Some(source.as_str()));
     // The resolved world holds the command-line override of the duration.
     let resolved =
         nsbsim::world::World::parse(data.resolved_text.as_deref().unwrap(), "resolved").unwrap();
-    assert_eq!(resolved.simulation.duration, 2.0);
+    assert_eq!(resolved.duration(), 2.0);
     assert_eq!(data.metadata["controller"], "nftsm");
     assert_eq!(data.metadata["seed"], "0");
     assert_eq!(data.metadata["version"], env!("CARGO_PKG_VERSION"));
@@ -83,7 +83,7 @@ fn channels_use_their_declared_encodings_and_log_time_is_simulated_time() {
 fn scene_messages_decode_as_foxglove_scene_updates_matching_the_agents() {
     let dir = tempfile::tempdir().unwrap();
     let world = load("paper-obstacles");
-    let n_obstacles = world.obstacles.len();
+    let n_obstacles = world.obstacles().len();
     let (_, data) = run_and_read(world, None, Some(3.0), dir.path());
     assert!(!data.scene.is_empty());
     let by_time: BTreeMap<u64, &nsbsim::log::AgentsMsg> = data
@@ -189,9 +189,13 @@ fn decimated_logging_keeps_every_ticks_extremes() {
     // summary hold the extremes of every tick.
     let dir = tempfile::tempdir().unwrap();
     let full_world = load("paper-obstacles");
-    let mut sparse_world = full_world.clone();
-    sparse_world.simulation.log_rate = Some(10.0);
-    sparse_world.name = "paper-obstacles-10hz".into();
+    let sparse_world = super::common::with_set(
+        &full_world,
+        &[
+            ("simulation.log_rate", 10.0.into()),
+            ("name", "paper-obstacles-10hz".into()),
+        ],
+    );
     let (full_outcome, full) = run_and_read(full_world, None, None, dir.path());
     let (_, sparse) = run_and_read(sparse_world, None, None, dir.path());
     assert_eq!(full.agents.len(), 18_000);

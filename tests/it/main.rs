@@ -8,21 +8,9 @@ mod baselines;
 #[cfg(feature = "report")]
 mod benchmark;
 mod cbf;
-#[cfg(feature = "cli")] // runs the binary
-mod checks;
 mod common;
 mod control_rate;
 mod custom_controller;
-#[cfg(feature = "cli")] // runs the binary
-mod foxglove_compat;
-#[cfg(feature = "cli")] // runs the binary
-mod fuzz;
-#[cfg(feature = "cli")] // runs the binary
-mod generators;
-#[cfg(feature = "cli")] // runs the binary
-mod guarantees;
-#[cfg(feature = "cli")] // runs the binary
-mod live;
 mod log;
 #[cfg(feature = "report")]
 mod metrics;
@@ -34,16 +22,15 @@ mod paper;
 mod phases;
 mod pinned_logs;
 mod plant;
-#[cfg(feature = "cli")] // runs the binary
-mod reliability;
-#[cfg(feature = "cli")] // runs the binary
-mod report;
 mod scenarios;
 mod scene_labels;
-#[cfg(feature = "cli")] // runs the binary
-mod sweep;
-#[cfg(feature = "cli")] // runs the binary
-mod sweep_security;
 mod threads;
-#[cfg(feature = "cli")] // runs the binary
-mod world_errors;
+
+/// Modules that run the `nsbsim` binary, so need the `cli` feature (the binary's).
+macro_rules! running_the_binary {
+    ($($module:ident)*) => { $(#[cfg(feature = "cli")] mod $module;)* };
+}
+
+running_the_binary! {
+    checks foxglove_compat fuzz generators guarantees live reliability report sweep sweep_security world_errors
+}

@@ -56,13 +56,13 @@ points = [[20.0, -100.0], [20.0, 100.0]]
 fn an_agent_held_by_a_long_wall_is_reported_stalled_by_default() {
     let dir = tempfile::tempdir().unwrap();
     let w = world(WALL);
-    assert_eq!(w.checks.max_stall, Some(40.0), "on by default");
+    assert_eq!(w.checks().max_stall, Some(40.0), "on by default");
     let (o, data) = run_and_read(w, None, None, dir.path());
     let a = &o.summary.agents[0];
     let stall = o.summary.stalled(a).expect("stalled");
     // When it stopped progressing, recomputed from /agents (every tick is
     // logged): from then on its error never fell a tolerance below its value then.
-    let tol = o.world.checks.formation_tolerance;
+    let tol = o.world.checks().formation_tolerance;
     let at = |t: f64| {
         data.agents
             .iter()

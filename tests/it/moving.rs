@@ -136,7 +136,7 @@ fn moving_obstacles_survive_the_resolved_round_trip() {
         "{text}"
     );
     let again = World::parse(&text, "resolved.toml").unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(again.motions, w.motions);
-    assert_eq!(again.obstacles, w.obstacles);
-    assert!(w.motions.iter().all(|m| !m.is_fixed()));
+    assert_eq!(again.motions(), w.motions());
+    assert_eq!(again.obstacles(), w.obstacles());
+    assert!(w.motions().iter().all(|m| !m.is_fixed()));
 }

@@ -7,7 +7,7 @@ use nsbsim::run::{run, RunOptions};
 use nsbsim::sim::Simulation;
 use nsbsim::world::World;
 
-use super::common::load;
+use super::common::{load, with_set};
 
 /// The paper's world A (five agents, pentagon at 2 m/s), with `network` as
 /// its `[network]` table (empty: the centralised controller) and `extra` appended.
@@ -232,9 +232,8 @@ fn message_delay_slows_settling_but_the_formation_is_still_reached() {
 fn link_drop_outs_repeat_with_the_seed_and_change_with_it() {
     let world = |seed: u64| {
         let extra = "drop_rate = 0.5\noutage = 0.5\n";
-        let mut w = paper_a(&format!("{RING5}{extra}"), 5.0, "");
-        w.simulation.seed = seed;
-        w
+        let w = paper_a(&format!("{RING5}{extra}"), 5.0, "");
+        with_set(&w, &[("simulation.seed", (seed as i64).into())])
     };
     let (a, b, c) = (
         simulate(world(3), true),
@@ -346,7 +345,7 @@ fn network_keys_are_sweepable_as_dotted_overrides() {
         ],
     )
     .unwrap_or_else(|e| panic!("{e:?}"));
-    assert_eq!((w.network.drop_rate, w.network.delay), (0.5, 0.05));
+    assert_eq!((w.network().drop_rate, w.network().delay), (0.5, 0.05));
     let e = World::with_dotted(
         &text,
         "d.toml",

@@ -10,7 +10,7 @@ use nsbsim::sim::Simulation;
 use nsbsim::world::World;
 use prost::Message;
 
-use super::common::load;
+use super::common::{load, with_duration};
 
 /// Every message of the log, decoded by topic: `/network`, `/metrics` and `/scene/network`.
 struct Read {
@@ -21,7 +21,7 @@ struct Read {
 }
 
 fn run_and_decode(world: World, dir: &std::path::Path) -> Read {
-    let output = dir.join(format!("{}.mcap", world.name));
+    let output = dir.join(format!("{}.mcap", world.name()));
     let opts = RunOptions {
         output: output.clone(),
         ..RunOptions::default()
@@ -85,9 +85,7 @@ fn graphs_of(world: World, every: u64) -> Vec<Logged> {
 }
 
 fn ring_world(duration: f64) -> World {
-    let mut w = load("distributed-ring");
-    w.simulation.duration = duration;
-    w
+    with_duration(load("distributed-ring"), duration)
 }
 
 #[test]
@@ -162,8 +160,7 @@ fn the_network_channel_carries_the_graph_the_sim_used_and_its_lambda2() {
 #[test]
 fn a_centralised_world_writes_no_network_channel_and_no_connectivity() {
     let dir = tempfile::tempdir().unwrap();
-    let mut world = load("paper-obstacles");
-    world.simulation.duration = 1.0;
+    let world = with_duration(load("paper-obstacles"), 1.0);
     let read = run_and_decode(world, dir.path());
     assert!(
         !read.topics.contains_key(NETWORK_TOPIC),

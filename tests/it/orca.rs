@@ -12,9 +12,7 @@ use nsbsim::world::{ControllerKind, MissionKind, World};
 /// `worlds/NAME.toml` with `kind = "orca"` and the dotted `overrides`.
 fn orca_world(name: &str, text: Option<String>, overrides: &[(&str, toml::Value)]) -> World {
     let text = text.unwrap_or_else(|| std::fs::read_to_string(world_path(name)).unwrap());
-    let mut all = vec![("controller.kind".to_string(), "orca".into())];
-    all.extend(overrides.iter().map(|(k, v)| (k.to_string(), v.clone())));
-    World::with_dotted(&text, &format!("worlds/{name}.toml"), &all)
+    kind_with(&text, &format!("worlds/{name}.toml"), "orca", overrides)
         .unwrap_or_else(|e| panic!("{e:?}"))
 }
 
@@ -22,13 +20,6 @@ fn checks(world: World, dir: &Path) -> Vec<CheckResult> {
     let (outcome, _) = run_and_read(world, None, None, dir);
     assert_eq!(outcome.summary.controller, "orca");
     evaluate(&outcome.world, &outcome.summary)
-}
-
-fn named<'a>(results: &'a [CheckResult], name: &str) -> &'a CheckResult {
-    results
-        .iter()
-        .find(|r| r.name == name)
-        .unwrap_or_else(|| panic!("no {name} check in {results:?}"))
 }
 
 fn measured(results: &[CheckResult], name: &str) -> f64 {
@@ -47,7 +38,7 @@ fn swap_without_separation() -> String {
 fn orca_keeps_agents_apart_in_swap_20_without_a_separation_mission() {
     let dir = tempfile::tempdir().unwrap();
     let world = orca_world("swap-20", Some(swap_without_separation()), &[]);
-    assert!(!world.missions.priority.contains(&MissionKind::Separation));
+    assert!(!world.missions().priority.contains(&MissionKind::Separation));
     let results = checks(world, dir.path());
     // Surfaces at least agent_margin = 0.2 m apart (0.200 at the closest, t ≈
     // 4.25 s): centres ≥ 1.2 m, the radii's sum being 1.0 m. Inside the world's
@@ -201,8 +192,8 @@ fn orca_parameters_are_sweepable_and_written_out_only_when_set() {
         ],
     )
     .unwrap();
-    assert_eq!(w.controller.kind, ControllerKind::Orca);
-    assert_eq!(w.controller.orca.time_horizon, 3.5);
+    assert_eq!(w.controller_kind(), ControllerKind::Orca);
+    assert_eq!(w.controller().orca.time_horizon, 3.5);
     assert!(
         w.to_toml()
             .contains("[controller.orca]\ntime_horizon = 3.5\n"),
@@ -225,53 +216,18 @@ fn orca_parameters_are_sweepable_and_written_out_only_when_set() {
     );
 }
 
-/// ≥ 512 agents (the per-agent work on rayon's threads), noise, a failed
-/// agent, points and a moving circle.
-const MANY: &str = r#"name = "orca-threads"
-[simulation]
-duration = 0.4
-seed = 11
-log_rate = 50.0
-[controller]
-kind = "orca"
-[noise]
-position = 0.01
-velocity = 0.02
-[formation]
-shape = {kind = "grid", spacing = 2.0}
-velocity = [1.0, 0.0]
-[[agents]]
-start = [-10.0, 30.0]
-fail_at = 0.1
-[[agent_groups]]
-grid = {rows = 24, cols = 24, spacing = 1.5, origin = [0.0, 0.0]}
-[[obstacle_fields]]
-random = {count = 30, region = [[40.0, 0.0], [60.0, 40.0]], min_gap = 2.0, seed = 4}
-shape = "point"
-[[obstacles]]
-shape = "circle"
-at = [30.0, -10.0]
-radius = 1.0
-velocity = [0.0, 2.0]
-[checks]
-min_clearance = 0.0
-"#;
-
+/// Every parallel path under `orca`, with a moving circle too.
 #[test]
 fn orca_writes_the_same_log_bytes_with_one_and_two_threads() {
     let dir = tempfile::tempdir().unwrap();
-    let log = |threads: usize| {
-        let world = World::parse(MANY, "orca-threads.toml").unwrap_or_else(|e| panic!("{e}"));
-        assert!(world.agents.len() >= 512);
-        let output = dir.path().join(format!("t{threads}.mcap"));
-        let opts = nsbsim::run::RunOptions {
-            output: output.clone(),
-            command_line: "nsbsim run (orca threads)".into(),
-            threads: Some(threads),
-            ..nsbsim::run::RunOptions::default()
-        };
-        nsbsim::run::run(world, &opts).expect("the log is written");
-        std::fs::read(&output).unwrap()
-    };
-    assert!(log(1) == log(2), "the log depends on the thread count");
+    let circle = "[[obstacles]]\nshape = \"circle\"\nat = [30.0, -10.0]\nradius = 1.0\nvelocity = [0.0, 2.0]\n";
+    let many = orca_world(
+        "orca-threads",
+        Some(format!("{EVERY_PARALLEL_PATH}{circle}")),
+        &[("name", "orca-threads".into())],
+    );
+    assert!(many.agents().len() >= 512);
+    assert!(!many.motions().iter().all(|m| m.is_fixed()));
+    let summary = same_bytes_on_1_and_2_threads(&many, dir.path());
+    assert_eq!(summary.controller, "orca");
 }

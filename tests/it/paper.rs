@@ -53,8 +53,8 @@ fn nftsm_converges_faster_and_finer_than_the_asymptotic_baseline() {
 fn nftsm_rejects_an_unknown_disturbance_better() {
     let dir = tempdir();
     let world = load("paper-formation-disturbed");
-    assert!(world.disturbance.is_some());
-    let from = world.simulation.duration - 10.0;
+    assert!(world.disturbance().is_some());
+    let from = world.duration() - 10.0;
     let (_, nftsm) = run_and_read(world.clone(), Some(ControllerKind::Nftsm), None, dir.path());
     let (_, asym) = run_and_read(world, Some(ControllerKind::Asymptotic), None, dir.path());
     let (r_nftsm, r_asym) = (
@@ -115,7 +115,7 @@ fn paper_obstacles_uncertain_keeps_clearance_and_reforms() {
 #[test]
 fn uncertain_model_differs_from_the_estimate() {
     let w = load("paper-obstacles-uncertain");
-    let a = &w.agents[0];
+    let a = &w.agents()[0];
     assert_eq!((a.mass, a.damping, a.bias), (1.5, 0.3, [0.5, -0.5]));
     assert_eq!(a.estimate, [1.0, 0.0, 0.0, 0.0]);
 }

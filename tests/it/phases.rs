@@ -34,7 +34,7 @@ fn reshape_settles_within_settle_within_after_each_phase() {
         .checks
         .settle_within
         .expect("reshape sets settle_within");
-    let tol = world.checks.formation_tolerance;
+    let tol = world.checks().formation_tolerance;
     let (outcome, data) = run_and_read(world, None, None, dir.path());
     let phases = &outcome.summary.phases;
     let starts: Vec<f64> = phases.iter().map(|p| p.start).collect();
@@ -63,7 +63,7 @@ fn reshape_settles_within_settle_within_after_each_phase() {
     assert!(failing.is_empty(), "{failing:?}");
     // Before each phase ends the agents hold that phase's shape (the last
     // segment has the first one's heading, so the circle is as written).
-    let circle = &outcome.world.formation.phases[1].points.clone().unwrap();
+    let circle = &outcome.world.formation().phases[1].points.clone().unwrap();
     let end = at(&data, 79.0);
     let (b, c) = (
         mean(end.agents.iter().map(|a| a.q())),

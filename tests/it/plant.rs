@@ -51,17 +51,17 @@ type Tick = ([f64; 2], [f64; 2], [f64; 2], [f64; 4]);
 
 impl Independent {
     fn run(w: &World, ticks: usize) -> Vec<Tick> {
-        let a = &w.agents[0];
-        let c = &w.controller;
-        let dt = w.simulation.dt;
-        let vel = w.formation.velocity;
-        let p = w.formation.points[0];
+        let a = &w.agents()[0];
+        let c = w.controller();
+        let dt = w.dt();
+        let vel = w.formation().velocity;
+        let p = w.formation().points[0];
         let (r, s) = (c.r(), c.s());
         let (z1, z2) = (
             (2.0 - r) * c.eps.powf(r - 1.0),
             (r - 1.0) * c.eps.powf(r - 2.0),
         );
-        let lb = w.missions.barycenter.gain;
+        let lb = w.missions().barycenter.gain;
         let mut st = Independent {
             q: a.start,
             v: [0.0; 2],
@@ -189,7 +189,7 @@ fn under_damping_the_read_velocity_is_the_displacement_over_the_tick() {
         "damping = 5.0\nestimate = [1.0, 5.0, 0.0, 0.0]",
         30.0,
     );
-    let dt = world.simulation.dt;
+    let dt = world.dt();
     let ticks = world.ticks() as usize;
     let reference = Independent::run(&world, ticks);
     // The plant in f64, tick by tick (the log keeps f32: Δq over one tick at

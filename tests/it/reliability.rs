@@ -415,7 +415,7 @@ fn two_concurrent_runs_to_one_output_leave_a_complete_log_of_one() {
         summary.t_end
     );
     // Every tick of that run, none of the other's.
-    let ticks = (summary.t_end / World::load(&paper_obstacles()).unwrap().simulation.dt).round();
+    let ticks = (summary.t_end / World::load(&paper_obstacles()).unwrap().dt()).round();
     assert_eq!(data.agents.len() as f64, ticks, "one run's ticks");
     assert!((data.last_time() - summary.t_end).abs() < 0.01);
     // Nothing half-written is left.

@@ -127,9 +127,9 @@ fn report_of_each_shipped_world_writes_every_file() {
     let tmp = tempfile::tempdir().unwrap();
     for path in shipped_worlds() {
         let world = World::load(&path).unwrap();
-        let name = world.name.clone();
-        let has_obstacles = !world.obstacles.is_empty();
-        let description = world.description.clone();
+        let name = world.name().to_string();
+        let has_obstacles = !world.obstacles().is_empty();
+        let description = world.description().to_string();
         let log = run_world(
             world,
             tmp.path(),

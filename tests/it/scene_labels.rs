@@ -23,7 +23,7 @@ fn obstacle_labels(count: usize, dir: &Path) -> (BTreeMap<String, Vec<String>>, 
         text += &format!("[[obstacles]]\nshape = \"point\"\nat = [{x:.1}, {y:.1}]\n");
     }
     let world = World::parse(&text, "labels.toml").unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(world.obstacles.len(), count);
+    assert_eq!(world.obstacles().len(), count);
     let output = dir.join(format!("labels-{count}.mcap"));
     let opts = RunOptions {
         output: output.clone(),

@@ -6,6 +6,8 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use crate::common::succeeded;
+
 use nsbsim::sweep::collect::collect;
 use nsbsim::sweep::run::{record_path, run_sweep, RunConfig};
 use nsbsim::sweep::{Shard, SweepFile};
@@ -286,13 +288,7 @@ fn slurm_array_matches_a_local_run() {
         "--submit",
         "--wait",
     ]);
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{stdout}{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let stdout = succeeded(&out);
     assert!(stdout.contains("submitted job "), "{stdout}");
     let script = std::fs::read_to_string(cluster.join("sweep.sbatch")).unwrap();
     assert!(script.contains("#SBATCH --array=0-3"), "{script}");

@@ -9,6 +9,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
+use crate::common::succeeded;
+
 use nsbsim::sweep::collect::collect;
 use nsbsim::sweep::run::{record_path, run_sweep, write_atomic, RunConfig, RunRecord};
 use nsbsim::sweep::{Shard, SweepFile};
@@ -42,6 +44,17 @@ fn nsbsim_in(cwd: &Path, path_env: Option<&str>, args: &[&str]) -> Output {
         cmd.env("PATH", p);
     }
     cmd.output().unwrap()
+}
+
+/// The error output of `nsbsim sweep slurm SWEEP -o DIR MORE…` run in `cwd`,
+/// which must refuse it with exit 2.
+fn slurm_refused(cwd: &Path, sweep: &str, dir: &str, more: &[&str]) -> String {
+    let mut args = vec!["sweep", "slurm", sweep, "-o", dir];
+    args.extend(more);
+    let out = nsbsim_in(cwd, None, &args);
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    err
 }
 
 fn config(jobs: usize) -> RunConfig {
@@ -92,22 +105,14 @@ fn values_that_would_inject_into_the_batch_script_are_refused_with_exit_2() {
         let out_dir = cwd.join(format!("o{i}"));
         let o = out_dir.to_str().unwrap();
         for (flag, value) in [("--partition", *bad), ("--time", *bad)] {
-            let out = nsbsim_in(cwd, None, &["sweep", "slurm", s, "-o", o, flag, value]);
-            let err = String::from_utf8_lossy(&out.stderr);
-            assert_eq!(out.status.code(), Some(2), "{flag} {value:?}: {err}");
+            let err = slurm_refused(cwd, s, o, &[flag, value]);
             assert!(err.starts_with(&format!("error: {flag} ")), "{err}");
             assert!(!out_dir.exists(), "{flag} {value:?}: nothing is written");
         }
         // A control character in the sweep's name: a located error of the sweep file.
         if bad.contains(char::is_control) {
             let named = sweep_at(&cwd.join(format!("n{i}.toml")), bad, TINY);
-            let out = nsbsim_in(
-                cwd,
-                None,
-                &["sweep", "slurm", named.to_str().unwrap(), "-o", o],
-            );
-            let err = String::from_utf8_lossy(&out.stderr);
-            assert_eq!(out.status.code(), Some(2), "name {bad:?}: {err}");
+            let err = slurm_refused(cwd, named.to_str().unwrap(), o, &[]);
             assert!(
                 err.contains(&format!("n{i}.toml:1:8: `name`: expected")),
                 "{err}"
@@ -117,13 +122,7 @@ fn values_that_would_inject_into_the_batch_script_are_refused_with_exit_2() {
             // The output folder with a control character (a newline ends the
             // `#SBATCH --output=` line and starts a command).
             let dir = cwd.join(format!("p{i}{bad}"));
-            let out = nsbsim_in(
-                cwd,
-                None,
-                &["sweep", "slurm", s, "-o", dir.to_str().unwrap()],
-            );
-            let err = String::from_utf8_lossy(&out.stderr);
-            assert_eq!(out.status.code(), Some(2), "-o {dir:?}: {err}");
+            let err = slurm_refused(cwd, s, dir.to_str().unwrap(), &[]);
             assert!(err.contains("control character"), "{err}");
             assert!(!dir.join("sweep.sbatch").exists());
         }
@@ -131,13 +130,7 @@ fn values_that_would_inject_into_the_batch_script_are_refused_with_exit_2() {
     // A folder sbatch's unquoted `#SBATCH --output=` cannot carry (a space, a quote).
     for odd in ["with space", "quo'te", "dq\"uote", "per%cent"] {
         let dir = cwd.join(odd);
-        let out = nsbsim_in(
-            cwd,
-            None,
-            &["sweep", "slurm", s, "-o", dir.to_str().unwrap()],
-        );
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "-o {dir:?}: {err}");
+        let err = slurm_refused(cwd, s, dir.to_str().unwrap(), &[]);
         assert!(err.contains("#SBATCH --output="), "{err}");
     }
     // Good values are still taken.
@@ -228,13 +221,7 @@ fn hostile_but_allowed_values_are_quoted_and_only_nsbsim_runs() {
         .env("TRACE", &trace)
         .output()
         .unwrap();
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{stdout}{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let stdout = succeeded(&out);
     assert!(stdout.contains("submitted job 4242"), "{stdout}");
     let script = out_dir.join("sweep.sbatch");
     let text = std::fs::read_to_string(&script).unwrap();

@@ -206,7 +206,7 @@ fn control_rates_that_divide_the_physics_rate_are_valid() {
             &format!("duration = 1.0\ncontrol_rate = {rate}"),
         );
         let w = World::parse(&text, "w.toml").expect("a dividing control rate is valid");
-        let every = (100.0 / w.simulation.control_rate.unwrap()).round() as u64;
+        let every = (100.0 / w.simulation().control_rate.unwrap()).round() as u64;
         assert_eq!(w.control_every(), every, "control_rate = {rate}");
     }
 }
@@ -1246,7 +1246,7 @@ fn final_error_at(dt: f64, dir: &std::path::Path) -> (usize, f64) {
         "name = \"dt\"\n[simulation]\ndt = {dt}\nduration = 40.0\n[formation]\npoints = [[10.0, 5.0]]\n[[agents]]\nstart = [0.0, 0.0]\n"
     );
     let world = World::parse(&text, "dt.toml").unwrap();
-    let warned = world.warnings.len();
+    let warned = world.warnings().len();
     let (outcome, _) = crate::common::run_and_read(world, None, None, dir);
     (warned, outcome.summary.agents[0].final_position_error)
 }

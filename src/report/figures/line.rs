@@ -9,7 +9,7 @@ use super::data::{Extent, Line};
 use super::draw::{draw_line, no_data_text};
 use super::legend::{legend_beside, legend_entries, legend_width};
 use super::render::{err, Figure};
-use super::style::{draw_mesh, frame, Layout, Styles};
+use super::style::{draw_mesh, Layout, Styles};
 use super::{LineChart, LINE_WIDTH, NEUTRAL};
 
 /// A [`LineChart`] with data cleaned, transformed and ranged.
@@ -147,13 +147,16 @@ fn ranges(lines: &[Line], hlines: &Bounds, log_y: bool) -> ((f64, f64), (f64, f6
 }
 
 impl Figure for PreparedLine {
-    fn draw<DB: DrawingBackend>(
+    fn heading(&self) -> (&str, Option<&str>) {
+        (&self.title, self.note.as_deref())
+    }
+
+    fn draw_framed<DB: DrawingBackend>(
         &self,
         root: &DrawingArea<DB, Shift>,
-        bitmap: bool,
+        area: &DrawingArea<DB, Shift>,
+        st: &Styles,
     ) -> Result<(), String> {
-        let st = Styles::new(root.dim_in_pixel(), bitmap);
-        let area = frame(root, &self.title, self.note.as_deref(), &st)?;
         let (w, h) = area.dim_in_pixel();
         let xa = linear_axis(self.x.0, self.x.1, (w / 110).clamp(2, 12));
         let y_ticks = (h / 60).clamp(2, 12);

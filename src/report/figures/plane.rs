@@ -15,7 +15,7 @@ use super::draw::{draw_line, draw_marker, no_data_text, stroke};
 use super::labels::{place_labels, Bx, Prefer};
 use super::legend::{legend_beside, legend_entries, legend_width, LegendEntry};
 use super::render::{err, Figure};
-use super::style::{draw_mesh, frame, Coord2, Layout, Styles};
+use super::style::{draw_mesh, Coord2, Layout, Styles};
 use super::{palette_color, Circle, CircleStyle, MarkerKind, PlaneFigure, NEUTRAL};
 
 /// A closed ring of `n` segments approximating a circle, in data coordinates.
@@ -227,13 +227,16 @@ fn extent(
 }
 
 impl Figure for PreparedPlane {
-    fn draw<DB: DrawingBackend>(
+    fn heading(&self) -> (&str, Option<&str>) {
+        (&self.title, self.note.as_deref())
+    }
+
+    fn draw_framed<DB: DrawingBackend>(
         &self,
         root: &DrawingArea<DB, Shift>,
-        bitmap: bool,
+        area: &DrawingArea<DB, Shift>,
+        st: &Styles,
     ) -> Result<(), String> {
-        let st = Styles::new(root.dim_in_pixel(), bitmap);
-        let area = frame(root, &self.title, self.note.as_deref(), &st)?;
         let kinds: Vec<MarkerKind> = self.markers.iter().map(|m| m.1).collect();
         let legend = legend_entries(&self.lines, &self.keys, &kinds);
         let (layout, xa, ya) = self.layout(&area, &legend, &st)?;

@@ -8,6 +8,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::{register_font, FontStyle};
 
+use super::style::{frame, Styles};
 use super::{FigureError, FONT_FAMILY};
 
 /// Registers the bundled font once; returns whether it is usable. The
@@ -23,11 +24,28 @@ pub(crate) fn fonts_ready() -> bool {
 /// A prepared figure that can be drawn on any plotters backend (a trait,
 /// because closures cannot be generic over the backend type).
 pub(super) trait Figure {
+    /// The title above the figure and the note under it.
+    fn heading(&self) -> (&str, Option<&str>);
+
+    /// Draws the figure into `area`, what is left of `root` under its heading.
+    fn draw_framed<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        area: &DrawingArea<DB, Shift>,
+        st: &Styles,
+    ) -> Result<(), String>;
+
+    /// Draws the heading, then the figure under it.
     fn draw<DB: DrawingBackend>(
         &self,
         root: &DrawingArea<DB, Shift>,
         bitmap: bool,
-    ) -> Result<(), String>;
+    ) -> Result<(), String> {
+        let st = Styles::new(root.dim_in_pixel(), bitmap);
+        let (title, note) = self.heading();
+        let area = frame(root, title, note, &st)?;
+        self.draw_framed(root, &area, &st)
+    }
 }
 
 pub(super) fn render_both<F: Figure>(
