@@ -62,11 +62,15 @@ pub(crate) mod control;
 pub(crate) mod geometry;
 pub mod log;
 pub(crate) mod math;
+#[warn(missing_docs)]
 pub mod output;
 #[cfg(feature = "report")]
+#[warn(missing_docs)]
 pub mod report;
 pub mod run;
 pub mod sim;
 #[cfg(feature = "sweep")]
+#[warn(missing_docs)]
 pub mod sweep;
+#[warn(missing_docs)]
 pub mod world;

@@ -11,17 +11,30 @@ use std::path::{Path, PathBuf};
 /// Why an output was not written.
 #[derive(Debug, thiserror::Error)]
 pub enum OutputError {
+    /// The output is one of the command's inputs (the same file, or the symlink it was read through).
     #[error("{path} is {what} {input}: refusing to write over an input; choose another output")]
     IsInput {
+        /// The output as given.
         path: PathBuf,
+        /// What the input is to the user (`the log`).
         what: String,
+        /// The input as given.
         input: PathBuf,
     },
+    /// Something other than a file or a symlink is at the output's name.
     #[error("{path} is {kind}, not a regular file: refusing to replace it; choose another output")]
-    NotRegular { path: PathBuf, kind: &'static str },
+    NotRegular {
+        /// The output as given.
+        path: PathBuf,
+        /// What is there (`a folder`, `a FIFO`).
+        kind: &'static str,
+    },
+    /// Writing or renaming failed.
     #[error("cannot write {path}: {source}")]
     Io {
+        /// The output as given.
         path: PathBuf,
+        /// The system's error.
         source: std::io::Error,
     },
 }
@@ -29,7 +42,9 @@ pub enum OutputError {
 /// One file a command reads, and what it is to the user (`the log`).
 #[derive(Debug, Clone, Copy)]
 pub struct Input<'a> {
+    /// What the file is to the user, as an error names it (`the log`).
     pub what: &'a str,
+    /// The file as given.
     pub path: &'a Path,
 }
 

@@ -26,7 +26,9 @@ pub const DEFAULT_AGENT_SECONDS: f64 = 20_000.0;
 /// What to run and where to write it.
 #[derive(Debug, Clone)]
 pub struct BenchmarkPlan {
+    /// The world files, each run under every kind.
     pub worlds: Vec<PathBuf>,
+    /// The controller kinds.
     pub kinds: Vec<ControllerKind>,
     /// Logs go to `out/logs/`, each world's comparison to `out/<world>/`,
     /// the table to `out/benchmark.md` and `out/benchmark.json`.
@@ -72,8 +74,11 @@ pub struct Measured {
 /// One row of the benchmark.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct BenchmarkRow {
+    /// The world's name.
     pub world: String,
+    /// The controller kind's name.
     pub kind: String,
+    /// How many agents the world has.
     pub agents: usize,
     /// s simulated, when shortened from the world's own duration.
     pub shortened_to: Option<f64>,
@@ -84,6 +89,7 @@ pub struct BenchmarkRow {
 /// What the benchmark wrote.
 #[derive(Debug)]
 pub struct Benchmark {
+    /// One per world and kind, in the plan's order.
     pub rows: Vec<BenchmarkRow>,
     /// `benchmark.md` and `benchmark.json`.
     pub table_files: [PathBuf; 2],
@@ -94,15 +100,26 @@ pub struct Benchmark {
 /// Why the benchmark could not go on (a run that fails is a row, not this).
 #[derive(Debug, thiserror::Error)]
 pub enum BenchmarkError {
+    /// A world that does not load, or an override it refuses.
     #[error("{0}")]
     World(String),
+    /// A run whose log could not be written.
     #[error("cannot write the log {path}: {message}")]
-    Log { path: PathBuf, message: String },
+    Log {
+        /// The log's path.
+        path: PathBuf,
+        /// Why.
+        message: String,
+    },
+    /// A comparison that could not be written.
     #[error(transparent)]
     Report(#[from] ReportError),
+    /// The table could not be written.
     #[error("cannot write {path}: {source}")]
     Write {
+        /// The file's path.
         path: PathBuf,
+        /// The system's error.
         source: std::io::Error,
     },
 }
@@ -360,7 +377,7 @@ fn row_cells(r: &BenchmarkRow) -> Vec<Cell> {
 }
 
 /// A table as GitHub markdown (pipes in cells escaped).
-pub fn markdown(t: &Table) -> String {
+pub(crate) fn markdown(t: &Table) -> String {
     let line = |cells: &[Cell]| {
         let texts: Vec<String> = cells.iter().map(|c| c.text.replace('|', "\\|")).collect();
         format!("| {} |\n", texts.join(" | "))

@@ -50,31 +50,57 @@ pub(crate) const ACTIVATION_COLOR: usize = 11;
 /// Palette index of the desired formation and the true parameters (dark grey).
 pub(crate) const FORMATION_COLOR: usize = 12;
 
+/// Why a report or a comparison was not written.
 #[derive(Debug, thiserror::Error)]
 pub enum ReportError {
+    /// A log that does not read.
     #[error(transparent)]
     Read(#[from] LogReadError),
+    /// A log without its world.
     #[error("{path} holds no world (no world.toml or resolved.toml attachment)")]
-    NoWorld { path: PathBuf },
+    NoWorld {
+        /// The log.
+        path: PathBuf,
+    },
+    /// A log whose world does not load.
     #[error("{path}: the embedded world does not parse: {message}")]
-    World { path: PathBuf, message: String },
+    World {
+        /// The log.
+        path: PathBuf,
+        /// The world's errors.
+        message: String,
+    },
+    /// A log without a tick.
     #[error("{path} holds no /agents messages: nothing to plot")]
-    NoTicks { path: PathBuf },
+    NoTicks {
+        /// The log.
+        path: PathBuf,
+    },
+    /// `--agents` named agents the log does not have (or none).
     #[error("{}", unknown_agents(path, unknown, *count))]
     UnknownAgents {
+        /// The log.
         path: PathBuf,
+        /// The ids asked for that it does not have.
         unknown: Vec<usize>,
+        /// How many agents it has.
         count: usize,
     },
+    /// A comparison of no log.
     #[error("compare needs at least one log")]
     NoLogs,
+    /// A figure that could not be drawn or written.
     #[error(transparent)]
     Figure(#[from] FigureError),
+    /// An output refused (an input, a FIFO) or not written.
     #[error(transparent)]
     Output(#[from] crate::output::OutputError),
+    /// A file or folder that could not be written.
     #[error("cannot write {path}: {source}")]
     Write {
+        /// The file or folder.
         path: PathBuf,
+        /// The system's error.
         source: std::io::Error,
     },
 }
@@ -101,8 +127,11 @@ fn unknown_agents(path: &Path, unknown: &[usize], count: usize) -> String {
 pub struct FigureFile {
     /// File stem, e.g. `trajectories`.
     pub name: String,
+    /// The title drawn above it.
     pub title: String,
+    /// The bitmap.
     pub png: PathBuf,
+    /// The same figure as a vector drawing.
     pub svg: PathBuf,
     /// Pixel size of both files.
     pub size: (u32, u32),
@@ -111,8 +140,11 @@ pub struct FigureFile {
 /// What a report or a comparison wrote.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReportFiles {
+    /// The folder everything is in.
     pub dir: PathBuf,
+    /// The page, `index.html`.
     pub index: PathBuf,
+    /// Every figure, in page order.
     pub figures: Vec<FigureFile>,
     /// Things the reader should know (a cut-off log, different worlds…).
     pub warnings: Vec<String>,

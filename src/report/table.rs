@@ -12,23 +12,31 @@ use super::RMS_WINDOW;
 /// Where a cell's text sits: numbers right, words left.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Align {
+    /// Words.
     Left,
+    /// Numbers.
     Right,
 }
 
 /// What a cell says about a result, for colouring.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Tone {
+    /// Neither.
     Plain,
+    /// A check that passed.
     Pass,
+    /// A check that failed.
     Fail,
 }
 
 /// One cell: its text, alignment, tone and an optional tooltip.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Cell {
+    /// What the cell shows.
     pub text: String,
+    /// Where the text sits.
     pub align: Align,
+    /// What it says about a result.
     pub tone: Tone,
     /// Extra detail (an HTML `title`); the terminal leaves it out.
     pub hint: Option<String>,
@@ -46,7 +54,7 @@ impl Cell {
     }
 
     /// A left-aligned cell (words).
-    pub fn text(text: impl Into<String>) -> Cell {
+    pub(crate) fn text(text: impl Into<String>) -> Cell {
         Cell {
             align: Align::Left,
             ..Cell::num(text)
@@ -67,7 +75,9 @@ impl Cell {
 /// A header and rows of cells.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Table {
+    /// The column heads.
     pub header: Vec<Cell>,
+    /// Each row's cells, as many as the header's.
     pub rows: Vec<Vec<Cell>>,
 }
 

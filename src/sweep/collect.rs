@@ -21,6 +21,7 @@ use crate::report::html::escape;
 /// What `collect` found.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Collected {
+    /// The plan the folder was written for (`plan.json`).
     pub plan: PlanRecord,
     /// Records in plan order.
     pub records: Vec<(usize, RunRecord)>,
@@ -28,7 +29,9 @@ pub struct Collected {
     pub missing: Vec<(usize, String)>,
     /// `(index, id, what is wrong)` of runs whose record is not valid (not in the table).
     pub invalid: Vec<(usize, String, String)>,
+    /// The table written, `DIR/results.csv`.
     pub csv: PathBuf,
+    /// The page written, `DIR/index.html`.
     pub html: PathBuf,
 }
 
@@ -109,7 +112,7 @@ fn number(m: Metric, v: Option<f64>) -> String {
 }
 
 /// The CSV text.
-pub fn table(plan: &PlanRecord, records: &[(usize, RunRecord)]) -> String {
+pub(crate) fn table(plan: &PlanRecord, records: &[(usize, RunRecord)]) -> String {
     let measured: Vec<Metric> = plan
         .metrics
         .iter()

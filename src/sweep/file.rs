@@ -7,7 +7,7 @@ use super::metric::{KeepLogs, Metric};
 
 /// A random distribution of one dotted key.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Dist {
+pub(crate) enum Dist {
     Uniform(f64, f64),
     Normal(f64, f64),
     Choice(Vec<toml::Value>),
@@ -15,32 +15,32 @@ pub enum Dist {
 
 /// A place in the sweep file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct At {
-    pub line: usize,
-    pub column: usize,
+pub(crate) struct At {
+    pub(crate) line: usize,
+    pub(crate) column: usize,
 }
 
 #[derive(Debug, Clone, PartialEq)]
-pub struct Axis {
-    pub key: String,
+pub(crate) struct Axis {
+    pub(crate) key: String,
     /// Each value with where it is written.
-    pub values: Vec<(toml::Value, At)>,
+    pub(crate) values: Vec<(toml::Value, At)>,
 }
 
 #[derive(Debug, Clone, PartialEq)]
-pub struct RandomKey {
-    pub key: String,
-    pub dist: Dist,
-    pub at: At,
+pub(crate) struct RandomKey {
+    pub(crate) key: String,
+    pub(crate) dist: Dist,
+    pub(crate) at: At,
 }
 
 #[derive(Debug, Clone, PartialEq)]
-pub struct Random {
-    pub samples: usize,
+pub(crate) struct Random {
+    pub(crate) samples: usize,
     /// Where `samples` is written (or the `[random]` table, if it is not).
-    pub samples_at: At,
-    pub seed: u64,
-    pub keys: Vec<RandomKey>,
+    pub(crate) samples_at: At,
+    pub(crate) seed: u64,
+    pub(crate) keys: Vec<RandomKey>,
 }
 
 /// A sweep file, read and checked (but not yet planned).
@@ -48,13 +48,14 @@ pub struct Random {
 pub struct SweepFile {
     /// As given on the command line (names it in messages).
     pub file: String,
+    /// The sweep's `name`.
     pub name: String,
     /// The base world, relative to the sweep file's folder.
     pub base: PathBuf,
-    pub grid: Vec<Axis>,
-    pub random: Option<Random>,
-    pub metrics: Vec<Metric>,
-    pub keep_logs: KeepLogs,
+    pub(crate) grid: Vec<Axis>,
+    pub(crate) random: Option<Random>,
+    pub(crate) metrics: Vec<Metric>,
+    pub(crate) keep_logs: KeepLogs,
 }
 
 impl SweepFile {

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 /// A figure of merit of one run: a column of `results.csv`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum Metric {
+pub(crate) enum Metric {
     /// s: the latest settle time over the agents (empty: an agent never settled).
     SettleTime,
     /// m: the largest final position error.
@@ -44,7 +44,7 @@ pub(crate) const ALL_METRICS: &[Metric] = &[
 ];
 
 impl Metric {
-    pub fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             Metric::SettleTime => "settle_time",
             Metric::FinalError => "final_error",
@@ -60,7 +60,7 @@ impl Metric {
     }
 
     /// Axis label with the unit.
-    pub fn label(self) -> &'static str {
+    pub(crate) fn label(self) -> &'static str {
         match self {
             Metric::SettleTime => "settle time [s]",
             Metric::FinalError => "final error [m]",
@@ -83,7 +83,7 @@ impl Metric {
 /// Which runs keep their MCAP log in `DIR/logs/<id>.mcap`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum KeepLogs {
+pub(crate) enum KeepLogs {
     All,
     /// Runs that failed a check, blew up or errored.
     Failed,

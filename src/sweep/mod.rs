@@ -3,13 +3,13 @@
 //! array), resumed after a failure, and collected into one table and its
 //! figures. One stage per file: `read` (the sweep file, located errors),
 //! [`mod@file`] and `metric` (what it holds), [`plan`] (its runs),
-//! [`ids`] (stable run ids), [`shard`], [`run`], [`collect`] (+ `figures`),
+//! `ids` (stable run ids), [`shard`], [`run`], [`collect`] (+ `figures`),
 //! [`slurm`].
 
 pub mod collect;
 mod figures;
 pub mod file;
-pub mod ids;
+pub(crate) mod ids;
 pub(crate) mod metric;
 pub mod plan;
 mod read;
@@ -28,6 +28,7 @@ pub use shard::Shard;
 /// that cannot be written, sbatch failing.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SweepError {
+    /// What went wrong, with the path it is about.
     #[error("{0}")]
     Other(String),
 }

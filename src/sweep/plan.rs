@@ -30,6 +30,7 @@ use crate::world::{World, WorldError, WorldErrors};
 pub struct PlannedRun {
     /// Position in the plan (0-based).
     pub index: usize,
+    /// Its stable id (the name of its record and log).
     pub id: String,
     /// This run's value of every swept key (`SweepFile::keys()`: grid keys,
     /// then random keys); [`Plan::params`] pairs them with their keys.
@@ -39,7 +40,9 @@ pub struct PlannedRun {
 /// A planned sweep.
 #[derive(Debug, Clone)]
 pub struct Plan {
+    /// The sweep file it was planned from.
     pub sweep: SweepFile,
+    /// Every run, in index order.
     pub runs: Vec<PlannedRun>,
     /// The base world file's text and name, read once.
     base_text: String,
@@ -49,10 +52,10 @@ pub struct Plan {
 /// Why a run's world cannot be built: the located lines, and which of them are
 /// the sweep file's fault (a grid value) rather than a random sample's.
 #[derive(Debug, Clone)]
-pub struct InvalidRun {
-    pub message: String,
-    pub file_errors: Vec<WorldError>,
-    pub all_errors: Vec<WorldError>,
+pub(crate) struct InvalidRun {
+    pub(crate) message: String,
+    pub(crate) file_errors: Vec<WorldError>,
+    pub(crate) all_errors: Vec<WorldError>,
 }
 
 /// The most runs one sweep may plan.
@@ -274,7 +277,7 @@ impl SweepFile {
 
 impl Plan {
     /// `run`'s overrides: each swept key with its value.
-    pub fn params(&self, run: &PlannedRun) -> Vec<(String, toml::Value)> {
+    pub(crate) fn params(&self, run: &PlannedRun) -> Vec<(String, toml::Value)> {
         self.sweep
             .keys()
             .into_iter()
@@ -283,7 +286,7 @@ impl Plan {
     }
 
     /// The world of `run`, built now from the base world and its overrides.
-    pub fn world(&self, run: &PlannedRun) -> Result<World, InvalidRun> {
+    pub(crate) fn world(&self, run: &PlannedRun) -> Result<World, InvalidRun> {
         let params = &self.params(run);
         let problems = match World::with_dotted(&self.base_text, &self.base_file, params) {
             Ok(w) => return Ok(w),

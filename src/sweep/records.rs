@@ -14,16 +14,19 @@ use super::file::show_value;
 use super::metric::Metric;
 use super::plan::PlannedRun;
 
+/// One planned run as `plan.json` records it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlannedRecord {
+    /// Position in the plan (0-based).
     pub index: usize,
+    /// Its stable id.
     pub id: String,
     /// Each swept key's value as the table shows it.
     pub params: Vec<String>,
 }
 
 impl PlannedRecord {
-    pub fn of(r: &PlannedRun) -> PlannedRecord {
+    pub(crate) fn of(r: &PlannedRun) -> PlannedRecord {
         PlannedRecord {
             index: r.index,
             id: r.id.clone(),
@@ -33,6 +36,7 @@ impl PlannedRecord {
 }
 
 /// How a run ended, as the table says it.
+/// How a run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Status {
@@ -49,6 +53,7 @@ pub enum Status {
 }
 
 impl Status {
+    /// The name records and the table use.
     pub fn name(self) -> &'static str {
         match self {
             Status::Ok => "ok",
@@ -59,6 +64,7 @@ impl Status {
         }
     }
 
+    /// The exit code `sweep run` gives a run of this status.
     pub fn exit_code(self) -> i32 {
         match self {
             Status::Ok => 0,
@@ -71,12 +77,17 @@ impl Status {
 /// `DIR/runs/<id>.json`: one finished run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunRecord {
+    /// The run's id.
     pub id: String,
+    /// Its position in the plan.
     pub index: usize,
     /// Each swept key's value as the table shows it (checked against the plan).
     pub params: Vec<String>,
+    /// How it ended.
     pub status: Status,
+    /// The status's exit code.
     pub exit_code: i32,
+    /// Why it did not run or finish (`invalid`, `error`).
     pub error: Option<String>,
     /// Figures of merit by name (`None`: not measured, e.g. never settled).
     pub metrics: BTreeMap<String, Option<f64>>,
@@ -88,6 +99,7 @@ pub(crate) fn runs_dir(dir: &Path) -> PathBuf {
     dir.join("runs")
 }
 
+/// Where the record of run `id` of the sweep folder `dir` is.
 pub fn record_path(dir: &Path, id: &str) -> PathBuf {
     runs_dir(dir).join(format!("{id}.json"))
 }
@@ -98,7 +110,7 @@ pub(crate) const MAX_RECORD_BYTES: u64 = 1 << 20;
 
 /// What is at a planned run's record path.
 #[derive(Debug, Clone, PartialEq)]
-pub enum RecordState {
+pub(crate) enum RecordState {
     Missing,
     /// There is a file, but it is not this run's valid record: why.
     Invalid(String),
@@ -107,7 +119,7 @@ pub enum RecordState {
 
 /// The record of `run` in `dir`, checked (see the module doc).
 /// `metrics`: the plan's figures of merit.
-pub fn read_record(dir: &Path, metrics: &[Metric], run: &PlannedRecord) -> RecordState {
+pub(crate) fn read_record(dir: &Path, metrics: &[Metric], run: &PlannedRecord) -> RecordState {
     let path = record_path(dir, &run.id);
     match std::fs::symlink_metadata(&path) {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return RecordState::Missing,

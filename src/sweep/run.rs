@@ -38,18 +38,19 @@ use crate::world::World;
 /// What `DIR/plan.json` holds: everything `collect` needs without the sweep file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlanRecord {
-    pub name: String,
-    pub sweep_file: String,
+    pub(crate) name: String,
+    pub(crate) sweep_file: String,
     /// Every swept key: grid keys, then random keys.
-    pub keys: Vec<String>,
-    pub grid_keys: Vec<String>,
-    pub random_keys: Vec<String>,
-    pub metrics: Vec<Metric>,
-    pub keep_logs: KeepLogs,
+    pub(crate) keys: Vec<String>,
+    pub(crate) grid_keys: Vec<String>,
+    pub(crate) random_keys: Vec<String>,
+    pub(crate) metrics: Vec<Metric>,
+    pub(crate) keep_logs: KeepLogs,
     /// SHA-256 of the keys, the metrics and every run's index, id and
     /// parameters (`plan_digest`): two plans are one sweep exactly when
     /// their digests are equal, and an edited plan no longer matches its own.
-    pub digest: String,
+    pub(crate) digest: String,
+    /// Every planned run, in index order.
     pub runs: Vec<PlannedRecord>,
 }
 
@@ -176,9 +177,13 @@ pub struct ShardReport {
 /// How `sweep run` runs: jobs, shard, and the stop flag a signal sets.
 #[derive(Debug, Clone)]
 pub struct RunConfig {
+    /// Runs at once.
     pub jobs: usize,
+    /// Which of the plan's runs this process does.
     pub shard: Shard,
+    /// Set by a signal: no new run starts, the running ones stop at a tick.
     pub stop: Option<Arc<AtomicBool>>,
+    /// Why `stop` was set (the signal), for the runs' summaries.
     pub stop_reason: Option<Arc<Mutex<String>>>,
     /// Print one line per finished run.
     pub verbose: bool,
@@ -519,7 +524,7 @@ fn rms_error(log: &Path) -> Result<Option<f64>, String> {
 }
 
 /// The figures of merit of a finished run (everything but the wall time).
-pub fn measure(
+pub(crate) fn measure(
     world: &World,
     s: &RunSummary,
     metrics: &[Metric],

@@ -5,10 +5,12 @@
 use std::fmt;
 use std::str::FromStr;
 
+/// Shard `index` of `count` (`--shard I/N`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Shard {
     /// 0-based, `< count` (Slurm's `SLURM_ARRAY_TASK_ID` with `--array=0-(N-1)`).
     pub index: usize,
+    /// How many shards the plan is split into, ≥ 1.
     pub count: usize,
 }
 
@@ -16,6 +18,7 @@ impl Shard {
     /// The whole plan.
     pub const ALL: Shard = Shard { index: 0, count: 1 };
 
+    /// Whether run `run_index` of the plan is this shard's.
     pub fn contains(&self, run_index: usize) -> bool {
         run_index % self.count == self.index
     }

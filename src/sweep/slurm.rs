@@ -14,10 +14,14 @@ use std::process::Command;
 
 use super::SweepError;
 
+/// The job array `sweep slurm` writes: its size and what it asks of Slurm.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SlurmJob {
+    /// Array tasks, one shard each.
     pub tasks: usize,
+    /// `--partition`, when given.
     pub partition: Option<String>,
+    /// `--time` per task, when given.
     pub time: Option<String>,
     /// Cores per task, passed to `sweep run --jobs`.
     pub cpus: usize,
@@ -137,7 +141,7 @@ fn absolute(p: &Path) -> Result<PathBuf, SweepError> {
 }
 
 /// The batch script's text, or why a value cannot be written into it.
-pub fn script(
+pub(crate) fn script(
     exe: &Path,
     sweep_file: &Path,
     dir: &Path,

@@ -17,6 +17,7 @@ pub struct DottedProblem {
     pub override_index: Option<usize>,
     /// The world key the problem is about (`controller.c_sigma`, `agents[1].start`).
     pub key: Option<String>,
+    /// What is wrong and what was expected.
     pub message: String,
 }
 

@@ -9,8 +9,11 @@ use toml::Spanned;
 /// One problem in a world file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WorldError {
+    /// The file as named when it was loaded.
     pub file: String,
+    /// 1-based; 0 when the problem has no place in the text.
     pub line: usize,
+    /// 1-based, in characters; 0 when the problem has no place in the text.
     pub column: usize,
     /// The dotted key, e.g. `controller.eps` or `agents[2].radius`, when known.
     pub key: Option<String>,

@@ -54,6 +54,7 @@ pub(crate) struct ObstacleEntry {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 #[non_exhaustive] // read through `World`; changed only by a validated path
+/// `[simulation]`: the step, the length and the rates of a run.
 pub struct Simulation {
     /// Physics and control step, s.
     #[serde(default = "default_dt")]
@@ -83,6 +84,7 @@ fn default_scene_rate() -> f64 {
     20.0
 }
 
+/// `[controller] kind`: the control law a world runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ControllerKind {
@@ -155,20 +157,31 @@ impl std::str::FromStr for ControllerKind {
 #[serde(default, deny_unknown_fields)]
 #[non_exhaustive] // read through `World`; changed only by a validated path
 pub struct ControllerParams {
+    /// The control law.
     pub kind: ControllerKind,
+    /// 1/s: linear gain of the sliding surface.
     pub c1: f64,
+    /// Gain of the surface's fractional term.
     pub c2: f64,
     /// `r = r1/r2`, odd integers, 1/2 < r < 1.
     pub r: [i64; 2],
+    /// m: ε, below which the surface's fractional term is its C¹ continuation.
     pub eps: f64,
+    /// N·s/m: c_σ, the law's linear gain on σ.
     pub c_sigma: f64,
+    /// Gain of the law's fractional term.
     pub c_s: f64,
     /// `s = s1/s2`, odd integers, 0 < s < 1.
     pub s: [i64; 2],
+    /// Γ⁻¹ of the adaptive law.
     pub adapt_gain: f64,
+    /// 1/s: γ, the adaptive law's leakage.
     pub leakage: f64,
+    /// Lower bounds of the estimate Θ̂, `[mass, damping, g_x, g_y]`.
     pub theta_min: [f64; 4],
+    /// Upper bounds of the estimate Θ̂, `[mass, damping, g_x, g_y]`.
     pub theta_max: [f64; 4],
+    /// Skip the adaptive update on a tick whose force was clamped.
     pub freeze_on_saturation: bool,
     /// m/s²; `inf` turns reference shaping off.
     pub accel_limit: f64,
@@ -335,31 +348,40 @@ impl Default for ControllerParams {
 }
 
 impl ControllerParams {
+    /// The surface's exponent `r1/r2`.
     pub fn r(&self) -> f64 {
         self.r[0] as f64 / self.r[1] as f64
     }
+    /// The law's exponent `s1/s2`.
     pub fn s(&self) -> f64 {
         self.s[0] as f64 / self.s[1] as f64
     }
 }
 
+/// A mission of `[missions] priority`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum MissionKind {
+    /// Agents avoid the obstacles (`[missions.avoidance]`).
     Avoidance,
     /// Agents avoid each other (`[missions.separation]`).
     Separation,
+    /// The formation and its barycenter (`[missions.formation]`, `[missions.barycenter]`).
     Motion,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 #[non_exhaustive] // read through `World`; changed only by a validated path
+/// `[missions]`: what the NSB law composes, by priority.
 pub struct Missions {
     /// Highest priority first.
     pub priority: Vec<MissionKind>,
+    /// Δ_ς: the gain on the formation's shape.
     pub formation: GainMission,
+    /// λ_b: the gain on the barycenter.
     pub barycenter: GainMission,
+    /// Obstacles.
     pub avoidance: AvoidanceMission,
     /// Used when `priority` names `"separation"`.
     pub separation: SeparationMission,
@@ -380,13 +402,17 @@ impl Default for Missions {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 #[non_exhaustive] // read through `World`; changed only by a validated path
+/// A mission with one gain (`[missions.formation]`, `[missions.barycenter]`).
 pub struct GainMission {
+    /// 1/s.
     pub gain: f64,
 }
 
 /// The defaults that tell `[missions.avoidance]` and `[missions.separation]` apart.
 pub trait RepulsionDefaults {
+    /// m: the default `safe_distance`.
     const SAFE_DISTANCE: f64;
+    /// m: the default `activation_distance`.
     const ACTIVATION_DISTANCE: f64;
     /// `Some` for the mission that stacks rows (`max_active`), `None` where the key is not allowed.
     const MAX_ACTIVE: Option<usize>;
@@ -459,18 +485,18 @@ impl<D: RepulsionDefaults> Default for RepulsionParams<D> {
 
 impl<D: RepulsionDefaults> RepulsionParams<D> {
     /// `d_rel`, m.
-    pub fn release(&self) -> f64 {
+    pub(crate) fn release(&self) -> f64 {
         self.release_distance
             .unwrap_or(self.activation_distance + 1.0)
     }
 
     /// How many rows at once (1 for separation, which has one nearest agent).
-    pub fn max_active(&self) -> usize {
+    pub(crate) fn max_active(&self) -> usize {
         self.max_active.or(D::MAX_ACTIVE).unwrap_or(1)
     }
 
     /// Every default filled in: what a resolved world holds.
-    pub fn resolved(mut self) -> Self {
+    pub(crate) fn resolved(mut self) -> Self {
         self.release_distance = Some(self.release());
         self.max_active = self.max_active.or(D::MAX_ACTIVE);
         self
@@ -487,6 +513,7 @@ pub(crate) type SeparationMission = RepulsionParams<AgentDefaults>;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 #[non_exhaustive] // read through `World`; changed only by a validated path
+/// `[formation]`: the desired points, how they move, and their phases.
 pub struct Formation {
     /// Desired positions at t = 0, one per agent (or generated from `shape`).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -556,7 +583,7 @@ pub(crate) struct AgentSpec {
 }
 
 impl AgentSpec {
-    pub fn is_empty(&self) -> bool {
+    pub(crate) fn is_empty(&self) -> bool {
         self == &AgentSpec::default()
     }
 }
@@ -579,12 +606,14 @@ pub struct Noise {
 #[serde(deny_unknown_fields)]
 #[non_exhaustive] // read through `World`; changed only by a validated path
 pub struct Disturbance {
+    /// N: `[ax, ay]`.
     pub amplitude: [f64; 2],
+    /// rad/s: `[wx, wy]`.
     pub frequency: [f64; 2],
 }
 
 impl Disturbance {
-    pub fn force(&self, agent: usize, t: f64) -> [f64; 2] {
+    pub(crate) fn force(&self, agent: usize, t: f64) -> [f64; 2] {
         let i = agent as f64;
         [
             self.amplitude[0] * libm::sin(self.frequency[0] * t + i),
@@ -732,7 +761,7 @@ impl AgentGroup {
     }
 
     /// The group's keys as an agent entry without a start.
-    pub fn spec(&self) -> AgentSpec {
+    pub(crate) fn spec(&self) -> AgentSpec {
         AgentSpec {
             start: None,
             radius: self.radius,
@@ -797,6 +826,7 @@ pub enum GraphKind {
 pub struct NetworkPhase {
     /// s, > 0, increasing from phase to phase.
     pub at: f64,
+    /// How the phase's graph is built.
     #[serde(default)]
     pub kind: GraphKind,
     /// m, for `kind = "range"`.
@@ -819,6 +849,7 @@ pub struct NetworkPhase {
 #[serde(default, deny_unknown_fields)]
 #[non_exhaustive] // read through `World`; changed only by a validated path
 pub struct Network {
+    /// How the graph is built.
     pub kind: GraphKind,
     /// m, for `kind = "range"`.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -869,13 +900,13 @@ impl Default for Network {
 
 impl Network {
     /// The default: no `[network]` table is written back for it.
-    pub fn is_default(&self) -> bool {
+    pub(crate) fn is_default(&self) -> bool {
         self == &Network::default()
     }
 
     /// Whether the motion mission is the distributed one (any graph but the complete
     /// one, anywhere in the run, or drop-outs).
-    pub fn is_distributed(&self) -> bool {
+    pub(crate) fn is_distributed(&self) -> bool {
         self.kind != GraphKind::Complete
             || self.phases.iter().any(|p| p.kind != GraphKind::Complete)
             || self.drop_rate > 0.0
