@@ -162,20 +162,19 @@ pub(crate) const DEFAULT_MAX_STALL: f64 = 40.0;
 /// use nsbsim::world::{Overrides, World};
 ///
 /// let world = World::default_world();
-/// assert_eq!(world.dt(), 0.005);
-/// // A change goes through validation: a new world, or the problems.
+/// assert_eq!((world.dt(), world.agents().len()), (0.005, 5));
+/// // Any key of the world file by its dotted name, validated like the file:
+/// // a new world, or the problems.
+/// let set = [("simulation.dt".to_string(), toml::Value::from(0.01))];
+/// let coarse = World::with_dotted(world.source(), world.file(), &set).unwrap();
+/// assert_eq!(coarse.dt(), 0.01);
+/// let set = [("simulation.dt".to_string(), toml::Value::from(-1.0))];
+/// assert!(World::with_dotted(world.source(), world.file(), &set).is_err());
+/// // `--controller` and `--duration`, validated again.
 /// let short = world
-///     .clone()
 ///     .with_overrides(&Overrides { duration: Some(2.0), ..Overrides::default() })
 ///     .unwrap();
 /// assert_eq!(short.ticks(), 400);
-/// assert!(world
-///     .with_overrides(&Overrides { duration: Some(-1.0), ..Overrides::default() })
-///     .is_err());
-/// // Any key of the world file, by its dotted name, validated like the file.
-/// let set = [("simulation.dt".to_string(), toml::Value::from(0.01))];
-/// let coarse = World::with_dotted(short.source(), short.file(), &set).unwrap();
-/// assert_eq!(coarse.dt(), 0.01);
 /// ```
 ///
 /// Its fields cannot be set from outside the crate, so a loaded world cannot

@@ -34,7 +34,7 @@ fn infeasible_ticks(s: &RunSummary) -> u64 {
 fn cbf_keeps_every_clearance_beyond_its_safe_distance_in_the_crossing_world() {
     let dir = tempfile::tempdir().unwrap();
     let crossing = load("crossing");
-    assert_eq!(crossing.controller.cbf.safe_distance, 1.5);
+    assert_eq!(crossing.controller().cbf.safe_distance, 1.5);
     let (o, _) = run_and_read(crossing, Some(ControllerKind::Cbf), None, dir.path());
     let s = &o.summary;
     let clearance = smallest(s, |a| a.min_clearance.map(|e| e.value));
@@ -50,10 +50,14 @@ fn cbf_keeps_every_clearance_beyond_its_safe_distance_in_the_crossing_world() {
     assert_eq!(infeasible_ticks(s), 0);
     // The world is not safe by itself: the same PD tracker without its
     // filter (apf with no push) runs into the circles.
-    let mut bare = load("crossing");
-    bare.controller.apf.kp = 1.0;
-    bare.controller.apf.kd = 2.0;
-    bare.controller.apf.eta = 0.0;
+    let bare = with_set(
+        &load("crossing"),
+        &[
+            ("controller.apf.kp", 1.0.into()),
+            ("controller.apf.kd", 2.0.into()),
+            ("controller.apf.eta", 0.0.into()),
+        ],
+    );
     let (o, _) = run_and_read(bare, Some(ControllerKind::Apf), None, dir.path());
     assert!(!o.summary.collisions.is_empty());
 }
@@ -186,7 +190,7 @@ fn a_bad_cbf_key_is_a_located_error() {
     // What cbf does not use is said at validation: the communication graph.
     let text = format!("{HEAD_ON}[network]\nkind = \"edges\"\nedges = [[0, 1]]\nleaders = [0]\n");
     let warned: Vec<String> = world(&text)
-        .warnings
+        .warnings()
         .iter()
         .map(|e| e.to_string())
         .collect();

@@ -125,7 +125,7 @@ fn an_agent_held_by_a_long_wall_is_reported_stalled_by_default() {
     // `max_stall = 0` turns it off: no check, no event, no mark.
     let dir = tempfile::tempdir().unwrap();
     let off = world(&format!("{WALL}[checks]\nmax_stall = 0.0\n"));
-    assert_eq!(off.checks.max_stall, None);
+    assert_eq!(off.checks().max_stall, None);
     assert!(
         off.to_toml().contains("max_stall = 0.0"),
         "written, so it reads back off"

@@ -1058,7 +1058,7 @@ fn times_at_or_after_the_end_of_the_run_are_warned_about() {
             duration: Some(10.0),
         })
         .unwrap();
-    assert_eq!(longer.warnings, []);
+    assert_eq!(longer.warnings(), []);
     assert_eq!(warnings_of(BASE), Vec::<String>::new());
 }
 
