@@ -31,7 +31,7 @@ fn reshape_settles_within_settle_within_after_each_phase() {
     let dir = tempfile::tempdir().unwrap();
     let world = load("reshape");
     let limit = world
-        .checks
+        .checks()
         .settle_within
         .expect("reshape sets settle_within");
     let tol = world.checks().formation_tolerance;

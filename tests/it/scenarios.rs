@@ -49,7 +49,7 @@ fn failed_agents_go_limp_and_the_others_reform_around_their_own_points() {
     let dir = tempfile::tempdir().unwrap();
     let world = load("failure");
     let failures: Vec<(usize, f64)> = world
-        .agents
+        .agents()
         .iter()
         .enumerate()
         .filter_map(|(i, a)| a.fail_at.map(|t| (i, t)))

@@ -1027,7 +1027,7 @@ fn an_obstacle_typo_hides_no_other_value_error() {
 fn warnings_of(text: &str) -> Vec<String> {
     let world = World::parse(text, "w.toml").expect("a world with warnings is valid");
     world
-        .warnings
+        .warnings()
         .iter()
         .map(|w| format!("warning: {w}"))
         .collect()
