@@ -190,7 +190,11 @@ impl PyWorld {
     /// The warnings validation found (valid, but unlikely to work as written).
     #[getter]
     fn warnings(&self) -> Vec<String> {
-        self.world.warnings().iter().map(|w| w.to_string()).collect()
+        self.world
+            .warnings()
+            .iter()
+            .map(|w| w.to_string())
+            .collect()
     }
 
     fn __repr__(&self) -> String {

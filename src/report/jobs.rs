@@ -142,11 +142,7 @@ pub(crate) fn write_pages(
 /// The page of a report or a comparison.
 const INDEX: &str = "index.html";
 
-fn write_index(
-    dir: &Path,
-    page: String,
-    inputs: &[Input],
-) -> Result<PathBuf, ReportError> {
+fn write_index(dir: &Path, page: String, inputs: &[Input]) -> Result<PathBuf, ReportError> {
     let index = dir.join(INDEX);
     write_bytes(&index, inputs, page.as_bytes())?;
     Ok(index)

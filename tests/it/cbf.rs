@@ -229,7 +229,10 @@ fn cbf_writes_the_same_log_bytes_on_one_and_two_threads() {
     let many = world(EVERY_PARALLEL_PATH);
     let many = with_set(
         &many,
-        &[("controller.kind", "cbf".into()), ("name", "cbf-threads".into())],
+        &[
+            ("controller.kind", "cbf".into()),
+            ("name", "cbf-threads".into()),
+        ],
     );
     let summary = same_bytes_on_1_and_2_threads(&many, dir.path());
     assert_eq!(summary.agents.len(), 577);

@@ -4,8 +4,8 @@
 use std::path::{Path, PathBuf};
 
 use nsbsim::log::{read_log, LogData, RunSummary};
-use nsbsim::run::{run, RunOptions, RunOutcome};
 use nsbsim::run::checks::CheckResult;
+use nsbsim::run::{run, RunOptions, RunOutcome};
 use nsbsim::world::{ControllerKind, DottedProblem, Overrides, World};
 
 pub fn world_path(name: &str) -> PathBuf {
@@ -97,7 +97,10 @@ pub fn kind_with(
     set: &[(&str, toml::Value)],
 ) -> Result<World, Vec<DottedProblem>> {
     let mut all = vec![("controller.kind".to_string(), kind.into())];
-    all.extend(set.iter().map(|(key, value)| (key.to_string(), value.clone())));
+    all.extend(
+        set.iter()
+            .map(|(key, value)| (key.to_string(), value.clone())),
+    );
     World::with_dotted(text, file, &all)
 }
 
@@ -211,7 +214,10 @@ pub fn same_bytes_on_1_and_2_threads(world: &World, dir: &Path) -> RunSummary {
             ..RunOptions::default()
         };
         let outcome = run(world.clone(), &opts).expect("the log is written");
-        (std::fs::read(&output).expect("the log reads"), outcome.summary)
+        (
+            std::fs::read(&output).expect("the log reads"),
+            outcome.summary,
+        )
     };
     let (one, summary) = log(1);
     let (two, _) = log(2);
