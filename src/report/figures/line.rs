@@ -166,12 +166,12 @@ impl Figure for PreparedLine {
             linear_axis(self.y.0, self.y.1, y_ticks)
         };
         let legend = legend_entries(&self.lines, &[], &[]);
-        let layout = Layout::new(&area, &ya, legend_width(&area, &legend, &st)?, &st)?;
+        let layout = Layout::new(area, &ya, legend_width(area, &legend, st)?, st)?;
         let mut chart = layout
-            .builder(&area)
+            .builder(area)
             .build_cartesian_2d(xa.coord(), ya.coord())
             .map_err(err)?;
-        draw_mesh(&mut chart, &self.x_label, &self.y_label, &st)?;
+        draw_mesh(&mut chart, &self.x_label, &self.y_label, st)?;
 
         let bound_style = NEUTRAL.stroke_width(LINE_WIDTH);
         for (y, label) in &self.hlines {
@@ -196,12 +196,12 @@ impl Figure for PreparedLine {
         }
 
         for line in &self.lines {
-            draw_line(root, &mut chart, line, &st)?;
+            draw_line(root, &mut chart, line, st)?;
         }
         if self.empty {
-            no_data_text(&mut chart, &xa.range, &ya.range, &st)?;
+            no_data_text(&mut chart, &xa.range, &ya.range, st)?;
         }
-        legend_beside(root, &chart, &legend, &st)?;
+        legend_beside(root, &chart, &legend, st)?;
         Ok(())
     }
 }

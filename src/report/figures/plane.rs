@@ -239,12 +239,12 @@ impl Figure for PreparedPlane {
     ) -> Result<(), String> {
         let kinds: Vec<MarkerKind> = self.markers.iter().map(|m| m.1).collect();
         let legend = legend_entries(&self.lines, &self.keys, &kinds);
-        let (layout, xa, ya) = self.layout(&area, &legend, &st)?;
+        let (layout, xa, ya) = self.layout(area, &legend, st)?;
         let mut chart = layout
-            .builder(&area)
+            .builder(area)
             .build_cartesian_2d(xa.coord(), ya.coord())
             .map_err(err)?;
-        draw_mesh(&mut chart, "x [m]", "y [m]", &st)?;
+        draw_mesh(&mut chart, "x [m]", "y [m]", st)?;
         let rect = Rect {
             x0: xa.range.start,
             x1: xa.range.end,
@@ -255,7 +255,7 @@ impl Figure for PreparedPlane {
         let shapes = Shapes {
             root,
             rect,
-            st: &st,
+            st,
         };
         for p in &self.polygons {
             shapes.polygon(&mut chart, p)?;
@@ -273,16 +273,16 @@ impl Figure for PreparedPlane {
                 segments,
                 ..line.clone()
             };
-            draw_line(root, &mut chart, &clipped, &st)?;
+            draw_line(root, &mut chart, &clipped, st)?;
         }
         for &(at, kind, color) in self.markers.iter().filter(|m| rect.contains(m.0)) {
-            draw_marker(root, kind, chart.backend_coord(&at), color, &st)?;
+            draw_marker(root, kind, chart.backend_coord(&at), color, st)?;
         }
-        self.draw_labels(root, &chart, &rect, &st)?;
+        self.draw_labels(root, &chart, &rect, st)?;
         if self.x.is_empty() {
-            no_data_text(&mut chart, &xa.range, &ya.range, &st)?;
+            no_data_text(&mut chart, &xa.range, &ya.range, st)?;
         }
-        legend_beside(root, &chart, &legend, &st)?;
+        legend_beside(root, &chart, &legend, st)?;
         Ok(())
     }
 }
