@@ -13,7 +13,7 @@
 //!
 //! A plan holds the base world's text once and each run's overrides, never
 //! the runs' worlds: a run's world is built when it is checked or run, one at
-//! a time (see [`Plan::world`]), and a shard builds only its own.
+//! a time (`Plan::world`), and a shard builds only its own.
 
 use std::collections::{BTreeSet, HashMap};
 
@@ -33,7 +33,7 @@ pub struct PlannedRun {
     /// Its stable id (the name of its record and log).
     pub id: String,
     /// This run's value of every swept key (`SweepFile::keys()`: grid keys,
-    /// then random keys); [`Plan::params`] pairs them with their keys.
+    /// then random keys); `Plan::params` pairs them with their keys.
     pub values: Vec<toml::Value>,
 }
 
