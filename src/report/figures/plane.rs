@@ -252,11 +252,7 @@ impl Figure for PreparedPlane {
             y1: ya.range.end,
         };
         let per_px = (rect.x1 - rect.x0) / f64::from(chart.plotting_area().dim_in_pixel().0.max(1));
-        let shapes = Shapes {
-            root,
-            rect,
-            st,
-        };
+        let shapes = Shapes { root, rect, st };
         for p in &self.polygons {
             shapes.polygon(&mut chart, p)?;
         }
