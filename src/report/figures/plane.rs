@@ -15,7 +15,7 @@ use super::draw::{draw_line, draw_marker, no_data_text, stroke};
 use super::labels::{place_labels, Bx, Prefer};
 use super::legend::{legend_beside, legend_entries, legend_width, LegendEntry};
 use super::render::{err, Figure};
-use super::style::{draw_mesh, frame, Coord2, Layout, Styles};
+use super::style::{draw_mesh, Coord2, Layout, Styles};
 use super::{palette_color, Circle, CircleStyle, MarkerKind, PlaneFigure, NEUTRAL};
 
 /// A closed ring of `n` segments approximating a circle, in data coordinates.
@@ -227,21 +227,24 @@ fn extent(
 }
 
 impl Figure for PreparedPlane {
-    fn draw<DB: DrawingBackend>(
+    fn heading(&self) -> (&str, Option<&str>) {
+        (&self.title, self.note.as_deref())
+    }
+
+    fn draw_framed<DB: DrawingBackend>(
         &self,
         root: &DrawingArea<DB, Shift>,
-        bitmap: bool,
+        area: &DrawingArea<DB, Shift>,
+        st: &Styles,
     ) -> Result<(), String> {
-        let st = Styles::new(root.dim_in_pixel(), bitmap);
-        let area = frame(root, &self.title, self.note.as_deref(), &st)?;
         let kinds: Vec<MarkerKind> = self.markers.iter().map(|m| m.1).collect();
         let legend = legend_entries(&self.lines, &self.keys, &kinds);
-        let (layout, xa, ya) = self.layout(&area, &legend, &st)?;
+        let (layout, xa, ya) = self.layout(area, &legend, st)?;
         let mut chart = layout
-            .builder(&area)
+            .builder(area)
             .build_cartesian_2d(xa.coord(), ya.coord())
             .map_err(err)?;
-        draw_mesh(&mut chart, "x [m]", "y [m]", &st)?;
+        draw_mesh(&mut chart, "x [m]", "y [m]", st)?;
         let rect = Rect {
             x0: xa.range.start,
             x1: xa.range.end,
@@ -249,11 +252,7 @@ impl Figure for PreparedPlane {
             y1: ya.range.end,
         };
         let per_px = (rect.x1 - rect.x0) / f64::from(chart.plotting_area().dim_in_pixel().0.max(1));
-        let shapes = Shapes {
-            root,
-            rect,
-            st: &st,
-        };
+        let shapes = Shapes { root, rect, st };
         for p in &self.polygons {
             shapes.polygon(&mut chart, p)?;
         }
@@ -270,16 +269,16 @@ impl Figure for PreparedPlane {
                 segments,
                 ..line.clone()
             };
-            draw_line(root, &mut chart, &clipped, &st)?;
+            draw_line(root, &mut chart, &clipped, st)?;
         }
         for &(at, kind, color) in self.markers.iter().filter(|m| rect.contains(m.0)) {
-            draw_marker(root, kind, chart.backend_coord(&at), color, &st)?;
+            draw_marker(root, kind, chart.backend_coord(&at), color, st)?;
         }
-        self.draw_labels(root, &chart, &rect, &st)?;
+        self.draw_labels(root, &chart, &rect, st)?;
         if self.x.is_empty() {
-            no_data_text(&mut chart, &xa.range, &ya.range, &st)?;
+            no_data_text(&mut chart, &xa.range, &ya.range, st)?;
         }
-        legend_beside(root, &chart, &legend, &st)?;
+        legend_beside(root, &chart, &legend, st)?;
         Ok(())
     }
 }
