@@ -148,16 +148,28 @@ class Simulation:
 
 @dataclass
 class Log:
-    """A run's log read back: ``agents`` and ``metrics`` are dicts of NumPy arrays.
+    """A run's log read back: ``agents``, ``metrics`` and ``controller`` are
+    dicts of NumPy arrays.
 
     ``agents[f]`` has shape ``(ticks, agents)`` or ``(ticks, agents, width)``
-    (``q``, ``v``, ``force``: width 2; ``theta``: 4), with ``agents["t"]``
-    of shape ``(ticks,)``; missing values (no obstacle, no noise) are NaN and
+    (``q``, ``v``, ``force``: width 2), with ``agents["t"]`` of shape
+    ``(ticks,)``; missing values (no obstacle, no noise) are NaN and
     ``obstacle`` is -1. ``metrics[f]`` has shape ``(ticks,)``.
+
+    ``controller`` holds the law's own values (``/controller``) by name:
+    ``controller["sigma.x"]`` of shape ``(ticks, agents)``, ``controller["t"]``
+    ``(ticks,)``; only ``t`` for a law that logs none. A group of values
+    (``sigma.x``, ``sigma.y``) is also in ``agents`` under the group's name,
+    stacked in the law's order (``agents["sigma"]``: width 2; the NSB law's
+    ``theta``: mass, damping, bias_x, bias_y, width 4), when its ticks are
+    ``agents``' ticks.
     """
 
     agents: Dict[str, np.ndarray]
     metrics: Dict[str, np.ndarray]
+    controller: Dict[str, np.ndarray]
+    #: The law that logged ``controller`` (None without ``/controller``).
+    controller_law: Optional[str]
     events: List[Dict[str, Any]]
     #: The ``/summary`` record; None in a log cut off before its end.
     summary: Optional[Dict[str, Any]]
@@ -217,9 +229,20 @@ def read_log(path: PathLike) -> Log:
     ``Simulation``; a ``.partial`` of a killed run reads up to its last
     finished chunk (``truncated`` says so)."""
     d = _nsbsim.read_log(os.fspath(path))
+    agents, controller = d["agents"], d["controller"]
+    if np.array_equal(controller["t"], agents["t"]):
+        groups: Dict[str, List[str]] = {}
+        for name in controller:
+            if "." in name:
+                groups.setdefault(name.split(".")[0], []).append(name)
+        for group, names in groups.items():
+            if group not in agents:
+                agents[group] = np.stack([controller[n] for n in names], axis=-1)
     return Log(
-        agents=d["agents"],
+        agents=agents,
         metrics=d["metrics"],
+        controller=controller,
+        controller_law=d["controller_law"],
         events=d["events"],
         summary=None if d["summary"] is None else json.loads(d["summary"]),
         world_toml=d["world"],

@@ -1,6 +1,7 @@
 //! `read_log(path)`: a run's log as NumPy arrays. All knowledge of the log's
 //! message types (`nsbsim::log::AgentMsg`, `MetricsMsg`, generated from
-//! proto/nsbsim.proto) is in this file, so a change to them is a change here alone.
+//! proto/nsbsim.proto, and `/controller`'s values by name) is in this file,
+//! so a change to them is a change here alone.
 
 use std::path::PathBuf;
 
@@ -45,16 +46,11 @@ fn xy(v: Option<nsbsim::log::proto::Vec2>, missing: f64) -> Vec<f64> {
 /// The float fields of an `/agents` entry: (name, values), in f64. Missing
 /// values that mean "none" (no obstacle, no noise) are NaN; an absent moving
 /// obstacle's velocity is zero (the obstacle is still).
-fn agent_floats(a: &AgentMsg) -> [(&'static str, Vec<f64>); 15] {
+fn agent_floats(a: &AgentMsg) -> [(&'static str, Vec<f64>); 10] {
     [
         ("q", a.q().to_vec()),
         ("v", a.v().to_vec()),
-        ("q_r", xy(a.q_r, 0.0)),
-        ("v_r", xy(a.v_r, 0.0)),
-        ("q_tilde", a.q_tilde().to_vec()),
-        ("sigma", xy(a.sigma, 0.0)),
         ("force", a.force().to_vec()),
-        ("theta", a.theta().to_vec()),
         ("clearance", vec![a.clearance_m().unwrap_or(f64::NAN)]),
         ("desired", a.desired().to_vec()),
         ("position_error", vec![a.position_error()]),
@@ -120,14 +116,13 @@ fn agents<'py>(py: Python<'py>, data: &LogData) -> PyResult<Bound<'py, PyDict>> 
 
 /// The fields of a `/metrics` message; a missing clearance (or λ₂, without
 /// a distributed `[network]`) is NaN.
-fn metric_fields(m: &MetricsMsg) -> [(&'static str, f64); 10] {
+fn metric_fields(m: &MetricsMsg) -> [(&'static str, f64); 9] {
     [
         ("t", m.t),
         ("max_position_error", m.max_position_error),
         ("min_clearance", m.min_clearance.unwrap_or(f64::NAN)),
         ("max_force", m.max_force),
         ("barycenter_error", m.barycenter_error),
-        ("max_q_tilde", m.max_q_tilde),
         (
             "window_min_clearance",
             m.window_min_clearance.unwrap_or(f64::NAN),
@@ -148,6 +143,43 @@ fn metrics<'py>(py: Python<'py>, data: &LogData) -> PyResult<Bound<'py, PyDict>>
     for (i, name) in names.into_iter().enumerate() {
         let column: Vec<f64> = data.metrics.iter().map(|m| metric_fields(m)[i].1).collect();
         out.set_item(name, column.into_pyarray(py))?;
+    }
+    Ok(out)
+}
+
+/// `/controller` as arrays: `t` (ticks,) and each value the law logs by
+/// its name (`sigma.x`) of shape (ticks, agents); only `t` (empty) for a law
+/// that logs none.
+fn controller<'py>(py: Python<'py>, data: &LogData) -> PyResult<Bound<'py, PyDict>> {
+    let out = PyDict::new(py);
+    let Some(c) = &data.controller else {
+        out.set_item("t", Vec::<f64>::new().into_pyarray(py))?;
+        return Ok(out);
+    };
+    let width = c.names.len();
+    let ticks = c.ticks.len();
+    let n = c.ticks.first().map_or(0, |t| t.values.len() / width.max(1));
+    if let Some(bad) = c.ticks.iter().find(|t| t.values.len() != n * width) {
+        return Err(LogError::new_err(format!(
+            "the /controller tick at t = {} s logs {} values, the first {}",
+            bad.t,
+            bad.values.len(),
+            n * width
+        )));
+    }
+    let t: Vec<f64> = c.ticks.iter().map(|t| t.t).collect();
+    out.set_item("t", t.into_pyarray(py))?;
+    for (j, name) in c.names.iter().enumerate() {
+        let column: Vec<f64> = c
+            .ticks
+            .iter()
+            .flat_map(|t| t.values.iter().skip(j).step_by(width).copied())
+            .collect();
+        let a = Series {
+            width: 1,
+            data: column,
+        };
+        out.set_item(name, a.into_py(py, &[ticks, n])?)?;
     }
     Ok(out)
 }
@@ -176,9 +208,9 @@ fn events<'py>(py: Python<'py>, data: &LogData) -> PyResult<Bound<'py, PyList>> 
 }
 
 /// Reads a log the CLI or `run` wrote, a `.partial` of a killed run
-/// included. Returns a dict: `agents`, `metrics` (dicts of arrays), `events`,
-/// `summary` (JSON text or None), `world` (resolved TOML), `world_text`,
-/// `metadata`, `truncated`.
+/// included. Returns a dict: `agents`, `metrics`, `controller` (dicts of
+/// arrays), `controller_law`, `events`, `summary` (JSON text or None),
+/// `world` (resolved TOML), `world_text`, `metadata`, `truncated`.
 #[pyfunction]
 pub(crate) fn read_log(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>> {
     let data = py
@@ -187,6 +219,11 @@ pub(crate) fn read_log(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDi
     let out = PyDict::new(py);
     out.set_item("agents", agents(py, &data)?)?;
     out.set_item("metrics", metrics(py, &data)?)?;
+    out.set_item("controller", controller(py, &data)?)?;
+    out.set_item(
+        "controller_law",
+        data.controller.as_ref().map(|c| c.law.clone()),
+    )?;
     out.set_item("events", events(py, &data)?)?;
     let summary = data
         .summary

@@ -105,12 +105,13 @@ impl PySimulation {
     #[new]
     #[pyo3(signature = (world, log = None))]
     fn new(world: &PyWorld, log: Option<PathBuf>) -> PyResult<PySimulation> {
+        let sim = Simulation::new(world.world.clone());
         let log = log
-            .map(|path| Recorder::create(&world.world, &path, "python: nsbsim.Simulation"))
+            .map(|path| Recorder::create(&sim, &path, "python: nsbsim.Simulation"))
             .transpose()
             .map_err(log_error)?;
         Ok(PySimulation {
-            sim: Simulation::new(world.world.clone()),
+            sim,
             log,
             failed: None,
             forces: Vec::new(),

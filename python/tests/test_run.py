@@ -87,3 +87,26 @@ def test_a_log_that_is_not_mcap_is_a_log_error(tmp_path):
     p.write_text("hello")
     with pytest.raises(nsbsim.LogError, match="not an MCAP file"):
         nsbsim.read_log(p)
+
+
+def test_the_laws_own_values_are_read_by_name(world_a, tmp_path):
+    log = tmp_path / "c.mcap"
+    nsbsim.run(short(world_a, 0.5), log=log)
+    data = nsbsim.read_log(log)
+    c = data.controller
+    assert data.controller_law == "nftsm"
+    ticks = len(c["t"])
+    np.testing.assert_array_equal(c["t"], data.agents["t"])
+    assert c["sigma.x"].shape == (ticks, 5) and c["theta.mass"].dtype == np.float64
+    # Step 1 of the law: q̃ = q − q_r (no noise in world A; float32 in the log).
+    q = data.agents["q"]
+    np.testing.assert_allclose(c["q_tilde.x"], q[:, :, 0] - c["q_r.x"], atol=1e-4)
+    np.testing.assert_allclose(c["q_tilde.y"], q[:, :, 1] - c["q_r.y"], atol=1e-4)
+    # The groups under /agents' old names, in the law's order.
+    assert data.agents["theta"].shape == (ticks, 5, 4)
+    np.testing.assert_array_equal(data.agents["theta"][:, :, 3], c["theta.bias_y"])
+    # The summary's final values are the last tick's, by the summary's names.
+    s = data.summary
+    j = s["controller_values"].index("sigma.y")
+    for i, agent in enumerate(s["agents"]):
+        np.testing.assert_allclose(agent["final_values"][j], c["sigma.y"][-1, i], rtol=1e-6, atol=1e-7)

@@ -16,7 +16,7 @@ use crate::world::ApfParams;
 const MIN_CLEARANCE: f64 = 1e-3;
 
 /// The logged per-agent values, in order.
-const LOGGED: &[&str] = &["repulsion"];
+pub(crate) const LOGGED: &[&str] = &["repulsion"];
 
 pub(crate) struct Apf {
     k: ApfParams,

@@ -28,7 +28,7 @@ const FEASIBLE_SLACK: f64 = 1e-9;
 /// tick (m/s, 0 with no constraint), the number of barrier constraints, 1
 /// when this tick's QP was infeasible (the events and summary read
 /// `infeasible`), and the agent's infeasible ticks so far.
-const LOGGED: &[&str] = &[
+pub(crate) const LOGGED: &[&str] = &[
     "barrier_min",
     "constraints",
     "infeasible",

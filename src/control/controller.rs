@@ -2,7 +2,7 @@
 
 use super::avoidance::{self, KeptSide, Repulsion, Tracking};
 use super::distributed::Distributed;
-use super::inner_loop::{AgentCommand, AgentState, InnerLoop};
+use super::inner_loop::{AgentState, InnerLoop, Tracked};
 use super::missions::{self, TaskOutput};
 use super::seam::{ControlInput, ControlOutput, FormationController, Perceived};
 use crate::geometry::Nearest;
@@ -51,11 +51,11 @@ pub struct Controller {
     /// With a communication graph: the distributed motion mission (step 3 per agent).
     distributed: Option<Distributed>,
     /// This tick's commands, what [`FormationController::compute`] hands out.
-    commands: Vec<AgentCommand>,
+    commands: Vec<Tracked>,
 }
 
-/// What the NSB law logs per agent, in the order [`AgentCommand::logged`] writes it.
-pub const NSB_LOGGED: [&str; 14] = [
+/// What the NSB law logs per agent, in the order [`Tracked::logged`] writes it.
+pub(crate) const NSB_LOGGED: [&str; 14] = [
     "q_r.x",
     "q_r.y",
     "q_tilde.x",
@@ -72,9 +72,9 @@ pub const NSB_LOGGED: [&str; 14] = [
     "theta.bias_y",
 ];
 
-impl AgentCommand {
+impl Tracked {
     /// The values of `NSB_LOGGED`, in its order.
-    pub fn logged(&self) -> [f64; 14] {
+    pub(crate) fn logged(&self) -> [f64; 14] {
         let [m, d, gx, gy] = self.theta;
         let (q, e, v, a, s) = (self.q_r, self.q_tilde, self.v_r, self.a_r, self.sigma);
         [
@@ -96,7 +96,7 @@ impl Controller {
         let m = &world.missions;
         Controller {
             name: if terminal { "nftsm" } else { "asymptotic" },
-            commands: vec![AgentCommand::default(); world.agents.len()],
+            commands: vec![Tracked::default(); world.agents.len()],
             rules: Rules {
                 inner: InnerLoop::of(world, terminal),
                 speed_limit: finite_limit(k.speed_limit),
@@ -130,7 +130,7 @@ impl Controller {
 
     /// Steps 1 and 3-9 for every agent: from the read state and perception to forces
     /// and updated estimates. Writes one command per agent into `out`.
-    pub fn commands(&mut self, input: &ControlInput, out: &mut [AgentCommand]) {
+    pub(crate) fn commands(&mut self, input: &ControlInput, out: &mut [Tracked]) {
         // Step 3: the motion mission, over the live agents.
         if let (Some(d), Some(g)) = (self.distributed.as_mut(), input.seen.graph) {
             // Each agent's whole motion velocity from its neighbours: no common barycenter term.
@@ -159,7 +159,7 @@ impl Controller {
 
     /// Steps 3 (`vm_i = vf_i + vb`, saturated) to 9 for every agent, once `vf`
     /// holds the formation velocities and `vb` is the barycenter's.
-    fn motion_and_rest(&mut self, input: &ControlInput, vb: Vec2, out: &mut [AgentCommand]) {
+    fn motion_and_rest(&mut self, input: &ControlInput, vb: Vec2, out: &mut [Tracked]) {
         let (rules, vf) = (&self.rules, &self.vf);
         let (q, v, seen) = (input.q, input.v, &input.seen);
         // Each agent reads its own slot and the tick's shared inputs only.
@@ -217,11 +217,11 @@ impl FormationController for Controller {
 
 impl Slot {
     /// A failed agent: no force, nothing integrated; its estimate is kept as it was.
-    fn failed(&mut self, q: Vec2, v: Vec2) -> AgentCommand {
+    fn failed(&mut self, q: Vec2, v: Vec2) -> Tracked {
         let st = &mut self.state;
         st.q_r = q;
         st.vr_prev = v;
-        AgentCommand {
+        Tracked {
             q_r: q,
             q_tilde: Vec2::ZERO,
             v_r: v,
@@ -253,7 +253,7 @@ impl Rules {
         v: Vec2,
         vm: Vec2,
         seen: &Perceived,
-    ) -> AgentCommand {
+    ) -> Tracked {
         // Step 1.
         let q_tilde = q - slot.state.q_r;
         // β(q̃) of (5), once: the avoidance rows' tracking terms and step 6 both use it.
@@ -272,7 +272,7 @@ impl Rules {
         let cmd = self
             .inner
             .track(&mut slot.state, max_force, (q_tilde, beta), v, vr);
-        AgentCommand { avoiding, ..cmd }
+        Tracked { avoiding, ..cmd }
     }
 
     /// Step 4: `vr_i` from the missions in priority order, and whether avoidance acts.
@@ -480,8 +480,8 @@ mod tests {
         }
     }
 
-    fn one_tick(c: &mut Controller, q: Vec2, v: Vec2, near: Option<Nearest>) -> AgentCommand {
-        let mut out = [AgentCommand::default()];
+    fn one_tick(c: &mut Controller, q: Vec2, v: Vec2, near: Option<Nearest>) -> Tracked {
+        let mut out = [Tracked::default()];
         let seen = Perceived {
             nearest: &[near],
             around: &[Vec::new()],
@@ -568,7 +568,7 @@ mod tests {
             velocity: Vec2::ZERO,
         };
         let mut tick = |q: Vec2, around: Vec<Nearest>| {
-            let mut out = [AgentCommand::default()];
+            let mut out = [Tracked::default()];
             let seen = Perceived {
                 nearest: &[around.first().copied()],
                 around: &[around],

@@ -35,9 +35,11 @@ impl AgentState {
     }
 }
 
-/// Everything the controller computed for one agent in one tick.
+/// Everything the inner loop (and the NSB law's step 4 before it) computed
+/// for one agent in one tick: the law's own values, which it logs by name
+/// ([`Tracked::logged`]); the simulation sees only the force and flags.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct AgentCommand {
+pub(crate) struct Tracked {
     pub q_r: Vec2,
     pub q_tilde: Vec2,
     pub v_r: Vec2,
@@ -99,7 +101,7 @@ impl InnerLoop {
         (q_tilde, beta): (Vec2, Vec2),
         v: Vec2,
         vr: Vec2,
-    ) -> AgentCommand {
+    ) -> Tracked {
         // Step 5: reference shaping.
         let vr = match self.accel_limit {
             Some(limit) => state.vr_prev + clamp_length(vr - state.vr_prev, limit * self.dt),
@@ -119,7 +121,7 @@ impl InnerLoop {
         self.law
             .update(&mut state.theta, &y, s.sigma, self.dt, frozen);
         state.vr_prev = vr;
-        AgentCommand {
+        Tracked {
             q_r: state.q_r,
             q_tilde,
             v_r: vr,

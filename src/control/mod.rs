@@ -25,12 +25,27 @@ pub(crate) mod sliding;
 #[cfg(feature = "report")]
 pub use adaptation::agent_true_theta;
 pub use adaptation::Theta;
-pub use controller::{Controller, NSB_LOGGED};
-pub use inner_loop::AgentCommand;
-pub use seam::{ControlInput, ControlOutput, FormationController, FormationRef, Perceived};
+pub use controller::Controller;
+#[cfg(test)]
+pub(crate) use controller::NSB_LOGGED;
+pub use seam::{
+    check_logged_names, ControlInput, ControlOutput, FormationController, FormationRef,
+    LoggedNameError, Perceived,
+};
 
 use crate::math::Vec2;
 use crate::world::{ControllerKind, World};
+
+/// The values the law of `kind` logs per agent (its
+/// [`FormationController::logged_names`]), without building it.
+pub(crate) fn logged_names(kind: ControllerKind) -> Vec<&'static str> {
+    match kind {
+        ControllerKind::Nftsm | ControllerKind::Asymptotic => controller::NSB_LOGGED.to_vec(),
+        ControllerKind::Apf => apf::LOGGED.to_vec(),
+        ControllerKind::Orca => orca::logged_names(),
+        ControllerKind::Cbf => cbf::LOGGED.to_vec(),
+    }
+}
 
 /// The controller of `world`'s `[controller] kind`, for agents starting at `q0` with velocities `v0`.
 pub fn for_world(world: &World, q0: &[Vec2], v0: &[Vec2]) -> Box<dyn FormationController> {
@@ -41,5 +56,27 @@ pub fn for_world(world: &World, q0: &[Vec2], v0: &[Vec2]) -> Box<dyn FormationCo
         ControllerKind::Apf => Box::new(apf::Apf::new(&world.controller.apf)),
         ControllerKind::Orca => Box::new(orca::Orca::new(world, q0, v0)),
         ControllerKind::Cbf => Box::new(cbf::Cbf::new(world)),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_kinds_names_are_what_its_law_logs_and_can_be_logged() {
+        for kind in ["nftsm", "asymptotic", "apf", "orca", "cbf"] {
+            let mut world = World::default_world();
+            world.controller.kind = kind.parse().unwrap();
+            let q0: Vec<Vec2> = world.agents.iter().map(|a| Vec2::from(a.start)).collect();
+            let v0 = vec![Vec2::ZERO; q0.len()];
+            let law = for_world(&world, &q0, &v0);
+            assert_eq!(
+                logged_names(world.controller.kind),
+                law.logged_names(),
+                "{kind}"
+            );
+            assert_eq!(check_logged_names(law.logged_names()), Ok(()), "{kind}");
+        }
     }
 }

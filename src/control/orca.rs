@@ -18,7 +18,7 @@ use rapier2d_f64::parry::bounding_volume::Aabb;
 use rapier2d_f64::parry::partitioning::{Bvh, BvhBuildStrategy};
 
 use super::controller::NSB_LOGGED;
-use super::inner_loop::{AgentCommand, AgentState, InnerLoop};
+use super::inner_loop::{AgentState, InnerLoop, Tracked};
 use super::seam::{ControlInput, ControlOutput, FormationController};
 use crate::geometry::{Obstacle, Trajectory};
 use crate::math::{clamp_length, each_agent_pair, Vec2};
@@ -34,6 +34,11 @@ pub(crate) const WALL_HALF_WIDTH: f64 = 0.005;
 
 /// What `orca` logs beyond the NSB law's values: the preferred velocity.
 const PREFERRED: [&str; 2] = ["v_pref.x", "v_pref.y"];
+
+/// What `orca` logs: the NSB law's values (its inner loop), then [`PREFERRED`].
+pub(crate) fn logged_names() -> Vec<&'static str> {
+    NSB_LOGGED.iter().chain(&PREFERRED).copied().collect()
+}
 
 /// A moving obstacle as ORCA sees it: its shape's bounding disc, carried along its trajectory.
 #[derive(Debug, Clone)]
@@ -84,7 +89,7 @@ pub(crate) struct Orca {
     moving: Vec<MovingDisc>,
     sensing: f64,
     /// This tick's commands and preferred velocities.
-    commands: Vec<(AgentCommand, Vec2)>,
+    commands: Vec<(Tracked, Vec2)>,
 }
 
 impl Orca {
@@ -116,12 +121,12 @@ impl Orca {
                     max_force: a.max_force,
                 })
                 .collect(),
-            logged_names: NSB_LOGGED.iter().chain(&PREFERRED).copied().collect(),
+            logged_names: logged_names(),
             polygon_bvh: Bvh::from_leaves(BvhBuildStrategy::Binned, &boxes),
             polygons,
             moving,
             sensing: world.network.sensing_range,
-            commands: vec![(AgentCommand::default(), Vec2::ZERO); world.agents.len()],
+            commands: vec![(Tracked::default(), Vec2::ZERO); world.agents.len()],
         }
     }
 
@@ -217,14 +222,14 @@ const AVOIDING_TOLERANCE: f64 = 1e-4;
 
 impl Slot {
     /// A failed agent: no force, its reference follows it (as the NSB law's).
-    fn failed(&mut self, q: Vec2, v: Vec2) -> AgentCommand {
+    fn failed(&mut self, q: Vec2, v: Vec2) -> Tracked {
         self.state.q_r = q;
         self.state.vr_prev = v;
-        AgentCommand {
+        Tracked {
             q_r: q,
             v_r: v,
             theta: self.state.theta,
-            ..AgentCommand::default()
+            ..Tracked::default()
         }
     }
 }

@@ -72,7 +72,10 @@ pub trait FormationController: Send + Sync {
     /// The law's name, as the log's metadata and the summary name it.
     fn name(&self) -> &str;
 
-    /// The per-agent values the law logs each tick, in order (e.g. `"sigma.x"`).
+    /// The per-agent values the law logs each tick, in order (e.g. `"sigma.x"`):
+    /// the log's `/controller` fields, so each is `field` or `group.field`
+    /// (ASCII identifiers `[a-z_][a-z0-9_]*`, a group's members next to each
+    /// other; [`check_logged_names`]).
     fn logged_names(&self) -> &[&'static str] {
         &[]
     }
@@ -93,5 +96,115 @@ pub trait FormationController: Send + Sync {
     fn reach(&self, v: Vec2, max_obstacle_speed: f64) -> f64 {
         let _ = (v, max_obstacle_speed);
         0.0
+    }
+}
+
+/// Why a law's [`FormationController::logged_names`] cannot name fields of
+/// the log's `/controller` message (names are the law's code, not input).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LoggedNameError {
+    #[error("logged name `{0}` is not `field` or `group.field` with ASCII identifiers `[a-z_][a-z0-9_]*`")]
+    NotIdentifier(String),
+    #[error("logged name `{0}` is listed twice")]
+    Twice(String),
+    #[error(
+        "logged name `{name}`: the members of group `{group}` must be listed next to each other"
+    )]
+    GroupSplit { name: String, group: String },
+    #[error("logged name `{0}` is both a value and a group")]
+    ValueAndGroup(String),
+}
+
+/// Whether `names` can be a law's logged names: each `field` or
+/// `group.field`, both ASCII identifiers `[a-z_][a-z0-9_]*`, none twice,
+/// a group's members contiguous and no name both a value and a group. The
+/// log turns a group into a nested message, so these are what protobuf
+/// field names and one message per group allow.
+pub fn check_logged_names(names: &[&str]) -> Result<(), LoggedNameError> {
+    fn identifier(s: &str) -> bool {
+        let mut chars = s.chars();
+        chars
+            .next()
+            .is_some_and(|c| c.is_ascii_lowercase() || c == '_')
+            && chars.all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
+    }
+    let mut closed: Vec<&str> = Vec::new();
+    let mut tops: Vec<&str> = Vec::new();
+    let mut current: Option<&str> = None;
+    for (k, &name) in names.iter().enumerate() {
+        let (group, field) = match name.split_once('.') {
+            Some((g, f)) => (Some(g), f),
+            None => (None, name),
+        };
+        if !(identifier(field) && group.is_none_or(identifier)) {
+            return Err(LoggedNameError::NotIdentifier(name.into()));
+        }
+        if names[..k].contains(&name) {
+            return Err(LoggedNameError::Twice(name.into()));
+        }
+        let top = group.unwrap_or(field);
+        // A value, or the first member of a group: a new field of the message.
+        let starts = group.is_none() || current != group;
+        if current != group {
+            if let Some(g) = current {
+                closed.push(g);
+            }
+            current = group;
+            if group.is_some_and(|g| closed.contains(&g)) {
+                return Err(LoggedNameError::GroupSplit {
+                    name: name.into(),
+                    group: top.into(),
+                });
+            }
+        }
+        if starts {
+            if tops.contains(&top) {
+                return Err(LoggedNameError::ValueAndGroup(top.into()));
+            }
+            tops.push(top);
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn logged_names_are_identifiers_with_contiguous_groups() {
+        assert_eq!(check_logged_names(&[]), Ok(()));
+        assert_eq!(
+            check_logged_names(&["gain", "sigma.x", "sigma.y", "_b2", "theta.mass"]),
+            Ok(())
+        );
+        for bad in [
+            "Sigma.x", "sigma.", ".x", "a.b.c", "2x", "q-r", "θ", "", "a b",
+        ] {
+            assert_eq!(
+                check_logged_names(&[bad]),
+                Err(LoggedNameError::NotIdentifier(bad.into())),
+                "{bad:?}"
+            );
+        }
+        assert_eq!(
+            check_logged_names(&["sigma.x", "gain", "sigma.y"]),
+            Err(LoggedNameError::GroupSplit {
+                name: "sigma.y".into(),
+                group: "sigma".into()
+            })
+        );
+        assert_eq!(
+            check_logged_names(&["gain", "gain"]),
+            Err(LoggedNameError::Twice("gain".into()))
+        );
+        assert_eq!(
+            check_logged_names(&["sigma", "sigma.x"]),
+            Err(LoggedNameError::ValueAndGroup("sigma".into()))
+        );
+        assert_eq!(
+            check_logged_names(&["sigma.x", "sigma"]),
+            Err(LoggedNameError::ValueAndGroup("sigma".into()))
+        );
     }
 }

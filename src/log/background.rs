@@ -35,6 +35,7 @@ struct Snapshot<'a> {
     agents: &'a [(AgentMsg, Place)],
     metrics: &'a MetricsMsg,
     network: Option<&'a NetworkMsg>,
+    logged: &'a [f64],
 }
 
 impl TickRecord for Snapshot<'_> {
@@ -65,6 +66,10 @@ impl TickRecord for Snapshot<'_> {
     fn network(&self) -> Option<NetworkMsg> {
         self.network.cloned()
     }
+
+    fn logged(&self) -> &[f64] {
+        self.logged
+    }
 }
 
 enum Job {
@@ -75,6 +80,8 @@ enum Job {
         t: f64,
         start: usize,
         end: usize,
+        /// Its logged values are `Batch::logged[values.0..values.1]` (copied on logged ticks).
+        values: (usize, usize),
         metrics: MetricsMsg,
         /// Copied on the ticks the writer logs or draws it.
         network: Option<NetworkMsg>,
@@ -88,6 +95,7 @@ enum Job {
 struct Batch {
     jobs: Vec<Job>,
     agents: Vec<(AgentMsg, Place)>,
+    logged: Vec<f64>,
 }
 
 impl Batch {
@@ -103,6 +111,7 @@ impl Batch {
                     t,
                     start,
                     end,
+                    values,
                     metrics,
                     network,
                     last,
@@ -113,6 +122,7 @@ impl Batch {
                         agents: &self.agents[*start..*end],
                         metrics,
                         network: network.as_ref(),
+                        logged: &self.logged[values.0..values.1],
                     };
                     log.tick(&tick, *last)?;
                 }
@@ -161,6 +171,7 @@ impl BackgroundLog {
                             batch.write(&mut log)?;
                             batch.jobs.clear();
                             batch.agents.clear();
+                            batch.logged.clear();
                             let _ = give_back.try_send(batch);
                         }
                         Message::Finish(batch, summary) => {
@@ -224,11 +235,16 @@ impl BackgroundLog {
             let agents = (0..tick.agent_count()).map(|i| (tick.agent(i), tick.place(i)));
             self.batch.agents.extend(agents);
         }
+        let from = self.batch.logged.len();
+        if self.schedule.logs(tick.k(), last) {
+            self.batch.logged.extend_from_slice(tick.logged());
+        }
         let job = Job::Tick {
             k: tick.k(),
             t: tick.t(),
             start,
             end: self.batch.agents.len(),
+            values: (from, self.batch.logged.len()),
             metrics: tick.metrics(),
             network: self
                 .schedule
@@ -304,7 +320,6 @@ mod tests {
             self.read.set(true);
             AgentMsg {
                 q: Some(crate::math::Vec2::new(self.k as f64, id as f64).into()),
-                theta: Some([1.0, 0.0, 0.0, 0.0].into()),
                 ..AgentMsg::default()
             }
         }
@@ -330,6 +345,7 @@ mod tests {
         world.simulation.log_rate = Some(10.0);
         world.simulation.scene_rate = 4.0;
         let meta = RunMeta {
+            logged_names: Vec::new(),
             controller: "nftsm".into(),
             command_line: String::new(),
         };
@@ -374,6 +390,7 @@ mod tests {
     /// [`BackgroundLog`]: the two files' bytes.
     fn write_both(world: &World, dir: &std::path::Path) -> (Vec<u8>, Vec<u8>) {
         let meta = RunMeta {
+            logged_names: Vec::new(),
             controller: "nftsm".into(),
             command_line: String::new(),
         };
@@ -419,6 +436,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let world = World::default_world();
         let meta = RunMeta {
+            logged_names: Vec::new(),
             controller: "nftsm".into(),
             command_line: String::new(),
         };

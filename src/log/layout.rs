@@ -2,15 +2,16 @@
 //! `foxglove/nsbsim-layout.json` plots agents 0–4 by index, which is empty
 //! series in a world of four and misses most of a swarm; this one plots the
 //! world's own agents (up to [`LAYOUT_AGENTS_MAX`]), the worst first when a
-//! log says which are worst, beside the `/metrics` aggregates. The 3D view and
-//! the events panel are the shipped layout's.
+//! log says which are worst, beside the `/metrics` aggregates, and the law's
+//! own values from `/controller` (the NSB law's θ̂, σ and q̃; every value of
+//! another law). The 3D view and the events panel are the shipped layout's.
 
 use std::io::Read;
 use std::path::Path;
 
 use serde_json::{json, Value};
 
-use super::{read_log, world_of, AgentMsg, LogData, LogReadError};
+use super::{read_log, world_of, AgentMsg, LogData, LogReadError, CONTROLLER_TOPIC};
 use crate::world::{World, WorldErrors};
 
 #[derive(Debug, thiserror::Error)]
@@ -69,6 +70,8 @@ pub struct LayoutPlan {
     pub worst_first: bool,
     /// The world has a communication graph (`[network]`): λ₂ gets a plot.
     pub network: bool,
+    /// The values the law logs per agent (`/controller`'s fields).
+    pub values: Vec<String>,
 }
 
 impl LayoutPlan {
@@ -81,6 +84,10 @@ impl LayoutPlan {
             agents: (0..n.min(limit)).collect(),
             worst_first: false,
             network: world.network.is_distributed(),
+            values: crate::control::logged_names(world.controller.kind)
+                .into_iter()
+                .map(String::from)
+                .collect(),
         }
     }
 
@@ -99,8 +106,14 @@ impl LayoutPlan {
             }
             _ => None,
         };
+        // The log's own law (a user's law too); a log from before `/controller`: the world's.
+        let values = data.controller.as_ref().map(|c| c.names.clone());
         let Some(errors) = errors else {
-            return LayoutPlan::for_world(world, limit);
+            let plan = LayoutPlan::for_world(world, limit);
+            return LayoutPlan {
+                values: values.unwrap_or(plan.values.clone()),
+                ..plan
+            };
         };
         let mut order: Vec<usize> = (0..n).collect();
         // Largest first; a NaN error sorts as the worst (it is).
@@ -120,6 +133,7 @@ impl LayoutPlan {
             agents: order,
             worst_first: true,
             network: world.network.is_distributed(),
+            values: values.unwrap_or_else(|| LayoutPlan::for_world(world, limit).values),
         }
     }
 }
@@ -231,23 +245,12 @@ pub fn layout(plan: &LayoutPlan) -> Value {
         &[("min_clearance", "min clearance (all agents)")],
         true,
     );
-    let theta = agents_plot(
-        plan,
-        "Parameter estimates (theta)",
-        &[
-            ("mass", "theta.mass", "mass"),
-            ("damping", "theta.damping", "damping"),
-        ],
-        &[],
-        false,
-    );
     let mut out = json!({
         "configById": {
             "3D!nsbscene": three_d,
             "Plot!nsberr": errors,
             "Plot!nsbforce": forces,
             "Plot!nsbclear": clearance,
-            "Plot!nsbtheta": theta,
             "RosOut!nsbevents": events,
         },
         "globalVariables": {},
@@ -255,15 +258,113 @@ pub fn layout(plan: &LayoutPlan) -> Value {
         "playbackConfig": { "speed": 1 },
         "layout": shipped["layout"].take(),
     });
+    // The law's plots take the shipped layout's θ̂, σ and q̃ places, in that
+    // order; the places of plots a law has not are closed.
+    let law = law_plots(plan);
+    let mut below = "Plot!nsbclear".to_string();
+    for (k, place) in LAW_PLACES.iter().enumerate() {
+        match law.get(k) {
+            Some((id, config)) => {
+                out["configById"][id.as_str()] = config.clone();
+                rename_leaf(&mut out["layout"], place, id);
+                below.clone_from(id);
+            }
+            None => {
+                remove_leaf(&mut out["layout"], place);
+            }
+        }
+    }
     if plan.network {
-        add_connectivity_plot(&mut out);
+        add_connectivity_plot(&mut out, &below);
     }
     out
 }
 
+/// The shipped layout's panels of the NSB law's values, in order.
+const LAW_PLACES: [&str; 3] = ["Plot!nsbtheta", "Plot!nsbsigma", "Plot!nsbqtilde"];
+
+/// The plots of the law's own values (`/controller`): for the NSB law (and
+/// `orca`) its estimates θ̂ (mass, damping), σ and q̃; for any other law one
+/// plot of every value it logs; none for a law that logs nothing.
+fn law_plots(plan: &LayoutPlan) -> Vec<(String, Value)> {
+    let logs = |n: &str| plan.values.iter().any(|v| v == n);
+    let nsb: [(&str, &str, &[&str]); 3] = [
+        (
+            "Plot!nsbtheta",
+            "Parameter estimates θ̂ (mass, damping)",
+            &["theta.mass", "theta.damping"],
+        ),
+        (
+            "Plot!nsbsigma",
+            "Sliding variable σ",
+            &["sigma.x", "sigma.y"],
+        ),
+        (
+            "Plot!nsbqtilde",
+            "Inner-loop error q̃ = q − q_r [m]",
+            &["q_tilde.x", "q_tilde.y"],
+        ),
+    ];
+    let mut plots: Vec<(String, Value)> = nsb
+        .iter()
+        .filter(|(_, _, names)| names.iter().all(|n| logs(n)))
+        .map(|(id, title, names)| (id.to_string(), controller_plot(plan, title, names)))
+        .collect();
+    if plots.is_empty() && !plan.values.is_empty() {
+        let names: Vec<&str> = plan.values.iter().map(String::as_str).collect();
+        plots.push((
+            "Plot!nsblaw".into(),
+            controller_plot(plan, "The law's logged values", &names),
+        ));
+    }
+    plots
+}
+
+/// A plot of the `/controller` values `names` of each planned agent.
+fn controller_plot(plan: &LayoutPlan, title: &str, names: &[&str]) -> Value {
+    let mut paths = Vec::new();
+    for (k, &i) in plan.agents.iter().enumerate() {
+        for name in names {
+            paths.push(series(
+                format!("{}-agent-{i}", name.replace('.', "-")),
+                format!("{CONTROLLER_TOPIC}.agents[{i}].{name}"),
+                format!("agent {i} {name}"),
+                COLORS[k % COLORS.len()],
+            ));
+        }
+    }
+    plot(title, paths, false)
+}
+
+/// Renames the leaf `panel` of a mosaic tree.
+fn rename_leaf(tree: &mut Value, panel: &str, to: &str) -> bool {
+    if tree.as_str() == Some(panel) {
+        *tree = json!(to);
+        return true;
+    }
+    ["first", "second"].iter().any(|side| {
+        tree.get_mut(*side)
+            .is_some_and(|t| rename_leaf(t, panel, to))
+    })
+}
+
+/// Removes the leaf `panel` of a mosaic tree: its sibling takes its parent's place.
+fn remove_leaf(tree: &mut Value, panel: &str) -> bool {
+    for (side, other) in [("first", "second"), ("second", "first")] {
+        if tree.get(side).and_then(Value::as_str) == Some(panel) {
+            *tree = tree[other].take();
+            return true;
+        }
+    }
+    ["first", "second"].iter().any(|side| {
+        tree.get_mut(*side)
+            .is_some_and(|t| t.is_object() && remove_leaf(t, panel))
+    })
+}
+
 /// λ₂ of the communication graph (`/metrics.connectivity`) in a plot of its
-/// own, under the parameter estimates.
-fn add_connectivity_plot(layout: &mut Value) {
+/// own, under the panel `above`.
+fn add_connectivity_plot(layout: &mut Value, above: &str) {
     let lambda2 = series(
         "lambda2".into(),
         "/metrics.connectivity".into(),
@@ -275,7 +376,7 @@ fn add_connectivity_plot(layout: &mut Value) {
         vec![lambda2],
         true,
     );
-    split_leaf(&mut layout["layout"], "Plot!nsbtheta", "Plot!nsbnet");
+    split_leaf(&mut layout["layout"], above, "Plot!nsbnet");
 }
 
 /// Replaces the leaf `panel` of a mosaic tree by a column of it and `below`.
@@ -306,7 +407,78 @@ mod tests {
             agents,
             worst_first: false,
             network: false,
+            values: crate::control::logged_names(crate::world::ControllerKind::Nftsm)
+                .into_iter()
+                .map(String::from)
+                .collect(),
         }
+    }
+
+    /// The panels of a mosaic tree, in order.
+    fn leaves(tree: &Value, out: &mut Vec<String>) {
+        match tree.as_str() {
+            Some(s) => out.push(s.to_string()),
+            None => {
+                for side in ["first", "second"] {
+                    if let Some(t) = tree.get(side) {
+                        leaves(t, out);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_nsb_laws_estimates_sigma_and_q_tilde_are_plotted_from_controller() {
+        let l = layout(&plan(2, vec![0, 1]));
+        let text = l.to_string();
+        for p in [
+            "/controller.agents[1].theta.mass",
+            "/controller.agents[0].sigma.y",
+            "/controller.agents[1].q_tilde.x",
+        ] {
+            assert!(text.contains(p), "{p}");
+        }
+        let mut panels = Vec::new();
+        leaves(&l["layout"], &mut panels);
+        for id in LAW_PLACES {
+            assert_eq!(panels.iter().filter(|p| *p == id).count(), 1, "{id}");
+            assert!(l["configById"][id].is_object(), "{id}");
+        }
+    }
+
+    #[test]
+    fn another_law_gets_one_plot_of_its_values_and_none_without_values() {
+        let apf = LayoutPlan {
+            values: vec!["repulsion".into()],
+            ..plan(2, vec![0, 1])
+        };
+        let l = layout(&apf);
+        let mut panels = Vec::new();
+        leaves(&l["layout"], &mut panels);
+        assert!(panels.contains(&"Plot!nsblaw".to_string()), "{panels:?}");
+        for id in LAW_PLACES {
+            assert!(!panels.contains(&id.to_string()), "{id} in {panels:?}");
+        }
+        let paths = &l["configById"]["Plot!nsblaw"]["paths"];
+        assert_eq!(paths[1]["value"], "/controller.agents[1].repulsion");
+        let none = layout(&LayoutPlan {
+            values: Vec::new(),
+            network: true,
+            ..plan(2, vec![0, 1])
+        });
+        let mut panels = Vec::new();
+        leaves(&none["layout"], &mut panels);
+        assert!(!none.to_string().contains("/controller"));
+        // Every panel of the tree is configured, λ₂'s under the clearance.
+        for p in &panels {
+            assert!(none["configById"][p.as_str()].is_object(), "{p}");
+        }
+        let tree = none["layout"].to_string();
+        assert!(
+            tree.contains(r#""first":"Plot!nsbclear","second":"Plot!nsbnet""#),
+            "{tree}"
+        );
     }
 
     #[test]
@@ -331,12 +503,12 @@ mod tests {
         });
         let net = &with_graph["configById"]["Plot!nsbnet"];
         assert_eq!(net["paths"][0]["value"], "/metrics.connectivity");
-        // The mosaic holds the new panel once, beside the estimates.
+        // The mosaic holds the new panel once, under the law's last plot.
         let tree = with_graph["layout"].to_string();
         assert_eq!(tree.matches("Plot!nsbnet").count(), 1, "{tree}");
         assert_eq!(tree.matches("Plot!nsbtheta").count(), 1, "{tree}");
         assert!(
-            tree.contains(r#""first":"Plot!nsbtheta","second":"Plot!nsbnet""#),
+            tree.contains(r#""first":"Plot!nsbqtilde","second":"Plot!nsbnet""#),
             "{tree}"
         );
     }

@@ -2,6 +2,9 @@
 //!
 //! Channels (log time = simulated time in ns):
 //! - `/agents`  `nsbsim.Agents` (protobuf), one per logged tick;
+//! - `/controller` `nsbsim.controller.<law>.Controller` (protobuf, its schema
+//!   built from the law's logged names: [`ControllerSchema`]), one per logged
+//!   tick, when the law logs values;
 //! - `/metrics` `nsbsim.Metrics` (protobuf), one per logged tick;
 //! - `/network` `nsbsim.Network` (protobuf), one per logged tick, and its
 //!   scene `/scene/network`, in worlds whose `[network]` is not `complete`
@@ -23,6 +26,7 @@
 
 mod background;
 mod bounds;
+mod controller;
 mod events;
 pub mod layout;
 #[cfg(feature = "live")]
@@ -43,11 +47,13 @@ mod walk;
 mod writer;
 
 pub use background::BackgroundLog;
+pub(crate) use controller::ControllerDecoder;
+pub use controller::{ControllerLog, ControllerSchema, ControllerTick};
 pub use events::Event;
 pub(crate) use reader::parse_log_with;
 pub use reader::{parse_log, read_log, LogData, LogReadError, RawMessage};
 #[cfg(feature = "report")]
-pub(crate) use reader::{read_log_bytes, visit_log};
+pub(crate) use reader::{read_log_bytes, visit_log, Visited};
 pub(crate) use record::{Place, TickRecord};
 pub use summary::{
     AgentSummary, Collision, Extreme, NetworkSummary, PhaseSummary, RunSummary, INNER_TOLERANCE,
@@ -70,6 +76,9 @@ pub use proto::Metrics as MetricsMsg;
 pub use proto::Network as NetworkMsg;
 
 pub const AGENTS_TOPIC: &str = "/agents";
+/// The law's own values ([`ControllerSchema`]), one message per logged tick
+/// at which a law ran, in runs whose law logs any.
+pub const CONTROLLER_TOPIC: &str = "/controller";
 pub const METRICS_TOPIC: &str = "/metrics";
 /// The scene's topics, one per entity type, in the order each update writes
 /// them (`log::scene::SceneLayer`). On a seek Foxglove clears the 3D scene

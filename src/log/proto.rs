@@ -55,17 +55,6 @@ impl From<crate::math::Vec2> for Vec2 {
     }
 }
 
-impl From<[f64; 4]> for Theta {
-    fn from(t: [f64; 4]) -> Theta {
-        Theta {
-            mass: t[0] as f32,
-            damping: t[1] as f32,
-            g_x: t[2] as f32,
-            g_y: t[3] as f32,
-        }
-    }
-}
-
 impl Vec2 {
     /// `[x, y]` in f64 (exact: every f32 is an f64).
     pub fn xy(self) -> [f64; 2] {
@@ -89,10 +78,6 @@ impl Agent {
     pub fn v(&self) -> [f64; 2] {
         xy(self.v)
     }
-    /// Inner-loop error `q̃`, m.
-    pub fn q_tilde(&self) -> [f64; 2] {
-        xy(self.q_tilde)
-    }
     /// Applied force `τ`, N.
     pub fn force(&self) -> [f64; 2] {
         xy(self.force)
@@ -100,12 +85,6 @@ impl Agent {
     /// Desired point `P_i(t)`, m.
     pub fn desired(&self) -> [f64; 2] {
         xy(self.desired)
-    }
-    /// `Θ̂ = [mass, damping, g_x, g_y]`.
-    pub fn theta(&self) -> [f64; 4] {
-        self.theta.map_or([0.0; 4], |t| {
-            [t.mass.into(), t.damping.into(), t.g_x.into(), t.g_y.into()]
-        })
     }
     /// Clearance to the nearest obstacle, m; `None` without obstacles.
     pub fn clearance_m(&self) -> Option<f64> {
@@ -137,7 +116,6 @@ fn extreme_back(e: Option<generated::Extreme>) -> Option<domain::Extreme> {
 
 impl From<&domain::AgentSummary> for generated::AgentSummary {
     fn from(a: &domain::AgentSummary) -> generated::AgentSummary {
-        let [mass, damping, g_x, g_y] = a.final_theta;
         generated::AgentSummary {
             id: a.id as u32,
             final_position_error: a.final_position_error,
@@ -146,12 +124,7 @@ impl From<&domain::AgentSummary> for generated::AgentSummary {
             min_clearance: extreme(a.min_clearance),
             min_separation: extreme(a.min_separation),
             peak_force: extreme(a.peak_force),
-            final_theta: Some(Theta64 {
-                mass,
-                damping,
-                g_x,
-                g_y,
-            }),
+            final_values: a.final_values.clone(),
             ticks_avoiding: a.ticks_avoiding,
             ticks_saturated: a.ticks_saturated,
             stall: extreme(a.stall),
@@ -177,9 +150,7 @@ impl From<generated::AgentSummary> for domain::AgentSummary {
             min_clearance: extreme_back(a.min_clearance),
             min_separation: extreme_back(a.min_separation),
             peak_force: extreme_back(a.peak_force),
-            final_theta: a
-                .final_theta
-                .map_or([0.0; 4], |t| [t.mass, t.damping, t.g_x, t.g_y]),
+            final_values: a.final_values,
             ticks_avoiding: a.ticks_avoiding,
             ticks_saturated: a.ticks_saturated,
             stall: extreme_back(a.stall),
@@ -207,6 +178,7 @@ impl From<&RunSummary> for Summary {
             formation_tolerance: s.formation_tolerance,
             settle_window: s.settle_window,
             agents: s.agents.iter().map(Into::into).collect(),
+            controller_values: s.controller_values.clone(),
             collisions: s
                 .collisions
                 .iter()
@@ -250,6 +222,7 @@ impl From<Summary> for RunSummary {
             formation_tolerance: s.formation_tolerance,
             settle_window: s.settle_window,
             agents: s.agents.into_iter().map(Into::into).collect(),
+            controller_values: s.controller_values,
             collisions: s
                 .collisions
                 .into_iter()
@@ -333,6 +306,8 @@ mod tests {
         ]
         .iter()
         .zip(2..)
+        // The NSB law's fields went to `/controller`; their numbers stay reserved.
+        .filter(|(n, _)| !["q_r", "v_r", "q_tilde", "sigma", "theta"].contains(n))
         .map(|(n, t)| (n.to_string(), t))
         .collect();
         assert_eq!(fields("Agent").unwrap(), tags);
@@ -375,7 +350,6 @@ mod tests {
     fn the_f64_views_are_the_nearest_f32_and_absent_reads_as_zero() {
         let agent = Agent {
             q: Some(crate::math::Vec2::new(12.345_678_9, -1.0 / 3.0).into()),
-            theta: Some([1.0, 0.01, 0.0, -9.81].into()),
             clearance: Some(0.1),
             ..Default::default()
         };
@@ -383,7 +357,6 @@ mod tests {
         assert_eq!(agent.q(), [f(12.345_678_9), f(-1.0 / 3.0)]);
         assert_ne!(agent.q()[0], 12.345_678_9, "12.3456789 is not an f32");
         assert!((agent.q()[0] - 12.345_678_9).abs() <= 12.35 * 2f64.powi(-24));
-        assert_eq!(agent.theta(), [1.0, f(0.01), 0.0, f(-9.81)]);
         assert_eq!(agent.clearance_m(), Some(f(0.1)));
         assert_eq!((agent.v(), agent.force()), ([0.0; 2], [0.0; 2]));
         assert_eq!(Agent::default().clearance_m(), None);
@@ -411,7 +384,7 @@ mod tests {
                 settled_since: Some(0.0),
                 min_clearance: Some(e),
                 peak_force: Some(Extreme { other: None, ..e }),
-                final_theta: [1.0, 0.01, 0.0, -9.81],
+                final_values: vec![1.0, 0.01, 0.0, -9.81],
                 ticks_live: 7,
                 switches: 2,
                 avoiding: true,
@@ -429,6 +402,7 @@ mod tests {
                 below_since: Some(0.0),
             }],
             max_stall: None,
+            controller_values: ["a", "b.x", "b.y", "c"].map(String::from).to_vec(),
             network: Some(domain::NetworkSummary {
                 min_connectivity: Some(Extreme { other: None, ..e }),
                 longest_disconnected: None,

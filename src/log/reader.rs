@@ -45,6 +45,9 @@ pub struct LogData {
     pub metrics: Vec<MetricsMsg>,
     /// `/network`, one per logged tick (empty unless the world [`logs_network`]).
     pub network: Vec<NetworkMsg>,
+    /// `/controller`: the law's own values by name; `None` for a law that
+    /// logs none (or a log from before the channel).
+    pub controller: Option<ControllerLog>,
     pub summary: Option<RunSummary>,
     pub scene: Vec<RawMessage>,
     pub events: Vec<RawMessage>,
@@ -112,22 +115,46 @@ pub(crate) fn parse_log_with(
     path: &Path,
     on_damage: OnDamage,
 ) -> Result<LogData, LogReadError> {
-    let mut agents = Vec::new();
-    let mut data = visit_log_with(bytes, path, on_damage, |msg| agents.push(msg))?;
+    let (mut agents, mut ticks) = (Vec::new(), Vec::new());
+    let mut data = visit_log_with(
+        bytes,
+        path,
+        on_damage,
+        |msg| agents.push(msg),
+        |tick, _| ticks.push(tick),
+    )?;
     data.agents = agents;
+    if let Some(c) = &mut data.controller {
+        c.ticks = ticks;
+    }
     Ok(data)
 }
 
-/// Reads a log like [`parse_log`], but hands each `/agents` message to
-/// `on_agents` as it is decoded instead of keeping it (`agents` stays empty):
-/// what a reader of a long log that keeps only what it needs uses.
+/// A per-tick message a visitor of a log is handed.
+#[cfg(feature = "report")]
+pub(crate) enum Visited<'a> {
+    Agents(AgentsMsg),
+    /// A `/controller` message and the names of its values.
+    Controller(ControllerTick, &'a [String]),
+}
+
+/// Reads a log like [`parse_log`], but hands each `/agents` and
+/// `/controller` message to `on_tick` as it is decoded instead of keeping it
+/// (`agents` and `controller.ticks` stay empty): what a reader of a long log
+/// that keeps only what it needs uses.
 #[cfg(feature = "report")] // the report reads long logs with it
 pub(crate) fn visit_log(
     bytes: &[u8],
     path: &Path,
-    on_agents: impl FnMut(AgentsMsg),
+    mut on_tick: impl FnMut(Visited),
 ) -> Result<LogData, LogReadError> {
-    visit_log_with(bytes, path, OnDamage::Fail, on_agents)
+    visit_log_with(
+        bytes,
+        path,
+        OnDamage::Fail,
+        |msg| on_tick(Visited::Agents(msg)),
+        |tick, names| on_tick(Visited::Controller(tick, names)),
+    )
 }
 
 fn visit_log_with(
@@ -135,17 +162,42 @@ fn visit_log_with(
     path: &Path,
     on_damage: OnDamage,
     mut on_agents: impl FnMut(AgentsMsg),
+    mut on_controller: impl FnMut(ControllerTick, &[String]),
 ) -> Result<LogData, LogReadError> {
     let corrupt = |message: String| LogReadError::Corrupt {
         path: path.into(),
         message,
     };
     let mut data = LogData::default();
-    // Channel id → topic.
+    // Channel id → topic; schema id → (name, data), for `/controller`'s own.
     let mut topics: HashMap<u16, String> = HashMap::new();
+    let mut schemas: HashMap<u16, (String, Vec<u8>)> = HashMap::new();
+    let mut decoder: Option<ControllerDecoder> = None;
     let walk = walk_records(bytes, path, on_damage, |record| {
         match record {
+            Record::Schema { header, data } => {
+                schemas.insert(header.id, (header.name, data.into_owned()));
+            }
             Record::Channel(c) => {
+                if c.topic == CONTROLLER_TOPIC {
+                    let (name, schema) = schemas.get(&c.schema_id).ok_or_else(|| {
+                        corrupt(format!(
+                            "{CONTROLLER_TOPIC}'s schema {} is missing",
+                            c.schema_id
+                        ))
+                    })?;
+                    let d = ControllerDecoder::new(name, schema).map_err(|e| {
+                        corrupt(format!(
+                            "{CONTROLLER_TOPIC}'s schema {name} does not decode: {e}"
+                        ))
+                    })?;
+                    data.controller = Some(ControllerLog {
+                        law: c.metadata.get("law").cloned().unwrap_or_default(),
+                        names: d.names.clone(),
+                        ticks: Vec::new(),
+                    });
+                    decoder = Some(d);
+                }
                 topics.insert(c.id, c.topic);
             }
             Record::Message {
@@ -161,6 +213,12 @@ fn visit_log_with(
                 };
                 match topic {
                     AGENTS_TOPIC => on_agents(decode(&payload).map_err(bad)?),
+                    CONTROLLER_TOPIC => {
+                        if let Some(d) = &decoder {
+                            let (t, values) = d.decode(&payload).map_err(bad)?;
+                            on_controller(ControllerTick { t, values }, &d.names);
+                        }
+                    }
                     METRICS_TOPIC => data.metrics.push(decode(&payload).map_err(bad)?),
                     NETWORK_TOPIC => data.network.push(decode(&payload).map_err(bad)?),
                     SUMMARY_TOPIC => {

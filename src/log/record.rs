@@ -24,6 +24,11 @@ pub(crate) trait TickRecord {
     fn place(&self, i: usize) -> Place;
     /// The tick's whole-formation numbers; the `window_` fields are the writer's.
     fn metrics(&self) -> MetricsMsg;
+    /// The law's logged values (`/controller`), one per name per agent,
+    /// agent after agent; empty when no law ran this tick.
+    fn logged(&self) -> &[f64] {
+        &[]
+    }
     /// The communication graph in force (`t` and the edges; `connectivity`
     /// where the tick computed it), `None` without a distributed `[network]`.
     fn network(&self) -> Option<NetworkMsg> {

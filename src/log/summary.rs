@@ -24,7 +24,9 @@ pub struct AgentSummary {
     /// Time from which the position error stays below the formation tolerance
     /// to the end of the run, if that held for the summary's `settle_window`.
     pub settled_since: Option<f64>,
-    /// Time from which `‖q̃‖` stays below [`INNER_TOLERANCE`] (same window rule).
+    /// For a law that logs a tracking error `q_tilde.x`, `q_tilde.y` (the
+    /// NSB law, `orca`): the time from which `‖q̃‖` stays below
+    /// [`INNER_TOLERANCE`] (same window rule); `None` for other laws.
     pub inner_settled_since: Option<f64>,
     /// Minimum clearance to any obstacle (`other` = obstacle index).
     pub min_clearance: Option<Extreme>,
@@ -32,7 +34,6 @@ pub struct AgentSummary {
     pub min_separation: Option<Extreme>,
     /// Peak `‖τ‖∞`.
     pub peak_force: Option<Extreme>,
-    pub final_theta: [f64; 4],
     pub ticks_avoiding: u64,
     pub ticks_saturated: u64,
     /// While the error is above the formation tolerance: its smallest value since
@@ -66,9 +67,14 @@ pub struct AgentSummary {
     /// log: over the logged ticks, each standing for the stretch up to the next).
     #[serde(default)]
     pub effort: f64,
-    /// Live ticks whose barrier QP was infeasible (a law logging `infeasible`: `cbf`).
+    /// Live ticks at which the law logged `infeasible` above 0 (`cbf`: its
+    /// barrier QP was infeasible); 0 for a law that logs no `infeasible`.
     #[serde(default)]
     pub ticks_infeasible: u64,
+    /// Each value the law logs ([`RunSummary::controller_values`], in that
+    /// order) at the agent's last live tick; empty for a law that logs none.
+    #[serde(default)]
+    pub final_values: Vec<f64>,
 }
 
 /// A contact reported by rapier.
@@ -108,6 +114,19 @@ pub struct RunSummary {
     /// With `[network]`: the communication graph over the run.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub network: Option<NetworkSummary>,
+    /// The names of the values the law logs per agent (`/controller`'s
+    /// fields): what each agent's `final_values` holds, in order.
+    #[serde(default)]
+    pub controller_values: Vec<String>,
+}
+
+impl AgentSummary {
+    /// The law's logged value `name` at the agent's last live tick, by the
+    /// summary's names; `None` when the law logs no such value.
+    pub fn final_value(&self, names: &[String], name: &str) -> Option<f64> {
+        let j = names.iter().position(|n| n == name)?;
+        self.final_values.get(j).copied()
+    }
 }
 
 /// The communication graph over a run (`[network]`, src/sim/network.rs).

@@ -36,6 +36,12 @@ pub enum LogError {
         path: PathBuf,
         source: mcap::McapError,
     },
+    #[error("cannot write the log {path}: controller `{law}`: {source}")]
+    LoggedNames {
+        path: PathBuf,
+        law: String,
+        source: crate::control::LoggedNameError,
+    },
 }
 
 impl LogError {
@@ -61,6 +67,9 @@ impl LogError {
 pub struct RunMeta {
     pub controller: String,
     pub command_line: String,
+    /// The names of the values the law logs per agent (`/controller`'s
+    /// fields; none: no `/controller` channel).
+    pub logged_names: Vec<String>,
 }
 
 /// Chunks close at least this often in simulated time, so a killed run loses at most this much.
@@ -82,6 +91,8 @@ struct Channels {
     summary: u16,
     /// `/network` and `/scene/network`, when the world [`logs_network`].
     network: Option<(u16, u16)>,
+    /// `/controller` and its schema, when the law logs values.
+    controller: Option<(u16, ControllerSchema)>,
 }
 
 pub struct LogWriter {
@@ -262,6 +273,15 @@ impl LogWriter {
         )?;
         let m = |source| LogError::mcap(&partial, source);
         let no_meta = BTreeMap::new();
+        let names: Vec<&str> = meta.logged_names.iter().map(String::as_str).collect();
+        let controller_schema = (!names.is_empty())
+            .then(|| ControllerSchema::new(&meta.controller, &names))
+            .transpose()
+            .map_err(|source| LogError::LoggedNames {
+                path: path.to_path_buf(),
+                law: meta.controller.clone(),
+                source,
+            })?;
         let descriptors = super::proto::DESCRIPTOR_SET;
         let agents_schema = mcap
             .add_schema(AGENTS_SCHEMA, "protobuf", descriptors)
@@ -318,6 +338,24 @@ impl LogWriter {
                     mcap.add_channel(scene_schema, NETWORK_SCENE_TOPIC, "protobuf", &no_meta)
                         .map_err(m)?,
                 )),
+                None => None,
+            },
+            // Last, so every other channel keeps its id.
+            controller: match controller_schema {
+                Some(schema) => {
+                    let data = schema.descriptor_set();
+                    let id = mcap
+                        .add_schema(&schema.schema_name(), "protobuf", &data)
+                        .map_err(m)?;
+                    let channel_meta = BTreeMap::from([
+                        ("law".to_string(), schema.law().to_string()),
+                        ("names".to_string(), schema.names().join(",")),
+                    ]);
+                    let channel = mcap
+                        .add_channel(id, CONTROLLER_TOPIC, "protobuf", &channel_meta)
+                        .map_err(m)?;
+                    Some((channel, schema))
+                }
                 None => None,
             },
         };
@@ -407,6 +445,11 @@ impl LogWriter {
                 (scene, NETWORK_SCENE_TOPIC, schema),
             ]
         });
+        let controller = c.controller.iter().map(|(id, schema)| {
+            let data = schema.descriptor_set();
+            let s = foxglove::Schema::new(schema.schema_name(), "protobuf", data);
+            (*id, CONTROLLER_TOPIC, s)
+        });
         self.live = Some(super::live::LiveChannels::new(
             server,
             [
@@ -421,7 +464,8 @@ impl LogWriter {
             ]
             .into_iter()
             .chain(scene)
-            .chain(network),
+            .chain(network)
+            .chain(controller),
         ));
     }
 
@@ -506,6 +550,15 @@ impl LogWriter {
             self.buf.clear();
             prost::Message::encode(&self.agents_msg, &mut self.buf).expect("a Vec grows to fit");
             self.write(self.channels.agents, t)?;
+            let values = tick.logged();
+            if let Some((channel, schema)) = self.channels.controller.as_ref() {
+                // A tick no law ran (forces given from outside) has nothing to show.
+                if !values.is_empty() {
+                    let channel = *channel;
+                    schema.encode(t, values, &mut self.buf);
+                    self.write(channel, t)?;
+                }
+            }
             metrics.window_min_clearance = self.window_min_clearance.take();
             metrics.window_max_force = std::mem::take(&mut self.window_max_force);
             self.write_prost(self.channels.metrics, t, &metrics)?;
@@ -614,6 +667,11 @@ impl Schedule {
         // The trail clock must see every tick, as the scene's own does.
         let trail = self.trail.due(t);
         trail || last || k.is_multiple_of(self.log_every) || k.is_multiple_of(self.scene_every)
+    }
+
+    /// Whether the writer logs tick `k` (`/agents`, `/metrics`, `/controller`).
+    pub(crate) fn logs(&self, k: u64, last: bool) -> bool {
+        last || k.is_multiple_of(self.log_every)
     }
 
     /// Whether the writer reads the network of tick `k` (logged or drawn).

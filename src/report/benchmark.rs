@@ -43,8 +43,12 @@ pub struct Measured {
     /// s: when every live agent was within the formation tolerance for good; `None`: not settled.
     pub settled_from: Option<f64>,
     /// s: the same for the inner-loop error ‖q − q_r‖ (the paper's NFTSM
-    /// claim); `None` also for laws with no reference to track.
+    /// claim), from the law's logged `q_tilde`; `None` also for laws with no
+    /// reference to track.
     pub inner_settled_from: Option<f64>,
+    /// The law logs a tracking error `q_tilde.x`/`.y` (an inner loop whose
+    /// settling `inner_settled_from` measures): the table shows "—" otherwise.
+    pub inner_loop: bool,
     /// m: the largest final position error of a live agent.
     pub final_error: f64,
     /// m: the smallest clearance to an obstacle (`None`: no obstacles).
@@ -205,21 +209,12 @@ fn run_one(
     let passed = checks.iter().filter(|c| c.pass).count();
     let measured = measure(&outcome.summary);
     row.result = Ok(Measured {
-        inner_settled_from: measured
-            .inner_settled_from
-            .filter(|_| tracks_a_reference(kind)),
         checks: (passed, checks.len()),
         stopped,
         wall,
         ..measured
     });
     Ok((row, Some(output)))
-}
-
-/// Whether `kind` has an inner loop tracking a reference `q_r` (the laws
-/// whose `‖q̃‖` means something; the others log it as 0).
-fn tracks_a_reference(kind: ControllerKind) -> bool {
-    matches!(kind.name(), "nftsm" | "asymptotic" | "orca")
 }
 
 /// The table's numbers of one run's summary (every agent, failed ones for what they did while live).
@@ -237,6 +232,9 @@ pub fn measure(s: &RunSummary) -> Measured {
     Measured {
         settled_from: all_settled(|a| a.settled_since),
         inner_settled_from: all_settled(|a| a.inner_settled_since),
+        inner_loop: crate::run::Q_TILDE
+            .iter()
+            .all(|n| s.controller_values.iter().any(|v| v == n)),
         final_error: live
             .iter()
             .filter(|a| a.failed_at.is_none())
@@ -342,7 +340,10 @@ fn row_cells(r: &BenchmarkRow) -> Vec<Cell> {
             };
             cells.extend([
                 Cell::num(settled(m.settled_from)),
-                Cell::num(settled(m.inner_settled_from)),
+                Cell::num(match m.inner_loop {
+                    true => settled(m.inner_settled_from),
+                    false => "—".into(),
+                }),
                 Cell::num(format!("{:.2e}", m.final_error)),
                 Cell::num(opt(m.min_clearance, 3)),
                 Cell::num(m.contacts.to_string()),

@@ -175,44 +175,55 @@ fn log_chart(title: &str, y: &str, series: Vec<Series>, hline: (f64, String)) ->
 }
 
 /// The comparison's three charts: the largest position and inner-loop
-/// errors per run, and every agent's position error coloured by run.
+/// errors per run, and every agent's position error coloured by run. The
+/// inner-loop chart shows the runs whose law logs `q_tilde` (none: no chart).
 fn compare_jobs(runs: &[Run], labels: &[String]) -> Vec<Job> {
     let tol = runs[0].world.checks.formation_tolerance;
     let max_of = |q_tilde: bool| -> Vec<Series> {
         runs.iter()
             .zip(labels)
             .enumerate()
+            .filter(|(_, (r, _))| !q_tilde || r.logs("q_tilde.x"))
             .map(|(k, (r, l))| Series::new(l.clone(), r.ticks.max_series(q_tilde)).with_color(k))
             .collect()
     };
-    vec![
-        Job::Line(
-            "compare_position_error".into(),
-            log_chart(
-                "Largest position error over the agents (log scale)",
-                "max ‖q − P(t)‖ [m]",
-                max_of(false),
-                (tol, format!("formation tolerance {tol} m")),
-            ),
+    let without: Vec<&str> = runs
+        .iter()
+        .zip(labels)
+        .filter(|(r, _)| !r.logs("q_tilde.x"))
+        .map(|(_, l)| l.as_str())
+        .collect();
+    let mut q_tilde = log_chart(
+        "Largest inner-loop error ‖q − q_r‖ over the agents (log scale)",
+        "max ‖q − q_r‖ [m]",
+        max_of(true),
+        (
+            INNER_TOLERANCE,
+            format!("inner tolerance {INNER_TOLERANCE} m"),
         ),
-        Job::Line(
-            "compare_q_tilde".into(),
-            log_chart(
-                "Largest inner-loop error ‖q − q_r‖ over the agents (log scale)",
-                "max ‖q − q_r‖ [m]",
-                max_of(true),
-                (
-                    INNER_TOLERANCE,
-                    format!("inner tolerance {INNER_TOLERANCE} m"),
-                ),
-            ),
+    );
+    q_tilde.note = (!without.is_empty())
+        .then(|| format!("{}: the law logs no q̃ (no inner loop)", without.join(", ")));
+    let q_tilde =
+        (without.len() < runs.len()).then(|| Job::Line("compare_q_tilde".into(), q_tilde));
+    let mut jobs = vec![Job::Line(
+        "compare_position_error".into(),
+        log_chart(
+            "Largest position error over the agents (log scale)",
+            "max ‖q − P(t)‖ [m]",
+            max_of(false),
+            (tol, format!("formation tolerance {tol} m")),
         ),
+    )];
+    jobs.extend(q_tilde);
+    jobs.extend([
         Job::Line(
             "compare_position_error_agents".into(),
             every_agent_chart(runs, labels, tol),
         ),
         trajectories_job(runs, labels),
-    ]
+    ]);
+    jobs
 }
 
 /// Every run's paths in one plane.

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::log::{read_log, visit_log, LogData, RunSummary};
+use crate::log::{read_log, visit_log, LogData, RunSummary, Visited};
 use crate::world::World;
 
 use super::ticks::{Quantity, Ticks};
@@ -106,18 +106,29 @@ impl Run {
         }
     }
 
+    /// Whether the run's law logs the value `name` (`/controller`).
+    pub(crate) fn logs(&self, name: &str) -> bool {
+        self.data
+            .controller
+            .as_ref()
+            .is_some_and(|c| c.index(name).is_some())
+    }
+
     /// `(t, q)` of one agent, decimated.
     pub(crate) fn series_of(&self, agent: usize, q: Quantity) -> Vec<(f64, f64)> {
         self.ticks.series(agent, q)
     }
 }
 
-/// Reads a log, folding each `/agents` message into [`Ticks`] as it is
-/// decoded (none is kept); the rest as [`read_log`] reads it.
+/// Reads a log, folding each `/agents` and `/controller` message into
+/// [`Ticks`] as it is decoded (none is kept); the rest as [`read_log`] reads it.
 fn read_streamed(path: &Path) -> Result<(LogData, Ticks), ReportError> {
     let bytes = crate::log::read_log_bytes(path)?;
     let mut ticks = Ticks::default();
-    let data = visit_log(&bytes, path, |msg| ticks.add(&msg))?;
+    let data = visit_log(&bytes, path, |visited| match visited {
+        Visited::Agents(msg) => ticks.add(&msg),
+        Visited::Controller(tick, names) => ticks.add_controller(&tick, names),
+    })?;
     Ok((data, ticks))
 }
 

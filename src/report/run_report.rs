@@ -217,6 +217,10 @@ fn error_jobs(per: &PerAgent) -> Vec<Job> {
         c.log_y = log_y;
         c.hlines.push((tol, format!("formation tolerance {tol} m")));
         jobs.push(Job::Line(format!("position_error{suffix}"), c));
+        if !per.run.logs("q_tilde.x") {
+            // The law tracks no reference (apf, cbf, a user's law): no inner loop to show.
+            continue;
+        }
         let mut c = per.chart(
             &format!("Inner-loop error ‖q − q_r‖{scale}"),
             "‖q − q_r‖ [m]",
@@ -256,18 +260,25 @@ fn clearance_job(per: &PerAgent) -> Option<Job> {
     Some(Job::Line("clearance".into(), c))
 }
 
-/// Parameter estimates against the true values (dashed).
+/// Parameter estimates against the true values (dashed), for a law that
+/// logs them (`theta.mass`, …: the NSB law, `orca`).
 fn theta_jobs(per: &PerAgent) -> Vec<Job> {
     let components = [
-        ("mass", "Θ₁, mass m [kg]", "mass"),
-        ("damping", "Θ₂, damping d [N·s/m]", "damping"),
-        ("gx", "Θ₃, bias term gx [N]", "bias term gx"),
-        ("gy", "Θ₄, bias term gy [N]", "bias term gy"),
+        ("mass", "Θ₁, mass m [kg]", "mass", "theta.mass"),
+        (
+            "damping",
+            "Θ₂, damping d [N·s/m]",
+            "damping",
+            "theta.damping",
+        ),
+        ("gx", "Θ₃, bias term gx [N]", "bias term gx", "theta.bias_x"),
+        ("gy", "Θ₄, bias term gy [N]", "bias term gy", "theta.bias_y"),
     ];
     components
         .into_iter()
         .enumerate()
-        .map(|(c_idx, (file, y_label, what))| {
+        .filter(|(_, c)| per.run.logs(c.3))
+        .map(|(c_idx, (file, y_label, what, _))| {
             let mut series = per.series(Quantity::Theta(c_idx));
             series.extend(true_theta_lines(per, c_idx, what));
             Job::Line(

@@ -75,6 +75,27 @@ fn opt(v: Option<f64>, digits: usize) -> String {
     v.map_or_else(|| "—".to_string(), |v| format!("{v:.digits$}"))
 }
 
+/// The NSB law's estimate `Θ̂` by its logged names (`orca`'s too).
+const THETA: [&str; 4] = [
+    "theta.mass",
+    "theta.damping",
+    "theta.bias_x",
+    "theta.bias_y",
+];
+
+/// Whether the law logs a tracking error `q_tilde.x`/`.y` (has an inner loop).
+fn inner_loop(summary: &RunSummary) -> bool {
+    crate::run::Q_TILDE
+        .iter()
+        .all(|n| summary.controller_values.iter().any(|v| v == n))
+}
+
+/// An agent's final `Θ̂`, when the law logs one.
+fn final_theta(summary: &RunSummary, a: &crate::log::AgentSummary) -> Option<[f64; 4]> {
+    let [m, d, x, y] = THETA.map(|n| a.final_value(&summary.controller_values, n));
+    Some([m?, d?, x?, y?])
+}
+
 fn theta(th: [f64; 4]) -> String {
     // `+ 0.0` turns −0 into 0.
     let th = th.map(|v| v + 0.0);
@@ -140,9 +161,15 @@ fn rate_cells(summary: &RunSummary, a: &crate::log::AgentSummary) -> [Cell; 3] {
 pub fn summary_table(summary: &RunSummary, world: Option<&World>) -> Table {
     let mut header = agent_columns(summary, Cell::num("agent"));
     header.push(Cell::text("status"));
-    header.push(Cell::text("Θ̂ = [m, d, gx, gy]"));
-    if world.is_some() {
-        header.push(Cell::text("true Θ"));
+    // The estimate's columns for a law that logs one (the NSB law, `orca`).
+    let estimates = THETA
+        .iter()
+        .all(|n| summary.controller_values.iter().any(|v| v == n));
+    if estimates {
+        header.push(Cell::text("Θ̂ = [m, d, gx, gy]"));
+        if world.is_some() {
+            header.push(Cell::text("true Θ"));
+        }
     }
     let rows = summary
         .agents
@@ -170,7 +197,12 @@ pub fn summary_table(summary: &RunSummary, world: Option<&World>) -> Table {
                 Tone::Fail
             };
             row.push(Cell::text(status(summary, a)).tone(tone));
-            row.push(Cell::text(theta(a.final_theta)));
+            if !estimates {
+                return row;
+            }
+            row.push(Cell::text(
+                final_theta(summary, a).map_or_else(|| "—".to_string(), theta),
+            ));
             if let Some(w) = world {
                 row.push(Cell::text(w.agents.get(a.id).map_or_else(
                     || "—".to_string(),
@@ -262,7 +294,10 @@ pub fn aggregate_table(summary: &RunSummary) -> Table {
             ))
         }),
         Column::new(summary, |a| Some(never(a.settled_since))),
-        Column::new(summary, |a| Some(never(a.inner_settled_since))),
+        // "never" only for a law with an inner loop (one that logs `q_tilde`).
+        Column::new(summary, |a| {
+            inner_loop(summary).then(|| never(a.inner_settled_since))
+        }),
         // Smaller clearance is worse: rank by its negative.
         Column::new(summary, |a| {
             a.min_clearance

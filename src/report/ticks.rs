@@ -1,12 +1,12 @@
-//! The logged ticks as the figures need them, folded in one `/agents`
-//! message at a time: decimated series (at most
+//! The logged ticks as the figures need them, folded in one `/agents` (and
+//! `/controller`) message at a time: decimated series (at most
 //! [`MAX_POINTS_PER_SERIES`](super::figures::MAX_POINTS_PER_SERIES) each,
 //! extrema kept), a few snapshots of the desired points, where avoidance was
 //! active, and the last seconds' errors for `compare`. No message is kept.
 
 use std::collections::VecDeque;
 
-use crate::log::{AgentMsg, AgentsMsg};
+use crate::log::{AgentMsg, AgentsMsg, ControllerTick};
 
 use super::figures::{decimate, MAX_POINTS_PER_SERIES};
 use super::RMS_WINDOW;
@@ -63,6 +63,21 @@ pub(crate) enum Quantity {
 
 const QUANTITIES: usize = 9;
 
+/// The law's values the [`Quantity::QTilde`] and [`Quantity::Theta`]
+/// figures plot (the NSB law's, `orca`'s), by their `/controller` names.
+const Q_TILDE: [&str; 2] = ["q_tilde.x", "q_tilde.y"];
+const THETA: [&str; 4] = [
+    "theta.mass",
+    "theta.damping",
+    "theta.bias_x",
+    "theta.bias_y",
+];
+
+/// Whether quantity `i` is one of the law's values (from `/controller`).
+fn of_law(i: usize) -> bool {
+    i == 3 || i >= 5
+}
+
 impl Quantity {
     fn index(self) -> usize {
         match self {
@@ -74,14 +89,37 @@ impl Quantity {
         }
     }
 
+    /// Quantity `i` of `/agents` (not [`of_law`]).
     fn of(i: usize, a: &AgentMsg) -> f64 {
         match i {
             0 | 1 => a.force()[i],
             2 => a.position_error(),
-            3 => a.q_tilde()[0].hypot(a.q_tilde()[1]),
-            4 => a.clearance_m().unwrap_or(f64::NAN),
-            _ => a.theta()[i - 5],
+            _ => a.clearance_m().unwrap_or(f64::NAN),
         }
+    }
+
+    /// Quantity `i` ([`of_law`]) of each agent of a `/controller` tick with
+    /// values `names`, into `out`; `false` when the law logs none of it.
+    fn of_law(i: usize, tick: &ControllerTick, names: &[String], out: &mut Vec<f64>) -> bool {
+        let at = |n: &str| names.iter().position(|m| m == n);
+        let width = names.len();
+        out.clear();
+        if width == 0 {
+            return false;
+        }
+        let agents = tick.values.chunks_exact(width);
+        if i == 3 {
+            let Some((x, y)) = at(Q_TILDE[0]).zip(at(Q_TILDE[1])) else {
+                return false;
+            };
+            out.extend(agents.map(|v| v[x].hypot(v[y])));
+        } else {
+            let Some(j) = at(THETA[i - 5]) else {
+                return false;
+            };
+            out.extend(agents.map(|v| v[j]));
+        }
+        true
     }
 }
 
@@ -170,7 +208,9 @@ impl Ticks {
         }
         for (a, s) in msg.agents.iter().zip(&mut self.series) {
             for (i, d) in s.values.iter_mut().enumerate() {
-                d.push((t, Quantity::of(i, a)));
+                if !of_law(i) {
+                    d.push((t, Quantity::of(i, a)));
+                }
             }
             let [x, y] = a.q();
             s.path.push((x, y));
@@ -195,41 +235,67 @@ impl Ticks {
         let max =
             |f: fn(&AgentMsg) -> f64| msg.agents.iter().map(f).fold(f64::NEG_INFINITY, f64::max);
         let e = max(|a| a.position_error());
-        let q = max(|a| a.q_tilde()[0].hypot(a.q_tilde()[1]));
         self.max_error
             .get_or_insert_with(|| Decimator::new(false))
             .push((msg.t, e));
-        self.max_q_tilde
-            .get_or_insert_with(|| Decimator::new(false))
-            .push((msg.t, q));
+    }
+
+    /// Folds in one `/controller` message (its values named `names`): the
+    /// law's quantities of the figures, where the law logs them.
+    pub(crate) fn add_controller(&mut self, tick: &ControllerTick, names: &[String]) {
+        let t = tick.t;
+        let mut values = Vec::new();
+        for i in (0..QUANTITIES).filter(|&i| of_law(i)) {
+            if !Quantity::of_law(i, tick, names, &mut values) || values.is_empty() {
+                continue;
+            }
+            while self.series.len() < values.len() {
+                self.series.push(AgentSeries {
+                    values: (0..QUANTITIES).map(|_| Decimator::new(false)).collect(),
+                    path: Decimator::new(true),
+                });
+            }
+            for (s, &v) in self.series.iter_mut().zip(&values) {
+                s.values[i].push((t, v));
+            }
+            if i == Quantity::QTilde.index() {
+                let q = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                self.max_q_tilde
+                    .get_or_insert_with(|| Decimator::new(false))
+                    .push((t, q));
+            }
+            self.push_envelope(i, t, &mut values);
+        }
     }
 
     fn add_envelope(&mut self, msg: &AgentsMsg) {
+        let mut values = Vec::with_capacity(msg.agents.len());
+        for i in (0..QUANTITIES).filter(|&i| !of_law(i)) {
+            values.clear();
+            values.extend(msg.agents.iter().map(|a| Quantity::of(i, a)));
+            self.push_envelope(i, msg.t, &mut values);
+        }
+    }
+
+    /// The smallest, median and largest of the finite `values` of quantity `i` at `t`.
+    fn push_envelope(&mut self, i: usize, t: f64, values: &mut Vec<f64>) {
         if self.envelope.is_empty() {
             self.envelope = (0..QUANTITIES)
                 .map(|_| std::array::from_fn(|_| Decimator::new(false)))
                 .collect();
         }
-        let mut values = Vec::with_capacity(msg.agents.len());
-        for (i, env) in self.envelope.iter_mut().enumerate() {
-            values.clear();
-            values.extend(
-                msg.agents
-                    .iter()
-                    .map(|a| Quantity::of(i, a))
-                    .filter(|v| v.is_finite()),
-            );
-            let n = values.len();
-            if n == 0 {
-                continue;
-            }
-            let (_, &mut median, _) = values.select_nth_unstable_by(n / 2, f64::total_cmp);
-            let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
-            let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            env[0].push((msg.t, lo));
-            env[1].push((msg.t, median));
-            env[2].push((msg.t, hi));
+        values.retain(|v| v.is_finite());
+        let n = values.len();
+        if n == 0 {
+            return;
         }
+        let (_, &mut median, _) = values.select_nth_unstable_by(n / 2, f64::total_cmp);
+        let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let env = &mut self.envelope[i];
+        env[0].push((t, lo));
+        env[1].push((t, median));
+        env[2].push((t, hi));
     }
 
     /// `(t, min)`, `(t, median)` and `(t, max)` of `q` over all agents, per
@@ -334,7 +400,9 @@ impl Ticks {
             .map_or_else(Vec::new, |s| s.path.points())
     }
 
-    /// `(t, largest position error)` or, with `q_tilde`, the largest ‖q̃‖, per tick.
+    /// `(t, largest position error)` or, with `q_tilde`, the largest ‖q̃‖ the
+    /// law logged (`q_tilde.x`/`.y` of `/controller`; empty for a law that
+    /// logs none), per tick.
     pub(crate) fn max_series(&self, q_tilde: bool) -> Vec<(f64, f64)> {
         let d = if q_tilde {
             &self.max_q_tilde
@@ -377,7 +445,6 @@ mod tests {
                 x: id as f32,
                 y: 0.0,
             }),
-            theta: Some([1.0; 4].into()),
             clearance,
             obstacle: clearance.map(|_| 0),
             position_error: error,
@@ -410,6 +477,26 @@ mod tests {
         );
         let [_, mid, _] = ticks.envelope(Quantity::Force(0)).unwrap();
         assert_eq!(mid[2], (0.2, 2.0));
+    }
+
+    #[test]
+    fn the_laws_quantities_are_read_by_name_from_controller() {
+        let mut ticks = Ticks::default();
+        let names = ["q_tilde.x", "theta.mass", "q_tilde.y"].map(String::from);
+        // Two agents: q̃ = (3, 4), norm 5, and (0, 0); masses 1.5 and 2.
+        let values = vec![3.0, 1.5, 4.0, 0.0, 2.0, 0.0];
+        ticks.add_controller(&ControllerTick { t: 0.5, values }, &names);
+        assert_eq!(ticks.series(0, Quantity::QTilde), [(0.5, 5.0)]);
+        assert_eq!(ticks.series(1, Quantity::QTilde), [(0.5, 0.0)]);
+        assert_eq!(ticks.series(1, Quantity::Theta(0)), [(0.5, 2.0)]);
+        assert_eq!(ticks.max_series(true), [(0.5, 5.0)]);
+        assert!(ticks.series(0, Quantity::Theta(1)).is_empty(), "no theta.damping");
+        // A law that logs neither: no inner-loop series.
+        let mut other = Ticks::default();
+        let values = vec![1.0, 2.0];
+        other.add_controller(&ControllerTick { t: 0.5, values }, &["repulsion".into()]);
+        assert!(other.max_series(true).is_empty());
+        assert!(other.series(0, Quantity::QTilde).is_empty());
     }
 
     #[test]

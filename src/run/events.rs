@@ -392,9 +392,8 @@ fn merge_tick(slot: &mut Option<Saturation>, t: f64, on: bool) -> Option<Saturat
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::control::AgentCommand;
     use crate::math::Vec2;
-    use crate::sim::{AgentTick, Metrics};
+    use crate::sim::{AgentCommand, AgentTick, Metrics};
 
     #[test]
     fn a_violation_by_less_than_the_printed_digits_still_shows() {
@@ -409,13 +408,7 @@ mod tests {
             position_error: 0.0,
             near: None,
             command: AgentCommand {
-                q_r: Vec2::ZERO,
-                q_tilde: Vec2::ZERO,
-                v_r: Vec2::ZERO,
-                a_r: Vec2::ZERO,
-                sigma: Vec2::ZERO,
                 force: Vec2::ZERO,
-                theta: [1.0, 0.0, 0.0, 0.0],
                 avoiding: false,
                 saturated: false,
             },

@@ -15,6 +15,7 @@ mod summary;
 
 pub use recorder::Recorder;
 pub use summary::summary_of;
+pub(crate) use summary::Q_TILDE;
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -225,10 +226,7 @@ pub fn run_simulation(sim: Simulation, opts: &RunOptions) -> Result<RunOutcome, 
 fn run_here(mut sim: Simulation, opts: &RunOptions) -> Result<RunOutcome, LogError> {
     let started = std::time::Instant::now();
     let world = sim.world.clone();
-    let meta = RunMeta {
-        controller: sim.controller_name().to_string(),
-        command_line: opts.command_line.clone(),
-    };
+    let meta = RunMeta::of(&sim, &opts.command_line);
     let mut log = LogWriter::create(&opts.output, &world, &meta)?;
     log.set_chunk_wall(opts.chunk_wall);
     if opts.timing {
@@ -245,7 +243,7 @@ fn run_here(mut sim: Simulation, opts: &RunOptions) -> Result<RunOutcome, LogErr
         }
     }
     // Encoding and compression run beside the simulation; the bytes are the same.
-    let mut recorder = Recorder::start(&world, log, &meta.controller)?;
+    let mut recorder = Recorder::start(&world, log, &meta)?;
     #[cfg(feature = "progress")]
     let progress = Progress::new(&world, opts.progress);
     let tick_dt = world.simulation.dt;

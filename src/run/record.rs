@@ -25,12 +25,7 @@ impl TickRecord for Tick<'_> {
         AgentMsg {
             q: Some(a.q.into()),
             v: Some(a.v.into()),
-            q_r: Some(c.q_r.into()),
-            v_r: Some(c.v_r.into()),
-            q_tilde: Some(c.q_tilde.into()),
-            sigma: Some(c.sigma.into()),
             force: Some(c.force.into()),
-            theta: Some(c.theta.into()),
             clearance: a.near.map(|n| n.clearance as f32),
             obstacle: a.near.map(|n| n.obstacle as u32),
             avoiding: c.avoiding,
@@ -64,7 +59,6 @@ impl TickRecord for Tick<'_> {
             min_clearance: m.min_clearance,
             max_force: m.max_force,
             barycenter_error: m.barycenter_error,
-            max_q_tilde: m.max_q_tilde,
             window_min_clearance: None,
             window_max_force: 0.0,
             max_speed: self
@@ -75,6 +69,10 @@ impl TickRecord for Tick<'_> {
                 .fold(0.0, f64::max),
             connectivity: self.network.and_then(|n| n.connectivity),
         }
+    }
+
+    fn logged(&self) -> &[f64] {
+        self.logged
     }
 
     /// The graph as the sim used it this tick; a `complete` one without its edges.

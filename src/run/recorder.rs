@@ -14,6 +14,18 @@ use crate::log::{BackgroundLog, Collision, Event, LogError, LogWriter, RunMeta, 
 use crate::sim::{NonFinite, Simulation, Tick};
 use crate::world::World;
 
+impl RunMeta {
+    /// What the log says of the run of `sim`: its law, the values that law
+    /// logs, and the command line.
+    pub(crate) fn of(sim: &Simulation, command_line: &str) -> RunMeta {
+        RunMeta {
+            controller: sim.controller_name().to_string(),
+            command_line: command_line.to_string(),
+            logged_names: sim.logged_names().iter().map(|n| n.to_string()).collect(),
+        }
+    }
+}
+
 /// A log being written tick by tick, with the run's summary and events.
 pub struct Recorder {
     log: BackgroundLog,
@@ -27,15 +39,13 @@ pub struct Recorder {
 }
 
 impl Recorder {
-    /// Opens the log `path` for `world` (the command line recorded in its
-    /// metadata), with its encoder on a thread of its own.
-    pub fn create(world: &World, path: &Path, command_line: &str) -> Result<Recorder, LogError> {
-        let meta = RunMeta {
-            controller: world.controller.kind.to_string(),
-            command_line: command_line.to_string(),
-        };
-        let log = LogWriter::create(path, world, &meta)?;
-        Recorder::start(world, log, &meta.controller)
+    /// Opens the log `path` for the run of `sim` (its world and law; the
+    /// command line recorded in its metadata), with its encoder on a thread
+    /// of its own.
+    pub fn create(sim: &Simulation, path: &Path, command_line: &str) -> Result<Recorder, LogError> {
+        let meta = RunMeta::of(sim, command_line);
+        let log = LogWriter::create(path, &sim.world, &meta)?;
+        Recorder::start(&sim.world, log, &meta)
     }
 
     /// Takes over an opened log: its encoder goes on a thread of its own
@@ -43,7 +53,7 @@ impl Recorder {
     pub(crate) fn start(
         world: &World,
         log: LogWriter,
-        controller: &str,
+        meta: &RunMeta,
     ) -> Result<Recorder, LogError> {
         let mut log = BackgroundLog::spawn(log);
         // Unlocated (the log's own world has other lines), so a replay logs the same bytes.
@@ -56,9 +66,11 @@ impl Recorder {
                 format!("{key}{}", w.message),
             ))?;
         }
+        let mut summary = RunSummary::new(world, &meta.controller);
+        summary.controller_values = meta.logged_names.clone();
         Ok(Recorder {
             log,
-            summary: RunSummary::new(world, controller),
+            summary,
             tracker: EventTracker::new(&world.checks, world.agents.len(), world.simulation.dt),
             total: world.ticks(),
             dt: world.simulation.dt,
@@ -87,7 +99,8 @@ impl Recorder {
         if let Some(net) = &tick.network {
             self.summary.observe_network(tick.t, dt, net);
         }
-        self.summary.observe_infeasible(tick);
+        let failed = |i: usize| tick.agents.get(i).is_none_or(|a| a.failed);
+        self.summary.observe_logged(tick.t, tick.logged, failed);
         self.events.clear();
         self.tracker
             .observe(tick, &self.collisions, &mut self.events);
@@ -159,7 +172,7 @@ mod tests {
         };
         run(short(), &opts).unwrap();
         let mut sim = Simulation::new(short());
-        let mut rec = Recorder::create(&sim.world, &by_hand, "same").unwrap();
+        let mut rec = Recorder::create(&sim, &by_hand, "same").unwrap();
         while !sim.finished() {
             let tick = sim.step().unwrap();
             rec.observe(&tick).unwrap();
@@ -178,7 +191,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("early.mcap");
         let mut sim = Simulation::new(short());
-        let mut rec = Recorder::create(&sim.world, &path, "t").unwrap();
+        let mut rec = Recorder::create(&sim, &path, "t").unwrap();
         for _ in 0..10 {
             let tick = sim.step().unwrap();
             rec.observe(&tick).unwrap();

@@ -45,6 +45,10 @@ pub(crate) fn track_stall(slot: &mut Option<Extreme>, error: f64, t: f64, tol: f
 /// The logged value by which a law says its tick's QP was infeasible (1) or not (0): `cbf`'s.
 pub(crate) const INFEASIBLE: &str = "infeasible";
 
+/// The logged values of a law's tracking error `q̃` (the NSB law's, `orca`'s),
+/// whose norm `inner_settled_since` follows.
+pub(crate) const Q_TILDE: [&str; 2] = ["q_tilde.x", "q_tilde.y"];
+
 /// Slack on comparisons of tick times (k·dt carries rounding).
 pub(crate) const TIME_SLACK: f64 = 1e-9;
 
@@ -80,8 +84,6 @@ fn keep_max(slot: &mut Option<Extreme>, value: f64, t: f64) {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct AgentSample {
     pub position_error: f64,
-    /// `‖q̃‖`.
-    pub q_tilde_norm: f64,
     /// Clearance to the nearest obstacle, and its index.
     pub clearance: Option<(f64, usize)>,
     /// `‖τ‖∞`.
@@ -90,7 +92,6 @@ pub(crate) struct AgentSample {
     pub force_sq: f64,
     /// Surface distance to the nearest other agent, and its index.
     pub separation: Option<(f64, usize)>,
-    pub theta: [f64; 4],
     pub avoiding: bool,
     pub saturated: bool,
     pub failed: bool,
@@ -102,12 +103,10 @@ impl From<&AgentTick> for AgentSample {
     fn from(a: &AgentTick) -> AgentSample {
         AgentSample {
             position_error: a.position_error,
-            q_tilde_norm: a.command.q_tilde.length(),
             clearance: a.near.map(|n| (n.clearance, n.obstacle)),
             force_inf: inf_norm(a.command.force),
             force_sq: a.command.force.length_squared(),
             separation: a.nearest_agent,
-            theta: a.command.theta,
             avoiding: a.command.avoiding,
             saturated: a.command.saturated,
             failed: a.failed,
@@ -121,12 +120,10 @@ impl From<&AgentMsg> for AgentSample {
     fn from(a: &AgentMsg) -> AgentSample {
         AgentSample {
             position_error: a.position_error(),
-            q_tilde_norm: Vec2::from(a.q_tilde()).length(),
             clearance: a.clearance_m().map(|c| (c, a.obstacle() as usize)),
             force_inf: inf_norm(Vec2::from(a.force())),
             force_sq: Vec2::from(a.force()).length_squared(),
             separation: None,
-            theta: a.theta(),
             avoiding: a.avoiding,
             saturated: a.saturated,
             failed: a.failed,
@@ -179,11 +176,6 @@ impl RunSummary {
             all_below &= a.position_error < tol;
             s.final_position_error = a.position_error;
             below_since(&mut s.settled_since, t, a.position_error < tol);
-            below_since(
-                &mut s.inner_settled_since,
-                t,
-                a.q_tilde_norm < INNER_TOLERANCE,
-            );
             if let Some((c, obstacle)) = a.clearance {
                 keep_min(&mut s.min_clearance, c, t, Some(obstacle));
             }
@@ -201,7 +193,6 @@ impl RunSummary {
                     });
                 }
             }
-            s.final_theta = a.theta;
             // The first live tick counts from "off": an agent that starts avoiding switched on.
             s.switches += (a.avoiding != s.avoiding) as u64;
             s.avoiding = a.avoiding;
@@ -216,16 +207,43 @@ impl RunSummary {
         self.t_end = t;
     }
 
-    /// Counts the live agents whose law logged [`INFEASIBLE`] as 1 at this tick.
-    pub(crate) fn observe_infeasible(&mut self, tick: &crate::sim::Tick) {
-        let width = tick.logged_names.len();
-        let Some(j) = tick.logged_names.iter().position(|&n| n == INFEASIBLE) else {
+    /// Folds in what the law logged at tick time `t`: `values`, one per name
+    /// of [`RunSummary::controller_values`] per agent, agent after agent
+    /// (empty when no law ran this tick: nothing is folded), and which agents
+    /// have `failed`. Read by name: each live agent's `final_values`, its
+    /// `inner_settled_since` from `q_tilde.x`/`.y` ([`Q_TILDE`]) and its
+    /// `ticks_infeasible` from [`INFEASIBLE`], where the law logs them.
+    pub(crate) fn observe_logged(
+        &mut self,
+        t: f64,
+        values: &[f64],
+        failed: impl Fn(usize) -> bool,
+    ) {
+        let width = self.controller_values.len();
+        if width == 0 || values.len() != width * self.agents.len() {
             return;
-        };
-        for (i, s) in self.agents.iter_mut().enumerate() {
-            let live = tick.agents.get(i).is_some_and(|a| !a.failed);
-            let on = tick.logged.get(i * width + j).is_some_and(|&x| x > 0.0);
-            s.ticks_infeasible += (live && on) as u64;
+        }
+        let at = |name: &str| self.controller_values.iter().position(|n| n == name);
+        let q_tilde = at(Q_TILDE[0]).zip(at(Q_TILDE[1]));
+        let infeasible = at(INFEASIBLE);
+        for (i, (s, v)) in self
+            .agents
+            .iter_mut()
+            .zip(values.chunks_exact(width))
+            .enumerate()
+        {
+            if failed(i) {
+                continue;
+            }
+            s.final_values.clear();
+            s.final_values.extend_from_slice(v);
+            if let Some((x, y)) = q_tilde {
+                let norm = Vec2::new(v[x], v[y]).length();
+                below_since(&mut s.inner_settled_since, t, norm < INNER_TOLERANCE);
+            }
+            if let Some(j) = infeasible {
+                s.ticks_infeasible += (v[j] > 0.0) as u64;
+            }
         }
     }
 
@@ -327,6 +345,10 @@ pub fn summary_of(data: &LogData, world: &World) -> RunSummary {
     }
     let controller = data.metadata.get("controller").cloned().unwrap_or_default();
     let mut summary = RunSummary::new(world, &controller);
+    let logged = data.controller.as_ref();
+    summary.controller_values = logged.map_or(Vec::new(), |c| c.names.clone());
+    // `/controller`'s messages are at `/agents`' ticks (none where no law ran).
+    let mut values = logged.map_or(&[][..], |c| &c.ticks[..]).iter().peekable();
     let radii: Vec<f64> = world.agents.iter().map(|a| a.radius).collect();
     let check_separation = world.checks.min_separation.is_some();
     let dt = world.simulation.dt;
@@ -345,6 +367,12 @@ pub fn summary_of(data: &LogData, world: &World) -> RunSummary {
             }
         }
         summary.observe((msg.t / dt).round() as u64, (msg.t, lasts), samples, &[]);
+        while values.next_if(|c| c.t < msg.t).is_some() {}
+        if let Some(c) = values.next_if(|c| c.t == msg.t) {
+            summary.observe_logged(msg.t, &c.values, |i| {
+                msg.agents.get(i).is_none_or(|a| a.failed)
+            });
+        }
     }
     // The graph from `/network`: each logged tick stands for the ticks up to
     // the next one, so a disconnection shorter than that can be missed.
@@ -397,12 +425,10 @@ mod tests {
         // ‖(3, 4)‖² = 25 N² for 0.1 s, then 0.3 s failed: 2.5 N²·s.
         let sample = |failed| AgentSample {
             position_error: 1.0,
-            q_tilde_norm: 0.0,
             clearance: None,
             force_inf: 4.0,
             force_sq: 25.0,
             separation: None,
-            theta: [0.0; 4],
             avoiding: false,
             saturated: false,
             failed,
@@ -415,6 +441,38 @@ mod tests {
             "{}",
             s.agents[0].effort
         );
+    }
+
+    #[test]
+    fn logged_values_are_folded_by_name_for_live_agents_only() {
+        let world = World::default_world();
+        let n = world.agents.len();
+        let mut s = RunSummary::new(&world, "t");
+        s.controller_values = ["q_tilde.x", "infeasible", "q_tilde.y"]
+            .map(String::from)
+            .to_vec();
+        let tick = |qx: f64, inf: f64| -> Vec<f64> {
+            (0..n).flat_map(|_| [qx, inf, 0.0]).collect()
+        };
+        s.observe_logged(0.0, &tick(0.5, 1.0), |_| false);
+        s.observe_logged(0.1, &tick(1e-4, 0.0), |i| i == 1);
+        s.observe_logged(0.2, &tick(2e-4, 1.0), |i| i == 1);
+        // ‖q̃‖ = 0.5 m, then 1e-4 and 2e-4 m: below 1e-3 m from 0.1 s.
+        assert_eq!(s.agents[0].inner_settled_since, Some(0.1));
+        assert_eq!(s.agents[0].ticks_infeasible, 2);
+        assert_eq!(s.agents[0].final_values, [2e-4, 1.0, 0.0]);
+        // Agent 1 failed at 0.1 s: its values stop at its last live tick.
+        assert_eq!(s.agents[1].final_values, [0.5, 1.0, 0.0]);
+        assert_eq!(s.agents[1].ticks_infeasible, 1);
+        assert_eq!(s.agents[1].inner_settled_since, None);
+        // A tick no law ran (no values) folds nothing.
+        s.observe_logged(0.3, &[], |_| false);
+        assert_eq!(s.agents[0].final_values, [2e-4, 1.0, 0.0]);
+        // A law without q_tilde has no inner-loop settle time at all.
+        let mut other = RunSummary::new(&world, "t");
+        other.controller_values = vec!["repulsion".into()];
+        other.observe_logged(0.0, &vec![0.0; n], |_| false);
+        assert_eq!(other.agents[0].inner_settled_since, None);
     }
 
     #[test]

@@ -7,19 +7,24 @@ mod perception;
 mod physics;
 
 pub use crate::control::{
-    AgentCommand, ControlInput, ControlOutput, FormationController, FormationRef, Perceived, Theta,
+    check_logged_names, ControlInput, ControlOutput, FormationController, FormationRef,
+    LoggedNameError, Perceived, Theta,
 };
 pub use crate::geometry::Nearest;
 pub use crate::math::Vec2;
 pub use network::NetworkTick;
 pub use physics::{Body, Contact};
 
-use crate::control::NSB_LOGGED;
 use crate::geometry::{nearest_agents, ObstacleMap, WarmStart};
 use crate::math::each_agent;
 use crate::world::reference::Reference;
 use crate::world::World;
 use physics::Physics;
+
+/// What a tick records of the law's decision for one agent: its
+/// [`ControlOutput`] (no force for a failed agent). What else a law computes
+/// it logs by name ([`Tick::value`]).
+pub type AgentCommand = ControlOutput;
 
 /// Everything known about one agent at one tick: what was read and what was computed.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -50,7 +55,6 @@ pub struct Metrics {
     pub min_clearance: Option<f64>,
     pub max_force: f64,
     pub barycenter_error: f64,
-    pub max_q_tilde: f64,
 }
 
 /// One tick, borrowed from the simulation until the next step.
@@ -70,6 +74,17 @@ pub struct Tick<'a> {
     pub logged: &'a [f64],
     /// With `[network]`: the graph in force, its components and (at logged ticks) λ₂.
     pub network: Option<NetworkTick<'a>>,
+}
+
+impl Tick<'_> {
+    /// The value the law logged as `name` (e.g. `"sigma.x"`) for agent `i`
+    /// this tick; `None` when the law logs no such value (or nothing this
+    /// tick, after [`Simulation::step_with_forces`]) or there is no agent `i`.
+    pub fn value(&self, i: usize, name: &str) -> Option<f64> {
+        let width = self.logged_names.len();
+        let j = self.logged_names.iter().position(|&n| n == name)?;
+        self.logged.get(i * width + j).copied()
+    }
 }
 
 /// Wall time spent in the parts of [`Simulation::step`], s summed over ticks
@@ -188,8 +203,6 @@ pub struct Simulation {
     outputs: Vec<ControlOutput>,
     logged: Vec<f64>,
     logged_names: Vec<&'static str>,
-    /// Where in the logged values each of [`NSB_LOGGED`] is (the log's `/agents` fields).
-    nsb_fields: [Option<usize>; 14],
     max_force: Vec<f64>,
     k: u64,
     q: Vec<Vec2>,
@@ -240,6 +253,11 @@ impl Simulation {
     /// A validated world's bodies and colliders at t = 0, controlled by
     /// `controller` in place of the world's `[controller] kind` (which is
     /// then not used; the world's missions and checks are).
+    ///
+    /// # Panics
+    /// When the law's [`FormationController::logged_names`] break the rule
+    /// the log's `/controller` fields need ([`check_logged_names`]): the
+    /// names are the law's code, so that is a bug in the law, found at once.
     pub fn with_controller(world: World, controller: Box<dyn FormationController>) -> Simulation {
         Simulation::build(world, |_, _, _| controller)
     }
@@ -247,6 +265,11 @@ impl Simulation {
     /// The name of the law that computes the forces.
     pub fn controller_name(&self) -> &str {
         self.controller.name()
+    }
+
+    /// The names of the values that law logs per agent ([`Tick::value`]).
+    pub fn logged_names(&self) -> &[&'static str] {
+        &self.logged_names
     }
 
     fn build(
@@ -259,7 +282,9 @@ impl Simulation {
         physics.read(&mut q, &mut v);
         let controller = controller(&world, &q, &v);
         let logged_names = controller.logged_names().to_vec();
-        let nsb_fields = NSB_LOGGED.map(|name| logged_names.iter().position(|&l| l == name));
+        if let Err(e) = check_logged_names(&logged_names) {
+            panic!("controller `{}`: {e}", controller.name());
+        }
         let reference = Reference::new(&world);
         Simulation {
             obstacles: ObstacleMap::with_motion(&world.obstacles, &world.trajectories()),
@@ -271,7 +296,6 @@ impl Simulation {
             outputs: vec![ControlOutput::default(); n],
             logged: vec![0.0; n * logged_names.len()],
             logged_names,
-            nsb_fields,
             max_force: world.agents.iter().map(|a| a.max_force).collect(),
             k: 0,
             q,
@@ -397,29 +421,16 @@ impl Simulation {
         }
     }
 
-    /// The record's commands from the controller's outputs: the force (none
-    /// for a failed agent) and, for the log's `/agents` fields, the values of
-    /// [`NSB_LOGGED`] the controller logs (0 where it logs none of them).
+    /// The record's commands from the controller's outputs: no force for a
+    /// failed agent whatever the law wrote for it.
     fn fill_commands(&mut self) {
-        let (outputs, logged, live) = (&self.outputs, &self.logged, &self.live);
-        let (width, fields) = (self.logged_names.len(), &self.nsb_fields);
-        each_agent(&mut self.commands, |i, c| {
-            let values = &logged[i * width..(i + 1) * width];
-            let get = |k: usize| fields[k].map_or(0.0, |j| values[j]);
-            let pair = |k: usize| Vec2::new(get(k), get(k + 1));
-            let o = outputs[i];
+        let (outputs, live) = (&self.outputs, &self.live);
+        for ((c, o), &live) in self.commands.iter_mut().zip(outputs).zip(live) {
             *c = AgentCommand {
-                q_r: pair(0),
-                q_tilde: pair(2),
-                v_r: pair(4),
-                a_r: pair(6),
-                sigma: pair(8),
-                force: if live[i] { o.force } else { Vec2::ZERO },
-                theta: [get(10), get(11), get(12), get(13)],
-                avoiding: o.avoiding,
-                saturated: o.saturated,
+                force: if live { o.force } else { Vec2::ZERO },
+                ..*o
             };
-        });
+        }
     }
 
     /// One tick with the control forces `τ_i` given here (one per agent, in
@@ -565,7 +576,7 @@ impl Simulation {
                 return Err(fail(i, quantity));
             }
         }
-        if !(m.barycenter_error.is_finite() && m.max_q_tilde.is_finite()) {
+        if !m.barycenter_error.is_finite() {
             // Finite per-agent values whose spread overflows: blame the agent farthest out.
             let worst = self
                 .q
@@ -654,7 +665,6 @@ impl Simulation {
         for a in &self.ticks {
             m.max_position_error = m.max_position_error.max(a.position_error);
             m.max_force = m.max_force.max(crate::math::inf_norm(a.command.force));
-            m.max_q_tilde = m.max_q_tilde.max(a.command.q_tilde.length());
             if let Some(n) = a.near {
                 m.min_clearance = Some(
                     m.min_clearance
@@ -723,13 +733,23 @@ mod tests {
         let w = held_world("control_rate = 25.0");
         assert_eq!((w.control_every(), w.control_period()), (4, 0.04));
         let mut sim = Simulation::new(w);
-        let first = sim.step().unwrap().agents[0].command;
+        let of = |tick: &Tick, name| tick.value(0, name).unwrap();
+        let tick = sim.step().unwrap();
+        let first = [
+            of(&tick, "q_r.x"),
+            of(&tick, "q_r.y"),
+            of(&tick, "v_r.x"),
+            of(&tick, "v_r.y"),
+        ];
         for _ in 0..3 {
             sim.step().unwrap();
         }
-        let second = sim.step().unwrap().agents[0].command;
+        let tick = sim.step().unwrap();
+        let second = [of(&tick, "q_r.x"), of(&tick, "q_r.y")];
         // Step 10 moves q_r by one control period: q_r ← q_r + 0.04·v_r.
-        assert!((second.q_r - (first.q_r + 0.04 * first.v_r)).length() < 1e-12);
+        for j in 0..2 {
+            assert!((second[j] - (first[j] + 0.04 * first[2 + j])).abs() < 1e-12);
+        }
     }
 
     #[test]
@@ -896,9 +916,13 @@ mod tests {
         assert!(a.command.force.x > 0.0);
         assert_eq!(tick.logged_names, ["gain", "sigma.x"]);
         assert_eq!(tick.logged, [6.0, -1.5, 6.0, -1.5]);
-        // A logged value with a name of the log's fields fills it; the others stay 0.
-        assert_eq!(a.command.sigma, Vec2::new(-1.5, 0.0));
-        assert_eq!((a.command.q_tilde, a.command.theta), (Vec2::ZERO, [0.0; 4]));
+        // Read by name: the law's own, and nothing of another law's.
+        assert_eq!(tick.value(1, "sigma.x"), Some(-1.5));
+        assert_eq!(tick.value(0, "gain"), Some(6.0));
+        assert_eq!(tick.value(0, "q_tilde.x"), None);
+        assert_eq!(tick.value(2, "gain"), None, "no agent 2");
+        let forced = sim.step_with_forces(&[Vec2::ZERO; 2]).unwrap();
+        assert_eq!(forced.value(0, "gain"), None, "no law ran");
     }
 
     #[test]
@@ -918,8 +942,27 @@ mod tests {
         assert_eq!(sim.controller_name(), "nftsm");
         let tick = sim.step().unwrap();
         assert_eq!(tick.logged_names, crate::control::NSB_LOGGED);
-        let a = &tick.agents[1];
-        assert_eq!(&tick.logged[14..], &a.command.logged()[..]);
+        // Agent 1 rests on its point P_1(0) = (4, 0) at t = 0: q_r = q, so q̃ = 0.
+        assert_eq!(tick.value(1, "q_r.x"), Some(4.0));
+        assert_eq!(tick.value(1, "q_tilde.x"), Some(0.0));
+        assert!(tick.value(1, "theta.bias_y").is_some());
+        assert_eq!(tick.value(1, "theta.g_y"), None, "the law's own names only");
+    }
+
+    #[test]
+    #[should_panic(expected = "controller `toward`: logged name `Gain` is not")]
+    fn a_law_whose_names_cannot_be_logged_is_refused_when_built() {
+        struct Bad;
+        impl FormationController for Bad {
+            fn name(&self) -> &str {
+                "toward"
+            }
+            fn logged_names(&self) -> &[&'static str] {
+                &["Gain"]
+            }
+            fn compute(&mut self, _: &ControlInput, _: &mut [ControlOutput], _: &mut [f64]) {}
+        }
+        Simulation::with_controller(world(""), Box::new(Bad));
     }
 
     /// A world whose run has everything rapier sees: a fixed obstacle, two

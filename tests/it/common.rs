@@ -69,11 +69,34 @@ pub fn max_position_error(msg: &nsbsim::log::AgentsMsg) -> f64 {
         .fold(0.0, f64::max)
 }
 
-pub fn max_q_tilde(msg: &nsbsim::log::AgentsMsg) -> f64 {
-    msg.agents
-        .iter()
-        .map(|a| a.q_tilde()[0].hypot(a.q_tilde()[1]))
-        .fold(0.0, f64::max)
+/// The time from which the largest ‖q̃‖ the law logged (`q_tilde.x`/`.y`
+/// of `/controller`) stays below `bound` for every later logged tick.
+pub fn q_tilde_below_from(data: &LogData, bound: f64) -> Option<f64> {
+    let c = data.controller.as_ref().expect("the law logs values");
+    let mut since = None;
+    for tick in &c.ticks {
+        let max = c
+            .norms(tick, "q_tilde")
+            .expect("the law logs q_tilde")
+            .fold(0.0, f64::max);
+        if max < bound {
+            since.get_or_insert(tick.t);
+        } else {
+            since = None;
+        }
+    }
+    since
+}
+
+/// Agent `agent`'s logged value `name` at every `/controller` tick.
+pub fn logged_values(data: &LogData, agent: usize, name: &str) -> Vec<f64> {
+    let c = data.controller.as_ref().expect("the law logs values");
+    (0..c.ticks.len())
+        .map(|k| {
+            c.value(k, agent, name)
+                .unwrap_or_else(|| panic!("no {name}"))
+        })
+        .collect()
 }
 
 pub fn max_force(msg: &nsbsim::log::AgentsMsg) -> f64 {

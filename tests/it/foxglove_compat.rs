@@ -150,7 +150,13 @@ fn every_message_of_every_channel_decodes_with_the_files_own_descriptors() {
         let topics: Vec<&str> = d.channels.keys().map(String::as_str).collect();
         // Sorted; fixed obstacles and their rings only where there are any,
         // and no moving obstacle in either world.
-        let mut expected = vec!["/agents", "/events", "/metrics", "/scene/agents"];
+        let mut expected = vec![
+            "/agents",
+            "/controller",
+            "/events",
+            "/metrics",
+            "/scene/agents",
+        ];
         expected.push("/scene/formation");
         if world == "paper-obstacles" {
             expected.extend(["/scene/obstacles", "/scene/rings"]);
@@ -159,6 +165,10 @@ fn every_message_of_every_channel_decodes_with_the_files_own_descriptors() {
         assert_eq!(topics, expected, "{world}");
         for (topic, (schema, messages)) in &d.channels {
             assert!(!messages.is_empty(), "{world}: {topic}");
+            if topic == "/controller" {
+                controller_schema_is_the_laws_names(schema, &messages[0].1);
+                continue;
+            }
             let Some(name) = schema.strip_prefix("nsbsim.") else {
                 assert!(schema.starts_with("foxglove."), "{topic}: {schema}");
                 continue;
@@ -199,6 +209,53 @@ fn every_message_of_every_channel_decodes_with_the_files_own_descriptors() {
                 .has_field_by_name("min_clearance"),
             world == "paper-obstacles"
         );
+    }
+}
+
+/// `/controller`'s schema, built at run time: the NSB law's 14 names (spelled
+/// here, not taken from nsbsim) as floats and nested groups, in their order.
+fn controller_schema_is_the_laws_names(schema: &str, first: &DynamicMessage) {
+    assert_eq!(schema, "nsbsim.controller.nftsm.Controller");
+    let desc = first.descriptor();
+    assert_eq!(desc.package_name(), "nsbsim.controller.nftsm");
+    let fields: Vec<(String, String, u32)> = desc
+        .fields()
+        .map(|f| (f.name().into(), kind_name(&f.kind()), f.number()))
+        .collect();
+    assert_eq!(
+        fields,
+        [
+            ("t".to_string(), "double".to_string(), 1),
+            ("agents".into(), "Agent".into(), 2)
+        ]
+    );
+    let Kind::Message(agent) = desc.get_field_by_name("agents").unwrap().kind() else {
+        panic!("agents is a message")
+    };
+    let mut names = Vec::new();
+    for (f, number) in agent.fields().zip(1..) {
+        assert_eq!(f.number(), number, "numbered in the names' order");
+        match f.kind() {
+            Kind::Message(group) => {
+                for (m, k) in group.fields().zip(1..) {
+                    assert_eq!((kind_name(&m.kind()), m.number()), ("float".into(), k));
+                    names.push(format!("{}.{}", f.name(), m.name()));
+                }
+            }
+            k => {
+                assert_eq!(kind_name(&k), "float");
+                names.push(f.name().to_string());
+            }
+        }
+    }
+    let want = "q_r.x q_r.y q_tilde.x q_tilde.y v_r.x v_r.y a_r.x a_r.y sigma.x sigma.y \
+                theta.mass theta.damping theta.bias_x theta.bias_y";
+    assert_eq!(names, want.split_whitespace().collect::<Vec<_>>());
+    // Every value is written, zeros too: each agent has all six groups.
+    let agents = first.get_field_by_name("agents").unwrap();
+    for a in agents.as_list().unwrap() {
+        let a = a.as_message().unwrap();
+        assert_eq!(a.fields().count(), 6, "{a:?}");
     }
 }
 
@@ -323,6 +380,9 @@ fn every_path_of_the_shipped_layout_exists_in_the_logs_schema() {
         "/agents.agents[0].q",
         "/agents.agents.q.x",
         "/metrics.nope",
+        "/agents.agents[0].theta.mass",
+        "/controller.agents[0].theta.g_x",
+        "/controller.agents[0].sigma",
     ] {
         assert!(check_path(wrong, &schemas).is_err(), "{wrong}");
     }

@@ -280,14 +280,15 @@ fn a_client_gets_the_logs_messages_with_the_advertised_schemas() {
     );
     let mut client = LiveClient::connect(&url);
     let scene_topics = nsbsim::log::SCENE_TOPICS;
-    let mut topics = vec!["/agents", "/metrics", "/events", "/summary"];
+    let mut topics = vec!["/agents", "/controller", "/metrics", "/events", "/summary"];
     topics.extend(scene_topics);
     let info = client.handshake(&topics);
     assert!(
         info["name"].as_str().unwrap().starts_with("nsbsim"),
         "{info}"
     );
-    let mut subscribed = vec!["/agents"];
+    // The law's own values, with the schema the log built from its names.
+    let mut subscribed = vec!["/agents", "/controller"];
     subscribed.extend(scene_topics);
     client.subscribe(&subscribed);
     let mut received = Vec::new();
@@ -313,6 +314,7 @@ fn a_client_gets_the_logs_messages_with_the_advertised_schemas() {
 
     // Every message (from t = 0: the run waited) equals the log's at its log time.
     let agents = same_as_log(&received, &log, "/agents");
+    let controller = same_as_log(&received, &log, "/controller");
     // (No moving obstacle in this world: nothing on that topic, in the log or live.)
     let scene: usize = scene_topics
         .iter()
@@ -324,6 +326,12 @@ fn a_client_gets_the_logs_messages_with_the_advertised_schemas() {
         agents * 10 >= data.agents.len() * 9,
         "{agents} of {}",
         data.agents.len()
+    );
+    let law = data.controller.as_ref().expect("the NSB law logs values");
+    assert!(
+        controller * 10 >= law.ticks.len() * 9,
+        "{controller} of {}",
+        law.ticks.len()
     );
     assert!(
         scene * 10 >= data.scene.len() * 9,

@@ -265,3 +265,244 @@ fn labels_are_drawn_up_to_a_hundred_agents() {
     assert!(large.iter().all(|l| l.starts_with("obstacle")), "{large:?}");
     assert!(large.contains(&"obstacle 0".to_string()));
 }
+
+/// Every `/controller` message of a log decoded as a generic viewer does:
+/// with `prost-reflect` from the schema the file itself carries. Returns the
+/// channel's metadata, the schema's name and, per message, `t` and the agents.
+fn controller_as_a_viewer(
+    bytes: &[u8],
+) -> (
+    BTreeMap<String, String>,
+    String,
+    Vec<(f64, Vec<prost_reflect::DynamicMessage>)>,
+) {
+    use prost_reflect::{DescriptorPool, DynamicMessage};
+    let mut out = Vec::new();
+    let mut meta = None;
+    for m in mcap::MessageStream::new(bytes).unwrap() {
+        let m = m.unwrap();
+        if m.channel.topic != "/controller" {
+            continue;
+        }
+        let schema = m.channel.schema.as_ref().unwrap();
+        meta.get_or_insert((m.channel.metadata.clone(), schema.name.clone()));
+        let desc = DescriptorPool::decode(&*schema.data)
+            .unwrap()
+            .get_message_by_name(&schema.name)
+            .unwrap_or_else(|| panic!("the schema names {}", schema.name));
+        let msg = DynamicMessage::decode(desc, &*m.data).unwrap();
+        assert_eq!(msg.unknown_fields().count(), 0);
+        let t = msg.get_field_by_name("t").unwrap().as_f64().unwrap();
+        assert_eq!(nsbsim::log::nanos(t), m.log_time);
+        let agents = msg.get_field_by_name("agents").unwrap();
+        let agents = agents.as_list().unwrap();
+        out.push((
+            t,
+            agents
+                .iter()
+                .map(|a| a.as_message().unwrap().clone())
+                .collect(),
+        ));
+    }
+    let (meta, name) = meta.expect("a /controller channel");
+    (meta, name, out)
+}
+
+/// A field path `group.field` or `field` of one agent's `/controller` message.
+fn viewer_value(agent: &prost_reflect::DynamicMessage, name: &str) -> f64 {
+    let mut msg = agent.clone();
+    let mut parts: Vec<&str> = name.split('.').collect();
+    let last = parts.pop().unwrap();
+    for p in parts {
+        msg = msg
+            .get_field_by_name(p)
+            .unwrap()
+            .as_message()
+            .unwrap()
+            .clone();
+    }
+    assert!(
+        msg.has_field_by_name(last),
+        "{name} is written, zero or not"
+    );
+    f64::from(msg.get_field_by_name(last).unwrap().as_f32().unwrap())
+}
+
+#[test]
+fn controller_carries_the_nsb_laws_own_values_under_the_files_own_schema() {
+    use nsbsim::run::Recorder;
+    use nsbsim::sim::Simulation;
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("nsb.mcap");
+    let world = load("paper-obstacles")
+        .with_overrides(&nsbsim::world::Overrides {
+            duration: Some(0.5),
+            ..Default::default()
+        })
+        .unwrap();
+    let mut sim = Simulation::new(world);
+    let mut rec = Recorder::create(&sim, &path, "test").unwrap();
+    // The sim's own values as it computed them (f64), tick by tick.
+    let mut own: Vec<Vec<[f64; 3]>> = Vec::new();
+    while !sim.finished() {
+        let tick = sim.step().unwrap();
+        own.push(
+            (0..tick.agents.len())
+                .map(|i| {
+                    let v = |n| tick.value(i, n).unwrap();
+                    [v("sigma.x"), v("theta.mass"), v("q_tilde.y")]
+                })
+                .collect(),
+        );
+        rec.observe(&tick).unwrap();
+    }
+    let summary = rec.finish(&sim, None).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    let (meta, schema, messages) = controller_as_a_viewer(&bytes);
+    assert_eq!(schema, "nsbsim.controller.nftsm.Controller");
+    assert_eq!(meta["law"], "nftsm");
+    assert!(
+        meta["names"].starts_with("q_r.x,q_r.y,q_tilde.x"),
+        "{meta:?}"
+    );
+    // Every tick is logged at dt = 5 ms, five agents each.
+    assert_eq!(messages.len(), own.len());
+    let mut nonzero = 0;
+    for ((t, agents), own) in messages.iter().zip(&own) {
+        assert_eq!(agents.len(), 5, "t = {t}");
+        for (a, o) in agents.iter().zip(own) {
+            for (name, v) in ["sigma.x", "theta.mass", "q_tilde.y"].iter().zip(o) {
+                // The log's f32 is the nearest to the sim's f64.
+                assert_eq!(viewer_value(a, name), f64::from(*v as f32), "{name} at {t}");
+            }
+            nonzero += (o[0] != 0.0) as usize;
+        }
+    }
+    assert!(nonzero > 100, "σ moves: {nonzero} non-zero values");
+    // nsbsim's own reader, by name, reads the same.
+    let data = nsbsim::log::read_log(&path).unwrap();
+    let c = data.controller.as_ref().unwrap();
+    assert_eq!(c.law, "nftsm");
+    assert_eq!(c.ticks.len(), own.len());
+    let k = own.len() - 1;
+    assert_eq!(
+        c.value(k, 3, "sigma.x"),
+        Some(f64::from(own[k][3][0] as f32))
+    );
+    assert_eq!(c.value(k, 3, "no.such"), None);
+    // The summary: each value at the last live tick, in f64, by its names.
+    assert_eq!(summary.controller_values, c.names);
+    let s = &summary.agents[3];
+    assert_eq!(
+        s.final_value(&summary.controller_values, "sigma.x"),
+        Some(own[k][3][0])
+    );
+    assert_eq!(data.summary.as_ref(), Some(&summary));
+}
+
+/// A user's law with a value and a group, logging what a test can predict.
+struct Logs;
+
+impl nsbsim::sim::FormationController for Logs {
+    fn name(&self) -> &str {
+        "My Law 2"
+    }
+
+    fn logged_names(&self) -> &[&'static str] {
+        &["gain", "pull.x", "pull.y", "k"]
+    }
+
+    fn compute(
+        &mut self,
+        input: &nsbsim::sim::ControlInput,
+        out: &mut [nsbsim::sim::ControlOutput],
+        logged: &mut [f64],
+    ) {
+        for (i, o) in out.iter_mut().enumerate() {
+            let pull = input.formation.desired[i] - input.q[i];
+            o.force = 0.5 * pull;
+            let k = (input.t / input.dt).round();
+            logged[4 * i..4 * i + 4].copy_from_slice(&[0.5, pull.x, pull.y, k]);
+        }
+    }
+}
+
+#[test]
+fn a_users_laws_values_land_in_controller_like_any_other() {
+    use nsbsim::run::{run_simulation, RunOptions};
+    let dir = tempfile::tempdir().unwrap();
+    let world = load("paper-formation")
+        .with_overrides(&nsbsim::world::Overrides {
+            duration: Some(0.1),
+            ..Default::default()
+        })
+        .unwrap();
+    let opts = RunOptions {
+        output: dir.path().join("mine.mcap"),
+        ..RunOptions::default()
+    };
+    let sim = nsbsim::sim::Simulation::with_controller(world, Box::new(Logs));
+    let outcome = run_simulation(sim, &opts).unwrap();
+    let bytes = std::fs::read(&opts.output).unwrap();
+    let (meta, schema, messages) = controller_as_a_viewer(&bytes);
+    assert_eq!(schema, "nsbsim.controller.my_law_2.Controller");
+    assert_eq!(
+        (meta["law"].as_str(), meta["names"].as_str()),
+        ("My Law 2", "gain,pull.x,pull.y,k")
+    );
+    assert_eq!(messages.len(), 20, "0.1 s at 5 ms");
+    let data = nsbsim::log::read_log(&opts.output).unwrap();
+    for (k, ((t, agents), logged)) in messages.iter().zip(&data.agents).enumerate() {
+        assert_eq!(*t, logged.t);
+        for (a, l) in agents.iter().zip(&logged.agents) {
+            assert_eq!(viewer_value(a, "gain"), 0.5);
+            assert_eq!(viewer_value(a, "k"), k as f64, "the tick's index");
+            // pull = P_i − q_i, as /agents has both (each rounded to f32).
+            let want = l.desired()[0] - l.q()[0];
+            assert!((viewer_value(a, "pull.x") - want).abs() < 1e-5, "{want}");
+        }
+    }
+    let s = &outcome.summary;
+    assert_eq!(s.controller_values, ["gain", "pull.x", "pull.y", "k"]);
+    assert_eq!(s.agents[0].final_values[3], 19.0, "the last tick");
+    assert_eq!(
+        s.agents[0].inner_settled_since, None,
+        "no q_tilde: no inner loop"
+    );
+}
+
+#[test]
+fn a_law_that_logs_nothing_writes_no_controller_channel() {
+    struct Quiet;
+    impl nsbsim::sim::FormationController for Quiet {
+        fn name(&self) -> &str {
+            "quiet"
+        }
+        fn compute(
+            &mut self,
+            _: &nsbsim::sim::ControlInput,
+            _: &mut [nsbsim::sim::ControlOutput],
+            _: &mut [f64],
+        ) {
+        }
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let opts = nsbsim::run::RunOptions {
+        output: dir.path().join("quiet.mcap"),
+        ..Default::default()
+    };
+    let world = load("paper-formation")
+        .with_overrides(&nsbsim::world::Overrides {
+            duration: Some(0.05),
+            ..Default::default()
+        })
+        .unwrap();
+    let sim = nsbsim::sim::Simulation::with_controller(world, Box::new(Quiet));
+    nsbsim::run::run_simulation(sim, &opts).unwrap();
+    let bytes = std::fs::read(&opts.output).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    assert!(summary.channels.values().all(|c| c.topic != "/controller"));
+    let data = nsbsim::log::read_log(&opts.output).unwrap();
+    assert!(data.controller.is_none());
+    assert!(data.summary.unwrap().controller_values.is_empty());
+}

@@ -33,8 +33,8 @@ fn nftsm_converges_faster_and_finer_than_the_asymptotic_baseline() {
     let world = load("paper-formation");
     let (_, nftsm) = run_and_read(world.clone(), Some(ControllerKind::Nftsm), None, dir.path());
     let (_, asym) = run_and_read(world, Some(ControllerKind::Asymptotic), None, dir.path());
-    let t_nftsm = below_from(&nftsm, 1e-3, max_q_tilde).expect("NFTSM's q̃ converges");
-    let t_asym = below_from(&asym, 1e-3, max_q_tilde).expect("the baseline's q̃ converges");
+    let t_nftsm = q_tilde_below_from(&nftsm, 1e-3).expect("NFTSM's q̃ converges");
+    let t_asym = q_tilde_below_from(&asym, 1e-3).expect("the baseline's q̃ converges");
     println!(
         "max|q̃| < 1e-3 m for good: nftsm {t_nftsm:.3} s, asymptotic {t_asym:.3} s, ratio {:.2}",
         t_asym / t_nftsm

@@ -3,7 +3,6 @@
 
 #![allow(clippy::needless_range_loop)] // the independent law indexes coordinates as the spec writes them
 
-use nsbsim::log::AgentsMsg;
 use nsbsim::world::World;
 
 /// A one-agent world: the agent starts on its desired point; `extra` adds keys
@@ -146,10 +145,10 @@ impl Independent {
     }
 }
 
-fn run_logged(world: World) -> Vec<AgentsMsg> {
+fn run_logged(world: World) -> nsbsim::log::LogData {
     let dir = tempfile::tempdir().unwrap();
     let (_, data) = crate::common::run_and_read(world, None, None, dir.path());
-    data.agents
+    data
 }
 
 #[test]
@@ -157,28 +156,27 @@ fn a_resting_agent_counters_its_bias_as_the_independent_law_does() {
     let world = one_agent([0.0, 0.0], "bias = [0.0, -3.0]", 20.0);
     let ticks = world.ticks() as usize;
     let reference = Independent::run(&world, ticks);
-    let logged = run_logged(world);
+    let data = run_logged(world);
+    let logged = &data.agents;
     assert_eq!(logged.len(), ticks);
     let last = &logged.last().unwrap().agents[0];
     // τ = −bias within 2 %, and ĝ_y moving towards −bias_y = 3.
     assert!((last.force()[1] - 3.0).abs() < 0.06, "τ = {:?}", last.force);
     assert!(last.force()[0].abs() < 0.06, "τ = {:?}", last.force);
-    let g0 = logged[0].agents[0].theta()[3];
-    assert!(last.theta()[3] > g0 + 0.5, "ĝ_y {g0} → {}", last.theta()[3]);
+    let g_y = crate::common::logged_values(&data, 0, "theta.bias_y");
+    assert_eq!(g_y.len(), ticks);
+    let (g0, g_end) = (g_y[0], g_y[ticks - 1]);
+    assert!(g_end > g0 + 0.5, "ĝ_y {g0} → {g_end}");
     let (_, _, tau, theta) = reference[ticks - 1];
     assert!(
         (last.force()[1] - tau[1]).abs() < 1e-6,
         "{:?} vs {tau:?}",
         last.force
     );
-    assert!(
-        (last.theta()[3] - theta[3]).abs() < 1e-6,
-        "{:?} vs {theta:?}",
-        last.theta
-    );
+    assert!((g_end - theta[3]).abs() < 1e-6, "{g_end} vs {theta:?}");
     println!(
         "bias [0, −3] N: final τ = [{:.4}, {:.4}] N, ĝ_y = {:.4} (independent: τ_y = {:.4}, ĝ_y = {:.4})",
-        last.force()[0], last.force()[1], last.theta()[3], tau[1], theta[3]
+        last.force()[0], last.force()[1], g_end, tau[1], theta[3]
     );
 }
 
@@ -201,7 +199,8 @@ fn under_damping_the_read_velocity_is_the_displacement_over_the_tick() {
         let a = &tick.agents[0];
         path.push((tick.t, a.q.x, a.v.x));
     }
-    let logged = run_logged(world);
+    let data = run_logged(world);
+    let logged = &data.agents;
     assert_eq!(path.len(), logged.len());
     // Steady cruise over the last 5 s: v read at step 1 = (q_{k+1} − q_k)/dt.
     for w in path[path.len() - 1000..].windows(2) {
@@ -213,7 +212,8 @@ fn under_damping_the_read_velocity_is_the_displacement_over_the_tick() {
         );
     }
     let last = &logged.last().unwrap().agents[0];
-    let q_tilde = last.q_tilde()[0].hypot(last.q_tilde()[1]);
+    let q_tilde = crate::common::logged_values(&data, 0, "q_tilde.x")[ticks - 1]
+        .hypot(crate::common::logged_values(&data, 0, "q_tilde.y")[ticks - 1]);
     let (q, _, _, _) = reference[ticks - 1];
     let q_end = path.last().unwrap().1;
     assert!((q_end - q[0]).abs() < 1e-6, "q = {q_end} vs {q:?}");
