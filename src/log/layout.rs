@@ -261,16 +261,22 @@ pub fn layout(plan: &LayoutPlan) -> Value {
     // The law's plots take the shipped layout's θ̂, σ and q̃ places, in that
     // order; the places of plots a law has not are closed.
     let law = law_plots(plan);
-    let mut below = "Plot!nsbclear".to_string();
+    // Placeholders first, so that a plot whose id is another place's name
+    // is never taken for that place.
     for (k, place) in LAW_PLACES.iter().enumerate() {
+        rename_leaf(&mut out["layout"], place, &format!("law#{k}"));
+    }
+    let mut below = "Plot!nsbclear".to_string();
+    for k in 0..LAW_PLACES.len() {
+        let place = format!("law#{k}");
         match law.get(k) {
             Some((id, config)) => {
                 out["configById"][id.as_str()] = config.clone();
-                rename_leaf(&mut out["layout"], place, id);
+                rename_leaf(&mut out["layout"], &place, id);
                 below.clone_from(id);
             }
             None => {
-                remove_leaf(&mut out["layout"], place);
+                remove_leaf(&mut out["layout"], &place);
             }
         }
     }

@@ -116,13 +116,10 @@ pub(crate) fn parse_log_with(
     on_damage: OnDamage,
 ) -> Result<LogData, LogReadError> {
     let (mut agents, mut ticks) = (Vec::new(), Vec::new());
-    let mut data = visit_log_with(
-        bytes,
-        path,
-        on_damage,
-        |msg| agents.push(msg),
-        |tick, _| ticks.push(tick),
-    )?;
+    let mut data = visit_log_with(bytes, path, on_damage, |visited| match visited {
+        Visited::Agents(msg) => agents.push(msg),
+        Visited::Controller(tick, _) => ticks.push(tick),
+    })?;
     data.agents = agents;
     if let Some(c) = &mut data.controller {
         c.ticks = ticks;
@@ -131,7 +128,6 @@ pub(crate) fn parse_log_with(
 }
 
 /// A per-tick message a visitor of a log is handed.
-#[cfg(feature = "report")]
 pub(crate) enum Visited<'a> {
     Agents(AgentsMsg),
     /// A `/controller` message and the names of its values.
@@ -146,23 +142,16 @@ pub(crate) enum Visited<'a> {
 pub(crate) fn visit_log(
     bytes: &[u8],
     path: &Path,
-    mut on_tick: impl FnMut(Visited),
+    on_tick: impl FnMut(Visited),
 ) -> Result<LogData, LogReadError> {
-    visit_log_with(
-        bytes,
-        path,
-        OnDamage::Fail,
-        |msg| on_tick(Visited::Agents(msg)),
-        |tick, names| on_tick(Visited::Controller(tick, names)),
-    )
+    visit_log_with(bytes, path, OnDamage::Fail, on_tick)
 }
 
 fn visit_log_with(
     bytes: &[u8],
     path: &Path,
     on_damage: OnDamage,
-    mut on_agents: impl FnMut(AgentsMsg),
-    mut on_controller: impl FnMut(ControllerTick, &[String]),
+    mut on_tick: impl FnMut(Visited),
 ) -> Result<LogData, LogReadError> {
     let corrupt = |message: String| LogReadError::Corrupt {
         path: path.into(),
@@ -212,11 +201,11 @@ fn visit_log_with(
                     ))
                 };
                 match topic {
-                    AGENTS_TOPIC => on_agents(decode(&payload).map_err(bad)?),
+                    AGENTS_TOPIC => on_tick(Visited::Agents(decode(&payload).map_err(bad)?)),
                     CONTROLLER_TOPIC => {
                         if let Some(d) = &decoder {
                             let (t, values) = d.decode(&payload).map_err(bad)?;
-                            on_controller(ControllerTick { t, values }, &d.names);
+                            on_tick(Visited::Controller(ControllerTick { t, values }, &d.names));
                         }
                     }
                     METRICS_TOPIC => data.metrics.push(decode(&payload).map_err(bad)?),
