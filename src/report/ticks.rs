@@ -490,7 +490,10 @@ mod tests {
         assert_eq!(ticks.series(1, Quantity::QTilde), [(0.5, 0.0)]);
         assert_eq!(ticks.series(1, Quantity::Theta(0)), [(0.5, 2.0)]);
         assert_eq!(ticks.max_series(true), [(0.5, 5.0)]);
-        assert!(ticks.series(0, Quantity::Theta(1)).is_empty(), "no theta.damping");
+        assert!(
+            ticks.series(0, Quantity::Theta(1)).is_empty(),
+            "no theta.damping"
+        );
         // A law that logs neither: no inner-loop series.
         let mut other = Ticks::default();
         let values = vec![1.0, 2.0];

@@ -381,8 +381,8 @@ mod tests {
         let size = size.unwrap();
         // 40 ticks at 10 Hz (every 20th) and the last: 3 logged ticks of 4 agents.
         assert_eq!((size.agents, size.logged_ticks), (4, 3));
-        // /agents, /metrics, /events, /summary and the scene's topics.
-        assert_eq!(size.channels.len(), 4 + crate::log::SCENE_TOPICS.len());
+        // /agents, /controller, /metrics, /events, /summary and the scene's topics.
+        assert_eq!(size.channels.len(), 5 + crate::log::SCENE_TOPICS.len());
         let all = &size.fields[0];
         assert_eq!(all.field, "all");
         let agents = size.channels.iter().find(|c| c.topic == "/agents").unwrap();

@@ -451,9 +451,8 @@ mod tests {
         s.controller_values = ["q_tilde.x", "infeasible", "q_tilde.y"]
             .map(String::from)
             .to_vec();
-        let tick = |qx: f64, inf: f64| -> Vec<f64> {
-            (0..n).flat_map(|_| [qx, inf, 0.0]).collect()
-        };
+        let tick =
+            |qx: f64, inf: f64| -> Vec<f64> { (0..n).flat_map(|_| [qx, inf, 0.0]).collect() };
         s.observe_logged(0.0, &tick(0.5, 1.0), |_| false);
         s.observe_logged(0.1, &tick(1e-4, 0.0), |i| i == 1);
         s.observe_logged(0.2, &tick(2e-4, 1.0), |i| i == 1);

@@ -85,10 +85,16 @@ fn its_run_writes_a_log_named_after_the_law() {
     assert_eq!(log.agents.len(), 600);
     // Its own value, `repulsion`, is in /controller and the summary by its name.
     let c = log.controller.expect("the law logs a value");
-    assert_eq!((c.law.as_str(), c.names.as_slice()), ("pd-repulsion", &["repulsion".to_string()][..]));
+    assert_eq!(
+        (c.law.as_str(), c.names.as_slice()),
+        ("pd-repulsion", &["repulsion".to_string()][..])
+    );
     assert_eq!(c.ticks.len(), 600);
     assert_eq!(summary.controller_values, ["repulsion"]);
     // Obstacles 125 m away for these 3 s: no push, and no inner loop to settle.
     assert!(c.ticks.iter().all(|t| t.values == [0.0; 5]));
-    assert!(summary.agents.iter().all(|a| a.final_values == [0.0] && a.inner_settled_since.is_none()));
+    assert!(summary
+        .agents
+        .iter()
+        .all(|a| a.final_values == [0.0] && a.inner_settled_since.is_none()));
 }
