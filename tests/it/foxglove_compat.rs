@@ -519,7 +519,10 @@ fn plotted_agents(layout: &serde_json::Value) -> BTreeMap<String, Vec<usize>> {
         layout_paths(config, &mut paths);
         let mut agents: Vec<usize> = Vec::new();
         for p in paths {
-            if let Some(rest) = p.strip_prefix("/agents.agents[") {
+            let rest = p
+                .strip_prefix("/agents.agents[")
+                .or_else(|| p.strip_prefix("/controller.agents["));
+            if let Some(rest) = rest {
                 let i: usize = rest.split(']').next().unwrap().parse().unwrap();
                 if !agents.contains(&i) {
                     agents.push(i);
@@ -597,10 +600,11 @@ fn a_generated_layout_plots_the_worlds_own_agents_worst_first_within_the_schema(
         ] {
             assert!(paths.iter().any(|p| p == m), "{name}: no {m}");
         }
-        // The four per-agent plots (λ₂'s, for a graph, plots no agent).
+        // The six per-agent plots: error, force, clearance and the NSB law's
+        // θ̂, σ and q̃ from /controller (λ₂'s, for a graph, plots no agent).
         let mut plotted = plotted_agents(layout);
         plotted.retain(|_, shown| !shown.is_empty());
-        assert_eq!(plotted.len(), 4, "{name}: {plotted:?}");
+        assert_eq!(plotted.len(), 6, "{name}: {plotted:?}");
         for (panel, shown) in &plotted {
             assert!(
                 shown.iter().all(|&i| i < agents),
