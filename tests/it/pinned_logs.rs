@@ -19,44 +19,44 @@ const PINNED: &[(&str, f64, &str)] = &[
     (
         "paper-formation",
         3.0,
-        "48d8e2e6b36b093707577b3fe30a9c27011ee71f77018f2b16a2aa7654c8d154",
+        "f26b6e34f1b1b9e73d8b91456d6770b072b47e0bcecb0da6c3beca488de1b6c0",
     ),
     (
         "paper-formation-disturbed",
         3.0,
-        "6c4e147077866b34182df4151dbf165773ecef5f17dd679ceb8b425b32efab82",
+        "2b0d0a74d1727722b9d282ae40683d15cd71711573420f16faf743a591150249",
     ),
     (
         "paper-obstacles",
         3.0,
-        "a84c55e9f6db0066e575ec7ae972ba7da149c3c27ff33ab615902919746f50ce",
+        "c80dab0ef1567aad00205345e3b75677c67f17b7fcbbcc7610bb81dde4d40847",
     ),
     (
         "paper-obstacles",
         50.0,
-        "4a5b5c6efd831f6fac03d4e00daf415f8e61624cc7b05da8502cd3512659e97f",
+        "c6644b7b2f8618ceaca09eba7aaf223286ded372067f78c48c217e4ac7eedcac",
     ),
     (
         "paper-obstacles-uncertain",
         3.0,
-        "71fa5428d3d793741d6d3c0b494d72d853f82440d0e13449f7c7c4a6e8fe99ce",
+        "ee7176bc113dd265c4260da306913b94ef211dbb314a1ad240b4c7082bfe8a4d",
     ),
     // Moving obstacles: the first circle crosses the line at about 20 s.
     (
         "crossing",
         22.0,
-        "477d5d098253c3c5874f46555f0cb65047e6b28cc6a5a976c1c7c3c2c8933340",
+        "dd13585effa8960ced60c15ca2515760849fbb6bf3c1864f3ddff81b31101869",
     ),
     // The swarms run their per-agent work on rayon's threads (≥ 512 agents), with separation.
     (
         "swarm-1k",
         1.0,
-        "7cafc3f4a0dd5955d7a7331663b384d7b384dc6271dd6e1ec5cb0ff8006ce4bc",
+        "d4a6f865417eb799a5b48c9e1c3f0c52d634f8307eaaf970d54452e6838ab8f5",
     ),
     (
         "swarm-10k",
         0.2,
-        "f6666489c2596bfe2cbfe6e471b05ebf3d3808a384e05a341ef61778bb3ca764",
+        "12d3073dd49bbb9db3c0de0fa9d2bb14bd71bcd222c5123dcb2f30f570e0ca88",
     ),
 ];
 
