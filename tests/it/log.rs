@@ -266,16 +266,13 @@ fn labels_are_drawn_up_to_a_hundred_agents() {
     assert!(large.contains(&"obstacle 0".to_string()));
 }
 
+/// One `/controller` message as a viewer decodes it: `t` and each agent's message.
+type ViewedTick = (f64, Vec<prost_reflect::DynamicMessage>);
+
 /// Every `/controller` message of a log decoded as a generic viewer does:
 /// with `prost-reflect` from the schema the file itself carries. Returns the
 /// channel's metadata, the schema's name and, per message, `t` and the agents.
-fn controller_as_a_viewer(
-    bytes: &[u8],
-) -> (
-    BTreeMap<String, String>,
-    String,
-    Vec<(f64, Vec<prost_reflect::DynamicMessage>)>,
-) {
+fn controller_as_a_viewer(bytes: &[u8]) -> (BTreeMap<String, String>, String, Vec<ViewedTick>) {
     use prost_reflect::{DescriptorPool, DynamicMessage};
     let mut out = Vec::new();
     let mut meta = None;
