@@ -128,6 +128,8 @@ pub(crate) fn parse_log_with(
 }
 
 /// A per-tick message a visitor of a log is handed.
+// The names are read by the report layer only.
+#[cfg_attr(not(feature = "report"), allow(dead_code))]
 pub(crate) enum Visited<'a> {
     Agents(AgentsMsg),
     /// A `/controller` message and the names of its values.

@@ -7,6 +7,8 @@
 use std::collections::VecDeque;
 
 use crate::log::{AgentMsg, AgentsMsg, ControllerTick};
+// The law's values the `QTilde` figure plots (the NSB law's, `orca`'s), by their `/controller` names.
+use crate::run::Q_TILDE;
 
 use super::figures::{decimate, MAX_POINTS_PER_SERIES};
 use super::RMS_WINDOW;
@@ -63,9 +65,6 @@ pub(crate) enum Quantity {
 
 const QUANTITIES: usize = 9;
 
-/// The law's values the [`Quantity::QTilde`] and [`Quantity::Theta`]
-/// figures plot (the NSB law's, `orca`'s), by their `/controller` names.
-const Q_TILDE: [&str; 2] = ["q_tilde.x", "q_tilde.y"];
 const THETA: [&str; 4] = [
     "theta.mass",
     "theta.damping",

@@ -15,6 +15,7 @@ mod summary;
 
 pub use recorder::Recorder;
 pub use summary::summary_of;
+#[cfg(feature = "report")]
 pub(crate) use summary::Q_TILDE;
 
 use std::path::{Path, PathBuf};
