@@ -8,7 +8,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::data::Line;
-use super::render::err;
+use super::err;
 use super::style::{Coord2, Styles};
 use super::{MarkerKind, LINE_WIDTH};
 

@@ -6,7 +6,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::data::Line;
 use super::draw::{draw_marker, stroke};
-use super::render::err;
+use super::err;
 use super::style::{Coord2, Styles};
 use super::MarkerKind;
 

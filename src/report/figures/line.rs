@@ -7,8 +7,9 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use super::axes::{linear_axis, log_axis, padded, usable};
 use super::data::{Extent, Line};
 use super::draw::{draw_line, no_data_text};
+use super::err;
 use super::legend::{legend_beside, legend_entries, legend_width};
-use super::render::{err, Figure};
+use super::render::Figure;
 use super::style::{draw_mesh, Layout, Styles};
 use super::{LineChart, LINE_WIDTH, NEUTRAL};
 

@@ -49,6 +49,12 @@ pub(crate) use model::{
     Circle, CircleStyle, Key, LineChart, Marker, MarkerKind, PlaneFigure, Polygon, Series,
 };
 
+/// A plotters error as the message a [`FigureError`] carries (every drawing
+/// step of the figure modules maps its error through this).
+fn err<E: std::fmt::Display>(e: E) -> String {
+    e.to_string()
+}
+
 /// Font family name under which the bundled font is registered.
 ///
 /// `sans-serif` is used so that SVG viewers, which resolve the family name

@@ -12,9 +12,10 @@ use super::axes::{linear_axis, usable};
 use super::clip::{clip_polygon, clip_polyline, Rect};
 use super::data::{Extent, Line};
 use super::draw::{draw_line, draw_marker, no_data_text, stroke};
+use super::err;
 use super::labels::{place_labels, Bx, Prefer};
 use super::legend::{legend_beside, legend_entries, legend_width, LegendEntry};
-use super::render::{err, Figure};
+use super::render::Figure;
 use super::style::{draw_mesh, Coord2, Layout, Styles};
 use super::{palette_color, Circle, CircleStyle, MarkerKind, PlaneFigure, NEUTRAL};
 

@@ -8,6 +8,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::{register_font, FontStyle};
 
+use super::err;
 use super::style::{frame, Styles};
 use super::{FigureError, FONT_FAMILY};
 
@@ -113,8 +114,4 @@ pub(super) fn run_guarded(
         path: path.to_path_buf(),
         message,
     })
-}
-
-pub(super) fn err<E: std::fmt::Display>(e: E) -> String {
-    e.to_string()
 }

@@ -6,7 +6,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::FontStyle;
 
 use super::axes::Axis;
-use super::render::err;
+use super::err;
 use super::FONT_FAMILY;
 
 /// Font sizes and spacings scaled to the figure size.
