@@ -50,7 +50,7 @@ fn vectors<'py>(
 
 impl PySimulation {
     fn n(&self) -> usize {
-        self.sim.world.agents().len()
+        self.sim.world().agents().len()
     }
 
     /// One tick, with the built-in controller or the given forces, logged when there is a log.
@@ -177,7 +177,7 @@ impl PySimulation {
 
     #[getter]
     fn dt(&self) -> f64 {
-        self.sim.world.dt()
+        self.sim.world().dt()
     }
 
     /// Whether the world's duration has been simulated.
@@ -194,7 +194,7 @@ impl PySimulation {
     #[getter]
     fn world(&self) -> PyWorld {
         PyWorld {
-            world: self.sim.world.clone(),
+            world: self.sim.world().clone(),
         }
     }
 
@@ -260,10 +260,10 @@ impl PySimulation {
     fn __repr__(&self) -> String {
         format!(
             "Simulation({:?}, {} agents, t = {} s of {} s)",
-            self.sim.world.name(),
+            self.sim.world().name(),
             self.n(),
             self.sim.time(),
-            self.sim.world.duration()
+            self.sim.world().duration()
         )
     }
 }

@@ -191,7 +191,8 @@ fn body_force(tau: Vec2, disturbance: Vec2, agent: &crate::world::Agent, v: Vec2
 /// A world being simulated: rapier's bodies, the obstacle map and the
 /// controller's state, advanced one tick per [`Simulation::step`].
 pub struct Simulation {
-    pub world: World,
+    /// The validated world; read through [`Simulation::world`], never replaced.
+    pub(crate) world: World,
     physics: Physics,
     obstacles: ObstacleMap,
     controller: Box<dyn FormationController>,
@@ -260,6 +261,11 @@ impl Simulation {
     /// names are the law's code, so that is a bug in the law, found at once.
     pub fn with_controller(world: World, controller: Box<dyn FormationController>) -> Simulation {
         Simulation::build(world, |_, _, _| controller)
+    }
+
+    /// The world being simulated (read-only: its bodies were built from it).
+    pub fn world(&self) -> &World {
+        &self.world
     }
 
     /// The name of the law that computes the forces.
