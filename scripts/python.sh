@@ -2,13 +2,33 @@
 # The Python package, as a user gets it: a fresh venv, `pip install ./python`,
 # then its tests (pytest) and the examples. Reuses $CARGO_TARGET_DIR (default
 # target/) so the Rust build is shared with the rest of CI.
+#
+#   scripts/python.sh        # the whole of it (makes the venv unless `deps` did)
+#   scripts/python.sh deps   # only a fresh venv with the package's dependencies
+#                            # from PyPI (CI runs it beside the Rust build)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$PWD/target}"
 venv="$CARGO_TARGET_DIR/python-venv"
-rm -rf "$venv"
-python3 -m venv "$venv"
-"$venv/bin/pip" install --quiet --upgrade pip
+
+# What pyproject.toml's dependencies and the extras used here (test, pandas,
+# plot) bring; `pip install ./python[...]` below then only builds the package.
+deps() {
+  rm -rf "$venv"
+  python3 -m venv "$venv"
+  "$venv/bin/pip" install --quiet --upgrade pip
+  # maturin, the build backend: its wheel is then in pip's cache for the build.
+  "$venv/bin/pip" install --quiet numpy pandas matplotlib pytest maturin
+  touch "$venv/.deps"
+}
+
+if [ "${1:-}" = deps ]; then
+  deps
+  exit
+fi
+# A venv that `deps` just made serves one run: the next starts fresh again.
+[ -e "$venv/.deps" ] || deps
+rm -f "$venv/.deps"
 # The package and what its tests and examples use (pandas and matplotlib are optional extras).
 "$venv/bin/pip" install --quiet "./python[test,pandas,plot]"
 # The CLI the tests compare against (built from this checkout).

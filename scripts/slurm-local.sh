@@ -5,6 +5,8 @@
 #                                  # config, start munged, slurmctld, slurmd, wait
 #                                  # until `sinfo` shows the node idle
 #   scripts/slurm-local.sh stop    # stop the daemons started by `start` (pid files)
+#   scripts/slurm-local.sh install # only install the packages (CI does it early,
+#                                  # beside the build)
 #
 # Needs root and apt (Debian bookworm ships Slurm 22.05). Everything it writes
 # lives under $SLURM_LOCAL (default /tmp/nsbsim-slurm) plus /etc/slurm/slurm.conf
@@ -155,6 +157,7 @@ stop() {
 
 case "${1:-start}" in
   start) start ;;
+  install) install ;;
   stop) stop ;;
-  *) echo "usage: $0 start|stop" >&2; exit 2 ;;
+  *) echo "usage: $0 start|install|stop" >&2; exit 2 ;;
 esac
