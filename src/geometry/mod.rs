@@ -27,6 +27,6 @@ pub(crate) use placed::PlacedShape;
 #[cfg(feature = "report")]
 pub(crate) use rings::offset_curves;
 pub(crate) use rings::{offset_ring, segment_rings};
-pub(crate) use separation::{nearest_agents, AgentMap};
+pub(crate) use separation::{nearest_agents, AgentMap, AgentTree};
 pub use shape::Obstacle;
 pub use warm::WarmStart;

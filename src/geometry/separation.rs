@@ -1,12 +1,14 @@
-//! Agents near each other: a BVH over the agents' discs, rebuilt each tick
-//! (O(n log n)), answering each agent's nearest other agent by surface
-//! distance `‖q_i − q_j‖ − r_i − r_j`. Used by the separation mission and the
-//! `min_separation` check; never a pass over all pairs.
+//! Agents near each other: a BVH over the agents' discs answering each
+//! agent's nearest other agent by surface distance `‖q_i − q_j‖ − r_i − r_j`.
+//! Used by the separation mission and the `min_separation` check; never a
+//! pass over all pairs. A one-off map builds its tree (O(n log n)); the
+//! simulation keeps one [`AgentTree`] and refits it each tick (O(n)).
 
+use std::borrow::Cow;
 use std::cell::Cell;
 
 use rapier2d_f64::parry::bounding_volume::Aabb;
-use rapier2d_f64::parry::partitioning::{Bvh, BvhBuildStrategy};
+use rapier2d_f64::parry::partitioning::{Bvh, BvhBuildStrategy, BvhWorkspace};
 use rapier2d_f64::parry::query::PointQuery;
 
 use super::bounds::{coordinate_scale, WARM_SLACK};
@@ -17,39 +19,114 @@ use crate::math::Vec2;
 pub(crate) struct AgentMap<'a> {
     positions: &'a [Vec2],
     radii: &'a [f64],
-    bvh: Bvh,
+    bvh: Cow<'a, Bvh>,
     /// The largest coordinate magnitude of an included disc's box.
     scale: f64,
+    /// The largest radius of an included disc.
+    max_radius: f64,
 }
 
-impl<'a> AgentMap<'a> {
-    /// A map of the agents with `included[i]` (all when `None`).
-    pub fn new(positions: &'a [Vec2], radii: &'a [f64], included: Option<&[bool]>) -> Self {
-        let leaves: Vec<Aabb> = positions
+/// Each agent's disc box, in agent order; an agent not `included` gets a box
+/// far outside anything (never a candidate), so leaf `i` is always agent `i`.
+fn disc_boxes(positions: &[Vec2], radii: &[f64], included: Option<&[bool]>) -> Vec<Aabb> {
+    positions
+        .iter()
+        .zip(radii)
+        .enumerate()
+        .map(|(i, (&q, &r))| {
+            if included.is_none_or(|inc| inc[i]) {
+                Aabb::new(q - Vec2::splat(r), q + Vec2::splat(r))
+            } else {
+                Aabb::new(Vec2::splat(f64::MAX / 4.0), Vec2::splat(f64::MAX / 4.0))
+            }
+        })
+        .collect()
+}
+
+/// The largest radius of the included discs (0 when none is).
+fn included_max_radius(radii: &[f64], included: Option<&[bool]>) -> f64 {
+    radii
+        .iter()
+        .enumerate()
+        .filter(|&(i, _)| included.is_none_or(|inc| inc[i]))
+        .fold(0.0, |m, (_, &r)| m.max(r))
+}
+
+/// The largest coordinate magnitude of the included discs' boxes.
+fn included_scale(leaves: &[Aabb], included: Option<&[bool]>) -> f64 {
+    coordinate_scale(
+        leaves
             .iter()
-            .zip(radii)
             .enumerate()
-            .map(|(i, (&q, &r))| {
-                if included.is_none_or(|inc| inc[i]) {
-                    Aabb::new(q - Vec2::splat(r), q + Vec2::splat(r))
-                } else {
-                    // Far outside anything: never a candidate.
-                    Aabb::new(Vec2::splat(f64::MAX / 4.0), Vec2::splat(f64::MAX / 4.0))
-                }
-            })
-            .collect();
-        let scale = coordinate_scale(
-            leaves
-                .iter()
-                .enumerate()
-                .filter(|&(i, _)| included.is_none_or(|inc| inc[i]))
-                .map(|(_, b)| b),
-        );
+            .filter(|&(i, _)| included.is_none_or(|inc| inc[i]))
+            .map(|(_, b)| b),
+    )
+}
+
+/// Refits a kept tree takes before it is built afresh: a tree only refitted
+/// keeps the grouping of the agents where it was built, and its boxes grow
+/// loose as agents move apart (slower searches, never other answers).
+const REFITS_PER_BUILD: u32 = 50;
+
+/// The agents' BVH kept from one tick to the next. Agents move little in a
+/// tick, so moving its leaves and refitting the boxes above them (O(n)) costs
+/// a fraction of a new build (O(n log n)); it is built afresh when the agents
+/// or the included set change, and after [`REFITS_PER_BUILD`] refits. The
+/// searches give the same answers in either tree, but for exact ties
+/// between neighbours, which each tree breaks in its own (deterministic) way.
+#[derive(Default)]
+pub(crate) struct AgentTree {
+    bvh: Bvh,
+    workspace: BvhWorkspace,
+    /// The agent count and included set the tree was built for.
+    built_for: Option<(usize, Option<Vec<bool>>)>,
+    refits: u32,
+}
+
+impl AgentTree {
+    /// This tick's map of the agents with `included[i]` (all when `None`).
+    pub fn map<'a>(
+        &'a mut self,
+        positions: &'a [Vec2],
+        radii: &'a [f64],
+        included: Option<&[bool]>,
+    ) -> AgentMap<'a> {
+        let leaves = disc_boxes(positions, radii, included);
+        let same_agents = self
+            .built_for
+            .as_ref()
+            .is_some_and(|(n, inc)| *n == leaves.len() && inc.as_deref() == included);
+        if same_agents && self.refits < REFITS_PER_BUILD && !leaves.is_empty() {
+            for (i, b) in leaves.iter().enumerate() {
+                self.bvh.insert_or_update_partially(*b, i as u32, 0.0);
+            }
+            self.bvh.refit(&mut self.workspace);
+            self.refits += 1;
+        } else {
+            self.bvh = Bvh::from_leaves(BvhBuildStrategy::Binned, &leaves);
+            self.built_for = Some((leaves.len(), included.map(<[bool]>::to_vec)));
+            self.refits = 0;
+        }
         AgentMap {
             positions,
             radii,
-            bvh: Bvh::from_leaves(BvhBuildStrategy::Binned, &leaves),
-            scale,
+            bvh: Cow::Borrowed(&self.bvh),
+            scale: included_scale(&leaves, included),
+            max_radius: included_max_radius(radii, included),
+        }
+    }
+}
+
+impl<'a> AgentMap<'a> {
+    /// A map of the agents with `included[i]` (all when `None`), on a tree of its own.
+    pub fn new(positions: &'a [Vec2], radii: &'a [f64], included: Option<&[bool]>) -> Self {
+        let leaves = disc_boxes(positions, radii, included);
+        AgentMap {
+            positions,
+            radii,
+            bvh: Cow::Owned(Bvh::from_leaves(BvhBuildStrategy::Binned, &leaves)),
+            scale: included_scale(&leaves, included),
+            max_radius: included_max_radius(radii, included),
         }
     }
 
@@ -80,11 +157,25 @@ impl<'a> AgentMap<'a> {
             let q = self.positions[i];
             self.bvh.find_best(
                 f64::MAX,
-                |node, _| node.aabb().distance_to_local_point(q, true),
+                |node, _| self.node_cost(node.aabb(), q),
                 |leaf, _| self.leaf_cost(i, included, leaf as usize),
             )
         })?;
         Some((d - self.radii[i], j as usize))
+    }
+
+    /// A lower bound of the surface distance from `q` of any disc in `aabb`:
+    /// the box's distance from `q`, except for a box holding `q`, where a
+    /// disc may hold `q` too and be nearer than 0 (overlapping agents): there
+    /// the bound is minus the largest radius, so the search never prunes
+    /// the most overlapping disc.
+    fn node_cost(&self, aabb: Aabb, q: Vec2) -> f64 {
+        let d = aabb.distance_to_local_point(q, true);
+        if d > 0.0 {
+            d
+        } else {
+            -self.max_radius
+        }
     }
 
     /// Agent `j`'s surface distance from agent `i`'s centre, when `j` counts.
@@ -109,7 +200,7 @@ impl<'a> AgentMap<'a> {
         let found = self.bvh.find_best(
             bound,
             |node, _| {
-                let cost = node.aabb().distance_to_local_point(q, true);
+                let cost = self.node_cost(node.aabb(), q);
                 if cost >= bound && cost < bound + slack {
                     near_miss.set(true);
                 }
@@ -293,5 +384,65 @@ mod tests {
         let n = map.nearest_as_obstacle(0, Some(&live), &v, None).unwrap();
         assert_eq!(n.away, Vec2::new(-1.0, 0.0));
         assert_eq!(n.velocity, Vec2::new(-1.0, 0.0));
+    }
+
+    #[test]
+    fn a_kept_tree_answers_as_a_fresh_one_while_the_agents_move() {
+        // A scatter whose agents drift apart, swirl and cross (some discs
+        // overlapping) over 120 ticks, past a rebuild, with one agent
+        // excluded from tick 40 on; both trees give the all-pairs distance.
+        let n = 300;
+        let start: Vec<Vec2> = (0..n)
+            .map(|i| {
+                let a = i as f64 * 2.399_963;
+                Vec2::new(a.cos(), a.sin()) * (i as f64).sqrt() * 2.0
+            })
+            .collect();
+        let r: Vec<f64> = (0..n).map(|i| 0.2 + (i % 4) as f64 * 0.1).collect();
+        let mut tree = AgentTree::default();
+        let (mut compared, mut refits, mut overlaps) = (0, 0, 0);
+        for k in 0..120 {
+            let t = k as f64 * 0.1;
+            let q: Vec<Vec2> = start
+                .iter()
+                .enumerate()
+                .map(|(i, &p)| {
+                    let swirl = Vec2::new(-p.y, p.x) * (0.02 * t);
+                    p * (1.0 + 0.01 * t) + swirl + Vec2::new((i % 3) as f64 - 1.0, 0.0) * t
+                })
+                .collect();
+            let included: Vec<bool> = (0..n).map(|i| k < 40 || i != 17).collect();
+            let inc = (k >= 40).then_some(&included[..]);
+            let kept = tree.map(&q, &r, inc);
+            let fresh = AgentMap::new(&q, &r, inc);
+            for i in 0..n {
+                let (a, b) = (kept.nearest(i, inc), fresh.nearest(i, inc));
+                let (a, b) = (a.unwrap(), b.unwrap());
+                let brute = (0..n)
+                    .filter(|&j| j != i && inc.is_none_or(|v| v[j]))
+                    .map(|j| (q[i] - q[j]).length() - r[j] - r[i])
+                    .fold(f64::INFINITY, f64::min);
+                overlaps += usize::from(brute < 0.0);
+                assert_eq!(b.0.to_bits(), brute.to_bits(), "tick {k}, agent {i}");
+                assert_eq!(a.0.to_bits(), b.0.to_bits(), "tick {k}, agent {i}");
+                if a.1 != b.1 {
+                    // Only an exact tie may name another agent.
+                    let d = (q[i] - q[a.1]).length() - r[a.1] - r[i];
+                    assert_eq!(d.to_bits(), b.0.to_bits(), "tick {k}, agent {i}");
+                }
+                assert!(
+                    inc.is_none() || a.1 != 17,
+                    "tick {k}: excluded agent 17 named"
+                );
+                compared += 1;
+            }
+            refits += usize::from(tree.refits > 0);
+        }
+        assert_eq!(compared, 120 * n);
+        // Overlapping discs are where a box's distance is no bound of its disc's.
+        assert!(overlaps > 100, "only {overlaps} overlapping agents");
+        // Built at ticks 0, 40 (the included set changed) and 91 (after
+        // REFITS_PER_BUILD refits); refitted at every other tick.
+        assert_eq!(refits, 117);
     }
 }

@@ -219,6 +219,8 @@ pub struct Simulation {
     around: Vec<Vec<Nearest>>,
     /// With separation: each agent's nearest other live agent.
     near_agent: Vec<Option<Nearest>>,
+    /// The separation mission's tree of the agents, refitted from tick to tick.
+    agent_tree: crate::geometry::AgentTree,
     /// Which agents have not failed.
     live: Vec<bool>,
     /// Which agents have failed (the mask perception builds its map of failed agents from).
@@ -310,6 +312,7 @@ impl Simulation {
             warm: vec![WarmStart::default(); n],
             around: vec![Vec::new(); n],
             near_agent: vec![None; n],
+            agent_tree: crate::geometry::AgentTree::default(),
             live: vec![true; n],
             failed: Vec::with_capacity(n),
             q_true: vec![Vec2::ZERO; n],

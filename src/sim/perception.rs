@@ -50,7 +50,9 @@ impl Simulation {
             .priority
             .contains(&MissionKind::Separation)
         {
-            let map = AgentMap::new(&self.q_true, &self.radii, Some(&self.live));
+            let map = self
+                .agent_tree
+                .map(&self.q_true, &self.radii, Some(&self.live));
             let (live, v) = (&self.live, &self.v_true);
             each_agent(&mut self.near_agent, |i, near_agent| {
                 // Last tick's neighbour (still in the slot) starts the search.
