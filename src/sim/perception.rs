@@ -1,7 +1,8 @@
 //! Step 2 of the spec: what each agent perceives. The nearest obstacle (and,
 //! with `max_active` ≥ 2, every obstacle in reach) from parry; failed agents
-//! as moving obstacles; with separation, the nearest other live agent. All
-//! through BVHs: O(n log n) per tick, never a pass over all pairs.
+//! as moving obstacles; with separation, the nearest other live agent (on
+//! the agents' tree the simulation keeps and refits, O(n)). All through
+//! BVHs, never a pass over all pairs.
 
 use super::Simulation;
 use crate::geometry::{AgentMap, Nearest};
