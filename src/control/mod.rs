@@ -24,7 +24,6 @@ pub(crate) mod sliding;
 
 #[cfg(feature = "report")]
 pub use adaptation::agent_true_theta;
-pub use adaptation::Theta;
 pub use controller::Controller;
 #[cfg(test)]
 pub(crate) use controller::NSB_LOGGED;

@@ -8,7 +8,7 @@ mod physics;
 
 pub use crate::control::{
     check_logged_names, ControlInput, ControlOutput, FormationController, FormationRef,
-    LoggedNameError, Perceived, Theta,
+    LoggedNameError, Perceived,
 };
 pub use crate::geometry::Nearest;
 pub use crate::math::Vec2;
