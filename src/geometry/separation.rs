@@ -28,19 +28,22 @@ pub(crate) struct AgentMap<'a> {
 
 /// Each agent's disc box, in agent order; an agent not `included` gets a box
 /// far outside anything (never a candidate), so leaf `i` is always agent `i`.
-fn disc_boxes(positions: &[Vec2], radii: &[f64], included: Option<&[bool]>) -> Vec<Aabb> {
-    positions
-        .iter()
-        .zip(radii)
-        .enumerate()
-        .map(|(i, (&q, &r))| {
-            if included.is_none_or(|inc| inc[i]) {
-                Aabb::new(q - Vec2::splat(r), q + Vec2::splat(r))
-            } else {
-                Aabb::new(Vec2::splat(f64::MAX / 4.0), Vec2::splat(f64::MAX / 4.0))
-            }
-        })
-        .collect()
+/// Written into `out` (emptied first), so a kept tree reuses one buffer.
+fn disc_boxes(positions: &[Vec2], radii: &[f64], included: Option<&[bool]>, out: &mut Vec<Aabb>) {
+    out.clear();
+    out.extend(
+        positions
+            .iter()
+            .zip(radii)
+            .enumerate()
+            .map(|(i, (&q, &r))| {
+                if included.is_none_or(|inc| inc[i]) {
+                    Aabb::new(q - Vec2::splat(r), q + Vec2::splat(r))
+                } else {
+                    Aabb::new(Vec2::splat(f64::MAX / 4.0), Vec2::splat(f64::MAX / 4.0))
+                }
+            }),
+    );
 }
 
 /// The largest radius of the included discs (0 when none is).
@@ -81,6 +84,8 @@ pub(crate) struct AgentTree {
     /// The agent count and included set the tree was built for.
     built_for: Option<(usize, Option<Vec<bool>>)>,
     refits: u32,
+    /// This tick's disc boxes (kept: no allocation per tick).
+    leaves: Vec<Aabb>,
 }
 
 impl AgentTree {
@@ -91,7 +96,8 @@ impl AgentTree {
         radii: &'a [f64],
         included: Option<&[bool]>,
     ) -> AgentMap<'a> {
-        let leaves = disc_boxes(positions, radii, included);
+        disc_boxes(positions, radii, included, &mut self.leaves);
+        let leaves = &self.leaves;
         let same_agents = self
             .built_for
             .as_ref()
@@ -103,7 +109,7 @@ impl AgentTree {
             self.bvh.refit(&mut self.workspace);
             self.refits += 1;
         } else {
-            self.bvh = Bvh::from_leaves(BvhBuildStrategy::Binned, &leaves);
+            self.bvh = Bvh::from_leaves(BvhBuildStrategy::Binned, leaves);
             self.built_for = Some((leaves.len(), included.map(<[bool]>::to_vec)));
             self.refits = 0;
         }
@@ -111,7 +117,7 @@ impl AgentTree {
             positions,
             radii,
             bvh: Cow::Borrowed(&self.bvh),
-            scale: included_scale(&leaves, included),
+            scale: included_scale(leaves, included),
             max_radius: included_max_radius(radii, included),
         }
     }
@@ -120,7 +126,8 @@ impl AgentTree {
 impl<'a> AgentMap<'a> {
     /// A map of the agents with `included[i]` (all when `None`), on a tree of its own.
     pub fn new(positions: &'a [Vec2], radii: &'a [f64], included: Option<&[bool]>) -> Self {
-        let leaves = disc_boxes(positions, radii, included);
+        let mut leaves = Vec::with_capacity(positions.len());
+        disc_boxes(positions, radii, included, &mut leaves);
         AgentMap {
             positions,
             radii,
