@@ -7,7 +7,6 @@ mod avoidance;
 mod baselines;
 #[cfg(feature = "report")]
 mod benchmark;
-mod build;
 mod cbf;
 mod common;
 mod control_rate;

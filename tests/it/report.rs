@@ -122,6 +122,17 @@ fn names(files: &ReportFiles) -> Vec<&str> {
     files.figures.iter().map(|f| f.name.as_str()).collect()
 }
 
+/// Long enough for the small worlds to meet their obstacles, so the zoomed
+/// trajectories are drawn; a second of a swarm (the CI gate runs each world
+/// at full length, and every file of its report is drawn after one second).
+fn report_duration(world: &World) -> f64 {
+    if world.agents().len() > 100 {
+        1.0
+    } else {
+        20.0
+    }
+}
+
 #[test]
 fn report_of_each_shipped_world_writes_every_file() {
     let tmp = tempfile::tempdir().unwrap();
@@ -130,12 +141,13 @@ fn report_of_each_shipped_world_writes_every_file() {
         let name = world.name().to_string();
         let has_obstacles = !world.obstacles().is_empty();
         let description = world.description().to_string();
+        let duration = report_duration(&world);
         let log = run_world(
             world,
             tmp.path(),
             &name,
             Overrides {
-                duration: Some(20.0),
+                duration: Some(duration),
                 ..Default::default()
             },
         );
