@@ -3,14 +3,12 @@
 //! and meaning is there), and the `FileDescriptorSet` every nsbsim schema
 //! record carries (what a generic viewer such as Foxglove decodes with).
 //!
-//! What is written by hand here: the one conversion of the run's summary
-//! ([`RunSummary`], the run's result that the checks and reports read) to
-//! and from `Summary`, and f64 views of the f32 per-agent values for readers.
+//! What is written by hand here: f64 views of the f32 per-agent values for
+//! readers. The run's summary ([`RunSummary`]) is `Summary` itself.
 
 use prost::Message;
 
-// The run's summary types; their wire twins of the same names are `generated::`.
-use super::summary::{self as domain, PhaseSummary, RunSummary};
+use super::summary::RunSummary;
 
 mod generated {
     include!(concat!(env!("OUT_DIR"), "/nsbsim.rs"));
@@ -96,174 +94,15 @@ impl Agent {
     }
 }
 
-// ---- the summary: the run's result to and from the wire -----------------------------
-
-fn extreme(e: Option<domain::Extreme>) -> Option<generated::Extreme> {
-    e.map(|e| generated::Extreme {
-        value: e.value,
-        t: e.t,
-        other: e.other.map(|o| o as u32),
-    })
-}
-
-fn extreme_back(e: Option<generated::Extreme>) -> Option<domain::Extreme> {
-    e.map(|e| domain::Extreme {
-        value: e.value,
-        t: e.t,
-        other: e.other.map(|o| o as usize),
-    })
-}
-
-impl From<&domain::AgentSummary> for generated::AgentSummary {
-    fn from(a: &domain::AgentSummary) -> generated::AgentSummary {
-        generated::AgentSummary {
-            id: a.id as u32,
-            final_position_error: a.final_position_error,
-            settled_since: a.settled_since,
-            inner_settled_since: a.inner_settled_since,
-            min_clearance: extreme(a.min_clearance),
-            min_separation: extreme(a.min_separation),
-            peak_force: extreme(a.peak_force),
-            final_values: a.final_values.clone(),
-            ticks_avoiding: a.ticks_avoiding,
-            ticks_saturated: a.ticks_saturated,
-            stall: extreme(a.stall),
-            longest_stall: extreme(a.longest_stall),
-            failed_at: a.failed_at,
-            ticks_live: a.ticks_live,
-            switches: a.switches,
-            avoiding: a.avoiding,
-            peak_speed: extreme(a.peak_speed),
-            effort: a.effort,
-            ticks_infeasible: a.ticks_infeasible,
-        }
-    }
-}
-
-impl From<generated::AgentSummary> for domain::AgentSummary {
-    fn from(a: generated::AgentSummary) -> domain::AgentSummary {
-        domain::AgentSummary {
-            id: a.id as usize,
-            final_position_error: a.final_position_error,
-            settled_since: a.settled_since,
-            inner_settled_since: a.inner_settled_since,
-            min_clearance: extreme_back(a.min_clearance),
-            min_separation: extreme_back(a.min_separation),
-            peak_force: extreme_back(a.peak_force),
-            final_values: a.final_values,
-            ticks_avoiding: a.ticks_avoiding,
-            ticks_saturated: a.ticks_saturated,
-            stall: extreme_back(a.stall),
-            longest_stall: extreme_back(a.longest_stall),
-            failed_at: a.failed_at,
-            ticks_live: a.ticks_live,
-            switches: a.switches,
-            avoiding: a.avoiding,
-            peak_speed: extreme_back(a.peak_speed),
-            effort: a.effort,
-            ticks_infeasible: a.ticks_infeasible,
-        }
-    }
-}
-
-impl From<&RunSummary> for Summary {
-    fn from(s: &RunSummary) -> Summary {
-        Summary {
-            world: s.world.clone(),
-            controller: s.controller.clone(),
-            completed: s.completed,
-            stop_reason: s.stop_reason.clone(),
-            ticks: s.ticks,
-            t_end: s.t_end,
-            formation_tolerance: s.formation_tolerance,
-            settle_window: s.settle_window,
-            agents: s.agents.iter().map(Into::into).collect(),
-            controller_values: s.controller_values.clone(),
-            collisions: s
-                .collisions
-                .iter()
-                .map(|c| generated::Collision {
-                    t: c.t,
-                    first: c.first.clone(),
-                    second: c.second.clone(),
-                    agent: c.agent as u32,
-                })
-                .collect(),
-            phases: s
-                .phases
-                .iter()
-                .map(|p| Phase {
-                    start: p.start,
-                    settled_at: p.settled_at,
-                    below_since: p.below_since,
-                })
-                .collect(),
-            max_stall: s.max_stall,
-            network: s.network.as_ref().map(|n| generated::NetworkSummary {
-                min_connectivity: extreme(n.min_connectivity),
-                longest_disconnected: extreme(n.longest_disconnected),
-                disconnections: n.disconnections,
-                edge_ticks: n.edge_ticks,
-                ticks: n.ticks,
-            }),
-        }
-    }
-}
-
-impl From<Summary> for RunSummary {
-    fn from(s: Summary) -> RunSummary {
-        RunSummary {
-            world: s.world,
-            controller: s.controller,
-            completed: s.completed,
-            stop_reason: s.stop_reason,
-            ticks: s.ticks,
-            t_end: s.t_end,
-            formation_tolerance: s.formation_tolerance,
-            settle_window: s.settle_window,
-            agents: s.agents.into_iter().map(Into::into).collect(),
-            controller_values: s.controller_values,
-            collisions: s
-                .collisions
-                .into_iter()
-                .map(|c| domain::Collision {
-                    t: c.t,
-                    first: c.first,
-                    second: c.second,
-                    agent: c.agent as usize,
-                })
-                .collect(),
-            phases: s
-                .phases
-                .into_iter()
-                .map(|p| PhaseSummary {
-                    start: p.start,
-                    settled_at: p.settled_at,
-                    below_since: p.below_since,
-                })
-                .collect(),
-            max_stall: s.max_stall,
-            network: s.network.map(|n| domain::NetworkSummary {
-                min_connectivity: extreme_back(n.min_connectivity),
-                longest_disconnected: extreme_back(n.longest_disconnected),
-                disconnections: n.disconnections,
-                disconnected_since: None,
-                edge_ticks: n.edge_ticks,
-                ticks: n.ticks,
-            }),
-        }
-    }
-}
-
 /// `summary` as `/summary`'s payload.
 pub fn encode_summary(summary: &RunSummary) -> Vec<u8> {
-    Summary::from(summary).encode_to_vec()
+    summary.encode_to_vec()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use domain::{AgentSummary, Collision, Extreme};
+    use crate::log::{AgentSummary, Collision, Extreme, NetworkSummary, PhaseSummary};
 
     #[test]
     fn the_descriptor_set_is_the_files_messages_without_its_comments() {
@@ -363,7 +202,7 @@ mod tests {
     }
 
     #[test]
-    fn a_summary_reads_back_as_written() {
+    fn a_summary_reads_back_as_written_from_the_wire_and_from_json() {
         let e = Extreme {
             value: 0.5,
             t: 2.0,
@@ -403,16 +242,32 @@ mod tests {
             }],
             max_stall: None,
             controller_values: ["a", "b.x", "b.y", "c"].map(String::from).to_vec(),
-            network: Some(domain::NetworkSummary {
+            network: Some(NetworkSummary {
                 min_connectivity: Some(Extreme { other: None, ..e }),
                 longest_disconnected: None,
                 disconnections: 2,
-                disconnected_since: None,
                 edge_ticks: 40,
                 ticks: 7,
             }),
         };
-        let back = RunSummary::from(Summary::decode(&*encode_summary(&summary)).unwrap());
+        let back = Summary::decode(&*encode_summary(&summary)).unwrap();
         assert_eq!(back, summary);
+        let json = serde_json::to_value(&summary).unwrap();
+        let agent = &json["agents"][0];
+        assert_eq!(agent["min_clearance"]["other"], 3);
+        assert!(
+            agent["peak_force"].get("other").is_none(),
+            "absent: left out"
+        );
+        assert!(agent.get("failed_at").is_none(), "absent: left out");
+        assert!(agent["stall"].is_null(), "absent but usually there: null");
+        let mut sparse = json.clone();
+        sparse["agents"][0]
+            .as_object_mut()
+            .unwrap()
+            .remove("effort");
+        sparse.as_object_mut().unwrap().remove("max_stall");
+        let back: RunSummary = serde_json::from_value(sparse).unwrap();
+        assert_eq!(back, summary, "a field left out reads as its default");
     }
 }

@@ -212,10 +212,7 @@ fn visit_log_with(
                     }
                     METRICS_TOPIC => data.metrics.push(decode(&payload).map_err(bad)?),
                     NETWORK_TOPIC => data.network.push(decode(&payload).map_err(bad)?),
-                    SUMMARY_TOPIC => {
-                        let summary: proto::Summary = decode(&payload).map_err(bad)?;
-                        data.summary = Some(summary.into());
-                    }
+                    SUMMARY_TOPIC => data.summary = Some(decode(&payload).map_err(bad)?),
                     t if SCENE_TOPICS.contains(&t) || t == NETWORK_SCENE_TOPIC => {
                         data.scene.push(RawMessage {
                             topic: t.to_string(),

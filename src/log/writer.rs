@@ -637,8 +637,7 @@ impl LogWriter {
     /// the last message in log time), then the MCAP summary section, and closes the file.
     /// The file is written as `NAME.partial` until then (what a killed run leaves).
     pub fn finish(mut self, summary: &RunSummary) -> Result<(), LogError> {
-        let msg = super::proto::Summary::from(summary);
-        self.write_prost(self.channels.summary, summary.t_end, &msg)?;
+        self.write_prost(self.channels.summary, summary.t_end, summary)?;
         finish_file(McapFile {
             mcap: self.mcap,
             partial: self.partial,

@@ -214,7 +214,7 @@ pub fn summary_table(summary: &RunSummary, world: Option<&World>) -> Table {
                 final_theta(summary, a).map_or_else(|| "—".to_string(), theta),
             ));
             if let Some(w) = world {
-                row.push(Cell::text(w.agents.get(a.id).map_or_else(
+                row.push(Cell::text(w.agents.get(a.index()).map_or_else(
                     || "—".to_string(),
                     |w| theta(crate::control::agent_true_theta(w)),
                 )));
@@ -268,7 +268,7 @@ impl Column {
         let mut ranked: Vec<(f64, String, usize)> = summary
             .agents
             .iter()
-            .filter_map(|a| value(a).map(|(k, text)| (k, text, a.id)))
+            .filter_map(|a| value(a).map(|(k, text)| (k, text, a.index())))
             .collect();
         ranked.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.2.cmp(&y.2)));
         Column { ranked }
@@ -457,7 +457,7 @@ mod tests {
                 .iter()
                 .enumerate()
                 .map(|(id, &e)| AgentSummary {
-                    id,
+                    id: id as u32,
                     final_position_error: e,
                     settled_since: (e < 0.05).then_some(id as f64),
                     min_clearance: Some(Extreme {

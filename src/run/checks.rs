@@ -70,7 +70,7 @@ fn worst(
     summary
         .agents
         .iter()
-        .filter_map(|a| key(a).map(|e| (a.id, e)))
+        .filter_map(|a| key(a).map(|e| (a.index(), e)))
         .reduce(|a, b| {
             let b_worse = if smallest {
                 b.1.value < a.1.value
@@ -187,7 +187,7 @@ pub fn evaluate(world: &World, summary: &RunSummary) -> Vec<CheckResult> {
                     counted.len()
                 ),
             },
-            agent: first.map(|c| c.agent),
+            agent: first.map(|c| c.agent as usize),
             t: first.map(|c| tick_time(c.t, dt)),
             pass: first.is_none(),
             detail: first.map(|c| {
@@ -274,7 +274,7 @@ fn settled_check(world: &World, summary: &RunSummary) -> CheckResult {
         .filter(|a| a.failed_at.is_none())
         .map(|a| {
             (
-                a.id,
+                a.index(),
                 a.settled_since.unwrap_or(f64::INFINITY),
                 a.final_position_error,
             )
@@ -322,7 +322,7 @@ fn settled_check(world: &World, summary: &RunSummary) -> CheckResult {
                 let stalled = summary
                     .agents
                     .iter()
-                    .find(|a| a.id == i)
+                    .find(|a| a.index() == i)
                     .and_then(|a| summary.stalled(a))
                     .map_or(String::new(), |s| {
                         format!("; stalled from t = {:.3} s", tick_time(s.t, dt))
@@ -383,10 +383,14 @@ fn live_agent(summary: &RunSummary, body: &str, t: f64) -> bool {
     else {
         return false;
     };
-    summary.agents.iter().find(|a| a.id == id).is_none_or(|a| {
-        a.failed_at
-            .is_none_or(|f| t <= f + super::summary::TIME_SLACK)
-    })
+    summary
+        .agents
+        .iter()
+        .find(|a| a.index() == id)
+        .is_none_or(|a| {
+            a.failed_at
+                .is_none_or(|f| t <= f + super::summary::TIME_SLACK)
+        })
 }
 
 /// The worst agent's value among live-measured agents, by `value`.
@@ -397,7 +401,7 @@ fn largest(
     summary
         .agents
         .iter()
-        .filter_map(|a| value(a).map(|(v, t)| (a.id, v, t)))
+        .filter_map(|a| value(a).map(|(v, t)| (a.index(), v, t)))
         .reduce(|a, b| if b.1 > a.1 { b } else { a })
 }
 

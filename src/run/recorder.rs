@@ -30,6 +30,9 @@ impl RunMeta {
 pub struct Recorder {
     log: BackgroundLog,
     summary: RunSummary,
+    /// When the communication graph's current disconnected stretch began:
+    /// the summary's folding state, which its record does not carry.
+    disconnected_since: Option<f64>,
     tracker: EventTracker,
     /// The world's tick count: its last tick closes the log's last chunk.
     total: u64,
@@ -71,6 +74,7 @@ impl Recorder {
         Ok(Recorder {
             log,
             summary,
+            disconnected_since: None,
             tracker: EventTracker::new(&world.checks, world.agents.len(), world.simulation.dt),
             total: world.ticks(),
             dt: world.simulation.dt,
@@ -97,7 +101,8 @@ impl Recorder {
             &self.collisions,
         );
         if let Some(net) = &tick.network {
-            self.summary.observe_network(tick.t, dt, net);
+            let since = &mut self.disconnected_since;
+            self.summary.observe_network(tick.t, dt, net, since);
         }
         let failed = |i: usize| tick.agents.get(i).is_none_or(|a| a.failed);
         self.summary.observe_logged(tick.t, tick.logged, failed);

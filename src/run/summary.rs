@@ -54,7 +54,11 @@ pub(crate) const TIME_SLACK: f64 = 1e-9;
 
 fn keep_min(slot: &mut Option<Extreme>, value: f64, t: f64, other: Option<usize>) {
     if slot.is_none_or(|e| value < e.value) {
-        *slot = Some(Extreme { value, t, other });
+        *slot = Some(Extreme {
+            value,
+            t,
+            other: other.map(|o| o as u32),
+        });
     }
 }
 
@@ -142,8 +146,8 @@ impl RunSummary {
             settle_window: world.checks.settle_window,
             max_stall: world.checks.max_stall,
             agents: (0..world.agents.len())
-                .map(|id| AgentSummary {
-                    id,
+                .map(|i| AgentSummary {
+                    id: i as u32,
                     ..AgentSummary::default()
                 })
                 .collect(),
@@ -247,10 +251,19 @@ impl RunSummary {
         }
     }
 
-    /// One tick of the communication graph (`t`: the tick's time, `dt`: its length).
-    pub(crate) fn observe_network(&mut self, t: f64, dt: f64, net: &crate::sim::NetworkTick) {
+    /// One tick of the communication graph (`t`: the tick's time, `dt`: its
+    /// length). `disconnected_since`: when the current disconnected stretch
+    /// began, the folding's own state (the record has no such field).
+    pub(crate) fn observe_network(
+        &mut self,
+        t: f64,
+        dt: f64,
+        net: &crate::sim::NetworkTick,
+        disconnected_since: &mut Option<f64>,
+    ) {
         let edges = net.graph.edge_count() as u64;
-        self.observe_graph(t, (dt, 1), net.connectivity, net.components, edges);
+        let graph = (net.connectivity, net.components, edges);
+        self.observe_graph(t, (dt, 1), graph, disconnected_since);
     }
 
     /// The graph at `t` standing for `ticks` ticks of `dt` each (1 in a run;
@@ -259,24 +272,23 @@ impl RunSummary {
         &mut self,
         t: f64,
         (dt, ticks): (f64, u64),
-        connectivity: Option<f64>,
-        components: usize,
-        edges: u64,
+        (connectivity, components, edges): (Option<f64>, usize, u64),
+        disconnected_since: &mut Option<f64>,
     ) {
         let s = self.network.get_or_insert_with(NetworkSummary::default);
         if let Some(l2) = connectivity {
             keep_min(&mut s.min_connectivity, l2, t, None);
         }
         let connected = components <= 1;
-        match (connected, s.disconnected_since) {
+        match (connected, *disconnected_since) {
             (false, None) => {
-                s.disconnected_since = Some(t);
+                *disconnected_since = Some(t);
                 s.disconnections += 1;
             }
-            (true, Some(_)) => s.disconnected_since = None,
+            (true, Some(_)) => *disconnected_since = None,
             _ => {}
         }
-        if let Some(since) = s.disconnected_since {
+        if let Some(since) = *disconnected_since {
             // Through the end of this tick (of the ticks it stands for).
             keep_max_from(
                 &mut s.longest_disconnected,
@@ -314,10 +326,6 @@ impl RunSummary {
     /// otherwise the agent is "not settled" (`None`). So an agent that
     /// dips below the tolerance at the last tick is not reported as settled then.
     pub(crate) fn finish(&mut self) {
-        if let Some(n) = &mut self.network {
-            // Folding state, over with the run (the log's summary has no such field).
-            n.disconnected_since = None;
-        }
         let (end, window) = (self.t_end, self.settle_window);
         let held = |since: Option<f64>| since.filter(|s| end - s >= window - TIME_SLACK);
         for a in &mut self.agents {
@@ -377,9 +385,14 @@ pub fn summary_of(data: &LogData, world: &World) -> RunSummary {
     // The graph from `/network`: each logged tick stands for the ticks up to
     // the next one, so a disconnection shorter than that can be missed.
     let every = crate::log::log_every(world);
+    let mut disconnected_since = None;
     for n in &data.network {
-        let (components, edges) = (n.components as usize, n.edge_count as u64);
-        summary.observe_graph(n.t, (dt, every), Some(n.connectivity), components, edges);
+        let graph = (
+            Some(n.connectivity),
+            n.components as usize,
+            n.edge_count as u64,
+        );
+        summary.observe_graph(n.t, (dt, every), graph, &mut disconnected_since);
     }
     summary.finish();
     summary.completed = false;
@@ -409,7 +422,7 @@ pub(crate) fn collision(t: f64, c: &Contact) -> Collision {
         t,
         first: name(c.first),
         second: name(c.second),
-        agent,
+        agent: agent as u32,
     }
 }
 

@@ -213,7 +213,7 @@ fn min_separation_is_checked_between_agents() {
         .min_separation
         .unwrap()
         .other
-        .unwrap();
+        .unwrap() as usize;
     assert!(
         named == i || partner == i,
         "the pair at the minimum includes agent {i}"
@@ -469,7 +469,7 @@ fn a_settle_time_counts_only_when_it_held_for_the_settle_window() {
         .summary
         .agents
         .iter()
-        .map(|a| (a.id, a.settled_since.unwrap()))
+        .map(|a| (a.index(), a.settled_since.unwrap()))
         .max_by(|a, b| a.1.total_cmp(&b.1))
         .unwrap();
     // Cut the run 0.2 s after the last agent settles: it held for less than the

@@ -294,7 +294,7 @@ fn speeds_are_logged_and_max_speed_is_checked() {
     assert_eq!(t.rows[0][col].text, format!("{:.3}", e.value));
 }
 
-fn agent(id: usize, failed_at: Option<f64>) -> AgentSummary {
+fn agent(id: u32, failed_at: Option<f64>) -> AgentSummary {
     AgentSummary {
         id,
         final_position_error: 0.0187,
