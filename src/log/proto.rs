@@ -4,11 +4,9 @@
 //! record carries (what a generic viewer such as Foxglove decodes with).
 //!
 //! What is written by hand here: f64 views of the f32 per-agent values for
-//! readers. The run's summary ([`RunSummary`]) is `Summary` itself.
+//! readers. The run's summary (`log::RunSummary`) is `Summary` itself.
 
 use prost::Message;
-
-use super::summary::RunSummary;
 
 mod generated {
     include!(concat!(env!("OUT_DIR"), "/nsbsim.rs"));
@@ -95,14 +93,13 @@ impl Agent {
 }
 
 /// `summary` as `/summary`'s payload.
-pub fn encode_summary(summary: &RunSummary) -> Vec<u8> {
+pub fn encode_summary(summary: &Summary) -> Vec<u8> {
     summary.encode_to_vec()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::log::{AgentSummary, Collision, Extreme, NetworkSummary, PhaseSummary};
 
     #[test]
     fn the_descriptor_set_is_the_files_messages_without_its_comments() {
@@ -208,7 +205,7 @@ mod tests {
             t: 2.0,
             other: Some(3),
         };
-        let summary = RunSummary {
+        let summary = Summary {
             world: "w".into(),
             controller: "nftsm".into(),
             completed: false,
@@ -235,7 +232,7 @@ mod tests {
                 second: "obstacle 0".into(),
                 agent: 4,
             }],
-            phases: vec![PhaseSummary {
+            phases: vec![Phase {
                 start: 0.0,
                 settled_at: None,
                 below_since: Some(0.0),
@@ -267,7 +264,7 @@ mod tests {
             .unwrap()
             .remove("effort");
         sparse.as_object_mut().unwrap().remove("max_stall");
-        let back: RunSummary = serde_json::from_value(sparse).unwrap();
+        let back: Summary = serde_json::from_value(sparse).unwrap();
         assert_eq!(back, summary, "a field left out reads as its default");
     }
 }
