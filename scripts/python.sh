@@ -30,13 +30,19 @@ fi
 [ -e "$venv/.deps" ] || deps
 rm -f "$venv/.deps"
 # The package and what its tests and examples use (pandas and matplotlib are optional extras).
+echo "python.sh: pip install ./python"
 "$venv/bin/pip" install --quiet "./python[test,pandas,plot]"
 # The CLI the tests compare against (built from this checkout).
 cargo build --release --quiet --bin nsbsim
 export NSBSIM_BIN="$CARGO_TARGET_DIR/release/nsbsim"
 # From outside the source tree, so `import nsbsim` is the installed package.
-(cd python/tests && "$venv/bin/python" -m pytest -q -p no:cacheprovider .)
+# One line per test (-v), so a run that dies names the test it died in; a
+# test still running after 120 s prints every thread's stack (faulthandler).
+echo "python.sh: pytest"
+(cd python/tests && "$venv/bin/python" -m pytest -v -p no:cacheprovider -o faulthandler_timeout=120 .) ||
+  { rc=$?; echo "python.sh: pytest exited with status $rc"; exit "$rc"; }
 out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT
+echo "python.sh: examples"
 MPLBACKEND=Agg "$venv/bin/python" examples/python/sweep_gain.py --out "$out" --quick
 "$venv/bin/python" examples/python/custom_law.py --out "$out" --quick
