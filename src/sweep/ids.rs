@@ -6,6 +6,8 @@
 //! values does, and no run's world has to be built to know its id (a shard
 //! of a large sweep builds only its own runs' worlds).
 
+use std::fmt::Write;
+
 use sha2::{Digest, Sha256};
 
 use crate::world::World;
@@ -36,21 +38,47 @@ pub(crate) fn run_id<'a>(
 ) -> String {
     let mut h = Sha256::new();
     h.update(base);
+    // Planned once per run of a sweep, 10⁶ times for the largest: one buffer,
+    // and only the digits kept are written.
+    let mut line = String::new();
     for (k, v) in params {
         // One override per line, as a TOML value (a string is quoted, so no
         // value can pass for another key's).
-        h.update(format!("{k} = {v}\n").as_bytes());
+        line.clear();
+        let _ = writeln!(line, "{k} = {v}");
+        h.update(line.as_bytes());
     }
-    h.finalize()
+    hex(&h.finalize()[..ID_LEN / 2])
+}
+
+/// Lower-case hex, two digits a byte.
+pub(crate) fn hex(bytes: &[u8]) -> String {
+    bytes
         .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect::<String>()[..ID_LEN]
-        .to_string()
+        .fold(String::with_capacity(2 * bytes.len()), |mut s, b| {
+            let _ = write!(s, "{b:02x}");
+            s
+        })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_id_is_the_sha256_of_the_base_digest_and_one_line_per_override() {
+        // Python: hashlib.sha256(bytes(32) + b'controller.c_sigma = 4.0\n'
+        //   + b'name = "x y"\n').hexdigest()[:12]
+        let params = [
+            ("controller.c_sigma".to_string(), toml::Value::Float(4.0)),
+            ("name".to_string(), toml::Value::String("x y".into())),
+        ];
+        assert_eq!(
+            run_id(&[0; 32], params.iter().map(|(k, v)| (k, v))),
+            "62e2281420ac"
+        );
+        assert_eq!(hex(&[0x00, 0x0f, 0xa0, 0xff]), "000fa0ff");
+    }
 
     #[test]
     fn ids_follow_the_base_world_and_the_overrides() {

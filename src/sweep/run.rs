@@ -123,10 +123,16 @@ pub(crate) fn plan_digest<'a>(
     h.update(b"\n");
     h.update(json(metrics).as_bytes());
     h.update(b"\n");
+    // One line a run (10⁶ for the largest sweeps), written into one buffer.
+    let mut line = Vec::new();
     for (index, id, params) in runs {
-        h.update(format!("{index} {id} {}\n", json(&params)).as_bytes());
+        line.clear();
+        let _ = write!(line, "{index} {id} ");
+        serde_json::to_writer(&mut line, &params).expect("plain data serialises");
+        line.push(b'\n');
+        h.update(&line);
     }
-    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+    super::ids::hex(&h.finalize())
 }
 
 /// A value as one line of JSON, for [`plan_digest`] (unambiguous for any string).
@@ -586,4 +592,17 @@ pub(crate) fn measure(
             (m.name().to_string(), v)
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_plan_digest_is_the_sha256_of_its_keys_metrics_and_one_line_per_run() {
+        // Python: hashlib.sha256(b'["k"]\n[]\n0 abc ["1","x"]\n').hexdigest()
+        let runs = [(0, "abc", vec!["1".to_string(), "x".to_string()])];
+        assert_eq!(
+            super::plan_digest(&["k".to_string()], &[], runs.into_iter()),
+            "7da93d323f66cc3529d500297873772ace465f2691a513450d6992746aa5b4d7"
+        );
+    }
 }
