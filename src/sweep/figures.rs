@@ -196,31 +196,40 @@ fn scatter(
                 "the bundled DejaVu Sans font could not be loaded".into(),
             ));
         }
-        let xr = span(points.iter().map(|p| p.0));
-        let yr = span(points.iter().map(|p| p.1));
-        let root = BitMapBackend::new(tmp, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 20))
-            .margin(15)
-            .x_label_area_size(45)
-            .y_label_area_size(70)
-            .build_cartesian_2d(xr, yr)
-            .map_err(|e| fail(e.to_string()))?;
-        chart
-            .configure_mesh()
-            .x_desc(x_label)
-            .y_desc(y_label)
-            .draw()
-            .map_err(|e| fail(e.to_string()))?;
-        chart
-            .draw_series(
-                points
-                    .iter()
-                    .map(|&p| Circle::new(p, 3, RGBColor(31, 119, 180).filled())),
-            )
-            .map_err(|e| fail(e.to_string()))?;
-        root.present().map_err(|e| fail(e.to_string()))?;
-        Ok(())
+        crate::report::figures::draw_png(tmp, SIZE, |root| {
+            scatter_on(root, title, x_label, y_label, points).map_err(|e| e.to_string())
+        })
+        .map_err(fail)
     })
+}
+
+type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+
+fn scatter_on<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    points: &[(f64, f64)],
+) -> DrawResult<DB> {
+    let xr = span(points.iter().map(|p| p.0));
+    let yr = span(points.iter().map(|p| p.1));
+    root.fill(&WHITE)?;
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 20))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(xr, yr)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .draw()?;
+    chart.draw_series(
+        points
+            .iter()
+            .map(|&p| Circle::new(p, 3, RGBColor(31, 119, 180).filled())),
+    )?;
+    Ok(())
 }

@@ -42,8 +42,8 @@ pub(crate) use axes::nice_step;
 pub(crate) use data::decimate;
 use line::PreparedLine;
 use plane::PreparedPlane;
-pub(crate) use render::fonts_ready;
 use render::render_both;
+pub(crate) use render::{draw_png, fonts_ready};
 
 pub(crate) use model::{
     Circle, CircleStyle, Key, LineChart, Marker, MarkerKind, PlaneFigure, Polygon, Series,

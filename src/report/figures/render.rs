@@ -59,15 +59,44 @@ pub(super) fn render_both<F: Figure>(
         check_target(path, size)?;
     }
     run_guarded(png_path, || {
-        let root = BitMapBackend::new(png_path, size).into_drawing_area();
-        fig.draw(&root, true)?;
-        root.present().map_err(err)
+        draw_png(png_path, size, |root| fig.draw(root, true))
     })?;
     run_guarded(svg_path, || {
         let root = SVGBackend::new(svg_path, size).into_drawing_area();
         fig.draw(&root, false)?;
         root.present().map_err(err)
     })
+}
+
+/// Draws on an RGB bitmap of `size`, then writes it to `path` as PNG.
+///
+/// With the `png` crate rather than plotters' encoder, which would bring the
+/// whole `image` crate (JPEG and all) for one format.
+pub(crate) fn draw_png(
+    path: &Path,
+    (width, height): (u32, u32),
+    draw: impl FnOnce(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), String>,
+) -> Result<(), String> {
+    let mut rgb = vec![0u8; 3 * width as usize * height as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, (width, height)).into_drawing_area();
+        draw(&root)?;
+        root.present().map_err(err)?;
+    }
+    write_png(path, &rgb, (width, height))
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+fn write_png(path: &Path, rgb: &[u8], (width, height): (u32, u32)) -> std::io::Result<()> {
+    let file = std::io::BufWriter::new(std::fs::File::create(path)?);
+    let mut encoder = png::Encoder::new(file, width, height);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    let mut writer = encoder.write_header().map_err(std::io::Error::other)?;
+    writer
+        .write_image_data(rgb)
+        .map_err(std::io::Error::other)?;
+    writer.finish().map_err(std::io::Error::other)
 }
 
 pub(super) fn check_target(path: &Path, (width, height): (u32, u32)) -> Result<(), FigureError> {
