@@ -69,7 +69,9 @@ SlurmdPort=6818
 SlurmctldTimeout=30
 SlurmdTimeout=30
 InactiveLimit=0
-MinJobAge=300
+# sbatch --wait polls every 2 s only while 2 < MinJobAge/2 fails; with the
+# default (300) it sleeps 2, then 8 s, so a 3 s job took 10 s to be seen done.
+MinJobAge=5
 KillWait=5
 Waittime=0
 NodeName=${host} NodeAddr=127.0.0.1 CPUs=${cpus} RealMemory=${mem} State=UNKNOWN

@@ -6,6 +6,8 @@ use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use rayon::prelude::*;
+
 use nsbsim::report::{write_compare, write_report, ReportFiles};
 use nsbsim::run::{run, RunOptions};
 use nsbsim::world::{ControllerKind, Overrides, World};
@@ -136,8 +138,9 @@ fn report_duration(world: &World) -> f64 {
 #[test]
 fn report_of_each_shipped_world_writes_every_file() {
     let tmp = tempfile::tempdir().unwrap();
-    for path in shipped_worlds() {
-        let world = World::load(&path).unwrap();
+    // The worlds on every core: this test is the suite's longest, and last.
+    shipped_worlds().par_iter().for_each(|path| {
+        let world = World::load(path).unwrap();
         let name = world.name().to_string();
         let has_obstacles = !world.obstacles().is_empty();
         let description = world.description().to_string();
@@ -192,7 +195,7 @@ fn report_of_each_shipped_world_writes_every_file() {
         assert!(force.contains("max_force 20 N"), "{name}: ±max_force drawn");
         let theta = std::fs::read_to_string(out.join("theta_mass.svg")).unwrap();
         assert!(theta.contains("true mass"), "{name}: true Θ drawn");
-    }
+    });
 }
 
 #[test]
