@@ -1,7 +1,10 @@
 //! Small numeric helpers shared by the control law.
 //!
-//! Fractional powers go through `libm` so every platform rounds them the same
-//! way: two runs of one world must write the same bytes.
+//! Fractional powers are CORE-MATH's correctly rounded `pow` (`core-math`):
+//! a correctly rounded result is one number on every platform and compiler,
+//! so two runs of one world write the same bytes, and it costs 27 ns against
+//! 69 ns for `libm`'s (fdlibm's) `pow`, the law's largest single cost
+//! (docs/performance.md). The other functions go through `libm`.
 
 pub use rapier2d_f64::math::Vector as Vec2;
 
@@ -10,7 +13,7 @@ pub fn sig(x: f64, a: f64) -> f64 {
     if x == 0.0 {
         0.0
     } else {
-        libm::pow(x.abs(), a).copysign(x)
+        core_math::pow(x.abs(), a).copysign(x)
     }
 }
 
@@ -19,9 +22,9 @@ pub fn sig2(v: Vec2, a: f64) -> Vec2 {
     Vec2::new(sig(v.x, a), sig(v.y, a))
 }
 
-/// `|x|^a` for `x ≥ 0`, through `libm`.
+/// `|x|^a` for `x ≥ 0`, correctly rounded.
 pub fn pow(x: f64, a: f64) -> f64 {
-    libm::pow(x, a)
+    core_math::pow(x, a)
 }
 
 /// Below this many agents, per-agent work stays on the calling thread:

@@ -49,10 +49,13 @@ impl Surface {
         }
     }
 
-    /// β̇ of one coordinate (the time derivative below (5)), given `ẋ`.
-    pub fn beta_dot(&self, x: f64, x_dot: f64) -> f64 {
+    /// β̇ of one coordinate (the time derivative below (5)), given `ẋ` and
+    /// `beta = β(x)`. Outside ε, `r |x|^{r−1} ẋ` is computed as `r (β/x) ẋ`:
+    /// `β/x = |x|^r / |x|` reuses β's power instead of a second one (the law's
+    /// largest cost), and `|x| > ε` keeps the quotient away from zero.
+    pub fn beta_dot(&self, x: f64, beta: f64, x_dot: f64) -> f64 {
         if x.abs() > self.eps {
-            self.r * crate::math::pow(x.abs(), self.r - 1.0) * x_dot
+            self.r * (beta / x) * x_dot
         } else {
             self.zeta1 * x_dot + 2.0 * self.zeta2 * x.abs() * x_dot
         }
@@ -80,8 +83,8 @@ impl Surface {
     ) -> SurfaceState {
         let q_tilde_dot = v - v_r;
         let beta_dot = Vec2::new(
-            self.beta_dot(q_tilde.x, q_tilde_dot.x),
-            self.beta_dot(q_tilde.y, q_tilde_dot.y),
+            self.beta_dot(q_tilde.x, beta.x, q_tilde_dot.x),
+            self.beta_dot(q_tilde.y, beta.y, q_tilde_dot.y),
         );
         let v_nu = v_r - self.c1 * q_tilde - self.c2 * beta;
         let a_nu = a_r - self.c1 * q_tilde_dot - self.c2 * beta_dot;
@@ -128,8 +131,9 @@ mod tests {
             assert!((left - slope).abs() / slope < 1e-5, "{left} vs {slope}");
             assert!((right - slope).abs() / slope < 1e-5, "{right} vs {slope}");
             // β̇ matches the slope on both branches.
-            assert!((s.beta_dot(at, 1.0) - slope).abs() / slope < 1e-12);
-            assert!((s.beta_dot(at * (1.0 + 1e-12), 1.0) - slope).abs() / slope < 1e-9);
+            assert!((s.beta_dot(at, s.beta(at), 1.0) - slope).abs() / slope < 1e-12);
+            let out = at * (1.0 + 1e-12);
+            assert!((s.beta_dot(out, s.beta(out), 1.0) - slope).abs() / slope < 1e-9);
         }
     }
 
@@ -139,7 +143,15 @@ mod tests {
         for x in [-0.5, -0.02, -0.004, 0.0, 0.003, 0.009, 0.2, 3.0] {
             let h = 1e-7;
             let numeric = (s.beta(x + h) - s.beta(x - h)) / (2.0 * h);
-            let analytic = s.beta_dot(x, 1.0);
+            let analytic = s.beta_dot(x, s.beta(x), 1.0);
+            // …and the power computed anew, outside ε.
+            if x.abs() > s.eps {
+                let power = s.r * crate::math::pow(x.abs(), s.r - 1.0);
+                assert!(
+                    (analytic - power).abs() <= 4.0 * f64::EPSILON * power,
+                    "{x}"
+                );
+            }
             assert!(
                 (numeric - analytic).abs() < 1e-5 * analytic.abs().max(1.0),
                 "{x}"
@@ -151,9 +163,10 @@ mod tests {
     fn beta_has_no_singularity_at_zero() {
         // sig^r has infinite slope at 0; the inner branch keeps β̇ finite (nonsingular).
         let s = surface();
-        assert!(s.beta_dot(0.0, 1.0).is_finite());
+        assert!(s.beta_dot(0.0, 0.0, 1.0).is_finite());
         assert!(
-            (s.beta_dot(0.0, 1.0) - (2.0 - s.r) * crate::math::pow(s.eps, s.r - 1.0)).abs() < 1e-12
+            (s.beta_dot(0.0, 0.0, 1.0) - (2.0 - s.r) * crate::math::pow(s.eps, s.r - 1.0)).abs()
+                < 1e-12
         );
     }
 

@@ -24,34 +24,34 @@ const PINNED: &[(&str, f64, &str)] = &[
     (
         "paper-formation-disturbed",
         3.0,
-        "2b0d0a74d1727722b9d282ae40683d15cd71711573420f16faf743a591150249",
+        "530c23a12c513e6be099e207dc05edfbb7ebf04a1be17bed231e2d200ba68f69",
     ),
     (
         "paper-obstacles",
         3.0,
-        "c80dab0ef1567aad00205345e3b75677c67f17b7fcbbcc7610bb81dde4d40847",
+        "57b53638462598a6fcff9fcd49b652615285729494f819ad4e072336ed46c969",
     ),
     (
         "paper-obstacles",
         50.0,
-        "c6644b7b2f8618ceaca09eba7aaf223286ded372067f78c48c217e4ac7eedcac",
+        "99d84e66717d395d2a177f004247782c87cfa106d325f4cb4b787a4c14345921",
     ),
     (
         "paper-obstacles-uncertain",
         3.0,
-        "ee7176bc113dd265c4260da306913b94ef211dbb314a1ad240b4c7082bfe8a4d",
+        "4cf7d50df4546e2a69f908c21e18486faca160b7787ebee122493d3cf8b29ebe",
     ),
     // Moving obstacles: the first circle crosses the line at about 20 s.
     (
         "crossing",
         22.0,
-        "dd13585effa8960ced60c15ca2515760849fbb6bf3c1864f3ddff81b31101869",
+        "f3c389a04df2361a3a9d179f42b366832949dce201771dd5cd16e86c9ac8fdc0",
     ),
     // The swarms run their per-agent work on rayon's threads (≥ 512 agents), with separation.
     (
         "swarm-1k",
         1.0,
-        "d4a6f865417eb799a5b48c9e1c3f0c52d634f8307eaaf970d54452e6838ab8f5",
+        "6e9419944f419f9ac66c1ed75ab99e0cf4ab87696ca2385bd0d0de26b39d6ee1",
     ),
     (
         "swarm-10k",
