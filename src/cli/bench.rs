@@ -4,8 +4,8 @@ use std::path::PathBuf;
 
 use super::{load_world, CliError, CliResult, Outcome};
 use nsbsim::run::bench::{
-    measure_graph, measure_memory, measure_with, measure_world, world_text, BenchRow, GraphRow,
-    LogSize, MemoryRow, AGENTS, OBSTACLES,
+    measure_graph, measure_memory, measure_with, measure_world, median_row, world_text, BenchRow,
+    GraphRow, LogSize, MemoryRow, AGENTS, OBSTACLES,
 };
 use nsbsim::world::{Overrides, World};
 
@@ -27,6 +27,11 @@ pub(super) struct BenchArgs {
     /// the writer does, and each `/agents` field's bytes per agent per logged tick.
     #[arg(long)]
     log_size: bool,
+    /// Measure every size this many times, in turn, and report each
+    /// figure's median and the range of full / floor (1 to 99). This
+    /// machine's speed drifts from minute to minute: use 5 for a ratio.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=99))]
+    repeat: u64,
     /// One JSON object per size (times in s per tick) instead of the table.
     #[arg(long)]
     json: bool,
@@ -70,25 +75,51 @@ pub(super) fn bench(args: &BenchArgs) -> CliResult {
     if args.memory {
         return memory(args);
     }
-    let mut measured = Vec::new();
-    if let Some(path) = &args.world {
-        let start = std::time::Instant::now();
-        let world = load_world(Some(path))?;
-        measured.push(measure_world(
-            world,
-            start.elapsed().as_secs_f64(),
-            args.log_size,
-        ));
-    } else {
-        for &a in &pick(&args.agents, AGENTS) {
-            for &o in &pick(&args.obstacles, OBSTACLES) {
-                if !args.json {
-                    eprintln!("measuring {a} agents × {o} obstacles");
-                }
-                measured.push(measure_with(a, o, args.ticks, args.log_size));
+    let world = match &args.world {
+        Some(path) => {
+            let start = std::time::Instant::now();
+            Some((load_world(Some(path))?, start.elapsed().as_secs_f64()))
+        }
+        None => None,
+    };
+    let sizes: Vec<(usize, usize)> = match &world {
+        Some((w, _)) => vec![(w.agents().len(), w.obstacles().len())],
+        None => pick(&args.agents, AGENTS)
+            .into_iter()
+            .flat_map(|a| {
+                pick(&args.obstacles, OBSTACLES)
+                    .into_iter()
+                    .map(move |o| (a, o))
+            })
+            .collect(),
+    };
+    // Each round measures every size once, so a slow minute of the machine
+    // falls on all of them; the rounds' medians are reported.
+    let mut rounds: Vec<Vec<(BenchRow, Option<LogSize>)>> = vec![Vec::new(); sizes.len()];
+    for round in 1..=args.repeat {
+        for (&(a, o), measured) in sizes.iter().zip(&mut rounds) {
+            if !args.json {
+                let of = if args.repeat > 1 {
+                    format!(" ({round} of {})", args.repeat)
+                } else {
+                    String::new()
+                };
+                eprintln!("measuring {a} agents × {o} obstacles{of}");
             }
+            let log_size = args.log_size && round == 1;
+            measured.push(match &world {
+                Some((w, parse)) => measure_world(w.clone(), *parse, log_size),
+                None => measure_with(a, o, args.ticks, log_size),
+            });
         }
     }
+    let measured: Vec<(BenchRow, Option<LogSize>)> = rounds
+        .into_iter()
+        .map(|mut runs| {
+            let rows: Vec<BenchRow> = runs.iter().map(|(r, _)| r.clone()).collect();
+            (median_row(&rows), runs.swap_remove(0).1)
+        })
+        .collect();
     let mut graphs = Vec::new();
     if args.world.is_none() {
         for &a in args.graph_agents.iter().filter(|&&a| a > 0) {
@@ -272,7 +303,11 @@ fn table(rows: &[BenchRow]) -> comfy_table::Table {
             r.dt.to_string(),
             format!("{:.3}", r.wall_per_sim_second),
             format!("{:.1}", r.us_per_agent_sim_second),
-            format!("{:.2}", r.ratio),
+            if r.repeats > 1 {
+                format!("{:.2} ({:.2}-{:.2})", r.ratio, r.ratio_min, r.ratio_max)
+            } else {
+                format!("{:.2}", r.ratio)
+            },
         ]);
     }
     t

@@ -72,8 +72,13 @@ pub struct BenchRow {
     pub wall_per_sim_second: f64,
     /// Wall time per agent per simulated second, µs.
     pub us_per_agent_sim_second: f64,
-    /// full / (bare_step + queries).
+    /// full / (bare_step + queries); over repeats, the median of their ratios.
     pub ratio: f64,
+    /// Over repeats ([`median_row`]): the lowest and the highest ratio
+    /// (both `ratio` for one measurement) and how many measurements.
+    pub ratio_min: f64,
+    pub ratio_max: f64,
+    pub repeats: usize,
     pub log_bytes: u64,
     /// B: the recorded forces the floor replays (ticks × agents × 16 B).
     pub replay_bytes: u64,
@@ -269,10 +274,61 @@ pub fn measure_world(world: World, parse: f64, log_size: bool) -> (BenchRow, Opt
             / world.simulation.dt
             / world.agents.len().max(1) as f64,
         ratio: full / (bare_step + queries),
+        ratio_min: full / (bare_step + queries),
+        ratio_max: full / (bare_step + queries),
+        repeats: 1,
         log_bytes,
         replay_bytes,
     };
     (row, size)
+}
+
+/// The median of each figure over repeated measurements of one size
+/// (`nsbsim bench --repeat`). This machine's speed drifts by a fifth from one
+/// minute to the next, and the full tick and its floor are measured a few
+/// seconds apart, so one measurement's ratio says little: `ratio` is the
+/// median of the measurements' own ratios, with their range beside it.
+/// Sizes, ticks and bytes are the same in every measurement (the runs are
+/// deterministic) and are taken from the first.
+///
+/// # Panics
+/// When `rows` is empty.
+pub fn median_row(rows: &[BenchRow]) -> BenchRow {
+    let first = rows.first().expect("at least one measurement");
+    let median = |figure: fn(&BenchRow) -> f64| {
+        let mut values: Vec<f64> = rows.iter().map(figure).collect();
+        values.sort_by(f64::total_cmp);
+        let mid = values.len() / 2;
+        if values.len() % 2 == 1 {
+            values[mid]
+        } else {
+            (values[mid - 1] + values[mid]) / 2.0
+        }
+    };
+    let ratios = rows.iter().map(|r| r.ratio);
+    BenchRow {
+        startup: median(|r| r.startup),
+        full: median(|r| r.full),
+        controller: median(|r| r.controller),
+        perception: median(|r| r.perception),
+        physics: median(|r| r.physics),
+        logging: median(|r| r.logging),
+        log_thread: median(|r| r.log_thread),
+        physics_unlogged: median(|r| r.physics_unlogged),
+        full_unlogged: median(|r| r.full_unlogged),
+        logging_share: median(|r| r.logging_share),
+        bare_step: median(|r| r.bare_step),
+        queries: median(|r| r.queries),
+        ticks_per_second: median(|r| r.ticks_per_second),
+        agent_ticks_per_second: median(|r| r.agent_ticks_per_second),
+        wall_per_sim_second: median(|r| r.wall_per_sim_second),
+        us_per_agent_sim_second: median(|r| r.us_per_agent_sim_second),
+        ratio: median(|r| r.ratio),
+        ratio_min: ratios.clone().fold(f64::INFINITY, f64::min),
+        ratio_max: ratios.fold(f64::NEG_INFINITY, f64::max),
+        repeats: rows.len(),
+        ..first.clone()
+    }
 }
 
 /// Peak resident memory of one whole run (`nsbsim bench --memory`), bytes.
@@ -357,6 +413,33 @@ pub const OBSTACLES: &[usize] = &[4, 1_000, 10_000];
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn repeats_report_each_figure_s_median_and_the_ratios_range() {
+        let one = measure(3, 2, 20);
+        let with = |full: f64, bare_step: f64, ratio: f64| BenchRow {
+            full,
+            bare_step,
+            ratio,
+            ..one.clone()
+        };
+        let rows = [
+            with(3.0, 1.0, 1.5),
+            with(1.0, 4.0, 1.1),
+            with(2.0, 2.0, 1.9),
+        ];
+        let m = median_row(&rows);
+        assert_eq!((m.full, m.bare_step, m.ratio), (2.0, 2.0, 1.5));
+        assert_eq!((m.ratio_min, m.ratio_max, m.repeats), (1.1, 1.9, 3));
+        assert_eq!((m.agents, m.ticks, m.log_bytes), (3, 20, one.log_bytes));
+        // An even count takes the mean of the middle two.
+        let m = median_row(&rows[..2]);
+        assert_eq!((m.full, m.ratio, m.repeats), (2.0, 1.3, 2));
+        assert_eq!(
+            (one.ratio_min, one.ratio_max, one.repeats),
+            (one.ratio, one.ratio, 1)
+        );
+    }
 
     #[test]
     fn generated_bench_worlds_are_valid_and_sized_as_asked() {
