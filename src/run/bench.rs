@@ -216,8 +216,12 @@ pub fn measure_with(
 
 /// Measures a whole run of `world` (parsed in `parse` s), logging into a temporary file.
 pub fn measure_world(world: World, parse: f64, log_size: bool) -> (BenchRow, Option<LogSize>) {
-    let dir = std::env::temp_dir().join(format!("nsbsim-bench-{}", std::process::id()));
-    let output: PathBuf = dir.join(format!("{}.mcap", world.name));
+    // A folder of its own: measurements may run side by side in one process.
+    let dir = tempfile::Builder::new()
+        .prefix("nsbsim-bench-")
+        .tempdir()
+        .expect("the temporary folder is writable");
+    let output: PathBuf = dir.path().join(format!("{}.mcap", world.name));
     let opts = RunOptions {
         output: output.clone(),
         timing: true,
@@ -240,7 +244,7 @@ pub fn measure_world(world: World, parse: f64, log_size: bool) -> (BenchRow, Opt
             fields,
         }
     });
-    let _ = std::fs::remove_dir_all(&dir);
+    drop(dir);
     let timing = outcome.timing.expect("timing was asked for");
     let n = outcome.summary.ticks.max(1) as f64;
     let (forces, physics_unlogged, whole_unlogged) = record_forces(&world);
@@ -354,9 +358,15 @@ pub struct MemoryRow {
 /// `/proc/self/clear_refs` not writable): then no honest per-run peak exists
 /// in one process. An error is the run's own (its log could not be written).
 pub fn measure_memory(world: World) -> Result<Option<MemoryRow>, LogError> {
-    let dir = std::env::temp_dir().join(format!("nsbsim-memory-{}", std::process::id()));
+    let dir = tempfile::Builder::new()
+        .prefix("nsbsim-memory-")
+        .tempdir()
+        .map_err(|source| LogError::Io {
+            path: std::env::temp_dir(),
+            source,
+        })?;
     let opts = RunOptions {
-        output: dir.join(format!("{}.mcap", world.name)),
+        output: dir.path().join(format!("{}.mcap", world.name)),
         ..RunOptions::default()
     };
     let (name, agents, obstacles) = (
@@ -370,7 +380,7 @@ pub fn measure_memory(world: World) -> Result<Option<MemoryRow>, LogError> {
     };
     let outcome = run(world, &opts);
     let peak_rss = rss::peak();
-    let _ = std::fs::remove_dir_all(&dir);
+    drop(dir);
     let ticks = outcome?.summary.ticks;
     Ok(peak_rss.map(|peak_rss| MemoryRow {
         world: name,
