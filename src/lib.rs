@@ -74,3 +74,5 @@ pub mod sim;
 pub mod sweep;
 #[warn(missing_docs)]
 pub mod world;
+
+pub use math::check_cpu;

@@ -27,6 +27,50 @@ pub fn pow(x: f64, a: f64) -> f64 {
     core_math::pow(x, a)
 }
 
+/// The instruction set CORE-MATH's C sources were compiled for (`TARGET_CPU`,
+/// set in `.cargo/config.toml`), when the build said.
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+const POW_TARGET_CPU: Option<&str> = option_env!("TARGET_CPU");
+
+/// The x86-64-v3 features beyond the baseline, which code compiled for it may use.
+#[cfg(target_arch = "x86_64")]
+fn missing_v3_features() -> Vec<&'static str> {
+    let mut missing = Vec::new();
+    macro_rules! need {
+        ($($f:tt),*) => {$(if !std::arch::is_x86_feature_detected!($f) { missing.push($f); })*};
+    }
+    need!("avx", "avx2", "bmi1", "bmi2", "fma", "f16c", "lzcnt", "movbe");
+    missing
+}
+
+/// Whether this CPU has the instructions the law's powers were compiled for:
+/// an error saying what is missing and how to build for this CPU otherwise.
+/// The binary and the Python package check it before anything runs; a
+/// program embedding the library should too, as without them the first
+/// power stops the process with an illegal instruction.
+pub fn check_cpu() -> Result<(), String> {
+    #[cfg(target_arch = "x86_64")]
+    if matches!(POW_TARGET_CPU, Some("x86-64-v3")) {
+        let missing = missing_v3_features();
+        if !missing.is_empty() {
+            return Err(lacks_v3(&missing));
+        }
+    }
+    Ok(())
+}
+
+/// What [`check_cpu`] says of a CPU lacking the `missing` x86-64-v3 features.
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+fn lacks_v3(missing: &[&str]) -> String {
+    format!(
+        "this build of nsbsim needs an x86-64-v3 CPU (this one lacks {}): the law's \
+         correctly rounded powers were compiled for it. Build for this CPU with \
+         `cargo clean -p core-math-sys && TARGET_CPU=x86-64 cargo build --release`: \
+         its runs write the same bytes, and its powers take about 3 times as long",
+        missing.join(", ")
+    )
+}
+
 /// Below this many agents, per-agent work stays on the calling thread:
 /// handing it to rayon costs more than it saves.
 pub(crate) const PARALLEL_MIN: usize = 512;
@@ -160,6 +204,18 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn the_machine_building_the_tests_runs_them() {
+        // The tests run where they were built: this CPU has what the powers need.
+        assert_eq!(check_cpu(), Ok(()));
+        let message = lacks_v3(&["fma", "avx2"]);
+        assert!(message.contains("lacks fma, avx2"), "{message}");
+        assert!(
+            message.contains("TARGET_CPU=x86-64 cargo build --release"),
+            "{message}"
+        );
     }
 
     #[test]

@@ -32,6 +32,8 @@ pyo3::create_exception!(
 
 #[pymodule]
 fn _nsbsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // An illegal instruction would kill the interpreter: refuse at import.
+    nsbsim::check_cpu().map_err(pyo3::exceptions::PyImportError::new_err)?;
     let py = m.py();
     m.add("WorldError", py.get_type::<WorldError>())?;
     m.add("LogError", py.get_type::<LogError>())?;

@@ -173,6 +173,10 @@ pub fn main() -> i32 {
         // that cannot take it is an error like any command's.
         Err(e) => return print_help(&e),
     };
+    if let Err(message) = nsbsim::check_cpu() {
+        eprintln!("error: {message}");
+        return EXIT_FAIL;
+    }
     let command_line = std::env::args().collect::<Vec<_>>().join(" ");
     let result = match cli.command.unwrap_or(Command::Run(run::RunArgs::default())) {
         Command::Run(args) => run::run(args, command_line),

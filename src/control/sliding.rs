@@ -52,7 +52,7 @@ impl Surface {
     /// β̇ of one coordinate (the time derivative below (5)), given `ẋ` and
     /// `beta = β(x)`. Outside ε, `r |x|^{r−1} ẋ` is computed as `r (β/x) ẋ`:
     /// `β/x = |x|^r / |x|` reuses β's power instead of a second one (the law's
-    /// largest cost), and `|x| > ε` keeps the quotient away from zero.
+    /// largest cost), and `|x| > ε` keeps the divisor away from zero.
     pub fn beta_dot(&self, x: f64, beta: f64, x_dot: f64) -> f64 {
         if x.abs() > self.eps {
             self.r * (beta / x) * x_dot

@@ -254,6 +254,8 @@ pub fn measure_world(world: World, parse: f64, log_size: bool) -> (BenchRow, Opt
     let (bare_step, queries) = floor(&world, &forces);
     drop(forces);
     let full = timing.ticks / n;
+    let ratio = full / (bare_step + queries);
+    // The rates and the logging share are `with_rates`'s.
     let row = BenchRow {
         agents: world.agents.len(),
         obstacles: world.obstacles.len(),
@@ -266,34 +268,49 @@ pub fn measure_world(world: World, parse: f64, log_size: bool) -> (BenchRow, Opt
         physics: timing.step.physics / n,
         physics_unlogged,
         full_unlogged,
-        logging_share: 1.0 - full_unlogged / full,
+        logging_share: 0.0,
         logging: timing.logging / n,
         log_thread: timing.log_thread / n,
         bare_step,
         queries,
-        ticks_per_second: 1.0 / full,
-        agent_ticks_per_second: world.agents.len() as f64 / full,
-        wall_per_sim_second: full / world.simulation.dt,
-        us_per_agent_sim_second: 1e6 * full
-            / world.simulation.dt
-            / world.agents.len().max(1) as f64,
-        ratio: full / (bare_step + queries),
-        ratio_min: full / (bare_step + queries),
-        ratio_max: full / (bare_step + queries),
+        ticks_per_second: 0.0,
+        agent_ticks_per_second: 0.0,
+        wall_per_sim_second: 0.0,
+        us_per_agent_sim_second: 0.0,
+        ratio,
+        ratio_min: ratio,
+        ratio_max: ratio,
         repeats: 1,
         log_bytes,
         replay_bytes,
     };
-    (row, size)
+    (with_rates(row), size)
+}
+
+/// `row` with the figures that follow from its full and unlogged ticks:
+/// the rates, the wall time per simulated second and the logging share.
+fn with_rates(row: BenchRow) -> BenchRow {
+    let agents = row.agents as f64;
+    BenchRow {
+        logging_share: 1.0 - row.full_unlogged / row.full,
+        ticks_per_second: 1.0 / row.full,
+        agent_ticks_per_second: agents / row.full,
+        wall_per_sim_second: row.full / row.dt,
+        us_per_agent_sim_second: 1e6 * row.full / row.dt / agents.max(1.0),
+        ..row
+    }
 }
 
 /// The median of each figure over repeated measurements of one size
 /// (`nsbsim bench --repeat`). This machine's speed drifts by a fifth from one
 /// minute to the next, and the full tick and its floor are measured a few
 /// seconds apart, so one measurement's ratio says little: `ratio` is the
-/// median of the measurements' own ratios, with their range beside it.
-/// Sizes, ticks and bytes are the same in every measurement (the runs are
-/// deterministic) and are taken from the first.
+/// median of the measurements' own ratios (each full tick against the floor
+/// measured right after it), with their range beside it; it can differ from
+/// the ratio of the medians. The rates and the logging share follow from
+/// the median full and unlogged ticks. Sizes, ticks and bytes are the same
+/// in every measurement (the runs are deterministic) and are taken from
+/// the first.
 ///
 /// # Panics
 /// When `rows` is empty.
@@ -310,7 +327,7 @@ pub fn median_row(rows: &[BenchRow]) -> BenchRow {
         }
     };
     let ratios = rows.iter().map(|r| r.ratio);
-    BenchRow {
+    with_rates(BenchRow {
         startup: median(|r| r.startup),
         full: median(|r| r.full),
         controller: median(|r| r.controller),
@@ -320,19 +337,14 @@ pub fn median_row(rows: &[BenchRow]) -> BenchRow {
         log_thread: median(|r| r.log_thread),
         physics_unlogged: median(|r| r.physics_unlogged),
         full_unlogged: median(|r| r.full_unlogged),
-        logging_share: median(|r| r.logging_share),
         bare_step: median(|r| r.bare_step),
         queries: median(|r| r.queries),
-        ticks_per_second: median(|r| r.ticks_per_second),
-        agent_ticks_per_second: median(|r| r.agent_ticks_per_second),
-        wall_per_sim_second: median(|r| r.wall_per_sim_second),
-        us_per_agent_sim_second: median(|r| r.us_per_agent_sim_second),
         ratio: median(|r| r.ratio),
         ratio_min: ratios.clone().fold(f64::INFINITY, f64::min),
         ratio_max: ratios.fold(f64::NEG_INFINITY, f64::max),
         repeats: rows.len(),
         ..first.clone()
-    }
+    })
 }
 
 /// Peak resident memory of one whole run (`nsbsim bench --memory`), bytes.
@@ -442,6 +454,10 @@ mod tests {
         assert_eq!((m.full, m.bare_step, m.ratio), (2.0, 2.0, 1.5));
         assert_eq!((m.ratio_min, m.ratio_max, m.repeats), (1.1, 1.9, 3));
         assert_eq!((m.agents, m.ticks, m.log_bytes), (3, 20, one.log_bytes));
+        assert_eq!(m.ticks_per_second, 0.5);
+        assert_eq!(m.agent_ticks_per_second, 1.5);
+        assert_eq!(m.wall_per_sim_second, 2.0 / one.dt);
+        assert_eq!(m.logging_share, 1.0 - one.full_unlogged / 2.0);
         // An even count takes the mean of the middle two.
         let m = median_row(&rows[..2]);
         assert_eq!((m.full, m.ratio, m.repeats), (2.0, 1.3, 2));
