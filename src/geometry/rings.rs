@@ -1,6 +1,8 @@
 //! Curves at a fixed distance from an obstacle's surface: the rings the scene
 //! and the figures draw around obstacles.
 
+use std::sync::LazyLock;
+
 #[cfg(any(test, feature = "report"))]
 use super::Obstacle;
 use super::PlacedShape;
@@ -9,13 +11,25 @@ use crate::math::Vec2;
 /// Points per full turn of a ring.
 const RING_SAMPLES: usize = 96;
 
+/// The unit directions of a ring's samples, counter-clockwise from +x:
+/// computed once, since a scene of 10,000 obstacles draws 20,000 rings and
+/// their sines and cosines were most of its cost.
+fn ring_directions() -> &'static [Vec2; RING_SAMPLES] {
+    static DIRECTIONS: LazyLock<[Vec2; RING_SAMPLES]> = LazyLock::new(|| {
+        std::array::from_fn(|k| {
+            let a = std::f64::consts::TAU * k as f64 / RING_SAMPLES as f64;
+            Vec2::new(libm::cos(a), libm::sin(a))
+        })
+    });
+    &DIRECTIONS
+}
+
 /// The closed curve at `distance` from a convex shape's surface (its Minkowski sum with a disc).
 pub fn offset_ring(s: &PlacedShape, distance: f64) -> Vec<Vec2> {
     let support = s.shape.as_support_map();
-    (0..RING_SAMPLES)
-        .map(|k| {
-            let a = std::f64::consts::TAU * k as f64 / RING_SAMPLES as f64;
-            let dir = Vec2::new(libm::cos(a), libm::sin(a));
+    ring_directions()
+        .iter()
+        .map(|&dir| {
             let base = match support {
                 Some(m) => m.support_point(&s.pose, dir),
                 None => s.pose.translation,
@@ -189,6 +203,36 @@ mod tests {
                     o.kind()
                 );
             }
+        }
+    }
+
+    #[test]
+    fn a_circle_ring_is_evenly_sampled_from_plus_x_at_radius_plus_distance() {
+        let o = Obstacle::Circle {
+            at: [3.0, -2.0],
+            radius: 1.5,
+        };
+        let ring = offset_ring(&PlacedShape::from_obstacle(&o), 0.75);
+        assert_eq!(ring.len(), RING_SAMPLES);
+        let centre = Vec2::new(3.0, -2.0);
+        for (k, p) in ring.iter().enumerate() {
+            let r = *p - centre;
+            assert!(
+                (r.length() - 2.25).abs() < 1e-12,
+                "sample {k} at {}",
+                r.length()
+            );
+            let turn = std::f64::consts::TAU * k as f64 / RING_SAMPLES as f64;
+            let off = (r.y.atan2(r.x) - turn).rem_euclid(std::f64::consts::TAU);
+            assert!(
+                off.min(std::f64::consts::TAU - off) < 1e-12,
+                "sample {k} {off} off its angle"
+            );
+        }
+        // The table is shared, so a second ring of another size has the same directions.
+        let again = offset_ring(&PlacedShape::from_obstacle(&o), 0.0);
+        for (p, q) in ring.iter().zip(&again) {
+            assert!(((*p - centre).normalize() - (*q - centre).normalize()).length() < 1e-12);
         }
     }
 
