@@ -1,4 +1,4 @@
-"""The Python package's overhead, measured (issue 24 item 5; not a timed test).
+"""The Python package's overhead, measured (a benchmark, not a timed test).
 
     python python/bench.py [--nsbsim PATH] [--quick]
 

@@ -428,7 +428,7 @@ mod rss {
     }
 }
 
-/// The sizes of the issue: agents × obstacles.
+/// The default sizes of the scaling table: agents × obstacles.
 pub const AGENTS: &[usize] = &[5, 100, 1_000, 10_000, 100_000];
 pub const OBSTACLES: &[usize] = &[4, 1_000, 10_000];
 
