@@ -16,9 +16,12 @@ venv="$CARGO_TARGET_DIR/python-venv"
 deps() {
   rm -rf "$venv"
   python3 -m venv "$venv"
-  "$venv/bin/pip" install --quiet --upgrade pip
+  # --no-compile: this runs beside the Rust build, and byte-compiling every
+  # module of numpy, pandas and matplotlib up front was half its CPU time
+  # (12 of 23 s); Python compiles what the tests import as they import it.
+  "$venv/bin/pip" install --quiet --no-compile --upgrade pip
   # maturin, the build backend: its wheel is then in pip's cache for the build.
-  "$venv/bin/pip" install --quiet numpy pandas matplotlib pytest maturin
+  "$venv/bin/pip" install --quiet --no-compile numpy pandas matplotlib pytest maturin
   touch "$venv/.deps"
 }
 
@@ -31,7 +34,7 @@ fi
 rm -f "$venv/.deps"
 # The package and what its tests and examples use (pandas and matplotlib are optional extras).
 echo "python.sh: pip install ./python"
-"$venv/bin/pip" install --quiet "./python[test,pandas,plot]"
+"$venv/bin/pip" install --quiet --no-compile "./python[test,pandas,plot]"
 # The CLI the tests compare against (built from this checkout).
 cargo build --release --quiet --bin nsbsim
 export NSBSIM_BIN="$CARGO_TARGET_DIR/release/nsbsim"

@@ -465,8 +465,8 @@ fn a_client_that_connects_late_still_gets_the_fixed_obstacles() {
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("late.mcap");
     let obstacles = Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/paper-obstacles.toml");
-    let (mut child, url) = start_world(&obstacles, &log, &["--duration", "5", "--realtime", "1"]);
-    // Connect after the first scene update (t = 0) has gone out.
+    let (mut child, url) = start_world(&obstacles, &log, &["--duration", "3", "--realtime", "1"]);
+    // Connect after the first scene update (t = 0) has gone out, with half the run to go.
     std::thread::sleep(Duration::from_millis(1500));
     let mut client = LiveClient::connect(&url);
     client.handshake(&["/scene/obstacles", "/scene/rings", "/scene/agents"]);
