@@ -162,6 +162,11 @@ pub(crate) fn unit_interval(bits: u64) -> f64 {
     (bits >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 
+/// The same 53 bits as a float in `(0, 1]` (so a logarithm of it is finite).
+pub(crate) fn unit_interval_above_zero(bits: u64) -> f64 {
+    unit_interval(bits) + 1.0 / (1u64 << 53) as f64
+}
+
 /// A standard normal deviate by Box-Muller from `u1 ∈ (0, 1]` and `u2 ∈ [0, 1)`,
 /// through `libm` so that every machine draws the same bits.
 pub(crate) fn box_muller(u1: f64, u2: f64) -> f64 {
@@ -226,6 +231,18 @@ mod tests {
         assert_eq!(show(-2.5), "-2.5");
         assert_eq!(show(0.0), "0");
         assert_eq!(show(f64::INFINITY), "inf");
+    }
+
+    #[test]
+    fn the_unit_intervals_reach_their_closed_end_and_stop_short_of_the_open_one() {
+        // The extreme outputs: no bits set, every bit set.
+        assert_eq!(unit_interval(0), 0.0);
+        assert_eq!(unit_interval(u64::MAX), 1.0 - 2f64.powi(-53));
+        assert_eq!(unit_interval_above_zero(0), 2f64.powi(-53));
+        assert_eq!(unit_interval_above_zero(u64::MAX), 1.0);
+        // The low 11 bits are dropped.
+        assert_eq!(unit_interval(0x7ff), 0.0);
+        assert_eq!(unit_interval(1 << 63), 0.5);
     }
 
     #[test]

@@ -169,7 +169,7 @@ impl Network {
 
     fn uniform(&mut self) -> f64 {
         // In (0, 1]: never ln(0).
-        crate::math::unit_interval(self.rng.next_u64()) + 1.0 / (1u64 << 53) as f64
+        crate::math::unit_interval_above_zero(self.rng.next_u64())
     }
 
     fn link_works(&mut self, link: (u32, u32), k: u64) -> bool {

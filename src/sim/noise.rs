@@ -27,7 +27,7 @@ impl Sensor {
 
     /// A uniform deviate in (0, 1]: 53 random bits.
     fn uniform(&mut self) -> f64 {
-        crate::math::unit_interval(self.rng.next_u64()) + 1.0 / (1u64 << 53) as f64
+        crate::math::unit_interval_above_zero(self.rng.next_u64())
     }
 
     /// A standard normal deviate (Box-Muller, one per two uniforms).
